@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because FindHDF5 compiles C probes.
+project(im3hrl VERSION 0.1.0 LANGUAGES C CXX)
+
+# Simbody 3.7's headers do not compile as C++20 (ambiguous operator== on ContactGeometryTypeId).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# A fixed ISA level, never -march=native: the ISA changes floating-point bits, so it is part of
+# the build fingerprint written into every result file.
+set(IM3HRL_ISA "x86-64-v3" CACHE STRING "value passed to -march (recorded in result files)")
+set(IM3HRL_OPT_FLAGS "-O3 -march=${IM3HRL_ISA} -ffp-contract=off")
+set(CMAKE_CXX_FLAGS_RELEASE "${IM3HRL_OPT_FLAGS} -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "${IM3HRL_OPT_FLAGS} -g -DNDEBUG")
+set(CMAKE_CXX_FLAGS_DEBUG "-O0 -g -march=${IM3HRL_ISA} -ffp-contract=off")
+add_compile_options(-Wall -Wextra)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+if(HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "im3hrl needs the serial HDF5 (libhdf5-dev), not an MPI variant")
+endif()
+
+# The build fingerprint (git commit, compiler, flags, ISA, library versions) is regenerated on
+# every build so that it never goes stale; the file is rewritten only when its content changes.
+set(IM3HRL_BUILD_INFO_CC ${CMAKE_BINARY_DIR}/generated/build_info.cc)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" IM3HRL_BUILD_TYPE_UPPER)
+add_custom_target(im3hrl_build_info
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DOUTPUT=${IM3HRL_BUILD_INFO_CC}
+    -DCOMPILER=${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}
+    "-DFLAGS=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${IM3HRL_BUILD_TYPE_UPPER}}"
+    -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DISA=${IM3HRL_ISA}
+    -DEIGEN_VERSION=${Eigen3_VERSION}
+    -DSIMBODY_VERSION=${Simbody_VERSION}
+    -DHDF5_VERSION=${HDF5_VERSION}
+    -DTOMLPP_VERSION=${tomlplusplus_VERSION}
+    -DCLI11_VERSION=${CLI11_VERSION}
+    -P ${CMAKE_SOURCE_DIR}/cmake/GenerateBuildInfo.cmake
+  BYPRODUCTS ${IM3HRL_BUILD_INFO_CC}
+  COMMENT "Build fingerprint")
+
+add_subdirectory(engine)
+add_subdirectory(sim)
+add_subdirectory(algorithms)
+add_subdirectory(experiments)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

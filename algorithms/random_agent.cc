@@ -1,0 +1,31 @@
+#include "algorithms/random_agent.h"
+
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms {
+
+RandomAgent::RandomAgent(const RandomAgentConfig& config, const engine::EnvLayout& layout)
+    : action_dim_(layout.action_dim), selector_(config.selector, layout.num_modules()) {}
+
+void RandomAgent::Act(const float* /*obs*/, int /*module*/, const float* /*goal*/,
+                      engine::ActMode /*mode*/, engine::Rng& rng, float* action) {
+  for (int i = 0; i < action_dim_; ++i) action[i] = static_cast<float>(rng.Uniform(-1.0, 1.0));
+}
+
+void RandomAgent::Store(const engine::Episode& /*episode*/) { ++stored_episodes_; }
+
+void RandomAgent::TrainCycle(std::vector<float>& metrics) {
+  metrics.assign(1, static_cast<float>(stored_episodes_));
+}
+
+engine::CurriculumState RandomAgent::Curriculum() const {
+  engine::CurriculumState state;
+  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
+  for (double lp : selector_.LearningProgress()) {
+    state.learning_progress.push_back(static_cast<float>(lp));
+  }
+  for (double p : selector_.probabilities()) state.probability.push_back(static_cast<float>(p));
+  return state;
+}
+
+}  // namespace im3hrl::algorithms

@@ -1,0 +1,21 @@
+add_library(engine
+  check.cc
+  rng.cc
+  spec_reader.cc
+  spec.cc
+  schedule.cc
+  registry.cc
+  modular_goal_env.cc
+  trial_runner.cc
+  hdf5_util.cc
+  result_writer.cc
+  result_reader.cc
+  experiment_runner.cc
+  progress.cc
+  build_info_runtime.cc
+  ${IM3HRL_BUILD_INFO_CC})
+add_dependencies(engine im3hrl_build_info)
+set_source_files_properties(${IM3HRL_BUILD_INFO_CC} PROPERTIES GENERATED TRUE)
+target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(engine PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus HDF5::HDF5
+                      Threads::Threads)

@@ -1,0 +1,46 @@
+// engine/agent.h — the learning-agent interface the trial loop drives.
+// Per rollout call the loop asks the agent for modules, runs episodes with Act, reports
+// self-evaluation outcomes, stores the episodes, then calls EndRolloutCall and TrainCycle.
+// Agents own everything they learn; each trial owns its agent, so nothing is shared.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "engine/episode.h"
+
+namespace im3hrl::engine {
+
+class Rng;
+
+enum class ActMode { kExplore, kExploit };
+
+// Per-module curriculum state after a rollout call (DESIGN.md §7 curriculum/*).
+struct CurriculumState {
+  std::vector<float> competence;         // C
+  std::vector<float> learning_progress;  // LP (as the selector defines it)
+  std::vector<float> probability;        // module selection probability (p_LP or p_CLP)
+};
+
+class Agent {
+ public:
+  virtual ~Agent() = default;
+
+  // Module for the next training episode that is not a self-evaluation.
+  virtual int SelectModule(Rng& rng) = 0;
+  // Action for `obs` pursuing `goal` (modular goal vector) of `module`; kExploit is noise-free.
+  virtual void Act(const float* obs, int module, const float* goal, ActMode mode, Rng& rng,
+                   float* action) = 0;
+  // The outcome of a noise-free self-evaluation episode (feeds competence and learning progress).
+  virtual void RecordSelfEvaluation(int module, bool success) = 0;
+  virtual void Store(const Episode& episode) = 0;
+  // After all episodes of a rollout call are stored: refresh selection probabilities.
+  virtual void EndRolloutCall() = 0;
+  // The gradient steps of one cycle; writes one value per TrainMetricNames() entry.
+  virtual void TrainCycle(std::vector<float>& metrics) = 0;
+
+  virtual CurriculumState Curriculum() const = 0;
+  virtual std::vector<std::string> TrainMetricNames() const = 0;
+};
+
+}  // namespace im3hrl::engine

@@ -1,0 +1,244 @@
+#include "engine/experiment_runner.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <variant>
+
+#include "engine/progress.h"
+#include "engine/trial_runner.h"
+
+namespace im3hrl::engine {
+namespace {
+
+struct EvalMessage {
+  EvaluationRow row;
+};
+struct CurriculumMessage {
+  int64_t episode;
+  CurriculumState state;
+};
+struct TrainMessage {
+  int64_t episode;
+  std::vector<float> metrics;
+};
+struct CycleMessage {
+  int64_t episodes_done;
+};
+struct DoneMessage {
+  TrialOutcome outcome;
+};
+using Payload = std::variant<EvalMessage, CurriculumMessage, TrainMessage, CycleMessage, DoneMessage>;
+struct Message {
+  int trial;
+  Payload payload;
+};
+
+// Producer side shared by the trial threads; the writer thread drains it.
+class MessageQueue {
+ public:
+  void Push(Message message) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      messages_.push_back(std::move(message));
+    }
+    ready_.notify_one();
+  }
+  // Waits up to `timeout` for messages and takes them all.
+  std::deque<Message> Take(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ready_.wait_for(lock, timeout, [&] { return !messages_.empty(); });
+    std::deque<Message> taken;
+    taken.swap(messages_);
+    return taken;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Message> messages_;
+};
+
+class QueueObserver final : public TrialObserver {
+ public:
+  QueueObserver(int trial, MessageQueue& queue, const std::atomic<bool>* stop)
+      : trial_(trial), queue_(queue), stop_(stop) {}
+  void OnEvaluation(const EvaluationRow& row) override { queue_.Push({trial_, EvalMessage{row}}); }
+  void OnCurriculum(int64_t episode, const CurriculumState& state) override {
+    queue_.Push({trial_, CurriculumMessage{episode, state}});
+  }
+  void OnTrain(int64_t episode, const std::vector<float>& metrics) override {
+    queue_.Push({trial_, TrainMessage{episode, metrics}});
+  }
+  void OnCycle(int64_t episodes_done) override {
+    queue_.Push({trial_, CycleMessage{episodes_done}});
+  }
+  bool StopRequested() const override { return stop_ != nullptr && stop_->load(); }
+
+ private:
+  int trial_;
+  MessageQueue& queue_;
+  const std::atomic<bool>* stop_;
+};
+
+std::string FormatSuccess(const EvaluationRow& row) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "success %.3f", row.success_achievable);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry& registry) {
+  std::vector<EnvLayout> env_layouts;
+  for (const MethodSpec& method : spec.methods) {
+    env_layouts.push_back(registry.MakeEnv(method.env_type, *method.env, 0)->layout());
+  }
+  std::vector<TrialLayout> layouts;
+  for (const Trial& trial : ExpandTrials(spec)) {
+    const MethodSpec& method = spec.methods[trial.method];
+    TrialLayout layout;
+    layout.method = method.name;
+    layout.algorithm = method.algorithm;
+    layout.env_type = method.env_type;
+    layout.seed = trial.seed;
+    layout.modules = env_layouts[trial.method].modules;
+    layout.train_metrics = registry.TrainMetricNames(method.algorithm, *method.params);
+    layouts.push_back(std::move(layout));
+  }
+  return layouts;
+}
+
+RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
+                         const RunOptions& options) {
+  const std::vector<Trial> trials = ExpandTrials(spec);
+  const std::vector<TrialLayout> layouts = TrialLayouts(spec, registry);
+  Provenance provenance;
+  provenance.spec = spec.EffectiveToml();
+  provenance.spec_source = spec.source_text;
+  provenance.spec_path = spec.path;
+  for (const std::string& o : spec.overrides) provenance.overrides += o + "\n";
+  provenance.command_line = options.command_line;
+  provenance.threads = options.threads;
+
+  ResultWriter writer(options.out_path, provenance, layouts);
+  std::ostringstream null_stream;
+  std::ostream& log = options.log ? *options.log : null_stream;
+  if (!writer.moved_aside().empty()) {
+    log << "note: an earlier unfinished " << writer.part_path() << " was moved to "
+        << writer.moved_aside() << "\n";
+  }
+
+  int64_t total_episodes = 0;
+  for (const Trial& t : trials) total_episodes += TotalTrainingEpisodes(spec.methods[t.method].schedule);
+  Progress progress(log, options.live_progress, total_episodes, static_cast<int>(trials.size()));
+
+  MessageQueue queue;
+  std::atomic<int> next_trial{0};
+  auto worker = [&] {
+    for (int i = next_trial++; i < static_cast<int>(trials.size()); i = next_trial++) {
+      const Trial& trial = trials[i];
+      const MethodSpec& method = spec.methods[trial.method];
+      const auto start = std::chrono::steady_clock::now();
+      TrialOutcome outcome;
+      try {
+        const uint64_t seed = static_cast<uint64_t>(trial.seed);
+        std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, seed);
+        const AgentContext context{*env, method.schedule, seed};
+        std::unique_ptr<Agent> agent = registry.MakeAgent(method.algorithm, *method.params, context);
+        QueueObserver observer(i, queue, options.stop);
+        RunTrial(*env, *agent, method.schedule, seed, observer);
+        outcome.status = "complete";
+      } catch (const std::exception& e) {
+        outcome.status = "failed";
+        outcome.error = e.what();
+      }
+      outcome.wall_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      queue.Push({i, DoneMessage{outcome}});
+    }
+  };
+  const int thread_count = std::max(1, std::min<int>(options.threads, trials.size()));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < thread_count; ++t) threads.emplace_back(worker);
+
+  std::vector<TrialOutcome> outcomes(trials.size());
+  std::vector<int64_t> episodes_done(trials.size(), 0);
+  int trials_done = 0;
+  auto last_flush = std::chrono::steady_clock::now();
+  std::string write_error;
+  while (trials_done < static_cast<int>(trials.size())) {
+    std::deque<Message> messages = queue.Take(std::chrono::milliseconds(500));
+    std::string event;
+    bool force = false;
+    for (Message& message : messages) {
+      const TrialLayout& layout = layouts[message.trial];
+      try {
+        if (auto* eval = std::get_if<EvalMessage>(&message.payload)) {
+          if (write_error.empty()) writer.AppendEvaluation(message.trial, eval->row);
+          event = layout.method + "/seed_" + std::to_string(layout.seed) + " epoch " +
+                  std::to_string(eval->row.epoch) + ": " + FormatSuccess(eval->row);
+        } else if (auto* curriculum = std::get_if<CurriculumMessage>(&message.payload)) {
+          if (write_error.empty()) {
+            writer.AppendCurriculum(message.trial, curriculum->episode, curriculum->state);
+          }
+        } else if (auto* train = std::get_if<TrainMessage>(&message.payload)) {
+          if (write_error.empty()) writer.AppendTrain(message.trial, train->episode, train->metrics);
+        } else if (auto* cycle = std::get_if<CycleMessage>(&message.payload)) {
+          episodes_done[message.trial] = cycle->episodes_done;
+        } else if (auto* done = std::get_if<DoneMessage>(&message.payload)) {
+          outcomes[message.trial] = done->outcome;
+          ++trials_done;
+          force = true;
+          event = layout.method + "/seed_" + std::to_string(layout.seed) + " " +
+                  done->outcome.status +
+                  (done->outcome.error.empty() ? "" : ": " + done->outcome.error);
+        }
+      } catch (const std::exception& e) {
+        write_error = e.what();  // keep draining so the trial threads can finish
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (write_error.empty() && now - last_flush >= std::chrono::seconds(1)) {
+      try {
+        writer.Flush();
+      } catch (const std::exception& e) {
+        write_error = e.what();
+      }
+      last_flush = now;
+    }
+    if (!event.empty() || force) {
+      int64_t done_total = 0;
+      for (int64_t e : episodes_done) done_total += e;
+      progress.Update(done_total, trials_done, event, force);
+    }
+  }
+  for (std::thread& t : threads) t.join();
+
+  int64_t done_total = 0;
+  for (int64_t e : episodes_done) done_total += e;
+  progress.Finish(done_total, trials_done);
+
+  RunSummary summary;
+  summary.outcomes = outcomes;
+  std::string run_error = write_error;
+  summary.complete = write_error.empty();
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    if (outcomes[i].status != "complete") {
+      summary.complete = false;
+      if (run_error.empty()) {
+        run_error = layouts[i].method + "/seed_" + std::to_string(layouts[i].seed) + ": " +
+                    outcomes[i].error;
+      }
+    }
+  }
+  writer.Finish(outcomes, summary.complete, run_error);
+  summary.path = summary.complete ? options.out_path : writer.part_path();
+  return summary;
+}
+
+}  // namespace im3hrl::engine

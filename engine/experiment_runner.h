@@ -1,0 +1,39 @@
+// engine/experiment_runner.h — runs every trial of a spec and writes one result file.
+// Trials (method × seed) run one per thread, each single-threaded inside, and hand their rows
+// to the calling thread, the only one that touches the HDF5 file. A trial's numbers depend only
+// on its seed and spec, so the datasets are bit-identical whatever `threads` is.
+#pragma once
+
+#include <atomic>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "engine/registry.h"
+#include "engine/result_writer.h"
+#include "engine/spec.h"
+
+namespace im3hrl::engine {
+
+struct RunOptions {
+  std::string out_path;             // the final NAME.h5
+  int threads = 1;
+  std::string command_line;
+  bool live_progress = false;       // a redrawn terminal line instead of log lines
+  std::ostream* log = nullptr;      // progress output (null: silent)
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop the run early
+};
+
+struct RunSummary {
+  bool complete = false;
+  std::string path;  // the file as left on disk (NAME.h5 if complete, NAME.h5.part otherwise)
+  std::vector<TrialOutcome> outcomes;
+};
+
+// Builds each method's env once to learn its layout (modules, dims) before the file is created.
+std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry& registry);
+
+RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
+                         const RunOptions& options);
+
+}  // namespace im3hrl::engine

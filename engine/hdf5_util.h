@@ -1,0 +1,78 @@
+// engine/hdf5_util.h — a thin RAII layer over the HDF5 C API.
+// Hid closes its id with the right H5?close; failures throw std::runtime_error naming the object.
+// AppendableDataset is a chunked, compressed, extendible (rows × cols) dataset that grows a
+// row at a time; it is what every series of a result file is made of.
+#pragma once
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace im3hrl::engine::h5 {
+
+class Hid {
+ public:
+  Hid() = default;
+  Hid(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Hid(Hid&& other) noexcept { *this = std::move(other); }
+  Hid& operator=(Hid&& other) noexcept;
+  Hid(const Hid&) = delete;
+  Hid& operator=(const Hid&) = delete;
+  ~Hid() { Reset(); }
+  hid_t get() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void Reset();
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+// Throws with `what` if `status` < 0 (HDF5's error convention).
+void Check(int64_t status, const std::string& what);
+
+// Silences HDF5's own error printing; our exceptions say what failed.
+void SilenceErrorStack();
+
+Hid CreateGroup(hid_t parent, const std::string& name);
+Hid OpenGroup(hid_t parent, const std::string& name);
+bool Exists(hid_t parent, const std::string& path);
+std::vector<std::string> ChildNames(hid_t group);  // links of a group, in creation order
+
+void WriteAttribute(hid_t object, const std::string& name, const std::string& value);
+void WriteAttribute(hid_t object, const std::string& name, int64_t value);
+void WriteAttribute(hid_t object, const std::string& name, double value);
+std::string ReadStringAttribute(hid_t object, const std::string& name);
+int64_t ReadInt64Attribute(hid_t object, const std::string& name);
+double ReadDoubleAttribute(hid_t object, const std::string& name);
+
+// Small fixed datasets (written once).
+void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::string>& values);
+void WriteInts(hid_t parent, const std::string& name, const std::vector<int32_t>& values);
+std::vector<std::string> ReadStrings(hid_t parent, const std::string& name);
+
+enum class ElementType { kFloat32, kInt64, kInt32 };
+
+class AppendableDataset {
+ public:
+  AppendableDataset() = default;
+  // cols == 0 makes a 1-D dataset; otherwise (rows × cols).
+  AppendableDataset(hid_t parent, const std::string& name, ElementType type, int cols);
+  void Append(const void* row);  // one row of `cols` (or 1) elements of the dataset's type
+  int64_t rows() const { return rows_; }
+
+ private:
+  Hid dataset_;
+  ElementType type_ = ElementType::kFloat32;
+  int cols_ = 0;
+  int64_t rows_ = 0;
+  std::string name_;
+};
+
+// Reads a whole numeric dataset as doubles (row-major) with its shape; for readers and tests.
+std::vector<double> ReadAsDouble(hid_t parent, const std::string& name,
+                                 std::vector<int64_t>* shape = nullptr);
+
+}  // namespace im3hrl::engine::h5

@@ -1,0 +1,48 @@
+// engine/result_reader.h — reads a result file back (for `inspect`, `evaluate` and tests).
+// Opens finished files normally and unfinished ones (a run in progress, or killed) in SWMR
+// read mode, which is how their data stays readable; `opened_while_incomplete` says which.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace im3hrl::engine {
+
+struct TrialResults {
+  std::string method;
+  std::string algorithm;
+  int64_t seed = 0;
+  std::string status;
+  std::string error;
+  double wall_seconds = 0.0;
+  std::vector<std::string> modules;
+  std::vector<int> achievable;
+  std::vector<int64_t> eval_episode;
+  std::vector<float> eval_success;  // rows × modules
+  std::vector<float> eval_success_achievable;
+  int64_t curriculum_rows = 0;
+  int64_t train_rows = 0;
+};
+
+struct RunResults {
+  std::string path;
+  std::string format;
+  int64_t format_version = 0;
+  std::string status;
+  std::string error;
+  std::string started;
+  std::string finished;
+  std::string git_commit;
+  std::string git_state;
+  std::string build;
+  std::string spec;
+  std::string spec_path;
+  bool opened_while_incomplete = false;
+  std::vector<TrialResults> trials;
+};
+
+// Throws InputError if the file cannot be opened or is not an im3hrl result file.
+RunResults ReadResults(const std::string& path);
+
+}  // namespace im3hrl::engine

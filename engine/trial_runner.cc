@@ -1,0 +1,160 @@
+#include "engine/trial_runner.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "engine/check.h"
+#include "engine/rng.h"
+
+namespace im3hrl::engine {
+namespace {
+
+EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
+                       uint64_t seed, int epoch, int64_t training_episode, int64_t env_steps,
+                       int64_t& eval_counter, Episode& scratch) {
+  const EnvLayout& layout = env.layout();
+  const int n = layout.num_modules();
+  std::vector<int> attempts(n, 0), successes(n, 0);
+  for (int i = 0; i < schedule.eval_episodes; ++i) {
+    const int64_t index = eval_counter++;
+    int module;
+    if (schedule.eval_modules == "balanced") {
+      module = i % n;
+    } else {
+      Rng rng(seed, "eval.module", static_cast<uint64_t>(index));
+      module = static_cast<int>(rng.UniformInt(n));
+    }
+    RunEpisode(env, agent, module, ActMode::kExploit, seed, "eval", index, training_episode,
+               scratch);
+    ++attempts[module];
+    successes[module] += scratch.success ? 1 : 0;
+  }
+  EvaluationRow row;
+  row.epoch = epoch;
+  row.episode = training_episode;
+  row.env_steps = env_steps;
+  row.success.resize(n);
+  double achievable_sum = 0.0;
+  int achievable_count = 0;
+  for (int m = 0; m < n; ++m) {
+    row.success[m] = attempts[m] > 0 ? static_cast<float>(successes[m]) / attempts[m]
+                                     : std::numeric_limits<float>::quiet_NaN();
+    if (layout.modules[m].achievable && attempts[m] > 0) {
+      achievable_sum += row.success[m];
+      ++achievable_count;
+    }
+  }
+  row.success_achievable = achievable_count > 0
+                               ? static_cast<float>(achievable_sum / achievable_count)
+                               : std::numeric_limits<float>::quiet_NaN();
+  return row;
+}
+
+}  // namespace
+
+void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uint64_t seed,
+                const char* stream_prefix, int64_t stream_index, int64_t training_episode,
+                Episode& episode) {
+  const EnvLayout& layout = env.layout();
+  const int T = layout.episode_steps;
+  const int obs_dim = layout.obs_dim, ag_dim = layout.ag_dim, act_dim = layout.action_dim;
+  const int goal_dim = layout.goal_dim();
+  const int slot = layout.goal_offset(module);
+  const std::string prefix(stream_prefix);
+  const uint64_t index = static_cast<uint64_t>(stream_index);
+  Rng reset_rng(seed, prefix + ".reset", index);
+  Rng goal_rng(seed, prefix + ".goal", index);
+  Rng act_rng(seed, prefix + ".act", index);
+
+  episode.index = training_episode;
+  episode.module = module;
+  episode.steps = T;
+  episode.obs.resize(static_cast<size_t>(T + 1) * obs_dim);
+  episode.ag.resize(static_cast<size_t>(T + 1) * ag_dim);
+  episode.goal.assign(static_cast<size_t>(T) * goal_dim, 0.0f);
+  episode.actions.resize(static_cast<size_t>(T) * act_dim);
+
+  std::vector<float> goal(goal_dim, 0.0f);
+  env.Reset(reset_rng, training_episode, episode.obs.data());
+  env.SampleGoal(module, goal_rng, goal.data() + slot);
+  env.AchievedGoal(episode.obs.data(), episode.ag.data());
+  float reward = -1.0f;
+  for (int t = 0; t < T; ++t) {
+    const float* obs = episode.obs.data() + static_cast<size_t>(t) * obs_dim;
+    float* action = episode.actions.data() + static_cast<size_t>(t) * act_dim;
+    agent.Act(obs, module, goal.data(), mode, act_rng, action);
+    float* next_obs = episode.obs.data() + static_cast<size_t>(t + 1) * obs_dim;
+    env.Step(action, next_obs);
+    float* next_ag = episode.ag.data() + static_cast<size_t>(t + 1) * ag_dim;
+    env.AchievedGoal(next_obs, next_ag);
+    // The stored goal is the post-step goal (the Stack goal follows cube 2; reference Q2).
+    env.TrackGoal(module, next_obs, goal.data() + slot);
+    std::copy(goal.begin(), goal.end(), episode.goal.begin() + static_cast<size_t>(t) * goal_dim);
+    reward = env.Reward(module, next_ag, goal.data() + slot);
+  }
+  episode.success = T > 0 && reward == 0.0f;
+}
+
+int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule) {
+  return int64_t{schedule.epochs} * schedule.cycles * schedule.episodes_per_cycle();
+}
+
+void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
+              TrialObserver& observer) {
+  const EnvLayout& layout = env.layout();
+  const int n_modules = layout.num_modules();
+  const int T = layout.episode_steps;
+  Episode episode;
+  std::vector<int> modules(schedule.episodes_per_cycle());
+  std::vector<char> self_eval(schedule.workers);
+  std::vector<float> metrics(agent.TrainMetricNames().size());
+  int64_t training_episode = 0, env_steps = 0, eval_counter = 0, rollout_call = 0;
+
+  if (schedule.evaluate_before_training) {
+    observer.OnEvaluation(Evaluate(env, agent, schedule, seed, -1, 0, 0, eval_counter, episode));
+  }
+  for (int epoch = 0; epoch < schedule.epochs; ++epoch) {
+    for (int cycle = 0; cycle < schedule.cycles; ++cycle, ++rollout_call) {
+      if (observer.StopRequested()) throw std::runtime_error("interrupted");
+      // Modules and self-evaluation flags are fixed at the start of the call, from the
+      // probabilities of the previous call, as rank 0 does in the reference.
+      for (int w = 0; w < schedule.workers; ++w) {
+        Rng flag_rng(seed, "trial.self_evaluation",
+                     static_cast<uint64_t>(rollout_call * schedule.workers + w));
+        self_eval[w] = flag_rng.Bernoulli(schedule.p_eval) ? 1 : 0;
+        for (int e = 0; e < schedule.envs_per_worker; ++e) {
+          const int slot = w * schedule.envs_per_worker + e;
+          Rng module_rng(seed, "trial.module", static_cast<uint64_t>(training_episode + slot));
+          const bool uniform = self_eval[w] && schedule.self_evaluation_modules == "uniform";
+          modules[slot] = uniform ? static_cast<int>(module_rng.UniformInt(n_modules))
+                                  : agent.SelectModule(module_rng);
+          IM3HRL_DEMAND(modules[slot] >= 0 && modules[slot] < n_modules,
+                        "agent selected module " << modules[slot]);
+        }
+      }
+      for (int w = 0; w < schedule.workers; ++w) {
+        for (int e = 0; e < schedule.envs_per_worker; ++e) {
+          const int slot = w * schedule.envs_per_worker + e;
+          const int64_t index = training_episode + slot;
+          const ActMode mode = self_eval[w] ? ActMode::kExploit : ActMode::kExplore;
+          RunEpisode(env, agent, modules[slot], mode, seed, "train", index, index, episode);
+          episode.self_evaluation = self_eval[w] != 0;
+          if (episode.self_evaluation) agent.RecordSelfEvaluation(episode.module, episode.success);
+          if (!episode.self_evaluation || schedule.store_self_evaluation) agent.Store(episode);
+        }
+      }
+      training_episode += schedule.episodes_per_cycle();
+      env_steps += int64_t{schedule.episodes_per_cycle()} * T;
+      agent.EndRolloutCall();
+      observer.OnCurriculum(training_episode, agent.Curriculum());
+      agent.TrainCycle(metrics);
+      observer.OnTrain(training_episode, metrics);
+      observer.OnCycle(training_episode);
+    }
+    observer.OnEvaluation(Evaluate(env, agent, schedule, seed, epoch, training_episode, env_steps,
+                                   eval_counter, episode));
+  }
+}
+
+}  // namespace im3hrl::engine

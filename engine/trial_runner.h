@@ -1,0 +1,50 @@
+// engine/trial_runner.h — the trial loop of DESIGN.md §4 for one (method, seed).
+// Per epoch: `cycles` rollout calls; in each, every worker runs envs_per_worker episodes (a
+// noise-free self-evaluation with probability p_eval, decided per worker and call as the
+// reference does), the agent stores them, refreshes its curriculum and trains one cycle. After
+// each epoch, eval_episodes noise-free evaluation episodes measure success per module.
+// Every random draw comes from a stream named by its role and indexed by episode, so a trial's
+// numbers depend only on its seed and spec — never on threads or on other trials.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/agent.h"
+#include "engine/modular_goal_env.h"
+#include "engine/schedule.h"
+
+namespace im3hrl::engine {
+
+struct EvaluationRow {
+  int epoch = -1;                // -1: before training
+  int64_t episode = 0;           // training episodes so far
+  int64_t env_steps = 0;         // training env steps so far
+  std::vector<float> success;    // per module (NaN if a module had no episode)
+  float success_achievable = 0;  // mean over achievable modules
+};
+
+class TrialObserver {
+ public:
+  virtual ~TrialObserver() = default;
+  virtual void OnEvaluation(const EvaluationRow& row) = 0;
+  virtual void OnCurriculum(int64_t episode, const CurriculumState& state) = 0;
+  virtual void OnTrain(int64_t episode, const std::vector<float>& metrics) = 0;
+  virtual void OnCycle(int64_t /*episodes_done*/) {}
+  // Polled between cycles: true asks the trial to stop early (the run is being interrupted).
+  virtual bool StopRequested() const { return false; }
+};
+
+// Runs one rollout (no storage); `episode` receives the trajectory. Exposed for tests/tools.
+void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uint64_t seed,
+                const char* stream_prefix, int64_t stream_index, int64_t training_episode,
+                Episode& episode);
+
+// Runs the whole trial; throws whatever env or agent throw.
+void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
+              TrialObserver& observer);
+
+// Total training episodes of a trial (for progress and ETA).
+int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule);
+
+}  // namespace im3hrl::engine

@@ -1,0 +1,31 @@
+// experiments/commands.h — the subcommands of the im3hrl program.
+// Each returns the process exit code: 0 ok, 2 bad input, 1 runtime failure.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace im3hrl::experiments {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+struct RunArgs {
+  std::string spec;
+  std::string out;  // default: results/<experiment name>.h5
+  std::vector<std::string> set;
+  std::vector<std::string> methods;
+  std::vector<int64_t> seeds;
+  int threads = 0;  // 0: one per core, at most one per trial
+  bool quiet = false;
+  std::string command_line;
+};
+
+int RunCommand(const RunArgs& args);
+int ValidateCommand(const RunArgs& args, bool print_spec);
+int InspectCommand(const std::string& path);
+int VersionCommand();
+
+}  // namespace im3hrl::experiments

@@ -1,0 +1,59 @@
+// experiments/main.cc — the im3hrl command-line program.
+#include <malloc.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "experiments/commands.h"
+
+int main(int argc, char** argv) {
+  // Eigen allocates GEMM packing buffers per product; glibc's default thresholds serve them with
+  // fresh mmaps every time (3.4x slower networks, engineering notes §7.1). Raise them once.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+
+  using namespace im3hrl::experiments;
+  CLI::App app{"im3hrl: seeded batch experiments for modular goal-conditioned RL"};
+  app.require_subcommand(1);
+
+  RunArgs run_args;
+  for (int i = 0; i < argc; ++i) run_args.command_line += (i ? " " : "") + std::string(argv[i]);
+  auto add_spec_options = [&](CLI::App* command) {
+    command->add_option("spec", run_args.spec, "experiment spec (TOML)")->required();
+    command->add_option("--set", run_args.set, "override a spec key: --set schedule.epochs=5")
+        ->take_all();
+    command->add_option("--method", run_args.methods, "run only this method (repeatable)");
+    command->add_option("--seed", run_args.seeds, "run these seeds instead of the spec's")
+        ->check(CLI::NonNegativeNumber);
+  };
+
+  CLI::App* run = app.add_subcommand("run", "run an experiment spec and write its result file");
+  add_spec_options(run);
+  run->add_option("--out", run_args.out, "result file (default results/<name>.h5)");
+  run->add_option("--threads", run_args.threads, "trials run in parallel (default: cores)")
+      ->check(CLI::Range(1, 1024));
+  run->add_flag("--quiet", run_args.quiet, "no progress output");
+
+  bool print_spec = false;
+  CLI::App* validate =
+      app.add_subcommand("validate", "parse and validate a spec, print its trials");
+  add_spec_options(validate);
+  validate->add_flag("--print-spec", print_spec, "also print the full spec after overrides");
+
+  std::string inspect_path;
+  CLI::App* inspect = app.add_subcommand("inspect", "summarise a result file");
+  inspect->add_option("file", inspect_path, "result file (.h5 or .h5.part)")->required();
+
+  app.add_subcommand("version", "print the build fingerprint");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+  if (run->parsed()) return RunCommand(run_args);
+  if (validate->parsed()) return ValidateCommand(run_args, print_spec);
+  if (inspect->parsed()) return InspectCommand(inspect_path);
+  return VersionCommand();
+}

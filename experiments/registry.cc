@@ -1,0 +1,25 @@
+#include "experiments/registry.h"
+
+#include "algorithms/random_agent.h"
+#include "sim/point_mass_env.h"
+
+namespace im3hrl::experiments {
+
+engine::Registry BuildRegistry() {
+  engine::Registry registry;
+  registry.AddEnv<sim::PointMassConfig>(
+      "point_mass", [](const sim::PointMassConfig& config, uint64_t /*seed*/) {
+        return std::make_unique<sim::PointMassEnv>(config);
+      });
+  registry.AddAlgorithm<algorithms::RandomAgentConfig>(
+      "random",
+      [](const algorithms::RandomAgentConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::RandomAgent>(config, context.env.layout());
+      },
+      [](const algorithms::RandomAgentConfig&) {
+        return std::vector<std::string>{"stored_episodes"};
+      });
+  return registry;
+}
+
+}  // namespace im3hrl::experiments

@@ -1,0 +1,4 @@
+add_library(sim
+  perturbation.cc
+  point_mass_env.cc)
+target_link_libraries(sim PUBLIC engine SimTKsimbody)
