@@ -9,8 +9,8 @@ namespace im3hrl::algorithms {
 using engine::Require;
 
 void ModuleSelectorConfig::Validate() const {
-  Require(selection == "lp" || selection == "clp" || selection == "random", "selection",
-          selection, "must be \"lp\", \"clp\" or \"random\"");
+  Require(selection == "lp" || selection == "clp" || selection == "random", "selection", selection,
+          "must be \"lp\", \"clp\" or \"random\"");
   Require(epsilon >= 0.0 && epsilon <= 1.0, "epsilon", epsilon, "must be in [0, 1]");
   Require(window >= 1, "window", window, "must be at least 1");
 }

@@ -20,13 +20,13 @@ struct RandomAgentConfig {
   void Validate() const { selector.Validate(); }
 };
 
-class RandomAgent final : public engine::Agent {
+class RandomAgent : public engine::Agent {
  public:
   RandomAgent(const RandomAgentConfig& config, const engine::EnvLayout& layout);
 
   int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode,
-           engine::Rng& rng, float* action) override;
+  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
+           float* action) override;
   void RecordSelfEvaluation(int module, bool success) override {
     selector_.Record(module, success);
   }

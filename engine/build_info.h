@@ -22,7 +22,8 @@ struct BuildInfo {
 
 const BuildInfo& GetBuildInfo();
 
-// One line, e.g. "im3hrl 0123abcd (clean) GNU-12.2.0 Release -O3 ... isa=x86-64-v3 eigen=3.4.0 ...".
+// One line, e.g. "im3hrl 0123abcd (clean) GNU-12.2.0 Release -O3 ... isa=x86-64-v3 eigen=3.4.0
+// ...".
 std::string BuildFingerprint();
 
 // Versions that only the running process knows (HDF5 runtime library, glibc), and the host.

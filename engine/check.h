@@ -58,14 +58,13 @@ void Require(bool ok, std::string_view key, const T& value, std::string_view pro
 }  // namespace im3hrl::engine
 
 // An engine invariant: a failure is a bug, never bad input. Always checked.
-#define IM3HRL_DEMAND(condition, details)                                                   \
-  do {                                                                                      \
-    if (!(condition)) {                                                                     \
-      std::ostringstream im3hrl_demand_stream;                                              \
-      im3hrl_demand_stream << details;                                                      \
-      ::im3hrl::engine::DemandFailed(__FILE__, __LINE__, #condition,                        \
-                                     im3hrl_demand_stream.str());                           \
-    }                                                                                       \
+#define IM3HRL_DEMAND(condition, details)                                                         \
+  do {                                                                                            \
+    if (!(condition)) {                                                                           \
+      std::ostringstream im3hrl_demand_stream;                                                    \
+      im3hrl_demand_stream << details;                                                            \
+      ::im3hrl::engine::DemandFailed(__FILE__, __LINE__, #condition, im3hrl_demand_stream.str()); \
+    }                                                                                             \
   } while (false)
 
 #ifdef NDEBUG

@@ -10,15 +10,15 @@
 namespace im3hrl::engine {
 
 struct Episode {
-  int64_t index = 0;       // training-episode counter at the start of this episode
-  int module = 0;          // the module pursued
+  int64_t index = 0;             // training-episode counter at the start of this episode
+  int module = 0;                // the module pursued
   bool self_evaluation = false;  // noise-free rollout whose outcome fed the competence queues
-  bool success = false;    // the reward of the last step is 0 (reference: success at t = T)
-  int steps = 0;           // T
-  std::vector<float> obs;      // (T+1) x obs_dim
-  std::vector<float> ag;       // (T+1) x ag_dim
-  std::vector<float> goal;     // T x goal_dim (modular vector)
-  std::vector<float> actions;  // T x action_dim
+  bool success = false;          // the reward of the last step is 0 (reference: success at t = T)
+  int steps = 0;                 // T
+  std::vector<float> obs;        // (T+1) x obs_dim
+  std::vector<float> ag;         // (T+1) x ag_dim
+  std::vector<float> goal;       // T x goal_dim (modular vector)
+  std::vector<float> actions;    // T x action_dim
 };
 
 }  // namespace im3hrl::engine

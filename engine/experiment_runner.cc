@@ -32,7 +32,8 @@ struct CycleMessage {
 struct DoneMessage {
   TrialOutcome outcome;
 };
-using Payload = std::variant<EvalMessage, CurriculumMessage, TrainMessage, CycleMessage, DoneMessage>;
+using Payload =
+    std::variant<EvalMessage, CurriculumMessage, TrainMessage, CycleMessage, DoneMessage>;
 struct Message {
   int trial;
   Payload payload;
@@ -134,7 +135,8 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   }
 
   int64_t total_episodes = 0;
-  for (const Trial& t : trials) total_episodes += TotalTrainingEpisodes(spec.methods[t.method].schedule);
+  for (const Trial& t : trials)
+    total_episodes += TotalTrainingEpisodes(spec.methods[t.method].schedule);
   Progress progress(log, options.live_progress, total_episodes, static_cast<int>(trials.size()));
 
   MessageQueue queue;
@@ -149,7 +151,8 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         const uint64_t seed = static_cast<uint64_t>(trial.seed);
         std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, seed);
         const AgentContext context{*env, method.schedule, seed};
-        std::unique_ptr<Agent> agent = registry.MakeAgent(method.algorithm, *method.params, context);
+        std::unique_ptr<Agent> agent =
+            registry.MakeAgent(method.algorithm, *method.params, context);
         QueueObserver observer(i, queue, options.stop);
         RunTrial(*env, *agent, method.schedule, seed, observer);
         outcome.status = "complete";
@@ -187,7 +190,8 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
             writer.AppendCurriculum(message.trial, curriculum->episode, curriculum->state);
           }
         } else if (auto* train = std::get_if<TrainMessage>(&message.payload)) {
-          if (write_error.empty()) writer.AppendTrain(message.trial, train->episode, train->metrics);
+          if (write_error.empty())
+            writer.AppendTrain(message.trial, train->episode, train->metrics);
         } else if (auto* cycle = std::get_if<CycleMessage>(&message.payload)) {
           episodes_done[message.trial] = cycle->episodes_done;
         } else if (auto* done = std::get_if<DoneMessage>(&message.payload)) {

@@ -16,11 +16,11 @@
 namespace im3hrl::engine {
 
 struct RunOptions {
-  std::string out_path;             // the final NAME.h5
+  std::string out_path;  // the final NAME.h5
   int threads = 1;
   std::string command_line;
-  bool live_progress = false;       // a redrawn terminal line instead of log lines
-  std::ostream* log = nullptr;      // progress output (null: silent)
+  bool live_progress = false;               // a redrawn terminal line instead of log lines
+  std::ostream* log = nullptr;              // progress output (null: silent)
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop the run early
 };
 

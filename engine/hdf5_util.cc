@@ -7,18 +7,24 @@ namespace {
 
 hid_t NativeType(ElementType type) {
   switch (type) {
-    case ElementType::kFloat32: return H5T_NATIVE_FLOAT;
-    case ElementType::kInt64: return H5T_NATIVE_INT64;
-    case ElementType::kInt32: return H5T_NATIVE_INT32;
+    case ElementType::kFloat32:
+      return H5T_NATIVE_FLOAT;
+    case ElementType::kInt64:
+      return H5T_NATIVE_INT64;
+    case ElementType::kInt32:
+      return H5T_NATIVE_INT32;
   }
   return H5T_NATIVE_FLOAT;
 }
 
 hid_t FileType(ElementType type) {
   switch (type) {
-    case ElementType::kFloat32: return H5T_IEEE_F32LE;
-    case ElementType::kInt64: return H5T_STD_I64LE;
-    case ElementType::kInt32: return H5T_STD_I32LE;
+    case ElementType::kFloat32:
+      return H5T_IEEE_F32LE;
+    case ElementType::kInt64:
+      return H5T_STD_I64LE;
+    case ElementType::kInt32:
+      return H5T_STD_I32LE;
   }
   return H5T_IEEE_F32LE;
 }
@@ -181,8 +187,8 @@ void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::
 void WriteInts(hid_t parent, const std::string& name, const std::vector<int32_t>& values) {
   const hsize_t n = values.size();
   Hid space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Hid dataset(H5Dcreate2(parent, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT,
-                         H5P_DEFAULT, H5P_DEFAULT),
+  Hid dataset(H5Dcreate2(parent, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                         H5P_DEFAULT),
               H5Dclose);
   Check(dataset.get(), "create dataset " + name);
   if (n > 0) {

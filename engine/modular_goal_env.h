@@ -13,10 +13,10 @@ namespace im3hrl::engine {
 class Rng;
 
 struct ModuleInfo {
-  std::string name;     // "reach", "push", "pick_place", "stack", "distractor1", ...
-  int goal_dim = 0;     // size of this module's goal slot
-  int ag_offset = 0;    // start of this module's slot in the achieved-goal vector
-  int ag_dim = 0;       // >= goal_dim; the first goal_dim values are what a goal is compared with
+  std::string name;   // "reach", "push", "pick_place", "stack", "distractor1", ...
+  int goal_dim = 0;   // size of this module's goal slot
+  int ag_offset = 0;  // start of this module's slot in the achieved-goal vector
+  int ag_dim = 0;     // >= goal_dim; the first goal_dim values are what a goal is compared with
   bool achievable = true;
 };
 
@@ -38,7 +38,8 @@ class ModularGoalEnv {
   virtual ~ModularGoalEnv() = default;
   virtual const EnvLayout& layout() const = 0;
 
-  // Starts an episode. `training_episode` counts training episodes so far (perturbations key on it).
+  // Starts an episode. `training_episode` counts training episodes so far (perturbations key on
+  // it).
   virtual void Reset(Rng& rng, int64_t training_episode, float* obs) = 0;
   virtual void Step(const float* action, float* obs) = 0;
 

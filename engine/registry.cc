@@ -24,8 +24,8 @@ std::shared_ptr<const ParamsBase> Registry::ParseAlgorithm(const std::string& na
   return algorithms_.at(name).parse(reader);
 }
 
-std::unique_ptr<ModularGoalEnv> Registry::MakeEnv(const std::string& name,
-                                                  const ParamsBase& params, uint64_t seed) const {
+std::unique_ptr<ModularGoalEnv> Registry::MakeEnv(const std::string& name, const ParamsBase& params,
+                                                  uint64_t seed) const {
   return envs_.at(name).make(params, seed);
 }
 
@@ -35,7 +35,7 @@ std::unique_ptr<Agent> Registry::MakeAgent(const std::string& name, const Params
 }
 
 std::vector<std::string> Registry::TrainMetricNames(const std::string& name,
-                                                   const ParamsBase& params) const {
+                                                    const ParamsBase& params) const {
   return algorithms_.at(name).metric_names(params);
 }
 

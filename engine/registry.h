@@ -44,8 +44,7 @@ class Registry {
  public:
   using ParseFn = std::function<std::shared_ptr<const ParamsBase>(SpecReader&)>;
   using EnvMakeFn = std::function<std::unique_ptr<ModularGoalEnv>(const ParamsBase&, uint64_t)>;
-  using AgentMakeFn =
-      std::function<std::unique_ptr<Agent>(const ParamsBase&, const AgentContext&)>;
+  using AgentMakeFn = std::function<std::unique_ptr<Agent>(const ParamsBase&, const AgentContext&)>;
   using MetricNamesFn = std::function<std::vector<std::string>(const ParamsBase&)>;
 
   template <typename Config>
@@ -59,10 +58,9 @@ class Registry {
   // `metric_names` lists the train/ series the agent writes (known before any agent exists,
   // because a result file's datasets are all created before SWMR writing starts).
   template <typename Config>
-  void AddAlgorithm(
-      const std::string& name,
-      std::function<std::unique_ptr<Agent>(const Config&, const AgentContext&)> make,
-      std::function<std::vector<std::string>(const Config&)> metric_names) {
+  void AddAlgorithm(const std::string& name,
+                    std::function<std::unique_ptr<Agent>(const Config&, const AgentContext&)> make,
+                    std::function<std::vector<std::string>(const Config&)> metric_names) {
     algorithms_[name] = {ParseAs<Config>(),
                          [make](const ParamsBase& p, const AgentContext& c) {
                            return make(static_cast<const Params<Config>&>(p).config, c);

@@ -43,8 +43,7 @@ RunResults ReadResults(const std::string& path) {
   run.path = path;
   h5::Hid file = OpenForReading(path, run.opened_while_incomplete);
   const hid_t root = file.get();
-  if (H5Aexists(root, "format") <= 0 ||
-      h5::ReadStringAttribute(root, "format") != kResultFormat) {
+  if (H5Aexists(root, "format") <= 0 || h5::ReadStringAttribute(root, "format") != kResultFormat) {
     throw InputError(path + ": not an im3hrl result file (no format=\"im3hrl-results\")");
   }
   try {

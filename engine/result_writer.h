@@ -33,7 +33,7 @@ struct Provenance {
   std::string spec;         // the full spec after overrides
   std::string spec_source;  // the spec file as written
   std::string spec_path;
-  std::string overrides;    // --set arguments, one per line
+  std::string overrides;  // --set arguments, one per line
   std::string command_line;
   int64_t threads = 1;
 };
@@ -72,8 +72,7 @@ class ResultWriter {
  private:
   struct TrialDatasets {
     h5::Hid group;
-    h5::AppendableDataset eval_episode, eval_epoch, eval_env_steps, eval_success,
-        eval_achievable;
+    h5::AppendableDataset eval_episode, eval_epoch, eval_env_steps, eval_success, eval_achievable;
     h5::AppendableDataset curriculum_episode, curriculum_c, curriculum_lp, curriculum_p;
     h5::AppendableDataset train_episode;
     std::vector<h5::AppendableDataset> train_metrics;

@@ -50,11 +50,13 @@ Rng::Rng(uint64_t seed, std::string_view name, uint64_t index) : index_(index) {
 
 uint64_t Rng::NextU64() {
   if (block_pos_ == 2) {
-    const auto out = Philox4x32({static_cast<uint32_t>(counter_), static_cast<uint32_t>(counter_ >> 32),
-                                 static_cast<uint32_t>(index_), static_cast<uint32_t>(index_ >> 32)},
-                                key_);
+    const auto out =
+        Philox4x32({static_cast<uint32_t>(counter_), static_cast<uint32_t>(counter_ >> 32),
+                    static_cast<uint32_t>(index_), static_cast<uint32_t>(index_ >> 32)},
+                   key_);
     ++counter_;
-    block_ = {uint64_t{out[0]} | (uint64_t{out[1]} << 32), uint64_t{out[2]} | (uint64_t{out[3]} << 32)};
+    block_ = {uint64_t{out[0]} | (uint64_t{out[1]} << 32),
+              uint64_t{out[2]} | (uint64_t{out[3]} << 32)};
     block_pos_ = 0;
   }
   return block_[block_pos_++];

@@ -23,11 +23,11 @@ class Rng {
   Rng(uint64_t seed, std::string_view name, uint64_t index = 0);
 
   uint64_t NextU64();
-  double Uniform();                          // [0, 1), 53 random bits
-  double Uniform(double lo, double hi);      // [lo, hi)
-  uint64_t UniformInt(uint64_t n);           // [0, n), unbiased (Lemire); n > 0
+  double Uniform();                      // [0, 1), 53 random bits
+  double Uniform(double lo, double hi);  // [lo, hi)
+  uint64_t UniformInt(uint64_t n);       // [0, n), unbiased (Lemire); n > 0
   bool Bernoulli(double p) { return Uniform() < p; }
-  double Normal();                           // standard normal (Marsaglia polar method)
+  double Normal();  // standard normal (Marsaglia polar method)
   double Normal(double mean, double stddev) { return mean + stddev * Normal(); }
 
   uint64_t draws() const { return counter_; }  // Philox blocks consumed so far

@@ -54,7 +54,8 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
     }
   }
   if (path.size() < 2) {
-    diagnostics.Error(where, "key " + path[0] + " must name a table and a key, e.g. schedule.epochs");
+    diagnostics.Error(where,
+                      "key " + path[0] + " must name a table and a key, e.g. schedule.epochs");
     return;
   }
   toml::table* table = nullptr;
@@ -111,11 +112,12 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
   }
   toml::table parsed = ParseOverrideValue(arg, arg.substr(eq + 1));
   // Moving (not copying) keeps the node's source, so later errors name the --set argument.
-  parsed.get("v")->visit([&](auto&& value) { table->insert_or_assign(path.back(), std::move(value)); });
+  parsed.get("v")->visit(
+      [&](auto&& value) { table->insert_or_assign(path.back(), std::move(value)); });
 }
 
-const toml::table* SubTable(const toml::table& parent, std::string_view key, std::string_view prefix,
-                            SpecDiagnostics& diagnostics) {
+const toml::table* SubTable(const toml::table& parent, std::string_view key,
+                            std::string_view prefix, SpecDiagnostics& diagnostics) {
   const toml::node* node = parent.get(key);
   if (node == nullptr) return nullptr;
   if (!node->is_table()) {
@@ -125,8 +127,9 @@ const toml::table* SubTable(const toml::table& parent, std::string_view key, std
   return node->as_table();
 }
 
-std::string RequiredString(const toml::table& table, std::string_view key, const std::string& prefix,
-                           const SourceLocation& table_location, SpecDiagnostics& diagnostics) {
+std::string RequiredString(const toml::table& table, std::string_view key,
+                           const std::string& prefix, const SourceLocation& table_location,
+                           SpecDiagnostics& diagnostics) {
   const toml::node* node = table.get(key);
   if (node == nullptr) {
     diagnostics.Error(table_location, "missing required key " + prefix + std::string(key));
@@ -203,8 +206,8 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
   try {
     root = toml::parse(std::string_view(text), std::string_view(path));
   } catch (const toml::parse_error& e) {
-    throw SpecError({LocationOf(e.source()).ToString() + ": error: " +
-                     std::string(e.description())});
+    throw SpecError(
+        {LocationOf(e.source()).ToString() + ": error: " + std::string(e.description())});
   }
   SpecDiagnostics diagnostics;
   for (const std::string& arg : options.set) ApplyOverride(root, arg, diagnostics);
@@ -244,8 +247,9 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
   const toml::table* env_table = SubTable(root, "env", "", diagnostics);
   const toml::node* perturbations = root.get("perturbation");
   if (perturbations != nullptr && !perturbations->is_array_of_tables()) {
-    diagnostics.Error(Where(*perturbations), "perturbation must be an array of tables "
-                                             "([[perturbation]])");
+    diagnostics.Error(Where(*perturbations),
+                      "perturbation must be an array of tables "
+                      "([[perturbation]])");
     perturbations = nullptr;
   }
   // The [[perturbation]] entries belong to the environment: present them inside its table.
@@ -288,19 +292,21 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
       env_reader.Allow("type");
       const toml::node* type_node = env_reader.Find("type");
       if (type_node == nullptr) {
-        diagnostics.Error(env_location, "missing required key env.type; known: " + [&] {
-          std::string list;
-          for (const std::string& n : registry.EnvNames()) list += (list.empty() ? "" : ", ") + n;
-          return list;
-        }());
+        diagnostics.Error(
+            env_location, "missing required key env.type; known: " + [&] {
+              std::string list;
+              for (const std::string& n : registry.EnvNames())
+                list += (list.empty() ? "" : ", ") + n;
+              return list;
+            }());
       } else if (!type_node->is_string()) {
         diagnostics.Error(Where(*type_node), "env.type must be a string");
       } else {
         method.env_type = type_node->as_string()->get();
         if (!registry.HasEnv(method.env_type)) {
-          diagnostics.Error(Where(*type_node),
-                            "env.type: " + UnknownName("environment", method.env_type,
-                                                       registry.EnvNames()));
+          diagnostics.Error(
+              Where(*type_node),
+              "env.type: " + UnknownName("environment", method.env_type, registry.EnvNames()));
         } else {
           method.env = registry.ParseEnv(method.env_type, env_reader);
         }
@@ -308,10 +314,10 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
 
       if (!method.algorithm.empty()) {
         if (!registry.HasAlgorithm(method.algorithm)) {
-          diagnostics.Error(Where(*m.get("algorithm")),
-                            prefix + "algorithm: " +
-                                UnknownName("algorithm", method.algorithm,
-                                            registry.AlgorithmNames()));
+          diagnostics.Error(
+              Where(*m.get("algorithm")),
+              prefix + "algorithm: " +
+                  UnknownName("algorithm", method.algorithm, registry.AlgorithmNames()));
         } else {
           SpecReader params_reader(&m, prefix, m_location, diagnostics);
           for (const std::string& key : kMethodOwnKeys) params_reader.Allow(key);

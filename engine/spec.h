@@ -59,9 +59,9 @@ struct Trial {
 std::vector<Trial> ExpandTrials(const ExperimentSpec& spec);
 
 struct SpecOptions {
-  std::vector<std::string> set;       // KEY=VALUE overrides
-  std::vector<std::string> methods;   // run only these methods (empty: all)
-  std::vector<int64_t> seeds;         // replace the spec's seed list (empty: keep)
+  std::vector<std::string> set;      // KEY=VALUE overrides
+  std::vector<std::string> methods;  // run only these methods (empty: all)
+  std::vector<int64_t> seeds;        // replace the spec's seed list (empty: keep)
 };
 
 // Parses and validates; throws SpecError (all problems, each with its location) or InputError.

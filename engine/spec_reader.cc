@@ -25,13 +25,20 @@ int EditDistance(std::string_view a, std::string_view b) {
 
 std::string NodeTypeName(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a floating-point number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date/time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date/time";
   }
 }
 
@@ -49,11 +56,20 @@ std::string FormatString(std::string_view s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default: out += c;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        out += c;
     }
   }
   return out + "\"";
@@ -161,7 +177,11 @@ SpecError::SpecError(std::vector<std::string> messages)
       messages_(std::move(messages)) {}
 
 void SpecDiagnostics::Error(const SourceLocation& where, std::string_view message) {
-  errors_.push_back(where.ToString() + ": error: " + std::string(message));
+  // Shared tables ([schedule], [env]) are read once per method: report each problem once.
+  std::string line = where.ToString() + ": error: " + std::string(message);
+  if (std::find(errors_.begin(), errors_.end(), line) == errors_.end()) {
+    errors_.push_back(std::move(line));
+  }
 }
 
 void SpecDiagnostics::ThrowIfErrors() const {
@@ -192,7 +212,8 @@ void SpecReader::ReportUnknownKeys() {
       std::string message = "unknown key " + prefix_ + std::string(key.str());
       const std::string suggestion = DidYouMean(key.str(), candidates);
       if (!suggestion.empty()) message += " (did you mean " + prefix_ + suggestion + "?)";
-      diagnostics_.Error(LocationOf(key.source()), message);
+      // A key inserted by --set has no source of its own; its value does.
+      diagnostics_.Error(LocationOf(key.source().path ? key.source() : node.source()), message);
     }
   }
 }

@@ -7,6 +7,8 @@
 // the other way, producing the fully explicit TOML that result files record.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <map>
 #include <set>
@@ -14,8 +16,6 @@
 #include <string_view>
 #include <type_traits>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "engine/check.h"
 
@@ -159,11 +159,16 @@ bool Convert(const toml::node& node, std::string& out);
 
 template <typename T>
 const char* TypeName() {
-  if constexpr (std::is_same_v<T, bool>) return "a boolean";
-  else if constexpr (std::is_integral_v<T>) return "an integer";
-  else if constexpr (std::is_floating_point_v<T>) return "a number";
-  else if constexpr (std::is_same_v<T, std::string>) return "a string";
-  else return "a table";
+  if constexpr (std::is_same_v<T, bool>)
+    return "a boolean";
+  else if constexpr (std::is_integral_v<T>)
+    return "an integer";
+  else if constexpr (std::is_floating_point_v<T>)
+    return "a number";
+  else if constexpr (std::is_same_v<T, std::string>)
+    return "a string";
+  else
+    return "a table";
 }
 
 template <typename T>
@@ -255,8 +260,7 @@ void SpecReader::ReadNested(std::string_view key, const toml::node& node, T& fie
     TypeError(key, node, "a table");
     return;
   }
-  SpecReader reader(sub, prefix_ + std::string(key) + ".", LocationOf(node.source()),
-                    diagnostics_);
+  SpecReader reader(sub, prefix_ + std::string(key) + ".", LocationOf(node.source()), diagnostics_);
   reader.Read(field);
   for (const auto& [k, where] : reader.locations_) locations_[std::string(key) + "." + k] = where;
 }

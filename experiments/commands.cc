@@ -138,7 +138,8 @@ int InspectCommand(const std::string& path) {
     return kExitBadInput;
   }
   std::cout << run.path << ": status " << run.status;
-  if (run.opened_while_incomplete) std::cout << " (file still open for writing, or its writer died)";
+  if (run.opened_while_incomplete)
+    std::cout << " (file still open for writing, or its writer died)";
   std::cout << "\n  format " << run.format << " v" << run.format_version << ", spec "
             << run.spec_path << "\n  started " << run.started << ", finished "
             << (run.finished.empty() ? "-" : run.finished) << "\n  " << run.build << "\n";
@@ -146,7 +147,8 @@ int InspectCommand(const std::string& path) {
   std::string last_method;
   for (const engine::TrialResults& t : run.trials) {
     if (t.method != last_method) {
-      std::cout << "\n" << t.method << " (" << t.algorithm << ")\n  trial      status    wall_s"
+      std::cout << "\n"
+                << t.method << " (" << t.algorithm << ")\n  trial      status    wall_s"
                 << "  evals   episode";
       for (const std::string& m : t.modules) std::cout << "  " << m;
       std::cout << "  achievable\n";
@@ -154,8 +156,8 @@ int InspectCommand(const std::string& path) {
     }
     const size_t n = t.eval_episode.size();
     char head[128];
-    std::snprintf(head, sizeof(head), "  seed_%-5lld %-9s %7.1f %6zu %9lld", static_cast<long long>(t.seed),
-                  t.status.c_str(), t.wall_seconds, n,
+    std::snprintf(head, sizeof(head), "  seed_%-5lld %-9s %7.1f %6zu %9lld",
+                  static_cast<long long>(t.seed), t.status.c_str(), t.wall_seconds, n,
                   static_cast<long long>(n ? t.eval_episode.back() : 0));
     std::cout << head;
     for (size_t m = 0; m < t.modules.size(); ++m) {

@@ -7,10 +7,10 @@ namespace im3hrl::experiments {
 
 engine::Registry BuildRegistry() {
   engine::Registry registry;
-  registry.AddEnv<sim::PointMassConfig>(
-      "point_mass", [](const sim::PointMassConfig& config, uint64_t /*seed*/) {
-        return std::make_unique<sim::PointMassEnv>(config);
-      });
+  registry.AddEnv<sim::PointMassConfig>("point_mass",
+                                        [](const sim::PointMassConfig& config, uint64_t /*seed*/) {
+                                          return std::make_unique<sim::PointMassEnv>(config);
+                                        });
   registry.AddAlgorithm<algorithms::RandomAgentConfig>(
       "random",
       [](const algorithms::RandomAgentConfig& config, const engine::AgentContext& context) {

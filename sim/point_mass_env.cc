@@ -20,7 +20,8 @@ void PointMassConfig::Validate() const {
   Require(threshold_m > 0, "threshold_m", threshold_m, "must be positive");
   Require(goal_range_m > 0, "goal_range_m", goal_range_m, "must be positive");
   Require(distractor_walk_m >= 0, "distractor_walk_m", distractor_walk_m, "must be >= 0");
-  const int distractors = static_cast<int>(std::count(modules.begin(), modules.end(), "distractor"));
+  const int distractors =
+      static_cast<int>(std::count(modules.begin(), modules.end(), "distractor"));
   for (size_t i = 0; i < perturbation.size(); ++i) {
     const std::string& object = perturbation[i].object;
     bool known = object == "point";
@@ -55,7 +56,8 @@ PointMassEnv::PointMassEnv(const PointMassConfig& config) : config_(config) {
     layout_.modules.push_back(info);
   }
   // Duplicate "reach" modules get numbered names so that result files stay unambiguous.
-  int reach_count = static_cast<int>(std::count(config_.modules.begin(), config_.modules.end(), "reach"));
+  int reach_count =
+      static_cast<int>(std::count(config_.modules.begin(), config_.modules.end(), "reach"));
   if (reach_count > 1) {
     int k = 0;
     for (engine::ModuleInfo& info : layout_.modules) {

@@ -19,10 +19,10 @@ namespace im3hrl::sim {
 struct PointMassConfig {
   std::vector<std::string> modules = {"reach", "distractor"};
   int episode_steps = 50;
-  double step_m = 0.1;             // displacement per step at |a| = 1
-  double threshold_m = 0.05;       // success distance
-  double goal_range_m = 0.8;       // goals uniform in [-range, range]^2
-  double distractor_walk_m = 0.02; // std of the distractors' random walk per step
+  double step_m = 0.1;                           // displacement per step at |a| = 1
+  double threshold_m = 0.05;                     // success distance
+  double goal_range_m = 0.8;                     // goals uniform in [-range, range]^2
+  double distractor_walk_m = 0.02;               // std of the distractors' random walk per step
   std::vector<PerturbationConfig> perturbation;  // object "point" or "distractorK"
 
   template <typename V>
@@ -57,7 +57,7 @@ class PointMassEnv final : public engine::ModularGoalEnv {
   int num_distractors_ = 0;
   std::vector<int> module_object_;  // 0 = the point, k = distractor k
   double x_ = 0, y_ = 0;
-  std::vector<double> distractors_;  // x, y per distractor
+  std::vector<double> distractors_;      // x, y per distractor
   std::vector<double> perceived_shift_;  // 2 per object, active this episode
   engine::Rng walk_rng_{0, "env.walk"};
 };

@@ -1,1 +1,37 @@
 include(GoogleTest)
+
+# One test binary per source folder, mirroring it file for file.
+function(im3hrl_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    IM3HRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    IM3HRL_BINARY="$<TARGET_FILE:im3hrl>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+im3hrl_test(engine_test
+  SOURCES
+    engine/rng_test.cc
+    engine/spec_test.cc
+    engine/trial_runner_test.cc
+    engine/result_writer_test.cc
+    engine/progress_test.cc
+  LIBS experiments)
+
+im3hrl_test(experiments_test
+  SOURCES
+    experiments/cli_test.cc
+  LIBS experiments)
+add_dependencies(experiments_test im3hrl)
+
+im3hrl_test(algorithms_test
+  SOURCES
+    algorithms/module_selector_test.cc
+  LIBS algorithms)
+
+im3hrl_test(sim_test
+  SOURCES
+    sim/point_mass_env_test.cc
+  LIBS sim)

@@ -1,0 +1,250 @@
+// End-to-end tests of the im3hrl program: exit codes, messages, result files.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "engine/hdf5_util.h"
+#include "engine/result_reader.h"
+
+namespace im3hrl {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/im3hrl_cli_XXXXXX";
+    dir_ = mkdtemp(pattern);
+  }
+  void TearDown() override { std::system(("rm -rf " + dir_).c_str()); }
+
+  Result Run(const std::string& args) {
+    const std::string out = dir_ + "/output.txt";
+    const std::string command = std::string(IM3HRL_BINARY) + " " + args + " > " + out + " 2>&1";
+    const int status = std::system(command.c_str());
+    std::ifstream in(out);
+    std::stringstream text;
+    text << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+  }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  bool Exists(const std::string& path) {
+    struct stat st;
+    return stat(path.c_str(), &st) == 0;
+  }
+
+  std::string QuickSpec() const {
+    return std::string(IM3HRL_SOURCE_DIR) + "/experiments/quick.toml";
+  }
+
+  std::string dir_;
+};
+
+// Every dataset under /trials, as raw bytes, keyed by path.
+std::map<std::string, std::string> TrialDatasets(const std::string& path) {
+  std::map<std::string, std::string> datasets;
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(file, 0) << path;
+  if (file < 0) return datasets;
+  H5Ovisit(
+      file, H5_INDEX_NAME, H5_ITER_INC,
+      [](hid_t root, const char* name, const H5O_info_t* info, void* out) -> herr_t {
+        if (info->type != H5O_TYPE_DATASET || std::string(name).rfind("trials/", 0) != 0) return 0;
+        hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
+        hid_t type = H5Dget_type(d);
+        hid_t space = H5Dget_space(d);
+        std::string data;
+        if (H5Tget_class(type) == H5T_STRING) {
+          for (const std::string& s : engine::h5::ReadStrings(root, name)) data += s + '\n';
+        } else {
+          data.resize(static_cast<size_t>(H5Sget_simple_extent_npoints(space)) * H5Tget_size(type));
+          if (!data.empty()) H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+        }
+        (*static_cast<std::map<std::string, std::string>*>(out))[name] = data;
+        H5Sclose(space);
+        H5Tclose(type);
+        H5Dclose(d);
+        return 0;
+      },
+      &datasets);
+  H5Fclose(file);
+  return datasets;
+}
+
+TEST_F(CliTest, VersionPrintsTheBuildFingerprint) {
+  const Result r = Run("version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("isa="));
+  EXPECT_THAT(r.output, HasSubstr("hdf5="));
+}
+
+TEST_F(CliTest, ValidateListsTrials) {
+  const Result r = Run("validate " + QuickSpec());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("ok,"));
+  EXPECT_THAT(r.output, HasSubstr("/seed_0"));
+}
+
+TEST_F(CliTest, QuickRunIsBitIdenticalAcrossRunsAndThreadCounts) {
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5", c = dir_ + "/c.h5";
+  ASSERT_EQ(Run("run " + QuickSpec() + " --quiet --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + QuickSpec() + " --quiet --threads 1 --out " + b).exit_code, 0);
+  ASSERT_EQ(Run("run " + QuickSpec() + " --quiet --threads 2 --out " + c).exit_code, 0);
+  const auto da = TrialDatasets(a), db = TrialDatasets(b), dc = TrialDatasets(c);
+  EXPECT_GT(da.size(), 10u);
+  EXPECT_TRUE(da == db) << "two runs differ";
+  EXPECT_TRUE(da == dc) << "--threads 1 and --threads 2 differ";
+  const engine::RunResults run = engine::ReadResults(a);
+  EXPECT_EQ(run.status, "complete");
+  for (const auto& t : run.trials) EXPECT_EQ(t.status, "complete");
+}
+
+TEST_F(CliTest, ResultFileFollowsTheSchema) {
+  const std::string out = dir_ + "/schema.h5";
+  ASSERT_EQ(
+      Run("run " + QuickSpec() + " --quiet --seed 4 --method random-lp --out " + out).exit_code, 0);
+  hid_t file = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  for (const char* attr : {"format", "spec", "spec_path", "git_commit", "build", "compiler",
+                           "flags", "isa", "hdf5_version", "started", "finished", "status"}) {
+    EXPECT_GT(H5Aexists(file, attr), 0) << attr;
+  }
+  EXPECT_EQ(engine::h5::ReadStringAttribute(file, "status"), "complete");
+  const std::string trial = "trials/random-lp/seed_4/";
+  for (const char* d :
+       {"eval/episode", "eval/success", "eval/success_achievable", "curriculum/episode",
+        "curriculum/C", "curriculum/LP", "curriculum/p", "train/episode"}) {
+    EXPECT_TRUE(engine::h5::Exists(file, trial + d)) << d;
+  }
+  std::vector<int64_t> shape;
+  engine::h5::ReadAsDouble(file, trial + "curriculum/p", &shape);
+  EXPECT_EQ(shape, (std::vector<int64_t>{50, 3}));  // 10 epochs × 5 cycles, 3 modules
+  engine::h5::ReadAsDouble(file, trial + "eval/success", &shape);
+  EXPECT_EQ(shape, (std::vector<int64_t>{11, 3}));
+  EXPECT_TRUE(engine::h5::Exists(file, "modules/name"));
+  H5Fclose(file);
+  const Result inspect = Run("inspect " + out);
+  EXPECT_EQ(inspect.exit_code, 0);
+  EXPECT_THAT(inspect.output, HasSubstr("status complete"));
+  EXPECT_THAT(inspect.output, HasSubstr("seed_4"));
+}
+
+struct BadSpecCase {
+  const char* name;
+  const char* from;
+  const char* to;
+  const char* expected;  // location and key
+};
+
+TEST_F(CliTest, MalformedSpecsExitTwoWithLocationAndWriteNothing) {
+  std::ifstream in(QuickSpec());
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string good = text.str();
+  const BadSpecCase cases[] = {
+      {"syntax", "seeds = [0, 1, 2]", "seeds = [0, 1, 2", "bad.toml:"},
+      {"unknown_key", "cycles = 5", "cycle = 5", "unknown key schedule.cycle"},
+      {"bad_type", "epochs = 10", "epochs = \"ten\"", "schedule.epochs must be an integer"},
+      {"out_of_range", "eval_episodes = 60", "eval_episodes = -1", "schedule.eval_episodes = -1"},
+  };
+  for (const BadSpecCase& c : cases) {
+    std::string bad = good;
+    const size_t at = bad.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.name;
+    bad.replace(at, std::string(c.from).size(), c.to);
+    const std::string spec = Write("bad.toml", bad);
+    const std::string out = dir_ + "/bad.h5";
+    const Result r = Run("run " + spec + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr(c.expected)) << c.name;
+    EXPECT_THAT(r.output, ::testing::ContainsRegex("bad\\.toml:[0-9]+:[0-9]+")) << c.name;
+    EXPECT_FALSE(Exists(out)) << c.name;
+    EXPECT_FALSE(Exists(out + ".part")) << c.name;
+  }
+}
+
+TEST_F(CliTest, BadCommandLineValuesExitTwo) {
+  EXPECT_EQ(Run("run " + QuickSpec() + " --threads 0").exit_code, 2);
+  EXPECT_EQ(Run("run " + dir_ + "/missing.toml").exit_code, 2);
+  const Result r = Run("run " + QuickSpec() + " --set schedule.epoch=3 --out " + dir_ + "/x.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--set schedule.epoch=3"));
+  EXPECT_EQ(Run("inspect " + dir_ + "/missing.h5").exit_code, 2);
+}
+
+TEST_F(CliTest, KilledRunLeavesAReadablePartFileMarkedRunning) {
+  const std::string out = dir_ + "/killed.h5";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string spec = QuickSpec();
+    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--threads", "1", "--set",
+          "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until a few evaluations have been flushed, then kill without warning.
+  const std::string part = out + ".part";
+  size_t rows = 0;
+  for (int i = 0; i < 100 && rows < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!Exists(part)) continue;
+    try {
+      const engine::RunResults partial = engine::ReadResults(part);
+      if (!partial.trials.empty()) rows = partial.trials[0].eval_episode.size();
+    } catch (const std::exception&) {
+    }
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GE(rows, 3u) << "the run never flushed evaluations";
+  EXPECT_FALSE(Exists(out));
+  const engine::RunResults run = engine::ReadResults(part);
+  EXPECT_EQ(run.status, "running");
+  EXPECT_TRUE(run.opened_while_incomplete);
+  EXPECT_GE(run.trials[0].eval_episode.size(), rows);
+
+  // h5py, as an analysis script would open it.
+  if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "no h5py for /usr/bin/python3";
+  }
+  const std::string script =
+      Write("read.py",
+            "import sys, h5py\n"
+            "f = h5py.File(sys.argv[1], 'r', libver='latest', swmr=True)\n"
+            "print(f.attrs['status'], f['trials/random-lp/seed_0/eval/success'].shape[0])\n");
+  const std::string py_out = dir_ + "/py.txt";
+  ASSERT_EQ(
+      std::system(("/usr/bin/python3 " + script + " " + part + " > " + py_out + " 2>&1").c_str()),
+      0);
+  std::ifstream py(py_out);
+  std::string line;
+  std::getline(py, line);
+  EXPECT_THAT(line, HasSubstr("running"));
+}
+
+}  // namespace
+}  // namespace im3hrl
