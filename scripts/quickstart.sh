@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Command (1): install, build, run the default experiment, draw its figures.
+#   results/quick.h5 and results/quick/*.png
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+scripts/build.sh
+build/im3hrl run experiments/quick.toml --out results/quick.h5
+/usr/bin/python3 analysis/plot_results.py results/quick.h5 --out results/quick
+build/im3hrl inspect results/quick.h5
