@@ -275,6 +275,15 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
       const std::string index_prefix = "method[" + std::to_string(i) + "].";
       method.name = RequiredString(m, "name", index_prefix, m_location, diagnostics);
       const std::string prefix = method.name.empty() ? index_prefix : "method." + method.name + ".";
+      const bool valid_name = std::all_of(method.name.begin(), method.name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+';
+      });
+      if (!valid_name) {
+        diagnostics.Error(Where(*m.get("name")),
+                          prefix + "name = \"" + method.name +
+                              "\": may hold only letters, digits, '_', '-' and '+' (it names "
+                              "an HDF5 group)");
+      }
       if (!method.name.empty() && !names.insert(method.name).second) {
         diagnostics.Error(Where(*m.get("name")), "duplicate method name \"" + method.name + "\"");
       }

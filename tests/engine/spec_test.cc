@@ -137,6 +137,13 @@ TEST(Spec, DuplicateMethodNamesAreAnError) {
   EXPECT_THAT(message, HasSubstr("duplicate method name \"A\""));
 }
 
+TEST(Spec, MethodNamesMustBeUsableAsGroupNames) {
+  EXPECT_THAT(ParseError(Replace(kGoodSpec, "name = \"B\"", "name = \"B/C\"")),
+              HasSubstr("may hold only letters"));
+  EXPECT_EQ(Parse(Replace(kGoodSpec, "name = \"B\"", "name = \"HER+DDPG\"")).methods[1].name,
+            "HER+DDPG");
+}
+
 TEST(Spec, UnknownAlgorithmAndEnvSuggestNames) {
   EXPECT_THAT(ParseError(Replace(kGoodSpec, "algorithm = \"random\"\nselection",
                                  "algorithm = \"randon\"\nselection")),
