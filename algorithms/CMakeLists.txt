@@ -1,4 +1,7 @@
 add_library(algorithms
   module_selector.cc
-  random_agent.cc)
+  random_agent.cc
+  transition_batch.cc
+  episode_store.cc
+  module_replay.cc)
 target_link_libraries(algorithms PUBLIC engine)

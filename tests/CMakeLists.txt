@@ -29,7 +29,8 @@ add_dependencies(experiments_test im3hrl)
 im3hrl_test(algorithms_test
   SOURCES
     algorithms/module_selector_test.cc
-  LIBS algorithms)
+    algorithms/module_replay_test.cc
+  LIBS algorithms sim)
 
 im3hrl_test(sim_test
   SOURCES
