@@ -35,4 +35,5 @@ im3hrl_test(algorithms_test
 im3hrl_test(sim_test
   SOURCES
     sim/point_mass_env_test.cc
+    sim/modular_fetch_task_test.cc
   LIBS sim)
