@@ -81,6 +81,9 @@ RunResults ReadResults(const std::string& path) {
         t.wall_seconds = h5::ReadDoubleAttribute(g.get(), "wall_seconds");
         t.eval_episode = ReadInt64s(g.get(), "eval/episode");
         t.eval_success = ReadFloats(g.get(), "eval/success");
+        for (double v : h5::ReadAsDouble(g.get(), "eval/episodes")) {
+          t.eval_episodes.push_back(static_cast<int>(v));
+        }
         t.eval_success_achievable = ReadFloats(g.get(), "eval/success_achievable");
         t.curriculum_rows = static_cast<int64_t>(ReadInt64s(g.get(), "curriculum/episode").size());
         t.train_rows = static_cast<int64_t>(ReadInt64s(g.get(), "train/episode").size());

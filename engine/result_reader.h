@@ -20,6 +20,7 @@ struct TrialResults {
   std::vector<int> achievable;
   std::vector<int64_t> eval_episode;
   std::vector<float> eval_success;  // rows × modules
+  std::vector<int> eval_episodes;   // rows × modules
   std::vector<float> eval_success_achievable;
   int64_t curriculum_rows = 0;
   int64_t train_rows = 0;

@@ -138,6 +138,7 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
     d.eval_epoch = AppendableDataset(eval.get(), "epoch", ElementType::kInt32, 0);
     d.eval_env_steps = AppendableDataset(eval.get(), "env_steps", ElementType::kInt64, 0);
     d.eval_success = AppendableDataset(eval.get(), "success", ElementType::kFloat32, d.modules);
+    d.eval_episodes = AppendableDataset(eval.get(), "episodes", ElementType::kInt32, d.modules);
     d.eval_achievable =
         AppendableDataset(eval.get(), "success_achievable", ElementType::kFloat32, 0);
     h5::Hid curriculum = h5::CreateGroup(g, "curriculum");
@@ -162,12 +163,15 @@ ResultWriter::~ResultWriter() {
 
 void ResultWriter::AppendEvaluation(int trial, const EvaluationRow& row) {
   TrialDatasets& d = trials_.at(trial);
-  IM3HRL_DEMAND(static_cast<int>(row.success.size()) == d.modules, "evaluation row size");
+  IM3HRL_DEMAND(static_cast<int>(row.success.size()) == d.modules &&
+                    static_cast<int>(row.episodes.size()) == d.modules,
+                "evaluation row size");
   const int32_t epoch = row.epoch;
   d.eval_episode.Append(&row.episode);
   d.eval_epoch.Append(&epoch);
   d.eval_env_steps.Append(&row.env_steps);
   d.eval_success.Append(row.success.data());
+  d.eval_episodes.Append(row.episodes.data());
   d.eval_achievable.Append(&row.success_achievable);
 }
 

@@ -72,7 +72,8 @@ class ResultWriter {
  private:
   struct TrialDatasets {
     h5::Hid group;
-    h5::AppendableDataset eval_episode, eval_epoch, eval_env_steps, eval_success, eval_achievable;
+    h5::AppendableDataset eval_episode, eval_epoch, eval_env_steps, eval_success, eval_episodes,
+        eval_achievable;
     h5::AppendableDataset curriculum_episode, curriculum_c, curriculum_lp, curriculum_p;
     h5::AppendableDataset train_episode;
     std::vector<h5::AppendableDataset> train_metrics;

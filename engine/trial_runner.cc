@@ -15,7 +15,7 @@ EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& 
                        int64_t& eval_counter, Episode& scratch) {
   const EnvLayout& layout = env.layout();
   const int n = layout.num_modules();
-  std::vector<int> attempts(n, 0), successes(n, 0);
+  std::vector<int32_t> attempts(n, 0), successes(n, 0);
   for (int i = 0; i < schedule.eval_episodes; ++i) {
     const int64_t index = eval_counter++;
     int module;
@@ -35,6 +35,7 @@ EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& 
   row.episode = training_episode;
   row.env_steps = env_steps;
   row.success.resize(n);
+  row.episodes = attempts;
   double achievable_sum = 0.0;
   int achievable_count = 0;
   for (int m = 0; m < n; ++m) {

@@ -17,11 +17,12 @@
 namespace im3hrl::engine {
 
 struct EvaluationRow {
-  int epoch = -1;                // -1: before training
-  int64_t episode = 0;           // training episodes so far
-  int64_t env_steps = 0;         // training env steps so far
-  std::vector<float> success;    // per module (NaN if a module had no episode)
-  float success_achievable = 0;  // mean over achievable modules
+  int epoch = -1;                 // -1: before training
+  int64_t episode = 0;            // training episodes so far
+  int64_t env_steps = 0;          // training env steps so far
+  std::vector<float> success;     // per module (NaN if a module had no episode)
+  std::vector<int32_t> episodes;  // evaluation episodes per module
+  float success_achievable = 0;   // mean over achievable modules
 };
 
 class TrialObserver {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include "engine/build_info.h"
@@ -167,6 +168,61 @@ int InspectCommand(const std::string& path) {
     }
     std::cout << "  " << FormatRate(n ? t.eval_success_achievable.back() : NAN) << "\n";
     if (!t.error.empty()) std::cout << "    error: " << t.error << "\n";
+  }
+  return kExitOk;
+}
+
+int EvaluateCommand(const std::string& path) {
+  engine::RunResults run;
+  try {
+    run = engine::ReadResults(path);
+  } catch (const engine::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  }
+  struct Totals {
+    std::vector<double> success_sum;
+    std::vector<int> episodes, seeds;
+  };
+  std::vector<std::string> order;
+  std::map<std::string, Totals> totals;
+  char line[256];
+  for (const engine::TrialResults& t : run.trials) {
+    const size_t rows = t.eval_episode.size(), m_count = t.modules.size();
+    if (rows == 0) continue;
+    Totals& total = totals[t.method];
+    if (total.success_sum.empty()) {
+      order.push_back(t.method);
+      total.success_sum.assign(m_count, 0.0);
+      total.episodes.assign(m_count, 0);
+      total.seeds.assign(m_count, 0);
+    }
+    for (size_t m = 0; m < m_count; ++m) {
+      const float s = t.eval_success[(rows - 1) * m_count + m];
+      const int n = t.eval_episodes[(rows - 1) * m_count + m];
+      std::snprintf(line, sizeof(line), "EVAL %s success=%.4f episodes=%d trial=%s/seed_%lld",
+                    t.modules[m].c_str(), s, n, t.method.c_str(), static_cast<long long>(t.seed));
+      std::cout << line << "\n";
+      if (!std::isnan(s)) {
+        total.success_sum[m] += s;
+        total.episodes[m] += n;
+        ++total.seeds[m];
+      }
+    }
+  }
+  for (const std::string& method : order) {
+    const Totals& total = totals[method];
+    const engine::TrialResults* first = nullptr;
+    for (const auto& t : run.trials) {
+      if (t.method == method) first = &t;
+    }
+    for (size_t m = 0; m < total.success_sum.size(); ++m) {
+      std::snprintf(line, sizeof(line), "EVAL %s success=%.4f episodes=%d method=%s seeds=%d",
+                    first->modules[m].c_str(),
+                    total.seeds[m] ? total.success_sum[m] / total.seeds[m] : NAN, total.episodes[m],
+                    method.c_str(), total.seeds[m]);
+      std::cout << line << "\n";
+    }
   }
   return kExitOk;
 }

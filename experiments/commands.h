@@ -26,6 +26,10 @@ struct RunArgs {
 int RunCommand(const RunArgs& args);
 int ValidateCommand(const RunArgs& args, bool print_spec);
 int InspectCommand(const std::string& path);
+// `EVAL <module> success=<rate> episodes=<n> trial=<method>/seed_<k>` for the last evaluation of
+// every trial, then per method `EVAL <module> success=<mean over seeds> episodes=<total>
+// method=<method> seeds=<count>`.
+int EvaluateCommand(const std::string& path);
 int VersionCommand();
 
 }  // namespace im3hrl::experiments

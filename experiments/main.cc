@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
   CLI::App* inspect = app.add_subcommand("inspect", "summarise a result file");
   inspect->add_option("file", inspect_path, "result file (.h5 or .h5.part)")->required();
 
+  std::string evaluate_path;
+  CLI::App* evaluate =
+      app.add_subcommand("evaluate", "print EVAL lines for the last evaluation of each trial");
+  evaluate->add_option("file", evaluate_path, "result file (.h5 or .h5.part)")->required();
+
   app.add_subcommand("version", "print the build fingerprint");
 
   try {
@@ -55,5 +60,6 @@ int main(int argc, char** argv) {
   if (run->parsed()) return RunCommand(run_args);
   if (validate->parsed()) return ValidateCommand(run_args, print_spec);
   if (inspect->parsed()) return InspectCommand(inspect_path);
+  if (evaluate->parsed()) return EvaluateCommand(evaluate_path);
   return VersionCommand();
 }

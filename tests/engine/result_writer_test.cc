@@ -62,6 +62,7 @@ TEST_F(ResultWriterTest, CompleteRunIsRenamedAndReadsBack) {
         row.epoch = epoch;
         row.episode = (epoch + 1) * 100;
         row.success = {0.25f * (epoch + 1), 0.0f};
+        row.episodes = {4, 4};
         row.success_achievable = row.success[0];
         writer.AppendEvaluation(trial, row);
       }
@@ -108,6 +109,7 @@ TEST_F(ResultWriterTest, AbandonedRunSaysRunning) {
     ResultWriter writer(path_, MakeProvenance(), Layouts());
     EvaluationRow row;
     row.success = {0.5f, 0.0f};
+    row.episodes = {2, 2};
     writer.AppendEvaluation(0, row);
     writer.Flush();
   }  // destroyed without Finish, as when an exception escapes the run

@@ -150,6 +150,12 @@ TEST_F(CliTest, ResultFileFollowsTheSchema) {
   EXPECT_EQ(inspect.exit_code, 0);
   EXPECT_THAT(inspect.output, HasSubstr("status complete"));
   EXPECT_THAT(inspect.output, HasSubstr("seed_4"));
+  const Result evaluate = Run("evaluate " + out);
+  EXPECT_EQ(evaluate.exit_code, 0);
+  // quick.toml: 60 balanced evaluation episodes over 3 modules.
+  EXPECT_THAT(evaluate.output,
+              HasSubstr("EVAL distractor1 success=0.0000 episodes=20 trial=random-lp/seed_4"));
+  EXPECT_THAT(evaluate.output, HasSubstr("method=random-lp seeds=1"));
 }
 
 struct BadSpecCase {
