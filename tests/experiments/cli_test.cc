@@ -201,6 +201,32 @@ TEST_F(CliTest, BadCommandLineValuesExitTwo) {
   EXPECT_EQ(Run("inspect " + dir_ + "/missing.h5").exit_code, 2);
 }
 
+TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
+  const std::string out = dir_ + "/interrupted.h5";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string spec = QuickSpec();
+    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--set",
+          "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 100 && !Exists(out + ".part"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_FALSE(Exists(out));
+  const engine::RunResults run = engine::ReadResults(out + ".part");
+  EXPECT_EQ(run.status, "failed");
+  EXPECT_THAT(run.error, HasSubstr("interrupted"));
+  EXPECT_FALSE(run.opened_while_incomplete);  // closed properly
+}
+
 TEST_F(CliTest, KilledRunLeavesAReadablePartFileMarkedRunning) {
   const std::string out = dir_ + "/killed.h5";
   const pid_t pid = fork();
