@@ -1,4 +1,11 @@
 add_library(algorithms
   module_selector.cc
-  random_agent.cc)
+  random_agent.cc
+  ddpg.cc
+  nn/activation.cc
+  nn/adam.cc
+  nn/gaussian_ensemble.cc
+  nn/gemm.cc
+  nn/mlp.cc
+  nn/normalizer.cc)
 target_link_libraries(algorithms PUBLIC engine)

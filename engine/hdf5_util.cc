@@ -208,6 +208,60 @@ std::vector<std::string> ReadStrings(hid_t parent, const std::string& name) {
   return values;
 }
 
+namespace {
+
+void WriteVector(hid_t parent, const std::string& name, hid_t file_type, hid_t memory_type,
+                 const void* data, size_t n) {
+  const hsize_t size = n;
+  Hid space(H5Screate_simple(1, &size, nullptr), H5Sclose);
+  Hid dataset(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                         H5P_DEFAULT),
+              H5Dclose);
+  Check(dataset.get(), "create dataset " + name);
+  if (n > 0) {
+    Check(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+          "write dataset " + name);
+  }
+}
+
+template <typename T>
+std::vector<T> ReadVector(hid_t parent, const std::string& name, hid_t memory_type) {
+  Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+  Check(dataset.get(), "open dataset " + name);
+  Hid type(H5Dget_type(dataset.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_FLOAT || H5Tget_size(type.get()) != sizeof(T)) {
+    throw std::runtime_error("HDF5 dataset " + name + " is not " +
+                             (sizeof(T) == 4 ? "float32" : "float64"));
+  }
+  Hid space(H5Dget_space(dataset.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  Check(n, "size of " + name);
+  std::vector<T> values(static_cast<size_t>(n));
+  if (n > 0) {
+    Check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          "read dataset " + name);
+  }
+  return values;
+}
+
+}  // namespace
+
+void WriteFloats(hid_t parent, const std::string& name, const float* data, size_t n) {
+  WriteVector(parent, name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, data, n);
+}
+
+void WriteDoubles(hid_t parent, const std::string& name, const double* data, size_t n) {
+  WriteVector(parent, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, n);
+}
+
+std::vector<float> ReadFloats(hid_t parent, const std::string& name) {
+  return ReadVector<float>(parent, name, H5T_NATIVE_FLOAT);
+}
+
+std::vector<double> ReadDoubles(hid_t parent, const std::string& name) {
+  return ReadVector<double>(parent, name, H5T_NATIVE_DOUBLE);
+}
+
 AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, ElementType type,
                                      int cols)
     : type_(type), cols_(cols), name_(name) {

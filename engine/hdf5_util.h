@@ -52,6 +52,12 @@ double ReadDoubleAttribute(hid_t object, const std::string& name);
 void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::string>& values);
 void WriteInts(hid_t parent, const std::string& name, const std::vector<int32_t>& values);
 std::vector<std::string> ReadStrings(hid_t parent, const std::string& name);
+// 1-D float32/float64 datasets (network parameters, optimiser and normaliser state), read back
+// bit for bit; ReadFloats/ReadDoubles throw if the stored type is of another class or size.
+void WriteFloats(hid_t parent, const std::string& name, const float* data, size_t n);
+void WriteDoubles(hid_t parent, const std::string& name, const double* data, size_t n);
+std::vector<float> ReadFloats(hid_t parent, const std::string& name);
+std::vector<double> ReadDoubles(hid_t parent, const std::string& name);
 
 enum class ElementType { kFloat32, kInt64, kInt32 };
 

@@ -1,0 +1,103 @@
+#include "algorithms/nn/gemm.h"
+
+#include "engine/check.h"
+
+// The direct kernel call below is written against Eigen 3.4's internal interface; any other
+// version uses the public API (correct, but it allocates packing buffers per product, which the
+// allocation test reports).
+#if EIGEN_WORLD_VERSION == 3 && EIGEN_MAJOR_VERSION == 4
+#define IM3HRL_NN_DIRECT_GEMM 1
+#else
+#define IM3HRL_NN_DIRECT_GEMM 0
+#endif
+
+namespace im3hrl::nn {
+namespace {
+
+using Eigen::Index;
+using ConstMap = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+
+// c += op(a)·op(b) through Eigen's expression API.
+void AddProductPublic(const ConstMap& a, Op op_a, const ConstMap& b, Op op_b,
+                      Eigen::Ref<Eigen::MatrixXf> c) {
+  if (op_a == Op::kNone && op_b == Op::kNone) c.noalias() += a * b;
+  if (op_a == Op::kNone && op_b == Op::kTranspose) c.noalias() += a * b.transpose();
+  if (op_a == Op::kTranspose && op_b == Op::kNone) c.noalias() += a.transpose() * b;
+  if (op_a == Op::kTranspose && op_b == Op::kTranspose) {
+    c.noalias() += a.transpose() * b.transpose();
+  }
+}
+
+#if IM3HRL_NN_DIRECT_GEMM
+// Eigen's cache blocking for an (m × n × k) product, pointing at buffers we own.
+class Blocking : public Eigen::internal::level3_blocking<float, float> {
+ public:
+  Blocking(Index m, Index n, Index k, Eigen::VectorXf& pack_a, Eigen::VectorXf& pack_b) {
+    this->m_mc = m;
+    this->m_nc = n;
+    this->m_kc = k;
+    Eigen::internal::computeProductBlockingSizes<float, float, 1, Index>(this->m_kc, this->m_mc,
+                                                                         this->m_nc, 1);
+    const Index size_a = this->m_kc * this->m_mc;
+    const Index size_b = this->m_kc * this->m_nc;
+    if (pack_a.size() < size_a) pack_a.resize(size_a);
+    if (pack_b.size() < size_b) pack_b.resize(size_b);
+    this->m_blockA = pack_a.data();
+    this->m_blockB = pack_b.data();
+  }
+};
+
+template <int kOrderA, int kOrderB>
+void RunKernel(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
+               float* c, Index ldc, Eigen::VectorXf& pack_a, Eigen::VectorXf& pack_b) {
+  Blocking blocking(m, n, k, pack_a, pack_b);
+  Eigen::internal::general_matrix_matrix_product<Index, float, kOrderA, false, float, kOrderB,
+                                                 false, Eigen::ColMajor, 1>::run(m, n, k, a, lda, b,
+                                                                                 ldb, c, 1, ldc,
+                                                                                 1.0f, blocking,
+                                                                                 nullptr);
+}
+#endif
+
+}  // namespace
+
+void GemmWorkspace::AddProduct(const Eigen::Ref<const Eigen::MatrixXf>& a, Op op_a,
+                               const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
+                               Eigen::Ref<Eigen::MatrixXf> c) {
+  const Index m = op_a == Op::kNone ? a.rows() : a.cols();
+  const Index k = op_a == Op::kNone ? a.cols() : a.rows();
+  const Index k_b = op_b == Op::kNone ? b.rows() : b.cols();
+  const Index n = op_b == Op::kNone ? b.cols() : b.rows();
+  IM3HRL_DEMAND(k == k_b && c.rows() == m && c.cols() == n,
+                "GEMM shapes: op(a) " << m << "x" << k << ", op(b) " << k_b << "x" << n << ", c "
+                                      << c.rows() << "x" << c.cols());
+  if (m == 0 || n == 0 || k == 0) return;
+  const ConstMap a_map(a.data(), a.rows(), a.cols(), Eigen::OuterStride<>(a.outerStride()));
+  const ConstMap b_map(b.data(), b.rows(), b.cols(), Eigen::OuterStride<>(b.outerStride()));
+#if IM3HRL_NN_DIRECT_GEMM
+  if (m > 1 && n > 1) {
+    // A column-major operand used transposed is a row-major operand with the same stride.
+    constexpr int kCol = Eigen::ColMajor;
+    constexpr int kRow = Eigen::RowMajor;
+    const float* pa = a.data();
+    const float* pb = b.data();
+    const Index lda = a.outerStride();
+    const Index ldb = b.outerStride();
+    float* pc = c.data();
+    const Index ldc = c.outerStride();
+    if (op_a == Op::kNone && op_b == Op::kNone) {
+      RunKernel<kCol, kCol>(m, n, k, pa, lda, pb, ldb, pc, ldc, pack_a_, pack_b_);
+    } else if (op_a == Op::kNone) {
+      RunKernel<kCol, kRow>(m, n, k, pa, lda, pb, ldb, pc, ldc, pack_a_, pack_b_);
+    } else if (op_b == Op::kNone) {
+      RunKernel<kRow, kCol>(m, n, k, pa, lda, pb, ldb, pc, ldc, pack_a_, pack_b_);
+    } else {
+      RunKernel<kRow, kRow>(m, n, k, pa, lda, pb, ldb, pc, ldc, pack_a_, pack_b_);
+    }
+    return;
+  }
+#endif
+  AddProductPublic(a_map, op_a, b_map, op_b, c);
+}
+
+}  // namespace im3hrl::nn

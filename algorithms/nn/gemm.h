@@ -1,0 +1,32 @@
+// algorithms/nn/gemm.h — C += op(A)·op(B) on Eigen's own GEMM kernel, allocation-free.
+// Eigen's public product API heap-allocates its packing buffers (≈ 256 KiB at our sizes, above
+// EIGEN_STACK_ALLOCATION_LIMIT) on every product. GemmWorkspace owns those buffers and calls the
+// same kernel (Eigen 3.4's internal general_matrix_matrix_product) with them, so a product
+// allocates only the first time a size is seen. The arithmetic is the one `noalias() +=` uses,
+// hence the same bits. Single-threaded; one workspace per owner (not shared between threads).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace im3hrl::nn {
+
+enum class Op { kNone, kTranspose };
+
+class GemmWorkspace {
+ public:
+  // c += op(a) · op(b). All operands are column-major blocks with unit inner stride (any outer
+  // stride); shapes must agree (checked). Products with a single row or column use Eigen's
+  // GEMV path, which needs no packing buffer.
+  void AddProduct(const Eigen::Ref<const Eigen::MatrixXf>& a, Op op_a,
+                  const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
+                  Eigen::Ref<Eigen::MatrixXf> c);
+
+  // Bytes held by the packing buffers (for tests and diagnostics).
+  Eigen::Index buffer_floats() const { return pack_a_.size() + pack_b_.size(); }
+
+ private:
+  Eigen::VectorXf pack_a_;
+  Eigen::VectorXf pack_b_;
+};
+
+}  // namespace im3hrl::nn
