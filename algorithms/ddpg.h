@@ -116,6 +116,8 @@ class Ddpg {
   nn::Mlp& critic() { return critic_; }
   nn::Mlp& target_actor() { return target_actor_; }
   nn::Mlp& target_critic() { return target_critic_; }
+  const nn::Adam& actor_adam() const { return actor_adam_; }
+  const nn::Adam& critic_adam() const { return critic_adam_; }
   nn::RunningNormalizer& obs_normalizer() { return obs_norm_; }
   nn::RunningNormalizer& goal_normalizer() { return goal_norm_; }
 

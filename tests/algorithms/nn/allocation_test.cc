@@ -1,0 +1,170 @@
+// Steady-state allocation test (its own binary): this file replaces malloc and friends with
+// counting forwarders to glibc, so every heap allocation — operator new, std::vector, and Eigen's
+// aligned_malloc, which calls std::malloc directly — is seen. After one warm-up call at a given
+// batch size, the network, optimiser, ensemble and DDPG hot paths must allocate nothing.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+
+#include "algorithms/ddpg.h"
+#include "algorithms/nn/adam.h"
+#include "algorithms/nn/gaussian_ensemble.h"
+#include "algorithms/nn/mlp.h"
+#include "algorithms/nn/normalizer.h"
+#include "engine/rng.h"
+
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t count, size_t size);
+void* __libc_realloc(void* pointer, size_t size);
+void* __libc_memalign(size_t alignment, size_t size);
+}
+
+namespace {
+std::atomic<long> allocations{0};
+}
+
+extern "C" {
+void* malloc(size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(size_t count, size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, size);
+}
+void* realloc(void* pointer, size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(pointer, size);
+}
+void* memalign(size_t alignment, size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(size_t alignment, size_t size) { return memalign(alignment, size); }
+int posix_memalign(void** out, size_t alignment, size_t size) {
+  *out = memalign(alignment, size);
+  return *out != nullptr ? 0 : ENOMEM;
+}
+}
+
+namespace im3hrl::nn {
+namespace {
+
+// Heap allocations made while running f.
+template <typename F>
+long CountAllocations(F&& f) {
+  const long before = allocations.load();
+  f();
+  return allocations.load() - before;
+}
+
+Eigen::MatrixXf Uniform(int rows, int cols, engine::Rng& rng) {
+  Eigen::MatrixXf m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
+  return m;
+}
+
+// The counter works: Eigen's public GEMM allocates its packing buffers, an Eigen temporary and a
+// std::vector allocate.
+TEST(AllocationTest, CounterSeesEigenAndStandardLibraryAllocations) {
+  engine::Rng rng(1, "allocation_counter");
+  const Eigen::MatrixXf a = Uniform(256, 256, rng), b = Uniform(256, 256, rng);
+  Eigen::MatrixXf c(256, 256);
+  EXPECT_GT(CountAllocations([&] { c.noalias() = a * b; }), 0);
+  EXPECT_GT(CountAllocations([&] { std::vector<int> v(10); }), 0);
+}
+
+TEST(AllocationTest, MlpForwardBackwardAndActingAllocateNothingInSteadyState) {
+  engine::Rng rng(2, "allocation_mlp");
+  Mlp mlp({{96, 256, 256, 256, 4}, Activation::kRelu, Activation::kTanh});
+  mlp.InitGlorotUniform(rng);
+  Mlp swish({{10, 32, 32, 6}, Activation::kSwish, Activation::kLinear});
+  swish.InitGlorotUniform(rng);
+  Adam adam(mlp.num_params(), AdamConfig{});
+  Eigen::VectorXf target = mlp.params();
+  const Eigen::MatrixXf x = Uniform(96, 256, rng), g = Uniform(4, 256, rng);
+  const Eigen::MatrixXf xs = Uniform(10, 256, rng), gs = Uniform(6, 256, rng);
+  float action[4];
+  auto work = [&] {
+    mlp.Forward(x);
+    mlp.ZeroGradients();
+    mlp.Backward(g);
+    mlp.BackwardWithInputGrad(g);
+    mlp.InputGradient(g, 90, 4);
+    mlp.Forward(x.leftCols(100));  // a smaller batch reuses the workspace
+    mlp.Backward(g.leftCols(100));
+    mlp.ForwardOne(x.col(0).data(), action);
+    swish.Forward(xs);
+    swish.Backward(gs);
+    adam.Step(mlp.params(), mlp.grads());
+    PolyakUpdate(target, mlp.params(), 0.95);
+    AddGradient(target, mlp.grads());
+  };
+  work();  // warm-up: workspaces and packing buffers are sized here
+  EXPECT_EQ(CountAllocations([&] {
+              for (int i = 0; i < 3; ++i) work();
+            }),
+            0);
+}
+
+TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {
+  engine::Rng rng(3, "allocation_ensemble");
+  GaussianEnsembleConfig config;
+  config.members = 3;
+  config.hidden_units = {64, 64};
+  config.weight_decay = {1e-4, 1e-4, 1e-4};
+  GaussianEnsemble ensemble(config, 6, 2, rng);
+  TransitionSet data{Uniform(6, 300, rng), Uniform(2, 300, rng), Uniform(6, 300, rng)};
+  ensemble.FitInputScaler(data.state, data.action);
+  std::vector<int> members(300);
+  for (int j = 0; j < 300; ++j) members[j] = j % 3;
+  Eigen::MatrixXf next(6, 300), mean(6, 300), logvar(6, 300);
+  engine::Rng noise(4, "allocation_noise");
+  auto work = [&] {
+    ensemble.TrainStep(1, data.state.leftCols(64), data.action.leftCols(64),
+                       data.next_state.leftCols(64));
+    ensemble.PredictNextState(members, data.state, data.action, PredictMode::kSample, &noise, next);
+    ensemble.PredictDelta(2, data.state, data.action, mean, logvar);
+    ensemble.HoldoutMse(0, data);
+  };
+  work();
+  EXPECT_EQ(CountAllocations([&] {
+              for (int i = 0; i < 3; ++i) work();
+            }),
+            0);
+}
+
+TEST(AllocationTest, DdpgUpdateActAndNormalizersAllocateNothingInSteadyState) {
+  using algorithms::Ddpg;
+  using algorithms::DdpgBatch;
+  using algorithms::DdpgDims;
+  engine::Rng rng(5, "allocation_ddpg");
+  const DdpgDims dims{64, 8, 24, 4};
+  Ddpg ddpg(algorithms::DdpgConfig{}, dims, rng);
+  DdpgBatch batch;
+  batch.Resize(dims, 256);
+  batch.o = Uniform(64, 256, rng);
+  batch.o2 = Uniform(64, 256, rng);
+  batch.g = Uniform(24, 256, rng);
+  batch.descriptor.setZero();
+  batch.u = Uniform(4, 256, rng);
+  batch.r.setConstant(-1.0f);
+  float action[4];
+  auto work = [&] {
+    ddpg.UpdateNormalizers(batch.o.leftCols(20), batch.g.leftCols(20));
+    ddpg.Update(batch, 2);
+    ddpg.UpdateTargets();
+    ddpg.Act(batch.o.col(3).data(), batch.descriptor.col(3).data(), batch.g.col(3).data(), action);
+  };
+  work();
+  EXPECT_EQ(CountAllocations([&] {
+              for (int i = 0; i < 2; ++i) work();
+            }),
+            0);
+}
+
+}  // namespace
+}  // namespace im3hrl::nn
