@@ -3,5 +3,12 @@ add_library(algorithms
   random_agent.cc
   transition_batch.cc
   episode_store.cc
-  module_replay.cc)
+  module_replay.cc
+  ddpg.cc
+  nn/activation.cc
+  nn/adam.cc
+  nn/gaussian_ensemble.cc
+  nn/gemm.cc
+  nn/mlp.cc
+  nn/normalizer.cc)
 target_link_libraries(algorithms PUBLIC engine)

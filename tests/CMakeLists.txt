@@ -30,7 +30,20 @@ im3hrl_test(algorithms_test
   SOURCES
     algorithms/module_selector_test.cc
     algorithms/module_replay_test.cc
+    algorithms/ddpg_test.cc
+    algorithms/nn/mlp_test.cc
+    algorithms/nn/mlp_fit_test.cc
+    algorithms/nn/adam_test.cc
+    algorithms/nn/normalizer_test.cc
+    algorithms/nn/gaussian_ensemble_test.cc
+    algorithms/nn/serialization_test.cc
   LIBS algorithms sim)
+
+# Its own binary: it replaces malloc to count allocations, which must not affect other tests.
+im3hrl_test(algorithms_allocation_test
+  SOURCES
+    algorithms/nn/allocation_test.cc
+  LIBS algorithms)
 
 im3hrl_test(sim_test
   SOURCES
