@@ -5,6 +5,7 @@ add_library(algorithms
   episode_store.cc
   module_replay.cc
   ddpg.cc
+  curious_agent.cc
   nn/activation.cc
   nn/adam.cc
   nn/gaussian_ensemble.cc

@@ -121,7 +121,7 @@ void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, 
   const int target = relabel ? module : store_.module(slot);
   const engine::ModuleInfo& info = layout_.modules[target];
   const int goal_offset = layout_.goal_offset(target);
-  auto goal = batch.goal.col(column);
+  auto goal = batch.data.g.col(column);
   goal.setZero();
   if (relabel) {
     env_.AchievedGoal(store_.obs(slot, t_future), ag_scratch_.data());
@@ -130,17 +130,18 @@ void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, 
     const float* stored = store_.goal_slot(slot, t);
     for (int d = 0; d < info.goal_dim; ++d) goal(goal_offset + d) = stored[d];
   }
-  batch.obs.col(column) = Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t), layout_.obs_dim);
-  batch.next_obs.col(column) =
+  batch.data.o.col(column) =
+      Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t), layout_.obs_dim);
+  batch.data.o2.col(column) =
       Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t + 1), layout_.obs_dim);
-  batch.actions.col(column) =
+  batch.data.u.col(column) =
       Eigen::Map<const Eigen::VectorXf>(store_.action(slot, t), layout_.action_dim);
-  if (batch.descriptor.rows() > 0) {
-    batch.descriptor.col(column).setZero();
-    batch.descriptor(target, column) = 1.0f;
+  if (batch.data.descriptor.rows() > 0) {
+    batch.data.descriptor.col(column).setZero();
+    batch.data.descriptor(target, column) = 1.0f;
   }
   env_.AchievedGoal(store_.obs(slot, t + 1), ag_scratch_.data());
-  batch.rewards(column) = env_.Reward(target, ag_scratch_.data(), goal.data() + goal_offset);
+  batch.data.r(0, column) = env_.Reward(target, ag_scratch_.data(), goal.data() + goal_offset);
   batch.module[column] = target;
   batch.slot[column] = slot;
   batch.step[column] = t;

@@ -1,25 +1,22 @@
-// algorithms/transition_batch.h — a minibatch of transitions as the learners consume it.
-// Matrices are (features × batch), column-major: column i is transition i. The goal is the
-// modular goal vector (zeros outside the slot of `module[i]`), `descriptor` its one-hot module.
+// algorithms/transition_batch.h — a minibatch of replayed transitions with their provenance.
+// `data` is what the DDPG learner consumes ((features × batch) matrices, one transition per
+// column, goal = the modular goal vector, descriptor = one-hot module); the provenance (module
+// trained, episode store slot, step) serves diagnostics and model-based relabeling.
 #pragma once
 
-#include <Eigen/Core>
 #include <vector>
+
+#include "algorithms/ddpg.h"
 
 namespace im3hrl::algorithms {
 
 struct TransitionBatch {
-  Eigen::MatrixXf obs;         // o_t
-  Eigen::MatrixXf next_obs;    // o_{t+1}
-  Eigen::MatrixXf goal;        // g (modular vector)
-  Eigen::MatrixXf descriptor;  // one-hot module (N rows; 0 rows for flat agents)
-  Eigen::MatrixXf actions;     // u_t
-  Eigen::RowVectorXf rewards;  // r(ag_{t+1}, g) in {-1, 0}
-  std::vector<int> module;     // the module each transition trains
-  std::vector<int> slot;       // episode store slot and step, for model-based relabeling
-  std::vector<int> step;
+  DdpgBatch data;
+  std::vector<int> module;  // the module each transition trains
+  std::vector<int> slot;    // episode store slot
+  std::vector<int> step;    // t of (o_t, u_t, o_{t+1})
 
-  int size() const { return static_cast<int>(rewards.size()); }
+  int size() const { return data.size(); }
   void Resize(int obs_dim, int goal_dim, int descriptor_dim, int action_dim, int batch);
 };
 

@@ -1,5 +1,6 @@
 #include "experiments/registry.h"
 
+#include "algorithms/curious_agent.h"
 #include "algorithms/random_agent.h"
 #include "sim/point_mass_env.h"
 
@@ -19,6 +20,18 @@ engine::Registry BuildRegistry() {
       [](const algorithms::RandomAgentConfig&) {
         return std::vector<std::string>{"stored_episodes"};
       });
+  registry.AddAlgorithm<algorithms::CuriousConfig>(
+      "curious",
+      [](const algorithms::CuriousConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::CuriousAgent>(config, context);
+      },
+      [](const algorithms::CuriousConfig&) { return algorithms::CuriousAgent::MetricNames(); });
+  registry.AddAlgorithm<algorithms::MuvfaConfig>(
+      "m_uvfa",
+      [](const algorithms::MuvfaConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::CuriousAgent>(config, context);
+      },
+      [](const algorithms::MuvfaConfig&) { return algorithms::CuriousAgent::MetricNames(); });
   return registry;
 }
 

@@ -31,6 +31,7 @@ im3hrl_test(algorithms_test
     algorithms/module_selector_test.cc
     algorithms/module_replay_test.cc
     algorithms/ddpg_test.cc
+    algorithms/curious_agent_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc

@@ -104,12 +104,12 @@ TEST_F(ModuleReplayTest, RelabelsWithFutureGoalsOfTheSampledModuleAndRecomputesR
     const engine::Episode& e = episodes[replay.store().episode_index(slot)];
     // One-hot descriptor, and a goal vector that is zero outside the module's slot.
     for (int k = 0; k < layout.num_modules(); ++k) {
-      EXPECT_EQ(batch.descriptor(k, i), k == m ? 1.0f : 0.0f);
+      EXPECT_EQ(batch.data.descriptor(k, i), k == m ? 1.0f : 0.0f);
       if (k != m) {
-        for (int d = 0; d < 2; ++d) EXPECT_EQ(batch.goal(layout.goal_offset(k) + d, i), 0.0f);
+        for (int d = 0; d < 2; ++d) EXPECT_EQ(batch.data.g(layout.goal_offset(k) + d, i), 0.0f);
       }
     }
-    const float* g = batch.goal.col(i).data() + layout.goal_offset(m);
+    const float* g = batch.data.g.col(i).data() + layout.goal_offset(m);
     if (m == e.module && g[0] == e.goal[t * layout.goal_dim() + layout.goal_offset(m)]) {
       ++kept;  // the episode's own goal (the 20 % that are not relabeled, or a coincidence)
     } else {
@@ -122,11 +122,11 @@ TEST_F(ModuleReplayTest, RelabelsWithFutureGoalsOfTheSampledModuleAndRecomputesR
       EXPECT_TRUE(found) << "transition " << i;
       ++relabeled;
     }
-    EXPECT_EQ(batch.obs.col(i),
+    EXPECT_EQ(batch.data.o.col(i),
               Eigen::Map<const Eigen::VectorXf>(e.obs.data() + t * layout.obs_dim, layout.obs_dim));
     env_.AchievedGoal(e.obs.data() + (t + 1) * layout.obs_dim, ag.data());
-    EXPECT_EQ(batch.rewards(i), env_.Reward(m, ag.data(), g));
-    successes += batch.rewards(i) == 0.0f;
+    EXPECT_EQ(batch.data.r(0, i), env_.Reward(m, ag.data(), g));
+    successes += batch.data.r(0, i) == 0.0f;
   }
   EXPECT_NEAR(relabeled / 2000.0, 0.8, 0.04);
   EXPECT_GT(successes, 50);  // future goals include t+1, whose reward is 0

@@ -1,0 +1,134 @@
+#include "algorithms/curious_agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/check.h"
+
+namespace im3hrl::algorithms {
+
+using engine::Require;
+
+void CuriousConfig::Validate() const {
+  selector.Validate();
+  replay.Validate();
+  ddpg.Validate();
+  Require(replay_modules == "lp" || replay_modules == "clp" || replay_modules == "uniform",
+          "replay_modules", replay_modules, "must be \"lp\", \"clp\" or \"uniform\"");
+  Require(noise_eps >= 0, "noise_eps", noise_eps, "must be >= 0");
+  Require(random_eps >= 0 && random_eps <= 1, "random_eps", random_eps, "must be in [0, 1]");
+  Require(normalizer_samples >= 0, "normalizer_samples", normalizer_samples, "must be >= 0");
+}
+
+std::vector<std::string> CuriousAgent::MetricNames() {
+  return {"critic_loss", "actor_loss", "q_mean", "target_mean", "replay_episodes"};
+}
+
+CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context)
+    : config_(config),
+      layout_(context.env.layout()),
+      schedule_(context.schedule),
+      seed_(context.seed),
+      init_rng_(context.seed, "agent.init"),
+      ddpg_(
+          config.ddpg,
+          DdpgDims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(), layout_.action_dim},
+          init_rng_),
+      replay_(context.env, config.replay),
+      selector_(config.selector, layout_.num_modules()),
+      descriptor_(layout_.num_modules(), 0.0f) {}
+
+void CuriousAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
+                       engine::Rng& rng, float* action) {
+  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
+  descriptor_[module] = 1.0f;
+  ddpg_.Act(obs, descriptor_.data(), goal, action);
+  if (mode == engine::ActMode::kExploit) return;
+  // Reference get_actions: u + N(0, (noise_eps·max_u)²), clipped; then with probability
+  // random_eps a uniform random action. The same draws every step keep the stream aligned.
+  const double max_u = config_.ddpg.max_u;
+  for (int i = 0; i < layout_.action_dim; ++i) {
+    const double noisy = action[i] + rng.Normal(0.0, config_.noise_eps * max_u);
+    action[i] = static_cast<float>(std::clamp(noisy, -max_u, max_u));
+  }
+  const bool random_action = rng.Bernoulli(config_.random_eps);
+  for (int i = 0; i < layout_.action_dim; ++i) {
+    const double u = rng.Uniform(-max_u, max_u);
+    if (random_action) action[i] = static_cast<float>(u);
+  }
+}
+
+void CuriousAgent::Store(const engine::Episode& episode) {
+  engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
+  if (replay_.Store(episode, rng) > 0) new_slots_.push_back(replay_.last_slot());
+}
+
+void CuriousAgent::EndRolloutCall() {
+  selector_.Update();
+  // Normaliser statistics from HER-sampled transitions of the new episodes, with relabeled
+  // goals (reference store_episode); `normalizer_samples` per worker.
+  const int n = config_.normalizer_samples * schedule_.workers;
+  if (!new_slots_.empty() && n > 0) {
+    normalizer_batch_.Resize(layout_.obs_dim, layout_.goal_dim(), layout_.num_modules(),
+                             layout_.action_dim, n);
+    engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
+    for (int i = 0; i < n; ++i) {
+      const int slot = new_slots_[rng.UniformInt(new_slots_.size())];
+      replay_.SampleFromEpisode(slot, rng, normalizer_batch_, i);
+    }
+    ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
+  }
+  new_slots_.clear();
+  ++rollout_calls_;
+}
+
+std::vector<double> CuriousAgent::ReplayWeights() const {
+  const int n = layout_.num_modules();
+  if (config_.replay_modules == "uniform") return std::vector<double>(n, 0.0);
+  const std::vector<double> lp = selector_.LearningProgress();
+  const std::vector<double> c = selector_.Competence();
+  std::vector<double> weights(n);
+  for (int m = 0; m < n; ++m) {
+    weights[m] = std::abs(lp[m]) * (config_.replay_modules == "clp" ? 1.0 - c[m] : 1.0);
+  }
+  return weights;
+}
+
+void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double critic = 0, actor = 0, q = 0, target = 0;
+  int steps = 0;
+  const std::vector<double> proportions =
+      replay_.Proportions(ReplayWeights(), config_.selector.epsilon);
+  const bool has_data =
+      std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; });
+  if (has_data) {
+    for (int u = 0; u < schedule_.updates; ++u) {
+      engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
+      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
+      const DdpgUpdateStats stats = ddpg_.Update(batch_.data, schedule_.workers);
+      critic += stats.critic_loss;
+      actor += stats.actor_loss;
+      q += stats.q_mean;
+      target += stats.target_mean;
+      ++steps;
+    }
+    ddpg_.UpdateTargets();  // once per cycle, as the reference
+  }
+  auto mean = [&](double sum) { return static_cast<float>(steps ? sum / steps : nan); };
+  metrics = {mean(critic), mean(actor), mean(q), mean(target),
+             static_cast<float>(replay_.store().live_episodes())};
+}
+
+engine::CurriculumState CuriousAgent::Curriculum() const {
+  engine::CurriculumState state;
+  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
+  for (double lp : selector_.LearningProgress()) {
+    state.learning_progress.push_back(static_cast<float>(lp));
+  }
+  for (double p : selector_.probabilities()) state.probability.push_back(static_cast<float>(p));
+  return state;
+}
+
+}  // namespace im3hrl::algorithms

@@ -1,0 +1,90 @@
+// algorithms/curious_agent.h — CURIOUS (M-UVFA + learning-progress curriculum) and M-UVFA.
+// One modular UVFA policy (DDPG on [o, one-hot module, modular goal]) learns every module.
+// Module selection follows learning progress measured on noise-free self-evaluation rollouts
+// (p_LP, eq. 9; or p_CLP, eq. 10), and replay samples each module's buffer in proportion to the
+// same progress signal, substituting the module (cross-module learning) on HER-relabeled
+// transitions (reference §7–§10). "m_uvfa" is the same learner with uniform selection and
+// replay. One cycle: `updates` DDPG steps on workers × batch_size transitions, gradients summed
+// over workers, then one Polyak target update.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "algorithms/ddpg.h"
+#include "algorithms/module_replay.h"
+#include "algorithms/module_selector.h"
+#include "engine/agent.h"
+#include "engine/registry.h"
+
+namespace im3hrl::algorithms {
+
+struct CuriousConfig {
+  ModuleSelectorConfig selector;      // selection ("lp", "clp", "random"), epsilon, window
+  std::string replay_modules = "lp";  // module proportions in replay: "lp", "clp" or "uniform"
+  ReplayConfig replay;
+  double noise_eps = 0.2;        // Gaussian action noise std (× max_u)
+  double random_eps = 0.3;       // probability of a uniformly random action
+  int normalizer_samples = 100;  // HER-sampled transitions per worker and rollout call
+  DdpgConfig ddpg;
+
+  template <typename V>
+  void Visit(V& v) {
+    selector.Visit(v);
+    v("replay_modules", replay_modules);
+    replay.Visit(v);
+    v("noise_eps", noise_eps);
+    v("random_eps", random_eps);
+    v("normalizer_samples", normalizer_samples);
+    v("ddpg", ddpg);
+  }
+  void Validate() const;
+};
+
+// The same learner with uniform module selection and uniform replay proportions.
+struct MuvfaConfig : CuriousConfig {
+  MuvfaConfig() {
+    selector.selection = "random";
+    replay_modules = "uniform";
+  }
+};
+
+class CuriousAgent : public engine::Agent {
+ public:
+  CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context);
+
+  int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
+  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
+           float* action) override;
+  void RecordSelfEvaluation(int module, bool success) override {
+    selector_.Record(module, success);
+  }
+  void Store(const engine::Episode& episode) override;
+  void EndRolloutCall() override;
+  void TrainCycle(std::vector<float>& metrics) override;
+  engine::CurriculumState Curriculum() const override;
+  std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
+  static std::vector<std::string> MetricNames();
+
+  const ModuleReplay& replay() const { return replay_; }
+  Ddpg& ddpg() { return ddpg_; }
+
+ private:
+  std::vector<double> ReplayWeights() const;
+
+  CuriousConfig config_;
+  engine::EnvLayout layout_;
+  engine::ScheduleConfig schedule_;
+  uint64_t seed_;
+  engine::Rng init_rng_;
+  Ddpg ddpg_;
+  ModuleReplay replay_;
+  ModuleSelector selector_;
+  TransitionBatch batch_;
+  TransitionBatch normalizer_batch_;
+  std::vector<int> new_slots_;
+  std::vector<float> descriptor_;
+  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
+};
+
+}  // namespace im3hrl::algorithms
