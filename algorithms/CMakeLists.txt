@@ -6,6 +6,8 @@ add_library(algorithms
   module_replay.cc
   ddpg.cc
   curious_agent.cc
+  mg_me_agent.cc
+  exploration.cc
   nn/activation.cc
   nn/adam.cc
   nn/gaussian_ensemble.cc

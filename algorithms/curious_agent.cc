@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "algorithms/exploration.h"
 #include "engine/check.h"
 
 namespace im3hrl::algorithms {
@@ -45,18 +46,8 @@ void CuriousAgent::Act(const float* obs, int module, const float* goal, engine::
   descriptor_[module] = 1.0f;
   ddpg_.Act(obs, descriptor_.data(), goal, action);
   if (mode == engine::ActMode::kExploit) return;
-  // Reference get_actions: u + N(0, (noise_eps·max_u)²), clipped; then with probability
-  // random_eps a uniform random action. The same draws every step keep the stream aligned.
-  const double max_u = config_.ddpg.max_u;
-  for (int i = 0; i < layout_.action_dim; ++i) {
-    const double noisy = action[i] + rng.Normal(0.0, config_.noise_eps * max_u);
-    action[i] = static_cast<float>(std::clamp(noisy, -max_u, max_u));
-  }
-  const bool random_action = rng.Bernoulli(config_.random_eps);
-  for (int i = 0; i < layout_.action_dim; ++i) {
-    const double u = rng.Uniform(-max_u, max_u);
-    if (random_action) action[i] = static_cast<float>(u);
-  }
+  AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng, action,
+                      layout_.action_dim);
 }
 
 void CuriousAgent::Store(const engine::Episode& episode) {
@@ -70,13 +61,8 @@ void CuriousAgent::EndRolloutCall() {
   // goals (reference store_episode); `normalizer_samples` per worker.
   const int n = config_.normalizer_samples * schedule_.workers;
   if (!new_slots_.empty() && n > 0) {
-    normalizer_batch_.Resize(layout_.obs_dim, layout_.goal_dim(), layout_.num_modules(),
-                             layout_.action_dim, n);
     engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
-    for (int i = 0; i < n; ++i) {
-      const int slot = new_slots_[rng.UniformInt(new_slots_.size())];
-      replay_.SampleFromEpisode(slot, rng, normalizer_batch_, i);
-    }
+    replay_.SampleFromEpisodes(new_slots_, n, rng, normalizer_batch_);
     ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
   }
   new_slots_.clear();

@@ -185,4 +185,10 @@ void ModuleReplay::SampleFromEpisode(int slot, engine::Rng& rng, TransitionBatch
   WriteTransition(slot, t, relabel, t_future, store_.module(slot), batch, column);
 }
 
+void ModuleReplay::SampleFromEpisodes(const std::vector<int>& slots, int n, engine::Rng& rng,
+                                      TransitionBatch& batch) const {
+  batch.Resize(layout_.obs_dim, layout_.goal_dim(), layout_.num_modules(), layout_.action_dim, n);
+  for (int i = 0; i < n; ++i) SampleFromEpisode(slots[rng.UniformInt(slots.size())], rng, batch, i);
+}
+
 }  // namespace im3hrl::algorithms

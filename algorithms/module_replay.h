@@ -54,6 +54,9 @@ class ModuleReplay {
   // A transition from `slot` with HER relabeling within that episode only (no substitution):
   // the normaliser statistics of the reference come from such samples of the newest episodes.
   void SampleFromEpisode(int slot, engine::Rng& rng, TransitionBatch& batch, int column) const;
+  // `n` such transitions, each from a uniformly chosen slot of `slots` (resizes `batch`).
+  void SampleFromEpisodes(const std::vector<int>& slots, int n, engine::Rng& rng,
+                          TransitionBatch& batch) const;
 
   int buffer_of(int module) const { return buffer_of_module_[module]; }
   int buffer_size(int buffer) const { return static_cast<int>(buffers_[buffer].size()); }

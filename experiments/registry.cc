@@ -1,6 +1,7 @@
 #include "experiments/registry.h"
 
 #include "algorithms/curious_agent.h"
+#include "algorithms/mg_me_agent.h"
 #include "algorithms/random_agent.h"
 #include "sim/point_mass_env.h"
 
@@ -32,6 +33,12 @@ engine::Registry BuildRegistry() {
         return std::make_unique<algorithms::CuriousAgent>(config, context);
       },
       [](const algorithms::MuvfaConfig&) { return algorithms::CuriousAgent::MetricNames(); });
+  registry.AddAlgorithm<algorithms::MgMeConfig>(
+      "mg_me",
+      [](const algorithms::MgMeConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::MgMeAgent>(config, context);
+      },
+      [](const algorithms::MgMeConfig&) { return algorithms::MgMeAgent::MetricNames(); });
   return registry;
 }
 

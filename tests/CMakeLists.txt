@@ -32,6 +32,7 @@ im3hrl_test(algorithms_test
     algorithms/module_replay_test.cc
     algorithms/ddpg_test.cc
     algorithms/curious_agent_test.cc
+    algorithms/mg_me_agent_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc

@@ -1,0 +1,13 @@
+// algorithms/exploration.h — the reference's behaviour-policy noise (get_actions, §5):
+// u + N(0, (noise_eps·max_u)²), clipped to ±max_u, then with probability random_eps a uniform
+// random action. The same number of draws every call keeps the stream aligned across steps.
+#pragma once
+
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms {
+
+void AddExplorationNoise(double noise_eps, double random_eps, double max_u, engine::Rng& rng,
+                         float* action, int action_dim);
+
+}  // namespace im3hrl::algorithms

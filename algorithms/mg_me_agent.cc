@@ -1,0 +1,133 @@
+#include "algorithms/mg_me_agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "algorithms/exploration.h"
+#include "engine/check.h"
+
+namespace im3hrl::algorithms {
+
+using engine::Require;
+
+void MgMeConfig::Validate() const {
+  Require(expert_selection == "cycle" || expert_selection == "lp", "expert_selection",
+          expert_selection, "must be \"cycle\" or \"lp\"");
+  selector.Validate();
+  replay.Validate();
+  ddpg.Validate();
+  Require(noise_eps >= 0, "noise_eps", noise_eps, "must be >= 0");
+  Require(random_eps >= 0 && random_eps <= 1, "random_eps", random_eps, "must be in [0, 1]");
+  Require(normalizer_samples >= 0, "normalizer_samples", normalizer_samples, "must be >= 0");
+}
+
+std::vector<std::string> MgMeAgent::MetricNames() {
+  return {"critic_loss", "actor_loss", "q_mean", "target_mean", "expert", "replay_episodes"};
+}
+
+MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context)
+    : config_(config),
+      layout_(context.env.layout()),
+      schedule_(context.schedule),
+      seed_(context.seed),
+      replay_(context.env, config.replay),
+      selector_(config.selector, layout_.num_modules()),
+      descriptor_(layout_.num_modules(), 0.0f) {
+  const DdpgDims dims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(),
+                      layout_.action_dim};
+  for (int m = 0; m < layout_.num_modules(); ++m) {
+    engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(m));
+    experts_.push_back(std::make_unique<Ddpg>(config.ddpg, dims, init));
+  }
+  if (config_.expert_selection == "lp") ChooseNextExpert();  // from uniform p at the start
+}
+
+void MgMeAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
+                    engine::Rng& rng, float* action) {
+  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
+  descriptor_[module] = 1.0f;
+  experts_[module]->Act(obs, descriptor_.data(), goal, action);
+  if (mode == engine::ActMode::kExploit) return;
+  AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng, action,
+                      layout_.action_dim);
+}
+
+void MgMeAgent::Store(const engine::Episode& episode) {
+  engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
+  if (replay_.Store(episode, rng) > 0) new_slots_.push_back(replay_.last_slot());
+}
+
+void MgMeAgent::EndRolloutCall() {
+  selector_.Update();
+  const int n = config_.normalizer_samples * schedule_.workers;
+  if (!new_slots_.empty() && n > 0) {
+    engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
+    replay_.SampleFromEpisodes(new_slots_, n, rng, normalizer_batch_);
+    // Transitions are shared, so every expert sees the same statistics.
+    for (auto& expert : experts_) {
+      expert->UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
+    }
+  }
+  new_slots_.clear();
+  ++rollout_calls_;
+}
+
+void MgMeAgent::ChooseNextExpert() {
+  const int n = layout_.num_modules();
+  if (config_.expert_selection == "cycle") {
+    expert_ = static_cast<int>(epochs_ % n);
+  } else {
+    engine::Rng rng(seed_, "agent.expert", static_cast<uint64_t>(epochs_));
+    expert_ = selector_.Sample(rng);
+  }
+}
+
+void MgMeAgent::TrainCycle(std::vector<float>& metrics) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double critic = 0, actor = 0, q = 0, target = 0;
+  int steps = 0;
+  std::vector<double> proportions(layout_.num_modules(), 0.0);
+  proportions[expert_] = 1.0;  // each expert replays its own module's buffer only
+  const bool has_data = replay_.buffer_size(replay_.buffer_of(expert_)) > 0;
+  Ddpg& ddpg = *experts_[expert_];
+  if (has_data) {
+    for (int u = 0; u < schedule_.updates; ++u) {
+      engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
+      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
+      const DdpgUpdateStats stats = ddpg.Update(batch_.data, schedule_.workers);
+      critic += stats.critic_loss;
+      actor += stats.actor_loss;
+      q += stats.q_mean;
+      target += stats.target_mean;
+      ++steps;
+    }
+    ddpg.UpdateTargets();
+  }
+  auto mean = [&](double sum) { return static_cast<float>(steps ? sum / steps : nan); };
+  metrics = {mean(critic),
+             mean(actor),
+             mean(q),
+             mean(target),
+             static_cast<float>(expert_),
+             static_cast<float>(replay_.store().live_episodes())};
+  if (++cycles_ % schedule_.cycles == 0) {
+    ++epochs_;
+    ChooseNextExpert();
+  }
+}
+
+engine::CurriculumState MgMeAgent::Curriculum() const {
+  engine::CurriculumState state;
+  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
+  for (double lp : selector_.LearningProgress()) {
+    state.learning_progress.push_back(static_cast<float>(lp));
+  }
+  // The module the rollouts pursue: one-hot on the current expert.
+  for (int m = 0; m < layout_.num_modules(); ++m) {
+    state.probability.push_back(m == expert_ ? 1.0f : 0.0f);
+  }
+  return state;
+}
+
+}  // namespace im3hrl::algorithms

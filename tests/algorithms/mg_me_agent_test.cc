@@ -1,0 +1,74 @@
+#include "algorithms/mg_me_agent.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/trial_runner.h"
+#include "sim/point_mass_env.h"
+
+namespace im3hrl::algorithms {
+namespace {
+
+class Recorder : public engine::TrialObserver {
+ public:
+  void OnEvaluation(const engine::EvaluationRow& row) override { last = row; }
+  void OnCurriculum(int64_t, const engine::CurriculumState&) override {}
+  void OnTrain(int64_t, const std::vector<float>& metrics) override {
+    experts.push_back(static_cast<int>(metrics[4]));
+  }
+  engine::EvaluationRow last;
+  std::vector<int> experts;
+};
+
+sim::PointMassConfig PointMass() {
+  sim::PointMassConfig config;
+  config.modules = {"reach", "reach"};
+  config.episode_steps = 20;
+  config.threshold_m = 0.1;
+  return config;
+}
+
+engine::ScheduleConfig Schedule(int epochs) {
+  engine::ScheduleConfig s;
+  s.epochs = epochs;
+  s.cycles = 5;
+  s.workers = 2;
+  s.envs_per_worker = 2;
+  s.updates = 20;
+  s.batch_size = 128;
+  s.eval_episodes = 20;
+  return s;
+}
+
+TEST(MgMeAgent, TrainsOneExpertPerEpochInTurnAndRollsOutWithIt) {
+  sim::PointMassEnv env(PointMass());
+  const engine::ScheduleConfig schedule = Schedule(4);
+  MgMeConfig config;
+  config.ddpg.hidden_units = 32;
+  MgMeAgent agent(config, {env, schedule, 1});
+  Recorder recorder;
+  engine::RunTrial(env, agent, schedule, 1, recorder);
+  ASSERT_EQ(recorder.experts.size(), 20u);
+  for (int cycle = 0; cycle < 20; ++cycle) EXPECT_EQ(recorder.experts[cycle], (cycle / 5) % 2);
+  engine::Rng rng(1, "x");
+  EXPECT_EQ(agent.SelectModule(rng), agent.current_expert());
+}
+
+TEST(MgMeAgent, LpSelectionUsesTheLearningProgress) {
+  sim::PointMassEnv env(PointMass());
+  const engine::ScheduleConfig schedule = Schedule(1);
+  MgMeConfig config;
+  config.expert_selection = "lp";
+  config.ddpg.hidden_units = 32;
+  // Module 1 improves, module 0 stays flat: with ε = 0 every choice must be module 1.
+  config.selector.epsilon = 0.0;
+  MgMeAgent lp_agent(config, {env, schedule, 2});
+  for (int i = 0; i < 20; ++i) lp_agent.RecordSelfEvaluation(1, i >= 10);
+  for (int i = 0; i < 20; ++i) lp_agent.RecordSelfEvaluation(0, false);
+  lp_agent.EndRolloutCall();
+  std::vector<float> metrics;
+  for (int c = 0; c < schedule.cycles; ++c) lp_agent.TrainCycle(metrics);
+  EXPECT_EQ(lp_agent.current_expert(), 1);
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms
