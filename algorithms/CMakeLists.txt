@@ -7,6 +7,8 @@ add_library(algorithms
   ddpg.cc
   curious_agent.cc
   mg_me_agent.cc
+  flat_replay.cc
+  flat_her_agent.cc
   exploration.cc
   nn/activation.cc
   nn/adam.cc

@@ -7,11 +7,13 @@
 
 namespace im3hrl::algorithms {
 
-EpisodeStore::EpisodeStore(const engine::EnvLayout& layout, int capacity_episodes)
+EpisodeStore::EpisodeStore(const engine::EnvLayout& layout, int capacity_episodes, bool full_goals)
     : steps_(layout.episode_steps),
       obs_dim_(layout.obs_dim),
       action_dim_(layout.action_dim),
       max_goal_dim_(0),
+      full_goals_(full_goals),
+      goal_width_(0),
       goal_dim_total_(layout.goal_dim()) {
   IM3HRL_DEMAND(capacity_episodes >= 1, "capacity " << capacity_episodes);
   for (int m = 0; m < layout.num_modules(); ++m) {
@@ -19,9 +21,10 @@ EpisodeStore::EpisodeStore(const engine::EnvLayout& layout, int capacity_episode
     goal_dims_.push_back(layout.modules[m].goal_dim);
     max_goal_dim_ = std::max(max_goal_dim_, layout.modules[m].goal_dim);
   }
+  goal_width_ = full_goals_ ? goal_dim_total_ : max_goal_dim_;
   action_offset_ = size_t(steps_ + 1) * obs_dim_;
   goal_offset_ = action_offset_ + size_t(steps_) * action_dim_;
-  floats_per_episode_ = goal_offset_ + size_t(steps_) * max_goal_dim_;
+  floats_per_episode_ = goal_offset_ + size_t(steps_) * goal_width_;
   references_.assign(capacity_episodes, 0);
   modules_.assign(capacity_episodes, -1);
   episode_indices_.assign(capacity_episodes, -1);
@@ -49,10 +52,15 @@ int EpisodeStore::Add(const engine::Episode& episode) {
   std::memcpy(data + action_offset_, episode.actions.data(), sizeof(float) * steps_ * action_dim_);
   const int m = episode.module;
   float* goals = data + goal_offset_;
-  std::fill(goals, goals + size_t(steps_) * max_goal_dim_, 0.0f);
-  for (int t = 0; t < steps_; ++t) {
-    const float* g = episode.goal.data() + size_t(t) * goal_dim_total_ + goal_offsets_in_vector_[m];
-    std::copy(g, g + goal_dims_[m], goals + size_t(t) * max_goal_dim_);
+  if (full_goals_) {
+    std::copy(episode.goal.begin(), episode.goal.end(), goals);
+  } else {
+    std::fill(goals, goals + size_t(steps_) * goal_width_, 0.0f);
+    for (int t = 0; t < steps_; ++t) {
+      const float* g =
+          episode.goal.data() + size_t(t) * goal_dim_total_ + goal_offsets_in_vector_[m];
+      std::copy(g, g + goal_dims_[m], goals + size_t(t) * goal_width_);
+    }
   }
   modules_[slot] = m;
   episode_indices_[slot] = episode.index;

@@ -16,7 +16,9 @@ namespace im3hrl::algorithms {
 
 class EpisodeStore {
  public:
-  EpisodeStore(const engine::EnvLayout& layout, int capacity_episodes);
+  // `full_goals`: keep the whole goal vector of every step (flat agents pursue every module at
+  // once); otherwise only the pursued module's slot.
+  EpisodeStore(const engine::EnvLayout& layout, int capacity_episodes, bool full_goals = false);
 
   // Copies `episode` into a free slot with reference count 0; the caller retains it.
   int Add(const engine::Episode& episode);
@@ -27,9 +29,10 @@ class EpisodeStore {
   const float* action(int slot, int t) const {
     return Data(slot) + action_offset_ + t * action_dim_;
   }
-  // The pursued module's goal slot after step t (goal_dim of that module, zero-padded).
+  // The pursued module's goal slot after step t (goal_dim of that module, zero-padded), or the
+  // whole goal vector with `full_goals`.
   const float* goal_slot(int slot, int t) const {
-    return Data(slot) + goal_offset_ + t * max_goal_dim_;
+    return Data(slot) + goal_offset_ + t * goal_width_;
   }
   int module(int slot) const { return modules_[slot]; }
   int64_t episode_index(int slot) const { return episode_indices_[slot]; }
@@ -46,6 +49,8 @@ class EpisodeStore {
   float* MutableData(int slot);
 
   int steps_, obs_dim_, action_dim_, max_goal_dim_;
+  bool full_goals_;
+  int goal_width_;                           // floats per step of stored goal
   std::vector<int> goal_offsets_in_vector_;  // per module, within the modular goal vector
   std::vector<int> goal_dims_;
   int goal_dim_total_;

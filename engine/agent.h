@@ -39,6 +39,10 @@ class Agent {
   // The gradient steps of one cycle; writes one value per TrainMetricNames() entry.
   virtual void TrainCycle(std::vector<float>& metrics) = 0;
 
+  // A flat (non-modular) agent pursues every module's goal at once: the trial loop then samples
+  // and tracks a goal for every module slot, and scores module m's episodes on m's reward.
+  virtual bool UsesUnionGoals() const { return false; }
+
   virtual CurriculumState Curriculum() const = 0;
   virtual std::vector<std::string> TrainMetricNames() const = 0;
 };

@@ -77,8 +77,12 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
   episode.actions.resize(static_cast<size_t>(T) * act_dim);
 
   std::vector<float> goal(goal_dim, 0.0f);
+  const bool union_goals = agent.UsesUnionGoals();
   env.Reset(reset_rng, training_episode, episode.obs.data());
-  env.SampleGoal(module, goal_rng, goal.data() + slot);
+  for (int m = 0; m < layout.num_modules(); ++m) {
+    if (union_goals || m == module)
+      env.SampleGoal(m, goal_rng, goal.data() + layout.goal_offset(m));
+  }
   env.AchievedGoal(episode.obs.data(), episode.ag.data());
   float reward = -1.0f;
   for (int t = 0; t < T; ++t) {
@@ -90,7 +94,10 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
     float* next_ag = episode.ag.data() + static_cast<size_t>(t + 1) * ag_dim;
     env.AchievedGoal(next_obs, next_ag);
     // The stored goal is the post-step goal (the Stack goal follows cube 2; reference Q2).
-    env.TrackGoal(module, next_obs, goal.data() + slot);
+    for (int m = 0; m < layout.num_modules(); ++m) {
+      if (union_goals || m == module)
+        env.TrackGoal(m, next_obs, goal.data() + layout.goal_offset(m));
+    }
     std::copy(goal.begin(), goal.end(), episode.goal.begin() + static_cast<size_t>(t) * goal_dim);
     reward = env.Reward(module, next_ag, goal.data() + slot);
   }

@@ -1,6 +1,7 @@
 #include "experiments/registry.h"
 
 #include "algorithms/curious_agent.h"
+#include "algorithms/flat_her_agent.h"
 #include "algorithms/mg_me_agent.h"
 #include "algorithms/random_agent.h"
 #include "sim/point_mass_env.h"
@@ -39,6 +40,12 @@ engine::Registry BuildRegistry() {
         return std::make_unique<algorithms::MgMeAgent>(config, context);
       },
       [](const algorithms::MgMeConfig&) { return algorithms::MgMeAgent::MetricNames(); });
+  registry.AddAlgorithm<algorithms::FlatHerConfig>(
+      "her_ddpg_flat",
+      [](const algorithms::FlatHerConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::FlatHerAgent>(config, context);
+      },
+      [](const algorithms::FlatHerConfig&) { return algorithms::FlatHerAgent::MetricNames(); });
   return registry;
 }
 
