@@ -28,6 +28,8 @@ class Agent {
 
   // Module for the next training episode that is not a self-evaluation.
   virtual int SelectModule(Rng& rng) = 0;
+  // Called before the first Act of every episode (stateful policies reset here).
+  virtual void BeginEpisode(int /*module*/, ActMode /*mode*/) {}
   // Action for `obs` pursuing `goal` (modular goal vector) of `module`; kExploit is noise-free.
   virtual void Act(const float* obs, int module, const float* goal, ActMode mode, Rng& rng,
                    float* action) = 0;

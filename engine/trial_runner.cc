@@ -84,6 +84,7 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
       env.SampleGoal(m, goal_rng, goal.data() + layout.goal_offset(m));
   }
   env.AchievedGoal(episode.obs.data(), episode.ag.data());
+  agent.BeginEpisode(module, mode);
   float reward = -1.0f;
   for (int t = 0; t < T; ++t) {
     const float* obs = episode.obs.data() + static_cast<size_t>(t) * obs_dim;
