@@ -86,11 +86,11 @@ void Ddpg::EnsureBatch(int n) {
 }
 
 void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int begin, int n,
-                         Eigen::Ref<Eigen::MatrixXf> input) const {
+                         Eigen::Ref<Eigen::MatrixXf> input) {
   const float clip = static_cast<float>(config_.clip_obs);
   auto fill = [&](const Eigen::MatrixXf& raw, const nn::RunningNormalizer& norm, int row,
                   int rows) {
-    auto clipped = const_cast<Eigen::MatrixXf&>(clipped_).topLeftCorner(rows, n);
+    auto clipped = clipped_.topLeftCorner(rows, n);
     clipped = raw.middleCols(begin, n).cwiseMax(-clip).cwiseMin(clip);
     if (config_.normalize) {
       norm.Normalize(clipped, input.middleRows(row, rows));

@@ -129,7 +129,7 @@ class Ddpg {
  private:
   // Writes [pre(o), d, pre(g)] of columns [begin, begin + n) into the top rows of `input`.
   void FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int begin, int n,
-                     Eigen::Ref<Eigen::MatrixXf> input) const;
+                     Eigen::Ref<Eigen::MatrixXf> input);
   void EnsureBatch(int n);
 
   DdpgConfig config_;

@@ -1,7 +1,11 @@
 add_library(experiments
   registry.cc
-  commands.cc)
+  commands.cc
+  bench_nn.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)
+# Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).
+set_source_files_properties(bench_nn.cc PROPERTIES COMPILE_DEFINITIONS
+  IM3HRL_TORCH_BENCH_PATH="${CMAKE_BINARY_DIR}/tests/bench/torch_nn_bench")
 
 add_executable(im3hrl main.cc)
 target_link_libraries(im3hrl PRIVATE experiments CLI11::CLI11)

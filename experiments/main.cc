@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "experiments/bench_nn.h"
 #include "experiments/commands.h"
 
 int main(int argc, char** argv) {
@@ -46,6 +47,15 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("version", "print the build fingerprint");
 
+  BenchNnArgs bench_nn_args;
+  CLI::App* bench = app.add_subcommand("bench", "benchmarks (docs/benchmarks.md)");
+  bench->require_subcommand(1);
+  CLI::App* bench_nn = bench->add_subcommand("nn", "network speed vs libtorch on one core");
+  bench_nn->add_option("--repetitions", bench_nn_args.repetitions, "timed repetitions (median)")
+      ->check(CLI::Range(1, 1000));
+  bench_nn->add_option("--torch-bench", bench_nn_args.torch_bench,
+                       "path of the libtorch program (default: this build's tests/bench)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,5 +65,6 @@ int main(int argc, char** argv) {
   if (run->parsed()) return RunCommand(run_args);
   if (validate->parsed()) return ValidateCommand(run_args, print_spec);
   if (inspect->parsed()) return InspectCommand(inspect_path);
+  if (bench_nn->parsed()) return BenchNnCommand(bench_nn_args);
   return VersionCommand();
 }

@@ -1,2 +1,3 @@
 include(GoogleTest)
 add_subdirectory(algorithms)
+add_subdirectory(bench)

@@ -98,8 +98,9 @@ class GaussianEnsemble {
   // Mean squared error of the predicted mean delta (over samples and dims): MBPO's holdout metric.
   double HoldoutMse(int member, const TransitionSet& data);
 
-  // The loss of `member` on one standardised minibatch; adds its gradients to member(m).grads()
-  // and bound_grads() (no penalty, no step). Exposed for gradient tests.
+  // The NLL of `member` on one standardised minibatch (returned without the decay term); adds its
+  // gradients, weight decay included, to member(m).grads() and bound_grads(). No bound penalty,
+  // no step. Exposed for gradient tests.
   double AccumulateGradients(int member, const ConstMatrixRef& normalized_input,
                              const ConstMatrixRef& target_delta);
   void ZeroGradients();

@@ -21,7 +21,7 @@ class GemmWorkspace {
                   const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
                   Eigen::Ref<Eigen::MatrixXf> c);
 
-  // Bytes held by the packing buffers (for tests and diagnostics).
+  // Floats held by the packing buffers (for diagnostics).
   Eigen::Index buffer_floats() const { return pack_a_.size() + pack_b_.size(); }
 
  private:
