@@ -53,3 +53,6 @@ im3hrl_test(sim_test
     sim/point_mass_env_test.cc
     sim/modular_fetch_task_test.cc
   LIBS sim)
+
+# Benchmark-only programs (never dependencies of the engine or the tests).
+add_subdirectory(bench)
