@@ -1,4 +1,19 @@
 add_library(sim
   perturbation.cc
-  point_mass_env.cc)
+  point_mass_env.cc
+  # The Simbody Fetch arm.
+  arm_stepper.cc
+  box_contact.cc
+  fetch_arm.cc
+  fetch_arm_config.cc
+  fetch_model.cc
+  placements.cc
+  scene_contacts.cc
+  scripted.cc
+  weld_controller.cc)
 target_link_libraries(sim PUBLIC engine SimTKsimbody)
+# Debian builds Simbody 3.7 without NDEBUG, and its headers change StateImpl's inline code and
+# layout with NDEBUG: a translation unit that includes Simbody headers with -DNDEBUG crashes
+# inside realizeTopology (free() of a bad pointer). Every such unit must see NDEBUG undefined.
+# The public headers (fetch_arm.h, arm_state.h, ...) include no Simbody header.
+target_compile_options(sim PRIVATE -UNDEBUG)

@@ -1,0 +1,16 @@
+// sim/placements.h — seeded cube placements from the Modular Goal Fetch Arm's reset
+// distribution (modular-fetch-arm.md §4): each cube at g0_xy + U(−range, range)², redrawn
+// while it is closer than `min_gap_m` to g0 or to any cube placed before it.
+#pragma once
+
+#include <vector>
+
+#include "engine/rng.h"
+#include "sim/fetch_arm.h"
+
+namespace im3hrl::sim {
+
+std::vector<CubePlacement> SampleCubePlacements(const Vec3d& g0, int num_cubes, engine::Rng& rng,
+                                                double range_m = 0.15, double min_gap_m = 0.1);
+
+}  // namespace im3hrl::sim
