@@ -2,12 +2,14 @@ add_library(sim
   perturbation.cc
   point_mass_env.cc
   # The Simbody Fetch arm.
+  action_csv.cc
   arm_stepper.cc
   box_contact.cc
   fetch_arm.cc
   fetch_arm_config.cc
   fetch_model.cc
   placements.cc
+  robot_dynamics.cc
   scene_contacts.cc
   scripted.cc
   weld_controller.cc)

@@ -7,6 +7,7 @@ namespace im3hrl::sim {
 namespace {
 
 constexpr double kCubeJointDamping = 0.01;  // MuJoCo: free joint damping="0.01"
+constexpr double kGravity_mps2 = 9.81;
 
 // A one-sided penalty stop: pushes back beyond [lower, upper], never pulls.
 double StopForce(double q, double u, double lower, double upper, double k, double c) {
@@ -17,11 +18,14 @@ double StopForce(double q, double u, double lower, double upper, double k, doubl
 
 }  // namespace
 
-ArmStepper::ArmStepper(FetchModel& model, WeldController& weld, SceneContacts& contacts)
+ArmStepper::ArmStepper(FetchModel& model, const WeldController& weld, SceneContacts& contacts)
     : model_(model),
       weld_(weld),
       contacts_(contacts),
       step_s_(model.config().physics_step_s),
+      cube_mass_kg_(model.config().cube_mass_kg),
+      cube_inertia_kgm2_(model.config().cube_mass_kg * 4 * model.config().cube_half_size_m *
+                         model.config().cube_half_size_m / 6),
       udot_(model.nu()),
       u_next_(model.nu()),
       qdot_(model.nq()) {}
@@ -73,21 +77,34 @@ void ArmStepper::JointForces(const SimTK::State& state, const StepInputs& inputs
 
 void ArmStepper::PhysicsStep(SimTK::State& state, const StepInputs& inputs,
                              std::vector<ContactPairState>& contacts) {
-  const SimTK::MultibodySystem& system = model_.system();
-  system.realize(state, SimTK::Stage::Velocity);
+  model_.system().realize(state, SimTK::Stage::Velocity);
+  ComputeJointFrames(model_, state, frames_);
 
   excluded_tau_.fill(0);
   model_.body_forces().setToZero();
   JointForces(state, inputs);
-  contacts_.Apply(state, contacts, model_.body_forces(), excluded_tau_.data());
+  std::array<double, kRobotBodies> contact_tau{};
+  contacts_.Apply(state, frames_, contacts, model_.body_forces(), contact_tau.data());
+  const double* joint_tau = &model_.mobility_forces()[0];
+  for (int i = 0; i < kRobotBodies; ++i) {
+    applied_tau_[i] = joint_tau[i] + contact_tau[i];
+    excluded_tau_[i] += contact_tau[i];
+  }
 
-  system.realize(state, SimTK::Stage::Acceleration);
   const int nu = model_.nu();
   const int nq = model_.nq();
-  const double* udot_in = &state.getUDot()[0];
   double* udot = &udot_[0];
-  std::copy(udot_in, udot_in + nu, udot);
-  weld_.Solve(state, inputs.target, excluded_tau_.data(), udot);
+  weld_.Solve(state, frames_, inputs.target, applied_tau_.data(), excluded_tau_.data(), udot);
+  // Cubes: u = (ω, v) in Ground; the body force is (torque about the centre, force).
+  for (int c = 0; c < model_.num_cubes(); ++c) {
+    const SimTK::SpatialVec& f = model_.body_forces()[model_.cube_index(c)];
+    const int iu = model_.cube_u(c);
+    for (int k = 0; k < 3; ++k) {
+      udot[iu + k] = (f[0][k] + joint_tau[iu + k]) / cube_inertia_kgm2_;
+      udot[iu + 3 + k] = (f[1][k] + joint_tau[iu + 3 + k]) / cube_mass_kg_;
+    }
+    udot[iu + 5] -= kGravity_mps2;
+  }
 
   // Semi-explicit Euler: new velocities first, then positions from them.
   const double h = step_s_;

@@ -1,11 +1,11 @@
 // sim/arm_stepper.h — internal: one fixed physics step of the scene, semi-explicit Euler.
-// Order: realize(Velocity); joint forces (damping, springs, penalty stops, finger servos and
-// their coupling) and contact forces into the injected-force buffers; realize(Acceleration)
-// gives Simbody's rigid-body udot; the WeldController turns the robot's part into MuJoCo's
-// (armature, weld, implicit damping); then u += h·udot, q += h·N(q)·u,
-// cube quaternions renormalised, t += h. The loop realizes Dynamics exactly once per step,
-// which the stateful friction anchors rely on (fetch-model.md §2.8 pitfall 7). Nothing here
-// allocates once constructed.
+// Order: realize(Velocity) (Simbody kinematics); joint forces (damping, springs, penalty
+// stops, finger servos and their coupling) and contact forces; the WeldController gives the
+// robot's udot (MuJoCo's armature, weld and implicit damping over our CRBA/RNEA dynamics);
+// each cube's udot is Newton–Euler for a uniform cube (isotropic inertia: no gyroscopic
+// term); then u += h·udot, q += h·N(q)·u (Simbody's N), cube quaternions renormalised,
+// t += h. Contact friction anchors advance exactly once per step (fetch-model.md §2.8
+// pitfall 7). Nothing here allocates once constructed.
 #pragma once
 
 #include <array>
@@ -14,6 +14,7 @@
 #include "Simbody.h"
 #include "sim/contact_state.h"
 #include "sim/fetch_model.h"
+#include "sim/robot_dynamics.h"
 #include "sim/scene_contacts.h"
 #include "sim/weld_controller.h"
 
@@ -26,7 +27,7 @@ struct StepInputs {
 
 class ArmStepper {
  public:
-  ArmStepper(FetchModel& model, WeldController& weld, SceneContacts& contacts);
+  ArmStepper(FetchModel& model, const WeldController& weld, SceneContacts& contacts);
 
   void PhysicsStep(SimTK::State& state, const StepInputs& inputs,
                    std::vector<ContactPairState>& contacts);
@@ -35,10 +36,13 @@ class ArmStepper {
   void JointForces(const SimTK::State& state, const StepInputs& inputs);
 
   FetchModel& model_;
-  WeldController& weld_;
+  const WeldController& weld_;
   SceneContacts& contacts_;
   double step_s_;
-  std::array<double, kRobotBodies> excluded_tau_{};  // forces the weld must not see
+  double cube_mass_kg_, cube_inertia_kgm2_;
+  JointFrames frames_;
+  std::array<double, kRobotBodies> applied_tau_{};   // all generalized forces on the robot
+  std::array<double, kRobotBodies> excluded_tau_{};  // the part the weld must not see
   SimTK::Vector udot_, u_next_, qdot_;               // scratch, sized once
 };
 

@@ -46,6 +46,18 @@ SimTK::Quaternion PulledDown(const SimTK::Quaternion& q) {
 
 }  // namespace
 
+const std::array<ArmJointLimit, 7>& ArmJointLimits() {
+  static const std::array<ArmJointLimit, 7> limits = [] {
+    std::array<ArmJointLimit, 7> out;
+    for (int j = 0; j < kArmJoints; ++j) {
+      const ArmJointSpec& s = ArmJoints()[j];
+      out[j] = {s.name, s.limited, s.lower_rad, s.upper_rad};
+    }
+    return out;
+  }();
+  return limits;
+}
+
 double ArmObservation::finger_opening_m() const {
   return 2 * FetchModel::kPadGap_m + finger_position_m[0] + finger_position_m[1];
 }

@@ -25,6 +25,15 @@ struct CubePlacement {
   double yaw_rad = 0;
 };
 
+// The 7 arm joints in q order (shoulder_pan … wrist_roll) and their reference ranges; the
+// three roll joints are unlimited. Limits are penalty stops the weld does not see.
+struct ArmJointLimit {
+  const char* name;
+  bool limited;
+  double lower_rad, upper_rad;
+};
+const std::array<ArmJointLimit, 7>& ArmJointLimits();
+
 struct BodyPose {
   Vec3d position_m{};
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major

@@ -3,9 +3,9 @@
 // inertials (fetch-model.md §1.3); wrist_roll and gripper_link are one body; two sliders
 // carry the fingers. Cubes are Free bodies. Joint armature is not a rigid-body inertia (a
 // rigid body cannot hold inertia about one axis only), so it is not in the Simbody bodies:
-// the WeldController adds it to the robot's mass matrix, as MuJoCo does. The only
-// force elements are gravity and one Force::Custom that adds forces the stepper computed
-// (contact, joint damping/springs/stops, finger servos) from buffers this class owns.
+// the WeldController adds it to the robot's mass matrix, as MuJoCo does. The stepper uses
+// Simbody for kinematics (realize to Velocity, N(q)); gravity and one Force::Custom that adds
+// the buffered forces are kept so that tests can check our dynamics against Simbody's.
 #pragma once
 
 #include <array>
@@ -81,7 +81,8 @@ class FetchModel {
   int nq() const { return nq_; }
   int nu() const { return nu_; }
 
-  // Forces added by the Force::Custom on every realize(Dynamics): fill before realizing.
+  // The stepper's scratch for body and mobility forces; the Force::Custom adds them on a
+  // realize(Dynamics), which only the tests that compare against Simbody do.
   SimTK::Vector_<SimTK::SpatialVec>& body_forces() { return body_forces_; }
   SimTK::Vector& mobility_forces() { return mobility_forces_; }
 

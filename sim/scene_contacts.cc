@@ -88,7 +88,8 @@ bool SceneContacts::PairInvolvesCube(int pair, int cube) const {
   return boxes_[pairs_[pair].a].cube == cube || boxes_[pairs_[pair].b].cube == cube;
 }
 
-void SceneContacts::Apply(const SimTK::State& state, std::vector<ContactPairState>& contacts,
+void SceneContacts::Apply(const SimTK::State& state, const JointFrames& joint_frames,
+                          std::vector<ContactPairState>& contacts,
                           SimTK::Vector_<SpatialVec>& body_forces, double* robot_tau) {
   IM3HRL_DEMAND(static_cast<int>(contacts.size()) == num_pairs(),
                 "state has " << contacts.size() << " contact pairs, the scene " << num_pairs());
@@ -108,7 +109,6 @@ void SceneContacts::Apply(const SimTK::State& state, std::vector<ContactPairStat
     f.velocity = v[1] + v[0] % offset;
   }
 
-  bool frames_ready = false;
   auto apply = [&](int box_index, const Vec3& force, const Vec3& torque_about_center) {
     const Box& box = boxes_[box_index];
     if (box.robot_body < 0 && box.cube < 0) return;  // Ground takes the reaction
@@ -116,13 +116,10 @@ void SceneContacts::Apply(const SimTK::State& state, std::vector<ContactPairStat
         box.robot_body >= 0 ? model_.robot_body(box.robot_body) : model_.cube_body(box.cube);
     const Vec3& origin = body.getBodyOriginLocation(state);
     const Vec3 torque = torque_about_center + (frames_[box_index].center - origin) % force;
-    body_forces[body.getMobilizedBodyIndex()] += SpatialVec(torque, force);
     if (box.robot_body >= 0) {
-      if (!frames_ready) {
-        ComputeJointFrames(model_, state, joint_frames_);
-        frames_ready = true;
-      }
-      AddGeneralizedForce(joint_frames_, box.robot_body, origin, torque, force, robot_tau);
+      AddGeneralizedForce(joint_frames, box.robot_body, origin, torque, force, robot_tau);
+    } else {
+      body_forces[body.getMobilizedBodyIndex()] += SpatialVec(torque, force);
     }
   };
 

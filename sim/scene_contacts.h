@@ -13,7 +13,7 @@
 #include "sim/box_contact.h"
 #include "sim/contact_state.h"
 #include "sim/fetch_model.h"
-#include "sim/weld_controller.h"
+#include "sim/robot_dynamics.h"
 
 namespace im3hrl::sim {
 
@@ -25,10 +25,11 @@ class SceneContacts {
   const std::vector<std::string>& names() const { return names_; }
   bool PairInvolvesCube(int pair, int cube) const;
 
-  // State realized to Velocity. Adds contact wrenches to `body_forces` (indexed by mobilized
-  // body) and the generalized forces of those on robot bodies to robot_tau[0..8]. Advances the
-  // friction anchors in `contacts`: call exactly once per physics step.
-  void Apply(const SimTK::State& state, std::vector<ContactPairState>& contacts,
+  // State realized to Velocity. Adds contact wrenches on cubes to `body_forces` (indexed by
+  // mobilized body) and the generalized forces of those on robot bodies to robot_tau[0..8].
+  // Advances the friction anchors in `contacts`: call exactly once per physics step.
+  void Apply(const SimTK::State& state, const JointFrames& frames,
+             std::vector<ContactPairState>& contacts,
              SimTK::Vector_<SimTK::SpatialVec>& body_forces, double* robot_tau);
 
  private:
@@ -51,7 +52,6 @@ class SceneContacts {
   std::vector<Pair> pairs_;
   std::vector<std::string> names_;
   std::vector<BoxFrame> frames_;  // scratch, one per box
-  JointFrames joint_frames_;      // scratch
 };
 
 }  // namespace im3hrl::sim

@@ -3,92 +3,20 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/check.h"
+#include "sim/small_linalg.h"
 
 namespace im3hrl::sim {
 namespace {
 
-using SimTK::Mat33;
 using SimTK::Vec3;
 
 constexpr int kN = kRobotBodies;
 
-// Spatial inertia about the Ground origin, for spatial velocities (ω, v of the origin):
-// [[I_c − m [c]×², m [c]×], [−m [c]×, m 1]]. Stored as its two distinct blocks and the mass.
-struct SpatialInertia {
-  Mat33 rotational{0};
-  Mat33 coupling{0};  // m [c]×
-  double mass = 0;
-
-  void Add(const SpatialInertia& o) {
-    rotational += o.rotational;
-    coupling += o.coupling;
-    mass += o.mass;
-  }
-  // Momentum (angular about the origin, linear) of the spatial velocity (w, v).
-  void Apply(const Vec3& w, const Vec3& v, Vec3& angular, Vec3& linear) const {
-    angular = rotational * w + coupling * v;
-    linear = mass * v - coupling * w;
-  }
-};
-
-Mat33 Cross(const Vec3& c) { return Mat33(0, -c[2], c[1], c[2], 0, -c[0], -c[1], c[0], 0); }
-
-// In-place Cholesky of a symmetric positive definite n×n matrix (lower triangle).
-template <int n>
-void Cholesky(double (&m)[n][n]) {
-  for (int j = 0; j < n; ++j) {
-    double d = m[j][j];
-    for (int k = 0; k < j; ++k) d -= m[j][k] * m[j][k];
-    IM3HRL_DEMAND(d > 0, "matrix not positive definite at row " << j << " (" << d << ")");
-    m[j][j] = std::sqrt(d);
-    for (int i = j + 1; i < n; ++i) {
-      double s = m[i][j];
-      for (int k = 0; k < j; ++k) s -= m[i][k] * m[j][k];
-      m[i][j] = s / m[j][j];
-    }
-  }
-}
-
-template <int n>
-void CholeskySolve(const double (&l)[n][n], double (&x)[n]) {
-  for (int i = 0; i < n; ++i) {
-    double s = x[i];
-    for (int k = 0; k < i; ++k) s -= l[i][k] * x[k];
-    x[i] = s / l[i][i];
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double s = x[i];
-    for (int k = i + 1; k < n; ++k) s -= l[k][i] * x[k];
-    x[i] = s / l[i][i];
-  }
-}
-
 }  // namespace
-
-void ComputeJointFrames(const FetchModel& model, const SimTK::State& state, JointFrames& out) {
-  for (int b = 0; b < kN; ++b) {
-    const SimTK::Transform& x = model.robot_body(b).getBodyTransform(state);
-    out.axis[b] = x.R() * model.joint_axis(b);
-    out.origin[b] = x.p();
-  }
-}
-
-void AddGeneralizedForce(const JointFrames& frames, int body, const Vec3& body_origin,
-                         const Vec3& torque, const Vec3& force, double* tau) {
-  // Every robot body hangs below all 7 arm joints; a finger adds its own slider.
-  for (int j = 0; j < kArmJoints; ++j) {
-    const Vec3 moment = torque + (body_origin - frames.origin[j]) % force;
-    tau[j] += SimTK::dot(frames.axis[j], moment);
-  }
-  if (body == kRightFinger || body == kLeftFinger) {
-    tau[body] += SimTK::dot(frames.axis[body], force);
-  }
-}
 
 WeldController::WeldController(const FetchModel& model, const WeldConfig& config,
                                double physics_step_s, const SimTK::State& reference)
-    : model_(model), config_(config), step_s_(physics_step_s) {
+    : model_(model), dynamics_(model), config_(config), step_s_(physics_step_s) {
   // MuJoCo never lets the time constant drop below two physics steps.
   const double tc = std::max(config_.time_constant_s, 2 * physics_step_s);
   const double dmax = config_.impedance_max;
@@ -103,12 +31,13 @@ WeldController::WeldController(const FetchModel& model, const WeldConfig& config
   // fingers carry armature 100, which locks them to the gripper in this average.
   constexpr double kMuJoCoFingerArmature = 100;
   double m[kN][kN];
-  MassMatrix(reference, m);
+  dynamics_.MassMatrix(reference, m);
   for (int i = 0; i < kN; ++i) m[i][i] += i < kArmJoints ? armature_[i] : kMuJoCoFingerArmature;
   Cholesky(m);
-  ComputeJointFrames(model_, reference, frames_);
+  JointFrames frames;
+  ComputeJointFrames(model_, reference, frames);
   double jac[6][kN];
-  Jacobian(reference, frames_, FetchModel::GripperLinkCom(), jac);
+  Jacobian(reference, frames, FetchModel::GripperLinkCom(), jac);
   double diag[3];
   for (int r = 0; r < 3; ++r) {
     double col[kN];
@@ -138,57 +67,6 @@ double WeldController::Impedance(double violation) const {
   return d0 + y * (d1 - d0);
 }
 
-void WeldController::MassMatrix(const SimTK::State& state, double (&m)[kN][kN]) const {
-  JointFrames frames;
-  ComputeJointFrames(model_, state, frames);
-
-  // Body spatial inertias about the Ground origin, then composites from the tip.
-  SpatialInertia body[kN];
-  for (int b = 0; b < kN; ++b) {
-    const SimTK::Transform& x = model_.robot_body(b).getBodyTransform(state);
-    const BodyMass& bm = model_.robot_mass(b);
-    const Mat33 r = x.R().asMat33();
-    const Vec3 c = x.p() + r * bm.com_m;
-    const Mat33 cx = Cross(c);
-    body[b].rotational = r * bm.central_inertia * ~r - bm.mass_kg * cx * cx;
-    body[b].coupling = bm.mass_kg * cx;
-    body[b].mass = bm.mass_kg;
-  }
-  SpatialInertia composite[kArmJoints];
-  composite[kArmJoints - 1] = body[kGripperBody];
-  composite[kArmJoints - 1].Add(body[kRightFinger]);
-  composite[kArmJoints - 1].Add(body[kLeftFinger]);
-  for (int j = kArmJoints - 2; j >= 0; --j) {
-    composite[j] = body[j];
-    composite[j].Add(composite[j + 1]);
-  }
-
-  // Motion axes about the Ground origin: a pin (a, o × a), a slider (0, s).
-  Vec3 s_w[kN], s_v[kN];
-  for (int j = 0; j < kArmJoints; ++j) {
-    s_w[j] = frames.axis[j];
-    s_v[j] = frames.origin[j] % frames.axis[j];
-  }
-  for (int f : {kRightFinger, kLeftFinger}) {
-    s_w[f] = Vec3(0);
-    s_v[f] = frames.axis[f];
-  }
-
-  // M_ij = S_iᵀ I_c(j) S_j for joint i at or above joint j (composite-rigid-body algorithm);
-  // the two fingers are not each other's ancestors.
-  for (int j = 0; j < kN; ++j) {
-    const SpatialInertia& inertia = j < kArmJoints ? composite[j] : body[j];
-    Vec3 h_w, h_v;
-    inertia.Apply(s_w[j], s_v[j], h_w, h_v);
-    const int last = j < kArmJoints ? j : kArmJoints - 1;
-    for (int i = 0; i <= last; ++i) {
-      m[i][j] = m[j][i] = SimTK::dot(s_w[i], h_w) + SimTK::dot(s_v[i], h_v);
-    }
-    if (j >= kArmJoints) m[j][j] = SimTK::dot(s_v[j], h_v);
-  }
-  m[kRightFinger][kLeftFinger] = m[kLeftFinger][kRightFinger] = 0;
-}
-
 void WeldController::Jacobian(const SimTK::State& state, const JointFrames& frames,
                               const Vec3& point, double (&jac)[6][kN]) const {
   const Vec3 p = model_.robot_body(kGripperBody).getBodyTransform(state) * point;
@@ -204,22 +82,19 @@ void WeldController::Jacobian(const SimTK::State& state, const JointFrames& fram
   }
 }
 
-void WeldController::Solve(const SimTK::State& state, const WeldTarget& target,
-                           const double* excluded_tau, double* udot) {
-  // f = M·udot_sb: the net generalized force Simbody's rigid-body dynamics responded to.
+void WeldController::Solve(const SimTK::State& state, const JointFrames& frames,
+                           const WeldTarget& target, const double* applied_tau,
+                           const double* excluded_tau, double* udot) const {
+  // f = τ_applied − (c + g): the net generalized force.
   double m[kN][kN];
-  MassMatrix(state, m);
+  double bias[kN];
+  dynamics_.MassAndBias(state, frames, m, bias);
   double f[kN];
-  for (int i = 0; i < kN; ++i) {
-    double s = 0;
-    for (int j = 0; j < kN; ++j) s += m[i][j] * udot[j];
-    f[i] = s;
-  }
+  for (int i = 0; i < kN; ++i) f[i] = applied_tau[i] - bias[i];
 
   // Gripper frame kinematics.
-  ComputeJointFrames(model_, state, frames_);
   double jac[6][kN];
-  Jacobian(state, frames_, FetchModel::GripperOffset(), jac);
+  Jacobian(state, frames, FetchModel::GripperOffset(), jac);
   const SimTK::MobilizedBody& gripper = model_.robot_body(kGripperBody);
   const SimTK::Transform& x = gripper.getBodyTransform(state);
   const SimTK::SpatialVec& vel = gripper.getBodyVelocity(state);
@@ -228,18 +103,20 @@ void WeldController::Solve(const SimTK::State& state, const WeldTarget& target,
   const Vec3 p = x.p() + offset;
   const Vec3 v = vel[1] + w % offset;
 
-  // M_a = M + armature; Φ = M_a⁻¹ Jᵀ; A = J Φ.
+  // M_a = M + armature = L Lᵀ; with Y = L⁻¹ Jᵀ, A = J M_a⁻¹ Jᵀ = Yᵀ Y and
+  // a0 = J M_a⁻¹ f_model = Yᵀ (L⁻¹ f_model): forward substitutions only.
   double ma[kN][kN];
   std::copy(&m[0][0], &m[0][0] + kN * kN, &ma[0][0]);
   for (int i = 0; i < kN; ++i) ma[i][i] += armature_[i];
   Cholesky(ma);
-  double phi[kN][6];
+  double y[6][kN];
   for (int r = 0; r < 6; ++r) {
-    double col[kN];
-    for (int i = 0; i < kN; ++i) col[i] = jac[r][i];
-    CholeskySolve(ma, col);
-    for (int i = 0; i < kN; ++i) phi[i][r] = col[i];
+    for (int i = 0; i < kN; ++i) y[r][i] = jac[r][i];
+    ForwardSubstitute(ma, y[r]);
   }
+  double z[kN];
+  for (int i = 0; i < kN; ++i) z[i] = f[i] - excluded_tau[i];
+  ForwardSubstitute(ma, z);
 
   // Orientation error q_gripper ⊗ q_target⁻¹, shortest way round.
   const SimTK::Quaternion qg = x.R().convertRotationToQuaternion();
@@ -263,16 +140,16 @@ void WeldController::Solve(const SimTK::State& state, const WeldTarget& target,
   const double imp = Impedance(std::sqrt(violation_sq));
   const double compliance = (1 - imp) / imp;
 
-  // (A + R) F = a_ref − a0, with a0 = J M_a⁻¹ f_model = Φᵀ f_model.
+  // (A + R) F = a_ref − a0.
   double lhs[6][6], rhs[6];
   for (int i = 0; i < 6; ++i) {
     double a0 = 0;
-    for (int k = 0; k < kN; ++k) a0 += phi[k][i] * (f[k] - excluded_tau[k]);
+    for (int k = 0; k < kN; ++k) a0 += y[i][k] * z[k];
     rhs[i] = -damping_ * vc[i] - stiffness_ * imp * r[i] - a0;
-    for (int j = 0; j < 6; ++j) {
+    for (int j = 0; j <= i; ++j) {
       double s = 0;
-      for (int k = 0; k < kN; ++k) s += jac[i][k] * phi[k][j];
-      lhs[i][j] = s;
+      for (int k = 0; k < kN; ++k) s += y[i][k] * y[j][k];
+      lhs[i][j] = lhs[j][i] = s;
     }
     lhs[i][i] += compliance * invweight_;
   }

@@ -1,11 +1,9 @@
-// sim/weld_controller.h — internal: the robot's accelerations as MuJoCo computes them, with
-// its soft mocap weld (fetch-model.md §1.4, §2.8).
-// Simbody's forward dynamics gives udot_sb = M⁻¹ f for the rigid links (f: every applied force
-// minus gravity and velocity terms). Our own composite-rigid-body M recovers f = M·udot_sb;
-// then, every physics step and exactly as MuJoCo 2.2.2's Euler integrator does:
-//   M_a = M + diag(armature)                  (armature is a diagonal term, not an inertia)
-//   F   = (A + R)⁻¹ (a_ref − a0),  A = J M_a⁻¹ Jᵀ,  a0 = J M_a⁻¹ f_model
-//   udot = (M_a + h·diag(damping))⁻¹ (f + Jᵀ F)  (joint damping integrated implicitly)
+// sim/weld_controller.h — internal: the robot's accelerations as MuJoCo 2.2.2's Euler step
+// computes them, with its soft mocap weld (fetch-model.md §1.4, §2.8). Every physics step:
+//   f    = τ_applied − (c + g)                    (net generalized force, RobotDynamics)
+//   M_a  = M + diag(armature)                     (armature is a diagonal term, not an inertia)
+//   F    = (A + R)⁻¹ (a_ref − a0),  A = J M_a⁻¹ Jᵀ,  a0 = J M_a⁻¹ f_model
+//   udot = (M_a + h·diag(damping))⁻¹ (f + Jᵀ F)   (joint damping integrated implicitly)
 // with a_ref = −B·v − K·imp·r, R = (1 − imp)/imp · invweight0 and imp from the norm of the
 // 6-row residual (MuJoCo's getposdim for a weld). Rows 0..2: gripper_link origin position;
 // rows 3..5: vector part of the orientation-error quaternion, Jacobian halved (MuJoCo's weld).
@@ -15,7 +13,6 @@
 // about 16× stiffer than the rotational invweight would; without it the gripper tilts by
 // up to 20° near the reach limit where MuJoCo's stays within a few degrees.
 // The weld is blind to contact and joint stops: f_model = f − excluded (pitfall 9).
-// Nothing here calls a Simbody operator (calcM, multiplyByMInv, ...): they allocate.
 #pragma once
 
 #include <array>
@@ -23,21 +20,9 @@
 #include "Simbody.h"
 #include "sim/fetch_arm_config.h"
 #include "sim/fetch_model.h"
+#include "sim/robot_dynamics.h"
 
 namespace im3hrl::sim {
-
-// Joint axes and origins of the 9 robot dofs in Ground at one configuration.
-struct JointFrames {
-  std::array<SimTK::Vec3, kRobotBodies> axis;
-  std::array<SimTK::Vec3, kRobotBodies> origin;
-};
-
-void ComputeJointFrames(const FetchModel& model, const SimTK::State& state, JointFrames& out);
-
-// Adds the generalized forces of a spatial force on robot body `body` (torque about the body
-// origin, force; both in Ground) to tau[0..8]: tau += J_bodyᵀ · (torque, force).
-void AddGeneralizedForce(const JointFrames& frames, int body, const SimTK::Vec3& body_origin,
-                         const SimTK::Vec3& torque, const SimTK::Vec3& force, double* tau);
 
 struct WeldTarget {
   SimTK::Vec3 position_m{0};      // of the gripper_link origin
@@ -52,13 +37,12 @@ class WeldController {
   WeldController(const FetchModel& model, const WeldConfig& config, double physics_step_s,
                  const SimTK::State& reference);
 
-  // State realized to Acceleration with every force but the weld; `udot` holds Simbody's
-  // udot on entry. Rewrites udot[0..8] (the robot) as described above; cube entries stay.
-  void Solve(const SimTK::State& state, const WeldTarget& target, const double* excluded_tau,
-             double* udot);
+  // State realized to Velocity. `applied_tau`: every generalized force on the robot dofs
+  // (joint forces, contact); `excluded_tau`: the part the weld must not see (contact, stops,
+  // finger coupling). Writes the robot's udot[0..8].
+  void Solve(const SimTK::State& state, const JointFrames& frames, const WeldTarget& target,
+             const double* applied_tau, const double* excluded_tau, double* udot) const;
 
-  // The rigid-body 9×9 mass matrix (no armature) at `state` (realized to Position).
-  void MassMatrix(const SimTK::State& state, double (&m)[kRobotBodies][kRobotBodies]) const;
   double invweight() const { return invweight_; }
 
  private:
@@ -68,6 +52,7 @@ class WeldController {
                 double (&jac)[6][kRobotBodies]) const;
 
   const FetchModel& model_;
+  RobotDynamics dynamics_;
   WeldConfig config_;
   double step_s_;
   double stiffness_ = 0;  // K = 1/(dmax² tc² ζ²), multiplied by imp
