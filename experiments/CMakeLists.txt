@@ -1,6 +1,7 @@
 add_library(experiments
   registry.cc
-  commands.cc)
+  commands.cc
+  arm_commands.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)
 
 add_executable(im3hrl main.cc)

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "experiments/arm_commands.h"
 #include "experiments/commands.h"
 
 int main(int argc, char** argv) {
@@ -46,6 +47,32 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("version", "print the build fingerprint");
 
+  TraceArgs trace_args;
+  CLI::App* trace = app.add_subcommand("trace", "replay actions on the Fetch arm, print a CSV");
+  trace->add_option("--actions", trace_args.actions, "CSV, 4 numbers per env step")->required();
+  trace->add_option("--cubes", trace_args.cubes, "cube positions x0,y0,x1,y1")->delimiter(',');
+  trace->add_option("--seed", trace_args.seed, "placements seed when --cubes is not given");
+
+  RenderArgs render_args;
+  CLI::App* render = app.add_subcommand("render", "draw an episode of the Fetch arm to a PNG");
+  render->add_option("--task", render_args.task, "scripted episode: push, pick or stack");
+  render->add_option("--actions", render_args.actions, "replay this action CSV instead");
+  render->add_option("--out", render_args.out, "PNG file");
+  render->add_option("--seed", render_args.seed, "placements seed");
+  render->add_option("--frames", render_args.frames, "frames in the contact sheet");
+  render->add_option("--columns", render_args.columns, "frames per row");
+  render->add_option("--width", render_args.width, "frame width in pixels");
+  render->add_option("--height", render_args.height, "frame height in pixels");
+
+  BenchEnvArgs bench_args;
+  CLI::App* bench = app.add_subcommand("bench", "benchmarks (docs/benchmarks.md)");
+  bench->require_subcommand(1);
+  CLI::App* bench_env = bench->add_subcommand("env", "Fetch env steps/s, ours vs MuJoCo 2.2.2");
+  bench_env->add_option("--runs", bench_args.runs, "interleaved runs; medians are reported");
+  bench_env->add_option("--steps", bench_args.steps, "env steps per run");
+  bench_env->add_option("--mujoco-model", bench_args.mujoco_model, "PickAndPlace XML");
+  bench_env->add_option("--reference-bin", bench_args.reference_bin, "fetch_mujoco_bench path");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,5 +82,8 @@ int main(int argc, char** argv) {
   if (run->parsed()) return RunCommand(run_args);
   if (validate->parsed()) return ValidateCommand(run_args, print_spec);
   if (inspect->parsed()) return InspectCommand(inspect_path);
+  if (trace->parsed()) return TraceCommand(trace_args);
+  if (render->parsed()) return RenderCommand(render_args);
+  if (bench_env->parsed()) return BenchEnvCommand(bench_args);
   return VersionCommand();
 }

@@ -9,11 +9,14 @@ add_library(sim
   fetch_arm_config.cc
   fetch_model.cc
   placements.cc
+  png_writer.cc
+  render.cc
   robot_dynamics.cc
   scene_contacts.cc
   scripted.cc
   weld_controller.cc)
-target_link_libraries(sim PUBLIC engine SimTKsimbody)
+find_package(ZLIB REQUIRED)  # PNG output (zlib1g-dev)
+target_link_libraries(sim PUBLIC engine SimTKsimbody PRIVATE ZLIB::ZLIB)
 # Debian builds Simbody 3.7 without NDEBUG, and its headers change StateImpl's inline code and
 # layout with NDEBUG: a translation unit that includes Simbody headers with -DNDEBUG crashes
 # inside realizeTopology (free() of a bad pointer). Every such unit must see NDEBUG undefined.

@@ -13,4 +13,10 @@ namespace im3hrl::sim {
 std::vector<CubePlacement> SampleCubePlacements(const Vec3d& g0, int num_cubes, engine::Rng& rng,
                                                 double range_m = 0.15, double min_gap_m = 0.1);
 
+// A goal `distance_m` from cube `cube` in a seeded direction such that the goal and the
+// pusher's approach stay inside the comfortably reachable part of the table (x 1.15–1.50,
+// y 0.55–0.95) and the path keeps 8 cm from every other cube.
+Vec3d SamplePushGoal(const ArmObservation& obs, int cube, engine::Rng& rng,
+                     double distance_m = 0.1);
+
 }  // namespace im3hrl::sim

@@ -42,8 +42,7 @@ void Report(const char* task, int successes) {
             << " episodes=" << kEpisodes << "\n";
 }
 
-// Push cube0 10 cm in a seeded direction that keeps the goal and the approach inside the
-// reachable part of the table and the path clear of cube1.
+// Push cube0 10 cm in a seeded direction (SamplePushGoal: reachable, path clear of cube1).
 // Success: the cube ends within 1.5 cm of the goal, upright (< 5°) and on the table (z within
 // 2 mm of its rest height, never lifted by more than 5 mm).
 TEST(ScriptedTest, PushMovesACube10cmAcrossTheTable) {
@@ -52,22 +51,8 @@ TEST(ScriptedTest, PushMovesACube10cmAcrossTheTable) {
   int successes = 0;
   for (int e = 0; e < kEpisodes; ++e) {
     ArmState s = Placed(e);
-    const Vec3d start = s.observation.cubes[0].position_m;
-    const Vec3d other = s.observation.cubes[1].position_m;
     engine::Rng directions(1, "test.push_direction", e);
-    Vec3d goal{};
-    for (int attempt = 0;; ++attempt) {
-      ASSERT_LT(attempt, 1000);
-      const double th = directions.Uniform(0, 2 * M_PI);
-      goal = {start[0] + 0.1 * std::cos(th), start[1] + 0.1 * std::sin(th), start[2]};
-      bool ok = goal[0] > 1.15 && goal[0] < 1.5 && goal[1] > 0.55 && goal[1] < 0.95;
-      for (double t = -0.7; t <= 1.01; t += 0.1) {
-        const Vec3d p = {start[0] + t * (goal[0] - start[0]), start[1] + t * (goal[1] - start[1]),
-                         0};
-        ok &= DistanceXY(p, other) > 0.08;
-      }
-      if (ok) break;
-    }
+    const Vec3d goal = SamplePushGoal(s.observation, 0, directions);
     PushController push(0, goal);
     double highest = 0;
     for (int k = 0; k < 400 && !push.done(); ++k) {

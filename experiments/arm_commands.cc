@@ -1,0 +1,227 @@
+#include "experiments/arm_commands.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "engine/check.h"
+#include "engine/rng.h"
+#include "experiments/commands.h"
+#include "sim/action_csv.h"
+#include "sim/fetch_arm.h"
+#include "sim/placements.h"
+#include "sim/render.h"
+#include "sim/scripted.h"
+
+namespace im3hrl::experiments {
+namespace {
+
+using sim::Action;
+using sim::ArmState;
+using sim::FetchArm;
+
+// --cubes x0,y0,x1,y1 (validated against the table), or the env's reset distribution.
+std::vector<sim::CubePlacement> Placements(const FetchArm& arm, const std::vector<double>& cubes,
+                                           int seed) {
+  if (cubes.empty()) {
+    engine::Rng rng(seed, "trace.placements");
+    return sim::SampleCubePlacements(arm.initial_grip_position(), arm.num_cubes(), rng);
+  }
+  if (static_cast<int>(cubes.size()) != 2 * arm.num_cubes()) {
+    throw engine::InputError("--cubes needs " + std::to_string(2 * arm.num_cubes()) +
+                             " numbers (x0,y0,x1,y1), got " + std::to_string(cubes.size()));
+  }
+  const sim::TableConfig& t = arm.config().table;
+  std::vector<sim::CubePlacement> out;
+  for (int c = 0; c < arm.num_cubes(); ++c) {
+    const double x = cubes[2 * c], y = cubes[2 * c + 1];
+    const double margin = arm.config().cube_half_size_m;
+    if (std::abs(x - t.center_m[0]) > t.half_extent_m[0] - margin ||
+        std::abs(y - t.center_m[1]) > t.half_extent_m[1] - margin) {
+      throw engine::InputError("--cubes: cube " + std::to_string(c) + " at (" + std::to_string(x) +
+                               ", " + std::to_string(y) + ") is not on the table");
+    }
+    out.push_back({x, y, 0});
+  }
+  return out;
+}
+
+void PrintTraceRow(int step, const ArmState& s) {
+  const sim::ArmObservation& o = s.observation;
+  std::printf("%d,%.4f,%.6f,%.6f,%.6f,%.6f", step, s.time_s, o.grip_position_m[0],
+              o.grip_position_m[1], o.grip_position_m[2], o.finger_opening_m());
+  for (const sim::CubeKinematics& c : o.cubes) {
+    std::printf(",%.6f,%.6f,%.6f", c.position_m[0], c.position_m[1], c.position_m[2]);
+  }
+  std::printf("\n");
+}
+
+// The scripted episode the render command shows; returns every state, the reset first.
+std::vector<ArmState> ScriptedEpisode(FetchArm& arm, const std::string& task, int seed) {
+  engine::Rng rng(seed, "render.placements");
+  ArmState s = arm.Reset(sim::SampleCubePlacements(arm.initial_grip_position(), 2, rng));
+  std::unique_ptr<sim::ScriptedController> controller;
+  if (task == "push") {
+    engine::Rng goals(seed, "render.push_goal");
+    controller =
+        std::make_unique<sim::PushController>(0, sim::SamplePushGoal(s.observation, 0, goals));
+  } else if (task == "pick") {
+    controller = std::make_unique<sim::PickAndHoldController>(0, arm.cube_rest_height_m() + 0.1);
+  } else if (task == "stack") {
+    controller = std::make_unique<sim::StackController>(0, 1, 0.05, 25);
+  } else {
+    throw engine::InputError("--task must be push, pick or stack, not \"" + task + "\"");
+  }
+  std::vector<ArmState> states = {s};
+  for (int k = 0; k < 600 && !controller->done(); ++k) {
+    arm.Step(controller->Act(s.observation), s);
+    states.push_back(s);
+  }
+  return states;
+}
+
+double TimeOurs(FetchArm& arm, int steps, uint64_t seed) {
+  engine::Rng actions(seed, "bench.actions");
+  ArmState s;
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    if (k % 50 == 0) {  // an episode reset every 50 steps, as in training
+      engine::Rng placements(seed, "bench.placements", k);
+      s = arm.Reset(sim::SampleCubePlacements(arm.initial_grip_position(), 2, placements));
+    }
+    const Action a = {actions.Uniform(-1, 1), actions.Uniform(-1, 1), actions.Uniform(-1, 1),
+                      actions.Uniform(-1, 1)};
+    arm.Step(a, s);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return steps / seconds;
+}
+
+// Runs the MuJoCo program once; returns its env steps per second, or a negative number.
+double TimeReference(const BenchEnvArgs& args, const std::string& bin, int run) {
+  const std::string command = "'" + bin + "' --model '" + args.mujoco_model + "' --steps " +
+                              std::to_string(args.steps) + " --seed " + std::to_string(run);
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  char line[512] = "";
+  double rate = -1;
+  while (std::fgets(line, sizeof(line), pipe) != nullptr) {
+    std::sscanf(line, "env_steps_per_s=%lf", &rate);
+  }
+  return pclose(pipe) == 0 ? rate : -1;
+}
+
+std::string SelfDirectory() {
+  char path[4096];
+  const ssize_t n = readlink("/proc/self/exe", path, sizeof(path) - 1);
+  if (n <= 0) return ".";
+  const std::string exe(path, n);
+  return exe.substr(0, exe.find_last_of('/'));
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? -1 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int TraceCommand(const TraceArgs& args) {
+  try {
+    const std::vector<Action> actions = sim::ReadActionsCsv(args.actions);
+    FetchArm arm;
+    ArmState s = arm.Reset(Placements(arm, args.cubes, args.seed));
+    std::printf("step,time_s,grip_x,grip_y,grip_z,finger_opening");
+    for (int c = 0; c < arm.num_cubes(); ++c) std::printf(",cube%d_x,cube%d_y,cube%d_z", c, c, c);
+    std::printf("\n");
+    PrintTraceRow(0, s);  // the reset state
+    for (size_t k = 0; k < actions.size(); ++k) {
+      arm.Step(actions[k], s);
+      PrintTraceRow(static_cast<int>(k + 1), s);
+    }
+  } catch (const engine::InputError& e) {
+    std::cerr << "im3hrl trace: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int RenderCommand(const RenderArgs& args) {
+  try {
+    if (args.frames < 1 || args.columns < 1 || args.width < 16 || args.height < 16) {
+      throw engine::InputError("--frames, --columns must be ≥ 1 and --width, --height ≥ 16");
+    }
+    FetchArm arm;
+    std::vector<ArmState> states;
+    if (!args.actions.empty()) {
+      const std::vector<Action> actions = sim::ReadActionsCsv(args.actions);
+      engine::Rng rng(args.seed, "render.placements");
+      states.push_back(arm.Reset(sim::SampleCubePlacements(arm.initial_grip_position(), 2, rng)));
+      for (const Action& a : actions) {
+        states.push_back(states.back());
+        arm.Step(a, states.back());
+      }
+    } else {
+      states = ScriptedEpisode(arm, args.task, args.seed);
+    }
+    sim::RenderOptions options;
+    options.width = args.width;
+    options.height = args.height;
+    std::vector<sim::RgbImage> frames;
+    const int n = std::min<int>(args.frames, states.size());
+    for (int i = 0; i < n; ++i) {
+      const size_t k = n == 1 ? states.size() - 1 : i * (states.size() - 1) / (n - 1);
+      frames.push_back(sim::RenderFrame(arm, states[k], options));
+    }
+    sim::WritePng(args.out, sim::ContactSheet(frames, args.columns));
+    std::cerr << "wrote " << args.out << ": " << n << " frames of " << states.size() - 1
+              << " env steps\n";
+  } catch (const engine::InputError& e) {
+    std::cerr << "im3hrl render: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int BenchEnvCommand(const BenchEnvArgs& args) {
+  if (args.runs < 1 || args.steps < 50) {
+    std::cerr << "im3hrl bench env: --runs must be ≥ 1 and --steps ≥ 50\n";
+    return kExitBadInput;
+  }
+  const std::string bin =
+      args.reference_bin.empty() ? SelfDirectory() + "/fetch_mujoco_bench" : args.reference_bin;
+  const bool have_reference = access(bin.c_str(), X_OK) == 0;
+  if (!have_reference) std::cerr << "no MuJoCo reference program at " << bin << "\n";
+  FetchArm arm;
+  TimeOurs(arm, 100, 999);  // warm-up: page in the code, settle the allocator
+  std::vector<double> ours, reference;
+  std::printf("run  ours steps/s  MuJoCo steps/s\n");
+  for (int run = 0; run < args.runs; ++run) {
+    ours.push_back(TimeOurs(arm, args.steps, run));
+    double r = -1;
+    if (have_reference) {
+      r = TimeReference(args, bin, run);
+      if (r > 0) reference.push_back(r);
+    }
+    std::printf("%3d  %12.1f  %14.1f\n", run, ours.back(), r);
+  }
+  const double o = Median(ours), r = Median(reference);
+  std::printf("median: ours %.1f env steps/s (%.1f us per env step), MuJoCo 2.2.2 %.1f (%.1f us)\n",
+              o, 1e6 / o, r, r > 0 ? 1e6 / r : -1.0);
+  if (r > 0) {
+    std::printf("BENCH env_steps_per_s ours=%.1f reference=%.1f ratio=%.2f unit=steps/s\n", o, r,
+                o / r);
+    std::printf("BENCH env_step_us ours=%.1f reference=%.1f ratio=%.2f unit=us\n", 1e6 / o, 1e6 / r,
+                o / r);
+  } else {
+    std::printf("BENCH env_steps_per_s ours=%.1f reference=- ratio=- unit=steps/s\n", o);
+  }
+  return kExitOk;
+}
+
+}  // namespace im3hrl::experiments
