@@ -81,6 +81,11 @@ struct FetchArm::Impl {
   }
 
   void Load(const ArmState& st) {
+    IM3HRL_DEMAND(static_cast<int>(st.q.size()) == model.nq() &&
+                      static_cast<int>(st.u.size()) == model.nu() &&
+                      static_cast<int>(st.contacts.size()) == contacts.num_pairs(),
+                  "not a state of this FetchArm (q " << st.q.size() << ", u " << st.u.size()
+                                                     << ", pairs " << st.contacts.size() << ")");
     std::copy(st.q.begin(), st.q.end(), &state.updQ()[0]);
     std::copy(st.u.begin(), st.u.end(), &state.updU()[0]);
     state.setTime(st.time_s);

@@ -123,6 +123,7 @@ struct FetchArmConfig {
   int setup_env_steps = 10;  // _env_setup: 10 × 20 substeps toward the fixed setup target
   double gripper_extra_height_m = 0.2;
   bool palm_contact = true;  // the gripper_link body also touches cubes (its mesh bounding box)
+  bool floor = true;         // cubes falling off the table land on the floor at z = 0
   TableConfig table;
   ContactConfig contact;
   WeldConfig weld;
@@ -143,6 +144,7 @@ struct FetchArmConfig {
     v("setup_env_steps", setup_env_steps);
     v("gripper_extra_height_m", gripper_extra_height_m);
     v("palm_contact", palm_contact);
+    v("floor", floor);
     v("table", table);
     v("contact", contact);
     v("weld", weld);

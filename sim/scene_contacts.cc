@@ -82,6 +82,14 @@ SceneContacts::SceneContacts(const FetchModel& model) : model_(model) {
     pairs_.push_back({cubes[c], table, &m.table});
     names_.push_back(cube_name(c) + "/table");
   }
+  if (config.floor) {
+    // The floor plane at z = 0, as a slab: a cube pushed off the table comes to rest there.
+    const int floor = AddBox({-1, -1, Vec3(1.1, 0.75, -0.5), Vec3(5, 5, 0.5)});
+    for (int c = 0; c < model.num_cubes(); ++c) {
+      pairs_.push_back({cubes[c], floor, &m.table});
+      names_.push_back(cube_name(c) + "/floor");
+    }
+  }
 }
 
 bool SceneContacts::PairInvolvesCube(int pair, int cube) const {

@@ -65,13 +65,18 @@ TEST(FetchArmTest, CubeDroppedOnTableComesToRestAtItsHalfHeight) {
   EXPECT_LT(speed, 1e-5);
 }
 
-TEST(FetchArmTest, CubeOffTheTableEdgeFalls) {
+TEST(FetchArmTest, CubeOffTheTableEdgeFallsToTheFloor) {
   FetchArm& arm = SharedArm();
   ArmState s = arm.Reset(kPlacements);
   // The modular env's table ends at x = 2.25: this cube overhangs by more than half.
   arm.SetCubePose(s, 1, {2.27, 0.9, arm.cube_rest_height_m()}, {1, 0, 0, 0});
   for (int k = 0; k < 10; ++k) arm.Step({0, 0, 0, 0}, s);
   EXPECT_LT(s.observation.cubes[1].position_m[2], 0.38);
+  for (int k = 0; k < 100; ++k) arm.Step({0, 0, 0, 0}, s);
+  const CubeKinematics& cube = s.observation.cubes[1];
+  EXPECT_GT(cube.position_m[2], 0.02);  // on the floor, on a face or tipped on an edge
+  EXPECT_LT(cube.position_m[2], 0.04);
+  EXPECT_LT(std::hypot(cube.velocity_mps[0], cube.velocity_mps[1], cube.velocity_mps[2]), 1e-3);
 }
 
 TEST(FetchArmTest, FullPlusXActionMovesTheGripperLikeTheReference) {
