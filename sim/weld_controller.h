@@ -60,7 +60,6 @@ class WeldController {
   double invweight_ = 0;
   std::array<double, kRobotBodies> armature_{};
   std::array<double, kRobotBodies> joint_damping_{};  // integrated implicitly
-  JointFrames frames_;                                // scratch
 };
 
 }  // namespace im3hrl::sim
