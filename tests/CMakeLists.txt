@@ -52,7 +52,30 @@ im3hrl_test(sim_test
   SOURCES
     sim/point_mass_env_test.cc
     sim/modular_fetch_task_test.cc
+    sim/fetch_arm_test.cc
+    sim/scripted_test.cc
+    sim/action_csv_test.cc
+    sim/placements_test.cc
+    sim/render_test.cc
   LIBS sim)
+
+# Tests of sim/ internals that include Simbody headers: like the sim library, they must be
+# compiled with NDEBUG undefined (see sim/CMakeLists.txt).
+im3hrl_test(sim_internal_test
+  SOURCES
+    sim/box_contact_test.cc
+    sim/robot_dynamics_test.cc
+  LIBS sim)
+target_compile_options(sim_internal_test PRIVATE -UNDEBUG)
+
+# Its own binary: it replaces operator new to count allocations per env step.
+im3hrl_test(sim_allocation_test
+  SOURCES
+    sim/fetch_arm_alloc_test.cc
+  LIBS sim)
+
+add_test(NAME sim_trace_cli_test
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim/trace_cli_test.sh $<TARGET_FILE:im3hrl>)
 
 # Benchmark-only programs (never dependencies of the engine or the tests).
 add_subdirectory(bench)

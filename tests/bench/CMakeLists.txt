@@ -17,3 +17,16 @@ if(IM3HRL_TORCH_BENCH)
     message(STATUS "libtorch not found: `im3hrl bench nn` will report ours only")
   endif()
 endif()
+
+# The MuJoCo side of `im3hrl bench env`: built only where Debian's libmujoco-dev is installed,
+# linked plainly (its CMake target needs libqhull-dev headers, fetch-model.md Part 3).
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  add_executable(fetch_mujoco_bench fetch_mujoco_bench.cc)
+  target_include_directories(fetch_mujoco_bench PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(fetch_mujoco_bench PRIVATE ${MUJOCO_LIBRARY})
+  set_target_properties(fetch_mujoco_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+else()
+  message(STATUS "MuJoCo not found: `im3hrl bench env` will print no reference")
+endif()
