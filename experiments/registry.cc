@@ -4,6 +4,7 @@
 #include "algorithms/flat_her_agent.h"
 #include "algorithms/mg_me_agent.h"
 #include "algorithms/random_agent.h"
+#include "sim/modular_fetch_env.h"
 #include "sim/point_mass_env.h"
 
 namespace im3hrl::experiments {
@@ -14,6 +15,10 @@ engine::Registry BuildRegistry() {
                                         [](const sim::PointMassConfig& config, uint64_t /*seed*/) {
                                           return std::make_unique<sim::PointMassEnv>(config);
                                         });
+  registry.AddEnv<sim::ModularFetchEnvConfig>(
+      "modular_fetch_arm", [](const sim::ModularFetchEnvConfig& config, uint64_t /*seed*/) {
+        return std::make_unique<sim::ModularFetchEnv>(config);
+      });
   registry.AddAlgorithm<algorithms::RandomAgentConfig>(
       "random",
       [](const algorithms::RandomAgentConfig& config, const engine::AgentContext& context) {

@@ -2,6 +2,7 @@ add_library(sim
   perturbation.cc
   point_mass_env.cc
   modular_fetch_task.cc
+  modular_fetch_env.cc
   # The Simbody Fetch arm.
   action_csv.cc
   arm_stepper.cc

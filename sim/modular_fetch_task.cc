@@ -11,6 +11,11 @@ namespace {
 
 using engine::Require;
 
+Eigen::Vector3d V(const Vec3d& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+Eigen::Matrix3d M(const std::array<double, 9>& m) {
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data());
+}
+
 constexpr double kEnvStepS = 0.04;  // velocities are observed as displacement per env step
 const Eigen::Vector3d kParkedObject2(0.025, 0.025, 0.025);  // reference Q1: never placed
 
@@ -156,10 +161,10 @@ std::vector<Eigen::Vector2d> ModularFetchTask::SampleCubePlacement(engine::Rng& 
 }
 
 bool ModularFetchTask::TooClose(const Eigen::Vector2d& candidate, int self,
-                                const SceneState& scene) const {
+                                const ArmObservation& scene) const {
   const double r = config_.distractor_clearance_m;
-  for (const CubeState& cube : scene.cubes) {
-    if ((candidate - cube.position.head<2>()).norm() < r) return true;
+  for (const CubeKinematics& cube : scene.cubes) {
+    if ((candidate - V(cube.position_m).head<2>()).norm() < r) return true;
   }
   for (int k = 0; k < num_distractors_; ++k) {
     if (k != self && (candidate - distractors_[k].head<2>()).norm() < r) return true;
@@ -167,7 +172,7 @@ bool ModularFetchTask::TooClose(const Eigen::Vector2d& candidate, int self,
   return false;
 }
 
-void ModularFetchTask::ResetDistractors(engine::Rng& rng, const SceneState& scene) {
+void ModularFetchTask::ResetDistractors(engine::Rng& rng, const ArmObservation& scene) {
   for (int k = 0; k < num_distractors_; ++k) {
     const double nx = rng.Uniform(-0.01, 0.01);
     const double ny = rng.Uniform(-0.02, 0.02);
@@ -177,7 +182,7 @@ void ModularFetchTask::ResetDistractors(engine::Rng& rng, const SceneState& scen
   for (int s = 0; s < config_.distractor_reset_walk_steps; ++s) WalkDistractors(rng, scene);
 }
 
-void ModularFetchTask::WalkDistractors(engine::Rng& rng, const SceneState& scene) {
+void ModularFetchTask::WalkDistractors(engine::Rng& rng, const ArmObservation& scene) {
   for (int k = 0; k < num_distractors_; ++k) {
     // The reference draws candidates until one is clear of every other cube, 99 tries at most.
     for (int attempt = 0; attempt < 99; ++attempt) {
@@ -208,15 +213,15 @@ void ModularFetchTask::SetEpisode(int64_t training_episode) {
 
 Eigen::Vector3d ModularFetchTask::PerceivedShift(int object) const { return shifts_[object]; }
 
-void ModularFetchTask::Observe(const SceneState& scene, float* obs) const {
-  const Eigen::Vector3d grip = scene.grip_position;
-  const Eigen::Vector3d grip_velp = scene.grip_velocity * kEnvStepS;
+void ModularFetchTask::Observe(const ArmObservation& scene, float* obs) const {
+  const Eigen::Vector3d grip = V(scene.grip_position_m);
+  const Eigen::Vector3d grip_velp = V(scene.grip_velocity_mps) * kEnvStepS;
   const int objects = 3 + std::max(0, num_distractors_ - 1);
   // Object k as perceived: position, rotation and velocities.
   auto position = [&](int k) -> Eigen::Vector3d {
     Eigen::Vector3d p;
     if (k < static_cast<int>(scene.cubes.size())) {
-      p = scene.cubes[k].position;
+      p = V(scene.cubes[k].position_m);
     } else if (num_distractors_ > 0) {
       p = distractors_[k - 2];
     } else {
@@ -236,19 +241,20 @@ void ModularFetchTask::Observe(const SceneState& scene, float* obs) const {
     // A kinematic distractor or the parked cube shows what a resting cube shows: identity
     // rotation and no velocity of its own (reference Q6).
     put(base + 9 + 3 * k,
-        simulated ? MatToEuler(scene.cubes[k].rotation) : Eigen::Vector3d::Zero());
+        simulated ? MatToEuler(M(scene.cubes[k].rotation)) : Eigen::Vector3d::Zero());
     const Eigen::Vector3d velp = simulated
-                                     ? Eigen::Vector3d(scene.cubes[k].linear_velocity * kEnvStepS)
+                                     ? Eigen::Vector3d(V(scene.cubes[k].velocity_mps) * kEnvStepS)
                                      : Eigen::Vector3d::Zero();
     put(base + 18 + 3 * k, velp - grip_velp);
-    put(base + 27 + 3 * k, simulated ? Eigen::Vector3d(scene.cubes[k].angular_velocity * kEnvStepS)
-                                     : Eigen::Vector3d::Zero());
+    put(base + 27 + 3 * k,
+        simulated ? Eigen::Vector3d(V(scene.cubes[k].angular_velocity_radps) * kEnvStepS)
+                  : Eigen::Vector3d::Zero());
   }
   put(base + 36, grip_velp);
-  obs[base + 39] = static_cast<float>(scene.finger_velocity[0] * kEnvStepS);
-  obs[base + 40] = static_cast<float>(scene.finger_velocity[1] * kEnvStepS);
-  obs[base + 41] = static_cast<float>(scene.finger_position[0]);
-  obs[base + 42] = static_cast<float>(scene.finger_position[1]);
+  obs[base + 39] = static_cast<float>(scene.finger_velocity_mps[0] * kEnvStepS);
+  obs[base + 40] = static_cast<float>(scene.finger_velocity_mps[1] * kEnvStepS);
+  obs[base + 41] = static_cast<float>(scene.finger_position_m[0]);
+  obs[base + 42] = static_cast<float>(scene.finger_position_m[1]);
   IM3HRL_ASSERT(base + 43 == layout_.obs_dim, "observation layout");
 }
 

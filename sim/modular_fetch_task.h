@@ -15,8 +15,8 @@
 
 #include "engine/modular_goal_env.h"
 #include "engine/rng.h"
+#include "sim/arm_state.h"
 #include "sim/perturbation.h"
-#include "sim/scene_state.h"
 
 namespace im3hrl::sim {
 
@@ -69,12 +69,12 @@ class ModularFetchTask {
   // Cube xy positions at reset (object0 first), with the reference's rejection rules.
   std::vector<Eigen::Vector2d> SampleCubePlacement(engine::Rng& rng) const;
   // Places the distractors and walks them `distractor_reset_walk_steps` times.
-  void ResetDistractors(engine::Rng& rng, const SceneState& scene);
-  void WalkDistractors(engine::Rng& rng, const SceneState& scene);
+  void ResetDistractors(engine::Rng& rng, const ArmObservation& scene);
+  void WalkDistractors(engine::Rng& rng, const ArmObservation& scene);
   // Perturbations active in this episode (they key on the training-episode counter).
   void SetEpisode(int64_t training_episode);
 
-  void Observe(const SceneState& scene, float* obs) const;
+  void Observe(const ArmObservation& scene, float* obs) const;
   void AchievedGoal(const float* obs, float* ag) const;
   void SampleGoal(int module, engine::Rng& rng, const float* obs, float* goal) const;
   void TrackGoal(int module, const float* obs, float* goal) const;
@@ -94,7 +94,7 @@ class ModularFetchTask {
     int object;  // the object whose position is the achieved goal (−1: the gripper)
   };
   Eigen::Vector3d PerceivedShift(int object) const;
-  bool TooClose(const Eigen::Vector2d& candidate, int self, const SceneState& scene) const;
+  bool TooClose(const Eigen::Vector2d& candidate, int self, const ArmObservation& scene) const;
 
   ModularFetchConfig config_;
   Eigen::Vector3d g0_;

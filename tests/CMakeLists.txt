@@ -52,6 +52,7 @@ im3hrl_test(sim_test
   SOURCES
     sim/point_mass_env_test.cc
     sim/modular_fetch_task_test.cc
+    sim/modular_fetch_env_test.cc
     sim/fetch_arm_test.cc
     sim/scripted_test.cc
     sim/action_csv_test.cc

@@ -22,19 +22,22 @@ ModularFetchConfig Config(const std::vector<std::string>& modules) {
   return config;
 }
 
+Eigen::Vector3d V(const Vec3d& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
 // A scene whose every observed quantity is distinct, so that misplaced slots show up.
-SceneState DistinctScene(int cubes) {
-  SceneState scene;
-  scene.grip_position = {1.30, 0.70, 0.50};
-  scene.grip_velocity = {0.25, 0.5, 0.75};  // m/s
-  scene.finger_position = {0.021, 0.022};
-  scene.finger_velocity = {0.1, 0.2};
+ArmObservation DistinctScene(int cubes) {
+  ArmObservation scene;
+  scene.grip_position_m = {1.30, 0.70, 0.50};
+  scene.grip_velocity_mps = {0.25, 0.5, 0.75};
+  scene.finger_position_m = {0.021, 0.022};
+  scene.finger_velocity_mps = {0.1, 0.2};
   for (int c = 0; c < cubes; ++c) {
-    CubeState cube;
-    cube.position = {1.2 + 0.1 * c, 0.6 + 0.1 * c, 0.425};
-    cube.rotation = Eigen::AngleAxisd(0.1 * (c + 1), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    cube.linear_velocity = {1.0 + c, 2.0 + c, 3.0 + c};
-    cube.angular_velocity = {4.0 + c, 5.0 + c, 6.0 + c};
+    CubeKinematics cube;
+    cube.position_m = {1.2 + 0.1 * c, 0.6 + 0.1 * c, 0.425};
+    const double yaw = 0.1 * (c + 1);
+    cube.rotation = {std::cos(yaw), -std::sin(yaw), 0, std::sin(yaw), std::cos(yaw), 0, 0, 0, 1};
+    cube.velocity_mps = {1.0 + c, 2.0 + c, 3.0 + c};
+    cube.angular_velocity_radps = {4.0 + c, 5.0 + c, 6.0 + c};
     scene.cubes.push_back(cube);
   }
   return scene;
@@ -78,28 +81,28 @@ TEST(ModularFetchTask, RejectsLayoutsTheReferenceDoesNotHave) {
 
 TEST(ModularFetchTask, EightModuleObservationLayout) {
   ModularFetchTask task(Config(kEight), kG0);
-  const SceneState scene = DistinctScene(2);
+  const ArmObservation scene = DistinctScene(2);
   engine::Rng rng(1, "distractors");
   task.ResetDistractors(rng, scene);
   std::vector<float> obs(64);
   task.Observe(scene, obs.data());
   auto at = [&](int i) { return Eigen::Vector3d(obs[i], obs[i + 1], obs[i + 2]); };
   const double tol = 1e-6;
-  EXPECT_TRUE(at(0).isApprox(scene.grip_position, tol));
-  EXPECT_TRUE(at(3).isApprox(scene.cubes[0].position, tol));
-  EXPECT_TRUE(at(6).isApprox(scene.cubes[1].position, tol));
+  EXPECT_TRUE(at(0).isApprox(V(scene.grip_position_m), tol));
+  EXPECT_TRUE(at(3).isApprox(V(scene.cubes[0].position_m), tol));
+  EXPECT_TRUE(at(6).isApprox(V(scene.cubes[1].position_m), tol));
   EXPECT_TRUE(at(9).isApprox(task.distractors()[0], tol));   // object2 = distractor 1
   EXPECT_TRUE(at(12).isApprox(task.distractors()[1], tol));  // virtual distractors 2..4
   EXPECT_TRUE(at(18).isApprox(task.distractors()[3], tol));
-  EXPECT_TRUE(at(21).isApprox(scene.cubes[0].position - scene.grip_position, tol));
-  EXPECT_TRUE(at(27).isApprox(task.distractors()[0] - scene.grip_position, tol));
+  EXPECT_TRUE(at(21).isApprox(V(scene.cubes[0].position_m) - V(scene.grip_position_m), tol));
+  EXPECT_TRUE(at(27).isApprox(task.distractors()[0] - V(scene.grip_position_m), tol));
   EXPECT_NEAR(obs[30 + 2], 0.1, 1e-6);  // cube 1 yaw
   EXPECT_NEAR(obs[33 + 2], 0.2, 1e-6);  // cube 2 yaw
   EXPECT_EQ(obs[36 + 2], 0.0f);         // distractor: no rotation
-  const Eigen::Vector3d grip_velp = scene.grip_velocity * 0.04;
-  EXPECT_TRUE(at(39).isApprox(scene.cubes[0].linear_velocity * 0.04 - grip_velp, tol));
+  const Eigen::Vector3d grip_velp = V(scene.grip_velocity_mps) * 0.04;
+  EXPECT_TRUE(at(39).isApprox(V(scene.cubes[0].velocity_mps) * 0.04 - grip_velp, tol));
   EXPECT_TRUE(at(45).isApprox(-grip_velp, tol));
-  EXPECT_TRUE(at(48).isApprox(scene.cubes[0].angular_velocity * 0.04, tol));
+  EXPECT_TRUE(at(48).isApprox(V(scene.cubes[0].angular_velocity_radps) * 0.04, tol));
   EXPECT_TRUE(at(57).isApprox(grip_velp, tol));
   EXPECT_NEAR(obs[60], 0.1 * 0.04, 1e-7);
   EXPECT_NEAR(obs[61], 0.2 * 0.04, 1e-7);
@@ -119,7 +122,7 @@ TEST(ModularFetchTask, FourModuleLayoutParksObjectTwo) {
 
 TEST(ModularFetchTask, AchievedGoalsComeFromTheModulesObjects) {
   ModularFetchTask task(Config(kEight), kG0);
-  const SceneState scene = DistinctScene(2);
+  const ArmObservation scene = DistinctScene(2);
   engine::Rng rng(1, "distractors");
   task.ResetDistractors(rng, scene);
   std::vector<float> obs(64), ag(27);
@@ -161,7 +164,7 @@ TEST(ModularFetchTask, RewardBoundaries) {
 
 TEST(ModularFetchTask, GoalSamplesStayInTheirRanges) {
   ModularFetchTask task(Config(kEight), kG0);
-  const SceneState scene = DistinctScene(2);
+  const ArmObservation scene = DistinctScene(2);
   std::vector<float> obs(64), goal(3);
   task.Observe(scene, obs.data());
   const double h = 0.42599082;
@@ -170,7 +173,7 @@ TEST(ModularFetchTask, GoalSamplesStayInTheirRanges) {
     for (int m = 0; m < 8; ++m) {
       task.SampleGoal(m, rng, obs.data(), goal.data());
       if (m == 3) {  // Stack: on cube 2
-        EXPECT_NEAR(goal[0], scene.cubes[1].position.x(), 1e-6);
+        EXPECT_NEAR(goal[0], scene.cubes[1].position_m[0], 1e-6);
         EXPECT_NEAR(goal[2], h + 0.05, 1e-6);
         continue;
       }
@@ -188,15 +191,15 @@ TEST(ModularFetchTask, GoalSamplesStayInTheirRanges) {
 
 TEST(ModularFetchTask, StackGoalFollowsCubeTwo) {
   ModularFetchTask task(Config(kFour), kG0);
-  SceneState scene = DistinctScene(2);
+  ArmObservation scene = DistinctScene(2);
   std::vector<float> obs(55), goal(3);
   task.Observe(scene, obs.data());
   engine::Rng rng(3, "goal");
   task.SampleGoal(3, rng, obs.data(), goal.data());
-  scene.cubes[1].position.x() += 0.07;
+  scene.cubes[1].position_m[0] += 0.07;
   task.Observe(scene, obs.data());
   task.TrackGoal(3, obs.data(), goal.data());
-  EXPECT_NEAR(goal[0], scene.cubes[1].position.x(), 1e-6);
+  EXPECT_NEAR(goal[0], scene.cubes[1].position_m[0], 1e-6);
 }
 
 TEST(ModularFetchTask, CubePlacementFollowsTheReferenceRules) {
@@ -215,7 +218,7 @@ TEST(ModularFetchTask, CubePlacementFollowsTheReferenceRules) {
 
 TEST(ModularFetchTask, DistractorsWalkWithoutCollidingAndStayOutOfReach) {
   ModularFetchTask task(Config(kEight), kG0);
-  const SceneState scene = DistinctScene(2);
+  const ArmObservation scene = DistinctScene(2);
   engine::Rng rng(5, "walk");
   double moved = 0;
   for (int episode = 0; episode < 200; ++episode) {
@@ -243,7 +246,7 @@ TEST(ModularFetchTask, PerturbationShiftsOnlyTheChosenCubeFromItsEpisode) {
   p.shift = {0.05, 0.0, 0.0};
   config.perturbation = {p};
   ModularFetchTask perturbed(config, kG0), clean(Config(kFour), kG0);
-  const SceneState scene = DistinctScene(2);
+  const ArmObservation scene = DistinctScene(2);
   for (int64_t episode : {249, 250, 100000}) {
     perturbed.SetEpisode(episode);
     std::vector<float> a(55), b(55);
