@@ -2,6 +2,9 @@
 """Draws the figures of an im3hrl result file (any file following docs/results-format.md).
 
   /usr/bin/python3 analysis/plot_results.py results/quick.h5 --out results/quick
+  /usr/bin/python3 analysis/plot_results.py results/curious_8_small.h5 results/mg_me_8_small.h5 --out cmp
+
+Several files are drawn together (their methods side by side).
 
 writes
   success.png      success rate per module: mean +/- std over seeds, one line per method
@@ -32,12 +35,12 @@ def strings(dataset):
     return [v.decode() if isinstance(v, bytes) else str(v) for v in dataset[()]]
 
 
-def load(path):
+def load(path, methods=None):
     """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}"""
+    methods = {} if methods is None else methods
     f = open_results(path)
     if f.attrs.get("format") != "im3hrl-results":
         sys.exit(f"{path}: not an im3hrl result file")
-    methods = {}
     for method, group in f["trials"].items():
         modules = strings(group["modules/name"])
         achievable = list(group["modules/achievable"][()])
@@ -131,14 +134,17 @@ def plot_curriculum(method, info, seed, out_path):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("results", help="result file (.h5 or .h5.part)")
+    parser.add_argument("results", nargs="+", help="result files (.h5 or .h5.part)")
     parser.add_argument("--out", help="output folder (default: next to the file)")
     parser.add_argument("--seed", type=int, help="seed for the curriculum plots (default: first)")
     args = parser.parse_args()
-    out = args.out or os.path.splitext(args.results.replace(".part", ""))[0]
+    out = args.out or os.path.splitext(args.results[0].replace(".part", ""))[0]
     os.makedirs(out, exist_ok=True)
-    f, methods = load(args.results)
-    title = f"{os.path.basename(args.results)} (status {f.attrs.get('status')})"
+    methods, statuses = {}, []
+    for path in args.results:
+        f, methods = load(path, methods)
+        statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}")
+    title = ", ".join(statuses)
     written = [os.path.join(out, "success.png")]
     plot_success(methods, title, written[0])
     for method, info in methods.items():
