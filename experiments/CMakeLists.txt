@@ -2,6 +2,7 @@ add_library(experiments
   registry.cc
   commands.cc
   bench_nn.cc
+  bench_memory.cc
   arm_commands.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)
 # Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).

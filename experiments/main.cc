@@ -4,8 +4,9 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "experiments/bench_nn.h"
 #include "experiments/arm_commands.h"
+#include "experiments/bench_memory.h"
+#include "experiments/bench_nn.h"
 #include "experiments/commands.h"
 
 int main(int argc, char** argv) {
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("version", "print the build fingerprint");
 
+  BenchMemoryArgs bench_memory_args;
   BenchNnArgs bench_nn_args;
   CLI::App* bench = app.add_subcommand("bench", "benchmarks (docs/benchmarks.md)");
   bench->require_subcommand(1);
@@ -61,6 +63,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   bench_nn->add_option("--torch-bench", bench_nn_args.torch_bench,
                        "path of the libtorch program (default: this build's tests/bench)");
+  CLI::App* bench_memory =
+      bench->add_subcommand("memory", "peak memory of one trial at the paper's buffer sizes");
+  bench_memory
+      ->add_option("--buffer-transitions", bench_memory_args.buffer_transitions,
+                   "transitions per module buffer")
+      ->check(CLI::Range(50, 100000000));
+  bench_memory->add_option("--updates", bench_memory_args.updates, "paper-scale updates")
+      ->check(CLI::Range(1, 1000));
 
   TraceArgs trace_args;
   CLI::App* trace = app.add_subcommand("trace", "replay actions on the Fetch arm, print a CSV");
@@ -97,6 +107,7 @@ int main(int argc, char** argv) {
   if (inspect->parsed()) return InspectCommand(inspect_path);
   if (evaluate->parsed()) return EvaluateCommand(evaluate_path);
   if (bench_nn->parsed()) return BenchNnCommand(bench_nn_args);
+  if (bench_memory->parsed()) return BenchMemoryCommand(bench_memory_args);
   if (trace->parsed()) return TraceCommand(trace_args);
   if (render->parsed()) return RenderCommand(render_args);
   if (bench_env->parsed()) return BenchEnvCommand(bench_args);

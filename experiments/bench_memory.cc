@@ -1,0 +1,96 @@
+#include "experiments/bench_memory.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "algorithms/curious_agent.h"
+#include "algorithms/random_agent.h"
+#include "engine/trial_runner.h"
+#include "sim/modular_fetch_env.h"
+
+namespace im3hrl::experiments {
+namespace {
+
+// A /proc/self/status field in KiB ("VmHWM", "VmRSS").
+long StatusKib(const std::string& field) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(field + ":", 0) == 0) return std::stol(line.substr(field.size() + 1));
+  }
+  return -1;
+}
+
+}  // namespace
+
+int BenchMemoryCommand(const BenchMemoryArgs& args) {
+  sim::ModularFetchEnvConfig env_config;
+  env_config.task.modules = {"reach",      "push",       "pick_place", "stack",
+                             "distractor", "distractor", "distractor", "distractor"};
+  sim::ModularFetchEnv env(env_config);
+  engine::ScheduleConfig schedule;  // the paper's: 19 workers, batch 256 each
+  schedule.updates = args.updates;
+  algorithms::CuriousConfig config;
+  config.replay.buffer_transitions = args.buffer_transitions;
+  const long before_kib = StatusKib("VmRSS");
+  algorithms::CuriousAgent agent(config, {env, schedule, 0});
+
+  // One real episode; copies of it whose achieved goals move for one buffer's modules only.
+  algorithms::RandomAgent random(algorithms::RandomAgentConfig{}, env.layout());
+  engine::Episode base;
+  engine::RunEpisode(env, random, 0, engine::ActMode::kExplore, 0, "bench", 0, 0, base);
+  const engine::EnvLayout& layout = env.layout();
+  const int buffers = agent.replay().num_buffers();
+  const int per_buffer = std::max(1, args.buffer_transitions / layout.episode_steps);
+  const auto start = std::chrono::steady_clock::now();
+  int stored = 0;
+  for (int b = 0; b < buffers; ++b) {
+    engine::Episode episode = base;
+    // Freeze every achieved goal, then move the first module of buffer b.
+    for (int t = 1; t <= layout.episode_steps; ++t) {
+      std::copy(base.ag.begin(), base.ag.begin() + layout.ag_dim,
+                episode.ag.begin() + static_cast<size_t>(t) * layout.ag_dim);
+    }
+    int module = 0;
+    while (agent.replay().buffer_of(module) != b) ++module;
+    episode.ag[static_cast<size_t>(layout.episode_steps) * layout.ag_dim +
+               layout.modules[module].ag_offset] += 0.1f;
+    episode.module = module;
+    for (int i = 0; i < per_buffer; ++i, ++stored) {
+      episode.index = stored;
+      agent.Store(episode);
+    }
+  }
+  agent.EndRolloutCall();
+  const double fill_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::vector<float> metrics;
+  const auto train_start = std::chrono::steady_clock::now();
+  agent.TrainCycle(metrics);
+  const double update_ms =
+      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count() /
+      std::max(1, args.updates);
+  const long peak_kib = StatusKib("VmHWM");
+  const double replay_gib =
+      static_cast<double>(agent.replay().store().allocated_bytes()) / (1 << 30);
+  std::printf("im3hrl bench memory — one CURIOUS trial, 8-module env, %d transitions per buffer\n",
+              args.buffer_transitions);
+  std::printf(
+      "module buffers %d (distractors share one) x %d episodes, all distinct: %d stored "
+      "in %.1f s\n",
+      buffers, per_buffer, stored, fill_s);
+  std::printf(
+      "replay store %.3f GiB; process peak RSS %.3f GiB (%.3f GiB before the agent); "
+      "one update at 19 x 256: %.0f ms\n",
+      replay_gib, peak_kib / 1048576.0, before_kib / 1048576.0, update_ms);
+  std::printf("BENCH trial_peak_rss ours=%.3f reference=- ratio=- unit=GiB\n",
+              peak_kib / 1048576.0);
+  std::printf("BENCH replay_store ours=%.3f reference=- ratio=- unit=GiB\n", replay_gib);
+  std::printf("BENCH paper_update ours=%.1f reference=- ratio=- unit=ms\n", update_ms);
+  return 0;
+}
+
+}  // namespace im3hrl::experiments
