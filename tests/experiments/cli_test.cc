@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -56,8 +57,8 @@ class CliTest : public ::testing::Test {
     return stat(path.c_str(), &st) == 0;
   }
 
-  std::string QuickSpec() const {
-    return std::string(IM3HRL_SOURCE_DIR) + "/experiments/quick.toml";
+  std::string PipelineSpec() const {
+    return std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/pipeline.toml";
   }
 
   std::string dir_;
@@ -102,17 +103,29 @@ TEST_F(CliTest, VersionPrintsTheBuildFingerprint) {
 }
 
 TEST_F(CliTest, ValidateListsTrials) {
-  const Result r = Run("validate " + QuickSpec());
+  const Result r = Run("validate " + PipelineSpec());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("ok,"));
   EXPECT_THAT(r.output, HasSubstr("/seed_0"));
 }
 
+TEST_F(CliTest, EveryCommittedSpecValidates) {
+  const std::string dir = std::string(IM3HRL_SOURCE_DIR) + "/experiments";
+  int specs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    const Result r = Run("validate " + entry.path().string());
+    EXPECT_EQ(r.exit_code, 0) << entry.path() << "\n" << r.output;
+    ++specs;
+  }
+  EXPECT_GE(specs, 10);
+}
+
 TEST_F(CliTest, QuickRunIsBitIdenticalAcrossRunsAndThreadCounts) {
   const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5", c = dir_ + "/c.h5";
-  ASSERT_EQ(Run("run " + QuickSpec() + " --quiet --threads 1 --out " + a).exit_code, 0);
-  ASSERT_EQ(Run("run " + QuickSpec() + " --quiet --threads 1 --out " + b).exit_code, 0);
-  ASSERT_EQ(Run("run " + QuickSpec() + " --quiet --threads 2 --out " + c).exit_code, 0);
+  ASSERT_EQ(Run("run " + PipelineSpec() + " --quiet --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + PipelineSpec() + " --quiet --threads 1 --out " + b).exit_code, 0);
+  ASSERT_EQ(Run("run " + PipelineSpec() + " --quiet --threads 2 --out " + c).exit_code, 0);
   const auto da = TrialDatasets(a), db = TrialDatasets(b), dc = TrialDatasets(c);
   EXPECT_GT(da.size(), 10u);
   EXPECT_TRUE(da == db) << "two runs differ";
@@ -125,7 +138,8 @@ TEST_F(CliTest, QuickRunIsBitIdenticalAcrossRunsAndThreadCounts) {
 TEST_F(CliTest, ResultFileFollowsTheSchema) {
   const std::string out = dir_ + "/schema.h5";
   ASSERT_EQ(
-      Run("run " + QuickSpec() + " --quiet --seed 4 --method random-lp --out " + out).exit_code, 0);
+      Run("run " + PipelineSpec() + " --quiet --seed 4 --method random-lp --out " + out).exit_code,
+      0);
   hid_t file = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(file, 0);
   for (const char* attr : {"format", "spec", "spec_path", "git_commit", "build", "compiler",
@@ -152,7 +166,7 @@ TEST_F(CliTest, ResultFileFollowsTheSchema) {
   EXPECT_THAT(inspect.output, HasSubstr("seed_4"));
   const Result evaluate = Run("evaluate " + out);
   EXPECT_EQ(evaluate.exit_code, 0);
-  // quick.toml: 60 balanced evaluation episodes over 3 modules.
+  // pipeline.toml: 60 balanced evaluation episodes over 3 modules.
   EXPECT_THAT(evaluate.output,
               HasSubstr("EVAL distractor1 success=0.0000 episodes=20 trial=random-lp/seed_4"));
   EXPECT_THAT(evaluate.output, HasSubstr("method=random-lp seeds=1"));
@@ -166,7 +180,7 @@ struct BadSpecCase {
 };
 
 TEST_F(CliTest, MalformedSpecsExitTwoWithLocationAndWriteNothing) {
-  std::ifstream in(QuickSpec());
+  std::ifstream in(PipelineSpec());
   std::stringstream text;
   text << in.rdbuf();
   const std::string good = text.str();
@@ -193,9 +207,9 @@ TEST_F(CliTest, MalformedSpecsExitTwoWithLocationAndWriteNothing) {
 }
 
 TEST_F(CliTest, BadCommandLineValuesExitTwo) {
-  EXPECT_EQ(Run("run " + QuickSpec() + " --threads 0").exit_code, 2);
+  EXPECT_EQ(Run("run " + PipelineSpec() + " --threads 0").exit_code, 2);
   EXPECT_EQ(Run("run " + dir_ + "/missing.toml").exit_code, 2);
-  const Result r = Run("run " + QuickSpec() + " --set schedule.epoch=3 --out " + dir_ + "/x.h5");
+  const Result r = Run("run " + PipelineSpec() + " --set schedule.epoch=3 --out " + dir_ + "/x.h5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--set schedule.epoch=3"));
   EXPECT_EQ(Run("inspect " + dir_ + "/missing.h5").exit_code, 2);
@@ -206,7 +220,7 @@ TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string spec = QuickSpec();
+    const std::string spec = PipelineSpec();
     execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--set",
           "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
@@ -232,7 +246,7 @@ TEST_F(CliTest, KilledRunLeavesAReadablePartFileMarkedRunning) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string spec = QuickSpec();
+    const std::string spec = PipelineSpec();
     execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--threads", "1", "--set",
           "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
