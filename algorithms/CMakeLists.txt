@@ -10,6 +10,7 @@ add_library(algorithms
   flat_replay.cc
   flat_her_agent.cc
   exploration.cc
+  learner_common.cc
   nn/activation.cc
   nn/adam.cc
   nn/gaussian_ensemble.cc

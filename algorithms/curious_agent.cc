@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "algorithms/exploration.h"
 #include "engine/check.h"
@@ -14,16 +13,15 @@ using engine::Require;
 void CuriousConfig::Validate() const {
   selector.Validate();
   replay.Validate();
-  ddpg.Validate();
+  learner.Validate();
   Require(replay_modules == "lp" || replay_modules == "clp" || replay_modules == "uniform",
           "replay_modules", replay_modules, "must be \"lp\", \"clp\" or \"uniform\"");
-  Require(noise_eps >= 0, "noise_eps", noise_eps, "must be >= 0");
-  Require(random_eps >= 0 && random_eps <= 1, "random_eps", random_eps, "must be in [0, 1]");
-  Require(normalizer_samples >= 0, "normalizer_samples", normalizer_samples, "must be >= 0");
 }
 
 std::vector<std::string> CuriousAgent::MetricNames() {
-  return {"critic_loss", "actor_loss", "q_mean", "target_mean", "replay_episodes"};
+  std::vector<std::string> names = UpdateAverages::Names();
+  names.push_back("replay_episodes");
+  return names;
 }
 
 CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context)
@@ -33,7 +31,7 @@ CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentConte
       seed_(context.seed),
       init_rng_(context.seed, "agent.init"),
       ddpg_(
-          config.ddpg,
+          config.learner.ddpg,
           DdpgDims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(), layout_.action_dim},
           init_rng_),
       replay_(context.env, config.replay),
@@ -46,8 +44,8 @@ void CuriousAgent::Act(const float* obs, int module, const float* goal, engine::
   descriptor_[module] = 1.0f;
   ddpg_.Act(obs, descriptor_.data(), goal, action);
   if (mode == engine::ActMode::kExploit) return;
-  AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng, action,
-                      layout_.action_dim);
+  AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
+                      config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
 }
 
 void CuriousAgent::Store(const engine::Episode& episode) {
@@ -59,7 +57,7 @@ void CuriousAgent::EndRolloutCall() {
   selector_.Update();
   // Normaliser statistics from HER-sampled transitions of the new episodes, with relabeled
   // goals (reference store_episode); `normalizer_samples` per worker.
-  const int n = config_.normalizer_samples * schedule_.workers;
+  const int n = config_.learner.normalizer_samples * schedule_.workers;
   if (!new_slots_.empty() && n > 0) {
     engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
     replay_.SampleFromEpisodes(new_slots_, n, rng, normalizer_batch_);
@@ -82,9 +80,7 @@ std::vector<double> CuriousAgent::ReplayWeights() const {
 }
 
 void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  double critic = 0, actor = 0, q = 0, target = 0;
-  int steps = 0;
+  UpdateAverages averages;
   const std::vector<double> proportions =
       replay_.Proportions(ReplayWeights(), config_.selector.epsilon);
   const bool has_data =
@@ -93,28 +89,14 @@ void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
     for (int u = 0; u < schedule_.updates; ++u) {
       engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
       replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
-      const DdpgUpdateStats stats = ddpg_.Update(batch_.data, schedule_.workers);
-      critic += stats.critic_loss;
-      actor += stats.actor_loss;
-      q += stats.q_mean;
-      target += stats.target_mean;
-      ++steps;
+      averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
     }
     ddpg_.UpdateTargets();  // once per cycle, as the reference
   }
-  auto mean = [&](double sum) { return static_cast<float>(steps ? sum / steps : nan); };
-  metrics = {mean(critic), mean(actor), mean(q), mean(target),
-             static_cast<float>(replay_.store().live_episodes())};
+  metrics = averages.Means();
+  metrics.push_back(static_cast<float>(replay_.store().live_episodes()));
 }
 
-engine::CurriculumState CuriousAgent::Curriculum() const {
-  engine::CurriculumState state;
-  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
-  for (double lp : selector_.LearningProgress()) {
-    state.learning_progress.push_back(static_cast<float>(lp));
-  }
-  for (double p : selector_.probabilities()) state.probability.push_back(static_cast<float>(p));
-  return state;
-}
+engine::CurriculumState CuriousAgent::Curriculum() const { return CurriculumOf(selector_); }
 
 }  // namespace im3hrl::algorithms

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "algorithms/ddpg.h"
+#include "algorithms/learner_common.h"
 #include "algorithms/module_replay.h"
 #include "algorithms/module_selector.h"
 #include "engine/agent.h"
@@ -23,20 +24,14 @@ struct CuriousConfig {
   ModuleSelectorConfig selector;      // selection ("lp", "clp", "random"), epsilon, window
   std::string replay_modules = "lp";  // module proportions in replay: "lp", "clp" or "uniform"
   ReplayConfig replay;
-  double noise_eps = 0.2;        // Gaussian action noise std (× max_u)
-  double random_eps = 0.3;       // probability of a uniformly random action
-  int normalizer_samples = 100;  // HER-sampled transitions per worker and rollout call
-  DdpgConfig ddpg;
+  LearnerConfig learner;  // noise, normaliser samples, ddpg.*
 
   template <typename V>
   void Visit(V& v) {
     selector.Visit(v);
     v("replay_modules", replay_modules);
     replay.Visit(v);
-    v("noise_eps", noise_eps);
-    v("random_eps", random_eps);
-    v("normalizer_samples", normalizer_samples);
-    v("ddpg", ddpg);
+    learner.Visit(v);
   }
   void Validate() const;
 };

@@ -1,7 +1,6 @@
 #include "algorithms/flat_her_agent.h"
 
 #include <cmath>
-#include <limits>
 
 #include "algorithms/exploration.h"
 #include "engine/check.h"
@@ -26,14 +25,13 @@ void FlatHerConfig::Validate() const {
   Require(threshold_m > 0, "threshold_m", threshold_m, "must be > 0");
   Require(window >= 1, "window", window, "must be at least 1");
   replay.Validate();
-  ddpg.Validate();
-  Require(noise_eps >= 0, "noise_eps", noise_eps, "must be >= 0");
-  Require(random_eps >= 0 && random_eps <= 1, "random_eps", random_eps, "must be in [0, 1]");
-  Require(normalizer_samples >= 0, "normalizer_samples", normalizer_samples, "must be >= 0");
+  learner.Validate();
 }
 
 std::vector<std::string> FlatHerAgent::MetricNames() {
-  return {"critic_loss", "actor_loss", "q_mean", "target_mean", "replay_episodes"};
+  std::vector<std::string> names = UpdateAverages::Names();
+  names.push_back("replay_episodes");
+  return names;
 }
 
 FlatHerAgent::FlatHerAgent(const FlatHerConfig& config, const engine::AgentContext& context)
@@ -42,8 +40,8 @@ FlatHerAgent::FlatHerAgent(const FlatHerConfig& config, const engine::AgentConte
       schedule_(context.schedule),
       seed_(context.seed),
       init_rng_(context.seed, "agent.init"),
-      ddpg_(config.ddpg, DdpgDims{layout_.obs_dim, 0, layout_.goal_dim(), layout_.action_dim},
-            init_rng_),
+      ddpg_(config.learner.ddpg,
+            DdpgDims{layout_.obs_dim, 0, layout_.goal_dim(), layout_.action_dim}, init_rng_),
       replay_(context.env, config.replay, config.flat_reward, config.threshold_m),
       selector_(UniformSelection(config.window), layout_.num_modules()) {}
 
@@ -57,8 +55,8 @@ void FlatHerAgent::Act(const float* obs, int /*module*/, const float* goal, engi
                        engine::Rng& rng, float* action) {
   ddpg_.Act(obs, nullptr, goal, action);
   if (mode == engine::ActMode::kExploit) return;
-  AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng, action,
-                      layout_.action_dim);
+  AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
+                      config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
 }
 
 void FlatHerAgent::Store(const engine::Episode& episode) {
@@ -68,7 +66,7 @@ void FlatHerAgent::Store(const engine::Episode& episode) {
 
 void FlatHerAgent::EndRolloutCall() {
   selector_.Update();
-  const int n = config_.normalizer_samples * schedule_.workers;
+  const int n = config_.learner.normalizer_samples * schedule_.workers;
   if (replay_.has_new() && n > 0) {
     engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
     replay_.SampleNew(n, rng, normalizer_batch_);
@@ -79,34 +77,19 @@ void FlatHerAgent::EndRolloutCall() {
 }
 
 void FlatHerAgent::TrainCycle(std::vector<float>& metrics) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  double critic = 0, actor = 0, q = 0, target = 0;
-  int steps = 0;
+  UpdateAverages averages;
   if (replay_.size() > 0) {
     for (int u = 0; u < schedule_.updates; ++u) {
       engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
       replay_.Sample(schedule_.workers * schedule_.batch_size, rng, batch_);
-      const DdpgUpdateStats stats = ddpg_.Update(batch_.data, schedule_.workers);
-      critic += stats.critic_loss;
-      actor += stats.actor_loss;
-      q += stats.q_mean;
-      target += stats.target_mean;
-      ++steps;
+      averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
     }
     ddpg_.UpdateTargets();
   }
-  auto mean = [&](double sum) { return static_cast<float>(steps ? sum / steps : nan); };
-  metrics = {mean(critic), mean(actor), mean(q), mean(target), static_cast<float>(replay_.size())};
+  metrics = averages.Means();
+  metrics.push_back(static_cast<float>(replay_.size()));
 }
 
-engine::CurriculumState FlatHerAgent::Curriculum() const {
-  engine::CurriculumState state;
-  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
-  for (double lp : selector_.LearningProgress()) {
-    state.learning_progress.push_back(static_cast<float>(lp));
-  }
-  for (double p : selector_.probabilities()) state.probability.push_back(static_cast<float>(p));
-  return state;
-}
+engine::CurriculumState FlatHerAgent::Curriculum() const { return CurriculumOf(selector_); }
 
 }  // namespace im3hrl::algorithms

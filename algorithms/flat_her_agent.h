@@ -10,6 +10,7 @@
 
 #include "algorithms/ddpg.h"
 #include "algorithms/flat_replay.h"
+#include "algorithms/learner_common.h"
 #include "algorithms/module_selector.h"
 #include "engine/agent.h"
 #include "engine/registry.h"
@@ -21,10 +22,7 @@ struct FlatHerConfig {
   double threshold_m = 0.05;        // for "concatenated"
   int window = 200;                 // competence window (the reference's flat default)
   ReplayConfig replay;
-  double noise_eps = 0.2;
-  double random_eps = 0.3;
-  int normalizer_samples = 100;
-  DdpgConfig ddpg;
+  LearnerConfig learner;
 
   template <typename V>
   void Visit(V& v) {
@@ -32,10 +30,7 @@ struct FlatHerConfig {
     v("threshold_m", threshold_m);
     v("window", window);
     replay.Visit(v);
-    v("noise_eps", noise_eps);
-    v("random_eps", random_eps);
-    v("normalizer_samples", normalizer_samples);
-    v("ddpg", ddpg);
+    learner.Visit(v);
   }
   void Validate() const;
 };

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "algorithms/exploration.h"
 #include "engine/check.h"
@@ -16,14 +15,14 @@ void MgMeConfig::Validate() const {
           expert_selection, "must be \"cycle\" or \"lp\"");
   selector.Validate();
   replay.Validate();
-  ddpg.Validate();
-  Require(noise_eps >= 0, "noise_eps", noise_eps, "must be >= 0");
-  Require(random_eps >= 0 && random_eps <= 1, "random_eps", random_eps, "must be in [0, 1]");
-  Require(normalizer_samples >= 0, "normalizer_samples", normalizer_samples, "must be >= 0");
+  learner.Validate();
 }
 
 std::vector<std::string> MgMeAgent::MetricNames() {
-  return {"critic_loss", "actor_loss", "q_mean", "target_mean", "expert", "replay_episodes"};
+  std::vector<std::string> names = UpdateAverages::Names();
+  names.push_back("expert");
+  names.push_back("replay_episodes");
+  return names;
 }
 
 MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context)
@@ -38,7 +37,7 @@ MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& conte
                       layout_.action_dim};
   for (int m = 0; m < layout_.num_modules(); ++m) {
     engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(m));
-    experts_.push_back(std::make_unique<Ddpg>(config.ddpg, dims, init));
+    experts_.push_back(std::make_unique<Ddpg>(config.learner.ddpg, dims, init));
   }
   if (config_.expert_selection == "lp") ChooseNextExpert();  // from uniform p at the start
 }
@@ -49,8 +48,8 @@ void MgMeAgent::Act(const float* obs, int module, const float* goal, engine::Act
   descriptor_[module] = 1.0f;
   experts_[module]->Act(obs, descriptor_.data(), goal, action);
   if (mode == engine::ActMode::kExploit) return;
-  AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng, action,
-                      layout_.action_dim);
+  AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
+                      config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
 }
 
 void MgMeAgent::Store(const engine::Episode& episode) {
@@ -60,7 +59,7 @@ void MgMeAgent::Store(const engine::Episode& episode) {
 
 void MgMeAgent::EndRolloutCall() {
   selector_.Update();
-  const int n = config_.normalizer_samples * schedule_.workers;
+  const int n = config_.learner.normalizer_samples * schedule_.workers;
   if (!new_slots_.empty() && n > 0) {
     engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
     replay_.SampleFromEpisodes(new_slots_, n, rng, normalizer_batch_);
@@ -84,33 +83,21 @@ void MgMeAgent::ChooseNextExpert() {
 }
 
 void MgMeAgent::TrainCycle(std::vector<float>& metrics) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  double critic = 0, actor = 0, q = 0, target = 0;
-  int steps = 0;
+  UpdateAverages averages;
   std::vector<double> proportions(layout_.num_modules(), 0.0);
   proportions[expert_] = 1.0;  // each expert replays its own module's buffer only
-  const bool has_data = replay_.buffer_size(replay_.buffer_of(expert_)) > 0;
   Ddpg& ddpg = *experts_[expert_];
-  if (has_data) {
+  if (replay_.buffer_size(replay_.buffer_of(expert_)) > 0) {
     for (int u = 0; u < schedule_.updates; ++u) {
       engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
       replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
-      const DdpgUpdateStats stats = ddpg.Update(batch_.data, schedule_.workers);
-      critic += stats.critic_loss;
-      actor += stats.actor_loss;
-      q += stats.q_mean;
-      target += stats.target_mean;
-      ++steps;
+      averages.Add(ddpg.Update(batch_.data, schedule_.workers));
     }
     ddpg.UpdateTargets();
   }
-  auto mean = [&](double sum) { return static_cast<float>(steps ? sum / steps : nan); };
-  metrics = {mean(critic),
-             mean(actor),
-             mean(q),
-             mean(target),
-             static_cast<float>(expert_),
-             static_cast<float>(replay_.store().live_episodes())};
+  metrics = averages.Means();
+  metrics.push_back(static_cast<float>(expert_));
+  metrics.push_back(static_cast<float>(replay_.store().live_episodes()));
   if (++cycles_ % schedule_.cycles == 0) {
     ++epochs_;
     ChooseNextExpert();
@@ -118,15 +105,9 @@ void MgMeAgent::TrainCycle(std::vector<float>& metrics) {
 }
 
 engine::CurriculumState MgMeAgent::Curriculum() const {
-  engine::CurriculumState state;
-  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
-  for (double lp : selector_.LearningProgress()) {
-    state.learning_progress.push_back(static_cast<float>(lp));
-  }
+  engine::CurriculumState state = CurriculumOf(selector_);
   // The module the rollouts pursue: one-hot on the current expert.
-  for (int m = 0; m < layout_.num_modules(); ++m) {
-    state.probability.push_back(m == expert_ ? 1.0f : 0.0f);
-  }
+  for (int m = 0; m < layout_.num_modules(); ++m) state.probability[m] = m == expert_ ? 1.0f : 0.0f;
   return state;
 }
 

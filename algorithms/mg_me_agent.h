@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "algorithms/ddpg.h"
+#include "algorithms/learner_common.h"
 #include "algorithms/module_replay.h"
 #include "algorithms/module_selector.h"
 #include "engine/agent.h"
@@ -23,20 +24,14 @@ struct MgMeConfig {
   std::string expert_selection = "cycle";  // "cycle" or "lp"
   ModuleSelectorConfig selector;           // competence and LP (and p for "lp")
   ReplayConfig replay;
-  double noise_eps = 0.2;
-  double random_eps = 0.3;
-  int normalizer_samples = 100;
-  DdpgConfig ddpg;
+  LearnerConfig learner;
 
   template <typename V>
   void Visit(V& v) {
     v("expert_selection", expert_selection);
     selector.Visit(v);
     replay.Visit(v);
-    v("noise_eps", noise_eps);
-    v("random_eps", random_eps);
-    v("normalizer_samples", normalizer_samples);
-    v("ddpg", ddpg);
+    learner.Visit(v);
   }
   void Validate() const;
 };

@@ -1,5 +1,6 @@
 #include "algorithms/random_agent.h"
 
+#include "algorithms/learner_common.h"
 #include "engine/rng.h"
 
 namespace im3hrl::algorithms {
@@ -18,14 +19,6 @@ void RandomAgent::TrainCycle(std::vector<float>& metrics) {
   metrics.assign(1, static_cast<float>(stored_episodes_));
 }
 
-engine::CurriculumState RandomAgent::Curriculum() const {
-  engine::CurriculumState state;
-  for (double c : selector_.Competence()) state.competence.push_back(static_cast<float>(c));
-  for (double lp : selector_.LearningProgress()) {
-    state.learning_progress.push_back(static_cast<float>(lp));
-  }
-  for (double p : selector_.probabilities()) state.probability.push_back(static_cast<float>(p));
-  return state;
-}
+engine::CurriculumState RandomAgent::Curriculum() const { return CurriculumOf(selector_); }
 
 }  // namespace im3hrl::algorithms

@@ -30,7 +30,7 @@ engine::ScheduleConfig Schedule(int epochs) {
 
 CuriousConfig SmallCurious() {
   CuriousConfig config;
-  config.ddpg.hidden_units = 64;
+  config.learner.ddpg.hidden_units = 64;
   return config;
 }
 

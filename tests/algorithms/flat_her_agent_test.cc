@@ -28,7 +28,7 @@ TEST(FlatHerAgent, EpisodesPursueEveryModulesGoal) {
   sim::PointMassEnv env(TwoReaches());
   engine::ScheduleConfig schedule;
   FlatHerConfig config;
-  config.ddpg.hidden_units = 16;
+  config.learner.ddpg.hidden_units = 16;
   FlatHerAgent agent(config, {env, schedule, 1});
   engine::Episode episode;
   engine::RunEpisode(env, agent, 0, engine::ActMode::kExplore, 1, "test", 0, 0, episode);
@@ -64,7 +64,7 @@ TEST(FlatHerAgent, IsPlainHerWithOneModuleAndLearnsToReach) {
   schedule.batch_size = 128;
   schedule.eval_episodes = 40;
   FlatHerConfig config;
-  config.ddpg.hidden_units = 64;
+  config.learner.ddpg.hidden_units = 64;
   FlatHerAgent agent(config, {env, schedule, 2});
   LastEvaluation observer;
   engine::RunTrial(env, agent, schedule, 2, observer);

@@ -43,7 +43,7 @@ TEST(MgMeAgent, TrainsOneExpertPerEpochInTurnAndRollsOutWithIt) {
   sim::PointMassEnv env(PointMass());
   const engine::ScheduleConfig schedule = Schedule(4);
   MgMeConfig config;
-  config.ddpg.hidden_units = 32;
+  config.learner.ddpg.hidden_units = 32;
   MgMeAgent agent(config, {env, schedule, 1});
   Recorder recorder;
   engine::RunTrial(env, agent, schedule, 1, recorder);
@@ -58,7 +58,7 @@ TEST(MgMeAgent, LpSelectionUsesTheLearningProgress) {
   const engine::ScheduleConfig schedule = Schedule(1);
   MgMeConfig config;
   config.expert_selection = "lp";
-  config.ddpg.hidden_units = 32;
+  config.learner.ddpg.hidden_units = 32;
   // Module 1 improves, module 0 stays flat: with ε = 0 every choice must be module 1.
   config.selector.epsilon = 0.0;
   MgMeAgent lp_agent(config, {env, schedule, 2});
