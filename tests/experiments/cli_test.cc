@@ -23,6 +23,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
+constexpr uint64_t kGoldenQuickHash =
+    0xcad423711083570eull;  // see ShortCuriousRunOnFetchIsDeterministicAndPinned
+
 struct Result {
   int exit_code;
   std::string output;  // stdout and stderr
@@ -133,6 +136,39 @@ TEST_F(CliTest, QuickRunIsBitIdenticalAcrossRunsAndThreadCounts) {
   const engine::RunResults run = engine::ReadResults(a);
   EXPECT_EQ(run.status, "complete");
   for (const auto& t : run.trials) EXPECT_EQ(t.status, "complete");
+}
+
+// 64-bit FNV-1a over every /trials dataset (path and bytes, in path order).
+uint64_t DatasetsHash(const std::map<std::string, std::string>& datasets) {
+  uint64_t h = 0xCBF29CE484222325ull;
+  for (const auto& [name, bytes] : datasets) {
+    for (const std::string* part : {&name, &bytes}) {
+      for (unsigned char c : *part) h = (h ^ c) * 0x100000001B3ull;
+    }
+  }
+  return h;
+}
+
+// A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts,
+// and a golden hash. The golden pins everything a result depends on — physics, task, replay,
+// DDPG, curriculum, RNG streams and file layout — for the default build (x86-64-v3, this
+// compiler and glibc); a deliberate change of any of them must update it, with the reason.
+TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
+  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/experiments/quick.toml";
+  const std::string small =
+      " --set schedule.epochs=1 --set schedule.cycles=2 --set schedule.updates=2"
+      " --set schedule.eval_episodes=4 --set env.episode_steps=10 --quiet";
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
+  ASSERT_EQ(Run("run " + spec + small + " --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + spec + small + " --threads 2 --out " + b).exit_code, 0);
+  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  EXPECT_TRUE(da == db);
+  const uint64_t hash = DatasetsHash(da);
+  const Result version = Run("version");
+  if (version.output.find("isa=x86-64-v3") == std::string::npos) {
+    GTEST_SKIP() << "golden hash recorded for the x86-64-v3 build only; got " << std::hex << hash;
+  }
+  EXPECT_EQ(hash, kGoldenQuickHash) << std::hex << "hash 0x" << hash;
 }
 
 TEST_F(CliTest, ResultFileFollowsTheSchema) {
