@@ -1,6 +1,9 @@
 #include "algorithms/learner_common.h"
 
+#include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "engine/check.h"
 
@@ -16,6 +19,12 @@ void LearnerConfig::Validate() const {
 }
 
 void UpdateAverages::Add(const DdpgUpdateStats& stats) {
+  // A diverged learner is a failed trial, not a curve of garbage: stop it with the numbers.
+  if (!std::isfinite(stats.critic_loss) || !std::isfinite(stats.actor_loss)) {
+    throw std::runtime_error("DDPG diverged: critic loss " + std::to_string(stats.critic_loss) +
+                             ", actor loss " + std::to_string(stats.actor_loss) + " after " +
+                             std::to_string(count_) + " updates of this cycle");
+  }
   critic_ += stats.critic_loss;
   actor_ += stats.actor_loss;
   q_ += stats.q_mean;

@@ -1,6 +1,9 @@
 #include "sim/modular_fetch_env.h"
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "engine/check.h"
 
@@ -46,6 +49,13 @@ void ModularFetchEnv::Step(const float* action, float* obs) {
   arm_.Step(a, state_);
   task_.WalkDistractors(walk_rng_, state_.observation);
   task_.Observe(state_.observation, obs_.data());
+  for (float v : obs_) {
+    // The physics blew up: the trial fails with where, rather than learning from NaNs.
+    if (!std::isfinite(v)) {
+      throw std::runtime_error("non-finite observation after env step at t = " +
+                               std::to_string(state_.time_s) + " s (physics diverged)");
+    }
+  }
   std::copy(obs_.begin(), obs_.end(), obs);
 }
 

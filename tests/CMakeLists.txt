@@ -34,6 +34,7 @@ im3hrl_test(algorithms_test
     algorithms/curious_agent_test.cc
     algorithms/mg_me_agent_test.cc
     algorithms/flat_her_agent_test.cc
+    algorithms/learner_common_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc
