@@ -4,6 +4,7 @@
 #include "algorithms/flat_her_agent.h"
 #include "algorithms/mg_me_agent.h"
 #include "algorithms/random_agent.h"
+#include "sim/fetch_experts.h"
 #include "sim/modular_fetch_env.h"
 #include "sim/point_mass_env.h"
 
@@ -27,6 +28,16 @@ engine::Registry BuildRegistry() {
       [](const algorithms::RandomAgentConfig&) {
         return std::vector<std::string>{"stored_episodes"};
       });
+  registry.AddAlgorithm<sim::FetchExpertConfig>(
+      "expert",
+      [](const sim::FetchExpertConfig& config, const engine::AgentContext& context) {
+        // The experts read the Fetch arm's observation layout: no other env will do.
+        if (dynamic_cast<const sim::ModularFetchEnv*>(&context.env) == nullptr) {
+          throw engine::InputError("algorithm \"expert\" needs env type \"modular_fetch_arm\"");
+        }
+        return std::make_unique<sim::FetchExpert>(config, context.env.layout());
+      },
+      [](const sim::FetchExpertConfig&) { return sim::FetchExpert::MetricNames(); });
   registry.AddAlgorithm<algorithms::CuriousConfig>(
       "curious",
       [](const algorithms::CuriousConfig& config, const engine::AgentContext& context) {

@@ -9,6 +9,7 @@ add_library(sim
   box_contact.cc
   fetch_arm.cc
   fetch_arm_config.cc
+  fetch_experts.cc
   fetch_model.cc
   placements.cc
   png_writer.cc

@@ -55,6 +55,7 @@ im3hrl_test(sim_test
     sim/modular_fetch_env_test.cc
     sim/fetch_arm_test.cc
     sim/scripted_test.cc
+    sim/fetch_experts_test.cc
     sim/action_csv_test.cc
     sim/placements_test.cc
     sim/render_test.cc
