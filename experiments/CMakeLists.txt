@@ -2,7 +2,8 @@ add_library(experiments
   registry.cc
   commands.cc
   bench_nn.cc
-  arm_commands.cc)
+  arm_commands.cc
+  expert_commands.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)
 # Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).
 set_source_files_properties(bench_nn.cc PROPERTIES COMPILE_DEFINITIONS

@@ -13,6 +13,7 @@
 #include "experiments/commands.h"
 #include "sim/action_csv.h"
 #include "sim/fetch_arm.h"
+#include "sim/modular_fetch_env.h"
 #include "sim/placements.h"
 #include "sim/render.h"
 #include "sim/scripted.h"
@@ -100,6 +101,33 @@ double TimeOurs(FetchArm& arm, int steps, uint64_t seed) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return steps / seconds;
+}
+
+// Full env steps of the paper's 8-module env (4 achievable + 4 distractors): the arm step, the
+// distractor walk and the 64-D observation; a Reset every 50 steps, as in training.
+double TimeModularEnv(sim::ModularFetchEnv& env, int steps, uint64_t seed) {
+  engine::Rng actions(seed, "bench.actions");
+  std::vector<float> obs(env.layout().obs_dim);
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    if (k % 50 == 0) {
+      engine::Rng reset(seed, "bench.reset", k);
+      env.Reset(reset, 0, obs.data());
+    }
+    float a[4];
+    for (float& v : a) v = static_cast<float>(actions.Uniform(-1, 1));
+    env.Step(a, obs.data());
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return steps / seconds;
+}
+
+sim::ModularFetchEnvConfig EightModules() {
+  sim::ModularFetchEnvConfig config;
+  config.task.modules = {"reach",      "push",       "pick_place", "stack",
+                         "distractor", "distractor", "distractor", "distractor"};
+  return config;
 }
 
 // Runs the MuJoCo program once; returns its env steps per second, or a negative number.
@@ -198,28 +226,36 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
   const bool have_reference = access(bin.c_str(), X_OK) == 0;
   if (!have_reference) std::cerr << "no MuJoCo reference program at " << bin << "\n";
   FetchArm arm;
+  sim::ModularFetchEnv modular(EightModules());
   TimeOurs(arm, 100, 999);  // warm-up: page in the code, settle the allocator
-  std::vector<double> ours, reference;
-  std::printf("run  ours steps/s  MuJoCo steps/s\n");
+  TimeModularEnv(modular, 100, 999);
+  std::vector<double> ours, modular_rates, reference;
+  std::printf("run  ours steps/s  8-module env steps/s  MuJoCo steps/s\n");
   for (int run = 0; run < args.runs; ++run) {
     ours.push_back(TimeOurs(arm, args.steps, run));
+    modular_rates.push_back(TimeModularEnv(modular, args.steps, run));
     double r = -1;
     if (have_reference) {
       r = TimeReference(args, bin, run);
       if (r > 0) reference.push_back(r);
     }
-    std::printf("%3d  %12.1f  %14.1f\n", run, ours.back(), r);
+    std::printf("%3d  %12.1f  %20.1f  %14.1f\n", run, ours.back(), modular_rates.back(), r);
   }
-  const double o = Median(ours), r = Median(reference);
+  const double o = Median(ours), m = Median(modular_rates), r = Median(reference);
   std::printf("median: ours %.1f env steps/s (%.1f us per env step), MuJoCo 2.2.2 %.1f (%.1f us)\n",
               o, 1e6 / o, r, r > 0 ? 1e6 / r : -1.0);
+  std::printf("median: 8-module ModularFetchEnv %.1f env steps/s (%.1f us per env step)\n", m,
+              1e6 / m);
   if (r > 0) {
     std::printf("BENCH env_steps_per_s ours=%.1f reference=%.1f ratio=%.2f unit=steps/s\n", o, r,
                 o / r);
     std::printf("BENCH env_step_us ours=%.1f reference=%.1f ratio=%.2f unit=us\n", 1e6 / o, 1e6 / r,
                 o / r);
+    std::printf("BENCH modular_env_steps_per_s ours=%.1f reference=%.1f ratio=%.2f unit=steps/s\n",
+                m, r, m / r);
   } else {
     std::printf("BENCH env_steps_per_s ours=%.1f reference=- ratio=- unit=steps/s\n", o);
+    std::printf("BENCH modular_env_steps_per_s ours=%.1f reference=- ratio=- unit=steps/s\n", m);
   }
   return kExitOk;
 }

@@ -4,9 +4,10 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "experiments/bench_nn.h"
 #include "experiments/arm_commands.h"
+#include "experiments/bench_nn.h"
 #include "experiments/commands.h"
+#include "experiments/expert_commands.h"
 
 int main(int argc, char** argv) {
   // Eigen allocates GEMM packing buffers per product; glibc's default thresholds serve them with
@@ -86,6 +87,17 @@ int main(int argc, char** argv) {
   bench_env->add_option("--mujoco-model", bench_args.mujoco_model, "PickAndPlace XML");
   bench_env->add_option("--reference-bin", bench_args.reference_bin, "fetch_mujoco_bench path");
 
+  ExpertsArgs experts_args;
+  CLI::App* experts =
+      app.add_subcommand("experts", "success per module of the scripted experts (or random)");
+  experts->add_option("--episodes", experts_args.episodes, "episodes per module");
+  experts->add_option("--modules", experts_args.modules, "modules to run (default: all)")
+      ->delimiter(',');
+  experts->add_option("--policy", experts_args.policy, "expert or random");
+  experts->add_option("--seed", experts_args.seed, "root seed of the episodes' streams");
+  experts->add_option("--distractors", experts_args.distractors, "0 (4 modules) or 4 (8)");
+  experts->add_flag("--failures", experts_args.failures, "list the failed episodes");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -100,5 +112,6 @@ int main(int argc, char** argv) {
   if (trace->parsed()) return TraceCommand(trace_args);
   if (render->parsed()) return RenderCommand(render_args);
   if (bench_env->parsed()) return BenchEnvCommand(bench_args);
+  if (experts->parsed()) return ExpertsCommand(experts_args);
   return VersionCommand();
 }
