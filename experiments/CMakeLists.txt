@@ -3,7 +3,8 @@ add_library(experiments
   commands.cc
   bench_nn.cc
   bench_memory.cc
-  arm_commands.cc)
+  arm_commands.cc
+  expert_commands.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)
 # Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).
 set_source_files_properties(bench_nn.cc PROPERTIES COMPILE_DEFINITIONS

@@ -23,6 +23,7 @@ im3hrl_test(engine_test
 im3hrl_test(experiments_test
   SOURCES
     experiments/cli_test.cc
+    experiments/expert_commands_test.cc
   LIBS experiments)
 add_dependencies(experiments_test im3hrl)
 
@@ -56,6 +57,7 @@ im3hrl_test(sim_test
     sim/modular_fetch_env_test.cc
     sim/fetch_arm_test.cc
     sim/scripted_test.cc
+    sim/fetch_experts_test.cc
     sim/action_csv_test.cc
     sim/placements_test.cc
     sim/render_test.cc
