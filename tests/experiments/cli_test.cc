@@ -154,10 +154,8 @@ uint64_t DatasetsHash(const std::map<std::string, std::string>& datasets) {
 // DDPG, curriculum, RNG streams and file layout — for the default build (x86-64-v3, this
 // compiler and glibc); a deliberate change of any of them must update it, with the reason.
 TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
-  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/experiments/quick.toml";
-  const std::string small =
-      " --set schedule.epochs=1 --set schedule.cycles=2 --set schedule.updates=2"
-      " --set schedule.eval_episodes=4 --set env.episode_steps=10 --quiet";
+  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/curious_fetch.toml";
+  const std::string small = " --quiet";
   const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
   ASSERT_EQ(Run("run " + spec + small + " --threads 1 --out " + a).exit_code, 0);
   ASSERT_EQ(Run("run " + spec + small + " --threads 2 --out " + b).exit_code, 0);
