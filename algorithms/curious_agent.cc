@@ -34,7 +34,8 @@ CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentConte
           config.learner.ddpg,
           DdpgDims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(), layout_.action_dim},
           init_rng_),
-      replay_(context.env, config.replay),
+      replay_(context.env, config.replay, context.schedule.workers,
+              context.schedule.episodes_per_cycle()),
       selector_(config.selector, layout_.num_modules()),
       descriptor_(layout_.num_modules(), 0.0f) {}
 
@@ -50,7 +51,7 @@ void CuriousAgent::Act(const float* obs, int module, const float* goal, engine::
 
 void CuriousAgent::Store(const engine::Episode& episode) {
   engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
-  if (replay_.Store(episode, rng) > 0) new_slots_.push_back(replay_.last_slot());
+  replay_.Store(episode, rng);
 }
 
 void CuriousAgent::EndRolloutCall() {
@@ -58,12 +59,12 @@ void CuriousAgent::EndRolloutCall() {
   // Normaliser statistics from HER-sampled transitions of the new episodes, with relabeled
   // goals (reference store_episode); `normalizer_samples` per worker.
   const int n = config_.learner.normalizer_samples * schedule_.workers;
-  if (!new_slots_.empty() && n > 0) {
+  if (replay_.has_new() && n > 0) {
     engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
-    replay_.SampleFromEpisodes(new_slots_, n, rng, normalizer_batch_);
+    replay_.SampleNew(n, rng, normalizer_batch_);
     ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
   }
-  new_slots_.clear();
+  replay_.ClearNew();
   ++rollout_calls_;
 }
 

@@ -77,7 +77,6 @@ class CuriousAgent : public engine::Agent {
   ModuleSelector selector_;
   TransitionBatch batch_;
   TransitionBatch normalizer_batch_;
-  std::vector<int> new_slots_;
   std::vector<float> descriptor_;
   int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
 };

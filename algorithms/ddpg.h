@@ -7,7 +7,9 @@
 //   y  = clip(r + γ·Q′(o′, d, g, π′(o′, d, g)))                      no done flag
 //   Lq = mean (Q(o, d, g, u) − y)²
 //   Lπ = −mean Q(o, d, g, π(o, d, g)) + action_l2·mean over batch and dims of (π/max_u)²
-// The batch holds `workers` equal chunks of columns, one per reference worker. Each chunk's
+// The batch holds `workers` equal chunks of columns, standing for the reference's workers (the
+// replay fills it module by module, so a chunk is not one worker's sample, but the summed
+// gradient is the same: each loss is a sum over columns). Each chunk's
 // mean-loss gradient is accumulated in turn into the gradient vectors (GEMM adds each chunk's
 // product to the running sum), so the step uses Σ_workers ∇mean_chunk — MpiAdam's sum with
 // scale_grad_by_procs=False — in fixed worker order. UpdateTargets() is the Polyak step.

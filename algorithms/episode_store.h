@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "engine/check.h"
 #include "engine/episode.h"
 #include "engine/modular_goal_env.h"
 
@@ -22,10 +23,16 @@ class EpisodeStore {
 
   // Copies `episode` into a free slot with reference count 0; the caller retains it.
   int Add(const engine::Episode& episode);
-  void Retain(int slot) { ++references_[slot]; }
+  void Retain(int slot) {
+    IM3HRL_ASSERT(modules_[slot] >= 0, "retain of free slot " << slot);
+    ++references_[slot];
+  }
   void Release(int slot);  // frees the slot when no buffer refers to it any more
 
-  const float* obs(int slot, int t) const { return Data(slot) + t * obs_dim_; }
+  const float* obs(int slot, int t) const {
+    IM3HRL_ASSERT(modules_[slot] >= 0, "read of free slot " << slot);
+    return Data(slot) + t * obs_dim_;
+  }
   const float* action(int slot, int t) const {
     return Data(slot) + action_offset_ + t * action_dim_;
   }

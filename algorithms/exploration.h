@@ -1,6 +1,7 @@
 // algorithms/exploration.h — the reference's behaviour-policy noise (get_actions, §5):
 // u + N(0, (noise_eps·max_u)²), clipped to ±max_u, then with probability random_eps a uniform
-// random action. The same number of draws every call keeps the stream aligned across steps.
+// random action. The uniform draws are made whether or not they are used; the normal draws
+// (polar rejection) vary in number, which is harmless: streams are per episode.
 #pragma once
 
 #include "engine/rng.h"

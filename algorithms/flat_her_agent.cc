@@ -42,7 +42,8 @@ FlatHerAgent::FlatHerAgent(const FlatHerConfig& config, const engine::AgentConte
       init_rng_(context.seed, "agent.init"),
       ddpg_(config.learner.ddpg,
             DdpgDims{layout_.obs_dim, 0, layout_.goal_dim(), layout_.action_dim}, init_rng_),
-      replay_(context.env, config.replay, config.flat_reward, config.threshold_m),
+      replay_(context.env, config.replay, context.schedule.workers,
+              context.schedule.episodes_per_cycle(), config.flat_reward, config.threshold_m),
       selector_(UniformSelection(config.window), layout_.num_modules()) {}
 
 int FlatHerAgent::SelectModule(engine::Rng& rng) {

@@ -7,15 +7,15 @@
 
 namespace im3hrl::algorithms {
 
-FlatReplay::FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config,
-                       std::string reward, double threshold_m)
+FlatReplay::FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config, int workers,
+                       int new_episodes, std::string reward, double threshold_m)
     : env_(env),
       layout_(env.layout()),
       config_(config),
       reward_(std::move(reward)),
       threshold_m_(threshold_m),
-      capacity_(std::max(1, config.buffer_transitions / env.layout().episode_steps)),
-      store_(layout_, capacity_ + 1, /*full_goals=*/true) {
+      capacity_(config.EpisodesPerBuffer(env.layout().episode_steps, workers)),
+      store_(layout_, capacity_ + new_episodes + 1, /*full_goals=*/true) {
   ag_scratch_.resize(layout_.ag_dim);
 }
 
@@ -32,7 +32,13 @@ void FlatReplay::Store(const engine::Episode& episode, engine::Rng& rng) {
   } else {
     slots_[position] = slot;
   }
+  store_.Retain(slot);  // the new list's reference, dropped by ClearNew
   new_slots_.push_back(slot);
+}
+
+void FlatReplay::ClearNew() {
+  for (int slot : new_slots_) store_.Release(slot);
+  new_slots_.clear();
 }
 
 float FlatReplay::Reward(const float* ag, const float* goal) const {

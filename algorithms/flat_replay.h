@@ -18,15 +18,16 @@ namespace im3hrl::algorithms {
 
 class FlatReplay {
  public:
-  FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config, std::string reward,
-             double threshold_m);
+  // `workers` and `new_episodes` as for ModuleReplay.
+  FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config, int workers,
+             int new_episodes, std::string reward, double threshold_m);
 
   void Store(const engine::Episode& episode, engine::Rng& rng);
   void Sample(int size, engine::Rng& rng, TransitionBatch& batch) const;
   // `n` HER-relabeled transitions from the episodes stored since ClearNew (normaliser
   // statistics, as the reference computes them from each rollout call's episodes).
   void SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) const;
-  void ClearNew() { new_slots_.clear(); }
+  void ClearNew();
   bool has_new() const { return !new_slots_.empty(); }
   // Flat reward of an achieved-goal vector against a whole goal vector.
   float Reward(const float* ag, const float* goal) const;

@@ -14,6 +14,10 @@ void MgMeConfig::Validate() const {
   Require(expert_selection == "cycle" || expert_selection == "lp", "expert_selection",
           expert_selection, "must be \"cycle\" or \"lp\"");
   selector.Validate();
+  Require(expert_selection != "lp" || selector.selection != "random", "expert_selection",
+          expert_selection,
+          "\"lp\" needs selection = \"lp\" or \"clp\" (with \"random\" it would draw experts "
+          "uniformly, the released code's bug)");
   replay.Validate();
   learner.Validate();
 }
@@ -30,7 +34,8 @@ MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& conte
       layout_(context.env.layout()),
       schedule_(context.schedule),
       seed_(context.seed),
-      replay_(context.env, config.replay),
+      replay_(context.env, config.replay, context.schedule.workers,
+              context.schedule.episodes_per_cycle()),
       selector_(config.selector, layout_.num_modules()),
       descriptor_(layout_.num_modules(), 0.0f) {
   const DdpgDims dims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(),
@@ -54,21 +59,21 @@ void MgMeAgent::Act(const float* obs, int module, const float* goal, engine::Act
 
 void MgMeAgent::Store(const engine::Episode& episode) {
   engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
-  if (replay_.Store(episode, rng) > 0) new_slots_.push_back(replay_.last_slot());
+  replay_.Store(episode, rng);
 }
 
 void MgMeAgent::EndRolloutCall() {
   selector_.Update();
   const int n = config_.learner.normalizer_samples * schedule_.workers;
-  if (!new_slots_.empty() && n > 0) {
+  if (replay_.has_new() && n > 0) {
     engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
-    replay_.SampleFromEpisodes(new_slots_, n, rng, normalizer_batch_);
+    replay_.SampleNew(n, rng, normalizer_batch_);
     // Transitions are shared, so every expert sees the same statistics.
     for (auto& expert : experts_) {
       expert->UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
     }
   }
-  new_slots_.clear();
+  replay_.ClearNew();
   ++rollout_calls_;
 }
 

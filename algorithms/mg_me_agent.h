@@ -67,7 +67,6 @@ class MgMeAgent : public engine::Agent {
   ModuleSelector selector_;
   TransitionBatch batch_;
   TransitionBatch normalizer_batch_;
-  std::vector<int> new_slots_;
   std::vector<float> descriptor_;
   int expert_ = 0;
   int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0, cycles_ = 0, epochs_ = 0;

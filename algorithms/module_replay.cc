@@ -20,19 +20,29 @@ int DistinctBuffers(const engine::EnvLayout& layout, bool share_distractors) {
 void ReplayConfig::Validate() const {
   engine::Require(buffer_transitions >= 1, "buffer_transitions", buffer_transitions,
                   "must be at least 1");
+  engine::Require(buffer_scope == "pooled" || buffer_scope == "per_worker", "buffer_scope",
+                  buffer_scope, "must be \"pooled\" or \"per_worker\"");
   engine::Require(replay_k >= 0, "replay_k", replay_k, "must be at least 0");
   engine::Require(change_threshold >= 0, "change_threshold", change_threshold, "must be >= 0");
 }
 
-ModuleReplay::ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config)
+int ReplayConfig::EpisodesPerBuffer(int episode_steps, int workers) const {
+  const int per_worker = std::max(1, buffer_transitions / episode_steps);
+  return buffer_scope == "per_worker" ? per_worker * workers : per_worker;
+}
+
+ModuleReplay::ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config,
+                           int workers, int new_episodes)
     : env_(env),
       layout_(env.layout()),
       config_(config),
       steps_(layout_.episode_steps),
-      episodes_per_buffer_(std::max(1, config.buffer_transitions / layout_.episode_steps)),
-      store_(layout_, DistinctBuffers(layout_, config.share_distractor_buffers) *
-                              std::max(1, config.buffer_transitions / layout_.episode_steps) +
-                          1) {
+      episodes_per_buffer_(config.EpisodesPerBuffer(layout_.episode_steps, workers)),
+      // Every buffer full of distinct episodes, the current rollout call's new episodes that
+      // all buffers have evicted again, and the newcomer being stored.
+      store_(layout_,
+             DistinctBuffers(layout_, config.share_distractor_buffers) * episodes_per_buffer_ +
+                 new_episodes + 1) {
   int shared_distractor = -1;
   for (int m = 0; m < layout_.num_modules(); ++m) {
     if (!layout_.modules[m].achievable && config_.share_distractor_buffers) {
@@ -94,7 +104,8 @@ int ModuleReplay::Store(const engine::Episode& episode, engine::Rng& rng) {
     }
     store_.Retain(slot);
   }
-  last_slot_ = slot;
+  store_.Retain(slot);  // the new list's reference, dropped by ClearNew
+  new_slots_.push_back(slot);
   return static_cast<int>(takers.size());
 }
 
@@ -117,7 +128,6 @@ std::vector<double> ModuleReplay::Proportions(const std::vector<double>& weights
 
 void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, int module,
                                    TransitionBatch& batch, int column) const {
-  const int goal_dim = layout_.goal_dim();
   const int target = relabel ? module : store_.module(slot);
   const engine::ModuleInfo& info = layout_.modules[target];
   const int goal_offset = layout_.goal_offset(target);
@@ -145,7 +155,6 @@ void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, 
   batch.module[column] = target;
   batch.slot[column] = slot;
   batch.step[column] = t;
-  (void)goal_dim;
 }
 
 void ModuleReplay::Sample(const std::vector<double>& proportions, int size, engine::Rng& rng,
@@ -177,18 +186,21 @@ void ModuleReplay::Sample(const std::vector<double>& proportions, int size, engi
   }
 }
 
-void ModuleReplay::SampleFromEpisode(int slot, engine::Rng& rng, TransitionBatch& batch,
-                                     int column) const {
-  const int t = static_cast<int>(rng.UniformInt(steps_));
-  const bool relabel = rng.Uniform() < config_.future_p();
-  const int t_future = std::min(steps_, t + 1 + static_cast<int>(rng.Uniform() * (steps_ - t)));
-  WriteTransition(slot, t, relabel, t_future, store_.module(slot), batch, column);
+void ModuleReplay::SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) const {
+  IM3HRL_DEMAND(!new_slots_.empty(), "no new episodes");
+  batch.Resize(layout_.obs_dim, layout_.goal_dim(), layout_.num_modules(), layout_.action_dim, n);
+  for (int i = 0; i < n; ++i) {
+    const int slot = new_slots_[rng.UniformInt(new_slots_.size())];
+    const int t = static_cast<int>(rng.UniformInt(steps_));
+    const bool relabel = rng.Uniform() < config_.future_p();
+    const int t_future = std::min(steps_, t + 1 + static_cast<int>(rng.Uniform() * (steps_ - t)));
+    WriteTransition(slot, t, relabel, t_future, store_.module(slot), batch, i);
+  }
 }
 
-void ModuleReplay::SampleFromEpisodes(const std::vector<int>& slots, int n, engine::Rng& rng,
-                                      TransitionBatch& batch) const {
-  batch.Resize(layout_.obs_dim, layout_.goal_dim(), layout_.num_modules(), layout_.action_dim, n);
-  for (int i = 0; i < n; ++i) SampleFromEpisode(slots[rng.UniformInt(slots.size())], rng, batch, i);
+void ModuleReplay::ClearNew() {
+  for (int slot : new_slots_) store_.Release(slot);
+  new_slots_.clear();
 }
 
 }  // namespace im3hrl::algorithms

@@ -26,24 +26,40 @@ struct ReplayConfig {
   int replay_k = 4;                      // HER future ratio k: future_p = 1 − 1/(1 + k) = 0.8
   double change_threshold = 0.001;       // the storage rule's "outcome changed" tolerance
   bool share_distractor_buffers = true;  // the reference aliases all distractor buffers
+  // "pooled": one buffer of buffer_transitions per module for all workers; "per_worker": as the
+  // reference, where each of the W MPI workers keeps its own buffers (W × the capacity, pooled
+  // here; at the paper's scale no episode is then ever evicted, at ~4.3 GB per 8-module trial).
+  std::string buffer_scope = "pooled";
 
   template <typename V>
   void Visit(V& v) {
     v("buffer_transitions", buffer_transitions);
+    v("buffer_scope", buffer_scope);
     v("replay_k", replay_k);
     v("change_threshold", change_threshold);
     v("share_distractor_buffers", share_distractor_buffers);
   }
   void Validate() const;
   double future_p() const { return 1.0 - 1.0 / (1.0 + replay_k); }
+  // Episodes per module buffer for `workers` workers.
+  int EpisodesPerBuffer(int episode_steps, int workers) const;
 };
 
 class ModuleReplay {
  public:
-  ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config);
+  // `workers` scales a per-worker capacity; `new_episodes` bounds the episodes stored between two
+  // ClearNew calls (a rollout call), which stay readable until then.
+  ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config, int workers,
+               int new_episodes);
 
   // Applies the storage rule; returns how many module buffers took the episode.
   int Store(const engine::Episode& episode, engine::Rng& rng);
+  // `n` HER-relabeled transitions (no module substitution) from the episodes stored since
+  // ClearNew: the reference's normaliser statistics come from each rollout call's episodes.
+  // An episode evicted from every buffer meanwhile stays valid: the new list holds a reference.
+  void SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) const;
+  void ClearNew();
+  bool has_new() const { return !new_slots_.empty(); }
 
   // Per-module sampling proportions from weights (see above); zero for modules whose buffer is
   // empty. Sums to 1 if any buffer has data.
@@ -51,18 +67,11 @@ class ModuleReplay {
   // Fills `batch` (resized to `size` columns) following `proportions`.
   void Sample(const std::vector<double>& proportions, int size, engine::Rng& rng,
               TransitionBatch& batch) const;
-  // A transition from `slot` with HER relabeling within that episode only (no substitution):
-  // the normaliser statistics of the reference come from such samples of the newest episodes.
-  void SampleFromEpisode(int slot, engine::Rng& rng, TransitionBatch& batch, int column) const;
-  // `n` such transitions, each from a uniformly chosen slot of `slots` (resizes `batch`).
-  void SampleFromEpisodes(const std::vector<int>& slots, int n, engine::Rng& rng,
-                          TransitionBatch& batch) const;
 
   int buffer_of(int module) const { return buffer_of_module_[module]; }
   int buffer_size(int buffer) const { return static_cast<int>(buffers_[buffer].size()); }
   int num_buffers() const { return static_cast<int>(buffers_.size()); }
   const EpisodeStore& store() const { return store_; }
-  int last_slot() const { return last_slot_; }
 
  private:
   bool OutcomeChanged(const engine::Episode& episode, int module) const;
@@ -80,7 +89,7 @@ class ModuleReplay {
   std::vector<std::vector<int>> modules_of_buffer_;
   std::vector<std::vector<int>> buffers_;  // episode slots
   EpisodeStore store_;
-  int last_slot_ = -1;
+  std::vector<int> new_slots_;  // stored since ClearNew, each holding one extra reference
   mutable std::vector<float> ag_scratch_;
 };
 

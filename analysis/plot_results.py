@@ -53,10 +53,16 @@ def load(path, methods=None):
 
 
 def stack_by_seed(trials, dataset):
-    """Rows common to every seed: (seeds, rows, ...) plus the episode axis of that length."""
-    series = [t[dataset][()] for t in trials.values() if t[dataset].shape[0] > 0]
-    episodes = [t[dataset.split("/")[0] + "/episode"][()] for t in trials.values()
-                if t[dataset].shape[0] > 0]
+    """Rows common to every seed: (seeds, rows, ...) plus the episode axis of that length.
+    Rows are appended field by field, so a growing or crashed file may hold one more value in
+    some series: everything is cut to the shortest."""
+    group = dataset.split("/")[0]
+    series, episodes = [], []
+    for t in trials.values():
+        n = min(t[dataset].shape[0], t[group + "/episode"].shape[0])
+        if n > 0:
+            series.append(t[dataset][:n])
+            episodes.append(t[group + "/episode"][:n])
     if not series:
         return None, None
     n = min(s.shape[0] for s in series)
@@ -110,12 +116,14 @@ def plot_curriculum(method, info, seed, out_path):
     trial = info["trials"][seed]
     if trial["curriculum/episode"].shape[0] == 0:
         return False
-    x = trial["curriculum/episode"][()] / 1000.0
+    n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/LP",
+                                         "curriculum/p"))
+    x = trial["curriculum/episode"][:n] / 1000.0
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
     series = [("curriculum/C", "competence C"), ("curriculum/LP", "|LP|"),
               ("curriculum/p", "selection probability p")]
     for ax, (dataset, label) in zip(axes, series):
-        values = trial[dataset][()]
+        values = trial[dataset][:n]
         if dataset.endswith("LP"):
             values = np.abs(values)
         for m, name in enumerate(info["modules"]):

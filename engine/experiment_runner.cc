@@ -66,8 +66,9 @@ class MessageQueue {
 
 class QueueObserver final : public TrialObserver {
  public:
-  QueueObserver(int trial, MessageQueue& queue, const std::atomic<bool>* stop)
-      : trial_(trial), queue_(queue), stop_(stop) {}
+  QueueObserver(int trial, MessageQueue& queue, const std::atomic<bool>* stop,
+                const std::atomic<bool>& write_failed)
+      : trial_(trial), queue_(queue), stop_(stop), write_failed_(write_failed) {}
   void OnEvaluation(const EvaluationRow& row) override { queue_.Push({trial_, EvalMessage{row}}); }
   void OnCurriculum(int64_t episode, const CurriculumState& state) override {
     queue_.Push({trial_, CurriculumMessage{episode, state}});
@@ -78,12 +79,17 @@ class QueueObserver final : public TrialObserver {
   void OnCycle(int64_t episodes_done) override {
     queue_.Push({trial_, CycleMessage{episodes_done}});
   }
-  bool StopRequested() const override { return stop_ != nullptr && stop_->load(); }
+  // An interrupt, or a result file that can no longer be written: trials would burn CPU for
+  // nothing.
+  bool StopRequested() const override {
+    return (stop_ != nullptr && stop_->load()) || write_failed_.load();
+  }
 
  private:
   int trial_;
   MessageQueue& queue_;
   const std::atomic<bool>* stop_;
+  const std::atomic<bool>& write_failed_;
 };
 
 std::string FormatSuccess(const EvaluationRow& row) {
@@ -141,6 +147,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
 
   MessageQueue queue;
   std::atomic<int> next_trial{0};
+  std::atomic<bool> write_failed{false};
   auto worker = [&] {
     for (int i = next_trial++; i < static_cast<int>(trials.size()); i = next_trial++) {
       const Trial& trial = trials[i];
@@ -153,7 +160,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         const AgentContext context{*env, method.schedule, seed};
         std::unique_ptr<Agent> agent =
             registry.MakeAgent(method.algorithm, *method.params, context);
-        QueueObserver observer(i, queue, options.stop);
+        QueueObserver observer(i, queue, options.stop, write_failed);
         RunTrial(*env, *agent, method.schedule, seed, observer);
         outcome.status = "complete";
       } catch (const std::exception& e) {
@@ -204,6 +211,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         }
       } catch (const std::exception& e) {
         write_error = e.what();  // keep draining so the trial threads can finish
+        write_failed = true;
       }
     }
     const auto now = std::chrono::steady_clock::now();
@@ -212,6 +220,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         writer.Flush();
       } catch (const std::exception& e) {
         write_error = e.what();
+        write_failed = true;
       }
       last_flush = now;
     }

@@ -1,5 +1,7 @@
 #include "engine/result_reader.h"
 
+#include <algorithm>
+
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 #include "engine/result_writer.h"
@@ -87,6 +89,16 @@ RunResults ReadResults(const std::string& path) {
         t.eval_success_achievable = ReadFloats(g.get(), "eval/success_achievable");
         t.curriculum_rows = static_cast<int64_t>(ReadInt64s(g.get(), "curriculum/episode").size());
         t.train_rows = static_cast<int64_t>(ReadInt64s(g.get(), "train/episode").size());
+        // A row is appended field by field: a file read while growing, or left by a killed
+        // writer, may hold one more value in some series. Keep the rows complete everywhere.
+        const size_t modules_count = std::max<size_t>(1, t.modules.size());
+        const size_t rows =
+            std::min({t.eval_episode.size(), t.eval_success.size() / modules_count,
+                      t.eval_episodes.size() / modules_count, t.eval_success_achievable.size()});
+        t.eval_episode.resize(rows);
+        t.eval_success.resize(rows * t.modules.size());
+        t.eval_episodes.resize(rows * t.modules.size());
+        t.eval_success_achievable.resize(rows);
         run.trials.push_back(std::move(t));
       }
     }

@@ -49,8 +49,10 @@ std::string PartPath(const std::string& final_path);
 
 class ResultWriter {
  public:
-  // Creates `final_path`.part. An existing .part (an earlier unfinished run) is moved aside to
-  // .part.1, .part.2, ... rather than overwritten.
+  // Creates `final_path`.part, holding an exclusive lock on `final_path`.lock for its lifetime:
+  // a second run writing the same file fails at once (InputError) instead of corrupting it. An
+  // existing .part whose writer is gone (an earlier unfinished run) is moved aside to .part.1,
+  // .part.2, ... rather than overwritten.
   ResultWriter(const std::string& final_path, const Provenance& provenance,
                const std::vector<TrialLayout>& trials);
   ~ResultWriter();
@@ -85,6 +87,7 @@ class ResultWriter {
 
   std::string final_path_;
   std::string part_path_;
+  int lock_fd_ = -1;
   std::string moved_aside_;
   std::vector<TrialLayout> layouts_;
   h5::Hid file_;

@@ -77,6 +77,12 @@ int RunCommand(const RunArgs& args) {
   options.live_progress = !args.quiet && LiveTerminal();
   options.log = args.quiet ? nullptr : &std::cerr;
   options.stop = &g_stop_requested;
+  struct stat existing;
+  if (!args.force && stat(options.out_path.c_str(), &existing) == 0) {
+    std::cerr << options.out_path << " exists (a finished run); use --out for another file or "
+              << "--force to replace it\n";
+    return kExitBadInput;
+  }
   MakeParentDirectories(options.out_path);
   std::signal(SIGINT, HandleInterrupt);
   std::signal(SIGTERM, HandleInterrupt);
@@ -87,6 +93,9 @@ int RunCommand(const RunArgs& args) {
   engine::RunSummary summary;
   try {
     summary = engine::RunExperiment(spec, registry, options);
+  } catch (const engine::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitFailure;

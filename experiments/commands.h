@@ -20,6 +20,7 @@ struct RunArgs {
   std::vector<int64_t> seeds;
   int threads = 0;  // 0: one per core, at most one per trial
   bool quiet = false;
+  bool force = false;  // replace an existing complete result file
   std::string command_line;
 };
 

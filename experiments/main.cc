@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads", run_args.threads, "trials run in parallel (default: cores)")
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_args.quiet, "no progress output");
+  run->add_flag("--force", run_args.force, "replace an existing complete result file");
 
   bool print_spec = false;
   CLI::App* validate =

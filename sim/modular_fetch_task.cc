@@ -147,7 +147,16 @@ std::vector<Eigen::Vector2d> ModularFetchTask::SampleCubePlacement(engine::Rng& 
   for (int c = 0; c < cubes; ++c) {
     Eigen::Vector2d xy;
     bool ok;
+    int attempts = 0;
     do {
+      // Validation admits ranges in which the rule can be (nearly) impossible to satisfy.
+      if (++attempts > 100000) {
+        throw engine::InputError(
+            "cannot place " + std::to_string(cubes) +
+            " cubes within object_range_m = " + std::to_string(config_.object_range_m) +
+            " of g0, " + std::to_string(config_.min_separation_m) +
+            " m (min_separation_m) from it and from each other");
+      }
       xy.x() = g0_xy.x() + rng.Uniform(-config_.object_range_m, config_.object_range_m);
       xy.y() = g0_xy.y() + rng.Uniform(-config_.object_range_m, config_.object_range_m);
       ok = (xy - g0_xy).norm() >= config_.min_separation_m;

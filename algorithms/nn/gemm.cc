@@ -14,6 +14,19 @@
 namespace im3hrl::nn {
 namespace {
 
+// Eigen sizes its GEMM blocks (the depth kc of each partial sum) from the cache sizes it reads
+// from CPUID at run time, so the summation order — hence the result bits — would depend on the
+// machine even for one binary. Fix them before main, for every Eigen product in the process.
+// The values are those of the reference VM (AMD EPYC Zen 5: 48 KiB L1d, 1 MiB L2), so its
+// blocking, speed and recorded results are unchanged.
+constexpr std::ptrdiff_t kL1CacheBytes = 49152;
+constexpr std::ptrdiff_t kL2CacheBytes = 1048576;
+constexpr std::ptrdiff_t kL3CacheBytes = 532676608;
+const bool kCacheSizesFixed = [] {
+  Eigen::setCpuCacheSizes(kL1CacheBytes, kL2CacheBytes, kL3CacheBytes);
+  return true;
+}();
+
 using Eigen::Index;
 using ConstMap = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
 

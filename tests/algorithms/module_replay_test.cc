@@ -34,16 +34,16 @@ class ModuleReplayTest : public ::testing::Test {
 };
 
 TEST_F(ModuleReplayTest, DistractorModulesShareOneBuffer) {
-  ModuleReplay replay(env_, ReplayConfig{});
+  ModuleReplay replay(env_, ReplayConfig{}, 1, 4);
   EXPECT_EQ(replay.num_buffers(), 3);
   EXPECT_EQ(replay.buffer_of(2), replay.buffer_of(3));
   ReplayConfig separate;
   separate.share_distractor_buffers = false;
-  EXPECT_EQ(ModuleReplay(env_, separate).num_buffers(), 4);
+  EXPECT_EQ(ModuleReplay(env_, separate, 1, 4).num_buffers(), 4);
 }
 
 TEST_F(ModuleReplayTest, StoresOnlyWhereTheOutcomeChanged) {
-  ModuleReplay replay(env_, ReplayConfig{});
+  ModuleReplay replay(env_, ReplayConfig{}, 1, 4);
   engine::Rng rng(1, "store");
   engine::Episode moving = MakeEpisode(0, 0);
   EXPECT_EQ(replay.Store(moving, rng),
@@ -64,16 +64,59 @@ TEST_F(ModuleReplayTest, StoresOnlyWhereTheOutcomeChanged) {
 TEST_F(ModuleReplayTest, FullBuffersReplaceEntriesAndFreeUnreferencedEpisodes) {
   ReplayConfig config;
   config.buffer_transitions = 50;  // 5 episodes of 10 steps per buffer
-  ModuleReplay replay(env_, config);
+  ModuleReplay replay(env_, config, 1, 4);
   engine::Rng rng(1, "store");
-  for (int i = 0; i < 200; ++i) replay.Store(MakeEpisode(i % 4, i), rng);
+  for (int i = 0; i < 200; ++i) {
+    replay.Store(MakeEpisode(i % 4, i), rng);
+    if (i % 4 == 3) replay.ClearNew();  // the end of a rollout call of 4 episodes
+  }
   for (int b = 0; b < replay.num_buffers(); ++b) EXPECT_EQ(replay.buffer_size(b), 5);
   EXPECT_LE(replay.store().live_episodes(), 15);
   EXPECT_GE(replay.store().live_episodes(), 5);
 }
 
+TEST_F(ModuleReplayTest, PerWorkerScopeMultipliesTheCapacity) {
+  ReplayConfig config;
+  config.buffer_transitions = 50;
+  config.buffer_scope = "per_worker";
+  EXPECT_EQ(config.EpisodesPerBuffer(10, 3), 15);
+  config.buffer_scope = "pooled";
+  EXPECT_EQ(config.EpisodesPerBuffer(10, 3), 5);
+}
+
+// A new episode evicted from every buffer before the rollout call ends (possible once buffers
+// are full) must stay readable for the normaliser's samples until ClearNew.
+TEST_F(ModuleReplayTest, NewEpisodesStayReadableUntilTheRolloutCallEnds) {
+  ReplayConfig config;
+  config.buffer_transitions = 10;  // one episode per buffer: every store evicts
+  ModuleReplay replay(env_, config, 1, 4);
+  engine::Rng rng(1, "store");
+  std::vector<engine::Episode> episodes;
+  for (int i = 0; i < 4; ++i) {
+    episodes.push_back(MakeEpisode(i % 2, i));
+    replay.Store(episodes.back(), rng);
+  }
+  EXPECT_EQ(replay.store().live_episodes(), 4);  // all four held by the new list
+  TransitionBatch batch;
+  engine::Rng sample_rng(1, "normalizer");
+  replay.SampleNew(400, sample_rng, batch);
+  const int obs_dim = env_.layout().obs_dim;
+  std::vector<int> seen(4, 0);
+  for (int i = 0; i < batch.size(); ++i) {
+    const engine::Episode& e = episodes[replay.store().episode_index(batch.slot[i])];
+    const Eigen::Map<const Eigen::VectorXf> expected(e.obs.data() + batch.step[i] * obs_dim,
+                                                     obs_dim);
+    EXPECT_EQ(batch.data.o.col(i), expected);
+    EXPECT_EQ(batch.module[i], e.module);  // no substitution for the normaliser samples
+    ++seen[e.index];
+  }
+  for (int count : seen) EXPECT_GT(count, 50);
+  replay.ClearNew();
+  EXPECT_LE(replay.store().live_episodes(), 2);  // only what the buffers still hold
+}
+
 TEST_F(ModuleReplayTest, ProportionsMixLearningProgressWithUniform) {
-  ModuleReplay replay(env_, ReplayConfig{});
+  ModuleReplay replay(env_, ReplayConfig{}, 1, 4);
   engine::Rng rng(1, "store");
   EXPECT_EQ(replay.Proportions({1, 1, 1, 1}, 0.4), std::vector<double>(4, 0.0));  // no data yet
   replay.Store(MakeEpisode(0, 0), rng);
@@ -84,7 +127,7 @@ TEST_F(ModuleReplayTest, ProportionsMixLearningProgressWithUniform) {
 }
 
 TEST_F(ModuleReplayTest, RelabelsWithFutureGoalsOfTheSampledModuleAndRecomputesRewards) {
-  ModuleReplay replay(env_, ReplayConfig{});
+  ModuleReplay replay(env_, ReplayConfig{}, 1, 4);
   engine::Rng rng(1, "store");
   std::vector<engine::Episode> episodes;
   for (int i = 0; i < 20; ++i) {

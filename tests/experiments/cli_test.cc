@@ -249,6 +249,43 @@ TEST_F(CliTest, BadCommandLineValuesExitTwo) {
   EXPECT_EQ(Run("inspect " + dir_ + "/missing.h5").exit_code, 2);
 }
 
+TEST_F(CliTest, AFinishedResultIsNotReplacedWithoutForce) {
+  const std::string out = dir_ + "/kept.h5";
+  ASSERT_EQ(Run("run " + PipelineSpec() + " --quiet --out " + out).exit_code, 0);
+  struct stat before;
+  ASSERT_EQ(stat(out.c_str(), &before), 0);
+  const Result again = Run("run " + PipelineSpec() + " --quiet --seed 9 --out " + out);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_THAT(again.output, HasSubstr("--force"));
+  EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 0);  // untouched
+  EXPECT_EQ(Run("run " + PipelineSpec() + " --quiet --seed 9 --force --out " + out).exit_code, 0);
+  EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 9);
+}
+
+TEST_F(CliTest, ASecondRunOnTheSameFileIsRefusedWhileTheFirstWrites) {
+  const std::string out = dir_ + "/busy.h5";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string spec = PipelineSpec();
+    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--set",
+          "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 100 && !Exists(out + ".part"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const Result second = Run("run " + PipelineSpec() + " --quiet --out " + out);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_EQ(second.exit_code, 2);
+  EXPECT_THAT(second.output, HasSubstr("another im3hrl run is writing"));
+  // The first run's file was neither moved aside nor overwritten: it ends as that run's.
+  EXPECT_FALSE(Exists(out + ".part.1"));
+  EXPECT_EQ(engine::ReadResults(out + ".part").status, "failed");  // interrupted by the test
+}
+
 TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
   const std::string out = dir_ + "/interrupted.h5";
   const pid_t pid = fork();

@@ -208,3 +208,17 @@ TEST(MlpTest, ConcurrentTrainingsMatchSequentialBits) {
 
 }  // namespace
 }  // namespace im3hrl::nn
+
+namespace im3hrl::nn {
+namespace {
+
+// GEMM blocking follows the cache sizes Eigen believes in; they are fixed at start-up so that
+// results do not depend on the machine's caches (algorithms/nn/gemm.cc).
+TEST(GemmBlocking, CacheSizesAreFixedWhateverTheMachine) {
+  EXPECT_EQ(Eigen::l1CacheSize(), 49152);
+  EXPECT_EQ(Eigen::l2CacheSize(), 1048576);
+  EXPECT_EQ(Eigen::l3CacheSize(), 532676608);
+}
+
+}  // namespace
+}  // namespace im3hrl::nn
