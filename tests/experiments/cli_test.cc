@@ -151,8 +151,9 @@ uint64_t DatasetsHash(const std::map<std::string, std::string>& datasets) {
 
 // A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts,
 // and a golden hash. The golden pins everything a result depends on — physics, task, replay,
-// DDPG, curriculum, RNG streams and file layout — for the default build (x86-64-v3, this
-// compiler and glibc); a deliberate change of any of them must update it, with the reason.
+// DDPG, curriculum, RNG streams and file layout — for this compiler and glibc, at the ISA levels
+// CMake selects (x86-64-v3, -v4); a deliberate change of any of them must update it, with the
+// reason.
 TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/curious_fetch.toml";
   const std::string small = " --quiet";
@@ -162,9 +163,11 @@ TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
   const auto da = TrialDatasets(a), db = TrialDatasets(b);
   EXPECT_TRUE(da == db);
   const uint64_t hash = DatasetsHash(da);
+  // The same value on both ISA levels for this short run (longer runs do differ in low bits).
   const Result version = Run("version");
-  if (version.output.find("isa=x86-64-v3") == std::string::npos) {
-    GTEST_SKIP() << "golden hash recorded for the x86-64-v3 build only; got " << std::hex << hash;
+  if (version.output.find("isa=x86-64-v3") == std::string::npos &&
+      version.output.find("isa=x86-64-v4") == std::string::npos) {
+    GTEST_SKIP() << "golden hash recorded for x86-64-v3 and -v4 builds; got " << std::hex << hash;
   }
   EXPECT_EQ(hash, kGoldenQuickHash) << std::hex << "hash 0x" << hash;
 }
