@@ -56,16 +56,11 @@ void CuriousAgent::Store(const engine::Episode& episode) {
 
 void CuriousAgent::EndRolloutCall() {
   selector_.Update();
-  // Normaliser statistics from HER-sampled transitions of the new episodes, with relabeled
-  // goals (reference store_episode); `normalizer_samples` per worker.
-  const int n = config_.learner.normalizer_samples * schedule_.workers;
-  if (replay_.has_new() && n > 0) {
-    engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
-    replay_.SampleNew(n, rng, normalizer_batch_);
+  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
+  if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
+                        normalizer_batch_)) {
     ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
   }
-  replay_.ClearNew();
-  ++rollout_calls_;
 }
 
 std::vector<double> CuriousAgent::ReplayWeights() const {

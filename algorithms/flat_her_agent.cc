@@ -67,14 +67,11 @@ void FlatHerAgent::Store(const engine::Episode& episode) {
 
 void FlatHerAgent::EndRolloutCall() {
   selector_.Update();
-  const int n = config_.learner.normalizer_samples * schedule_.workers;
-  if (replay_.has_new() && n > 0) {
-    engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_));
-    replay_.SampleNew(n, rng, normalizer_batch_);
+  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
+  if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
+                        normalizer_batch_)) {
     ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
   }
-  replay_.ClearNew();
-  ++rollout_calls_;
 }
 
 void FlatHerAgent::TrainCycle(std::vector<float>& metrics) {
