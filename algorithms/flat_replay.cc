@@ -72,17 +72,10 @@ void FlatReplay::WriteTransition(int slot, int t, bool relabel, int t_future,
   } else {
     goal = Eigen::Map<const Eigen::VectorXf>(store_.goal_slot(slot, t), layout_.goal_dim());
   }
-  batch.data.o.col(column) =
-      Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t), layout_.obs_dim);
-  batch.data.o2.col(column) =
-      Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t + 1), layout_.obs_dim);
-  batch.data.u.col(column) =
-      Eigen::Map<const Eigen::VectorXf>(store_.action(slot, t), layout_.action_dim);
+  batch.CopyStep(store_, slot, t, column);
   env_.AchievedGoal(store_.obs(slot, t + 1), ag_scratch_.data());
   batch.data.r(0, column) = Reward(ag_scratch_.data(), goal.data());
   batch.module[column] = store_.module(slot);
-  batch.slot[column] = slot;
-  batch.step[column] = t;
 }
 
 void FlatReplay::Sample(int size, engine::Rng& rng, TransitionBatch& batch) const {

@@ -140,12 +140,7 @@ void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, 
     const float* stored = store_.goal_slot(slot, t);
     for (int d = 0; d < info.goal_dim; ++d) goal(goal_offset + d) = stored[d];
   }
-  batch.data.o.col(column) =
-      Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t), layout_.obs_dim);
-  batch.data.o2.col(column) =
-      Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t + 1), layout_.obs_dim);
-  batch.data.u.col(column) =
-      Eigen::Map<const Eigen::VectorXf>(store_.action(slot, t), layout_.action_dim);
+  batch.CopyStep(store_, slot, t, column);
   if (batch.data.descriptor.rows() > 0) {
     batch.data.descriptor.col(column).setZero();
     batch.data.descriptor(target, column) = 1.0f;
@@ -153,8 +148,6 @@ void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, 
   env_.AchievedGoal(store_.obs(slot, t + 1), ag_scratch_.data());
   batch.data.r(0, column) = env_.Reward(target, ag_scratch_.data(), goal.data() + goal_offset);
   batch.module[column] = target;
-  batch.slot[column] = slot;
-  batch.step[column] = t;
 }
 
 void ModuleReplay::Sample(const std::vector<double>& proportions, int size, engine::Rng& rng,

@@ -11,4 +11,14 @@ void TransitionBatch::Resize(int obs_dim, int goal_dim, int descriptor_dim, int 
   step.resize(batch);
 }
 
+void TransitionBatch::CopyStep(const EpisodeStore& store, int store_slot, int t, int column) {
+  const int obs_dim = static_cast<int>(data.o.rows());
+  data.o.col(column) = Eigen::Map<const Eigen::VectorXf>(store.obs(store_slot, t), obs_dim);
+  data.o2.col(column) = Eigen::Map<const Eigen::VectorXf>(store.obs(store_slot, t + 1), obs_dim);
+  data.u.col(column) = Eigen::Map<const Eigen::VectorXf>(store.action(store_slot, t),
+                                                         static_cast<int>(data.u.rows()));
+  slot[column] = store_slot;
+  step[column] = t;
+}
+
 }  // namespace im3hrl::algorithms

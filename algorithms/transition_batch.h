@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "algorithms/ddpg.h"
+#include "algorithms/episode_store.h"
 
 namespace im3hrl::algorithms {
 
@@ -18,6 +19,9 @@ struct TransitionBatch {
 
   int size() const { return data.size(); }
   void Resize(int obs_dim, int goal_dim, int descriptor_dim, int action_dim, int batch);
+  // Column `column`'s (o_t, u_t, o_{t+1}) and provenance from step t of the stored episode;
+  // goal, descriptor, reward and module are the replay's to set.
+  void CopyStep(const EpisodeStore& store, int store_slot, int t, int column);
 };
 
 }  // namespace im3hrl::algorithms

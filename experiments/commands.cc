@@ -50,6 +50,17 @@ engine::ExperimentSpec Load(const RunArgs& args, const engine::Registry& registr
   return engine::LoadSpec(args.spec, options, registry);
 }
 
+// Reads a result file for inspect/evaluate; an unreadable one is reported on stderr.
+bool ReadOrReport(const std::string& path, engine::RunResults& run) {
+  try {
+    run = engine::ReadResults(path);
+    return true;
+  } catch (const engine::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return false;
+  }
+}
+
 std::string FormatRate(float value) {
   if (std::isnan(value)) return "    -";
   char buffer[16];
@@ -141,12 +152,7 @@ int ValidateCommand(const RunArgs& args, bool print_spec) {
 
 int InspectCommand(const std::string& path) {
   engine::RunResults run;
-  try {
-    run = engine::ReadResults(path);
-  } catch (const engine::InputError& e) {
-    std::cerr << e.what() << "\n";
-    return kExitBadInput;
-  }
+  if (!ReadOrReport(path, run)) return kExitBadInput;
   std::cout << run.path << ": status " << run.status;
   if (run.opened_while_incomplete)
     std::cout << " (file still open for writing, or its writer died)";
@@ -183,12 +189,7 @@ int InspectCommand(const std::string& path) {
 
 int EvaluateCommand(const std::string& path) {
   engine::RunResults run;
-  try {
-    run = engine::ReadResults(path);
-  } catch (const engine::InputError& e) {
-    std::cerr << e.what() << "\n";
-    return kExitBadInput;
-  }
+  if (!ReadOrReport(path, run)) return kExitBadInput;
   struct Totals {
     std::vector<double> success_sum;
     std::vector<int> episodes, seeds;
