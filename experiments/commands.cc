@@ -61,6 +61,19 @@ bool ReadOrReport(const std::string& path, engine::RunResults& run) {
   }
 }
 
+// True when `path` holds a complete run of exactly `spec` by exactly this build. Only a clean
+// checkout qualifies: "dirty" does not say which uncommitted change made the file.
+bool IsCurrent(const std::string& path, const engine::ExperimentSpec& spec) {
+  if (std::string(engine::GetBuildInfo().git_state) != "clean") return false;
+  try {
+    const engine::RunResults run = engine::ReadResults(path);
+    return run.status == "complete" && run.build == engine::BuildFingerprint() &&
+           run.spec == spec.EffectiveToml();
+  } catch (const engine::InputError&) {
+    return false;
+  }
+}
+
 std::string FormatRate(float value) {
   if (std::isnan(value)) return "    -";
   char buffer[16];
@@ -89,7 +102,15 @@ int RunCommand(const RunArgs& args) {
   options.log = args.quiet ? nullptr : &std::cerr;
   options.stop = &g_stop_requested;
   struct stat existing;
-  if (!args.force && stat(options.out_path.c_str(), &existing) == 0) {
+  const bool exists = stat(options.out_path.c_str(), &existing) == 0;
+  if (args.reuse && exists && IsCurrent(options.out_path, spec)) {
+    if (!args.quiet) {
+      std::cerr << options.out_path
+                << " is up to date (complete, same build and spec); not rerun\n";
+    }
+    return kExitOk;
+  }
+  if (!args.force && exists) {
     std::cerr << options.out_path << " exists (a finished run); use --out for another file or "
               << "--force to replace it\n";
     return kExitBadInput;

@@ -21,6 +21,7 @@ struct RunArgs {
   int threads = 0;  // 0: one per core, at most one per trial
   bool quiet = false;
   bool force = false;  // replace an existing complete result file
+  bool reuse = false;  // keep an existing file that this build made from the same spec
   std::string command_line;
 };
 

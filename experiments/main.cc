@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_args.quiet, "no progress output");
   run->add_flag("--force", run_args.force, "replace an existing complete result file");
+  run->add_flag("--reuse", run_args.reuse,
+                "do nothing if the result file is complete and was written by this build "
+                "(clean checkout) from the same effective spec");
 
   bool print_spec = false;
   CLI::App* validate =

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "engine/build_info.h"
 #include "engine/hdf5_util.h"
 #include "engine/result_reader.h"
 
@@ -262,6 +263,21 @@ TEST_F(CliTest, AFinishedResultIsNotReplacedWithoutForce) {
   EXPECT_THAT(again.output, HasSubstr("--force"));
   EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 0);  // untouched
   EXPECT_EQ(Run("run " + PipelineSpec() + " --quiet --seed 9 --force --out " + out).exit_code, 0);
+  EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 9);
+}
+
+// --reuse keeps a complete file only when this build (from a clean checkout, as in CI) wrote it
+// from the same effective spec; a changed spec (here --seed) always reruns.
+TEST_F(CliTest, ReuseKeepsACurrentResultAndRerunsAStaleOne) {
+  const std::string out = dir_ + "/reused.h5";
+  ASSERT_EQ(Run("run " + PipelineSpec() + " --quiet --out " + out).exit_code, 0);
+  const Result again = Run("run " + PipelineSpec() + " --reuse --force --out " + out);
+  EXPECT_EQ(again.exit_code, 0);
+  const bool clean = std::string(engine::GetBuildInfo().git_state) == "clean";
+  EXPECT_EQ(again.output.find("up to date") != std::string::npos, clean) << again.output;
+  const Result stale = Run("run " + PipelineSpec() + " --reuse --force --seed 9 --out " + out);
+  EXPECT_EQ(stale.exit_code, 0);
+  EXPECT_THAT(stale.output, ::testing::Not(HasSubstr("up to date")));
   EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 9);
 }
 
