@@ -122,6 +122,7 @@ class Ddpg {
   const nn::Adam& critic_adam() const { return critic_adam_; }
   nn::RunningNormalizer& obs_normalizer() { return obs_norm_; }
   nn::RunningNormalizer& goal_normalizer() { return goal_norm_; }
+  const nn::RunningNormalizer& obs_normalizer() const { return obs_norm_; }
 
   // Groups actor, critic, target_actor, target_critic, actor_adam, critic_adam, obs_norm,
   // goal_norm; bit-exact round trip.

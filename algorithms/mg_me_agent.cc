@@ -67,10 +67,9 @@ void MgMeAgent::EndRolloutCall() {
   engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
   if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
                         normalizer_batch_)) {
-    // Transitions are shared, so every expert sees the same statistics.
-    for (auto& expert : experts_) {
-      expert->UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
-    }
+    // Only the expert in training, as in the reference (only its store_episode runs): the others
+    // keep the statistics their weights were trained with, so their evaluations stay valid.
+    experts_[expert_]->UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
   }
 }
 

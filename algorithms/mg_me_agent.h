@@ -54,6 +54,7 @@ class MgMeAgent : public engine::Agent {
   static std::vector<std::string> MetricNames();
 
   int current_expert() const { return expert_; }
+  const Ddpg& expert(int module) const { return *experts_[module]; }
 
  private:
   void ChooseNextExpert();

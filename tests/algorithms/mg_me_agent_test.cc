@@ -53,6 +53,21 @@ TEST(MgMeAgent, TrainsOneExpertPerEpochInTurnAndRollsOutWithIt) {
   EXPECT_EQ(agent.SelectModule(rng), agent.current_expert());
 }
 
+// As in the reference (only the trained policy's store_episode runs), an expert's input
+// statistics change only while it trains, so the weights of the others stay matched to them.
+TEST(MgMeAgent, OnlyTheExpertInTrainingUpdatesItsNormalizer) {
+  sim::PointMassEnv env(PointMass());
+  const engine::ScheduleConfig schedule = Schedule(1);  // one epoch: expert 0 only
+  MgMeConfig config;
+  config.learner.ddpg.hidden_units = 32;
+  MgMeAgent agent(config, {env, schedule, 3});
+  const double untouched = agent.expert(1).obs_normalizer().count();
+  Recorder recorder;
+  engine::RunTrial(env, agent, schedule, 3, recorder);
+  EXPECT_GT(agent.expert(0).obs_normalizer().count(), untouched + 100);
+  EXPECT_EQ(agent.expert(1).obs_normalizer().count(), untouched);
+}
+
 TEST(MgMeAgent, LpSelectionUsesTheLearningProgress) {
   sim::PointMassEnv env(PointMass());
   const engine::ScheduleConfig schedule = Schedule(1);
