@@ -4,29 +4,13 @@
 
 #include "engine/trial_runner.h"
 #include "sim/point_mass_env.h"
+#include "tests/algorithms/agent_fixtures.h"
 
 namespace im3hrl::algorithms {
 namespace {
 
-sim::PointMassConfig PointMass() {
-  sim::PointMassConfig config;
-  config.modules = {"reach", "reach", "distractor"};
-  config.episode_steps = 20;
-  config.threshold_m = 0.1;
-  return config;
-}
-
-engine::ScheduleConfig Schedule(int epochs) {
-  engine::ScheduleConfig s;
-  s.epochs = epochs;
-  s.cycles = 10;
-  s.workers = 2;
-  s.envs_per_worker = 2;
-  s.updates = 20;
-  s.batch_size = 128;
-  s.eval_episodes = 30;
-  return s;
-}
+sim::PointMassConfig PointMass() { return PointMassTask({"reach", "reach", "distractor"}); }
+engine::ScheduleConfig Schedule(int epochs) { return SmallSchedule(epochs, 10, 30); }
 
 CuriousConfig SmallCurious() {
   CuriousConfig config;

@@ -4,6 +4,7 @@
 
 #include "engine/trial_runner.h"
 #include "sim/point_mass_env.h"
+#include "tests/algorithms/agent_fixtures.h"
 
 namespace im3hrl::algorithms {
 namespace {
@@ -16,13 +17,8 @@ class LastEvaluation : public engine::TrialObserver {
   engine::EvaluationRow last;
 };
 
-sim::PointMassConfig TwoReaches() {
-  sim::PointMassConfig config;
-  config.modules = {"reach", "reach"};  // both about the same point: achievable together rarely
-  config.episode_steps = 20;
-  config.threshold_m = 0.1;
-  return config;
-}
+// Both reaches are about the same point: achievable together only rarely.
+sim::PointMassConfig TwoReaches() { return PointMassTask({"reach", "reach"}); }
 
 TEST(FlatHerAgent, EpisodesPursueEveryModulesGoal) {
   sim::PointMassEnv env(TwoReaches());

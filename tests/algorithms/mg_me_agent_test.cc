@@ -4,6 +4,7 @@
 
 #include "engine/trial_runner.h"
 #include "sim/point_mass_env.h"
+#include "tests/algorithms/agent_fixtures.h"
 
 namespace im3hrl::algorithms {
 namespace {
@@ -19,25 +20,8 @@ class Recorder : public engine::TrialObserver {
   std::vector<int> experts;
 };
 
-sim::PointMassConfig PointMass() {
-  sim::PointMassConfig config;
-  config.modules = {"reach", "reach"};
-  config.episode_steps = 20;
-  config.threshold_m = 0.1;
-  return config;
-}
-
-engine::ScheduleConfig Schedule(int epochs) {
-  engine::ScheduleConfig s;
-  s.epochs = epochs;
-  s.cycles = 5;
-  s.workers = 2;
-  s.envs_per_worker = 2;
-  s.updates = 20;
-  s.batch_size = 128;
-  s.eval_episodes = 20;
-  return s;
-}
+sim::PointMassConfig PointMass() { return PointMassTask({"reach", "reach"}); }
+engine::ScheduleConfig Schedule(int epochs) { return SmallSchedule(epochs, 5, 20); }
 
 TEST(MgMeAgent, TrainsOneExpertPerEpochInTurnAndRollsOutWithIt) {
   sim::PointMassEnv env(PointMass());
