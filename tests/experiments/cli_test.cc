@@ -65,6 +65,22 @@ class CliTest : public ::testing::Test {
     return std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/pipeline.toml";
   }
 
+  // Starts a pipeline run that would go on for ever (the tests stop it) writing `out`, and
+  // waits (up to 10 s) until its .part file exists.
+  pid_t StartEndlessRun(const std::string& out) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string spec = PipelineSpec();
+      execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--threads", "1", "--set",
+            "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    for (int i = 0; pid > 0 && i < 100 && !Exists(out + ".part"); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return pid;
+  }
+
   std::string dir_;
 };
 
@@ -283,17 +299,8 @@ TEST_F(CliTest, ReuseKeepsACurrentResultAndRerunsAStaleOne) {
 
 TEST_F(CliTest, ASecondRunOnTheSameFileIsRefusedWhileTheFirstWrites) {
   const std::string out = dir_ + "/busy.h5";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string spec = PipelineSpec();
-    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--set",
-          "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  for (int i = 0; i < 100 && !Exists(out + ".part"); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  const pid_t pid = StartEndlessRun(out);
+  ASSERT_GT(pid, 0);
   const Result second = Run("run " + PipelineSpec() + " --quiet --out " + out);
   kill(pid, SIGINT);
   int status = 0;
@@ -307,17 +314,8 @@ TEST_F(CliTest, ASecondRunOnTheSameFileIsRefusedWhileTheFirstWrites) {
 
 TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
   const std::string out = dir_ + "/interrupted.h5";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string spec = PipelineSpec();
-    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--set",
-          "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  for (int i = 0; i < 100 && !Exists(out + ".part"); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  const pid_t pid = StartEndlessRun(out);
+  ASSERT_GT(pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGINT);
   int status = 0;
@@ -333,14 +331,8 @@ TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
 
 TEST_F(CliTest, KilledRunLeavesAReadablePartFileMarkedRunning) {
   const std::string out = dir_ + "/killed.h5";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string spec = PipelineSpec();
-    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--threads", "1", "--set",
-          "schedule.epochs=1000000", "--out", out.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t pid = StartEndlessRun(out);
+  ASSERT_GT(pid, 0);
   // Wait until a few evaluations have been flushed, then kill without warning.
   const std::string part = out + ".part";
   size_t rows = 0;
