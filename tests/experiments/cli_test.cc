@@ -18,6 +18,7 @@
 #include "engine/build_info.h"
 #include "engine/hdf5_util.h"
 #include "engine/result_reader.h"
+#include "tests/experiments/program_test.h"
 
 namespace im3hrl {
 namespace {
@@ -27,29 +28,10 @@ using ::testing::HasSubstr;
 constexpr uint64_t kGoldenQuickHash =
     0xcad423711083570eull;  // see ShortCuriousRunOnFetchIsDeterministicAndPinned
 
-struct Result {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using Result = ProgramResult;
 
-class CliTest : public ::testing::Test {
+class CliTest : public ProgramTest {
  protected:
-  void SetUp() override {
-    char pattern[] = "/tmp/im3hrl_cli_XXXXXX";
-    dir_ = mkdtemp(pattern);
-  }
-  void TearDown() override { std::system(("rm -rf " + dir_).c_str()); }
-
-  Result Run(const std::string& args) {
-    const std::string out = dir_ + "/output.txt";
-    const std::string command = std::string(IM3HRL_BINARY) + " " + args + " > " + out + " 2>&1";
-    const int status = std::system(command.c_str());
-    std::ifstream in(out);
-    std::stringstream text;
-    text << in.rdbuf();
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
-  }
-
   std::string Write(const std::string& name, const std::string& text) {
     const std::string path = dir_ + "/" + name;
     std::ofstream(path) << text;
@@ -80,8 +62,6 @@ class CliTest : public ::testing::Test {
     }
     return pid;
   }
-
-  std::string dir_;
 };
 
 // Every dataset under /trials, as raw bytes, keyed by path.

@@ -3,51 +3,20 @@
 // docs/modular-fetch-arm.md.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
-#include <fstream>
 #include <map>
 #include <regex>
 #include <sstream>
+
+#include "tests/experiments/program_test.h"
 
 namespace im3hrl {
 namespace {
 
 using ::testing::HasSubstr;
 
-struct Result {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-class ExpertsCommandTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    char pattern[] = "/tmp/im3hrl_experts_XXXXXX";
-    dir_ = mkdtemp(pattern);
-  }
-  void TearDown() override { std::system(("rm -rf " + dir_).c_str()); }
-
-  Result Run(const std::string& args) {
-    const std::string out = dir_ + "/out.txt", err = dir_ + "/err.txt";
-    const std::string command =
-        std::string(IM3HRL_BINARY) + " " + args + " > " + out + " 2> " + err;
-    const int status = std::system(command.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Read(out), Read(err)};
-  }
-
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
-
-  std::string dir_;
-};
+using Result = ProgramResult;
+using ExpertsCommandTest = ProgramTest;
 
 // module -> success rate, from the EVAL lines, which must all be well formed; `order` gets the
 // modules in output order.
