@@ -1,20 +1,20 @@
 add_library(algorithms
-  module_selector.cc
-  random_agent.cc
-  transition_batch.cc
-  episode_store.cc
-  module_replay.cc
-  ddpg.cc
-  curious_agent.cc
-  mg_me_agent.cc
-  flat_replay.cc
-  flat_her_agent.cc
-  exploration.cc
-  learner_common.cc
   nn/activation.cc
   nn/adam.cc
-  nn/gaussian_ensemble.cc
   nn/gemm.cc
   nn/mlp.cc
-  nn/normalizer.cc)
+  nn/normalizer.cc
+  models/gaussian_ensemble.cc
+  learners/ddpg.cc
+  learners/exploration.cc
+  replay/transition_batch.cc
+  replay/episode_store.cc
+  replay/module_replay.cc
+  replay/flat_replay.cc
+  curriculum/module_selector.cc
+  agents/learner_common.cc
+  agents/random_agent.cc
+  agents/curious_agent.cc
+  agents/mg_me_agent.cc
+  agents/flat_her_agent.cc)
 target_link_libraries(algorithms PUBLIC engine)

@@ -11,33 +11,33 @@
 #include "engine/check.h"
 #include "engine/rng.h"
 #include "experiments/commands.h"
-#include "sim/action_csv.h"
-#include "sim/fetch_arm.h"
-#include "sim/modular_fetch_env.h"
-#include "sim/placements.h"
-#include "sim/render.h"
-#include "sim/scripted.h"
+#include "sim/tools/action_csv.h"
+#include "sim/arm/fetch_arm.h"
+#include "sim/task/modular_fetch_env.h"
+#include "sim/task/placements.h"
+#include "sim/tools/render.h"
+#include "sim/tools/scripted.h"
 
 namespace im3hrl::experiments {
 namespace {
 
-using sim::Action;
-using sim::ArmState;
-using sim::FetchArm;
+using sim::arm::Action;
+using sim::arm::ArmState;
+using sim::arm::FetchArm;
 
 // --cubes x0,y0,x1,y1 (validated against the table), or the env's reset distribution.
-std::vector<sim::CubePlacement> Placements(const FetchArm& arm, const std::vector<double>& cubes,
+std::vector<sim::arm::CubePlacement> Placements(const sim::arm::FetchArm& arm, const std::vector<double>& cubes,
                                            int seed) {
   if (cubes.empty()) {
     engine::Rng rng(seed, "trace.placements");
-    return sim::SampleCubePlacements(arm.initial_grip_position(), arm.num_cubes(), rng);
+    return sim::task::SampleCubePlacements(arm.initial_grip_position(), arm.num_cubes(), rng);
   }
   if (static_cast<int>(cubes.size()) != 2 * arm.num_cubes()) {
     throw engine::InputError("--cubes needs " + std::to_string(2 * arm.num_cubes()) +
                              " numbers (x0,y0,x1,y1), got " + std::to_string(cubes.size()));
   }
-  const sim::TableConfig& t = arm.config().table;
-  std::vector<sim::CubePlacement> out;
+  const sim::arm::TableConfig& t = arm.config().table;
+  std::vector<sim::arm::CubePlacement> out;
   for (int c = 0; c < arm.num_cubes(); ++c) {
     const double x = cubes[2 * c], y = cubes[2 * c + 1];
     const double margin = arm.config().cube_half_size_m;
@@ -51,33 +51,33 @@ std::vector<sim::CubePlacement> Placements(const FetchArm& arm, const std::vecto
   return out;
 }
 
-void PrintTraceRow(int step, const ArmState& s) {
-  const sim::ArmObservation& o = s.observation;
+void PrintTraceRow(int step, const sim::arm::ArmState& s) {
+  const sim::arm::ArmObservation& o = s.observation;
   std::printf("%d,%.4f,%.6f,%.6f,%.6f,%.6f", step, s.time_s, o.grip_position_m[0],
               o.grip_position_m[1], o.grip_position_m[2], o.finger_opening_m());
-  for (const sim::CubeKinematics& c : o.cubes) {
+  for (const sim::arm::CubeKinematics& c : o.cubes) {
     std::printf(",%.6f,%.6f,%.6f", c.position_m[0], c.position_m[1], c.position_m[2]);
   }
   std::printf("\n");
 }
 
 // The scripted episode the render command shows; returns every state, the reset first.
-std::vector<ArmState> ScriptedEpisode(FetchArm& arm, const std::string& task, int seed) {
+std::vector<sim::arm::ArmState> ScriptedEpisode(sim::arm::FetchArm& arm, const std::string& task, int seed) {
   engine::Rng rng(seed, "render.placements");
-  ArmState s = arm.Reset(sim::SampleCubePlacements(arm.initial_grip_position(), 2, rng));
-  std::unique_ptr<sim::ScriptedController> controller;
+  sim::arm::ArmState s = arm.Reset(sim::task::SampleCubePlacements(arm.initial_grip_position(), 2, rng));
+  std::unique_ptr<sim::tools::ScriptedController> controller;
   if (task == "push") {
     engine::Rng goals(seed, "render.push_goal");
     controller =
-        std::make_unique<sim::PushController>(0, sim::SamplePushGoal(s.observation, 0, goals));
+        std::make_unique<sim::tools::PushController>(0, sim::task::SamplePushGoal(s.observation, 0, goals));
   } else if (task == "pick") {
-    controller = std::make_unique<sim::PickAndHoldController>(0, arm.cube_rest_height_m() + 0.1);
+    controller = std::make_unique<sim::tools::PickAndHoldController>(0, arm.cube_rest_height_m() + 0.1);
   } else if (task == "stack") {
-    controller = std::make_unique<sim::StackController>(0, 1, 0.05, 25);
+    controller = std::make_unique<sim::tools::StackController>(0, 1, 0.05, 25);
   } else {
     throw engine::InputError("--task must be push, pick or stack, not \"" + task + "\"");
   }
-  std::vector<ArmState> states = {s};
+  std::vector<sim::arm::ArmState> states = {s};
   for (int k = 0; k < 600 && !controller->done(); ++k) {
     arm.Step(controller->Act(s.observation), s);
     states.push_back(s);
@@ -85,16 +85,16 @@ std::vector<ArmState> ScriptedEpisode(FetchArm& arm, const std::string& task, in
   return states;
 }
 
-double TimeOurs(FetchArm& arm, int steps, uint64_t seed) {
+double TimeOurs(sim::arm::FetchArm& arm, int steps, uint64_t seed) {
   engine::Rng actions(seed, "bench.actions");
-  ArmState s;
+  sim::arm::ArmState s;
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
     if (k % 50 == 0) {  // an episode reset every 50 steps, as in training
       engine::Rng placements(seed, "bench.placements", k);
-      s = arm.Reset(sim::SampleCubePlacements(arm.initial_grip_position(), 2, placements));
+      s = arm.Reset(sim::task::SampleCubePlacements(arm.initial_grip_position(), 2, placements));
     }
-    const Action a = {actions.Uniform(-1, 1), actions.Uniform(-1, 1), actions.Uniform(-1, 1),
+    const sim::arm::Action a = {actions.Uniform(-1, 1), actions.Uniform(-1, 1), actions.Uniform(-1, 1),
                       actions.Uniform(-1, 1)};
     arm.Step(a, s);
   }
@@ -105,7 +105,7 @@ double TimeOurs(FetchArm& arm, int steps, uint64_t seed) {
 
 // Full env steps of the paper's 8-module env (4 achievable + 4 distractors): the arm step, the
 // distractor walk and the 64-D observation; a Reset every 50 steps, as in training.
-double TimeModularEnv(sim::ModularFetchEnv& env, int steps, uint64_t seed) {
+double TimeModularEnv(sim::task::ModularFetchEnv& env, int steps, uint64_t seed) {
   engine::Rng actions(seed, "bench.actions");
   std::vector<float> obs(env.layout().obs_dim);
   const auto start = std::chrono::steady_clock::now();
@@ -123,8 +123,8 @@ double TimeModularEnv(sim::ModularFetchEnv& env, int steps, uint64_t seed) {
   return steps / seconds;
 }
 
-sim::ModularFetchEnvConfig EightModules() {
-  sim::ModularFetchEnvConfig config;
+sim::task::ModularFetchEnvConfig EightModules() {
+  sim::task::ModularFetchEnvConfig config;
   config.task.modules = {"reach",      "push",       "pick_place", "stack",
                          "distractor", "distractor", "distractor", "distractor"};
   return config;
@@ -161,9 +161,9 @@ double Median(std::vector<double> v) {
 
 int TraceCommand(const TraceArgs& args) {
   try {
-    const std::vector<Action> actions = sim::ReadActionsCsv(args.actions);
-    FetchArm arm;
-    ArmState s = arm.Reset(Placements(arm, args.cubes, args.seed));
+    const std::vector<sim::arm::Action> actions = sim::tools::ReadActionsCsv(args.actions);
+    sim::arm::FetchArm arm;
+    sim::arm::ArmState s = arm.Reset(Placements(arm, args.cubes, args.seed));
     std::printf("step,time_s,grip_x,grip_y,grip_z,finger_opening");
     for (int c = 0; c < arm.num_cubes(); ++c) std::printf(",cube%d_x,cube%d_y,cube%d_z", c, c, c);
     std::printf("\n");
@@ -184,29 +184,29 @@ int RenderCommand(const RenderArgs& args) {
     if (args.frames < 1 || args.columns < 1 || args.width < 16 || args.height < 16) {
       throw engine::InputError("--frames, --columns must be ≥ 1 and --width, --height ≥ 16");
     }
-    FetchArm arm;
-    std::vector<ArmState> states;
+    sim::arm::FetchArm arm;
+    std::vector<sim::arm::ArmState> states;
     if (!args.actions.empty()) {
-      const std::vector<Action> actions = sim::ReadActionsCsv(args.actions);
+      const std::vector<sim::arm::Action> actions = sim::tools::ReadActionsCsv(args.actions);
       engine::Rng rng(args.seed, "render.placements");
-      states.push_back(arm.Reset(sim::SampleCubePlacements(arm.initial_grip_position(), 2, rng)));
-      for (const Action& a : actions) {
+      states.push_back(arm.Reset(sim::task::SampleCubePlacements(arm.initial_grip_position(), 2, rng)));
+      for (const sim::arm::Action& a : actions) {
         states.push_back(states.back());
         arm.Step(a, states.back());
       }
     } else {
       states = ScriptedEpisode(arm, args.task, args.seed);
     }
-    sim::RenderOptions options;
+    sim::tools::RenderOptions options;
     options.width = args.width;
     options.height = args.height;
-    std::vector<sim::RgbImage> frames;
+    std::vector<sim::tools::RgbImage> frames;
     const int n = std::min<int>(args.frames, states.size());
     for (int i = 0; i < n; ++i) {
       const size_t k = n == 1 ? states.size() - 1 : i * (states.size() - 1) / (n - 1);
-      frames.push_back(sim::RenderFrame(arm, states[k], options));
+      frames.push_back(sim::tools::RenderFrame(arm, states[k], options));
     }
-    sim::WritePng(args.out, sim::ContactSheet(frames, args.columns));
+    sim::tools::WritePng(args.out, sim::tools::ContactSheet(frames, args.columns));
     std::cerr << "wrote " << args.out << ": " << n << " frames of " << states.size() - 1
               << " env steps\n";
   } catch (const engine::InputError& e) {
@@ -225,8 +225,8 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
       args.reference_bin.empty() ? SelfDirectory() + "/fetch_mujoco_bench" : args.reference_bin;
   const bool have_reference = access(bin.c_str(), X_OK) == 0;
   if (!have_reference) std::cerr << "no MuJoCo reference program at " << bin << "\n";
-  FetchArm arm;
-  sim::ModularFetchEnv modular(EightModules());
+  sim::arm::FetchArm arm;
+  sim::task::ModularFetchEnv modular(EightModules());
   TimeOurs(arm, 100, 999);  // warm-up: page in the code, settle the allocator
   TimeModularEnv(modular, 100, 999);
   std::vector<double> ours, modular_rates, reference;
@@ -244,7 +244,7 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
   const double o = Median(ours), m = Median(modular_rates), r = Median(reference);
   std::printf("median: ours %.1f env steps/s (%.1f us per env step), MuJoCo 2.2.2 %.1f (%.1f us)\n",
               o, 1e6 / o, r, r > 0 ? 1e6 / r : -1.0);
-  std::printf("median: 8-module ModularFetchEnv %.1f env steps/s (%.1f us per env step)\n", m,
+  std::printf("median: 8-module sim::task::ModularFetchEnv %.1f env steps/s (%.1f us per env step)\n", m,
               1e6 / m);
   if (r > 0) {
     std::printf("BENCH env_steps_per_s ours=%.1f reference=%.1f ratio=%.2f unit=steps/s\n", o, r,

@@ -6,10 +6,10 @@
 #include <iostream>
 #include <string>
 
-#include "algorithms/curious_agent.h"
-#include "algorithms/random_agent.h"
+#include "algorithms/agents/curious_agent.h"
+#include "algorithms/agents/random_agent.h"
 #include "engine/trial_runner.h"
-#include "sim/modular_fetch_env.h"
+#include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::experiments {
 namespace {
@@ -27,19 +27,19 @@ long StatusKib(const std::string& field) {
 }  // namespace
 
 int BenchMemoryCommand(const BenchMemoryArgs& args) {
-  sim::ModularFetchEnvConfig env_config;
+  sim::task::ModularFetchEnvConfig env_config;
   env_config.task.modules = {"reach",      "push",       "pick_place", "stack",
                              "distractor", "distractor", "distractor", "distractor"};
-  sim::ModularFetchEnv env(env_config);
+  sim::task::ModularFetchEnv env(env_config);
   engine::ScheduleConfig schedule;  // the paper's: 19 workers, batch 256 each
   schedule.updates = args.updates;
-  algorithms::CuriousConfig config;
+  algorithms::agents::CuriousConfig config;
   config.replay.buffer_transitions = args.buffer_transitions;
   const long before_kib = StatusKib("VmRSS");
-  algorithms::CuriousAgent agent(config, {env, schedule, 0});
+  algorithms::agents::CuriousAgent agent(config, {env, schedule, 0});
 
   // One real episode; copies of it whose achieved goals move for one buffer's modules only.
-  algorithms::RandomAgent random(algorithms::RandomAgentConfig{}, env.layout());
+  algorithms::agents::RandomAgent random(algorithms::agents::RandomAgentConfig{}, env.layout());
   engine::Episode base;
   engine::RunEpisode(env, random, 0, engine::ActMode::kExplore, 0, "bench", 0, 0, base);
   const engine::EnvLayout& layout = env.layout();

@@ -5,13 +5,13 @@
 #include <iostream>
 #include <memory>
 
-#include "algorithms/random_agent.h"
+#include "algorithms/agents/random_agent.h"
 #include "engine/check.h"
 #include "engine/episode.h"
 #include "engine/trial_runner.h"
 #include "experiments/commands.h"
-#include "sim/fetch_experts.h"
-#include "sim/modular_fetch_env.h"
+#include "sim/task/fetch_experts.h"
+#include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::experiments {
 namespace {
@@ -66,17 +66,17 @@ int ExpertsCommand(const ExpertsArgs& args) {
                                std::to_string(args.distractors));
     }
     if (args.seed < 0) throw engine::InputError("--seed must be non-negative");
-    sim::ModularFetchEnvConfig config;
+    sim::task::ModularFetchEnvConfig config;
     config.task.modules = {"reach", "push", "pick_place", "stack"};
     config.task.modules.insert(config.task.modules.end(), args.distractors, "distractor");
-    sim::ModularFetchEnv env(config);
+    sim::task::ModularFetchEnv env(config);
     const engine::EnvLayout& layout = env.layout();
     const std::vector<int> modules = SelectModules(layout, args.modules);
     std::unique_ptr<engine::Agent> agent;
     if (args.policy == "expert") {
-      agent = std::make_unique<sim::FetchExpert>(sim::FetchExpertConfig{}, layout);
+      agent = std::make_unique<sim::task::FetchExpert>(sim::task::FetchExpertConfig{}, layout);
     } else {
-      agent = std::make_unique<algorithms::RandomAgent>(algorithms::RandomAgentConfig{}, layout);
+      agent = std::make_unique<algorithms::agents::RandomAgent>(algorithms::agents::RandomAgentConfig{}, layout);
     }
 
     const uint64_t seed = static_cast<uint64_t>(args.seed);

@@ -1,67 +1,67 @@
 #include "experiments/registry.h"
 
-#include "algorithms/curious_agent.h"
-#include "algorithms/flat_her_agent.h"
-#include "algorithms/mg_me_agent.h"
-#include "algorithms/random_agent.h"
-#include "sim/fetch_experts.h"
-#include "sim/modular_fetch_env.h"
-#include "sim/point_mass_env.h"
+#include "algorithms/agents/curious_agent.h"
+#include "algorithms/agents/flat_her_agent.h"
+#include "algorithms/agents/mg_me_agent.h"
+#include "algorithms/agents/random_agent.h"
+#include "sim/task/fetch_experts.h"
+#include "sim/task/modular_fetch_env.h"
+#include "sim/fixtures/point_mass_env.h"
 
 namespace im3hrl::experiments {
 
 engine::Registry BuildRegistry() {
   engine::Registry registry;
-  registry.AddEnv<sim::PointMassConfig>("point_mass",
-                                        [](const sim::PointMassConfig& config, uint64_t /*seed*/) {
-                                          return std::make_unique<sim::PointMassEnv>(config);
+  registry.AddEnv<sim::fixtures::PointMassConfig>("point_mass",
+                                        [](const sim::fixtures::PointMassConfig& config, uint64_t /*seed*/) {
+                                          return std::make_unique<sim::fixtures::PointMassEnv>(config);
                                         });
-  registry.AddEnv<sim::ModularFetchEnvConfig>(
-      "modular_fetch_arm", [](const sim::ModularFetchEnvConfig& config, uint64_t /*seed*/) {
-        return std::make_unique<sim::ModularFetchEnv>(config);
+  registry.AddEnv<sim::task::ModularFetchEnvConfig>(
+      "modular_fetch_arm", [](const sim::task::ModularFetchEnvConfig& config, uint64_t /*seed*/) {
+        return std::make_unique<sim::task::ModularFetchEnv>(config);
       });
-  registry.AddAlgorithm<algorithms::RandomAgentConfig>(
+  registry.AddAlgorithm<algorithms::agents::RandomAgentConfig>(
       "random",
-      [](const algorithms::RandomAgentConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::RandomAgent>(config, context.env.layout());
+      [](const algorithms::agents::RandomAgentConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::agents::RandomAgent>(config, context.env.layout());
       },
-      [](const algorithms::RandomAgentConfig&) {
+      [](const algorithms::agents::RandomAgentConfig&) {
         return std::vector<std::string>{"stored_episodes"};
       });
-  registry.AddAlgorithm<sim::FetchExpertConfig>(
+  registry.AddAlgorithm<sim::task::FetchExpertConfig>(
       "expert",
-      [](const sim::FetchExpertConfig& config, const engine::AgentContext& context) {
+      [](const sim::task::FetchExpertConfig& config, const engine::AgentContext& context) {
         // The experts read the Fetch arm's observation layout: no other env will do.
-        if (dynamic_cast<const sim::ModularFetchEnv*>(&context.env) == nullptr) {
+        if (dynamic_cast<const sim::task::ModularFetchEnv*>(&context.env) == nullptr) {
           throw engine::InputError("algorithm \"expert\" needs env type \"modular_fetch_arm\"");
         }
-        return std::make_unique<sim::FetchExpert>(config, context.env.layout());
+        return std::make_unique<sim::task::FetchExpert>(config, context.env.layout());
       },
-      [](const sim::FetchExpertConfig&) { return sim::FetchExpert::MetricNames(); });
-  registry.AddAlgorithm<algorithms::CuriousConfig>(
+      [](const sim::task::FetchExpertConfig&) { return sim::task::FetchExpert::MetricNames(); });
+  registry.AddAlgorithm<algorithms::agents::CuriousConfig>(
       "curious",
-      [](const algorithms::CuriousConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::CuriousAgent>(config, context);
+      [](const algorithms::agents::CuriousConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::agents::CuriousAgent>(config, context);
       },
-      [](const algorithms::CuriousConfig&) { return algorithms::CuriousAgent::MetricNames(); });
-  registry.AddAlgorithm<algorithms::MuvfaConfig>(
+      [](const algorithms::agents::CuriousConfig&) { return algorithms::agents::CuriousAgent::MetricNames(); });
+  registry.AddAlgorithm<algorithms::agents::MuvfaConfig>(
       "m_uvfa",
-      [](const algorithms::MuvfaConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::CuriousAgent>(config, context);
+      [](const algorithms::agents::MuvfaConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::agents::CuriousAgent>(config, context);
       },
-      [](const algorithms::MuvfaConfig&) { return algorithms::CuriousAgent::MetricNames(); });
-  registry.AddAlgorithm<algorithms::MgMeConfig>(
+      [](const algorithms::agents::MuvfaConfig&) { return algorithms::agents::CuriousAgent::MetricNames(); });
+  registry.AddAlgorithm<algorithms::agents::MgMeConfig>(
       "mg_me",
-      [](const algorithms::MgMeConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::MgMeAgent>(config, context);
+      [](const algorithms::agents::MgMeConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::agents::MgMeAgent>(config, context);
       },
-      [](const algorithms::MgMeConfig&) { return algorithms::MgMeAgent::MetricNames(); });
-  registry.AddAlgorithm<algorithms::FlatHerConfig>(
+      [](const algorithms::agents::MgMeConfig&) { return algorithms::agents::MgMeAgent::MetricNames(); });
+  registry.AddAlgorithm<algorithms::agents::FlatHerConfig>(
       "her_ddpg_flat",
-      [](const algorithms::FlatHerConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::FlatHerAgent>(config, context);
+      [](const algorithms::agents::FlatHerConfig& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::agents::FlatHerAgent>(config, context);
       },
-      [](const algorithms::FlatHerConfig&) { return algorithms::FlatHerAgent::MetricNames(); });
+      [](const algorithms::agents::FlatHerConfig&) { return algorithms::agents::FlatHerAgent::MetricNames(); });
   return registry;
 }
 

@@ -29,18 +29,18 @@ add_dependencies(experiments_test im3hrl)
 
 im3hrl_test(algorithms_test
   SOURCES
-    algorithms/module_selector_test.cc
-    algorithms/module_replay_test.cc
-    algorithms/ddpg_test.cc
-    algorithms/curious_agent_test.cc
-    algorithms/mg_me_agent_test.cc
-    algorithms/flat_her_agent_test.cc
-    algorithms/learner_common_test.cc
+    algorithms/curriculum/module_selector_test.cc
+    algorithms/replay/module_replay_test.cc
+    algorithms/learners/ddpg_test.cc
+    algorithms/agents/curious_agent_test.cc
+    algorithms/agents/mg_me_agent_test.cc
+    algorithms/agents/flat_her_agent_test.cc
+    algorithms/agents/learner_common_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc
     algorithms/nn/normalizer_test.cc
-    algorithms/nn/gaussian_ensemble_test.cc
+    algorithms/models/gaussian_ensemble_test.cc
     algorithms/nn/serialization_test.cc
   LIBS algorithms sim)
 
@@ -52,30 +52,30 @@ im3hrl_test(algorithms_allocation_test
 
 im3hrl_test(sim_test
   SOURCES
-    sim/point_mass_env_test.cc
-    sim/modular_fetch_task_test.cc
-    sim/modular_fetch_env_test.cc
-    sim/fetch_arm_test.cc
-    sim/scripted_test.cc
-    sim/fetch_experts_test.cc
-    sim/action_csv_test.cc
-    sim/placements_test.cc
-    sim/render_test.cc
+    sim/fixtures/point_mass_env_test.cc
+    sim/task/modular_fetch_task_test.cc
+    sim/task/modular_fetch_env_test.cc
+    sim/arm/fetch_arm_test.cc
+    sim/tools/scripted_test.cc
+    sim/task/fetch_experts_test.cc
+    sim/tools/action_csv_test.cc
+    sim/task/placements_test.cc
+    sim/tools/render_test.cc
   LIBS sim)
 
 # Tests of sim/ internals that include Simbody headers: like the sim library, they must be
 # compiled with NDEBUG undefined (see sim/CMakeLists.txt).
 im3hrl_test(sim_internal_test
   SOURCES
-    sim/box_contact_test.cc
-    sim/robot_dynamics_test.cc
+    sim/arm/internal/box_contact_test.cc
+    sim/arm/internal/robot_dynamics_test.cc
   LIBS sim)
 target_compile_options(sim_internal_test PRIVATE -UNDEBUG)
 
 # Its own binary: it replaces operator new to count allocations per env step.
 im3hrl_test(sim_allocation_test
   SOURCES
-    sim/fetch_arm_alloc_test.cc
+    sim/arm/fetch_arm_alloc_test.cc
   LIBS sim)
 
 add_test(NAME sim_trace_cli_test

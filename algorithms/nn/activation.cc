@@ -2,7 +2,7 @@
 
 #include "engine/check.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 Activation ParseActivation(std::string_view name) {
   if (name == "linear") return Activation::kLinear;
@@ -74,4 +74,4 @@ void ApplyDerivative(Activation activation, const ConstMatrixRef& grad, const Co
   }
 }
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

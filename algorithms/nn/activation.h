@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 enum class Activation { kLinear, kRelu, kTanh, kSwish };
 
@@ -29,4 +29,4 @@ void ApplyActivation(Activation activation, MatrixRef z, MatrixRef sigmoid);
 void ApplyDerivative(Activation activation, const ConstMatrixRef& grad, const ConstMatrixRef& a,
                      const ConstMatrixRef& sigmoid, MatrixRef delta, float* bias_grad);
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

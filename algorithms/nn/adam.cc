@@ -7,7 +7,7 @@
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 Adam::Adam(Eigen::Index size, AdamConfig config)
     : config_(config), m_(Eigen::VectorXf::Zero(size)), v_(Eigen::VectorXf::Zero(size)) {}
@@ -77,4 +77,4 @@ void AddGradient(Eigen::Ref<Eigen::VectorXf> total,
   total += gradient;
 }
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 struct AdamConfig {
   double learning_rate = 1e-3;
@@ -55,4 +55,4 @@ void PolyakUpdate(Eigen::Ref<Eigen::VectorXf> target,
 void AddGradient(Eigen::Ref<Eigen::VectorXf> total,
                  const Eigen::Ref<const Eigen::VectorXf>& gradient);
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -11,7 +11,7 @@
 #define IM3HRL_NN_DIRECT_GEMM 0
 #endif
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 // Eigen sizes its GEMM blocks (the depth kc of each partial sum) from the cache sizes it reads
@@ -113,4 +113,4 @@ void GemmWorkspace::AddProduct(const Eigen::Ref<const Eigen::MatrixXf>& a, Op op
   AddProductPublic(a_map, op_a, b_map, op_b, c);
 }
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

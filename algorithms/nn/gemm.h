@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 enum class Op { kNone, kTranspose };
 
@@ -29,4 +29,4 @@ class GemmWorkspace {
   Eigen::VectorXf pack_b_;
 };
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -8,7 +8,7 @@
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 Mlp::Mlp(MlpConfig config) : config_(std::move(config)) {
   const std::vector<int>& widths = config_.widths;
@@ -215,4 +215,4 @@ void Mlp::Load(hid_t group) {
   params_ = ConstVectorMap(params.data(), params_.size());
 }
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -19,7 +19,7 @@
 #include "algorithms/nn/gemm.h"
 #include "engine/rng.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 struct MlpConfig {
   std::vector<int> widths;  // {input, hidden..., output}: at least two entries, all ≥ 1
@@ -121,4 +121,4 @@ class Mlp {
   GemmWorkspace gemm_;
 };
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

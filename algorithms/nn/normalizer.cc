@@ -8,7 +8,7 @@
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 RunningNormalizer::RunningNormalizer(int size, NormalizerConfig config)
     : config_(config),
@@ -125,4 +125,4 @@ void RunningNormalizer::Load(hid_t group) {
   config_.clip = h5::ReadDoubleAttribute(group, "clip");
 }
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

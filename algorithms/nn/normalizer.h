@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 
 struct NormalizerConfig {
   double eps = 0.01;  // std floor (reference norm_eps)
@@ -57,4 +57,4 @@ class RunningNormalizer {
   Eigen::VectorXf mean_, std_;
 };
 
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -8,12 +8,12 @@
 #include <vector>
 
 #include "engine/schedule.h"
-#include "sim/point_mass_env.h"
+#include "sim/fixtures/point_mass_env.h"
 
 namespace im3hrl::algorithms {
 
-inline sim::PointMassConfig PointMassTask(std::vector<std::string> modules) {
-  sim::PointMassConfig config;
+inline sim::fixtures::PointMassConfig PointMassTask(std::vector<std::string> modules) {
+  sim::fixtures::PointMassConfig config;
   config.modules = std::move(modules);
   config.episode_steps = 20;
   config.threshold_m = 0.1;

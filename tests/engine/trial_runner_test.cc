@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "algorithms/random_agent.h"
-#include "sim/point_mass_env.h"
+#include "algorithms/agents/random_agent.h"
+#include "sim/fixtures/point_mass_env.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -30,18 +30,18 @@ class RecordingObserver : public TrialObserver {
 };
 
 // A random agent that also counts what the loop feeds it.
-class CountingAgent : public algorithms::RandomAgent {
+class CountingAgent : public algorithms::agents::RandomAgent {
  public:
-  using RandomAgent::RandomAgent;
+  using algorithms::agents::RandomAgent::RandomAgent;
   void RecordSelfEvaluation(int module, bool success) override {
     ++self_evaluations;
-    RandomAgent::RecordSelfEvaluation(module, success);
+    algorithms::agents::RandomAgent::RecordSelfEvaluation(module, success);
   }
   void Store(const Episode& episode) override {
     ++stored;
     last_steps = episode.steps;
     obs_size = episode.obs.size();
-    RandomAgent::Store(episode);
+    algorithms::agents::RandomAgent::Store(episode);
   }
   int self_evaluations = 0, stored = 0, last_steps = 0;
   size_t obs_size = 0;
@@ -60,8 +60,8 @@ ScheduleConfig SmallSchedule() {
 }
 
 TEST(TrialRunner, ReportsOneRowPerEpochCycleAndEvaluation) {
-  sim::PointMassEnv env(sim::PointMassConfig{});
-  CountingAgent agent(algorithms::RandomAgentConfig{}, env.layout());
+  sim::fixtures::PointMassEnv env(sim::fixtures::PointMassConfig{});
+  CountingAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
   RecordingObserver observer;
   const ScheduleConfig schedule = SmallSchedule();
   RunTrial(env, agent, schedule, 1, observer);
@@ -83,8 +83,8 @@ TEST(TrialRunner, ReportsOneRowPerEpochCycleAndEvaluation) {
 }
 
 TEST(TrialRunner, SelfEvaluationEpisodesCanStayOutOfReplay) {
-  sim::PointMassEnv env(sim::PointMassConfig{});
-  CountingAgent agent(algorithms::RandomAgentConfig{}, env.layout());
+  sim::fixtures::PointMassEnv env(sim::fixtures::PointMassConfig{});
+  CountingAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
   RecordingObserver observer;
   ScheduleConfig schedule = SmallSchedule();
   schedule.store_self_evaluation = false;
@@ -95,10 +95,10 @@ TEST(TrialRunner, SelfEvaluationEpisodesCanStayOutOfReplay) {
 
 TEST(TrialRunner, SameSeedGivesIdenticalRowsAndAnotherSeedDifferentOnes) {
   auto run = [](uint64_t seed) {
-    sim::PointMassConfig config;
+    sim::fixtures::PointMassConfig config;
     config.threshold_m = 0.3;  // so that random actions succeed sometimes
-    sim::PointMassEnv env(config);
-    algorithms::RandomAgent agent(algorithms::RandomAgentConfig{}, env.layout());
+    sim::fixtures::PointMassEnv env(config);
+    algorithms::agents::RandomAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
     RecordingObserver observer;
     RunTrial(env, agent, SmallSchedule(), seed, observer);
     std::vector<float> values;
@@ -118,11 +118,11 @@ TEST(TrialRunner, SameSeedGivesIdenticalRowsAndAnotherSeedDifferentOnes) {
 }
 
 TEST(TrialRunner, BalancedEvaluationVisitsEveryModuleAndDistractorsNeverSucceed) {
-  sim::PointMassConfig config;
+  sim::fixtures::PointMassConfig config;
   config.modules = {"reach", "distractor", "distractor"};
   config.threshold_m = 0.5;
-  sim::PointMassEnv env(config);
-  algorithms::RandomAgent agent(algorithms::RandomAgentConfig{}, env.layout());
+  sim::fixtures::PointMassEnv env(config);
+  algorithms::agents::RandomAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
   RecordingObserver observer;
   ScheduleConfig schedule = SmallSchedule();
   schedule.eval_episodes = 30;
@@ -137,8 +137,8 @@ TEST(TrialRunner, BalancedEvaluationVisitsEveryModuleAndDistractorsNeverSucceed)
 }
 
 TEST(RunEpisode, StoresPostStepGoalsAndFinalSuccess) {
-  sim::PointMassEnv env(sim::PointMassConfig{});
-  algorithms::RandomAgent agent(algorithms::RandomAgentConfig{}, env.layout());
+  sim::fixtures::PointMassEnv env(sim::fixtures::PointMassConfig{});
+  algorithms::agents::RandomAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
   Episode episode;
   RunEpisode(env, agent, 0, ActMode::kExplore, 1, "test", 0, 0, episode);
   const int goal_dim = env.layout().goal_dim();

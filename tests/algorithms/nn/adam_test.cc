@@ -8,7 +8,7 @@
 
 #include "engine/rng.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 // Ten steps on a fixed gradient sequence against the formula evaluated in double:
@@ -68,4 +68,4 @@ TEST(AdamTest, AddGradientSumsWorkerGradients) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

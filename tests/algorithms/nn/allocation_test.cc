@@ -8,9 +8,9 @@
 #include <cerrno>
 #include <cstdlib>
 
-#include "algorithms/ddpg.h"
+#include "algorithms/learners/ddpg.h"
 #include "algorithms/nn/adam.h"
-#include "algorithms/nn/gaussian_ensemble.h"
+#include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "engine/rng.h"
@@ -50,7 +50,7 @@ int posix_memalign(void** out, size_t alignment, size_t size) {
 }
 }
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 // Heap allocations made while running f.
@@ -112,12 +112,12 @@ TEST(AllocationTest, MlpForwardBackwardAndActingAllocateNothingInSteadyState) {
 
 TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {
   engine::Rng rng(3, "allocation_ensemble");
-  GaussianEnsembleConfig config;
+  models::GaussianEnsembleConfig config;
   config.members = 3;
   config.hidden_units = {64, 64};
   config.weight_decay = {1e-4, 1e-4, 1e-4};
-  GaussianEnsemble ensemble(config, 6, 2, rng);
-  TransitionSet data{Uniform(6, 300, rng), Uniform(2, 300, rng), Uniform(6, 300, rng)};
+  models::GaussianEnsemble ensemble(config, 6, 2, rng);
+  models::TransitionSet data{Uniform(6, 300, rng), Uniform(2, 300, rng), Uniform(6, 300, rng)};
   ensemble.FitInputScaler(data.state, data.action);
   std::vector<int> members(300);
   for (int j = 0; j < 300; ++j) members[j] = j % 3;
@@ -126,7 +126,7 @@ TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {
   auto work = [&] {
     ensemble.TrainStep(1, data.state.leftCols(64), data.action.leftCols(64),
                        data.next_state.leftCols(64));
-    ensemble.PredictNextState(members, data.state, data.action, PredictMode::kSample, &noise, next);
+    ensemble.PredictNextState(members, data.state, data.action, models::PredictMode::kSample, &noise, next);
     ensemble.PredictDelta(2, data.state, data.action, mean, logvar);
     ensemble.HoldoutMse(0, data);
   };
@@ -138,13 +138,13 @@ TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {
 }
 
 TEST(AllocationTest, DdpgUpdateActAndNormalizersAllocateNothingInSteadyState) {
-  using algorithms::Ddpg;
-  using algorithms::DdpgBatch;
-  using algorithms::DdpgDims;
+  using learners::Ddpg;
+  using learners::DdpgBatch;
+  using learners::DdpgDims;
   engine::Rng rng(5, "allocation_ddpg");
-  const DdpgDims dims{64, 8, 24, 4};
-  Ddpg ddpg(algorithms::DdpgConfig{}, dims, rng);
-  DdpgBatch batch;
+  const learners::DdpgDims dims{64, 8, 24, 4};
+  learners::Ddpg ddpg(learners::DdpgConfig{}, dims, rng);
+  learners::DdpgBatch batch;
   batch.Resize(dims, 256);
   batch.o = Uniform(64, 256, rng);
   batch.o2 = Uniform(64, 256, rng);
@@ -167,4 +167,4 @@ TEST(AllocationTest, DdpgUpdateActAndNormalizersAllocateNothingInSteadyState) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

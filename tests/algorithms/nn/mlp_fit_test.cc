@@ -9,7 +9,7 @@
 #include "algorithms/nn/mlp.h"
 #include "engine/rng.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 // y_k = sin(a_k·x) + (b_k·x)(c_k·x)/2, x ~ U[−1, 1]^96, projections scaled so that each a_k·x
@@ -79,4 +79,4 @@ TEST(MlpFitTest, DdpgSizedNetworkLearnsAFixedNonlinearTarget) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

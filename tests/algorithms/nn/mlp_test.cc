@@ -13,7 +13,7 @@
 #include "engine/rng.h"
 #include "tests/algorithms/nn/reference_mlp.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 using testing::FiniteDifferences;
@@ -207,9 +207,9 @@ TEST(MlpTest, ConcurrentTrainingsMatchSequentialBits) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 // GEMM blocking follows the cache sizes Eigen believes in; they are fixed at start-up so that
@@ -221,4 +221,4 @@ TEST(GemmBlocking, CacheSizesAreFixedWhateverTheMachine) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -8,7 +8,7 @@
 
 #include "engine/rng.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 // Hand example, one dimension, samples {1, 3}: count = 1 + 2 = 3, sum = 4, sumsq = 10, so
@@ -86,4 +86,4 @@ TEST(NormalizerTest, MergeAndScaleGiveTheReferenceWorkerAverage) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -12,7 +12,7 @@
 
 #include "algorithms/nn/mlp.h"
 
-namespace im3hrl::nn::testing {
+namespace im3hrl::algorithms::nn::testing {
 
 inline double ActivateDouble(Activation activation, double z) {
   switch (activation) {
@@ -74,4 +74,4 @@ inline double MaxScaledError(const Eigen::VectorXd& a, const Eigen::VectorXd& b)
   return worst;
 }
 
-}  // namespace im3hrl::nn::testing
+}  // namespace im3hrl::algorithms::nn::testing

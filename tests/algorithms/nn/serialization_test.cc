@@ -7,16 +7,16 @@
 #include <filesystem>
 #include <string>
 
-#include "algorithms/ddpg.h"
+#include "algorithms/learners/ddpg.h"
 #include "algorithms/nn/adam.h"
-#include "algorithms/nn/gaussian_ensemble.h"
+#include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 #include "engine/rng.h"
 
-namespace im3hrl::nn {
+namespace im3hrl::algorithms::nn {
 namespace {
 
 namespace h5 = engine::h5;
@@ -122,23 +122,23 @@ TEST(SerializationTest, NormalizerRoundTripsIncludingPendingStatistics) {
 
 TEST(SerializationTest, EnsembleRoundTripsAndTrainsOnIdentically) {
   engine::Rng rng(3, "serialization_ensemble");
-  GaussianEnsembleConfig config;
+  models::GaussianEnsembleConfig config;
   config.members = 2;
   config.hidden_units = {8, 8};
-  TransitionSet data{Uniform(3, 64, rng), Uniform(2, 64, rng), Uniform(3, 64, rng)};
-  GaussianEnsemble ensemble(config, 3, 2, rng);
-  ensemble.Train(data, EnsembleTrainOptions{1, 16, 0}, rng);
+  models::TransitionSet data{Uniform(3, 64, rng), Uniform(2, 64, rng), Uniform(3, 64, rng)};
+  models::GaussianEnsemble ensemble(config, 3, 2, rng);
+  ensemble.Train(data, models::EnsembleTrainOptions{1, 16, 0}, rng);
   TempFile file;
   ensemble.Save(h5::CreateGroup(file.get(), "model").get());
   file.Reopen();
   engine::Rng other_init(99, "other");
-  GaussianEnsemble loaded(config, 3, 2, other_init);
+  models::GaussianEnsemble loaded(config, 3, 2, other_init);
   loaded.Load(h5::OpenGroup(file.get(), "model").get());
   for (int m = 0; m < 2; ++m)
     EXPECT_TRUE(SameBits(ensemble.member(m).params(), loaded.member(m).params()));
   EXPECT_TRUE(SameBits(ensemble.bounds(), loaded.bounds()));
   EXPECT_TRUE(SameBits(ensemble.input_std(), loaded.input_std()));
-  for (GaussianEnsemble* e : {&ensemble, &loaded}) {
+  for (models::GaussianEnsemble* e : {&ensemble, &loaded}) {
     e->TrainStep(1, data.state.leftCols(16), data.action.leftCols(16),
                  data.next_state.leftCols(16));
   }
@@ -147,17 +147,17 @@ TEST(SerializationTest, EnsembleRoundTripsAndTrainsOnIdentically) {
 }
 
 TEST(SerializationTest, DdpgRoundTripsAndUpdatesOnIdentically) {
-  using algorithms::Ddpg;
-  using algorithms::DdpgBatch;
-  using algorithms::DdpgConfig;
-  using algorithms::DdpgDims;
-  const DdpgDims dims{5, 2, 3, 2};
-  DdpgConfig config;
+  using learners::Ddpg;
+  using learners::DdpgBatch;
+  using learners::DdpgConfig;
+  using learners::DdpgDims;
+  const learners::DdpgDims dims{5, 2, 3, 2};
+  learners::DdpgConfig config;
   config.hidden_layers = 2;
   config.hidden_units = 32;
   engine::Rng rng(4, "serialization_ddpg");
-  Ddpg ddpg(config, dims, rng);
-  DdpgBatch batch;
+  learners::Ddpg ddpg(config, dims, rng);
+  learners::DdpgBatch batch;
   batch.Resize(dims, 32);
   batch.o = Uniform(5, 32, rng);
   batch.o2 = Uniform(5, 32, rng);
@@ -172,9 +172,9 @@ TEST(SerializationTest, DdpgRoundTripsAndUpdatesOnIdentically) {
   ddpg.Save(h5::CreateGroup(file.get(), "ddpg").get());
   file.Reopen();
   engine::Rng other_init(5, "other");
-  Ddpg loaded(config, dims, other_init);
+  learners::Ddpg loaded(config, dims, other_init);
   loaded.Load(h5::OpenGroup(file.get(), "ddpg").get());
-  for (Ddpg* d : {&ddpg, &loaded}) {
+  for (learners::Ddpg* d : {&ddpg, &loaded}) {
     d->Update(batch, 2);
     d->UpdateTargets();
   }
@@ -186,4 +186,4 @@ TEST(SerializationTest, DdpgRoundTripsAndUpdatesOnIdentically) {
 }
 
 }  // namespace
-}  // namespace im3hrl::nn
+}  // namespace im3hrl::algorithms::nn

@@ -1,0 +1,84 @@
+// algorithms/agents/curious_agent.h — CURIOUS (M-UVFA + learning-progress curriculum) and M-UVFA.
+// One modular UVFA policy (DDPG on [o, one-hot module, modular goal]) learns every module.
+// Module selection follows learning progress measured on noise-free self-evaluation rollouts
+// (p_LP, eq. 9; or p_CLP, eq. 10), and replay samples each module's buffer in proportion to the
+// same progress signal, substituting the module (cross-module learning) on HER-relabeled
+// transitions (reference §7–§10). "m_uvfa" is the same learner with uniform selection and
+// replay. One cycle: `updates` DDPG steps on workers × batch_size transitions, gradients summed
+// over workers, then one Polyak target update.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "algorithms/agents/learner_common.h"
+#include "algorithms/curriculum/module_selector.h"
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/replay/module_replay.h"
+#include "engine/agent.h"
+#include "engine/registry.h"
+
+namespace im3hrl::algorithms::agents {
+
+struct CuriousConfig {
+  curriculum::ModuleSelectorConfig selector;  // selection ("lp", "clp", "random"), epsilon, window
+  std::string replay_modules = "lp";  // module proportions in replay: "lp", "clp" or "uniform"
+  replay::ReplayConfig replay;
+  LearnerConfig learner;  // noise, normaliser samples, ddpg.*
+
+  template <typename V>
+  void Visit(V& v) {
+    selector.Visit(v);
+    v("replay_modules", replay_modules);
+    replay.Visit(v);
+    learner.Visit(v);
+  }
+  void Validate() const;
+};
+
+// The same learner with uniform module selection and uniform replay proportions.
+struct MuvfaConfig : CuriousConfig {
+  MuvfaConfig() {
+    selector.selection = "random";
+    replay_modules = "uniform";
+  }
+};
+
+class CuriousAgent : public engine::Agent {
+ public:
+  CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context);
+
+  int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
+  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
+           float* action) override;
+  void RecordSelfEvaluation(int module, bool success) override {
+    selector_.Record(module, success);
+  }
+  void Store(const engine::Episode& episode) override;
+  void EndRolloutCall() override;
+  void TrainCycle(std::vector<float>& metrics) override;
+  engine::CurriculumState Curriculum() const override;
+  std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
+  static std::vector<std::string> MetricNames();
+
+  const replay::ModuleReplay& replay() const { return replay_; }
+  learners::Ddpg& ddpg() { return ddpg_; }
+
+ private:
+  std::vector<double> ReplayWeights() const;
+
+  CuriousConfig config_;
+  engine::EnvLayout layout_;
+  engine::ScheduleConfig schedule_;
+  uint64_t seed_;
+  engine::Rng init_rng_;
+  learners::Ddpg ddpg_;
+  replay::ModuleReplay replay_;
+  curriculum::ModuleSelector selector_;
+  replay::TransitionBatch batch_;
+  replay::TransitionBatch normalizer_batch_;
+  std::vector<float> descriptor_;
+  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
+};
+
+}  // namespace im3hrl::algorithms::agents

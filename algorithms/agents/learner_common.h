@@ -1,0 +1,61 @@
+// algorithms/agents/learner_common.h — the parts every DDPG-based agent shares.
+// LearnerConfig: behaviour noise, normaliser sampling and the DDPG learner (its keys sit in the
+// method table, DDPG's under `ddpg.`). UpdateAverages: per-cycle means of the update statistics
+// as the train/ series record them. CurriculumOf: a selector's state as the trial loop records it.
+// SampleNewEpisodes: the normaliser's sample of the episodes stored since the last rollout call.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "algorithms/curriculum/module_selector.h"
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/replay/transition_batch.h"
+#include "engine/agent.h"
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms::agents {
+
+struct LearnerConfig {
+  double noise_eps = 0.2;        // Gaussian action noise std (× max_u)
+  double random_eps = 0.3;       // probability of a uniformly random action
+  int normalizer_samples = 100;  // HER-sampled transitions per worker and rollout call
+  learners::DdpgConfig ddpg;
+
+  template <typename V>
+  void Visit(V& v) {
+    v("noise_eps", noise_eps);
+    v("random_eps", random_eps);
+    v("normalizer_samples", normalizer_samples);
+    v("ddpg", ddpg);
+  }
+  void Validate() const;
+};
+
+class UpdateAverages {
+ public:
+  void Add(const learners::DdpgUpdateStats& stats);
+  // critic_loss, actor_loss, q_mean, target_mean (NaN when no update ran).
+  std::vector<float> Means() const;
+  static std::vector<std::string> Names();
+
+ private:
+  double critic_ = 0, actor_ = 0, q_ = 0, target_ = 0;
+  int count_ = 0;
+};
+
+engine::CurriculumState CurriculumOf(const curriculum::ModuleSelector& selector);
+
+// Draws `count` HER-relabelled transitions from the episodes stored since the last call into
+// `batch` (the reference's store_episode feeds its normalisers this way, so the statistics see
+// relabelled goals) and clears the new-episode mark. False when nothing was drawn.
+template <typename Replay>
+bool SampleNewEpisodes(Replay& replay, int count, engine::Rng& rng,
+                       replay::TransitionBatch& batch) {
+  const bool drawn = replay.has_new() && count > 0;
+  if (drawn) replay.SampleNew(count, rng, batch);
+  replay.ClearNew();
+  return drawn;
+}
+
+}  // namespace im3hrl::algorithms::agents

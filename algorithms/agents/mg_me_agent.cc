@@ -1,0 +1,115 @@
+#include "algorithms/agents/mg_me_agent.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "algorithms/learners/exploration.h"
+#include "engine/check.h"
+
+namespace im3hrl::algorithms::agents {
+
+using engine::Require;
+
+void MgMeConfig::Validate() const {
+  Require(expert_selection == "cycle" || expert_selection == "lp", "expert_selection",
+          expert_selection, "must be \"cycle\" or \"lp\"");
+  selector.Validate();
+  Require(expert_selection != "lp" || selector.selection != "random", "expert_selection",
+          expert_selection,
+          "\"lp\" needs selection = \"lp\" or \"clp\" (with \"random\" it would draw experts "
+          "uniformly, the released code's bug)");
+  replay.Validate();
+  learner.Validate();
+}
+
+std::vector<std::string> MgMeAgent::MetricNames() {
+  std::vector<std::string> names = UpdateAverages::Names();
+  names.push_back("expert");
+  names.push_back("replay_episodes");
+  return names;
+}
+
+MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context)
+    : config_(config),
+      layout_(context.env.layout()),
+      schedule_(context.schedule),
+      seed_(context.seed),
+      replay_(context.env, config.replay, context.schedule.workers,
+              context.schedule.episodes_per_cycle()),
+      selector_(config.selector, layout_.num_modules()),
+      descriptor_(layout_.num_modules(), 0.0f) {
+  const learners::DdpgDims dims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(),
+                                layout_.action_dim};
+  for (int m = 0; m < layout_.num_modules(); ++m) {
+    engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(m));
+    experts_.push_back(std::make_unique<learners::Ddpg>(config.learner.ddpg, dims, init));
+  }
+  if (config_.expert_selection == "lp") ChooseNextExpert();  // from uniform p at the start
+}
+
+void MgMeAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
+                    engine::Rng& rng, float* action) {
+  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
+  descriptor_[module] = 1.0f;
+  experts_[module]->Act(obs, descriptor_.data(), goal, action);
+  if (mode == engine::ActMode::kExploit) return;
+  learners::AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
+                                config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
+}
+
+void MgMeAgent::Store(const engine::Episode& episode) {
+  engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
+  replay_.Store(episode, rng);
+}
+
+void MgMeAgent::EndRolloutCall() {
+  selector_.Update();
+  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
+  if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
+                        normalizer_batch_)) {
+    // Only the expert in training, as in the reference (only its store_episode runs): the others
+    // keep the statistics their weights were trained with, so their evaluations stay valid.
+    experts_[expert_]->UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
+  }
+}
+
+void MgMeAgent::ChooseNextExpert() {
+  const int n = layout_.num_modules();
+  if (config_.expert_selection == "cycle") {
+    expert_ = static_cast<int>(epochs_ % n);
+  } else {
+    engine::Rng rng(seed_, "agent.expert", static_cast<uint64_t>(epochs_));
+    expert_ = selector_.Sample(rng);
+  }
+}
+
+void MgMeAgent::TrainCycle(std::vector<float>& metrics) {
+  UpdateAverages averages;
+  std::vector<double> proportions(layout_.num_modules(), 0.0);
+  proportions[expert_] = 1.0;  // each expert replays its own module's buffer only
+  learners::Ddpg& ddpg = *experts_[expert_];
+  if (replay_.buffer_size(replay_.buffer_of(expert_)) > 0) {
+    for (int u = 0; u < schedule_.updates; ++u) {
+      engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
+      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
+      averages.Add(ddpg.Update(batch_.data, schedule_.workers));
+    }
+    ddpg.UpdateTargets();
+  }
+  metrics = averages.Means();
+  metrics.push_back(static_cast<float>(expert_));
+  metrics.push_back(static_cast<float>(replay_.store().live_episodes()));
+  if (++cycles_ % schedule_.cycles == 0) {
+    ++epochs_;
+    ChooseNextExpert();
+  }
+}
+
+engine::CurriculumState MgMeAgent::Curriculum() const {
+  engine::CurriculumState state = CurriculumOf(selector_);
+  // The module the rollouts pursue: one-hot on the current expert.
+  for (int m = 0; m < layout_.num_modules(); ++m) state.probability[m] = m == expert_ ? 1.0f : 0.0f;
+  return state;
+}
+
+}  // namespace im3hrl::algorithms::agents

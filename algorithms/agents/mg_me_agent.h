@@ -1,0 +1,76 @@
+// algorithms/agents/mg_me_agent.h — MG-ME: multi-goal module experts (reference §11).
+// One DDPG expert per module, all fed from the same module buffers. Each epoch trains one
+// expert, on its own module's buffer only, while the rollouts pursue that expert's module
+// (the reference pins the worker's selection to it). Experts are chosen in turn (epoch mod N,
+// "cycle") or by learning progress ("lp" — with the LP probabilities actually used, unlike the
+// released code, whose LP branch computes them and then draws uniformly). Evaluation and
+// self-evaluation use the expert of each episode's module.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algorithms/agents/learner_common.h"
+#include "algorithms/curriculum/module_selector.h"
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/replay/module_replay.h"
+#include "engine/agent.h"
+#include "engine/registry.h"
+
+namespace im3hrl::algorithms::agents {
+
+struct MgMeConfig {
+  std::string expert_selection = "cycle";     // "cycle" or "lp"
+  curriculum::ModuleSelectorConfig selector;  // competence and LP (and p for "lp")
+  replay::ReplayConfig replay;
+  LearnerConfig learner;
+
+  template <typename V>
+  void Visit(V& v) {
+    v("expert_selection", expert_selection);
+    selector.Visit(v);
+    replay.Visit(v);
+    learner.Visit(v);
+  }
+  void Validate() const;
+};
+
+class MgMeAgent : public engine::Agent {
+ public:
+  MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context);
+
+  int SelectModule(engine::Rng& /*rng*/) override { return expert_; }
+  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
+           float* action) override;
+  void RecordSelfEvaluation(int module, bool success) override {
+    selector_.Record(module, success);
+  }
+  void Store(const engine::Episode& episode) override;
+  void EndRolloutCall() override;
+  void TrainCycle(std::vector<float>& metrics) override;
+  engine::CurriculumState Curriculum() const override;
+  std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
+  static std::vector<std::string> MetricNames();
+
+  int current_expert() const { return expert_; }
+  const learners::Ddpg& expert(int module) const { return *experts_[module]; }
+
+ private:
+  void ChooseNextExpert();
+
+  MgMeConfig config_;
+  engine::EnvLayout layout_;
+  engine::ScheduleConfig schedule_;
+  uint64_t seed_;
+  std::vector<std::unique_ptr<learners::Ddpg>> experts_;
+  replay::ModuleReplay replay_;
+  curriculum::ModuleSelector selector_;
+  replay::TransitionBatch batch_;
+  replay::TransitionBatch normalizer_batch_;
+  std::vector<float> descriptor_;
+  int expert_ = 0;
+  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0, cycles_ = 0, epochs_ = 0;
+};
+
+}  // namespace im3hrl::algorithms::agents

@@ -1,0 +1,97 @@
+#include "algorithms/curriculum/module_selector.h"
+
+#include <cmath>
+
+#include "engine/check.h"
+
+namespace im3hrl::algorithms::curriculum {
+
+using engine::Require;
+
+void ModuleSelectorConfig::Validate() const {
+  Require(selection == "lp" || selection == "clp" || selection == "random", "selection", selection,
+          "must be \"lp\", \"clp\" or \"random\"");
+  Require(epsilon >= 0.0 && epsilon <= 1.0, "epsilon", epsilon, "must be in [0, 1]");
+  Require(window >= 1, "window", window, "must be at least 1");
+}
+
+void CompetenceQueue::Push(bool success) {
+  outcomes_.push_back(success ? 1 : 0);
+  if (static_cast<int>(outcomes_.size()) > 2 * window_) outcomes_.pop_front();
+}
+
+double CompetenceQueue::Competence() const {
+  const int n = size();
+  if (n <= 2) return 0.0;
+  const int w = std::min(n / 2, window_);
+  int recent = 0;
+  for (int i = n - w; i < n; ++i) recent += outcomes_[i];
+  return static_cast<double>(recent) / w;
+}
+
+double CompetenceQueue::LearningProgress() const {
+  const int n = size();
+  if (n <= 2) return 0.0;
+  const int w = std::min(n / 2, window_);
+  int recent = 0, earlier = 0;
+  for (int i = n - w; i < n; ++i) recent += outcomes_[i];
+  for (int i = n - 2 * w; i < n - w; ++i) earlier += outcomes_[i];
+  return static_cast<double>(recent - earlier) / w;
+}
+
+std::vector<double> MixWithUniform(const std::vector<double>& weights, double epsilon) {
+  const int n = static_cast<int>(weights.size());
+  double total = 0.0;
+  for (double w : weights) total += w;
+  std::vector<double> p(n, 1.0 / n);
+  if (total <= 0.0) return p;
+  for (int i = 0; i < n; ++i) p[i] = epsilon / n + (1.0 - epsilon) * weights[i] / total;
+  return p;
+}
+
+ModuleSelector::ModuleSelector(const ModuleSelectorConfig& config, int num_modules)
+    : config_(config),
+      queues_(num_modules, CompetenceQueue(config.window)),
+      probabilities_(num_modules, 1.0 / num_modules) {
+  IM3HRL_DEMAND(num_modules >= 1, "a selector needs modules");
+}
+
+void ModuleSelector::Record(int module, bool success) { queues_.at(module).Push(success); }
+
+void ModuleSelector::Update() {
+  const int n = num_modules();
+  if (config_.selection == "random") {
+    probabilities_.assign(n, 1.0 / n);
+    return;
+  }
+  std::vector<double> weights(n);
+  for (int i = 0; i < n; ++i) {
+    const double lp = std::abs(queues_[i].LearningProgress());
+    weights[i] = config_.selection == "clp" ? (1.0 - queues_[i].Competence()) * lp : lp;
+  }
+  probabilities_ = MixWithUniform(weights, config_.epsilon);
+}
+
+int ModuleSelector::Sample(engine::Rng& rng) const {
+  const double u = rng.Uniform();
+  double cumulative = 0.0;
+  for (int i = 0; i + 1 < num_modules(); ++i) {
+    cumulative += probabilities_[i];
+    if (u < cumulative) return i;
+  }
+  return num_modules() - 1;
+}
+
+std::vector<double> ModuleSelector::Competence() const {
+  std::vector<double> c;
+  for (const CompetenceQueue& q : queues_) c.push_back(q.Competence());
+  return c;
+}
+
+std::vector<double> ModuleSelector::LearningProgress() const {
+  std::vector<double> lp;
+  for (const CompetenceQueue& q : queues_) lp.push_back(q.LearningProgress());
+  return lp;
+}
+
+}  // namespace im3hrl::algorithms::curriculum

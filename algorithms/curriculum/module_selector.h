@@ -1,0 +1,68 @@
+// algorithms/curriculum/module_selector.h — competence, learning progress and module selection.
+// Each module keeps a queue of recent self-evaluation outcomes (window l, reference 300):
+// C = mean of the last w outcomes, LP = C(last w) − C(the w before), w = min(⌊n/2⌋, l) (paper
+// eq. 7–8; CURIOUS logs CP = |LP|/2, the ½ cancels below). Selection probabilities:
+//   "lp"  (CURIOUS, eq. 9):  p_i = ε/N + (1−ε)·|LP_i| / Σ_j |LP_j|
+//   "clp" (IM3HRL, eq. 10):  p_i = ε/N + (1−ε)·(1−C_i)|LP_i| / Σ_j (1−C_j)|LP_j|
+//   "random": p_i = 1/N.
+// When the weights sum to zero, p is uniform (CURIOUS's fallback; the paper states none).
+#pragma once
+
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms::curriculum {
+
+struct ModuleSelectorConfig {
+  std::string selection = "lp";  // "lp", "clp" or "random"
+  double epsilon = 0.4;
+  int window = 300;
+
+  template <typename V>
+  void Visit(V& v) {
+    v("selection", selection);
+    v("epsilon", epsilon);
+    v("window", window);
+  }
+  void Validate() const;
+};
+
+class CompetenceQueue {
+ public:
+  explicit CompetenceQueue(int window) : window_(window) {}
+  void Push(bool success);
+  double Competence() const;        // C
+  double LearningProgress() const;  // signed LP
+  int size() const { return static_cast<int>(outcomes_.size()); }
+
+ private:
+  int window_;
+  std::deque<char> outcomes_;  // at most 2 × window, newest at the back
+};
+
+class ModuleSelector {
+ public:
+  ModuleSelector(const ModuleSelectorConfig& config, int num_modules);
+
+  void Record(int module, bool success);
+  void Update();  // recompute probabilities from the queues (once per rollout call)
+  int Sample(engine::Rng& rng) const;
+
+  const std::vector<double>& probabilities() const { return probabilities_; }
+  std::vector<double> Competence() const;
+  std::vector<double> LearningProgress() const;
+  int num_modules() const { return static_cast<int>(queues_.size()); }
+
+ private:
+  ModuleSelectorConfig config_;
+  std::vector<CompetenceQueue> queues_;
+  std::vector<double> probabilities_;
+};
+
+// p_i = ε/N + (1−ε)·w_i/Σw (uniform if Σw = 0): the mixing rule shared by selection and replay.
+std::vector<double> MixWithUniform(const std::vector<double>& weights, double epsilon);
+
+}  // namespace im3hrl::algorithms::curriculum

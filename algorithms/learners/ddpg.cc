@@ -1,0 +1,249 @@
+#include "algorithms/learners/ddpg.h"
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include "engine/check.h"
+#include "engine/hdf5_util.h"
+
+namespace im3hrl::algorithms::learners {
+
+void DdpgConfig::Validate() const {
+  using engine::Require;
+  Require(hidden_layers >= 1, "hidden_layers", hidden_layers, "must be at least 1");
+  Require(hidden_units >= 1, "hidden_units", hidden_units, "must be at least 1");
+  Require(gamma >= 0 && gamma < 1, "gamma", gamma, "must be in [0, 1)");
+  Require(polyak >= 0 && polyak <= 1, "polyak", polyak, "must be in [0, 1]");
+  Require(actor_lr > 0, "actor_lr", actor_lr, "must be positive");
+  Require(critic_lr > 0, "critic_lr", critic_lr, "must be positive");
+  Require(action_l2 >= 0, "action_l2", action_l2, "must be >= 0");
+  Require(max_u > 0, "max_u", max_u, "must be positive");
+  Require(clip_obs > 0, "clip_obs", clip_obs, "must be positive");
+  Require(norm_eps > 0, "norm_eps", norm_eps, "must be positive");
+  Require(norm_clip > 0, "norm_clip", norm_clip, "must be positive");
+  Require(target_clip == "nonpositive" || target_clip == "nonnegative" || target_clip == "none",
+          "target_clip", target_clip, "must be \"nonpositive\", \"nonnegative\" or \"none\"");
+}
+
+void DdpgBatch::Resize(const DdpgDims& dims, int n) {
+  o.resize(dims.obs, n);
+  o2.resize(dims.obs, n);
+  g.resize(dims.goal, n);
+  descriptor.resize(dims.descriptor, n);
+  u.resize(dims.action, n);
+  r.resize(1, n);
+}
+
+Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng)
+    : config_(config), dims_(dims) {
+  config_.Validate();
+  IM3HRL_DEMAND(dims.obs >= 0 && dims.descriptor >= 0 && dims.goal >= 0 && dims.action >= 1 &&
+                    dims.actor_input() >= 1,
+                "DDPG dims obs " << dims.obs << ", descriptor " << dims.descriptor << ", goal "
+                                 << dims.goal << ", action " << dims.action);
+  nn::MlpConfig actor_shape{{dims.actor_input()}, nn::Activation::kRelu, nn::Activation::kTanh};
+  nn::MlpConfig critic_shape{{dims.critic_input()}, nn::Activation::kRelu, nn::Activation::kLinear};
+  for (int l = 0; l < config_.hidden_layers; ++l) {
+    actor_shape.widths.push_back(config_.hidden_units);
+    critic_shape.widths.push_back(config_.hidden_units);
+  }
+  actor_shape.widths.push_back(dims.action);
+  critic_shape.widths.push_back(1);
+  actor_ = nn::Mlp(actor_shape);
+  actor_.InitGlorotUniform(init_rng);
+  critic_ = nn::Mlp(critic_shape);
+  critic_.InitGlorotUniform(init_rng);
+  target_actor_ = actor_;
+  target_critic_ = critic_;
+  actor_adam_ = nn::Adam(actor_.num_params(), nn::AdamConfig{config_.actor_lr});
+  critic_adam_ = nn::Adam(critic_.num_params(), nn::AdamConfig{config_.critic_lr});
+  const nn::NormalizerConfig norm{config_.norm_eps, config_.norm_clip};
+  obs_norm_ = nn::RunningNormalizer(dims.obs, norm);
+  goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
+
+  const float clip_return = static_cast<float>(1.0 / (1.0 - config_.gamma));
+  const float inf = std::numeric_limits<float>::infinity();
+  target_low_ = config_.target_clip == "nonpositive"   ? -clip_return
+                : config_.target_clip == "nonnegative" ? 0.0f
+                                                       : -inf;
+  target_high_ = config_.target_clip == "nonpositive"   ? 0.0f
+                 : config_.target_clip == "nonnegative" ? clip_return
+                                                        : inf;
+  act_in_.resize(dims.actor_input());
+  act_out_.resize(dims.action);
+}
+
+void Ddpg::EnsureBatch(int n) {
+  if (n <= capacity_) return;
+  capacity_ = n;
+  input_.resize(dims_.critic_input(), n);
+  next_input_.resize(dims_.critic_input(), n);
+  clipped_.resize(std::max(dims_.obs, dims_.goal), n);
+  target_.resize(1, n);
+  grad_q_.resize(1, n);
+  grad_pi_.resize(dims_.action, n);
+}
+
+void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int begin, int n,
+                         Eigen::Ref<Eigen::MatrixXf> input) {
+  const float clip = static_cast<float>(config_.clip_obs);
+  auto fill = [&](const Eigen::MatrixXf& raw, const nn::RunningNormalizer& norm, int row,
+                  int rows) {
+    auto clipped = clipped_.topLeftCorner(rows, n);
+    clipped = raw.middleCols(begin, n).cwiseMax(-clip).cwiseMin(clip);
+    if (config_.normalize) {
+      norm.Normalize(clipped, input.middleRows(row, rows));
+    } else {
+      input.middleRows(row, rows) = clipped;
+    }
+  };
+  fill(o, obs_norm_, 0, dims_.obs);
+  input.middleRows(dims_.obs, dims_.descriptor) = batch.descriptor.middleCols(begin, n);
+  fill(batch.g, goal_norm_, dims_.obs + dims_.descriptor, dims_.goal);
+}
+
+DdpgUpdateStats Ddpg::Update(const DdpgBatch& batch, int workers) {
+  const int total = batch.size();
+  IM3HRL_DEMAND(workers >= 1 && total >= workers && total % workers == 0,
+                "DDPG batch of " << total << " columns for " << workers << " workers");
+  IM3HRL_DEMAND(
+      batch.o.rows() == dims_.obs && batch.o2.rows() == dims_.obs && batch.g.rows() == dims_.goal &&
+          batch.descriptor.rows() == dims_.descriptor && batch.u.rows() == dims_.action &&
+          batch.r.rows() == 1 && batch.o.cols() == total && batch.o2.cols() == total &&
+          batch.g.cols() == total && batch.descriptor.cols() == total && batch.u.cols() == total,
+      "DDPG batch shapes do not match the learner's dims");
+  const int n = total / workers;
+  EnsureBatch(n);
+  const int state_rows = dims_.actor_input();
+  const int a = dims_.action;
+  const float gamma = static_cast<float>(config_.gamma);
+  const float max_u = static_cast<float>(config_.max_u);
+  const float inv_n = 1.0f / static_cast<float>(n);
+  const float l2_scale = static_cast<float>(2.0 * config_.action_l2 / (static_cast<double>(n) * a));
+  double critic_sum = 0, q_pi_sum = 0, l2_sum = 0, target_sum = 0;
+
+  actor_.ZeroGradients();
+  critic_.ZeroGradients();
+  for (int w = 0; w < workers; ++w) {
+    const int begin = w * n;
+    auto in = input_.leftCols(n);
+    auto next_in = next_input_.leftCols(n);
+    auto y = target_.leftCols(n);
+    auto grad_q = grad_q_.leftCols(n);
+    auto grad_pi = grad_pi_.leftCols(n);
+
+    // Target y = clip(r + γ·Q′(o′, π′(o′))), with the same g and descriptor for o′.
+    FillStateRows(batch.o2, batch, begin, n, next_in);
+    next_in.bottomRows(a) = target_actor_.Forward(next_in.topRows(state_rows));  // π′/max_u
+    const nn::ConstMatrixMap q_next = target_critic_.Forward(next_in);
+    y = (batch.r.middleCols(begin, n) + gamma * q_next)
+            .cwiseMax(target_low_)
+            .cwiseMin(target_high_);
+    target_sum += y.cast<double>().sum();
+
+    // Critic: ∂/∂Q of mean (Q − y)² is 2(Q − y)/n.
+    FillStateRows(batch.o, batch, begin, n, in);
+    in.bottomRows(a) = batch.u.middleCols(begin, n) / max_u;
+    const nn::ConstMatrixMap q = critic_.Forward(in);
+    grad_q = q - y;
+    critic_sum += grad_q.cast<double>().squaredNorm();
+    grad_q *= 2.0f * inv_n;
+    critic_.Backward(grad_q);
+
+    // Actor, through the critic before its step (the reference computes both gradients first).
+    const nn::ConstMatrixMap pi = actor_.Forward(in.topRows(state_rows));  // tanh output = π/max_u
+    in.bottomRows(a) = pi;
+    const nn::ConstMatrixMap q_pi = critic_.Forward(in);
+    q_pi_sum += q_pi.cast<double>().sum();
+    l2_sum += pi.cast<double>().squaredNorm();
+    grad_q.setConstant(-inv_n);  // ∂(−mean Q)/∂Q
+    grad_pi = critic_.InputGradient(grad_q, state_rows, a);
+    grad_pi += l2_scale * pi;  // ∂(action_l2·mean (π/max_u)²)/∂(π/max_u)
+    actor_.Backward(grad_pi);
+  }
+  critic_adam_.Step(critic_.params(), critic_.grads());
+  actor_adam_.Step(actor_.params(), actor_.grads());
+
+  DdpgUpdateStats stats;
+  stats.critic_loss = critic_sum / total;
+  stats.q_mean = q_pi_sum / total;
+  stats.actor_loss = -stats.q_mean + config_.action_l2 * l2_sum / (static_cast<double>(total) * a);
+  stats.target_mean = target_sum / total;
+  return stats;
+}
+
+void Ddpg::UpdateTargets() {
+  nn::PolyakUpdate(target_actor_.params(), actor_.params(), config_.polyak);
+  nn::PolyakUpdate(target_critic_.params(), critic_.params(), config_.polyak);
+}
+
+void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, float* action) {
+  const float clip = static_cast<float>(config_.clip_obs);
+  float* x = act_in_.data();
+  for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
+  std::copy(descriptor, descriptor + dims_.descriptor, x + dims_.obs);
+  float* xg = x + dims_.obs + dims_.descriptor;
+  for (int i = 0; i < dims_.goal; ++i) xg[i] = std::min(std::max(goal[i], -clip), clip);
+  if (config_.normalize) {
+    obs_norm_.NormalizeOne(x, x);
+    goal_norm_.NormalizeOne(xg, xg);
+  }
+  actor_.ForwardOne(x, act_out_.data());
+  const float max_u = static_cast<float>(config_.max_u);
+  for (int i = 0; i < dims_.action; ++i) action[i] = max_u * act_out_[i];
+}
+
+void Ddpg::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
+                             const Eigen::Ref<const Eigen::MatrixXf>& g) {
+  IM3HRL_DEMAND(o.rows() == dims_.obs && g.rows() == dims_.goal, "normaliser update with "
+                                                                     << o.rows() << " obs rows and "
+                                                                     << g.rows() << " goal rows");
+  const float clip = static_cast<float>(config_.clip_obs);
+  EnsureBatch(1);
+  auto update = [&](const Eigen::Ref<const Eigen::MatrixXf>& raw, nn::RunningNormalizer& norm) {
+    auto column = clipped_.topLeftCorner(raw.rows(), 1);
+    for (Eigen::Index j = 0; j < raw.cols(); ++j) {  // column by column: no temporary
+      column = raw.col(j).cwiseMax(-clip).cwiseMin(clip);
+      norm.Update(column);
+    }
+    norm.RecomputeStats();
+  };
+  update(o, obs_norm_);
+  update(g, goal_norm_);
+}
+
+nn::ConstMatrixMap Ddpg::EvaluateQ(const DdpgBatch& batch) {
+  const int n = batch.size();
+  EnsureBatch(n);
+  auto in = input_.leftCols(n);
+  FillStateRows(batch.o, batch, 0, n, in);
+  in.bottomRows(dims_.action) = batch.u / static_cast<float>(config_.max_u);
+  return critic_.Forward(in);
+}
+
+void Ddpg::Save(hid_t group) const {
+  namespace h5 = engine::h5;
+  actor_.Save(h5::CreateGroup(group, "actor").get());
+  critic_.Save(h5::CreateGroup(group, "critic").get());
+  target_actor_.Save(h5::CreateGroup(group, "target_actor").get());
+  target_critic_.Save(h5::CreateGroup(group, "target_critic").get());
+  actor_adam_.Save(h5::CreateGroup(group, "actor_adam").get());
+  critic_adam_.Save(h5::CreateGroup(group, "critic_adam").get());
+  obs_norm_.Save(h5::CreateGroup(group, "obs_norm").get());
+  goal_norm_.Save(h5::CreateGroup(group, "goal_norm").get());
+}
+
+void Ddpg::Load(hid_t group) {
+  namespace h5 = engine::h5;
+  actor_.Load(h5::OpenGroup(group, "actor").get());
+  critic_.Load(h5::OpenGroup(group, "critic").get());
+  target_actor_.Load(h5::OpenGroup(group, "target_actor").get());
+  target_critic_.Load(h5::OpenGroup(group, "target_critic").get());
+  actor_adam_.Load(h5::OpenGroup(group, "actor_adam").get());
+  critic_adam_.Load(h5::OpenGroup(group, "critic_adam").get());
+  obs_norm_.Load(h5::OpenGroup(group, "obs_norm").get());
+  goal_norm_.Load(h5::OpenGroup(group, "goal_norm").get());
+}
+
+}  // namespace im3hrl::algorithms::learners

@@ -1,0 +1,157 @@
+// algorithms/learners/ddpg.h — the DDPG learner of HER/CURIOUS (curious-algorithm.md §2–§6).
+// Actor π(o, d, g) = max_u·tanh(MLP([norm(o), d, norm(g)])); critic Q = MLP([norm(o), d, norm(g),
+// u/max_u]) with linear output; d is the one-hot module descriptor (never normalised); o and g
+// are clipped to ±clip_obs before normalisation (or instead of it, normalize = false).
+// Update(batch, workers), reference order (baselines ddpg.train: both gradients at the current
+// parameters, then both Adam steps):
+//   y  = clip(r + γ·Q′(o′, d, g, π′(o′, d, g)))                      no done flag
+//   Lq = mean (Q(o, d, g, u) − y)²
+//   Lπ = −mean Q(o, d, g, π(o, d, g)) + action_l2·mean over batch and dims of (π/max_u)²
+// The batch holds `workers` equal chunks of columns, standing for the reference's workers (the
+// replay fills it module by module, so a chunk is not one worker's sample, but the summed
+// gradient is the same: each loss is a sum over columns). Each chunk's
+// mean-loss gradient is accumulated in turn into the gradient vectors (GEMM adds each chunk's
+// product to the running sum), so the step uses Σ_workers ∇mean_chunk — MpiAdam's sum with
+// scale_grad_by_procs=False — in fixed worker order. UpdateTargets() is the Polyak step.
+#pragma once
+
+#include <hdf5.h>
+
+#include <Eigen/Core>
+#include <string>
+
+#include "algorithms/nn/adam.h"
+#include "algorithms/nn/mlp.h"
+#include "algorithms/nn/normalizer.h"
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms::learners {
+
+struct DdpgConfig {
+  int hidden_layers = 3;
+  int hidden_units = 256;
+  double gamma = 0.98;
+  double polyak = 0.95;
+  double actor_lr = 1e-3;
+  double critic_lr = 1e-3;
+  double action_l2 = 1.0;
+  double max_u = 1.0;
+  double clip_obs = 200.0;
+  // The released CURIOUS code defaults to off, OpenAI HER (and the 2018 CURIOUS) to on
+  // (curious-algorithm.md §6); the statistics are maintained either way.
+  bool normalize = true;
+  double norm_eps = 0.01;
+  double norm_clip = 5.0;
+  // Target clip for the reward convention: "nonpositive" ({−1, 0} rewards) → [−1/(1−γ), 0];
+  // "nonnegative" ({0, 1} rewards) → [0, 1/(1−γ)]; "none".
+  std::string target_clip = "nonpositive";
+
+  template <typename V>
+  void Visit(V& v) {
+    v("hidden_layers", hidden_layers);
+    v("hidden_units", hidden_units);
+    v("gamma", gamma);
+    v("polyak", polyak);
+    v("actor_lr", actor_lr);
+    v("critic_lr", critic_lr);
+    v("action_l2", action_l2);
+    v("max_u", max_u);
+    v("clip_obs", clip_obs);
+    v("normalize", normalize);
+    v("norm_eps", norm_eps);
+    v("norm_clip", norm_clip);
+    v("target_clip", target_clip);
+  }
+  void Validate() const;
+};
+
+struct DdpgDims {
+  int obs = 0;
+  int descriptor = 0;  // one-hot module descriptor (0 for flat HER)
+  int goal = 0;
+  int action = 0;
+  int actor_input() const { return obs + descriptor + goal; }
+  int critic_input() const { return actor_input() + action; }
+};
+
+// One minibatch, one transition per column: o, o2 (obs × n), g (goal × n), descriptor
+// (descriptor × n), u (action × n, as stored: in [−max_u, max_u]), r (1 × n). Raw values: the
+// learner clips and normalises.
+struct DdpgBatch {
+  Eigen::MatrixXf o, o2, g, descriptor, u, r;
+  void Resize(const DdpgDims& dims, int n);
+  int size() const { return static_cast<int>(r.cols()); }
+};
+
+struct DdpgUpdateStats {
+  double critic_loss = 0;  // mean over all columns of (Q − y)²
+  double actor_loss = 0;   // Lπ over all columns
+  double q_mean = 0;       // mean Q(o, π(o)) (what the reference logs as the actor's Q)
+  double target_mean = 0;  // mean y
+};
+
+class Ddpg {
+ public:
+  // Initialises actor then critic from `init_rng` (Glorot-uniform, zero biases); the targets
+  // start as copies.
+  Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng);
+
+  DdpgUpdateStats Update(const DdpgBatch& batch, int workers);
+  void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
+
+  // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
+  void Act(const float* obs, const float* descriptor, const float* goal, float* action);
+
+  // Normaliser statistics from raw o and g columns (clipped to ±clip_obs first, as the
+  // reference); the new statistics take effect at once (reference recompute_stats).
+  void UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
+                         const Eigen::Ref<const Eigen::MatrixXf>& g);
+
+  // Q(o, d, g, u) of the main critic for every column of `batch` (1 × n), for diagnostics/tests.
+  nn::ConstMatrixMap EvaluateQ(const DdpgBatch& batch);
+
+  const DdpgConfig& config() const { return config_; }
+  const DdpgDims& dims() const { return dims_; }
+  float target_low() const { return target_low_; }
+  float target_high() const { return target_high_; }
+  nn::Mlp& actor() { return actor_; }
+  nn::Mlp& critic() { return critic_; }
+  nn::Mlp& target_actor() { return target_actor_; }
+  nn::Mlp& target_critic() { return target_critic_; }
+  const nn::Adam& actor_adam() const { return actor_adam_; }
+  const nn::Adam& critic_adam() const { return critic_adam_; }
+  nn::RunningNormalizer& obs_normalizer() { return obs_norm_; }
+  nn::RunningNormalizer& goal_normalizer() { return goal_norm_; }
+  const nn::RunningNormalizer& obs_normalizer() const { return obs_norm_; }
+
+  // Groups actor, critic, target_actor, target_critic, actor_adam, critic_adam, obs_norm,
+  // goal_norm; bit-exact round trip.
+  void Save(hid_t group) const;
+  void Load(hid_t group);
+
+ private:
+  // Writes [pre(o), d, pre(g)] of columns [begin, begin + n) into the top rows of `input`.
+  void FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int begin, int n,
+                     Eigen::Ref<Eigen::MatrixXf> input);
+  void EnsureBatch(int n);
+
+  DdpgConfig config_;
+  DdpgDims dims_;
+  float target_low_ = 0;
+  float target_high_ = 0;
+  nn::Mlp actor_, critic_, target_actor_, target_critic_;
+  nn::Adam actor_adam_, critic_adam_;
+  nn::RunningNormalizer obs_norm_, goal_norm_;
+
+  // Workspace for one worker chunk.
+  int capacity_ = 0;
+  Eigen::MatrixXf input_;       // critic input at (o, u), top rows = actor input at o
+  Eigen::MatrixXf next_input_;  // the same at (o′, π′(o′))
+  Eigen::MatrixXf clipped_;     // clip(o) or clip(g) before normalisation
+  Eigen::MatrixXf target_;      // y (1 × n)
+  Eigen::MatrixXf grad_q_;      // ∂L/∂Q (1 × n)
+  Eigen::MatrixXf grad_pi_;     // ∂Lπ/∂(actor tanh output)
+  Eigen::VectorXf act_in_, act_out_;
+};
+
+}  // namespace im3hrl::algorithms::learners

@@ -1,0 +1,418 @@
+#include "algorithms/models/gaussian_ensemble.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "engine/check.h"
+#include "engine/hdf5_util.h"
+
+namespace im3hrl::algorithms::models {
+namespace {
+
+// Forward passes outside training run in column chunks of at most this many samples, so
+// prediction on a large set does not grow every member's workspace to the set's size.
+constexpr int kChunk = 256;
+
+// out = softplus(x) = max(x, 0) + log1p(exp(−|x|)): no overflow for large |x|. out may be x.
+void Softplus(const nn::ConstMatrixRef& x, nn::MatrixRef out) {
+  out.array() = x.array().max(0.0f) + (-x.array().abs()).exp().log1p();
+}
+
+nn::MatrixMap Cols(Eigen::MatrixXf& buffer, int rows, int cols) {
+  return nn::MatrixMap(buffer.data(), rows, cols);
+}
+
+}  // namespace
+
+void GaussianEnsembleConfig::Validate() const {
+  using engine::Require;
+  Require(members >= 1, "members", members, "must be at least 1");
+  Require(!hidden_units.empty(), "hidden_units", hidden_units.size(), "needs at least one layer");
+  for (int units : hidden_units) Require(units >= 1, "hidden_units", units, "must be positive");
+  Require(activation == "relu" || activation == "tanh" || activation == "swish" ||
+              activation == "linear",
+          "activation", activation, "must be relu, tanh, swish or linear");
+  Require(init == "truncated_normal" || init == "glorot_uniform", "init", init,
+          "must be \"truncated_normal\" or \"glorot_uniform\"");
+  Require(learning_rate > 0, "learning_rate", learning_rate, "must be positive");
+  Require(weight_decay.empty() || weight_decay.size() == hidden_units.size() + 1, "weight_decay",
+          weight_decay.size(), "needs one coefficient per weight layer (hidden layers + output)");
+  for (double decay : weight_decay) Require(decay >= 0, "weight_decay", decay, "must be >= 0");
+  Require(max_logvar_init > min_logvar_init, "max_logvar_init", max_logvar_init,
+          "must exceed min_logvar_init");
+  Require(logvar_bound_penalty >= 0, "logvar_bound_penalty", logvar_bound_penalty, "must be >= 0");
+}
+
+GaussianEnsemble::GaussianEnsemble(const GaussianEnsembleConfig& config, int state_dim,
+                                   int action_dim, engine::Rng& init_rng)
+    : config_(config), state_dim_(state_dim), action_dim_(action_dim) {
+  config_.Validate();
+  IM3HRL_DEMAND(state_dim >= 1 && action_dim >= 0,
+                "ensemble dims: state " << state_dim << ", action " << action_dim);
+  nn::MlpConfig shape;
+  shape.widths.push_back(state_dim + action_dim);
+  for (int units : config_.hidden_units) shape.widths.push_back(units);
+  shape.widths.push_back(2 * state_dim);
+  shape.hidden = nn::ParseActivation(config_.activation);
+  shape.output = nn::Activation::kLinear;
+  const nn::AdamConfig adam{config_.learning_rate};
+  for (int m = 0; m < config_.members; ++m) {
+    members_.emplace_back(shape);
+    if (config_.init == "truncated_normal") {
+      members_.back().InitTruncatedNormal(init_rng);
+    } else {
+      members_.back().InitGlorotUniform(init_rng);
+    }
+    adams_.emplace_back(members_.back().num_params(), adam);
+  }
+  bounds_.resize(2 * state_dim);
+  bounds_.head(state_dim).setConstant(static_cast<float>(config_.max_logvar_init));
+  bounds_.tail(state_dim).setConstant(static_cast<float>(config_.min_logvar_init));
+  bound_grads_ = Eigen::VectorXf::Zero(2 * state_dim);
+  bounds_adam_ = nn::Adam(2 * state_dim, adam);
+  input_mean_ = Eigen::VectorXf::Zero(state_dim + action_dim);
+  input_std_ = Eigen::VectorXf::Ones(state_dim + action_dim);
+  bootstrap_.resize(config_.members);
+}
+
+void GaussianEnsemble::EnsureBatch(int n) {
+  if (n <= capacity_) return;
+  capacity_ = n;
+  const int s = state_dim_;
+  input_.resize(s + action_dim_, n);
+  raw_state_.resize(s, n);
+  raw_action_.resize(action_dim_, n);
+  target_.resize(s, n);
+  grad_out_.resize(2 * s, n);
+  u1_.resize(s, n);
+  u2_.resize(s, n);
+  lv_.resize(s, n);
+  noise_.resize(s, n);
+  mean_buf_.resize(s, n);
+  logvar_buf_.resize(s, n);
+}
+
+void GaussianEnsemble::FitInputScaler(const nn::ConstMatrixRef& state,
+                                      const nn::ConstMatrixRef& action) {
+  IM3HRL_DEMAND(state.rows() == state_dim_ && action.rows() == action_dim_ &&
+                    state.cols() == action.cols() && state.cols() >= 1,
+                "scaler data: state " << state.rows() << "x" << state.cols() << ", action "
+                                      << action.rows() << "x" << action.cols());
+  const double n = static_cast<double>(state.cols());
+  for (int i = 0; i < state_dim_ + action_dim_; ++i) {
+    auto row = [&](Eigen::Index j) -> double {
+      return i < state_dim_ ? state(i, j) : action(i - state_dim_, j);
+    };
+    double sum = 0;
+    for (Eigen::Index j = 0; j < state.cols(); ++j) sum += row(j);
+    const double mean = sum / n;
+    double squares = 0;
+    for (Eigen::Index j = 0; j < state.cols(); ++j) squares += (row(j) - mean) * (row(j) - mean);
+    const double stddev = std::sqrt(squares / n);  // numpy std: population (ddof = 0)
+    input_mean_[i] = static_cast<float>(mean);
+    input_std_[i] = stddev < 1e-12 ? 1.0f : static_cast<float>(stddev);
+  }
+}
+
+void GaussianEnsemble::Normalize(const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action,
+                                 nn::MatrixRef input) const {
+  const int s = state_dim_;
+  for (Eigen::Index j = 0; j < state.cols(); ++j) {
+    input.col(j).head(s).array() =
+        (state.col(j).array() - input_mean_.head(s).array()) / input_std_.head(s).array();
+    input.col(j).tail(action_dim_).array() =
+        (action.col(j).array() - input_mean_.tail(action_dim_).array()) /
+        input_std_.tail(action_dim_).array();
+  }
+}
+
+void GaussianEnsemble::ZeroGradients() {
+  for (nn::Mlp& net : members_) net.ZeroGradients();
+  bound_grads_.setZero();
+}
+
+void GaussianEnsemble::AddBoundPenaltyGradient() {
+  const float penalty = static_cast<float>(config_.logvar_bound_penalty);
+  bound_grads_.head(state_dim_).array() += penalty;
+  bound_grads_.tail(state_dim_).array() -= penalty;
+}
+
+double GaussianEnsemble::AccumulateGradients(int member, const nn::ConstMatrixRef& input,
+                                             const nn::ConstMatrixRef& target) {
+  const int s = state_dim_;
+  const int n = static_cast<int>(input.cols());
+  IM3HRL_DEMAND(target.rows() == s && target.cols() == n, "ensemble target shape");
+  EnsureBatch(n);
+  nn::Mlp& net = members_[member];
+  const nn::ConstMatrixMap out = net.Forward(input);
+  const auto mean = out.topRows(s);
+  const auto raw = out.bottomRows(s);
+  const auto max_lv = bounds_.head(s);
+  const auto min_lv = bounds_.tail(s);
+  nn::MatrixMap u1 = Cols(u1_, s, n);
+  nn::MatrixMap u2 = Cols(u2_, s, n);
+  nn::MatrixMap lv = Cols(lv_, s, n);
+  nn::MatrixMap grad = Cols(grad_out_, 2 * s, n);
+  auto d_mean = grad.topRows(s);
+  auto d_raw = grad.bottomRows(s);
+
+  // Soft bounds: lv1 = maxlv − softplus(maxlv − raw); lv = minlv + softplus(lv1 − minlv).
+  u1 = (-raw).colwise() + max_lv;
+  Softplus(u1, lv);
+  lv = (-lv).colwise() + max_lv;
+  u2 = lv.colwise() - min_lv;
+  Softplus(u2, lv);
+  lv.colwise() += min_lv;
+
+  // NLL terms; d_mean holds the error and d_raw exp(−lv) until the gradients replace them.
+  d_mean = mean - target;
+  d_raw.array() = (-lv.array()).exp();
+  const double nll_sum =
+      (d_mean.array().square() * d_raw.array() + lv.array()).cast<double>().sum();
+  const float inv_n = 1.0f / static_cast<float>(Eigen::Index{s} * n);
+  // ∂L/∂lv = (1 − e²·exp(−lv))/N, ∂L/∂μ = 2e·exp(−lv)/N.
+  d_raw.array() = (1.0f - d_mean.array().square() * d_raw.array()) * inv_n;
+  d_mean.array() = 2.0f * d_mean.array() * (-lv.array()).exp() * inv_n;
+  // Chain through the bounds: softplus′ = sigmoid.
+  u1.array() = u1.array().logistic();
+  u2.array() = u2.array().logistic();
+  bound_grads_.tail(s) += (d_raw.array() * (1.0f - u2.array())).matrix().rowwise().sum();
+  d_raw.array() *= u2.array();
+  bound_grads_.head(s) += (d_raw.array() * (1.0f - u1.array())).matrix().rowwise().sum();
+  d_raw.array() *= u1.array();
+  net.Backward(grad);
+
+  if (!config_.weight_decay.empty()) {
+    for (int l = 0; l < net.num_layers(); ++l) {
+      net.weight_grad(l) += static_cast<float>(config_.weight_decay[l]) * net.weight(l);
+    }
+  }
+  return nll_sum / (static_cast<double>(s) * n);
+}
+
+void GaussianEnsemble::StepAll(const std::vector<bool>& stepped) {
+  for (int m = 0; m < members(); ++m) {
+    if (stepped[m]) adams_[m].Step(members_[m].params(), members_[m].grads());
+  }
+  bounds_adam_.Step(bounds_, bound_grads_);
+}
+
+double GaussianEnsemble::TrainStep(int member, const nn::ConstMatrixRef& state,
+                                   const nn::ConstMatrixRef& action,
+                                   const nn::ConstMatrixRef& next_state) {
+  IM3HRL_DEMAND(member >= 0 && member < members(), "no ensemble member " << member);
+  const int n = static_cast<int>(state.cols());
+  EnsureBatch(n);
+  nn::MatrixMap input = Cols(input_, state_dim_ + action_dim_, n);
+  nn::MatrixMap target = Cols(target_, state_dim_, n);
+  Normalize(state, action, input);
+  target = next_state - state;
+  members_[member].ZeroGradients();
+  bound_grads_.setZero();
+  const double nll = AccumulateGradients(member, input, target);
+  AddBoundPenaltyGradient();
+  adams_[member].Step(members_[member].params(), members_[member].grads());
+  bounds_adam_.Step(bounds_, bound_grads_);
+  return nll;
+}
+
+void GaussianEnsemble::Gather(const TransitionSet& data, const std::vector<int>& index, int begin,
+                              int count) {
+  EnsureBatch(count);
+  nn::MatrixMap state = Cols(raw_state_, state_dim_, count);
+  nn::MatrixMap action = Cols(raw_action_, action_dim_, count);
+  nn::MatrixMap target = Cols(target_, state_dim_, count);
+  for (int k = 0; k < count; ++k) {
+    const int j = index[begin + k];
+    state.col(k) = data.state.col(j);
+    action.col(k) = data.action.col(j);
+    target.col(k) = data.next_state.col(j) - data.state.col(j);
+  }
+  Normalize(state, action, Cols(input_, state_dim_ + action_dim_, count));
+}
+
+double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOptions& options,
+                               engine::Rng& rng) {
+  const int n = data.size();
+  IM3HRL_DEMAND(n >= 1 && options.batch_size >= 1 && options.epochs >= 0,
+                "ensemble training on " << n << " samples, batch " << options.batch_size);
+  IM3HRL_DEMAND(data.action.cols() == n && data.next_state.cols() == n,
+                "transition set columns differ");
+  FitInputScaler(data.state, data.action);
+  for (std::vector<int>& index : bootstrap_) {  // PETS: randint(N, size=[members, N])
+    index.resize(n);
+    for (int& i : index) i = static_cast<int>(rng.UniformInt(n));
+  }
+  const int batches = (n + options.batch_size - 1) / options.batch_size;
+  std::vector<bool> stepped(members(), true);
+  int steps = 0;
+  double last_epoch_nll = 0;
+  for (int epoch = 0; epoch < options.epochs; ++epoch) {
+    for (std::vector<int>& index : bootstrap_) {  // Fisher–Yates reshuffle of each member's rows
+      for (int i = n - 1; i > 0; --i) std::swap(index[i], index[rng.UniformInt(i + 1)]);
+    }
+    double epoch_nll = 0;
+    int epoch_batches = 0;
+    for (int b = 0; b < batches; ++b) {
+      if (options.max_batches > 0 && steps >= options.max_batches) break;
+      const int begin = b * options.batch_size;
+      const int count = std::min(options.batch_size, n - begin);
+      ZeroGradients();
+      for (int m = 0; m < members(); ++m) {
+        Gather(data, bootstrap_[m], begin, count);
+        epoch_nll += AccumulateGradients(m, Cols(input_, state_dim_ + action_dim_, count),
+                                         Cols(target_, state_dim_, count));
+      }
+      AddBoundPenaltyGradient();
+      StepAll(stepped);
+      ++steps;
+      ++epoch_batches;
+    }
+    if (epoch_batches > 0) last_epoch_nll = epoch_nll / (epoch_batches * members());
+  }
+  return last_epoch_nll;
+}
+
+void GaussianEnsemble::PredictDelta(int member, const nn::ConstMatrixRef& state,
+                                    const nn::ConstMatrixRef& action, nn::MatrixRef mean,
+                                    nn::MatrixRef logvar) {
+  const int s = state_dim_;
+  const int n = static_cast<int>(state.cols());
+  IM3HRL_DEMAND(member >= 0 && member < members() && action.cols() == n && mean.cols() == n &&
+                    logvar.cols() == n && mean.rows() == s && logvar.rows() == s,
+                "PredictDelta shapes or member " << member);
+  EnsureBatch(std::min(n, kChunk));
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int count = std::min(kChunk, n - begin);
+    nn::MatrixMap input = Cols(input_, s + action_dim_, count);
+    Normalize(state.middleCols(begin, count), action.middleCols(begin, count), input);
+    const nn::ConstMatrixMap out = members_[member].Forward(input);
+    nn::MatrixMap u = Cols(u1_, s, count);
+    nn::MatrixMap lv = Cols(lv_, s, count);
+    u = (-out.bottomRows(s)).colwise() + bounds_.head(s);
+    Softplus(u, lv);
+    lv = (-lv).colwise() + bounds_.head(s);
+    u = lv.colwise() - bounds_.tail(s);
+    Softplus(u, lv);
+    lv.colwise() += bounds_.tail(s);
+    mean.middleCols(begin, count) = out.topRows(s);
+    logvar.middleCols(begin, count) = lv;
+  }
+}
+
+void GaussianEnsemble::PredictNextState(const std::vector<int>& member_of_column,
+                                        const nn::ConstMatrixRef& state,
+                                        const nn::ConstMatrixRef& action, PredictMode mode,
+                                        engine::Rng* rng, nn::MatrixRef next_state) {
+  const int s = state_dim_;
+  const int n = static_cast<int>(state.cols());
+  IM3HRL_DEMAND(static_cast<int>(member_of_column.size()) == n && action.cols() == n &&
+                    next_state.rows() == s && next_state.cols() == n,
+                "PredictNextState shapes");
+  IM3HRL_DEMAND(mode == PredictMode::kMean || rng != nullptr, "sampling needs an rng");
+  EnsureBatch(std::min(n, kChunk));
+  if (columns_.capacity() < static_cast<size_t>(kChunk)) columns_.reserve(kChunk);
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int count = std::min(kChunk, n - begin);
+    nn::MatrixMap noise = Cols(noise_, s, count);
+    if (mode == PredictMode::kSample) {
+      for (Eigen::Index i = 0; i < noise.size(); ++i) {
+        noise.data()[i] = static_cast<float>(rng->Normal());
+      }
+    }
+    for (int m = 0; m < members(); ++m) {
+      columns_.clear();
+      for (int j = begin; j < begin + count; ++j) {
+        const int chosen = member_of_column[j];
+        IM3HRL_DEMAND(chosen >= 0 && chosen < members(), "no ensemble member " << chosen);
+        if (chosen == m) columns_.push_back(j);
+      }
+      if (columns_.empty()) continue;
+      const int k = static_cast<int>(columns_.size());
+      nn::MatrixMap gathered_state = Cols(raw_state_, s, k);
+      nn::MatrixMap gathered_action = Cols(raw_action_, action_dim_, k);
+      for (int c = 0; c < k; ++c) {
+        gathered_state.col(c) = state.col(columns_[c]);
+        gathered_action.col(c) = action.col(columns_[c]);
+      }
+      nn::MatrixMap mean = Cols(mean_buf_, s, k);
+      nn::MatrixMap logvar = Cols(logvar_buf_, s, k);
+      PredictDelta(m, gathered_state, gathered_action, mean, logvar);
+      for (int c = 0; c < k; ++c) {
+        const int j = columns_[c];
+        next_state.col(j) = state.col(j) + mean.col(c);
+        if (mode == PredictMode::kSample) {
+          next_state.col(j).array() +=
+              (0.5f * logvar.col(c).array()).exp() * noise.col(j - begin).array();
+        }
+      }
+    }
+  }
+}
+
+double GaussianEnsemble::HoldoutMse(int member, const TransitionSet& data) {
+  const int s = state_dim_;
+  const int n = data.size();
+  IM3HRL_DEMAND(n >= 1, "holdout set is empty");
+  EnsureBatch(std::min(n, kChunk));
+  double squared = 0;
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int count = std::min(kChunk, n - begin);
+    nn::MatrixMap input = Cols(input_, s + action_dim_, count);
+    Normalize(data.state.middleCols(begin, count), data.action.middleCols(begin, count), input);
+    const nn::ConstMatrixMap out = members_[member].Forward(input);
+    nn::MatrixMap error = Cols(target_, s, count);
+    error = out.topRows(s) -
+            (data.next_state.middleCols(begin, count) - data.state.middleCols(begin, count));
+    squared += error.array().square().cast<double>().sum();
+  }
+  return squared / (static_cast<double>(s) * n);
+}
+
+void GaussianEnsemble::Save(hid_t group) const {
+  namespace h5 = engine::h5;
+  h5::WriteAttribute(group, "members", static_cast<int64_t>(members()));
+  h5::WriteAttribute(group, "state_dim", static_cast<int64_t>(state_dim_));
+  h5::WriteAttribute(group, "action_dim", static_cast<int64_t>(action_dim_));
+  for (int m = 0; m < members(); ++m) {
+    h5::Hid member_group = h5::CreateGroup(group, "member_" + std::to_string(m));
+    h5::Hid net = h5::CreateGroup(member_group.get(), "mlp");
+    members_[m].Save(net.get());
+    h5::Hid adam = h5::CreateGroup(member_group.get(), "adam");
+    adams_[m].Save(adam.get());
+  }
+  h5::WriteFloats(group, "logvar_bounds", bounds_.data(), static_cast<size_t>(bounds_.size()));
+  h5::Hid bounds_adam = h5::CreateGroup(group, "logvar_bounds_adam");
+  bounds_adam_.Save(bounds_adam.get());
+  h5::WriteFloats(group, "input_mean", input_mean_.data(), static_cast<size_t>(input_mean_.size()));
+  h5::WriteFloats(group, "input_std", input_std_.data(), static_cast<size_t>(input_std_.size()));
+}
+
+void GaussianEnsemble::Load(hid_t group) {
+  namespace h5 = engine::h5;
+  if (h5::ReadInt64Attribute(group, "members") != members() ||
+      h5::ReadInt64Attribute(group, "state_dim") != state_dim_ ||
+      h5::ReadInt64Attribute(group, "action_dim") != action_dim_) {
+    throw engine::InputError("saved ensemble has a different shape");
+  }
+  for (int m = 0; m < members(); ++m) {
+    h5::Hid member_group = h5::OpenGroup(group, "member_" + std::to_string(m));
+    members_[m].Load(h5::OpenGroup(member_group.get(), "mlp").get());
+    adams_[m].Load(h5::OpenGroup(member_group.get(), "adam").get());
+  }
+  auto read = [&](const char* name, Eigen::VectorXf& into) {
+    const std::vector<float> values = h5::ReadFloats(group, name);
+    if (static_cast<Eigen::Index>(values.size()) != into.size()) {
+      throw engine::InputError(std::string("saved ensemble ") + name + " has the wrong size");
+    }
+    into = nn::ConstVectorMap(values.data(), into.size());
+  };
+  read("logvar_bounds", bounds_);
+  bounds_adam_.Load(h5::OpenGroup(group, "logvar_bounds_adam").get());
+  read("input_mean", input_mean_);
+  read("input_std", input_std_);
+}
+
+}  // namespace im3hrl::algorithms::models

@@ -1,0 +1,74 @@
+// algorithms/replay/episode_store.h — episodes stored once, shared by every module buffer.
+// The reference copies an episode into every module buffer whose outcome changed; here a slot
+// holds it once (float32) and buffers keep slot indices with reference counts. Achieved goals
+// are not stored: they are a pure function of the observation (ModularGoalEnv::AchievedGoal).
+// Memory grows in blocks as episodes arrive, so small runs do not reserve the full capacity.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/check.h"
+#include "engine/episode.h"
+#include "engine/modular_goal_env.h"
+
+namespace im3hrl::algorithms::replay {
+
+class EpisodeStore {
+ public:
+  // `full_goals`: keep the whole goal vector of every step (flat agents pursue every module at
+  // once); otherwise only the pursued module's slot.
+  EpisodeStore(const engine::EnvLayout& layout, int capacity_episodes, bool full_goals = false);
+
+  // Copies `episode` into a free slot with reference count 0; the caller retains it.
+  int Add(const engine::Episode& episode);
+  void Retain(int slot) {
+    IM3HRL_ASSERT(modules_[slot] >= 0, "retain of free slot " << slot);
+    ++references_[slot];
+  }
+  void Release(int slot);  // frees the slot when no buffer refers to it any more
+
+  const float* obs(int slot, int t) const {
+    IM3HRL_ASSERT(modules_[slot] >= 0, "read of free slot " << slot);
+    return Data(slot) + t * obs_dim_;
+  }
+  const float* action(int slot, int t) const {
+    return Data(slot) + action_offset_ + t * action_dim_;
+  }
+  // The pursued module's goal slot after step t (goal_dim of that module, zero-padded), or the
+  // whole goal vector with `full_goals`.
+  const float* goal_slot(int slot, int t) const {
+    return Data(slot) + goal_offset_ + t * goal_width_;
+  }
+  int module(int slot) const { return modules_[slot]; }
+  int64_t episode_index(int slot) const { return episode_indices_[slot]; }
+  int live_episodes() const { return live_; }
+  int capacity() const { return static_cast<int>(references_.size()); }
+  size_t allocated_bytes() const;
+
+ private:
+  static constexpr int kBlockEpisodes = 256;
+  const float* Data(int slot) const {
+    return blocks_[slot / kBlockEpisodes].get() +
+           size_t(slot % kBlockEpisodes) * floats_per_episode_;
+  }
+  float* MutableData(int slot);
+
+  int steps_, obs_dim_, action_dim_, max_goal_dim_;
+  bool full_goals_;
+  int goal_width_;                           // floats per step of stored goal
+  std::vector<int> goal_offsets_in_vector_;  // per module, within the modular goal vector
+  std::vector<int> goal_dims_;
+  int goal_dim_total_;
+  size_t action_offset_, goal_offset_, floats_per_episode_;
+  std::vector<std::unique_ptr<float[]>> blocks_;
+  std::vector<int> references_;
+  std::vector<int> modules_;
+  std::vector<int64_t> episode_indices_;
+  std::vector<int> free_;  // free slots, LIFO
+  int next_unused_ = 0;    // slots beyond this were never used (their block may not exist)
+  int live_ = 0;
+};
+
+}  // namespace im3hrl::algorithms::replay

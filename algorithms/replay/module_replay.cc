@@ -1,0 +1,199 @@
+#include "algorithms/replay/module_replay.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "algorithms/curriculum/module_selector.h"
+#include "engine/check.h"
+
+namespace im3hrl::algorithms::replay {
+namespace {
+
+int DistinctBuffers(const engine::EnvLayout& layout, bool share_distractors) {
+  int achievable = 0, distractors = 0;
+  for (const engine::ModuleInfo& m : layout.modules) (m.achievable ? achievable : distractors)++;
+  return achievable + (share_distractors ? std::min(distractors, 1) : distractors);
+}
+
+}  // namespace
+
+void ReplayConfig::Validate() const {
+  engine::Require(buffer_transitions >= 1, "buffer_transitions", buffer_transitions,
+                  "must be at least 1");
+  engine::Require(buffer_scope == "pooled" || buffer_scope == "per_worker", "buffer_scope",
+                  buffer_scope, "must be \"pooled\" or \"per_worker\"");
+  engine::Require(replay_k >= 0, "replay_k", replay_k, "must be at least 0");
+  engine::Require(change_threshold >= 0, "change_threshold", change_threshold, "must be >= 0");
+}
+
+int ReplayConfig::EpisodesPerBuffer(int episode_steps, int workers) const {
+  const int per_worker = std::max(1, buffer_transitions / episode_steps);
+  return buffer_scope == "per_worker" ? per_worker * workers : per_worker;
+}
+
+ModuleReplay::ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config,
+                           int workers, int new_episodes)
+    : env_(env),
+      layout_(env.layout()),
+      config_(config),
+      steps_(layout_.episode_steps),
+      episodes_per_buffer_(config.EpisodesPerBuffer(layout_.episode_steps, workers)),
+      // Every buffer full of distinct episodes, the current rollout call's new episodes that
+      // all buffers have evicted again, and the newcomer being stored.
+      store_(layout_,
+             DistinctBuffers(layout_, config.share_distractor_buffers) * episodes_per_buffer_ +
+                 new_episodes + 1) {
+  int shared_distractor = -1;
+  for (int m = 0; m < layout_.num_modules(); ++m) {
+    if (!layout_.modules[m].achievable && config_.share_distractor_buffers) {
+      if (shared_distractor < 0) {
+        shared_distractor = static_cast<int>(modules_of_buffer_.size());
+        modules_of_buffer_.emplace_back();
+      }
+      buffer_of_module_.push_back(shared_distractor);
+      modules_of_buffer_[shared_distractor].push_back(m);
+    } else {
+      buffer_of_module_.push_back(static_cast<int>(modules_of_buffer_.size()));
+      modules_of_buffer_.push_back({m});
+    }
+  }
+  buffers_.resize(modules_of_buffer_.size());
+  ag_scratch_.resize(layout_.ag_dim);
+}
+
+bool ModuleReplay::OutcomeChanged(const engine::Episode& episode, int module) const {
+  const engine::ModuleInfo& info = layout_.modules[module];
+  const float* first = episode.ag.data() + info.ag_offset;
+  const float* last = episode.ag.data() + size_t(steps_) * layout_.ag_dim + info.ag_offset;
+  for (int d = 0; d < info.goal_dim; ++d) {  // Stack: the cube part only (reference Q3)
+    if (std::abs(last[d] - first[d]) > config_.change_threshold) return true;
+  }
+  return false;
+}
+
+int ModuleReplay::Store(const engine::Episode& episode, engine::Rng& rng) {
+  std::vector<int> takers;
+  for (int b = 0; b < num_buffers(); ++b) {
+    for (int m : modules_of_buffer_[b]) {
+      if (OutcomeChanged(episode, m)) {
+        takers.push_back(b);
+        break;
+      }
+    }
+  }
+  if (takers.empty()) return 0;  // the reference discards episodes that changed nothing
+  // Evict first so that the store always has room for the newcomer.
+  std::vector<int> positions;
+  for (int b : takers) {
+    std::vector<int>& buffer = buffers_[b];
+    if (static_cast<int>(buffer.size()) < episodes_per_buffer_) {
+      positions.push_back(-1);
+    } else {
+      const int position = static_cast<int>(rng.UniformInt(buffer.size()));
+      store_.Release(buffer[position]);
+      positions.push_back(position);
+    }
+  }
+  const int slot = store_.Add(episode);
+  for (size_t i = 0; i < takers.size(); ++i) {
+    std::vector<int>& buffer = buffers_[takers[i]];
+    if (positions[i] < 0) {
+      buffer.push_back(slot);
+    } else {
+      buffer[positions[i]] = slot;
+    }
+    store_.Retain(slot);
+  }
+  store_.Retain(slot);  // the new list's reference, dropped by ClearNew
+  new_slots_.push_back(slot);
+  return static_cast<int>(takers.size());
+}
+
+std::vector<double> ModuleReplay::Proportions(const std::vector<double>& weights,
+                                              double epsilon) const {
+  const int n = layout_.num_modules();
+  IM3HRL_DEMAND(static_cast<int>(weights.size()) == n, "one weight per module");
+  std::vector<int> valid;
+  for (int m = 0; m < n; ++m) {
+    if (!buffers_[buffer_of_module_[m]].empty()) valid.push_back(m);
+  }
+  std::vector<double> proportions(n, 0.0);
+  if (valid.empty()) return proportions;
+  std::vector<double> valid_weights;
+  for (int m : valid) valid_weights.push_back(weights[m]);
+  const std::vector<double> mixed = curriculum::MixWithUniform(valid_weights, epsilon);
+  for (size_t i = 0; i < valid.size(); ++i) proportions[valid[i]] = mixed[i];
+  return proportions;
+}
+
+void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, int module,
+                                   TransitionBatch& batch, int column) const {
+  const int target = relabel ? module : store_.module(slot);
+  const engine::ModuleInfo& info = layout_.modules[target];
+  const int goal_offset = layout_.goal_offset(target);
+  auto goal = batch.data.g.col(column);
+  goal.setZero();
+  if (relabel) {
+    env_.AchievedGoal(store_.obs(slot, t_future), ag_scratch_.data());
+    for (int d = 0; d < info.goal_dim; ++d) goal(goal_offset + d) = ag_scratch_[info.ag_offset + d];
+  } else {
+    const float* stored = store_.goal_slot(slot, t);
+    for (int d = 0; d < info.goal_dim; ++d) goal(goal_offset + d) = stored[d];
+  }
+  batch.CopyStep(store_, slot, t, column);
+  if (batch.data.descriptor.rows() > 0) {
+    batch.data.descriptor.col(column).setZero();
+    batch.data.descriptor(target, column) = 1.0f;
+  }
+  env_.AchievedGoal(store_.obs(slot, t + 1), ag_scratch_.data());
+  batch.data.r(0, column) = env_.Reward(target, ag_scratch_.data(), goal.data() + goal_offset);
+  batch.module[column] = target;
+}
+
+void ModuleReplay::Sample(const std::vector<double>& proportions, int size, engine::Rng& rng,
+                          TransitionBatch& batch) const {
+  const int n = layout_.num_modules();
+  batch.Resize(layout_.obs_dim, layout_.goal_dim(), n, layout_.action_dim, size);
+  std::vector<int> counts(n, 0);
+  std::vector<int> valid;
+  int assigned = 0;
+  for (int m = 0; m < n; ++m) {
+    if (proportions[m] <= 0.0 || buffers_[buffer_of_module_[m]].empty()) continue;
+    valid.push_back(m);
+    counts[m] = static_cast<int>(std::floor(proportions[m] * size));
+    assigned += counts[m];
+  }
+  IM3HRL_DEMAND(!valid.empty(), "sampling from empty replay");
+  for (int i = 0; assigned < size; ++i, ++assigned) ++counts[valid[i % valid.size()]];
+  const double future_p = config_.future_p();
+  int column = 0;
+  for (int m : valid) {
+    const std::vector<int>& buffer = buffers_[buffer_of_module_[m]];
+    for (int k = 0; k < counts[m]; ++k, ++column) {
+      const int slot = buffer[rng.UniformInt(buffer.size())];
+      const int t = static_cast<int>(rng.UniformInt(steps_));
+      const bool relabel = rng.Uniform() < future_p;
+      const int t_future = t + 1 + static_cast<int>(rng.Uniform() * (steps_ - t));
+      WriteTransition(slot, t, relabel, std::min(t_future, steps_), m, batch, column);
+    }
+  }
+}
+
+void ModuleReplay::SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) const {
+  IM3HRL_DEMAND(!new_slots_.empty(), "no new episodes");
+  batch.Resize(layout_.obs_dim, layout_.goal_dim(), layout_.num_modules(), layout_.action_dim, n);
+  for (int i = 0; i < n; ++i) {
+    const int slot = new_slots_[rng.UniformInt(new_slots_.size())];
+    const int t = static_cast<int>(rng.UniformInt(steps_));
+    const bool relabel = rng.Uniform() < config_.future_p();
+    const int t_future = std::min(steps_, t + 1 + static_cast<int>(rng.Uniform() * (steps_ - t)));
+    WriteTransition(slot, t, relabel, t_future, store_.module(slot), batch, i);
+  }
+}
+
+void ModuleReplay::ClearNew() {
+  for (int slot : new_slots_) store_.Release(slot);
+  new_slots_.clear();
+}
+
+}  // namespace im3hrl::algorithms::replay

@@ -1,0 +1,27 @@
+// algorithms/replay/transition_batch.h — a minibatch of replayed transitions with their provenance.
+// `data` is what the DDPG learner consumes ((features × batch) matrices, one transition per
+// column, goal = the modular goal vector, descriptor = one-hot module); the provenance (module
+// trained, episode store slot, step) serves diagnostics and model-based relabeling.
+#pragma once
+
+#include <vector>
+
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/replay/episode_store.h"
+
+namespace im3hrl::algorithms::replay {
+
+struct TransitionBatch {
+  learners::DdpgBatch data;
+  std::vector<int> module;  // the module each transition trains
+  std::vector<int> slot;    // episode store slot
+  std::vector<int> step;    // t of (o_t, u_t, o_{t+1})
+
+  int size() const { return data.size(); }
+  void Resize(int obs_dim, int goal_dim, int descriptor_dim, int action_dim, int batch);
+  // Column `column`'s (o_t, u_t, o_{t+1}) and provenance from step t of the stored episode;
+  // goal, descriptor, reward and module are the replay's to set.
+  void CopyStep(const EpisodeStore& store, int store_slot, int t, int column);
+};
+
+}  // namespace im3hrl::algorithms::replay

@@ -1,0 +1,23 @@
+// sim/task/placements.h — seeded cube placements from the Modular Goal Fetch Arm's reset
+// distribution (modular-fetch-arm.md §4): each cube at g0_xy + U(−range, range)², redrawn
+// while it is closer than `min_gap_m` to g0 or to any cube placed before it.
+#pragma once
+
+#include <vector>
+
+#include "engine/rng.h"
+#include "sim/arm/fetch_arm.h"
+
+namespace im3hrl::sim::task {
+
+std::vector<arm::CubePlacement> SampleCubePlacements(const arm::Vec3d& g0, int num_cubes,
+                                                     engine::Rng& rng, double range_m = 0.15,
+                                                     double min_gap_m = 0.1);
+
+// A goal `distance_m` from cube `cube` in a seeded direction such that the goal and the
+// pusher's approach stay inside the comfortably reachable part of the table (x 1.15–1.50,
+// y 0.55–0.95) and the path keeps 8 cm from every other cube.
+arm::Vec3d SamplePushGoal(const arm::ArmObservation& obs, int cube, engine::Rng& rng,
+                          double distance_m = 0.1);
+
+}  // namespace im3hrl::sim::task

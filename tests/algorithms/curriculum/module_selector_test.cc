@@ -1,0 +1,92 @@
+#include "algorithms/curriculum/module_selector.h"
+
+#include <gtest/gtest.h>
+
+#include <numeric>
+
+namespace im3hrl::algorithms::curriculum {
+namespace {
+
+TEST(CompetenceQueue, CompetenceAndProgressOnHandMadeQueues) {
+  CompetenceQueue q(300);
+  EXPECT_EQ(q.Competence(), 0.0);  // n <= 2: nothing to measure yet
+  // 10 failures then 10 successes: w = 10, C = 10/10, LP = (10 − 0)/10.
+  for (int i = 0; i < 10; ++i) q.Push(false);
+  for (int i = 0; i < 10; ++i) q.Push(true);
+  EXPECT_DOUBLE_EQ(q.Competence(), 1.0);
+  EXPECT_DOUBLE_EQ(q.LearningProgress(), 1.0);
+  // 5 more failures: n = 25, w = 12; the last 12 hold 7 successes, the 12 before them 3.
+  for (int i = 0; i < 5; ++i) q.Push(false);
+  EXPECT_DOUBLE_EQ(q.Competence(), 7.0 / 12.0);
+  EXPECT_DOUBLE_EQ(q.LearningProgress(), (7.0 - 3.0) / 12.0);
+  // Forgetting shows as negative progress: 12 more failures, n = 37, w = 18; the last 18
+  // hold 1 success, the 18 before them 9.
+  for (int i = 0; i < 12; ++i) q.Push(false);
+  EXPECT_DOUBLE_EQ(q.Competence(), 1.0 / 18.0);
+  EXPECT_DOUBLE_EQ(q.LearningProgress(), (1.0 - 9.0) / 18.0);
+}
+
+TEST(CompetenceQueue, KeepsTwoWindowsOnly) {
+  CompetenceQueue q(3);
+  for (int i = 0; i < 100; ++i) q.Push(true);
+  for (int i = 0; i < 3; ++i) q.Push(false);
+  EXPECT_EQ(q.size(), 6);
+  EXPECT_DOUBLE_EQ(q.Competence(), 0.0);
+  EXPECT_DOUBLE_EQ(q.LearningProgress(), -1.0);
+}
+
+TEST(MixWithUniform, SumsToOneAndRespectsEpsilon) {
+  const std::vector<double> p = MixWithUniform({0.0, 0.3, 0.1, 0.0}, 0.4);
+  EXPECT_NEAR(std::accumulate(p.begin(), p.end(), 0.0), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p[0], 0.1);  // ε/N only
+  EXPECT_DOUBLE_EQ(p[1], 0.1 + 0.6 * 0.75);
+  EXPECT_DOUBLE_EQ(p[2], 0.1 + 0.6 * 0.25);
+  for (double v : MixWithUniform({0, 0, 0}, 0.4)) EXPECT_DOUBLE_EQ(v, 1.0 / 3);  // fallback
+}
+
+ModuleSelector SelectorWithHistory(const std::string& selection) {
+  ModuleSelectorConfig config;
+  config.selection = selection;
+  config.window = 10;
+  ModuleSelector selector(config, 3);
+  // Module 0: learnt (C = 1, LP = 0.5); module 1: learning (C = 0.5, LP = 0.5); module 2: flat.
+  for (int i = 0; i < 20; ++i) selector.Record(0, i >= 5);
+  for (int i = 0; i < 20; ++i) selector.Record(1, i >= 15);
+  for (int i = 0; i < 20; ++i) selector.Record(2, false);
+  selector.Update();
+  return selector;
+}
+
+TEST(ModuleSelector, LpFollowsAbsoluteProgress) {
+  const ModuleSelector s = SelectorWithHistory("lp");
+  EXPECT_DOUBLE_EQ(s.Competence()[0], 1.0);
+  EXPECT_DOUBLE_EQ(s.LearningProgress()[0], 0.5);
+  EXPECT_DOUBLE_EQ(s.Competence()[1], 0.5);
+  EXPECT_DOUBLE_EQ(s.LearningProgress()[1], 0.5);
+  const std::vector<double>& p = s.probabilities();
+  EXPECT_NEAR(p[0], 0.4 / 3 + 0.6 * 0.5, 1e-12);  // eq. 9
+  EXPECT_NEAR(p[1], p[0], 1e-12);
+  EXPECT_NEAR(p[2], 0.4 / 3, 1e-12);
+}
+
+TEST(ModuleSelector, ClpPrefersModulesThatAreNotYetMastered) {
+  const ModuleSelector s = SelectorWithHistory("clp");
+  const std::vector<double>& p = s.probabilities();
+  // eq. 10: weights (1 − C)|LP| = 0, 0.25, 0 → all of the (1 − ε) share goes to module 1.
+  EXPECT_NEAR(p[0], 0.4 / 3, 1e-12);
+  EXPECT_NEAR(p[1], 0.4 / 3 + 0.6, 1e-12);
+  EXPECT_NEAR(p[2], 0.4 / 3, 1e-12);
+}
+
+TEST(ModuleSelector, RandomStaysUniformAndSamplingFollowsP) {
+  const ModuleSelector uniform = SelectorWithHistory("random");
+  for (double v : uniform.probabilities()) EXPECT_DOUBLE_EQ(v, 1.0 / 3);
+  const ModuleSelector clp = SelectorWithHistory("clp");
+  engine::Rng rng(1, "test.select");
+  std::vector<int> counts(3, 0);
+  for (int i = 0; i < 30000; ++i) ++counts[clp.Sample(rng)];
+  EXPECT_NEAR(counts[1] / 30000.0, 0.4 / 3 + 0.6, 0.01);
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms::curriculum

@@ -1,0 +1,250 @@
+// Tests for algorithms/ddpg.h: target clipping, the critic's fixed point on a tiny known MDP,
+// the actor's optimum on a bandit (sign of ∂Q/∂u and the action_l2 term), worker gradient sums,
+// acting, normalisation switch, validation and determinism.
+#include "algorithms/learners/ddpg.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "engine/check.h"
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms::learners {
+namespace {
+
+DdpgConfig SmallConfig() {
+  DdpgConfig config;
+  config.hidden_layers = 2;
+  config.hidden_units = 64;
+  return config;
+}
+
+void FillUniform(Eigen::MatrixXf& m, engine::Rng& rng, double lo = -1, double hi = 1) {
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.Uniform(lo, hi));
+}
+
+DdpgBatch RandomBatch(const DdpgDims& dims, int n, engine::Rng& rng) {
+  DdpgBatch batch;
+  batch.Resize(dims, n);
+  FillUniform(batch.o, rng);
+  FillUniform(batch.o2, rng);
+  FillUniform(batch.g, rng);
+  FillUniform(batch.u, rng);
+  batch.descriptor.setZero();
+  if (dims.descriptor > 0) batch.descriptor.row(0).setOnes();
+  for (int j = 0; j < n; ++j) batch.r(0, j) = rng.Bernoulli(0.5) ? -1.0f : 0.0f;
+  return batch;
+}
+
+// The target critic's output bias forced to ±1000 makes r + γQ′ far outside any clip range, so
+// the mean target must sit exactly on the bound of the configured reward convention.
+TEST(DdpgTest, TargetClippingHoldsAtTheBoundsOfEachRewardConvention) {
+  const DdpgDims dims{5, 2, 3, 2};
+  struct Case {
+    std::string mode;
+    float reward, q_bias, expected;
+  };
+  // 1/(1 − 0.98) = 50 as float.
+  for (const Case& c :
+       {Case{"nonpositive", -1.0f, 1000.0f, 0.0f}, Case{"nonpositive", -1.0f, -1000.0f, -50.0f},
+        Case{"nonnegative", 1.0f, 1000.0f, 50.0f}, Case{"nonnegative", 1.0f, -1000.0f, 0.0f}}) {
+    DdpgConfig config = SmallConfig();
+    config.target_clip = c.mode;
+    engine::Rng rng(1, "ddpg_clip_test");
+    Ddpg ddpg(config, dims, rng);
+    nn::Mlp& target = ddpg.target_critic();
+    target.bias(target.num_layers() - 1).setConstant(c.q_bias);
+    DdpgBatch batch = RandomBatch(dims, 16, rng);
+    batch.r.setConstant(c.reward);
+    EXPECT_EQ(ddpg.Update(batch, 1).target_mean, c.expected) << c.mode << " bias " << c.q_bias;
+  }
+  DdpgConfig config = SmallConfig();
+  config.target_clip = "none";
+  engine::Rng rng(1, "ddpg_clip_test");
+  Ddpg ddpg(config, dims, rng);
+  ddpg.target_critic().bias(ddpg.target_critic().num_layers() - 1).setConstant(1000.0f);
+  EXPECT_GT(ddpg.Update(RandomBatch(dims, 16, rng), 1).target_mean, 900.0);  // ≈ 0.98·1000 − ½
+}
+
+// A two-state chain, s → 1 − s whatever the action, r(0) = −1, r(1) = 0, γ = 0.9, no done
+// flag: Q(0) = −1/(1 − γ²) = −5.263, Q(1) = γ·Q(0) = −4.737 for every action. Trained with the
+// reference's structure (updates, then a Polyak target step), the critic must reach both values
+// to 0.05 (this build: ≈ 0.01) — wrong γ, a sign error, a done flag or a broken target network
+// would miss by ≥ 0.5.
+TEST(DdpgTest, CriticLearnsTheFixedPointOfATinyKnownMdp) {
+  const DdpgDims dims{2, 0, 1, 1};
+  DdpgConfig config = SmallConfig();
+  config.gamma = 0.9;
+  config.polyak = 0.8;  // targets move faster than the reference's 0.95, to keep the test short
+  engine::Rng rng(2, "ddpg_mdp_test");
+  Ddpg ddpg(config, dims, rng);
+  const int n = 64;
+  DdpgBatch batch;
+  batch.Resize(dims, n);
+  batch.g.setZero();
+  for (int j = 0; j < n; ++j) {
+    const int s = j % 2;
+    batch.o.col(j) << (s == 0 ? 1.0f : 0.0f), (s == 1 ? 1.0f : 0.0f);
+    batch.o2.col(j) << (s == 1 ? 1.0f : 0.0f), (s == 0 ? 1.0f : 0.0f);
+    batch.r(0, j) = s == 0 ? -1.0f : 0.0f;
+  }
+  ddpg.UpdateNormalizers(batch.o, batch.g);
+  for (int cycle = 0; cycle < 300; ++cycle) {
+    for (int k = 0; k < 5; ++k) {
+      FillUniform(batch.u, rng);
+      ddpg.Update(batch, 1);
+    }
+    ddpg.UpdateTargets();
+  }
+  FillUniform(batch.u, rng);
+  const Eigen::MatrixXf q = ddpg.EvaluateQ(batch);
+  const double q_star_0 = -1.0 / (1.0 - 0.81);
+  for (int j = 0; j < n; ++j) {
+    EXPECT_NEAR(q(0, j), j % 2 == 0 ? q_star_0 : 0.9 * q_star_0, 0.05) << "column " << j;
+  }
+}
+
+// A bandit (γ = 0, no clip): r = −Σ_d (u_d − ½)², A = 2. The actor minimises
+// −Q(π) + action_l2·mean_d π_d², whose optimum is π_d = ½ / (1 + action_l2/A) = 1/3 for
+// action_l2 = 1 (½ without the penalty, ¼ if the mean ignored the action dims, ±1 with a sign
+// error): this pins ∂Q/∂u through the critic's input, the tanh output layer and the l2 term.
+// Observations and goals are constant and exploration covers u ∈ [0.1, 0.55]², so the critic fits
+// Q(u) closely where the actor looks (the actor otherwise settles on the critic's local errors).
+// Tolerance 0.05; this build lands within ≈ 0.015.
+TEST(DdpgTest, ActorReachesTheL2RegularisedOptimumOfABandit) {
+  const DdpgDims dims{3, 0, 2, 2};
+  DdpgConfig config = SmallConfig();
+  config.gamma = 0.0;
+  config.target_clip = "none";
+  engine::Rng rng(3, "ddpg_bandit_test");
+  Ddpg ddpg(config, dims, rng);
+  DdpgBatch batch = RandomBatch(dims, 256, rng);
+  batch.o.setConstant(0.3f);
+  batch.o2.setConstant(0.3f);
+  batch.g.setConstant(-0.2f);
+  for (int step = 0; step < 1500; ++step) {
+    FillUniform(batch.u, rng, 0.1, 0.55);
+    batch.r = -(batch.u.array() - 0.5f).square().colwise().sum();
+    ddpg.Update(batch, 1);
+  }
+  float action[2];
+  ddpg.Act(batch.o.col(0).data(), nullptr, batch.g.col(0).data(), action);
+  EXPECT_NEAR(action[0], 1.0 / 3.0, 0.05);
+  EXPECT_NEAR(action[1], 1.0 / 3.0, 0.05);
+}
+
+// Worker chunks are summed, not averaged (MpiAdam, scale_grad_by_procs=False). After one step
+// Adam's first moment is m = (1 − β1)·g, so the two-worker update's m must equal the sum of the
+// single-worker m's of its two chunks, and be twice the m of one worker on the whole batch.
+TEST(DdpgTest, WorkerChunkGradientsAreSummed) {
+  const DdpgDims dims{6, 2, 3, 2};
+  engine::Rng data(4, "ddpg_workers_data");
+  const DdpgBatch both = RandomBatch(dims, 64, data);
+  auto chunk = [&](int begin) {
+    DdpgBatch b;
+    b.o = both.o.middleCols(begin, 32);
+    b.o2 = both.o2.middleCols(begin, 32);
+    b.g = both.g.middleCols(begin, 32);
+    b.descriptor = both.descriptor.middleCols(begin, 32);
+    b.u = both.u.middleCols(begin, 32);
+    b.r = both.r.middleCols(begin, 32);
+    return b;
+  };
+  auto make = [&] {
+    engine::Rng rng(5, "ddpg_workers_init");
+    return Ddpg(SmallConfig(), dims, rng);
+  };
+  Ddpg two = make(), first = make(), second = make(), one = make();
+  two.Update(both, 2);
+  first.Update(chunk(0), 1);
+  second.Update(chunk(32), 1);
+  one.Update(both, 1);
+  for (bool critic : {true, false}) {
+    const auto& m2 = critic ? two.critic_adam().m() : two.actor_adam().m();
+    const Eigen::VectorXf sum =
+        critic ? Eigen::VectorXf(first.critic_adam().m() + second.critic_adam().m())
+               : Eigen::VectorXf(first.actor_adam().m() + second.actor_adam().m());
+    const auto& m1 = critic ? one.critic_adam().m() : one.actor_adam().m();
+    const float scale = sum.cwiseAbs().maxCoeff();
+    EXPECT_GT(scale, 0.0f);
+    EXPECT_LT((m2 - sum).cwiseAbs().maxCoeff(), 1e-5f * scale) << (critic ? "critic" : "actor");
+    EXPECT_LT((m2 - 2.0f * m1).cwiseAbs().maxCoeff(), 1e-5f * scale)
+        << (critic ? "critic" : "actor");
+  }
+}
+
+TEST(DdpgTest, UpdateReducesTheCriticLossOnAFixedBatch) {
+  const DdpgDims dims{6, 2, 3, 2};
+  engine::Rng rng(6, "ddpg_loss_test");
+  Ddpg ddpg(SmallConfig(), dims, rng);
+  const DdpgBatch batch = RandomBatch(dims, 128, rng);
+  // Without target updates the targets are fixed: the critic step is plain regression.
+  const double first = ddpg.Update(batch, 2).critic_loss;
+  double last = first;
+  for (int i = 0; i < 200; ++i) last = ddpg.Update(batch, 2).critic_loss;
+  EXPECT_GT(first, 0.1);
+  EXPECT_LT(last, 0.05 * first);
+}
+
+TEST(DdpgTest, ActIsDeterministicBoundedAndFollowsTheNormalizeSwitch) {
+  const DdpgDims dims{4, 2, 3, 2};
+  for (bool normalize : {true, false}) {
+    DdpgConfig config = SmallConfig();
+    config.normalize = normalize;
+    config.max_u = 2.0;
+    engine::Rng rng(7, "ddpg_act_test");
+    Ddpg ddpg(config, dims, rng);
+    const float obs[4] = {0.5f, -1.0f, 300.0f, 2.0f}, descriptor[2] = {1, 0}, goal[3] = {1, 2, 3};
+    float a[2], b[2];
+    ddpg.Act(obs, descriptor, goal, a);
+    ddpg.Act(obs, descriptor, goal, b);
+    EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0);
+    EXPECT_LE(std::abs(a[0]), 2.0f);
+    Eigen::MatrixXf o(4, 50), g(3, 50);
+    FillUniform(o, rng, 5, 9);
+    FillUniform(g, rng, 5, 9);
+    ddpg.UpdateNormalizers(o, g);
+    ddpg.Act(obs, descriptor, goal, b);
+    // Statistics are kept either way, but only the normalising learner sees them.
+    EXPECT_EQ(std::memcmp(a, b, sizeof(a)) != 0, normalize);
+    EXPECT_GT(ddpg.obs_normalizer().mean()[0], 5.0f);
+  }
+}
+
+TEST(DdpgTest, ValidateNamesTheBadKey) {
+  DdpgConfig config;
+  config.gamma = 1.0;
+  try {
+    config.Validate();
+    FAIL() << "gamma = 1 accepted";
+  } catch (const engine::ConfigError& e) {
+    EXPECT_EQ(e.key(), "gamma");
+  }
+  config = DdpgConfig{};
+  config.target_clip = "negative";
+  EXPECT_THROW(config.Validate(), engine::ConfigError);
+}
+
+Eigen::VectorXf TrainedParams(uint64_t seed) {
+  const DdpgDims dims{6, 2, 3, 2};
+  engine::Rng rng(seed, "ddpg_determinism");
+  Ddpg ddpg(SmallConfig(), dims, rng);
+  DdpgBatch batch = RandomBatch(dims, 64, rng);
+  ddpg.UpdateNormalizers(batch.o, batch.g);
+  for (int i = 0; i < 5; ++i) ddpg.Update(batch, 2);
+  ddpg.UpdateTargets();
+  Eigen::VectorXf all(ddpg.actor().num_params() + ddpg.target_critic().num_params());
+  all << ddpg.actor().params(), ddpg.target_critic().params();
+  return all;
+}
+
+TEST(DdpgTest, UpdatesAreBitIdenticalForASeedAndDifferAcrossSeeds) {
+  const Eigen::VectorXf a = TrainedParams(8), b = TrainedParams(8), c = TrainedParams(9);
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * a.size()), 0);
+  EXPECT_NE(std::memcmp(a.data(), c.data(), sizeof(float) * a.size()), 0);
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms::learners

@@ -1,0 +1,37 @@
+#include "sim/task/placements.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace im3hrl::sim::task {
+namespace {
+
+TEST(PlacementsTest, FollowTheModularEnvResetDistribution) {
+  const arm::Vec3d g0 = {1.3419, 0.7491, 0.5347};
+  for (int e = 0; e < 200; ++e) {
+    engine::Rng rng(3, "test.placements", e);
+    const auto p = SampleCubePlacements(g0, 3, rng);
+    ASSERT_EQ(p.size(), 3u);
+    for (size_t i = 0; i < p.size(); ++i) {
+      EXPECT_LE(std::abs(p[i].x_m - g0[0]), 0.15);
+      EXPECT_LE(std::abs(p[i].y_m - g0[1]), 0.15);
+      EXPECT_GE(std::hypot(p[i].x_m - g0[0], p[i].y_m - g0[1]), 0.1);
+      for (size_t j = 0; j < i; ++j) {
+        EXPECT_GE(std::hypot(p[i].x_m - p[j].x_m, p[i].y_m - p[j].y_m), 0.1);
+      }
+    }
+  }
+}
+
+TEST(PlacementsTest, SameStreamSamePlacements) {
+  const arm::Vec3d g0 = {1.3419, 0.7491, 0.5347};
+  engine::Rng a(5, "x", 2), b(5, "x", 2);
+  const auto pa = SampleCubePlacements(g0, 2, a);
+  const auto pb = SampleCubePlacements(g0, 2, b);
+  EXPECT_EQ(pa[1].x_m, pb[1].x_m);
+  EXPECT_EQ(pa[1].y_m, pb[1].y_m);
+}
+
+}  // namespace
+}  // namespace im3hrl::sim::task
