@@ -13,6 +13,7 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/nn/gemm.h"
 #include "algorithms/nn/mlp.h"
+#include "algorithms/replay/transition_columns.h"
 #include "engine/build_info.h"
 #include "engine/rng.h"
 #include "experiments/commands.h"
@@ -114,13 +115,15 @@ int BenchNnCommand(const BenchNnArgs& args) {
   const Eigen::MatrixXf a = Uniform(256, 256, rng), b = Uniform(256, 256, rng);
   Eigen::MatrixXf c = Eigen::MatrixXf::Zero(256, 256);
   algorithms::nn::GemmWorkspace gemm;
-  const double gemm_us =
-      MedianMicros([&] { gemm.AddProduct(a, algorithms::nn::Op::kNone, b, algorithms::nn::Op::kNone, c); }, 200, reps);
+  const double gemm_us = MedianMicros(
+      [&] { gemm.AddProduct(a, algorithms::nn::Op::kNone, b, algorithms::nn::Op::kNone, c); }, 200,
+      reps);
   const double gemm_gflops = 2.0 * 256 * 256 * 256 / gemm_us / 1e3;
 
   // MLP forward + backward, the actor's shape at 8 modules.
   const std::vector<int> widths = {96, 256, 256, 256, 4};
-  algorithms::nn::Mlp mlp({widths, algorithms::nn::Activation::kRelu, algorithms::nn::Activation::kLinear});
+  algorithms::nn::Mlp mlp(
+      {widths, algorithms::nn::Activation::kRelu, algorithms::nn::Activation::kLinear});
   mlp.InitGlorotUniform(rng);
   const Eigen::MatrixXf x = Uniform(96, batch, rng), grad = Uniform(4, batch, rng);
   const double mlp_us = MedianMicros(
@@ -135,8 +138,8 @@ int BenchNnCommand(const BenchNnArgs& args) {
   // Full DDPG update at the 8-module sizes (obs 64, descriptor 8, goal 24, action 4).
   const algorithms::learners::DdpgDims dims{64, 8, 24, 4};
   algorithms::learners::Ddpg ddpg(algorithms::learners::DdpgConfig{}, dims, rng);
-  algorithms::learners::DdpgBatch ddpg_batch;
-  ddpg_batch.Resize(dims, batch);
+  algorithms::replay::TransitionColumns ddpg_batch;
+  ddpg_batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, batch);
   ddpg_batch.o = Uniform(64, batch, rng);
   ddpg_batch.o2 = Uniform(64, batch, rng);
   ddpg_batch.g = Uniform(24, batch, rng);

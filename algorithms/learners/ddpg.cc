@@ -26,15 +26,6 @@ void DdpgConfig::Validate() const {
           "target_clip", target_clip, "must be \"nonpositive\", \"nonnegative\" or \"none\"");
 }
 
-void DdpgBatch::Resize(const DdpgDims& dims, int n) {
-  o.resize(dims.obs, n);
-  o2.resize(dims.obs, n);
-  g.resize(dims.goal, n);
-  descriptor.resize(dims.descriptor, n);
-  u.resize(dims.action, n);
-  r.resize(1, n);
-}
-
 Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng)
     : config_(config), dims_(dims) {
   config_.Validate();
@@ -85,8 +76,8 @@ void Ddpg::EnsureBatch(int n) {
   grad_pi_.resize(dims_.action, n);
 }
 
-void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int begin, int n,
-                         Eigen::Ref<Eigen::MatrixXf> input) {
+void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch,
+                         int begin, int n, Eigen::Ref<Eigen::MatrixXf> input) {
   const float clip = static_cast<float>(config_.clip_obs);
   auto fill = [&](const Eigen::MatrixXf& raw, const nn::RunningNormalizer& norm, int row,
                   int rows) {
@@ -103,7 +94,7 @@ void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int b
   fill(batch.g, goal_norm_, dims_.obs + dims_.descriptor, dims_.goal);
 }
 
-DdpgUpdateStats Ddpg::Update(const DdpgBatch& batch, int workers) {
+DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers) {
   const int total = batch.size();
   IM3HRL_DEMAND(workers >= 1 && total >= workers && total % workers == 0,
                 "DDPG batch of " << total << " columns for " << workers << " workers");
@@ -213,7 +204,7 @@ void Ddpg::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
   update(g, goal_norm_);
 }
 
-nn::ConstMatrixMap Ddpg::EvaluateQ(const DdpgBatch& batch) {
+nn::ConstMatrixMap Ddpg::EvaluateQ(const replay::TransitionColumns& batch) {
   const int n = batch.size();
   EnsureBatch(n);
   auto in = input_.leftCols(n);

@@ -23,6 +23,7 @@
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
+#include "algorithms/replay/transition_columns.h"
 #include "engine/rng.h"
 
 namespace im3hrl::algorithms::learners {
@@ -74,15 +75,6 @@ struct DdpgDims {
   int critic_input() const { return actor_input() + action; }
 };
 
-// One minibatch, one transition per column: o, o2 (obs × n), g (goal × n), descriptor
-// (descriptor × n), u (action × n, as stored: in [−max_u, max_u]), r (1 × n). Raw values: the
-// learner clips and normalises.
-struct DdpgBatch {
-  Eigen::MatrixXf o, o2, g, descriptor, u, r;
-  void Resize(const DdpgDims& dims, int n);
-  int size() const { return static_cast<int>(r.cols()); }
-};
-
 struct DdpgUpdateStats {
   double critic_loss = 0;  // mean over all columns of (Q − y)²
   double actor_loss = 0;   // Lπ over all columns
@@ -96,7 +88,7 @@ class Ddpg {
   // start as copies.
   Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng);
 
-  DdpgUpdateStats Update(const DdpgBatch& batch, int workers);
+  DdpgUpdateStats Update(const replay::TransitionColumns& batch, int workers);
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
 
   // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
@@ -108,7 +100,7 @@ class Ddpg {
                          const Eigen::Ref<const Eigen::MatrixXf>& g);
 
   // Q(o, d, g, u) of the main critic for every column of `batch` (1 × n), for diagnostics/tests.
-  nn::ConstMatrixMap EvaluateQ(const DdpgBatch& batch);
+  nn::ConstMatrixMap EvaluateQ(const replay::TransitionColumns& batch);
 
   const DdpgConfig& config() const { return config_; }
   const DdpgDims& dims() const { return dims_; }
@@ -131,8 +123,8 @@ class Ddpg {
 
  private:
   // Writes [pre(o), d, pre(g)] of columns [begin, begin + n) into the top rows of `input`.
-  void FillStateRows(const Eigen::MatrixXf& o, const DdpgBatch& batch, int begin, int n,
-                     Eigen::Ref<Eigen::MatrixXf> input);
+  void FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch, int begin,
+                     int n, Eigen::Ref<Eigen::MatrixXf> input);
   void EnsureBatch(int n);
 
   DdpgConfig config_;

@@ -4,8 +4,7 @@ namespace im3hrl::algorithms::replay {
 
 void TransitionBatch::Resize(int obs_dim, int goal_dim, int descriptor_dim, int action_dim,
                              int batch) {
-  // Eigen keeps the allocation when the size does not change: no allocation per update.
-  data.Resize(learners::DdpgDims{obs_dim, descriptor_dim, goal_dim, action_dim}, batch);
+  data.Resize(obs_dim, goal_dim, descriptor_dim, action_dim, batch);
   module.resize(batch);
   slot.resize(batch);
   step.resize(batch);

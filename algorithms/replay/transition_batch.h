@@ -1,18 +1,18 @@
 // algorithms/replay/transition_batch.h — a minibatch of replayed transitions with their provenance.
-// `data` is what the DDPG learner consumes ((features × batch) matrices, one transition per
-// column, goal = the modular goal vector, descriptor = one-hot module); the provenance (module
-// trained, episode store slot, step) serves diagnostics and model-based relabeling.
+// `data` is what the learner consumes (TransitionColumns, one transition per column); the
+// provenance (module trained, episode store slot, step) serves diagnostics and model-based
+// relabeling.
 #pragma once
 
 #include <vector>
 
-#include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/episode_store.h"
+#include "algorithms/replay/transition_columns.h"
 
 namespace im3hrl::algorithms::replay {
 
 struct TransitionBatch {
-  learners::DdpgBatch data;
+  TransitionColumns data;
   std::vector<int> module;  // the module each transition trains
   std::vector<int> slot;    // episode store slot
   std::vector<int> step;    // t of (o_t, u_t, o_{t+1})

@@ -8,11 +8,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "algorithms/replay/transition_columns.h"
 #include "engine/check.h"
 #include "engine/rng.h"
 
 namespace im3hrl::algorithms::learners {
 namespace {
+
+using replay::TransitionColumns;
 
 DdpgConfig SmallConfig() {
   DdpgConfig config;
@@ -25,9 +28,9 @@ void FillUniform(Eigen::MatrixXf& m, engine::Rng& rng, double lo = -1, double hi
   for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.Uniform(lo, hi));
 }
 
-DdpgBatch RandomBatch(const DdpgDims& dims, int n, engine::Rng& rng) {
-  DdpgBatch batch;
-  batch.Resize(dims, n);
+TransitionColumns RandomBatch(const DdpgDims& dims, int n, engine::Rng& rng) {
+  TransitionColumns batch;
+  batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, n);
   FillUniform(batch.o, rng);
   FillUniform(batch.o2, rng);
   FillUniform(batch.g, rng);
@@ -56,7 +59,7 @@ TEST(DdpgTest, TargetClippingHoldsAtTheBoundsOfEachRewardConvention) {
     Ddpg ddpg(config, dims, rng);
     nn::Mlp& target = ddpg.target_critic();
     target.bias(target.num_layers() - 1).setConstant(c.q_bias);
-    DdpgBatch batch = RandomBatch(dims, 16, rng);
+    TransitionColumns batch = RandomBatch(dims, 16, rng);
     batch.r.setConstant(c.reward);
     EXPECT_EQ(ddpg.Update(batch, 1).target_mean, c.expected) << c.mode << " bias " << c.q_bias;
   }
@@ -81,8 +84,8 @@ TEST(DdpgTest, CriticLearnsTheFixedPointOfATinyKnownMdp) {
   engine::Rng rng(2, "ddpg_mdp_test");
   Ddpg ddpg(config, dims, rng);
   const int n = 64;
-  DdpgBatch batch;
-  batch.Resize(dims, n);
+  TransitionColumns batch;
+  batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, n);
   batch.g.setZero();
   for (int j = 0; j < n; ++j) {
     const int s = j % 2;
@@ -120,7 +123,7 @@ TEST(DdpgTest, ActorReachesTheL2RegularisedOptimumOfABandit) {
   config.target_clip = "none";
   engine::Rng rng(3, "ddpg_bandit_test");
   Ddpg ddpg(config, dims, rng);
-  DdpgBatch batch = RandomBatch(dims, 256, rng);
+  TransitionColumns batch = RandomBatch(dims, 256, rng);
   batch.o.setConstant(0.3f);
   batch.o2.setConstant(0.3f);
   batch.g.setConstant(-0.2f);
@@ -141,9 +144,9 @@ TEST(DdpgTest, ActorReachesTheL2RegularisedOptimumOfABandit) {
 TEST(DdpgTest, WorkerChunkGradientsAreSummed) {
   const DdpgDims dims{6, 2, 3, 2};
   engine::Rng data(4, "ddpg_workers_data");
-  const DdpgBatch both = RandomBatch(dims, 64, data);
+  const TransitionColumns both = RandomBatch(dims, 64, data);
   auto chunk = [&](int begin) {
-    DdpgBatch b;
+    TransitionColumns b;
     b.o = both.o.middleCols(begin, 32);
     b.o2 = both.o2.middleCols(begin, 32);
     b.g = both.g.middleCols(begin, 32);
@@ -179,7 +182,7 @@ TEST(DdpgTest, UpdateReducesTheCriticLossOnAFixedBatch) {
   const DdpgDims dims{6, 2, 3, 2};
   engine::Rng rng(6, "ddpg_loss_test");
   Ddpg ddpg(SmallConfig(), dims, rng);
-  const DdpgBatch batch = RandomBatch(dims, 128, rng);
+  const TransitionColumns batch = RandomBatch(dims, 128, rng);
   // Without target updates the targets are fixed: the critic step is plain regression.
   const double first = ddpg.Update(batch, 2).critic_loss;
   double last = first;
@@ -231,7 +234,7 @@ Eigen::VectorXf TrainedParams(uint64_t seed) {
   const DdpgDims dims{6, 2, 3, 2};
   engine::Rng rng(seed, "ddpg_determinism");
   Ddpg ddpg(SmallConfig(), dims, rng);
-  DdpgBatch batch = RandomBatch(dims, 64, rng);
+  TransitionColumns batch = RandomBatch(dims, 64, rng);
   ddpg.UpdateNormalizers(batch.o, batch.g);
   for (int i = 0; i < 5; ++i) ddpg.Update(batch, 2);
   ddpg.UpdateTargets();

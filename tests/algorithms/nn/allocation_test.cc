@@ -9,10 +9,11 @@
 #include <cstdlib>
 
 #include "algorithms/learners/ddpg.h"
-#include "algorithms/nn/adam.h"
 #include "algorithms/models/gaussian_ensemble.h"
+#include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
+#include "algorithms/replay/transition_columns.h"
 #include "engine/rng.h"
 
 extern "C" {
@@ -126,7 +127,8 @@ TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {
   auto work = [&] {
     ensemble.TrainStep(1, data.state.leftCols(64), data.action.leftCols(64),
                        data.next_state.leftCols(64));
-    ensemble.PredictNextState(members, data.state, data.action, models::PredictMode::kSample, &noise, next);
+    ensemble.PredictNextState(members, data.state, data.action, models::PredictMode::kSample,
+                              &noise, next);
     ensemble.PredictDelta(2, data.state, data.action, mean, logvar);
     ensemble.HoldoutMse(0, data);
   };
@@ -139,13 +141,12 @@ TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {
 
 TEST(AllocationTest, DdpgUpdateActAndNormalizersAllocateNothingInSteadyState) {
   using learners::Ddpg;
-  using learners::DdpgBatch;
   using learners::DdpgDims;
   engine::Rng rng(5, "allocation_ddpg");
   const learners::DdpgDims dims{64, 8, 24, 4};
   learners::Ddpg ddpg(learners::DdpgConfig{}, dims, rng);
-  learners::DdpgBatch batch;
-  batch.Resize(dims, 256);
+  replay::TransitionColumns batch;
+  batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, 256);
   batch.o = Uniform(64, 256, rng);
   batch.o2 = Uniform(64, 256, rng);
   batch.g = Uniform(24, 256, rng);

@@ -8,10 +8,11 @@
 #include <string>
 
 #include "algorithms/learners/ddpg.h"
-#include "algorithms/nn/adam.h"
 #include "algorithms/models/gaussian_ensemble.h"
+#include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
+#include "algorithms/replay/transition_columns.h"
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 #include "engine/rng.h"
@@ -148,7 +149,6 @@ TEST(SerializationTest, EnsembleRoundTripsAndTrainsOnIdentically) {
 
 TEST(SerializationTest, DdpgRoundTripsAndUpdatesOnIdentically) {
   using learners::Ddpg;
-  using learners::DdpgBatch;
   using learners::DdpgConfig;
   using learners::DdpgDims;
   const learners::DdpgDims dims{5, 2, 3, 2};
@@ -157,8 +157,8 @@ TEST(SerializationTest, DdpgRoundTripsAndUpdatesOnIdentically) {
   config.hidden_units = 32;
   engine::Rng rng(4, "serialization_ddpg");
   learners::Ddpg ddpg(config, dims, rng);
-  learners::DdpgBatch batch;
-  batch.Resize(dims, 32);
+  replay::TransitionColumns batch;
+  batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, 32);
   batch.o = Uniform(5, 32, rng);
   batch.o2 = Uniform(5, 32, rng);
   batch.g = Uniform(3, 32, rng);
