@@ -13,6 +13,7 @@ add_library(algorithms
   replay/flat_replay.cc
   curriculum/module_selector.cc
   agents/learner_common.cc
+  agents/ddpg_agent_core.cc
   agents/random_agent.cc
   agents/curious_agent.cc
   agents/mg_me_agent.cc

@@ -36,6 +36,7 @@ im3hrl_test(algorithms_test
     algorithms/agents/mg_me_agent_test.cc
     algorithms/agents/flat_her_agent_test.cc
     algorithms/agents/learner_common_test.cc
+    algorithms/agents/ddpg_agent_core_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc

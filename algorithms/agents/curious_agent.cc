@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "algorithms/learners/exploration.h"
 #include "engine/check.h"
 
 namespace im3hrl::algorithms::agents {
@@ -27,40 +26,26 @@ std::vector<std::string> CuriousAgent::MetricNames() {
 CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
-      schedule_(context.schedule),
-      seed_(context.seed),
-      init_rng_(context.seed, "agent.init"),
-      ddpg_(config.learner.ddpg,
-            learners::DdpgDims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(),
-                               layout_.action_dim},
-            init_rng_),
+      core_(config.learner, context),
+      ddpg_(core_.NewLearner(learners::DdpgDims{layout_.obs_dim, layout_.num_modules(),
+                                                layout_.goal_dim(), layout_.action_dim})),
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle()),
-      selector_(config.selector, layout_.num_modules()),
-      descriptor_(layout_.num_modules(), 0.0f) {}
+      selector_(config.selector, layout_.num_modules()) {}
 
 void CuriousAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
                        engine::Rng& rng, float* action) {
-  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
-  descriptor_[module] = 1.0f;
-  ddpg_.Act(obs, descriptor_.data(), goal, action);
-  if (mode == engine::ActMode::kExploit) return;
-  learners::AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
-                                config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
+  core_.ActWithNoise(ddpg_, obs, core_.Descriptor(module), goal, mode, rng, action);
 }
 
 void CuriousAgent::Store(const engine::Episode& episode) {
-  engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
+  engine::Rng rng = core_.NextStoreStream();
   replay_.Store(episode, rng);
 }
 
 void CuriousAgent::EndRolloutCall() {
   selector_.Update();
-  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
-  if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
-                        normalizer_batch_)) {
-    ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
-  }
+  core_.FeedNormalizer(replay_, ddpg_);
 }
 
 std::vector<double> CuriousAgent::ReplayWeights() const {
@@ -76,16 +61,17 @@ std::vector<double> CuriousAgent::ReplayWeights() const {
 }
 
 void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
+  const engine::ScheduleConfig& schedule = core_.schedule();
   UpdateAverages averages;
   const std::vector<double> proportions =
       replay_.Proportions(ReplayWeights(), config_.selector.epsilon);
   const bool has_data =
       std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; });
   if (has_data) {
-    for (int u = 0; u < schedule_.updates; ++u) {
-      engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
-      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
-      averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
+    for (int u = 0; u < schedule.updates; ++u) {
+      engine::Rng rng = core_.NextReplayStream();
+      replay_.Sample(proportions, core_.replay_batch(), rng, batch_);
+      averages.Add(ddpg_.Update(batch_.data, schedule.workers));
     }
     ddpg_.UpdateTargets();  // once per cycle, as the reference
   }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/agents/ddpg_agent_core.h"
 #include "algorithms/agents/learner_common.h"
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/learners/ddpg.h"
@@ -69,16 +70,11 @@ class CuriousAgent : public engine::Agent {
 
   CuriousConfig config_;
   engine::EnvLayout layout_;
-  engine::ScheduleConfig schedule_;
-  uint64_t seed_;
-  engine::Rng init_rng_;
+  DdpgAgentCore core_;
   learners::Ddpg ddpg_;
   replay::ModuleReplay replay_;
   curriculum::ModuleSelector selector_;
   replay::TransitionBatch batch_;
-  replay::TransitionBatch normalizer_batch_;
-  std::vector<float> descriptor_;
-  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
 };
 
 }  // namespace im3hrl::algorithms::agents

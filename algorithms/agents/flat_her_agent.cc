@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "algorithms/learners/exploration.h"
 #include "engine/check.h"
 
 namespace im3hrl::algorithms::agents {
@@ -37,12 +36,9 @@ std::vector<std::string> FlatHerAgent::MetricNames() {
 FlatHerAgent::FlatHerAgent(const FlatHerConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
-      schedule_(context.schedule),
-      seed_(context.seed),
-      init_rng_(context.seed, "agent.init"),
-      ddpg_(config.learner.ddpg,
-            learners::DdpgDims{layout_.obs_dim, 0, layout_.goal_dim(), layout_.action_dim},
-            init_rng_),
+      core_(config.learner, context),
+      ddpg_(core_.NewLearner(
+          learners::DdpgDims{layout_.obs_dim, 0, layout_.goal_dim(), layout_.action_dim})),
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle(), config.flat_reward, config.threshold_m),
       selector_(UniformSelection(config.window), layout_.num_modules()) {}
@@ -55,33 +51,27 @@ int FlatHerAgent::SelectModule(engine::Rng& rng) {
 
 void FlatHerAgent::Act(const float* obs, int /*module*/, const float* goal, engine::ActMode mode,
                        engine::Rng& rng, float* action) {
-  ddpg_.Act(obs, nullptr, goal, action);
-  if (mode == engine::ActMode::kExploit) return;
-  learners::AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
-                                config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
+  core_.ActWithNoise(ddpg_, obs, /*descriptor=*/nullptr, goal, mode, rng, action);
 }
 
 void FlatHerAgent::Store(const engine::Episode& episode) {
-  engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
+  engine::Rng rng = core_.NextStoreStream();
   replay_.Store(episode, rng);
 }
 
 void FlatHerAgent::EndRolloutCall() {
   selector_.Update();
-  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
-  if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
-                        normalizer_batch_)) {
-    ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
-  }
+  core_.FeedNormalizer(replay_, ddpg_);
 }
 
 void FlatHerAgent::TrainCycle(std::vector<float>& metrics) {
+  const engine::ScheduleConfig& schedule = core_.schedule();
   UpdateAverages averages;
   if (replay_.size() > 0) {
-    for (int u = 0; u < schedule_.updates; ++u) {
-      engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
-      replay_.Sample(schedule_.workers * schedule_.batch_size, rng, batch_);
-      averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
+    for (int u = 0; u < schedule.updates; ++u) {
+      engine::Rng rng = core_.NextReplayStream();
+      replay_.Sample(core_.replay_batch(), rng, batch_);
+      averages.Add(ddpg_.Update(batch_.data, schedule.workers));
     }
     ddpg_.UpdateTargets();
   }

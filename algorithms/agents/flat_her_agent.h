@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/agents/ddpg_agent_core.h"
 #include "algorithms/agents/learner_common.h"
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/learners/ddpg.h"
@@ -56,15 +57,11 @@ class FlatHerAgent : public engine::Agent {
  private:
   FlatHerConfig config_;
   engine::EnvLayout layout_;
-  engine::ScheduleConfig schedule_;
-  uint64_t seed_;
-  engine::Rng init_rng_;
+  DdpgAgentCore core_;
   learners::Ddpg ddpg_;
   replay::FlatReplay replay_;
   curriculum::ModuleSelector selector_;  // competence bookkeeping only; selection stays uniform
   replay::TransitionBatch batch_;
-  replay::TransitionBatch normalizer_batch_;
-  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
 };
 
 }  // namespace im3hrl::algorithms::agents

@@ -2,7 +2,7 @@
 // LearnerConfig: behaviour noise, normaliser sampling and the DDPG learner (its keys sit in the
 // method table, DDPG's under `ddpg.`). UpdateAverages: per-cycle means of the update statistics
 // as the train/ series record them. CurriculumOf: a selector's state as the trial loop records it.
-// SampleNewEpisodes: the normaliser's sample of the episodes stored since the last rollout call.
+// The streams, noise and normaliser feed around the learner: DdpgAgentCore (ddpg_agent_core.h).
 #pragma once
 
 #include <string>
@@ -10,9 +10,7 @@
 
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/learners/ddpg.h"
-#include "algorithms/replay/transition_batch.h"
 #include "engine/agent.h"
-#include "engine/rng.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -45,17 +43,5 @@ class UpdateAverages {
 };
 
 engine::CurriculumState CurriculumOf(const curriculum::ModuleSelector& selector);
-
-// Draws `count` HER-relabelled transitions from the episodes stored since the last call into
-// `batch` (the reference's store_episode feeds its normalisers this way, so the statistics see
-// relabelled goals) and clears the new-episode mark. False when nothing was drawn.
-template <typename Replay>
-bool SampleNewEpisodes(Replay& replay, int count, engine::Rng& rng,
-                       replay::TransitionBatch& batch) {
-  const bool drawn = replay.has_new() && count > 0;
-  if (drawn) replay.SampleNew(count, rng, batch);
-  replay.ClearNew();
-  return drawn;
-}
 
 }  // namespace im3hrl::algorithms::agents

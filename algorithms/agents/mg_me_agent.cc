@@ -1,9 +1,7 @@
 #include "algorithms/agents/mg_me_agent.h"
 
-#include <algorithm>
-#include <cmath>
+#include <memory>
 
-#include "algorithms/learners/exploration.h"
 #include "engine/check.h"
 
 namespace im3hrl::algorithms::agents {
@@ -32,45 +30,33 @@ std::vector<std::string> MgMeAgent::MetricNames() {
 MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
-      schedule_(context.schedule),
-      seed_(context.seed),
+      core_(config.learner, context),
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle()),
-      selector_(config.selector, layout_.num_modules()),
-      descriptor_(layout_.num_modules(), 0.0f) {
+      selector_(config.selector, layout_.num_modules()) {
   const learners::DdpgDims dims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(),
                                 layout_.action_dim};
   for (int m = 0; m < layout_.num_modules(); ++m) {
-    engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(m));
-    experts_.push_back(std::make_unique<learners::Ddpg>(config.learner.ddpg, dims, init));
+    experts_.push_back(std::make_unique<learners::Ddpg>(core_.NewLearner(dims, m)));
   }
   if (config_.expert_selection == "lp") ChooseNextExpert();  // from uniform p at the start
 }
 
 void MgMeAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
                     engine::Rng& rng, float* action) {
-  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
-  descriptor_[module] = 1.0f;
-  experts_[module]->Act(obs, descriptor_.data(), goal, action);
-  if (mode == engine::ActMode::kExploit) return;
-  learners::AddExplorationNoise(config_.learner.noise_eps, config_.learner.random_eps,
-                                config_.learner.ddpg.max_u, rng, action, layout_.action_dim);
+  core_.ActWithNoise(*experts_[module], obs, core_.Descriptor(module), goal, mode, rng, action);
 }
 
 void MgMeAgent::Store(const engine::Episode& episode) {
-  engine::Rng rng(seed_, "agent.store", static_cast<uint64_t>(stored_++));
+  engine::Rng rng = core_.NextStoreStream();
   replay_.Store(episode, rng);
 }
 
 void MgMeAgent::EndRolloutCall() {
   selector_.Update();
-  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
-  if (SampleNewEpisodes(replay_, config_.learner.normalizer_samples * schedule_.workers, rng,
-                        normalizer_batch_)) {
-    // Only the expert in training, as in the reference (only its store_episode runs): the others
-    // keep the statistics their weights were trained with, so their evaluations stay valid.
-    experts_[expert_]->UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
-  }
+  // Only the expert in training, as in the reference (only its store_episode runs): the others
+  // keep the statistics their weights were trained with, so their evaluations stay valid.
+  core_.FeedNormalizer(replay_, *experts_[expert_]);
 }
 
 void MgMeAgent::ChooseNextExpert() {
@@ -78,28 +64,29 @@ void MgMeAgent::ChooseNextExpert() {
   if (config_.expert_selection == "cycle") {
     expert_ = static_cast<int>(epochs_ % n);
   } else {
-    engine::Rng rng(seed_, "agent.expert", static_cast<uint64_t>(epochs_));
+    engine::Rng rng = core_.ExpertStream(epochs_);
     expert_ = selector_.Sample(rng);
   }
 }
 
 void MgMeAgent::TrainCycle(std::vector<float>& metrics) {
+  const engine::ScheduleConfig& schedule = core_.schedule();
   UpdateAverages averages;
   std::vector<double> proportions(layout_.num_modules(), 0.0);
   proportions[expert_] = 1.0;  // each expert replays its own module's buffer only
   learners::Ddpg& ddpg = *experts_[expert_];
   if (replay_.buffer_size(replay_.buffer_of(expert_)) > 0) {
-    for (int u = 0; u < schedule_.updates; ++u) {
-      engine::Rng rng(seed_, "agent.replay", static_cast<uint64_t>(updates_++));
-      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
-      averages.Add(ddpg.Update(batch_.data, schedule_.workers));
+    for (int u = 0; u < schedule.updates; ++u) {
+      engine::Rng rng = core_.NextReplayStream();
+      replay_.Sample(proportions, core_.replay_batch(), rng, batch_);
+      averages.Add(ddpg.Update(batch_.data, schedule.workers));
     }
     ddpg.UpdateTargets();
   }
   metrics = averages.Means();
   metrics.push_back(static_cast<float>(expert_));
   metrics.push_back(static_cast<float>(replay_.store().live_episodes()));
-  if (++cycles_ % schedule_.cycles == 0) {
+  if (++cycles_ % schedule.cycles == 0) {
     ++epochs_;
     ChooseNextExpert();
   }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/agents/ddpg_agent_core.h"
 #include "algorithms/agents/learner_common.h"
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/learners/ddpg.h"
@@ -61,16 +62,13 @@ class MgMeAgent : public engine::Agent {
 
   MgMeConfig config_;
   engine::EnvLayout layout_;
-  engine::ScheduleConfig schedule_;
-  uint64_t seed_;
+  DdpgAgentCore core_;
   std::vector<std::unique_ptr<learners::Ddpg>> experts_;
   replay::ModuleReplay replay_;
   curriculum::ModuleSelector selector_;
   replay::TransitionBatch batch_;
-  replay::TransitionBatch normalizer_batch_;
-  std::vector<float> descriptor_;
   int expert_ = 0;
-  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0, cycles_ = 0, epochs_ = 0;
+  int64_t cycles_ = 0, epochs_ = 0;
 };
 
 }  // namespace im3hrl::algorithms::agents

@@ -1,0 +1,36 @@
+#include "algorithms/agents/ddpg_agent_core.h"
+
+#include <algorithm>
+
+#include "algorithms/learners/exploration.h"
+
+namespace im3hrl::algorithms::agents {
+
+DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentContext& context)
+    : config_(config),
+      schedule_(context.schedule),
+      seed_(context.seed),
+      action_dim_(context.env.layout().action_dim),
+      descriptor_(context.env.layout().num_modules(), 0.0f) {}
+
+learners::Ddpg DdpgAgentCore::NewLearner(const learners::DdpgDims& dims, int expert) const {
+  engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(expert));
+  return learners::Ddpg(config_.ddpg, dims, init);
+}
+
+const float* DdpgAgentCore::Descriptor(int module) {
+  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
+  descriptor_[module] = 1.0f;
+  return descriptor_.data();
+}
+
+void DdpgAgentCore::ActWithNoise(learners::Ddpg& ddpg, const float* obs, const float* descriptor,
+                                 const float* goal, engine::ActMode mode, engine::Rng& rng,
+                                 float* action) const {
+  ddpg.Act(obs, descriptor, goal, action);
+  if (mode == engine::ActMode::kExploit) return;
+  learners::AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng,
+                                action, action_dim_);
+}
+
+}  // namespace im3hrl::algorithms::agents

@@ -1,0 +1,80 @@
+// algorithms/agents/ddpg_agent_core.h — what CURIOUS, MG-ME and flat HER+DDPG do identically
+// around their DDPG learners: the named random streams with the counters that index them, the
+// behaviour noise on the learner's action, and the normaliser feed after a rollout call.
+// Streams (seed = the trial's root seed):
+//   "agent.init"        initial weights; index = the expert's module (MG-ME), else 0
+//   "agent.store"       storage rule (evictions), one per stored episode
+//   "agent.normalizer"  normaliser sample, one per rollout call
+//   "agent.replay"      minibatch, one per DDPG update
+//   "agent.expert"      MG-ME's learning-progress draw of the next expert, one per epoch
+// Each stream's name and index are part of every recorded result: changing one changes every
+// trial's numbers (and the pinned golden hash).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "algorithms/agents/learner_common.h"
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/replay/transition_batch.h"
+#include "engine/agent.h"
+#include "engine/registry.h"
+#include "engine/rng.h"
+#include "engine/schedule.h"
+
+namespace im3hrl::algorithms::agents {
+
+class DdpgAgentCore {
+ public:
+  DdpgAgentCore(const LearnerConfig& config, const engine::AgentContext& context);
+
+  // A learner initialised from "agent.init" with index `expert`.
+  learners::Ddpg NewLearner(const learners::DdpgDims& dims, int expert = 0) const;
+  // "agent.store" for the next stored episode.
+  engine::Rng NextStoreStream() { return {seed_, "agent.store", static_cast<uint64_t>(stored_++)}; }
+  // "agent.replay" for the next update.
+  engine::Rng NextReplayStream() {
+    return {seed_, "agent.replay", static_cast<uint64_t>(updates_++)};
+  }
+  engine::Rng ExpertStream(int64_t epoch) const {
+    return {seed_, "agent.expert", static_cast<uint64_t>(epoch)};
+  }
+
+  // The one-hot descriptor of `module` (valid until the next call).
+  const float* Descriptor(int module);
+  // `ddpg`'s action; with kExplore plus the behaviour noise (noise_eps, random_eps) from `rng`.
+  void ActWithNoise(learners::Ddpg& ddpg, const float* obs, const float* descriptor,
+                    const float* goal, engine::ActMode mode, engine::Rng& rng, float* action) const;
+  // End of a rollout call: normalizer_samples × workers HER-relabelled transitions of the episodes
+  // stored since the last call update `ddpg`'s normalisers (the reference's store_episode feeds
+  // them this way, so the statistics see relabelled goals); clears the replay's new-episode mark.
+  // The "agent.normalizer" index advances with every call, whether or not anything was stored.
+  template <typename Replay>
+  void FeedNormalizer(Replay& replay, learners::Ddpg& ddpg);
+
+  const engine::ScheduleConfig& schedule() const { return schedule_; }
+  // Transitions per update: workers × batch_size.
+  int replay_batch() const { return schedule_.workers * schedule_.batch_size; }
+
+ private:
+  LearnerConfig config_;
+  engine::ScheduleConfig schedule_;
+  uint64_t seed_;
+  int action_dim_;
+  std::vector<float> descriptor_;
+  replay::TransitionBatch normalizer_batch_;
+  int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
+};
+
+template <typename Replay>
+void DdpgAgentCore::FeedNormalizer(Replay& replay, learners::Ddpg& ddpg) {
+  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
+  const int count = config_.normalizer_samples * schedule_.workers;
+  if (replay.has_new() && count > 0) {
+    replay.SampleNew(count, rng, normalizer_batch_);
+    ddpg.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
+  }
+  replay.ClearNew();
+}
+
+}  // namespace im3hrl::algorithms::agents
