@@ -8,6 +8,9 @@
 
 namespace im3hrl::engine {
 
+enum class EvalModules { kBalanced, kRandom };
+enum class SelfEvaluationModules { kUniform, kSelector };
+
 struct ScheduleConfig {
   int epochs = 316;
   int cycles = 25;
@@ -43,6 +46,9 @@ struct ScheduleConfig {
     v("store_self_evaluation", store_self_evaluation);
   }
   void Validate() const;
+  // The enums of eval_modules and self_evaluation_modules; throw ConfigError for unknown names.
+  EvalModules ResolveEvalModules() const;
+  SelfEvaluationModules ResolveSelfEvaluationModules() const;
 };
 
 }  // namespace im3hrl::engine

@@ -11,15 +11,15 @@ namespace im3hrl::engine {
 namespace {
 
 EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
-                       uint64_t seed, int epoch, int64_t training_episode, int64_t env_steps,
-                       int64_t& eval_counter, Episode& scratch) {
+                       EvalModules eval_modules, uint64_t seed, int epoch, int64_t training_episode,
+                       int64_t env_steps, int64_t& eval_counter, Episode& scratch) {
   const EnvLayout& layout = env.layout();
   const int n = layout.num_modules();
   std::vector<int32_t> attempts(n, 0), successes(n, 0);
   for (int i = 0; i < schedule.eval_episodes; ++i) {
     const int64_t index = eval_counter++;
     int module;
-    if (schedule.eval_modules == "balanced") {
+    if (eval_modules == EvalModules::kBalanced) {
       module = i % n;
     } else {
       Rng rng(seed, "eval.module", static_cast<uint64_t>(index));
@@ -119,9 +119,12 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
   std::vector<char> self_eval(schedule.workers);
   std::vector<float> metrics(agent.TrainMetricNames().size());
   int64_t training_episode = 0, env_steps = 0, eval_counter = 0, rollout_call = 0;
+  const EvalModules eval_modules = schedule.ResolveEvalModules();
+  const SelfEvaluationModules self_evaluation_modules = schedule.ResolveSelfEvaluationModules();
 
   if (schedule.evaluate_before_training) {
-    observer.OnEvaluation(Evaluate(env, agent, schedule, seed, -1, 0, 0, eval_counter, episode));
+    observer.OnEvaluation(
+        Evaluate(env, agent, schedule, eval_modules, seed, -1, 0, 0, eval_counter, episode));
   }
   for (int epoch = 0; epoch < schedule.epochs; ++epoch) {
     for (int cycle = 0; cycle < schedule.cycles; ++cycle, ++rollout_call) {
@@ -135,7 +138,8 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
         for (int e = 0; e < schedule.envs_per_worker; ++e) {
           const int slot = w * schedule.envs_per_worker + e;
           Rng module_rng(seed, "trial.module", static_cast<uint64_t>(training_episode + slot));
-          const bool uniform = self_eval[w] && schedule.self_evaluation_modules == "uniform";
+          const bool uniform =
+              self_eval[w] && self_evaluation_modules == SelfEvaluationModules::kUniform;
           modules[slot] = uniform ? static_cast<int>(module_rng.UniformInt(n_modules))
                                   : agent.SelectModule(module_rng);
           IM3HRL_DEMAND(modules[slot] >= 0 && modules[slot] < n_modules,
@@ -161,8 +165,8 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
       observer.OnTrain(training_episode, metrics);
       observer.OnCycle(training_episode);
     }
-    observer.OnEvaluation(Evaluate(env, agent, schedule, seed, epoch, training_episode, env_steps,
-                                   eval_counter, episode));
+    observer.OnEvaluation(Evaluate(env, agent, schedule, eval_modules, seed, epoch,
+                                   training_episode, env_steps, eval_counter, episode));
   }
 }
 

@@ -14,6 +14,7 @@ endfunction()
 im3hrl_test(engine_test
   SOURCES
     engine/rng_test.cc
+    engine/choice_test.cc
     engine/spec_test.cc
     engine/trial_runner_test.cc
     engine/result_writer_test.cc

@@ -3,18 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::algorithms::agents {
 
-using engine::Require;
+ReplayModules CuriousConfig::ResolveReplayModules() const {
+  static constexpr engine::Choice<ReplayModules> kNames[] = {{"lp", ReplayModules::kLp},
+                                                             {"clp", ReplayModules::kClp},
+                                                             {"uniform", ReplayModules::kUniform}};
+  return engine::ResolveChoice("replay_modules", replay_modules, kNames);
+}
 
 void CuriousConfig::Validate() const {
   selector.Validate();
   replay.Validate();
   learner.Validate();
-  Require(replay_modules == "lp" || replay_modules == "clp" || replay_modules == "uniform",
-          "replay_modules", replay_modules, "must be \"lp\", \"clp\" or \"uniform\"");
+  ResolveReplayModules();
 }
 
 std::vector<std::string> CuriousAgent::MetricNames() {
@@ -26,6 +30,7 @@ std::vector<std::string> CuriousAgent::MetricNames() {
 CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
+      replay_modules_(config.ResolveReplayModules()),
       core_(config.learner, context),
       ddpg_(core_.NewLearner(learners::DdpgDims{layout_.obs_dim, layout_.num_modules(),
                                                 layout_.goal_dim(), layout_.action_dim})),
@@ -50,12 +55,12 @@ void CuriousAgent::EndRolloutCall() {
 
 std::vector<double> CuriousAgent::ReplayWeights() const {
   const int n = layout_.num_modules();
-  if (config_.replay_modules == "uniform") return std::vector<double>(n, 0.0);
+  if (replay_modules_ == ReplayModules::kUniform) return std::vector<double>(n, 0.0);
   const std::vector<double> lp = selector_.LearningProgress();
   const std::vector<double> c = selector_.Competence();
   std::vector<double> weights(n);
   for (int m = 0; m < n; ++m) {
-    weights[m] = std::abs(lp[m]) * (config_.replay_modules == "clp" ? 1.0 - c[m] : 1.0);
+    weights[m] = std::abs(lp[m]) * (replay_modules_ == ReplayModules::kClp ? 1.0 - c[m] : 1.0);
   }
   return weights;
 }

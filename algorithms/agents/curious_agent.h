@@ -21,6 +21,9 @@
 
 namespace im3hrl::algorithms::agents {
 
+// Module weights in replay: |LP| (CURIOUS), (1 − C)·|LP| (IM3HRL) or none (uniform, M-UVFA).
+enum class ReplayModules { kLp, kClp, kUniform };
+
 struct CuriousConfig {
   curriculum::ModuleSelectorConfig selector;  // selection ("lp", "clp", "random"), epsilon, window
   std::string replay_modules = "lp";  // module proportions in replay: "lp", "clp" or "uniform"
@@ -35,6 +38,7 @@ struct CuriousConfig {
     learner.Visit(v);
   }
   void Validate() const;
+  ReplayModules ResolveReplayModules() const;  // throws ConfigError for an unknown name
 };
 
 // The same learner with uniform module selection and uniform replay proportions.
@@ -70,6 +74,7 @@ class CuriousAgent : public engine::Agent {
 
   CuriousConfig config_;
   engine::EnvLayout layout_;
+  ReplayModules replay_modules_;
   DdpgAgentCore core_;
   learners::Ddpg ddpg_;
   replay::ModuleReplay replay_;

@@ -34,6 +34,7 @@ struct FlatHerConfig {
     learner.Visit(v);
   }
   void Validate() const;
+  replay::FlatReward ResolveFlatReward() const;  // throws ConfigError for an unknown name
 };
 
 class FlatHerAgent : public engine::Agent {

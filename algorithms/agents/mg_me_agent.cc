@@ -3,17 +3,24 @@
 #include <memory>
 
 #include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::algorithms::agents {
 
 using engine::Require;
 
+ExpertSelection MgMeConfig::ResolveExpertSelection() const {
+  static constexpr engine::Choice<ExpertSelection> kNames[] = {{"cycle", ExpertSelection::kCycle},
+                                                               {"lp", ExpertSelection::kLp}};
+  return engine::ResolveChoice("expert_selection", expert_selection, kNames);
+}
+
 void MgMeConfig::Validate() const {
-  Require(expert_selection == "cycle" || expert_selection == "lp", "expert_selection",
-          expert_selection, "must be \"cycle\" or \"lp\"");
+  const ExpertSelection experts = ResolveExpertSelection();
   selector.Validate();
-  Require(expert_selection != "lp" || selector.selection != "random", "expert_selection",
-          expert_selection,
+  Require(experts != ExpertSelection::kLp ||
+              selector.ResolveSelection() != curriculum::Selection::kRandom,
+          "expert_selection", expert_selection,
           "\"lp\" needs selection = \"lp\" or \"clp\" (with \"random\" it would draw experts "
           "uniformly, the released code's bug)");
   replay.Validate();
@@ -30,6 +37,7 @@ std::vector<std::string> MgMeAgent::MetricNames() {
 MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
+      expert_selection_(config.ResolveExpertSelection()),
       core_(config.learner, context),
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle()),
@@ -39,7 +47,7 @@ MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& conte
   for (int m = 0; m < layout_.num_modules(); ++m) {
     experts_.push_back(std::make_unique<learners::Ddpg>(core_.NewLearner(dims, m)));
   }
-  if (config_.expert_selection == "lp") ChooseNextExpert();  // from uniform p at the start
+  if (expert_selection_ == ExpertSelection::kLp) ChooseNextExpert();  // from uniform p at the start
 }
 
 void MgMeAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
@@ -61,7 +69,7 @@ void MgMeAgent::EndRolloutCall() {
 
 void MgMeAgent::ChooseNextExpert() {
   const int n = layout_.num_modules();
-  if (config_.expert_selection == "cycle") {
+  if (expert_selection_ == ExpertSelection::kCycle) {
     expert_ = static_cast<int>(epochs_ % n);
   } else {
     engine::Rng rng = core_.ExpertStream(epochs_);

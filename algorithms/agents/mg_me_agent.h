@@ -21,6 +21,8 @@
 
 namespace im3hrl::algorithms::agents {
 
+enum class ExpertSelection { kCycle, kLp };
+
 struct MgMeConfig {
   std::string expert_selection = "cycle";     // "cycle" or "lp"
   curriculum::ModuleSelectorConfig selector;  // competence and LP (and p for "lp")
@@ -35,6 +37,7 @@ struct MgMeConfig {
     learner.Visit(v);
   }
   void Validate() const;
+  ExpertSelection ResolveExpertSelection() const;  // throws ConfigError for an unknown name
 };
 
 class MgMeAgent : public engine::Agent {
@@ -62,6 +65,7 @@ class MgMeAgent : public engine::Agent {
 
   MgMeConfig config_;
   engine::EnvLayout layout_;
+  ExpertSelection expert_selection_;
   DdpgAgentCore core_;
   std::vector<std::unique_ptr<learners::Ddpg>> experts_;
   replay::ModuleReplay replay_;

@@ -3,14 +3,20 @@
 #include <cmath>
 
 #include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::algorithms::curriculum {
 
 using engine::Require;
 
+Selection ModuleSelectorConfig::ResolveSelection() const {
+  static constexpr engine::Choice<Selection> kNames[] = {
+      {"lp", Selection::kLp}, {"clp", Selection::kClp}, {"random", Selection::kRandom}};
+  return engine::ResolveChoice("selection", selection, kNames);
+}
+
 void ModuleSelectorConfig::Validate() const {
-  Require(selection == "lp" || selection == "clp" || selection == "random", "selection", selection,
-          "must be \"lp\", \"clp\" or \"random\"");
+  ResolveSelection();
   Require(epsilon >= 0.0 && epsilon <= 1.0, "epsilon", epsilon, "must be in [0, 1]");
   Require(window >= 1, "window", window, "must be at least 1");
 }
@@ -51,6 +57,7 @@ std::vector<double> MixWithUniform(const std::vector<double>& weights, double ep
 
 ModuleSelector::ModuleSelector(const ModuleSelectorConfig& config, int num_modules)
     : config_(config),
+      selection_(config.ResolveSelection()),
       queues_(num_modules, CompetenceQueue(config.window)),
       probabilities_(num_modules, 1.0 / num_modules) {
   IM3HRL_DEMAND(num_modules >= 1, "a selector needs modules");
@@ -60,14 +67,14 @@ void ModuleSelector::Record(int module, bool success) { queues_.at(module).Push(
 
 void ModuleSelector::Update() {
   const int n = num_modules();
-  if (config_.selection == "random") {
+  if (selection_ == Selection::kRandom) {
     probabilities_.assign(n, 1.0 / n);
     return;
   }
   std::vector<double> weights(n);
   for (int i = 0; i < n; ++i) {
     const double lp = std::abs(queues_[i].LearningProgress());
-    weights[i] = config_.selection == "clp" ? (1.0 - queues_[i].Competence()) * lp : lp;
+    weights[i] = selection_ == Selection::kClp ? (1.0 - queues_[i].Competence()) * lp : lp;
   }
   probabilities_ = MixWithUniform(weights, config_.epsilon);
 }

@@ -16,6 +16,8 @@
 
 namespace im3hrl::algorithms::curriculum {
 
+enum class Selection { kLp, kClp, kRandom };
+
 struct ModuleSelectorConfig {
   std::string selection = "lp";  // "lp", "clp" or "random"
   double epsilon = 0.4;
@@ -28,6 +30,7 @@ struct ModuleSelectorConfig {
     v("window", window);
   }
   void Validate() const;
+  Selection ResolveSelection() const;  // throws ConfigError for an unknown name
 };
 
 class CompetenceQueue {
@@ -58,6 +61,7 @@ class ModuleSelector {
 
  private:
   ModuleSelectorConfig config_;
+  Selection selection_;
   std::vector<CompetenceQueue> queues_;
   std::vector<double> probabilities_;
 };

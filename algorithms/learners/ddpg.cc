@@ -5,9 +5,17 @@
 #include <vector>
 
 #include "engine/check.h"
+#include "engine/choice.h"
 #include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::learners {
+
+TargetClip DdpgConfig::ResolveTargetClip() const {
+  static constexpr engine::Choice<TargetClip> kNames[] = {{"nonpositive", TargetClip::kNonpositive},
+                                                          {"nonnegative", TargetClip::kNonnegative},
+                                                          {"none", TargetClip::kNone}};
+  return engine::ResolveChoice("target_clip", target_clip, kNames);
+}
 
 void DdpgConfig::Validate() const {
   using engine::Require;
@@ -22,8 +30,7 @@ void DdpgConfig::Validate() const {
   Require(clip_obs > 0, "clip_obs", clip_obs, "must be positive");
   Require(norm_eps > 0, "norm_eps", norm_eps, "must be positive");
   Require(norm_clip > 0, "norm_clip", norm_clip, "must be positive");
-  Require(target_clip == "nonpositive" || target_clip == "nonnegative" || target_clip == "none",
-          "target_clip", target_clip, "must be \"nonpositive\", \"nonnegative\" or \"none\"");
+  ResolveTargetClip();
 }
 
 Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng)
@@ -55,12 +62,20 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
 
   const float clip_return = static_cast<float>(1.0 / (1.0 - config_.gamma));
   const float inf = std::numeric_limits<float>::infinity();
-  target_low_ = config_.target_clip == "nonpositive"   ? -clip_return
-                : config_.target_clip == "nonnegative" ? 0.0f
-                                                       : -inf;
-  target_high_ = config_.target_clip == "nonpositive"   ? 0.0f
-                 : config_.target_clip == "nonnegative" ? clip_return
-                                                        : inf;
+  switch (config_.ResolveTargetClip()) {
+    case TargetClip::kNonpositive:
+      target_low_ = -clip_return;
+      target_high_ = 0.0f;
+      break;
+    case TargetClip::kNonnegative:
+      target_low_ = 0.0f;
+      target_high_ = clip_return;
+      break;
+    case TargetClip::kNone:
+      target_low_ = -inf;
+      target_high_ = inf;
+      break;
+  }
   act_in_.resize(dims.actor_input());
   act_out_.resize(dims.action);
 }

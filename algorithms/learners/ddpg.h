@@ -28,6 +28,8 @@
 
 namespace im3hrl::algorithms::learners {
 
+enum class TargetClip { kNonpositive, kNonnegative, kNone };
+
 struct DdpgConfig {
   int hidden_layers = 3;
   int hidden_units = 256;
@@ -64,6 +66,7 @@ struct DdpgConfig {
     v("target_clip", target_clip);
   }
   void Validate() const;
+  TargetClip ResolveTargetClip() const;  // throws ConfigError for an unknown name
 };
 
 struct DdpgDims {

@@ -8,11 +8,11 @@
 namespace im3hrl::algorithms::replay {
 
 FlatReplay::FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config, int workers,
-                       int new_episodes, std::string reward, double threshold_m)
+                       int new_episodes, FlatReward reward, double threshold_m)
     : env_(env),
       layout_(env.layout()),
       config_(config),
-      reward_(std::move(reward)),
+      reward_(reward),
       threshold_m_(threshold_m),
       capacity_(config.EpisodesPerBuffer(env.layout().episode_steps, workers)),
       store_(layout_, capacity_ + new_episodes + 1, /*full_goals=*/true) {
@@ -42,7 +42,7 @@ void FlatReplay::ClearNew() {
 }
 
 float FlatReplay::Reward(const float* ag, const float* goal) const {
-  if (reward_ == "concatenated") {
+  if (reward_ == FlatReward::kConcatenated) {
     double sum = 0;
     for (int m = 0; m < layout_.num_modules(); ++m) {
       const engine::ModuleInfo& info = layout_.modules[m];

@@ -5,7 +5,6 @@
 // paper's description); "concatenated" — the reference's −[‖concat_i ag_i − g‖ > ε].
 #pragma once
 
-#include <string>
 #include <vector>
 
 #include "algorithms/replay/episode_store.h"
@@ -16,11 +15,13 @@
 
 namespace im3hrl::algorithms::replay {
 
+enum class FlatReward { kAll, kConcatenated };
+
 class FlatReplay {
  public:
-  // `workers` and `new_episodes` as for ModuleReplay.
+  // `workers` and `new_episodes` as for ModuleReplay; `threshold_m` for kConcatenated.
   FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config, int workers,
-             int new_episodes, std::string reward, double threshold_m);
+             int new_episodes, FlatReward reward, double threshold_m);
 
   void Store(const engine::Episode& episode, engine::Rng& rng);
   void Sample(int size, engine::Rng& rng, TransitionBatch& batch) const;
@@ -40,7 +41,7 @@ class FlatReplay {
   const engine::ModularGoalEnv& env_;
   engine::EnvLayout layout_;
   ReplayConfig config_;
-  std::string reward_;
+  FlatReward reward_;
   double threshold_m_;
   int capacity_;
   EpisodeStore store_;

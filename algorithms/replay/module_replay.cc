@@ -5,6 +5,7 @@
 
 #include "algorithms/curriculum/module_selector.h"
 #include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {
@@ -17,18 +18,23 @@ int DistinctBuffers(const engine::EnvLayout& layout, bool share_distractors) {
 
 }  // namespace
 
+BufferScope ReplayConfig::ResolveBufferScope() const {
+  static constexpr engine::Choice<BufferScope> kNames[] = {{"pooled", BufferScope::kPooled},
+                                                           {"per_worker", BufferScope::kPerWorker}};
+  return engine::ResolveChoice("buffer_scope", buffer_scope, kNames);
+}
+
 void ReplayConfig::Validate() const {
   engine::Require(buffer_transitions >= 1, "buffer_transitions", buffer_transitions,
                   "must be at least 1");
-  engine::Require(buffer_scope == "pooled" || buffer_scope == "per_worker", "buffer_scope",
-                  buffer_scope, "must be \"pooled\" or \"per_worker\"");
+  ResolveBufferScope();
   engine::Require(replay_k >= 0, "replay_k", replay_k, "must be at least 0");
   engine::Require(change_threshold >= 0, "change_threshold", change_threshold, "must be >= 0");
 }
 
 int ReplayConfig::EpisodesPerBuffer(int episode_steps, int workers) const {
   const int per_worker = std::max(1, buffer_transitions / episode_steps);
-  return buffer_scope == "per_worker" ? per_worker * workers : per_worker;
+  return ResolveBufferScope() == BufferScope::kPerWorker ? per_worker * workers : per_worker;
 }
 
 ModuleReplay::ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config,

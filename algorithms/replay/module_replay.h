@@ -21,6 +21,8 @@
 
 namespace im3hrl::algorithms::replay {
 
+enum class BufferScope { kPooled, kPerWorker };
+
 struct ReplayConfig {
   int buffer_transitions = 1000000;      // per module buffer (reference: 1e6 = 20 000 episodes)
   int replay_k = 4;                      // HER future ratio k: future_p = 1 − 1/(1 + k) = 0.8
@@ -40,6 +42,7 @@ struct ReplayConfig {
     v("share_distractor_buffers", share_distractor_buffers);
   }
   void Validate() const;
+  BufferScope ResolveBufferScope() const;  // throws ConfigError for an unknown name
   double future_p() const { return 1.0 - 1.0 / (1.0 + replay_k); }
   // Episodes per module buffer for `workers` workers.
   int EpisodesPerBuffer(int episode_steps, int workers) const;

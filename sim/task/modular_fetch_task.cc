@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::sim::task {
 namespace {
@@ -50,15 +51,20 @@ int ModularFetchConfig::num_distractors() const {
   return static_cast<int>(std::count(modules.begin(), modules.end(), "distractor"));
 }
 
+Variant ModularFetchConfig::ResolveVariant() const {
+  static constexpr engine::Choice<Variant> kNames[] = {{"v5", Variant::kV5}, {"v3", Variant::kV3}};
+  return engine::ResolveChoice("variant", variant, kNames);
+}
+
 void ModularFetchConfig::Validate() const {
-  Require(variant == "v5" || variant == "v3", "variant", variant, "must be \"v5\" or \"v3\"");
-  const std::vector<std::string>& known = variant == "v5" ? kV5Modules : kV3Modules;
+  const Variant resolved = ResolveVariant();
+  const std::vector<std::string>& known = resolved == Variant::kV5 ? kV5Modules : kV3Modules;
   Require(!modules.empty(), "modules", "[]", "must list at least one module");
   size_t next = 0;  // achievable modules keep the reference's order, then distractors
   bool seen_distractor = false;
   for (const std::string& m : modules) {
     if (m == "distractor") {
-      Require(variant == "v5", "modules", m, "the v3 variant has no distractor modules");
+      Require(resolved == Variant::kV5, "modules", m, "the v3 variant has no distractor modules");
       seen_distractor = true;
       continue;
     }
@@ -92,11 +98,12 @@ void ModularFetchConfig::Validate() const {
   for (size_t i = 0; i < perturbation.size(); ++i) {
     const std::string& object = perturbation[i].object;
     bool known_object =
-        object == "cube1" || object == "cube2" || (variant == "v3" && object == "cube3");
+        object == "cube1" || object == "cube2" || (resolved == Variant::kV3 && object == "cube3");
     for (int k = 1; k <= d; ++k) known_object |= object == "distractor" + std::to_string(k);
     Require(known_object, "perturbation[" + std::to_string(i) + "].object", object,
             "must name a cube of this variant (cube1, cube2" +
-                std::string(variant == "v3" ? ", cube3" : "") + ") or an existing distractorK");
+                std::string(resolved == Variant::kV3 ? ", cube3" : "") +
+                ") or an existing distractorK");
   }
 }
 
@@ -104,6 +111,10 @@ ModularFetchTask::ModularFetchTask(const ModularFetchConfig& config, const Eigen
     : config_(config), g0_(g0) {
   config_.Validate();
   num_distractors_ = config_.num_distractors();
+  num_cubes_ = config_.num_simulated_cubes();
+  for (const PerturbationConfig& p : config_.perturbation) {
+    perturbed_objects_.push_back(PerturbedObject(p.object));
+  }
   const int virtual_objects = std::max(0, num_distractors_ - 1);
   layout_.obs_dim = 55 + 3 * virtual_objects;
   layout_.action_dim = 4;
@@ -141,7 +152,7 @@ ModularFetchTask::ModularFetchTask(const ModularFetchConfig& config, const Eigen
 int ModularFetchTask::obs_object(int k) const { return k <= 2 ? 3 + 3 * k : 12 + 3 * (k - 3); }
 
 std::vector<Eigen::Vector2d> ModularFetchTask::SampleCubePlacement(engine::Rng& rng) const {
-  const int cubes = config_.num_simulated_cubes();
+  const int cubes = num_cubes_;
   const Eigen::Vector2d g0_xy = g0_.head<2>();
   std::vector<Eigen::Vector2d> placed;
   for (int c = 0; c < cubes; ++c) {
@@ -206,17 +217,18 @@ void ModularFetchTask::WalkDistractors(engine::Rng& rng, const arm::ArmObservati
   }
 }
 
+int ModularFetchTask::PerturbedObject(const std::string& name) {
+  // Validate() admitted only these two forms.
+  if (name.rfind("cube", 0) == 0) return std::stoi(name.substr(4)) - 1;
+  return 1 + std::stoi(name.substr(10));
+}
+
 void ModularFetchTask::SetEpisode(int64_t training_episode) {
   for (Eigen::Vector3d& s : shifts_) s.setZero();
-  for (const PerturbationConfig& p : config_.perturbation) {
+  for (size_t i = 0; i < config_.perturbation.size(); ++i) {
+    const PerturbationConfig& p = config_.perturbation[i];
     if (!p.ActiveAt(training_episode)) continue;
-    int object;
-    if (p.object.rfind("cube", 0) == 0) {
-      object = std::stoi(p.object.substr(4)) - 1;
-    } else {
-      object = 1 + std::stoi(p.object.substr(10));
-    }
-    shifts_[object] += Eigen::Vector3d(p.shift[0], p.shift[1], p.shift[2]);
+    shifts_[perturbed_objects_[i]] += Eigen::Vector3d(p.shift[0], p.shift[1], p.shift[2]);
   }
 }
 

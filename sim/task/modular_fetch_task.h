@@ -20,6 +20,8 @@
 
 namespace im3hrl::sim::task {
 
+enum class Variant { kV5, kV3 };
+
 struct ModularFetchConfig {
   std::string variant = "v5";
   // Module names: reach, push, pick_place, stack (v5) or reach, push, pick_place_above,
@@ -54,8 +56,9 @@ struct ModularFetchConfig {
     v("perturbation", perturbation);
   }
   void Validate() const;
+  Variant ResolveVariant() const;  // throws ConfigError for an unknown name
   int num_distractors() const;
-  int num_simulated_cubes() const { return variant == "v3" ? 3 : 2; }
+  int num_simulated_cubes() const { return ResolveVariant() == Variant::kV3 ? 3 : 2; }
 };
 
 class ModularFetchTask {
@@ -93,6 +96,8 @@ class ModularFetchTask {
     Kind kind;
     int object;  // the object whose position is the achieved goal (−1: the gripper)
   };
+  // The observation object a perturbation's `object` names (cubeK → K − 1, distractorK → 1 + K).
+  static int PerturbedObject(const std::string& name);
   Eigen::Vector3d PerceivedShift(int object) const;
   bool TooClose(const Eigen::Vector2d& candidate, int self, const arm::ArmObservation& scene) const;
 
@@ -101,7 +106,9 @@ class ModularFetchTask {
   engine::EnvLayout layout_;
   std::vector<Module> modules_;
   int num_distractors_ = 0;
-  int objects_with_features_ = 3;  // cube1, cube2, object2 get rel-pos, rotation, velocity
+  int num_cubes_ = 0;                   // simulated cubes (the variant's)
+  std::vector<int> perturbed_objects_;  // per config_.perturbation entry
+  int objects_with_features_ = 3;       // cube1, cube2, object2 get rel-pos, rotation, velocity
   std::vector<Eigen::Vector3d> distractors_;  // true positions of the kinematic distractors
   std::vector<Eigen::Vector3d> shifts_;       // perceived shift per object this episode
 };

@@ -34,13 +34,14 @@ TEST(FlatHerAgent, EpisodesPursueEveryModulesGoal) {
 
 TEST(FlatReplay, RewardNeedsEveryModuleAndRelabelsEverySlot) {
   sim::fixtures::PointMassEnv env(TwoReaches());
-  replay::FlatReplay all(env, replay::ReplayConfig{}, 1, 4, "all", 0.05);
+  replay::FlatReplay all(env, replay::ReplayConfig{}, 1, 4, replay::FlatReward::kAll, 0.05);
   const float ag[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   const float both[4] = {0.01f, 0.0f, 0.0f, 0.01f};
   const float one[4] = {0.01f, 0.0f, 0.5f, 0.0f};
   EXPECT_EQ(all.Reward(ag, both), 0.0f);
   EXPECT_EQ(all.Reward(ag, one), -1.0f);
-  replay::FlatReplay concatenated(env, replay::ReplayConfig{}, 1, 4, "concatenated", 0.05);
+  replay::FlatReplay concatenated(env, replay::ReplayConfig{}, 1, 4,
+                                  replay::FlatReward::kConcatenated, 0.05);
   const float spread[4] = {0.04f, 0.0f, 0.04f, 0.0f};  // each within 0.1, together 0.057 > 0.05
   EXPECT_EQ(concatenated.Reward(ag, spread), -1.0f);
   EXPECT_EQ(all.Reward(ag, spread), 0.0f);

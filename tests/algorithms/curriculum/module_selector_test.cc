@@ -4,6 +4,8 @@
 
 #include <numeric>
 
+#include "engine/check.h"
+
 namespace im3hrl::algorithms::curriculum {
 namespace {
 
@@ -86,6 +88,17 @@ TEST(ModuleSelector, RandomStaysUniformAndSamplingFollowsP) {
   std::vector<int> counts(3, 0);
   for (int i = 0; i < 30000; ++i) ++counts[clp.Sample(rng)];
   EXPECT_NEAR(counts[1] / 30000.0, 0.4 / 3 + 0.6, 0.01);
+}
+
+TEST(ModuleSelector, TheSelectionNameIsResolvedOnceAndUnknownNamesAreRejected) {
+  ModuleSelectorConfig config;
+  EXPECT_EQ(config.ResolveSelection(), Selection::kLp);
+  config.selection = "clp";
+  EXPECT_EQ(config.ResolveSelection(), Selection::kClp);
+  config.selection = "LP";
+  EXPECT_THROW(config.Validate(), engine::ConfigError);
+  // Before, a selector built from an unvalidated config treated any unknown name as "lp".
+  EXPECT_THROW(ModuleSelector(config, 3), engine::ConfigError);
 }
 
 }  // namespace
