@@ -1,13 +1,17 @@
-// engine/agent.h — the learning-agent interface the trial loop drives.
+// engine/agent.h — the learning-agent interface the trial loop drives, and what a factory gets.
 // Per rollout call the loop asks the agent for modules, runs episodes with Act, reports
 // self-evaluation outcomes, stores the episodes, then calls EndRolloutCall and TrainCycle.
-// Agents own everything they learn; each trial owns its agent, so nothing is shared.
+// Agents own everything they learn; each trial owns its agent, so nothing is shared. Agent
+// headers need only this (no spec library): experiments/ binds the spec names to factories.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "engine/episode.h"
+#include "engine/modular_goal_env.h"
+#include "engine/schedule.h"
 
 namespace im3hrl::engine {
 
@@ -47,6 +51,14 @@ class Agent {
 
   virtual CurriculumState Curriculum() const = 0;
   virtual std::vector<std::string> TrainMetricNames() const = 0;
+};
+
+// Everything an agent factory may use: the env (for its layout and pure reward function),
+// the trial's schedule and its root seed.
+struct AgentContext {
+  const ModularGoalEnv& env;
+  const ScheduleConfig& schedule;
+  uint64_t seed;
 };
 
 }  // namespace im3hrl::engine

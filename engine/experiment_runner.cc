@@ -10,6 +10,8 @@
 #include <variant>
 
 #include "engine/progress.h"
+#include "engine/registry.h"
+#include "engine/spec.h"
 #include "engine/trial_runner.h"
 
 namespace im3hrl::engine {

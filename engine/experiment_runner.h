@@ -9,11 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/registry.h"
 #include "engine/result_writer.h"
-#include "engine/spec.h"
 
 namespace im3hrl::engine {
+
+struct ExperimentSpec;  // engine/spec.h
+class Registry;         // engine/registry.h
 
 struct RunOptions {
   std::string out_path;  // the final NAME.h5

@@ -32,14 +32,6 @@ class Params final : public ParamsBase {
   void Write(toml::table& out) const override { SpecWriter(out).Write(config); }
 };
 
-// Everything an agent factory may use: the env (for its layout and pure reward function),
-// the trial's schedule and its root seed.
-struct AgentContext {
-  const ModularGoalEnv& env;
-  const ScheduleConfig& schedule;
-  uint64_t seed;
-};
-
 class Registry {
  public:
   using ParseFn = std::function<std::shared_ptr<const ParamsBase>(SpecReader&)>;

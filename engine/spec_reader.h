@@ -18,10 +18,9 @@
 #include <vector>
 
 #include "engine/check.h"
+#include "engine/visit.h"
 
 namespace im3hrl::engine {
-
-inline constexpr bool kRequired = true;
 
 struct SourceLocation {
   std::string file;  // the spec path, or "--set KEY=VALUE" for command-line overrides

@@ -17,7 +17,6 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/agent.h"
-#include "engine/registry.h"
 
 namespace im3hrl::algorithms::agents {
 

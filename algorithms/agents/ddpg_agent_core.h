@@ -18,7 +18,6 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/transition_batch.h"
 #include "engine/agent.h"
-#include "engine/registry.h"
 #include "engine/rng.h"
 #include "engine/schedule.h"
 

@@ -14,7 +14,6 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/flat_replay.h"
 #include "engine/agent.h"
-#include "engine/registry.h"
 
 namespace im3hrl::algorithms::agents {
 

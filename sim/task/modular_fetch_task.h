@@ -15,6 +15,7 @@
 
 #include "engine/modular_goal_env.h"
 #include "engine/rng.h"
+#include "engine/visit.h"
 #include "sim/arm/arm_state.h"
 #include "sim/task/perturbation.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/spec_reader.h"
+#include "engine/visit.h"
 
 namespace im3hrl::sim::task {
 

@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "engine/check.h"
+
 namespace im3hrl::sim::task {
 namespace {
 
