@@ -25,12 +25,20 @@ using sim::arm::Action;
 using sim::arm::ArmState;
 using sim::arm::FetchArm;
 
+// The Modular Goal Fetch Arm's reset distribution with its default ranges.
+std::vector<sim::arm::CubePlacement> ResetPlacements(const sim::arm::FetchArm& arm, int num_cubes,
+                                                     engine::Rng& rng) {
+  const sim::task::ModularFetchConfig reset;
+  return sim::task::SampleCubePlacements(arm.initial_grip_position(), num_cubes,
+                                         reset.object_range_m, reset.min_separation_m, rng);
+}
+
 // --cubes x0,y0,x1,y1 (validated against the table), or the env's reset distribution.
 std::vector<sim::arm::CubePlacement> Placements(const sim::arm::FetchArm& arm, const std::vector<double>& cubes,
                                            int seed) {
   if (cubes.empty()) {
     engine::Rng rng(seed, "trace.placements");
-    return sim::task::SampleCubePlacements(arm.initial_grip_position(), arm.num_cubes(), rng);
+    return ResetPlacements(arm, arm.num_cubes(), rng);
   }
   if (static_cast<int>(cubes.size()) != 2 * arm.num_cubes()) {
     throw engine::InputError("--cubes needs " + std::to_string(2 * arm.num_cubes()) +
@@ -64,16 +72,17 @@ void PrintTraceRow(int step, const sim::arm::ArmState& s) {
 // The scripted episode the render command shows; returns every state, the reset first.
 std::vector<sim::arm::ArmState> ScriptedEpisode(sim::arm::FetchArm& arm, const std::string& task, int seed) {
   engine::Rng rng(seed, "render.placements");
-  sim::arm::ArmState s = arm.Reset(sim::task::SampleCubePlacements(arm.initial_grip_position(), 2, rng));
+  sim::arm::ArmState s = arm.Reset(ResetPlacements(arm, 2, rng));
   std::unique_ptr<sim::tools::ScriptedController> controller;
   if (task == "push") {
     engine::Rng goals(seed, "render.push_goal");
-    controller =
-        std::make_unique<sim::tools::PushController>(0, sim::task::SamplePushGoal(s.observation, 0, goals));
+    controller = std::make_unique<sim::tools::PushController>(
+        arm.config(), 0, sim::task::SamplePushGoal(s.observation, 0, goals));
   } else if (task == "pick") {
-    controller = std::make_unique<sim::tools::PickAndHoldController>(0, arm.cube_rest_height_m() + 0.1);
+    controller = std::make_unique<sim::tools::PickAndHoldController>(
+        arm.config(), 0, arm.cube_rest_height_m() + 0.1);
   } else if (task == "stack") {
-    controller = std::make_unique<sim::tools::StackController>(0, 1, 0.05, 25);
+    controller = std::make_unique<sim::tools::StackController>(arm.config(), 0, 1, 25);
   } else {
     throw engine::InputError("--task must be push, pick or stack, not \"" + task + "\"");
   }
@@ -92,7 +101,7 @@ double TimeOurs(sim::arm::FetchArm& arm, int steps, uint64_t seed) {
   for (int k = 0; k < steps; ++k) {
     if (k % 50 == 0) {  // an episode reset every 50 steps, as in training
       engine::Rng placements(seed, "bench.placements", k);
-      s = arm.Reset(sim::task::SampleCubePlacements(arm.initial_grip_position(), 2, placements));
+      s = arm.Reset(ResetPlacements(arm, 2, placements));
     }
     const sim::arm::Action a = {actions.Uniform(-1, 1), actions.Uniform(-1, 1), actions.Uniform(-1, 1),
                       actions.Uniform(-1, 1)};
@@ -189,7 +198,7 @@ int RenderCommand(const RenderArgs& args) {
     if (!args.actions.empty()) {
       const std::vector<sim::arm::Action> actions = sim::tools::ReadActionsCsv(args.actions);
       engine::Rng rng(args.seed, "render.placements");
-      states.push_back(arm.Reset(sim::task::SampleCubePlacements(arm.initial_grip_position(), 2, rng)));
+      states.push_back(arm.Reset(ResetPlacements(arm, 2, rng)));
       for (const sim::arm::Action& a : actions) {
         states.push_back(states.back());
         arm.Step(a, states.back());

@@ -74,7 +74,7 @@ int ExpertsCommand(const ExpertsArgs& args) {
     const std::vector<int> modules = SelectModules(layout, args.modules);
     std::unique_ptr<engine::Agent> agent;
     if (args.policy == "expert") {
-      agent = std::make_unique<sim::task::FetchExpert>(sim::task::FetchExpertConfig{}, layout);
+      agent = std::make_unique<sim::task::FetchExpert>(sim::task::FetchExpertConfig{}, env);
     } else {
       agent = std::make_unique<algorithms::agents::RandomAgent>(algorithms::agents::RandomAgentConfig{}, layout);
     }

@@ -32,10 +32,11 @@ engine::Registry BuildRegistry() {
       "expert",
       [](const sim::task::FetchExpertConfig& config, const engine::AgentContext& context) {
         // The experts read the Fetch arm's observation layout: no other env will do.
-        if (dynamic_cast<const sim::task::ModularFetchEnv*>(&context.env) == nullptr) {
+        const auto* env = dynamic_cast<const sim::task::ModularFetchEnv*>(&context.env);
+        if (env == nullptr) {
           throw engine::InputError("algorithm \"expert\" needs env type \"modular_fetch_arm\"");
         }
-        return std::make_unique<sim::task::FetchExpert>(config, context.env.layout());
+        return std::make_unique<sim::task::FetchExpert>(config, *env);
       },
       [](const sim::task::FetchExpertConfig&) { return sim::task::FetchExpert::MetricNames(); });
   registry.AddAlgorithm<algorithms::agents::CuriousConfig>(

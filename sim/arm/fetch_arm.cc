@@ -59,7 +59,7 @@ const std::array<ArmJointLimit, 7>& ArmJointLimits() {
 }
 
 double ArmObservation::finger_opening_m() const {
-  return 2 * internal::FetchModel::kPadGap_m + finger_position_m[0] + finger_position_m[1];
+  return FetchArmConfig::FingerOpening(finger_position_m[0], finger_position_m[1]);
 }
 
 bool ArmState::SameDynamics(const ArmState& other) const {

@@ -129,7 +129,16 @@ struct FetchArmConfig {
   WeldConfig weld;
   FingerConfig fingers;
 
+  // Inner pad face to the gripper axis with a finger joint at 0: the pads' geometry, fixed by
+  // the model (not a spec key).
+  static constexpr double kPadGap_m = 0.0009;
+
   double env_step_s() const { return physics_step_s * substeps; }
+  double cube_size_m() const { return 2 * cube_half_size_m; }  // edge length
+  // The gap between the pads with the finger joints at `right_m` and `left_m`.
+  static double FingerOpening(double right_m, double left_m) {
+    return 2 * kPadGap_m + right_m + left_m;
+  }
 
   template <typename V>
   void Visit(V& v) {

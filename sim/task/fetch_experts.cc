@@ -5,21 +5,19 @@
 
 #include "engine/check.h"
 #include "engine/rng.h"
+#include "sim/tools/scripted.h"
 
 namespace im3hrl::sim::task {
 namespace {
 
 using engine::Require;
+using tools::Distance;
+using tools::DistanceXY;
+using tools::kClose;
+using tools::kOpen;
 
-constexpr double kActionScale_m = 0.05;  // the env's gripper displacement at |a| = 1
-constexpr double kOpen = 1.0;
-constexpr double kClose = -1.0;
-constexpr double kCubeSize_m = 0.05;
-constexpr double kPadGap_m = 0.0018;  // opening with both fingers at 0 (FetchModel::kPadGap_m × 2)
 // An opening below this after closing means the fingers met each other, not the cube.
 constexpr double kMissedOpening_m = 0.03;
-// Open enough to let go of (and not drag) a 5 cm cube.
-constexpr double kReleasedOpening_m = kCubeSize_m + 0.015;
 // Farther than this from the grip, a carried cube has been dropped.
 constexpr double kDroppedDistance_m = 0.03;
 // Two cubes closer than this (centres, in xy) can touch: 5 cm faces plus room for a turn.
@@ -27,29 +25,21 @@ constexpr double kCubeClearance_m = 0.075;
 // The farthest the grip moves in one env step (60 % of 0.05 m, with margin).
 constexpr double kMaxStep_m = 0.035;
 
-double Distance(const arm::Vec3d& a, const arm::Vec3d& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                   (a[2] - b[2]) * (a[2] - b[2]));
-}
-
-double DistanceXY(const arm::Vec3d& a, const arm::Vec3d& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1]);
-}
-
 arm::Vec3d Read3(const float* p) { return {p[0], p[1], p[2]}; }
 
 }  // namespace
 
-// Positions as the observation gives them (modular-fetch-arm.md §7): the grip at obs[0:3], the
-// three physical objects at obs[3 + 3k], finger joint positions in the last two entries.
+// Positions as the observation gives them (modular-fetch-arm.md §7): the grip, the three
+// physical objects and the pads' opening from the finger joint positions.
 struct FetchExpert::View {
   arm::Vec3d grip;
   arm::Vec3d object[3];
   double opening_m;
 
-  View(const float* obs, int obs_dim)
-      : grip(Read3(obs)), opening_m(kPadGap_m + obs[obs_dim - 2] + obs[obs_dim - 1]) {
-    for (int k = 0; k < 3; ++k) object[k] = Read3(obs + 3 + 3 * k);
+  View(const float* obs, const Slots& at)
+      : grip(Read3(obs + at.grip)),
+        opening_m(arm::FetchArmConfig::FingerOpening(obs[at.finger[0]], obs[at.finger[1]])) {
+    for (int k = 0; k < 3; ++k) object[k] = Read3(obs + at.object[k]);
   }
 };
 
@@ -64,9 +54,16 @@ void FetchExpertConfig::Validate() const {
           "must be in [0.07, 0.3]: Stack needs the grip 6 cm from the goal");
 }
 
-FetchExpert::FetchExpert(const FetchExpertConfig& config, const engine::EnvLayout& layout)
-    : config_(config), layout_(layout) {
+FetchExpert::FetchExpert(const FetchExpertConfig& config, const ModularFetchEnv& env)
+    : config_(config),
+      layout_(env.layout()),
+      action_scale_m_(env.arm_config().action_scale_m),
+      cube_size_m_(env.arm_config().cube_size_m()) {
   config_.Validate();
+  const ModularFetchTask& task = env.task();
+  slots_.grip = task.obs_grip();
+  for (int k = 0; k < 3; ++k) slots_.object[k] = task.obs_object(k);
+  for (int i = 0; i < 2; ++i) slots_.finger[i] = task.obs_finger(i);
   for (const engine::ModuleInfo& m : layout_.modules) {
     Plan plan;
     if (m.name == "reach") {
@@ -120,20 +117,20 @@ bool FetchExpert::NearOther(const View& v, int object, const arm::Vec3d& target)
 // A goal on (or just above) the table may overlap another cube: the cube then goes beside it,
 // at the nearest spot where neither it nor the pads (1.6 cm outside its faces along y, the
 // fingers' axis) touch the other cube.
-arm::Vec3d FetchExpert::BesideOthers(const View& v, int object, arm::Vec3d place) {
-  constexpr double kApartX_m = kCubeSize_m + 0.006;
-  constexpr double kApartY_m = kCubeSize_m + 0.022;
+arm::Vec3d FetchExpert::BesideOthers(const View& v, int object, arm::Vec3d place) const {
+  const double apart_x_m = cube_size_m_ + 0.006;
+  const double apart_y_m = cube_size_m_ + 0.022;
   for (int k = 0; k < 3; ++k) {
     const arm::Vec3d& other = v.object[k];
     const double dx = place[0] - other[0], dy = place[1] - other[1];
-    if (k == object || place[2] - other[2] > kCubeSize_m + 0.005 || std::abs(dx) >= kApartX_m ||
-        std::abs(dy) >= kApartY_m) {
+    if (k == object || place[2] - other[2] > cube_size_m_ + 0.005 || std::abs(dx) >= apart_x_m ||
+        std::abs(dy) >= apart_y_m) {
       continue;
     }
-    if (kApartX_m - std::abs(dx) < kApartY_m - std::abs(dy)) {
-      place[0] = other[0] + (dx >= 0 ? kApartX_m : -kApartX_m);
+    if (apart_x_m - std::abs(dx) < apart_y_m - std::abs(dy)) {
+      place[0] = other[0] + (dx >= 0 ? apart_x_m : -apart_x_m);
     } else {
-      place[1] = other[1] + (dy >= 0 ? kApartY_m : -kApartY_m);
+      place[1] = other[1] + (dy >= 0 ? apart_y_m : -apart_y_m);
     }
   }
   return place;
@@ -141,17 +138,12 @@ arm::Vec3d FetchExpert::BesideOthers(const View& v, int object, arm::Vec3d place
 
 arm::Action FetchExpert::Toward(const arm::Vec3d& grip, const arm::Vec3d& target,
                                 double fingers) const {
-  arm::Action a;
-  for (int i = 0; i < 3; ++i) {
-    a[i] = std::clamp(config_.gain * (target[i] - grip[i]) / kActionScale_m, -1.0, 1.0);
-  }
-  a[3] = fingers;
-  return a;
+  return tools::Toward(grip, target, fingers, action_scale_m_, config_.gain);
 }
 
 void FetchExpert::Act(const float* obs, int module, const float* goal, engine::ActMode /*mode*/,
                       engine::Rng& /*rng*/, float* action) {
-  const View v(obs, layout_.obs_dim);
+  const View v(obs, slots_);
   const Plan& plan = plans_[module];
   const arm::Vec3d g = Read3(goal + layout_.goal_offset(module));
   if (episode_step_++ == 0) rest_z_m_ = v.object[plan.object][2];  // resting on the table
@@ -182,7 +174,7 @@ arm::Action FetchExpert::Carry(const View& v, const Plan& plan, const arm::Vec3d
   place[2] = std::max(goal[2], rest_z_m_);
   if (stack) {
     const arm::Vec3d& bottom = v.object[1];
-    place = {bottom[0], bottom[1], bottom[2] + kCubeSize_m + 0.002};
+    place = {bottom[0], bottom[1], bottom[2] + cube_size_m_ + 0.002};
   } else {
     const arm::Vec3d beside = BesideOthers(v, plan.object, place);
     if (Distance(beside, goal) < 0.045) place = beside;
@@ -191,7 +183,7 @@ arm::Action FetchExpert::Carry(const View& v, const Plan& plan, const arm::Vec3d
   switch (phase_) {
     case Phase::kApproach:
       if (DistanceXY(grip, cube) < 0.01 && grip[2] < cube[2] + config_.hover_m + 0.015 &&
-          v.opening_m > kCubeSize_m + 0.02) {
+          v.opening_m > cube_size_m_ + 0.02) {
         Next(Phase::kDescend);
       }
       break;
@@ -216,7 +208,8 @@ arm::Action FetchExpert::Carry(const View& v, const Plan& plan, const arm::Vec3d
       }
       break;
     case Phase::kRelease:
-      if (v.opening_m > kReleasedOpening_m || steps_in_phase_ > 5) {
+      // Open enough to let go of (and not drag) the cube.
+      if (v.opening_m > cube_size_m_ + 0.015 || steps_in_phase_ > 5) {
         Next(Phase::kRetreat);
         hold_m_ = {hold_m_[0], hold_m_[1], cube[2] + config_.retreat_m};
       }

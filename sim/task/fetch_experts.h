@@ -1,10 +1,10 @@
 // sim/task/fetch_experts.h — scripted experts for the Modular Goal Fetch Arm, one skill per module.
-// FetchExpert is an engine::Agent (spec algorithm "expert") that reads only the observation and
-// the goal: Reach moves the grip to the goal; Push, Pick & Place (and the v3 variants) grasp the
-// cube and carry it to the goal, holding it there; Stack carries cube 1 onto cube 2, releases it
-// and backs away; distractor modules hold still. A phase machine per episode, reset in
-// BeginEpisode; deterministic (the Rng is never used to act). It learns nothing: Store and
-// TrainCycle only count, and modules are selected uniformly.
+// FetchExpert is an engine::Agent (spec algorithm "expert") that reads only the observation (in
+// the task's layout) and the goal: Reach moves the grip to the goal; Push, Pick & Place (and the
+// v3 variants) grasp the cube and carry it to the goal, holding it there; Stack carries cube 1
+// onto cube 2, releases it and backs away; distractor modules hold still. A phase machine per
+// episode, reset in BeginEpisode; deterministic (the Rng is never used to act). It learns
+// nothing: Store and TrainCycle only count, and modules are selected uniformly.
 #pragma once
 
 #include <string>
@@ -13,11 +13,12 @@
 #include "engine/agent.h"
 #include "engine/modular_goal_env.h"
 #include "sim/arm/arm_state.h"
+#include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::sim::task {
 
 struct FetchExpertConfig {
-  double gain = 1.5;                // action = clip(gain · (target − grip) / 0.05)
+  double gain = 1.5;                // action = clip(gain · (target − grip) / action_scale_m)
   double hover_m = 0.05;            // grip above the cube centre before descending onto it
   double transit_height_m = 0.065;  // carried cube's centre above its rest height when crossing
   int close_steps = 3;              // env steps with the fingers closing before lifting
@@ -39,9 +40,9 @@ class FetchExpert final : public engine::Agent {
   enum class Skill { kIdle, kReach, kCarry, kStack };
   enum class Phase { kApproach, kDescend, kGrasp, kCarry, kRelease, kRetreat };
 
-  // `layout`: a modular_fetch_arm layout (module names decide the skills; throws
-  // engine::InputError for a module it has no skill for).
-  FetchExpert(const FetchExpertConfig& config, const engine::EnvLayout& layout);
+  // Reads `env`'s layout (module names decide the skills; throws engine::InputError for a
+  // module it has no skill for), observation slots and arm constants; keeps no reference to it.
+  FetchExpert(const FetchExpertConfig& config, const ModularFetchEnv& env);
 
   int SelectModule(engine::Rng& rng) override;
   void BeginEpisode(int module, engine::ActMode mode) override;
@@ -64,6 +65,11 @@ class FetchExpert final : public engine::Agent {
     int object = 0;  // the cube carried (observation object index)
   };
   struct View;  // the observation entries the skills read
+  struct Slots {  // where the task's observation holds them
+    int grip;
+    int object[3];
+    int finger[2];
+  };
 
   arm::Action Reach(const View& v, const arm::Vec3d& goal);
   arm::Action Carry(const View& v, const Plan& plan, const arm::Vec3d& goal);
@@ -71,11 +77,14 @@ class FetchExpert final : public engine::Agent {
   // Whether the cube `object`, moved one env step toward `target`, would be near another cube.
   static bool NearOther(const View& v, int object, const arm::Vec3d& target);
   // `place` for the cube `object`, moved out of any other cube's footprint.
-  static arm::Vec3d BesideOthers(const View& v, int object, arm::Vec3d place);
+  arm::Vec3d BesideOthers(const View& v, int object, arm::Vec3d place) const;
   void Next(Phase phase);
 
   FetchExpertConfig config_;
   engine::EnvLayout layout_;
+  Slots slots_;
+  double action_scale_m_;
+  double cube_size_m_;
   std::vector<Plan> plans_;
   Phase phase_ = Phase::kApproach;
   int steps_in_phase_ = 0;

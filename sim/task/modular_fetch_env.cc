@@ -28,15 +28,11 @@ Eigen::Vector3d ToEigen(const arm::Vec3d& v) { return Eigen::Vector3d(v[0], v[1]
 
 ModularFetchEnv::ModularFetchEnv(const ModularFetchEnvConfig& config)
     : arm_(config.ArmConfig()),
-      task_(config.task, ToEigen(arm_.initial_grip_position())),
+      task_(config.task, arm_.config(), ToEigen(arm_.initial_grip_position())),
       obs_(task_.layout().obs_dim) {}
 
 void ModularFetchEnv::Reset(engine::Rng& rng, int64_t training_episode, float* obs) {
-  std::vector<arm::CubePlacement> placements;
-  for (const Eigen::Vector2d& xy : task_.SampleCubePlacement(rng)) {
-    placements.push_back({xy.x(), xy.y(), 0.0});  // identity orientation (reference)
-  }
-  state_ = arm_.Reset(placements);
+  state_ = arm_.Reset(task_.SampleCubePlacement(rng));  // identity orientation (reference)
   task_.SetEpisode(training_episode);
   task_.ResetDistractors(rng, state_.observation);
   walk_rng_ = rng;  // the walk continues this episode's stream

@@ -45,6 +45,7 @@ class ModularFetchEnv final : public engine::ModularGoalEnv {
   const arm::ArmState& state() const { return state_; }
   const ModularFetchTask& task() const { return task_; }
   arm::FetchArm& arm() { return arm_; }
+  const arm::FetchArmConfig& arm_config() const { return arm_.config(); }
   const float* last_observation() const { return obs_.data(); }
 
  private:

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/check.h"
+#include "sim/task/placements.h"
 
 namespace im3hrl::sim::task {
 namespace {
@@ -16,7 +17,6 @@ Eigen::Matrix3d M(const std::array<double, 9>& m) {
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data());
 }
 
-constexpr double kEnvStepS = 0.04;  // velocities are observed as displacement per env step
 const Eigen::Vector3d kParkedObject2(0.025, 0.025, 0.025);  // reference Q1: never placed
 
 // Start positions of the distractors (reference §4); distractors 5–7 (N > 8 in the reference,
@@ -100,8 +100,9 @@ void ModularFetchConfig::Validate() const {
   }
 }
 
-ModularFetchTask::ModularFetchTask(const ModularFetchConfig& config, const Eigen::Vector3d& g0)
-    : config_(config), g0_(g0) {
+ModularFetchTask::ModularFetchTask(const ModularFetchConfig& config, const arm::FetchArmConfig& arm,
+                                   const Eigen::Vector3d& g0)
+    : config_(config), env_step_s_(arm.env_step_s()), cube_size_m_(arm.cube_size_m()), g0_(g0) {
   config_.Validate();
   num_distractors_ = config_.num_distractors();
   const int virtual_objects = std::max(0, num_distractors_ - 1);
@@ -140,33 +141,9 @@ ModularFetchTask::ModularFetchTask(const ModularFetchConfig& config, const Eigen
 
 int ModularFetchTask::obs_object(int k) const { return k <= 2 ? 3 + 3 * k : 12 + 3 * (k - 3); }
 
-std::vector<Eigen::Vector2d> ModularFetchTask::SampleCubePlacement(engine::Rng& rng) const {
-  const int cubes = config_.num_simulated_cubes();
-  const Eigen::Vector2d g0_xy = g0_.head<2>();
-  std::vector<Eigen::Vector2d> placed;
-  for (int c = 0; c < cubes; ++c) {
-    Eigen::Vector2d xy;
-    bool ok;
-    int attempts = 0;
-    do {
-      // Validation admits ranges in which the rule can be (nearly) impossible to satisfy.
-      if (++attempts > 100000) {
-        throw engine::InputError(
-            "cannot place " + std::to_string(cubes) +
-            " cubes within object_range_m = " + std::to_string(config_.object_range_m) +
-            " of g0, " + std::to_string(config_.min_separation_m) +
-            " m (min_separation_m) from it and from each other");
-      }
-      xy.x() = g0_xy.x() + rng.Uniform(-config_.object_range_m, config_.object_range_m);
-      xy.y() = g0_xy.y() + rng.Uniform(-config_.object_range_m, config_.object_range_m);
-      ok = (xy - g0_xy).norm() >= config_.min_separation_m;
-      for (const Eigen::Vector2d& other : placed) {
-        ok = ok && (xy - other).norm() >= config_.min_separation_m;
-      }
-    } while (!ok);
-    placed.push_back(xy);
-  }
-  return placed;
+std::vector<arm::CubePlacement> ModularFetchTask::SampleCubePlacement(engine::Rng& rng) const {
+  return SampleCubePlacements({g0_.x(), g0_.y(), g0_.z()}, config_.num_simulated_cubes(),
+                              config_.object_range_m, config_.min_separation_m, rng);
 }
 
 bool ModularFetchTask::TooClose(const Eigen::Vector2d& candidate, int self,
@@ -224,7 +201,7 @@ Eigen::Vector3d ModularFetchTask::PerceivedShift(int object) const { return shif
 
 void ModularFetchTask::Observe(const arm::ArmObservation& scene, float* obs) const {
   const Eigen::Vector3d grip = V(scene.grip_position_m);
-  const Eigen::Vector3d grip_velp = V(scene.grip_velocity_mps) * kEnvStepS;
+  const Eigen::Vector3d grip_velp = V(scene.grip_velocity_mps) * env_step_s_;
   const int objects = 3 + std::max(0, num_distractors_ - 1);
   // Object k as perceived: position, rotation and velocities.
   auto position = [&](int k) -> Eigen::Vector3d {
@@ -252,18 +229,18 @@ void ModularFetchTask::Observe(const arm::ArmObservation& scene, float* obs) con
     put(base + 9 + 3 * k,
         simulated ? MatToEuler(M(scene.cubes[k].rotation)) : Eigen::Vector3d::Zero());
     const Eigen::Vector3d velp = simulated
-                                     ? Eigen::Vector3d(V(scene.cubes[k].velocity_mps) * kEnvStepS)
+                                     ? Eigen::Vector3d(V(scene.cubes[k].velocity_mps) * env_step_s_)
                                      : Eigen::Vector3d::Zero();
     put(base + 18 + 3 * k, velp - grip_velp);
     put(base + 27 + 3 * k,
-        simulated ? Eigen::Vector3d(V(scene.cubes[k].angular_velocity_radps) * kEnvStepS)
+        simulated ? Eigen::Vector3d(V(scene.cubes[k].angular_velocity_radps) * env_step_s_)
                   : Eigen::Vector3d::Zero());
   }
   put(base + 36, grip_velp);
-  obs[base + 39] = static_cast<float>(scene.finger_velocity_mps[0] * kEnvStepS);
-  obs[base + 40] = static_cast<float>(scene.finger_velocity_mps[1] * kEnvStepS);
-  obs[base + 41] = static_cast<float>(scene.finger_position_m[0]);
-  obs[base + 42] = static_cast<float>(scene.finger_position_m[1]);
+  obs[base + 39] = static_cast<float>(scene.finger_velocity_mps[0] * env_step_s_);
+  obs[base + 40] = static_cast<float>(scene.finger_velocity_mps[1] * env_step_s_);
+  obs[obs_finger(0)] = static_cast<float>(scene.finger_position_m[0]);
+  obs[obs_finger(1)] = static_cast<float>(scene.finger_position_m[1]);
   IM3HRL_ASSERT(base + 43 == layout_.obs_dim, "observation layout");
 }
 
@@ -285,7 +262,7 @@ void ModularFetchTask::SampleGoal(int module, engine::Rng& rng, const float* obs
   const Kind kind = modules_[module].kind;
   double xyz[3] = {g0_.x() + tr * u[0], g0_.y() + tr * u[1], h};
   if (kind == Kind::kReach || kind == Kind::kPickPlace) xyz[2] = h + (u[2] + 1.0) * 3.0 * tr / 2.0;
-  if (kind == Kind::kStack) xyz[2] = h + 2 * 0.025;  // one cube above cube 2
+  if (kind == Kind::kStack) xyz[2] = h + cube_size_m_;  // one cube above cube 2
   if (kind == Kind::kPickPlaceAbove) xyz[2] = h + (u[2] + 1.25) * 0.45 / 2.25;
   for (int i = 0; i < 3; ++i) goal[i] = static_cast<float>(xyz[i]);
   TrackGoal(module, obs, goal);

@@ -16,6 +16,8 @@
 #include "engine/modular_goal_env.h"
 #include "engine/rng.h"
 #include "sim/arm/arm_state.h"
+#include "sim/arm/fetch_arm.h"
+#include "sim/arm/fetch_arm_config.h"
 #include "sim/task/perturbation.h"
 
 namespace im3hrl::sim::task {
@@ -60,14 +62,17 @@ struct ModularFetchConfig {
 
 class ModularFetchTask {
  public:
-  // `g0`: the grip position after the reference's 200-substep settle (computed by the arm).
-  ModularFetchTask(const ModularFetchConfig& config, const Eigen::Vector3d& g0);
+  // `arm`: the simulated arm (its env step and cube size); `g0`: the grip position after the
+  // reference's 200-substep settle (computed by the arm).
+  ModularFetchTask(const ModularFetchConfig& config, const arm::FetchArmConfig& arm,
+                   const Eigen::Vector3d& g0);
 
   const engine::EnvLayout& layout() const { return layout_; }
   const Eigen::Vector3d& g0() const { return g0_; }
 
-  // Cube xy positions at reset (object0 first), with the reference's rejection rules.
-  std::vector<Eigen::Vector2d> SampleCubePlacement(engine::Rng& rng) const;
+  // The simulated cubes' placements at reset (object0 first): SampleCubePlacements with this
+  // config's object_range_m and min_separation_m.
+  std::vector<arm::CubePlacement> SampleCubePlacement(engine::Rng& rng) const;
   // Places the distractors and walks them `distractor_reset_walk_steps` times.
   void ResetDistractors(engine::Rng& rng, const arm::ArmObservation& scene);
   void WalkDistractors(engine::Rng& rng, const arm::ArmObservation& scene);
@@ -83,9 +88,10 @@ class ModularFetchTask {
   // Object positions as perceived (perturbations applied); index 0 = cube1 (object0).
   const std::vector<Eigen::Vector3d>& distractors() const { return distractors_; }
 
-  // The observation slots, for tests and tools.
+  // The observation slots, for the experts, tools and tests.
   int obs_grip() const { return 0; }
   int obs_object(int k) const;  // position of object k (0-based: cube1, cube2, object2/cube3, ...)
+  int obs_finger(int i) const { return layout_.obs_dim - 2 + i; }  // joint position, 0 = right
 
  private:
   enum class Kind { kReach, kPush, kPickPlace, kStack, kPickPlaceAbove, kPushCube3, kDistractor };
@@ -97,6 +103,8 @@ class ModularFetchTask {
   bool TooClose(const Eigen::Vector2d& candidate, int self, const arm::ArmObservation& scene) const;
 
   ModularFetchConfig config_;
+  double env_step_s_;   // velocities are observed as displacement per env step
+  double cube_size_m_;  // the Stack goal is one cube above cube 2
   Eigen::Vector3d g0_;
   engine::EnvLayout layout_;
   std::vector<Module> modules_;

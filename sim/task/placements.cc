@@ -1,31 +1,40 @@
 #include "sim/task/placements.h"
 
+#include <Eigen/Core>
 #include <cmath>
+#include <string>
 
 #include "engine/check.h"
 
 namespace im3hrl::sim::task {
 
 std::vector<arm::CubePlacement> SampleCubePlacements(const arm::Vec3d& g0, int num_cubes,
-                                                     engine::Rng& rng, double range_m,
-                                                     double min_gap_m) {
-  IM3HRL_DEMAND(range_m > min_gap_m / std::sqrt(2.0) || num_cubes == 0,
-                "range " << range_m << " leaves no room outside the gap " << min_gap_m);
-  std::vector<arm::CubePlacement> out;
+                                                     double range_m, double min_gap_m,
+                                                     engine::Rng& rng) {
+  const Eigen::Vector2d g0_xy(g0[0], g0[1]);
+  std::vector<Eigen::Vector2d> placed;
   for (int c = 0; c < num_cubes; ++c) {
-    arm::CubePlacement p;
-    for (int attempt = 0;; ++attempt) {
-      IM3HRL_DEMAND(attempt < 10000, "cannot place cube " << c << " at gap " << min_gap_m);
-      p.x_m = g0[0] + rng.Uniform(-range_m, range_m);
-      p.y_m = g0[1] + rng.Uniform(-range_m, range_m);
-      bool ok = std::hypot(p.x_m - g0[0], p.y_m - g0[1]) >= min_gap_m;
-      for (const arm::CubePlacement& q : out)
-        ok &= std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= min_gap_m;
-      if (ok) break;
-    }
-    out.push_back(p);
+    Eigen::Vector2d xy;
+    bool ok;
+    int attempts = 0;
+    do {
+      if (++attempts > 100000) {
+        throw engine::InputError("cannot place " + std::to_string(num_cubes) +
+                                 " cubes within object_range_m = " + std::to_string(range_m) +
+                                 " of g0, " + std::to_string(min_gap_m) +
+                                 " m (min_separation_m) from it and from each other");
+      }
+      xy.x() = g0_xy.x() + rng.Uniform(-range_m, range_m);
+      xy.y() = g0_xy.y() + rng.Uniform(-range_m, range_m);
+      // Eigen's norm, not std::hypot: the env's resets, and so every recorded result, use it.
+      ok = (xy - g0_xy).norm() >= min_gap_m;
+      for (const Eigen::Vector2d& other : placed) ok = ok && (xy - other).norm() >= min_gap_m;
+    } while (!ok);
+    placed.push_back(xy);
   }
-  return out;
+  std::vector<arm::CubePlacement> placements;
+  for (const Eigen::Vector2d& xy : placed) placements.push_back({xy.x(), xy.y(), 0.0});
+  return placements;
 }
 
 arm::Vec3d SamplePushGoal(const arm::ArmObservation& obs, int cube, engine::Rng& rng,

@@ -1,6 +1,8 @@
-// sim/task/placements.h — seeded cube placements from the Modular Goal Fetch Arm's reset
-// distribution (modular-fetch-arm.md §4): each cube at g0_xy + U(−range, range)², redrawn
-// while it is closer than `min_gap_m` to g0 or to any cube placed before it.
+// sim/task/placements.h — seeded cube placements and push goals on the Fetch arm's table.
+// SampleCubePlacements is the Modular Goal Fetch Arm's reset distribution (modular-fetch-arm.md
+// §4), the one sampler for the env's reset and for the arm tools: each cube at
+// g0_xy + U(−range, range)², redrawn while it is closer than `min_gap_m` to g0 or to any cube
+// placed before it.
 #pragma once
 
 #include <vector>
@@ -10,9 +12,11 @@
 
 namespace im3hrl::sim::task {
 
+// Throws engine::InputError after 100 000 rejected draws for one cube: a valid config can ask
+// for ranges in which the rule is (nearly) impossible to satisfy.
 std::vector<arm::CubePlacement> SampleCubePlacements(const arm::Vec3d& g0, int num_cubes,
-                                                     engine::Rng& rng, double range_m = 0.15,
-                                                     double min_gap_m = 0.1);
+                                                     double range_m, double min_gap_m,
+                                                     engine::Rng& rng);
 
 // A goal `distance_m` from cube `cube` in a seeded direction such that the goal and the
 // pusher's approach stay inside the comfortably reachable part of the table (x 1.15–1.50,

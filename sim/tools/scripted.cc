@@ -4,16 +4,13 @@
 #include <cmath>
 
 namespace im3hrl::sim::tools {
-namespace {
 
-constexpr double kActionScale_m = 0.05;
-constexpr double kOpen = 1.0;
-constexpr double kClose = -1.0;
-
-// The env action that moves the grip toward `target` (fetch-model.md §2.8 policy).
-arm::Action Toward(const arm::Vec3d& grip, const arm::Vec3d& target, double fingers) {
+arm::Action Toward(const arm::Vec3d& grip, const arm::Vec3d& target, double fingers,
+                   double action_scale_m, double gain) {
   arm::Action a;
-  for (int i = 0; i < 3; ++i) a[i] = std::clamp((target[i] - grip[i]) / kActionScale_m, -1.0, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    a[i] = std::clamp(gain * (target[i] - grip[i]) / action_scale_m, -1.0, 1.0);
+  }
   a[3] = fingers;
   return a;
 }
@@ -26,6 +23,8 @@ double Distance(const arm::Vec3d& a, const arm::Vec3d& b) {
 double DistanceXY(const arm::Vec3d& a, const arm::Vec3d& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);
 }
+
+namespace {
 
 arm::Vec3d Add(const arm::Vec3d& a, const arm::Vec3d& b) {
   return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
@@ -52,8 +51,9 @@ struct Grasp {
 
 // ---- push ----
 
-PushController::PushController(int cube, const arm::Vec3d& goal_m, int max_push_steps)
-    : cube_(cube), goal_m_(goal_m), max_push_steps_(max_push_steps) {}
+PushController::PushController(const arm::FetchArmConfig& arm, int cube, const arm::Vec3d& goal_m,
+                               int max_push_steps)
+    : ScriptedController(arm), cube_(cube), goal_m_(goal_m), max_push_steps_(max_push_steps) {}
 
 arm::Action PushController::Act(const arm::ArmObservation& obs) {
   const arm::Vec3d& grip = obs.grip_position_m;
@@ -114,11 +114,12 @@ arm::Action PushController::Act(const arm::ArmObservation& obs) {
       const double along = rx * ux_ + ry * uy_;
       const double across = -rx * uy_ + ry * ux_;
       const double depth = std::abs(across) < 0.006 ? std::min(kPushDepth_m, remaining) : -0.005;
-      const double a_along = std::clamp((-(kContact_m - depth) - along) / kActionScale_m,
+      const double a_along = std::clamp((-(kContact_m - depth) - along) / action_scale_m(),
                                         -kMaxPushAction, kMaxPushAction);
-      const double a_across = std::clamp(-across / kActionScale_m, -1.0, 1.0);
+      const double a_across = std::clamp(-across / action_scale_m(), -1.0, 1.0);
       return {a_along * ux_ - a_across * uy_, a_along * uy_ + a_across * ux_,
-              std::clamp((cube[2] + kPadsOnTable_m - grip[2]) / kActionScale_m, -1.0, 1.0), kClose};
+              std::clamp((cube[2] + kPadsOnTable_m - grip[2]) / action_scale_m(), -1.0, 1.0),
+              kClose};
     }
     case Phase::kRetreat:
       if (Distance(grip, retreat_m_) < 0.01 || steps_in_phase_ > 20) {
@@ -134,8 +135,9 @@ arm::Action PushController::Act(const arm::ArmObservation& obs) {
 
 // ---- pick and hold ----
 
-PickAndHoldController::PickAndHoldController(int cube, double hold_z_m, int hold_steps)
-    : cube_(cube), hold_z_m_(hold_z_m), hold_steps_(hold_steps) {}
+PickAndHoldController::PickAndHoldController(const arm::FetchArmConfig& arm, int cube,
+                                             double hold_z_m, int hold_steps)
+    : ScriptedController(arm), cube_(cube), hold_z_m_(hold_z_m), hold_steps_(hold_steps) {}
 
 arm::Action PickAndHoldController::Act(const arm::ArmObservation& obs) {
   const arm::Vec3d& grip = obs.grip_position_m;
@@ -177,8 +179,9 @@ arm::Action PickAndHoldController::Act(const arm::ArmObservation& obs) {
 
 // ---- stack ----
 
-StackController::StackController(int top, int bottom, double cube_size_m, int observe_steps)
-    : top_(top), bottom_(bottom), cube_size_m_(cube_size_m), observe_steps_(observe_steps) {}
+StackController::StackController(const arm::FetchArmConfig& arm, int top, int bottom,
+                                 int observe_steps)
+    : ScriptedController(arm), top_(top), bottom_(bottom), observe_steps_(observe_steps) {}
 
 arm::Action StackController::Act(const arm::ArmObservation& obs) {
   const arm::Vec3d& grip = obs.grip_position_m;
@@ -212,7 +215,7 @@ arm::Action StackController::Act(const arm::ArmObservation& obs) {
       if (DistanceXY(a, b) < 0.003 || steps_in_phase_ > 40) next(Phase::kLower);
       return Toward(grip, CarryTarget(grip, a, {b[0], b[1], carry_z}), kClose);
     case Phase::kLower: {
-      const arm::Vec3d placed = {b[0], b[1], b[2] + cube_size_m_ + 0.001};
+      const arm::Vec3d placed = {b[0], b[1], b[2] + cube_size_m() + 0.001};
       if ((a[2] < placed[2] + 0.001 && DistanceXY(a, b) < 0.003) || steps_in_phase_ > 40) {
         next(Phase::kRelease);
       }

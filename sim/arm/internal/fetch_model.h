@@ -59,7 +59,6 @@ class FetchModel {
   static SimTK::Vec3 PalmHalfExtent() { return {0.061, 0.063, 0.0398}; }  // gripper_link mesh
   static SimTK::Vec3 PalmCenter() { return {0.1664 - 0.093, 0, 0}; }      // bounding box
   static constexpr double kFingerMax_m = 0.05;
-  static constexpr double kPadGap_m = 0.0009;  // inner pad face to gripper axis at q = 0
 
   const FetchArmConfig& config() const { return config_; }
   SimTK::MultibodySystem& system() { return system_; }

@@ -42,7 +42,7 @@ namespace {
 TEST(FetchArmAllocationTest, StepAllocatesNothingInSteadyState) {
   FetchArm arm;
   ArmState s = arm.Reset({{1.30, 0.70, 0}, {1.40, 0.85, 0}});
-  tools::PickAndHoldController pick(0, arm.cube_rest_height_m() + 0.1, 200);
+  tools::PickAndHoldController pick(arm.config(), 0, arm.cube_rest_height_m() + 0.1, 200);
   std::vector<Action> actions;
   for (int k = 0; k < 10; ++k) arm.Step(pick.Act(s.observation), s);  // warm-up
   g_allocations = 0;

@@ -161,7 +161,7 @@ TEST(FetchArmTest, OutOfRangeActionsAreClipped) {
 TEST(FetchArmTest, SaveRestoreReproducesATrajectoryBitForBit) {
   FetchArm& arm = SharedArm();
   ArmState s = arm.Reset(kPlacements);
-  tools::PickAndHoldController pick(0, arm.cube_rest_height_m() + 0.1);
+  tools::PickAndHoldController pick(arm.config(), 0, arm.cube_rest_height_m() + 0.1);
   for (int k = 0; k < 30; ++k) arm.Step(pick.Act(s.observation), s);  // fingers closing
   int stuck = 0;
   for (const internal::ContactPairState& p : s.contacts) {

@@ -38,7 +38,7 @@ int Successes(ModularFetchEnv& env, FetchExpert& expert, int module, uint64_t se
 
 TEST(FetchExpert, SucceedsOnEveryAchievableModuleWithinTheEpisode) {
   ModularFetchEnv env(Config(0));
-  FetchExpert expert({}, env.layout());
+  FetchExpert expert({}, env);
   for (int m = 0; m < env.layout().num_modules(); ++m) {
     const int wins = Successes(env, expert, m, 11);
     EXPECT_GE(wins, kRequired) << env.layout().modules[m].name << ": " << wins << "/" << kEpisodes;
@@ -47,7 +47,7 @@ TEST(FetchExpert, SucceedsOnEveryAchievableModuleWithinTheEpisode) {
 
 TEST(FetchExpert, StackReleasesTheCubeOnCubeTwoAndBacksAway) {
   ModularFetchEnv env(Config(0));
-  FetchExpert expert({}, env.layout());
+  FetchExpert expert({}, env);
   engine::Episode episode;
   engine::RunEpisode(env, expert, 3, engine::ActMode::kExploit, 5, "test", 0, 0, episode);
   ASSERT_TRUE(episode.success);
@@ -63,7 +63,7 @@ TEST(FetchExpert, StackReleasesTheCubeOnCubeTwoAndBacksAway) {
 
 TEST(FetchExpert, HoldsStillOnDistractorModulesWhichItNeverAchieves) {
   ModularFetchEnv env(Config(4));
-  FetchExpert expert({}, env.layout());
+  FetchExpert expert({}, env);
   engine::Episode episode;
   for (int m = 4; m < 8; ++m) {
     EXPECT_EQ(expert.skill(m), FetchExpert::Skill::kIdle);
@@ -75,7 +75,7 @@ TEST(FetchExpert, HoldsStillOnDistractorModulesWhichItNeverAchieves) {
 
 TEST(FetchExpert, SameEpisodeTwiceGivesTheSameActions) {
   ModularFetchEnv env(Config(0));
-  FetchExpert expert({}, env.layout());
+  FetchExpert expert({}, env);
   engine::Episode first, second;
   engine::RunEpisode(env, expert, 3, engine::ActMode::kExploit, 9, "test", 1, 0, first);
   engine::RunEpisode(env, expert, 0, engine::ActMode::kExploit, 9, "test", 2, 0, second);
@@ -83,12 +83,19 @@ TEST(FetchExpert, SameEpisodeTwiceGivesTheSameActions) {
   EXPECT_EQ(first.actions, second.actions);  // BeginEpisode resets the phase machine
 }
 
-TEST(FetchExpert, RejectsModulesItHasNoSkillForAndBadConfig) {
-  engine::EnvLayout layout;
-  layout.obs_dim = 55;
-  layout.modules.resize(1);
-  layout.modules[0].name = "juggle";
-  EXPECT_THROW(FetchExpert({}, layout), engine::InputError);
+// The v3 variant (the perturbation study): its modules map to skills (docs/modular-fetch-arm.md).
+TEST(FetchExpert, KnowsTheV3Modules) {
+  ModularFetchEnvConfig config;
+  config.task.variant = "v3";
+  config.task.modules = {"reach", "push", "pick_place_above", "push_cube3"};
+  ModularFetchEnv env(config);
+  FetchExpert expert({}, env);
+  EXPECT_EQ(expert.skill(0), FetchExpert::Skill::kReach);
+  EXPECT_EQ(expert.skill(2), FetchExpert::Skill::kCarry);
+  EXPECT_EQ(expert.skill(3), FetchExpert::Skill::kCarry);
+}
+
+TEST(FetchExpert, RejectsBadConfig) {
   FetchExpertConfig config;
   config.gain = 0;
   EXPECT_THROW(config.Validate(), engine::ConfigError);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "sim/task/placements.h"
+
 namespace im3hrl::sim::task {
 namespace {
 
@@ -30,6 +32,21 @@ std::vector<float> Episode(ModularFetchEnv& env, uint64_t seed, int64_t training
     env.Step(a, trajectory.data() + (t + 1) * d);
   }
   return trajectory;
+}
+
+// Reset draws the cubes' places first, from the one sampler the arm tools use too.
+TEST(ModularFetchEnv, ResetPlacesTheCubesWhereTheSharedSamplerDoes) {
+  ModularFetchEnv env(Config({"reach", "push", "pick_place", "stack"}));
+  std::vector<float> obs(env.layout().obs_dim);
+  engine::Rng reset(6, "reset"), same(6, "reset");
+  env.Reset(reset, 0, obs.data());
+  const std::vector<arm::CubePlacement> placements = SampleCubePlacements(
+      env.arm().initial_grip_position(), 2, ModularFetchConfig{}.object_range_m,
+      ModularFetchConfig{}.min_separation_m, same);
+  for (int cube = 0; cube < 2; ++cube) {
+    EXPECT_EQ(obs[env.task().obs_object(cube)], static_cast<float>(placements[cube].x_m));
+    EXPECT_EQ(obs[env.task().obs_object(cube) + 1], static_cast<float>(placements[cube].y_m));
+  }
 }
 
 TEST(ModularFetchEnv, InitialGripAndCubesMatchTheReference) {

@@ -12,6 +12,7 @@ namespace {
 using ::testing::HasSubstr;
 
 const Eigen::Vector3d kG0(1.3419, 0.7491, 0.5347);
+const arm::FetchArmConfig kArm;
 const std::vector<std::string> kFour = {"reach", "push", "pick_place", "stack"};
 const std::vector<std::string> kEight = {"reach",      "push",       "pick_place", "stack",
                                          "distractor", "distractor", "distractor", "distractor"};
@@ -53,12 +54,12 @@ std::string ValidationError(const std::vector<std::string>& modules) {
 }
 
 TEST(ModularFetchTask, LayoutsMatchTheReference) {
-  const ModularFetchTask four(Config(kFour), kG0);
+  const ModularFetchTask four(Config(kFour), kArm, kG0);
   EXPECT_EQ(four.layout().obs_dim, 55);
   EXPECT_EQ(four.layout().ag_dim, 15);
   EXPECT_EQ(four.layout().goal_dim(), 12);
   EXPECT_EQ(four.layout().modules[3].ag_dim, 6);
-  const ModularFetchTask eight(Config(kEight), kG0);
+  const ModularFetchTask eight(Config(kEight), kArm, kG0);
   EXPECT_EQ(eight.layout().obs_dim, 64);
   EXPECT_EQ(eight.layout().ag_dim, 27);
   EXPECT_EQ(eight.layout().goal_dim(), 24);
@@ -80,7 +81,7 @@ TEST(ModularFetchTask, RejectsLayoutsTheReferenceDoesNotHave) {
 }
 
 TEST(ModularFetchTask, EightModuleObservationLayout) {
-  ModularFetchTask task(Config(kEight), kG0);
+  ModularFetchTask task(Config(kEight), kArm, kG0);
   const arm::ArmObservation scene = DistinctScene(2);
   engine::Rng rng(1, "distractors");
   task.ResetDistractors(rng, scene);
@@ -111,7 +112,7 @@ TEST(ModularFetchTask, EightModuleObservationLayout) {
 }
 
 TEST(ModularFetchTask, FourModuleLayoutParksObjectTwo) {
-  ModularFetchTask task(Config(kFour), kG0);
+  ModularFetchTask task(Config(kFour), kArm, kG0);
   std::vector<float> obs(55);
   task.Observe(DistinctScene(2), obs.data());
   EXPECT_FLOAT_EQ(obs[9], 0.025f);  // reference Q1: object2 never placed
@@ -121,7 +122,7 @@ TEST(ModularFetchTask, FourModuleLayoutParksObjectTwo) {
 }
 
 TEST(ModularFetchTask, AchievedGoalsComeFromTheModulesObjects) {
-  ModularFetchTask task(Config(kEight), kG0);
+  ModularFetchTask task(Config(kEight), kArm, kG0);
   const arm::ArmObservation scene = DistinctScene(2);
   engine::Rng rng(1, "distractors");
   task.ResetDistractors(rng, scene);
@@ -136,7 +137,7 @@ TEST(ModularFetchTask, AchievedGoalsComeFromTheModulesObjects) {
 }
 
 TEST(ModularFetchTask, RewardBoundaries) {
-  ModularFetchTask task(Config(kFour), kG0);
+  ModularFetchTask task(Config(kFour), kArm, kG0);
   std::vector<float> ag(15, 0.0f);
   const float goal[3] = {1.3f, 0.7f, 0.5f};
   auto set = [&](int at, double dx, double dz = 0.0) {
@@ -163,7 +164,7 @@ TEST(ModularFetchTask, RewardBoundaries) {
 }
 
 TEST(ModularFetchTask, GoalSamplesStayInTheirRanges) {
-  ModularFetchTask task(Config(kEight), kG0);
+  ModularFetchTask task(Config(kEight), kArm, kG0);
   const arm::ArmObservation scene = DistinctScene(2);
   std::vector<float> obs(64), goal(3);
   task.Observe(scene, obs.data());
@@ -190,7 +191,7 @@ TEST(ModularFetchTask, GoalSamplesStayInTheirRanges) {
 }
 
 TEST(ModularFetchTask, StackGoalFollowsCubeTwo) {
-  ModularFetchTask task(Config(kFour), kG0);
+  ModularFetchTask task(Config(kFour), kArm, kG0);
   arm::ArmObservation scene = DistinctScene(2);
   std::vector<float> obs(55), goal(3);
   task.Observe(scene, obs.data());
@@ -203,21 +204,24 @@ TEST(ModularFetchTask, StackGoalFollowsCubeTwo) {
 }
 
 TEST(ModularFetchTask, CubePlacementFollowsTheReferenceRules) {
-  ModularFetchTask task(Config(kFour), kG0);
+  ModularFetchTask task(Config(kFour), kArm, kG0);
   engine::Rng rng(4, "placement");
   for (int i = 0; i < 2000; ++i) {
-    const std::vector<Eigen::Vector2d> xy = task.SampleCubePlacement(rng);
-    ASSERT_EQ(xy.size(), 2u);
-    for (const Eigen::Vector2d& p : xy) {
-      EXPECT_LE((p - kG0.head<2>()).cwiseAbs().maxCoeff(), 0.15);
-      EXPECT_GE((p - kG0.head<2>()).norm(), 0.1);
+    const std::vector<arm::CubePlacement> placements = task.SampleCubePlacement(rng);
+    ASSERT_EQ(placements.size(), 2u);
+    std::vector<Eigen::Vector2d> xy;
+    for (const arm::CubePlacement& p : placements) {
+      EXPECT_EQ(p.yaw_rad, 0.0);
+      xy.emplace_back(p.x_m, p.y_m);
+      EXPECT_LE((xy.back() - kG0.head<2>()).cwiseAbs().maxCoeff(), 0.15);
+      EXPECT_GE((xy.back() - kG0.head<2>()).norm(), 0.1);
     }
     EXPECT_GE((xy[0] - xy[1]).norm(), 0.1);
   }
 }
 
 TEST(ModularFetchTask, DistractorsWalkWithoutCollidingAndStayOutOfReach) {
-  ModularFetchTask task(Config(kEight), kG0);
+  ModularFetchTask task(Config(kEight), kArm, kG0);
   const arm::ArmObservation scene = DistinctScene(2);
   engine::Rng rng(5, "walk");
   double moved = 0;
@@ -245,7 +249,7 @@ TEST(ModularFetchTask, PerturbationShiftsOnlyTheChosenCubeFromItsEpisode) {
   p.object = "cube2";
   p.shift = {0.05, 0.0, 0.0};
   config.perturbation = {p};
-  ModularFetchTask perturbed(config, kG0), clean(Config(kFour), kG0);
+  ModularFetchTask perturbed(config, kArm, kG0), clean(Config(kFour), kArm, kG0);
   const arm::ArmObservation scene = DistinctScene(2);
   for (int64_t episode : {249, 250, 100000}) {
     perturbed.SetEpisode(episode);
@@ -258,6 +262,37 @@ TEST(ModularFetchTask, PerturbationShiftsOnlyTheChosenCubeFromItsEpisode) {
       EXPECT_NEAR(a[i] - b[i], expected, 1e-6) << "index " << i << " episode " << episode;
     }
   }
+}
+
+// The observed velocities are displacements per env step and the Stack goal sits one cube above
+// cube 2: both follow the arm's config rather than fixed numbers.
+TEST(ModularFetchTask, EnvStepAndCubeSizeComeFromTheArmConfig) {
+  arm::FetchArmConfig arm;
+  arm.substeps = 10;            // a 0.02 s env step
+  arm.cube_half_size_m = 0.03;  // 6 cm cubes
+  ModularFetchTask task(Config(kFour), arm, kG0), reference(Config(kFour), kArm, kG0);
+  const arm::ArmObservation scene = DistinctScene(2);
+  std::vector<float> obs(55), obs_reference(55);
+  task.Observe(scene, obs.data());
+  reference.Observe(scene, obs_reference.data());
+  const int grip_velp = 48;  // after 13 positions, 9 relative positions, rotations, velocities
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(obs[grip_velp + i], scene.grip_velocity_mps[i] * 0.02, 1e-7);
+    EXPECT_NEAR(obs_reference[grip_velp + i], scene.grip_velocity_mps[i] * 0.04, 1e-7);
+  }
+  std::vector<float> goal(3), goal_reference(3);
+  engine::Rng a(2, "goal"), b(2, "goal");
+  task.SampleGoal(3, a, obs.data(), goal.data());
+  reference.SampleGoal(3, b, obs_reference.data(), goal_reference.data());
+  EXPECT_NEAR(goal[2], 0.42599082 + 0.06, 1e-6);
+  EXPECT_NEAR(goal_reference[2], 0.42599082 + 0.05, 1e-6);
+}
+
+TEST(ModularFetchTask, FingerSlotsAreTheLastTwoEntries) {
+  const ModularFetchTask four(Config(kFour), kArm, kG0), eight(Config(kEight), kArm, kG0);
+  EXPECT_EQ(four.obs_finger(0), 53);
+  EXPECT_EQ(four.obs_finger(1), 54);
+  EXPECT_EQ(eight.obs_finger(1), 63);
 }
 
 TEST(MatToEuler, MatchesGymConventions) {

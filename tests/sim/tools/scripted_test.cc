@@ -18,13 +18,6 @@ namespace {
 constexpr int kEpisodes = 50;
 constexpr int kRequired = 48;  // ≥ 95 %
 
-double Distance(const arm::Vec3d& a, const arm::Vec3d& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                   (a[2] - b[2]) * (a[2] - b[2]));
-}
-double DistanceXY(const arm::Vec3d& a, const arm::Vec3d& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1]);
-}
 double TiltDeg(const arm::CubeKinematics& c) {
   return std::acos(std::min(1.0, std::abs(c.rotation[8]))) * 180 / M_PI;
 }
@@ -36,7 +29,18 @@ arm::FetchArm& Arm() {
 
 arm::ArmState Placed(int episode) {
   engine::Rng rng(1, "test.placements", episode);
-  return Arm().Reset(task::SampleCubePlacements(Arm().initial_grip_position(), 2, rng));
+  return Arm().Reset(task::SampleCubePlacements(Arm().initial_grip_position(), 2, 0.15, 0.1, rng));
+}
+
+// The shared action rule: metres of error over the action scale, times the gain, clipped.
+TEST(ScriptedTest, TowardScalesTheErrorByTheActionScaleAndClips) {
+  const arm::Action a = Toward({1, 1, 1}, {1.01, 0.9, 1}, kClose, 0.05);
+  EXPECT_NEAR(a[0], 0.2, 1e-12);
+  EXPECT_EQ(a[1], -1.0);
+  EXPECT_EQ(a[2], 0.0);
+  EXPECT_EQ(a[3], kClose);
+  EXPECT_NEAR(Toward({1, 1, 1}, {1.01, 1, 1}, kOpen, 0.05, 1.5)[0], 0.3, 1e-12);
+  EXPECT_NEAR(Toward({1, 1, 1}, {1.01, 1, 1}, kOpen, 0.1)[0], 0.1, 1e-12);
 }
 
 void Report(const char* task, int successes) {
@@ -55,7 +59,7 @@ TEST(ScriptedTest, PushMovesACube10cmAcrossTheTable) {
     arm::ArmState s = Placed(e);
     engine::Rng directions(1, "test.push_direction", e);
     const arm::Vec3d goal = task::SamplePushGoal(s.observation, 0, directions);
-    PushController push(0, goal);
+    PushController push(arm.config(), 0, goal);
     double highest = 0;
     for (int k = 0; k < 400 && !push.done(); ++k) {
       arm.Step(push.Act(s.observation), s);
@@ -83,7 +87,7 @@ TEST(ScriptedTest, PickLiftsACubeAndHoldsIt10cmAboveTheTableFor2s) {
   int successes = 0;
   for (int e = 0; e < kEpisodes; ++e) {
     arm::ArmState s = Placed(e);
-    PickAndHoldController pick(0, hold_z, 50);
+    PickAndHoldController pick(arm.config(), 0, hold_z, 50);
     int hold_steps = 0;
     double worst_height_error = 0, worst_slip = 0;
     arm::Vec3d grasp_offset{};
@@ -122,7 +126,7 @@ TEST(ScriptedTest, StackPlacesACubeOnAnotherWhereItStaysAfterRelease) {
   for (int e = 0; e < kEpisodes; ++e) {
     arm::ArmState s = Placed(e);
     const arm::Vec3d a_start = s.observation.cubes[0].position_m;
-    StackController stack(0, 1, 0.05, 50);
+    StackController stack(arm.config(), 0, 1, 50);
     double moved_before_grasp = 0, lift = 0, drift = 0, tilt = 0;
     arm::Vec3d relative0{};
     int observed = 0;
