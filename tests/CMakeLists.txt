@@ -11,14 +11,17 @@ function(im3hrl_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The engine alone, with a fake env and agent (tests/engine/fake_*.h) instead of sim/ and
+# algorithms/: a test that needs the whole program belongs in experiments_test.
 im3hrl_test(engine_test
   SOURCES
     engine/rng_test.cc
     engine/spec_test.cc
     engine/trial_runner_test.cc
+    engine/experiment_runner_test.cc
     engine/result_writer_test.cc
     engine/progress_test.cc
-  LIBS experiments)
+  LIBS engine)
 
 im3hrl_test(experiments_test
   SOURCES

@@ -3,7 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "experiments/registry.h"
+#include "tests/engine/fake_registry.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -15,7 +15,7 @@ name = "unit"
 seeds = [0, 1]
 
 [env]
-type = "point_mass"
+type = "fake_point"
 modules = ["reach", "distractor"]
 
 [schedule]
@@ -25,19 +25,19 @@ workers = 2
 
 [[method]]
 name = "A"
-algorithm = "random"
-selection = "lp"
+algorithm = "fake_agent"
+selection = "first"
 
 [[method]]
 name = "B"
-algorithm = "random"
+algorithm = "fake_agent"
 epsilon = 0.2
 schedule.cycles = 5
 env.episode_steps = 20
 )";
 
 ExperimentSpec Parse(const std::string& text, SpecOptions options = {}) {
-  static const Registry registry = experiments::BuildRegistry();
+  static const Registry registry = fake::FakeRegistry();
   return ParseSpec(text, "unit.toml", options, registry);
 }
 
@@ -145,11 +145,11 @@ TEST(Spec, MethodNamesMustBeUsableAsGroupNames) {
 }
 
 TEST(Spec, UnknownAlgorithmAndEnvSuggestNames) {
-  EXPECT_THAT(ParseError(Replace(kGoodSpec, "algorithm = \"random\"\nselection",
-                                 "algorithm = \"randon\"\nselection")),
-              HasSubstr("did you mean \"random\"?"));
-  EXPECT_THAT(ParseError(Replace(kGoodSpec, "type = \"point_mass\"", "type = \"pointmass\"")),
-              HasSubstr("unknown environment \"pointmass\" (did you mean \"point_mass\"?)"));
+  EXPECT_THAT(ParseError(Replace(kGoodSpec, "algorithm = \"fake_agent\"\nselection",
+                                 "algorithm = \"fake_agnet\"\nselection")),
+              HasSubstr("did you mean \"fake_agent\"?"));
+  EXPECT_THAT(ParseError(Replace(kGoodSpec, "type = \"fake_point\"", "type = \"fakepoint\"")),
+              HasSubstr("unknown environment \"fakepoint\" (did you mean \"fake_point\"?)"));
 }
 
 TEST(Spec, InvalidEnvValueIsReported) {
@@ -204,7 +204,7 @@ TEST(Spec, MissingPiecesAreReported) {
               HasSubstr("missing [[method]]"));
   EXPECT_THAT(ParseError(Replace(kGoodSpec, "name = \"unit\"\n", "")),
               HasSubstr("missing required key experiment.name"));
-  EXPECT_THAT(ParseError(Replace(kGoodSpec, "type = \"point_mass\"\n", "")),
+  EXPECT_THAT(ParseError(Replace(kGoodSpec, "type = \"fake_point\"\n", "")),
               HasSubstr("missing required key env.type"));
 }
 

@@ -5,11 +5,16 @@
 #include <cmath>
 #include <cstring>
 
-#include "algorithms/agents/random_agent.h"
-#include "sim/fixtures/point_mass_env.h"
+#include "tests/engine/fake_agent.h"
+#include "tests/engine/fake_env.h"
 
 namespace im3hrl::engine {
 namespace {
+
+using fake::FakeAgent;
+using fake::FakeAgentConfig;
+using fake::FakeEnv;
+using fake::FakeEnvConfig;
 
 // Records everything the loop reports.
 class RecordingObserver : public TrialObserver {
@@ -29,24 +34,6 @@ class RecordingObserver : public TrialObserver {
   std::vector<std::vector<float>> train;
 };
 
-// A random agent that also counts what the loop feeds it.
-class CountingAgent : public algorithms::agents::RandomAgent {
- public:
-  using algorithms::agents::RandomAgent::RandomAgent;
-  void RecordSelfEvaluation(int module, bool success) override {
-    ++self_evaluations;
-    algorithms::agents::RandomAgent::RecordSelfEvaluation(module, success);
-  }
-  void Store(const Episode& episode) override {
-    ++stored;
-    last_steps = episode.steps;
-    obs_size = episode.obs.size();
-    algorithms::agents::RandomAgent::Store(episode);
-  }
-  int self_evaluations = 0, stored = 0, last_steps = 0;
-  size_t obs_size = 0;
-};
-
 ScheduleConfig SmallSchedule() {
   ScheduleConfig s;
   s.epochs = 4;
@@ -60,8 +47,8 @@ ScheduleConfig SmallSchedule() {
 }
 
 TEST(TrialRunner, ReportsOneRowPerEpochCycleAndEvaluation) {
-  sim::fixtures::PointMassEnv env(sim::fixtures::PointMassConfig{});
-  CountingAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
+  FakeEnv env;
+  FakeAgent agent({}, env.layout());
   RecordingObserver observer;
   const ScheduleConfig schedule = SmallSchedule();
   RunTrial(env, agent, schedule, 1, observer);
@@ -75,30 +62,33 @@ TEST(TrialRunner, ReportsOneRowPerEpochCycleAndEvaluation) {
   EXPECT_EQ(observer.train.size(), 20u);
   // Self-evaluation is decided per worker and rollout call: about p_eval of them, each
   // covering envs_per_worker episodes; all episodes are stored (store_self_evaluation).
-  EXPECT_EQ(agent.stored, 400);
-  EXPECT_EQ(agent.self_evaluations % 2, 0);
-  EXPECT_NEAR(agent.self_evaluations / 400.0, 0.3, 0.1);
-  EXPECT_EQ(agent.last_steps, 50);
-  EXPECT_EQ(agent.obs_size, 51u * env.layout().obs_dim);
+  EXPECT_EQ(agent.stored(), 400);
+  EXPECT_EQ(agent.self_evaluations() % 2, 0);
+  EXPECT_NEAR(agent.self_evaluations() / 400.0, 0.3, 0.1);
+  EXPECT_EQ(agent.last_stored().steps, 50);
+  EXPECT_EQ(agent.last_stored().obs.size(), 51u * env.layout().obs_dim);
+  // Training and self-evaluation episodes, then 6 evaluation episodes before and after each
+  // of the 4 epochs.
+  EXPECT_EQ(agent.episodes_begun(), 400 + 5 * 6);
 }
 
 TEST(TrialRunner, SelfEvaluationEpisodesCanStayOutOfReplay) {
-  sim::fixtures::PointMassEnv env(sim::fixtures::PointMassConfig{});
-  CountingAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
+  FakeEnv env;
+  FakeAgent agent({}, env.layout());
   RecordingObserver observer;
   ScheduleConfig schedule = SmallSchedule();
   schedule.store_self_evaluation = false;
   RunTrial(env, agent, schedule, 1, observer);
-  EXPECT_EQ(agent.stored + agent.self_evaluations, 400);
-  EXPECT_GT(agent.self_evaluations, 0);
+  EXPECT_EQ(agent.stored() + agent.self_evaluations(), 400);
+  EXPECT_GT(agent.self_evaluations(), 0);
 }
 
 TEST(TrialRunner, SameSeedGivesIdenticalRowsAndAnotherSeedDifferentOnes) {
   auto run = [](uint64_t seed) {
-    sim::fixtures::PointMassConfig config;
-    config.threshold_m = 0.3;  // so that random actions succeed sometimes
-    sim::fixtures::PointMassEnv env(config);
-    algorithms::agents::RandomAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
+    FakeEnvConfig config;
+    config.threshold = 0.3;  // so that random actions succeed sometimes
+    FakeEnv env(config);
+    FakeAgent agent({}, env.layout());
     RecordingObserver observer;
     RunTrial(env, agent, SmallSchedule(), seed, observer);
     std::vector<float> values;
@@ -118,11 +108,11 @@ TEST(TrialRunner, SameSeedGivesIdenticalRowsAndAnotherSeedDifferentOnes) {
 }
 
 TEST(TrialRunner, BalancedEvaluationVisitsEveryModuleAndDistractorsNeverSucceed) {
-  sim::fixtures::PointMassConfig config;
+  FakeEnvConfig config;
   config.modules = {"reach", "distractor", "distractor"};
-  config.threshold_m = 0.5;
-  sim::fixtures::PointMassEnv env(config);
-  algorithms::agents::RandomAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
+  config.threshold = 0.5;
+  FakeEnv env(config);
+  FakeAgent agent({}, env.layout());
   RecordingObserver observer;
   ScheduleConfig schedule = SmallSchedule();
   schedule.eval_episodes = 30;
@@ -136,9 +126,25 @@ TEST(TrialRunner, BalancedEvaluationVisitsEveryModuleAndDistractorsNeverSucceed)
   }
 }
 
+// The loop wires Act, Step, AchievedGoal and Reward together: a policy that walks the point to
+// the goal succeeds on every reach episode, and never on a distractor.
+TEST(TrialRunner, AGoalSeekingAgentSucceedsOnReachOnly) {
+  FakeEnv env;
+  FakeAgentConfig config;
+  config.epsilon = 0;
+  FakeAgent agent(config, env.layout());
+  RecordingObserver observer;
+  RunTrial(env, agent, SmallSchedule(), 2, observer);
+  for (const EvaluationRow& row : observer.evaluations) {
+    EXPECT_EQ(row.success[0], 1.0f);
+    EXPECT_EQ(row.success[1], 0.0f);
+    EXPECT_EQ(row.success_achievable, 1.0f);
+  }
+}
+
 TEST(RunEpisode, StoresPostStepGoalsAndFinalSuccess) {
-  sim::fixtures::PointMassEnv env(sim::fixtures::PointMassConfig{});
-  algorithms::agents::RandomAgent agent(algorithms::agents::RandomAgentConfig{}, env.layout());
+  FakeEnv env;
+  FakeAgent agent({}, env.layout());
   Episode episode;
   RunEpisode(env, agent, 0, ActMode::kExplore, 1, "test", 0, 0, episode);
   const int goal_dim = env.layout().goal_dim();
