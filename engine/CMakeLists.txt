@@ -10,6 +10,8 @@ add_library(engine
   hdf5_util.cc
   result_writer.cc
   result_reader.cc
+  result_reuse.cc
+  final_evaluation.cc
   experiment_runner.cc
   progress.cc
   build_info_runtime.cc

@@ -9,13 +9,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <map>
 #include <thread>
 
 #include "engine/build_info.h"
 #include "engine/check.h"
 #include "engine/experiment_runner.h"
+#include "engine/final_evaluation.h"
 #include "engine/result_reader.h"
+#include "engine/result_reuse.h"
 #include "engine/spec.h"
 #include "experiments/registry.h"
 
@@ -61,19 +62,6 @@ bool ReadOrReport(const std::string& path, engine::RunResults& run) {
   }
 }
 
-// True when `path` holds a complete run of exactly `spec` by exactly this build. Only a clean
-// checkout qualifies: "dirty" does not say which uncommitted change made the file.
-bool IsCurrent(const std::string& path, const engine::ExperimentSpec& spec) {
-  if (std::string(engine::GetBuildInfo().git_state) != "clean") return false;
-  try {
-    const engine::RunResults run = engine::ReadResults(path);
-    return run.status == "complete" && run.build == engine::BuildFingerprint() &&
-           run.spec == spec.EffectiveToml();
-  } catch (const engine::InputError&) {
-    return false;
-  }
-}
-
 std::string FormatRate(float value) {
   if (std::isnan(value)) return "    -";
   char buffer[16];
@@ -103,7 +91,7 @@ int RunCommand(const RunArgs& args) {
   options.stop = &g_stop_requested;
   struct stat existing;
   const bool exists = stat(options.out_path.c_str(), &existing) == 0;
-  if (args.reuse && exists && IsCurrent(options.out_path, spec)) {
+  if (args.reuse && exists && engine::IsCurrentResult(options.out_path, spec.EffectiveToml())) {
     if (!args.quiet) {
       std::cerr << options.out_path
                 << " is up to date (complete, same build and spec); not rerun\n";
@@ -211,47 +199,19 @@ int InspectCommand(const std::string& path) {
 int EvaluateCommand(const std::string& path) {
   engine::RunResults run;
   if (!ReadOrReport(path, run)) return kExitBadInput;
-  struct Totals {
-    std::vector<double> success_sum;
-    std::vector<int> episodes, seeds;
-  };
-  std::vector<std::string> order;
-  std::map<std::string, Totals> totals;
   char line[256];
   for (const engine::TrialResults& t : run.trials) {
-    const size_t rows = t.eval_episode.size(), m_count = t.modules.size();
-    if (rows == 0) continue;
-    Totals& total = totals[t.method];
-    if (total.success_sum.empty()) {
-      order.push_back(t.method);
-      total.success_sum.assign(m_count, 0.0);
-      total.episodes.assign(m_count, 0);
-      total.seeds.assign(m_count, 0);
-    }
-    for (size_t m = 0; m < m_count; ++m) {
-      const float s = t.eval_success[(rows - 1) * m_count + m];
-      const int n = t.eval_episodes[(rows - 1) * m_count + m];
+    for (const engine::ModuleEvaluation& e : engine::FinalEvaluation(t)) {
       std::snprintf(line, sizeof(line), "EVAL %s success=%.4f episodes=%d trial=%s/seed_%lld",
-                    t.modules[m].c_str(), s, n, t.method.c_str(), static_cast<long long>(t.seed));
+                    e.module.c_str(), e.success, e.episodes, t.method.c_str(),
+                    static_cast<long long>(t.seed));
       std::cout << line << "\n";
-      if (!std::isnan(s)) {
-        total.success_sum[m] += s;
-        total.episodes[m] += n;
-        ++total.seeds[m];
-      }
     }
   }
-  for (const std::string& method : order) {
-    const Totals& total = totals[method];
-    const engine::TrialResults* first = nullptr;
-    for (const auto& t : run.trials) {
-      if (t.method == method) first = &t;
-    }
-    for (size_t m = 0; m < total.success_sum.size(); ++m) {
+  for (const engine::MethodEvaluation& method : engine::FinalEvaluationAcrossSeeds(run)) {
+    for (const engine::ModuleEvaluation& e : method.modules) {
       std::snprintf(line, sizeof(line), "EVAL %s success=%.4f episodes=%d method=%s seeds=%d",
-                    first->modules[m].c_str(),
-                    total.seeds[m] ? total.success_sum[m] / total.seeds[m] : NAN, total.episodes[m],
-                    method.c_str(), total.seeds[m]);
+                    e.module.c_str(), e.success, e.episodes, method.method.c_str(), e.seeds);
       std::cout << line << "\n";
     }
   }

@@ -20,6 +20,8 @@ im3hrl_test(engine_test
     engine/trial_runner_test.cc
     engine/experiment_runner_test.cc
     engine/result_writer_test.cc
+    engine/result_reuse_test.cc
+    engine/final_evaluation_test.cc
     engine/progress_test.cc
   LIBS engine)
 

@@ -1,0 +1,24 @@
+#include "engine/result_reuse.h"
+
+#include "engine/build_info.h"
+#include "engine/check.h"
+
+namespace im3hrl::engine {
+
+bool IsReusable(const RunResults& existing, const std::string& effective_spec,
+                const std::string& build, const std::string& git_state) {
+  return git_state == "clean" && existing.status == "complete" && existing.build == build &&
+         existing.spec == effective_spec;
+}
+
+bool IsCurrentResult(const std::string& path, const std::string& effective_spec) {
+  const std::string git_state = GetBuildInfo().git_state;
+  if (git_state != "clean") return false;  // before opening the file: it cannot qualify
+  try {
+    return IsReusable(ReadResults(path), effective_spec, BuildFingerprint(), git_state);
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+}  // namespace im3hrl::engine

@@ -1,0 +1,22 @@
+// engine/result_reuse.h — when `run --reuse` may keep an existing result file instead of
+// rerunning: a complete run of exactly this effective spec by exactly this build, made from a
+// clean checkout ("dirty" does not say which uncommitted change made the file, so no file made
+// by a dirty build, or read by one, counts as current).
+#pragma once
+
+#include <string>
+
+#include "engine/result_reader.h"
+
+namespace im3hrl::engine {
+
+// The policy on a file already read: `build` and `git_state` describe the build asking
+// (BuildFingerprint() and BuildInfo::git_state for this one).
+bool IsReusable(const RunResults& existing, const std::string& effective_spec,
+                const std::string& build, const std::string& git_state);
+
+// IsReusable for the file at `path` and this build; false for a file that cannot be read as a
+// result file.
+bool IsCurrentResult(const std::string& path, const std::string& effective_spec);
+
+}  // namespace im3hrl::engine
