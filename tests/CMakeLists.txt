@@ -19,6 +19,7 @@ im3hrl_test(engine_test
     engine/spec_test.cc
     engine/trial_runner_test.cc
     engine/experiment_runner_test.cc
+    engine/hdf5_util_test.cc
     engine/result_writer_test.cc
     engine/result_reuse_test.cc
     engine/final_evaluation_test.cc
@@ -35,8 +36,10 @@ add_dependencies(experiments_test im3hrl)
 im3hrl_test(algorithms_test
   SOURCES
     algorithms/curriculum/module_selector_test.cc
+    algorithms/replay/episode_store_test.cc
     algorithms/replay/module_replay_test.cc
     algorithms/learners/ddpg_test.cc
+    algorithms/learners/exploration_test.cc
     algorithms/agents/curious_agent_test.cc
     algorithms/agents/mg_me_agent_test.cc
     algorithms/agents/flat_her_agent_test.cc
