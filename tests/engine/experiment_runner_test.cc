@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <string>
@@ -103,8 +104,11 @@ TEST_F(ExperimentRunnerTest, ACompleteRunWritesEveryTrialAndTakesTheFinalName) {
     EXPECT_EQ(t.train_rows, 2 * 3);
   }
   // The seeker reaches every reach goal: 2 of the 4 balanced evaluation episodes per row.
-  const TrialResults& seeker = run.trials[2];
-  EXPECT_EQ(seeker.method, "seeker");
+  const auto seeker_at = std::find_if(run.trials.begin(), run.trials.end(), [](const auto& t) {
+    return t.method == "seeker" && t.seed == 0;
+  });
+  ASSERT_NE(seeker_at, run.trials.end());
+  const TrialResults& seeker = *seeker_at;
   EXPECT_EQ(seeker.eval_success[2 * 2 + 0], 1.0f);
   EXPECT_EQ(seeker.eval_success[2 * 2 + 1], 0.0f);
   EXPECT_EQ(seeker.eval_episodes[2 * 2 + 0], 2);
