@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "engine/check.h"
@@ -90,6 +91,16 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
     const float* obs = episode.obs.data() + static_cast<size_t>(t) * obs_dim;
     float* action = episode.actions.data() + static_cast<size_t>(t) * act_dim;
     agent.Act(obs, module, goal.data(), mode, act_rng, action);
+    for (int i = 0; i < act_dim; ++i) {
+      // A diverged policy: the trial fails with where, rather than stepping the env with NaNs.
+      if (!std::isfinite(action[i])) {
+        throw std::runtime_error("non-finite action from the agent: action[" + std::to_string(i) +
+                                 "] = " + std::to_string(action[i]) + " at step " +
+                                 std::to_string(t) + " of " + prefix + " episode " +
+                                 std::to_string(stream_index) + " (module " +
+                                 layout.modules[module].name + ")");
+      }
+    }
     float* next_obs = episode.obs.data() + static_cast<size_t>(t + 1) * obs_dim;
     env.Step(action, next_obs);
     float* next_ag = episode.ag.data() + static_cast<size_t>(t + 1) * ag_dim;
@@ -138,8 +149,10 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
           const bool uniform = self_eval[w] && schedule.self_evaluation_modules == "uniform";
           modules[slot] = uniform ? static_cast<int>(module_rng.UniformInt(n_modules))
                                   : agent.SelectModule(module_rng);
-          IM3HRL_DEMAND(modules[slot] >= 0 && modules[slot] < n_modules,
-                        "agent selected module " << modules[slot]);
+          if (modules[slot] < 0 || modules[slot] >= n_modules) {
+            throw std::runtime_error("the agent selected module " + std::to_string(modules[slot]) +
+                                     " of " + std::to_string(n_modules));
+          }
         }
       }
       for (int w = 0; w < schedule.workers; ++w) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "engine/check.h"
 #include "sim/arm/internal/arm_stepper.h"
@@ -238,7 +240,10 @@ void FetchArm::Step(const Action& action, ArmState& st) {
   const FetchArmConfig& c = m.model.config();
   Action a;
   for (int i = 0; i < 4; ++i) {
-    IM3HRL_DEMAND(std::isfinite(action[i]), "action[" << i << "] = " << action[i]);
+    if (!std::isfinite(action[i])) {
+      throw std::invalid_argument("FetchArm::Step: action[" + std::to_string(i) +
+                                  "] = " + std::to_string(action[i]) + " is not finite");
+    }
     a[i] = std::clamp(action[i], -1.0, 1.0);
   }
   m.Load(st);

@@ -54,8 +54,8 @@ class FetchArm {
   // no contact history, time 0. Cheap: copies a prebuilt state, no simulation.
   ArmState Reset(const std::vector<CubePlacement>& cubes) const;
 
-  // One env step; the action is clipped to [−1, 1]. Deterministic: the same state and action
-  // give bit-identical results.
+  // One env step; the action is clipped to [−1, 1] (std::invalid_argument if not finite).
+  // Deterministic: the same state and action give bit-identical results.
   void Step(const Action& action, ArmState& state);
 
   // Teleports cube `cube` (quaternion w, x, y, z; velocities in Ground) and forgets its

@@ -13,7 +13,6 @@ struct TableConfig {
   std::vector<double> center_m = {1.65, 0.75, 0.2};  // modular env (multi_task_fetch_arm.xml)
   std::vector<double> half_extent_m = {0.6, 0.45, 0.2};
 
-  static TableConfig ModularEnv() { return {}; }
   static TableConfig PickAndPlace() { return {{1.3, 0.75, 0.2}, {0.25, 0.35, 0.2}}; }
   double top_z_m() const { return center_m[2] + half_extent_m[2]; }
 

@@ -46,14 +46,13 @@ class ModularFetchEnv final : public engine::ModularGoalEnv {
   const ModularFetchTask& task() const { return task_; }
   arm::FetchArm& arm() { return arm_; }
   const arm::FetchArmConfig& arm_config() const { return arm_.config(); }
-  const float* last_observation() const { return obs_.data(); }
 
  private:
   arm::FetchArm arm_;  // before task_: the task needs the arm's settled g0
   ModularFetchTask task_;
   arm::ArmState state_;
   engine::Rng walk_rng_{0, "env.walk"};
-  std::vector<float> obs_;
+  std::vector<float> obs_;  // the latest observation: SampleGoal reads the state from it
 };
 
 }  // namespace im3hrl::sim::task

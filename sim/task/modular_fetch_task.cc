@@ -203,7 +203,8 @@ void ModularFetchTask::Observe(const arm::ArmObservation& scene, float* obs) con
   const Eigen::Vector3d grip = V(scene.grip_position_m);
   const Eigen::Vector3d grip_velp = V(scene.grip_velocity_mps) * env_step_s_;
   const int objects = 3 + std::max(0, num_distractors_ - 1);
-  // Object k as perceived: position, rotation and velocities.
+  // Object k's position as perceived: its perturbation shift applied (rotations and velocities
+  // are never shifted).
   auto position = [&](int k) -> Eigen::Vector3d {
     Eigen::Vector3d p;
     if (k < static_cast<int>(scene.cubes.size())) {

@@ -85,7 +85,8 @@ class ModularFetchTask {
   void TrackGoal(int module, const float* obs, float* goal) const;
   float Reward(int module, const float* ag, const float* goal) const;
 
-  // Object positions as perceived (perturbations applied); index 0 = cube1 (object0).
+  // The kinematic distractors' true positions (a perturbation shifts only what Observe
+  // reports); index 0 = distractor1, observed as object2.
   const std::vector<Eigen::Vector3d>& distractors() const { return distractors_; }
 
   // The observation slots, for the experts, tools and tests.

@@ -141,6 +141,37 @@ TEST_F(ExperimentRunnerTest, ResultsDoNotDependOnTheThreadCount) {
   EXPECT_GT(random_successes, 0);
 }
 
+// Failures stay per trial: a method whose policy diverges (NaN actions) fails its trials with
+// the reason, the other method's trials complete, and the file stays .part, marked failed.
+TEST_F(ExperimentRunnerTest, ANonFiniteActionFailsItsTrialAndTheRunGoesOn) {
+  const std::string text = std::string(kSpec) +
+                           "\n[[method]]\nname = \"diverging\"\nalgorithm = \"fake_agent\"\n"
+                           "nan_from_act = 25\n";
+  const RunSummary summary = Run(Spec(text), "diverging", 2);
+  EXPECT_FALSE(summary.complete);
+  EXPECT_EQ(summary.path, dir_ + "/diverging.h5.part");
+  ASSERT_EQ(summary.outcomes.size(), 6u);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(summary.outcomes[i].status, "complete") << i;
+  for (int i = 4; i < 6; ++i) {
+    EXPECT_EQ(summary.outcomes[i].status, "failed");
+    EXPECT_EQ(summary.outcomes[i].error.rfind("non-finite action from the agent", 0), 0u)
+        << summary.outcomes[i].error;
+  }
+  const RunResults run = ReadResults(summary.path);
+  EXPECT_EQ(run.status, "failed");
+  EXPECT_EQ(run.error, "diverging/seed_0: " + summary.outcomes[4].error);
+  ASSERT_EQ(run.trials.size(), 6u);
+  for (const TrialResults& t : run.trials) {
+    if (t.method == "diverging") {
+      EXPECT_EQ(t.status, "failed");
+      EXPECT_EQ(t.error, summary.outcomes[4 + t.seed].error);
+    } else {
+      EXPECT_EQ(t.status, "complete");
+      EXPECT_EQ(t.eval_episode.size(), 3u);  // the other trials' data is all there
+    }
+  }
+}
+
 TEST_F(ExperimentRunnerTest, AStopRequestEndsEveryTrialAsFailedAndKeepsThePartFile) {
   const std::atomic<bool> stop{true};
   const RunSummary summary = Run(Spec(), "stopped", 2, &stop);

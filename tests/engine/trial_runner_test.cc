@@ -1,9 +1,11 @@
 #include "engine/trial_runner.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "tests/engine/fake_agent.h"
 #include "tests/engine/fake_env.h"
@@ -15,6 +17,7 @@ using fake::FakeAgent;
 using fake::FakeAgentConfig;
 using fake::FakeEnv;
 using fake::FakeEnvConfig;
+using ::testing::HasSubstr;
 
 // Records everything the loop reports.
 class RecordingObserver : public TrialObserver {
@@ -140,6 +143,24 @@ TEST(TrialRunner, AGoalSeekingAgentSucceedsOnReachOnly) {
     EXPECT_EQ(row.success[1], 0.0f);
     EXPECT_EQ(row.success_achievable, 1.0f);
   }
+}
+
+// A diverged policy fails its trial with where it happened (an exception the experiment runner
+// records), never by aborting the process.
+TEST(TrialRunner, ANonFiniteActionFailsTheTrialSayingWhere) {
+  FakeEnv env;
+  FakeAgentConfig config;
+  config.nan_from_act = 10;  // step 10 of the first episode: evaluation episode 0, module 0
+  FakeAgent agent(config, env.layout());
+  RecordingObserver observer;
+  try {
+    RunTrial(env, agent, SmallSchedule(), 1, observer);
+    FAIL() << "the trial ran through";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("non-finite action from the agent: action[0] = nan"));
+    EXPECT_THAT(e.what(), HasSubstr("at step 10 of eval episode 0 (module reach)"));
+  }
+  EXPECT_TRUE(observer.evaluations.empty());
 }
 
 TEST(RunEpisode, StoresPostStepGoalsAndFinalSuccess) {

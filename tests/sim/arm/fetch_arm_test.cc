@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "engine/check.h"
@@ -45,6 +46,15 @@ TEST(FetchArmTest, ResetPlacesCubesAtRestOnTheTable) {
   for (int k = 0; k < 25; ++k) arm.Step({0, 0, 0, 0}, s);
   // Placed at the static equilibrium, the cube does not bounce or creep.
   EXPECT_LT(Norm(s.observation.cubes[1].position_m, start), 2e-5);
+}
+
+TEST(FetchArmTest, ANonFiniteActionIsRejectedAndTheStateKept) {
+  FetchArm& arm = SharedArm();
+  ArmState s = arm.Reset(kPlacements);
+  const ArmState before = s;
+  EXPECT_THROW(arm.Step({0, std::nan(""), 0, 0}, s), std::invalid_argument);
+  EXPECT_THROW(arm.Step({0, 0, 0, INFINITY}, s), std::invalid_argument);
+  EXPECT_TRUE(s.SameDynamics(before));
 }
 
 TEST(FetchArmTest, CubeDroppedOnTableComesToRestAtItsHalfHeight) {
