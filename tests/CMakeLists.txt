@@ -11,15 +11,21 @@ function(im3hrl_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The engine alone, with a fake env and agent (tests/engine/fake_*.h) instead of sim/ and
+# algorithms/: a test that needs the whole program belongs in experiments_test.
 im3hrl_test(engine_test
   SOURCES
     engine/rng_test.cc
     engine/choice_test.cc
     engine/spec_test.cc
     engine/trial_runner_test.cc
+    engine/experiment_runner_test.cc
+    engine/hdf5_util_test.cc
     engine/result_writer_test.cc
+    engine/result_reuse_test.cc
+    engine/final_evaluation_test.cc
     engine/progress_test.cc
-  LIBS experiments)
+  LIBS engine)
 
 im3hrl_test(experiments_test
   SOURCES
@@ -31,8 +37,10 @@ add_dependencies(experiments_test im3hrl)
 im3hrl_test(algorithms_test
   SOURCES
     algorithms/curriculum/module_selector_test.cc
+    algorithms/replay/episode_store_test.cc
     algorithms/replay/module_replay_test.cc
     algorithms/learners/ddpg_test.cc
+    algorithms/learners/exploration_test.cc
     algorithms/agents/curious_agent_test.cc
     algorithms/agents/mg_me_agent_test.cc
     algorithms/agents/flat_her_agent_test.cc
