@@ -352,6 +352,43 @@ void GaussianEnsemble::PredictNextState(const std::vector<int>& member_of_column
   }
 }
 
+void GaussianEnsemble::MemberDisagreement(const nn::ConstMatrixRef& state,
+                                          const nn::ConstMatrixRef& action, nn::MatrixRef out) {
+  const int s = state_dim_;
+  const int n = static_cast<int>(state.cols());
+  IM3HRL_DEMAND(state.rows() == s && action.rows() == action_dim_ && action.cols() == n &&
+                    out.rows() == 1 && out.cols() == n,
+                "MemberDisagreement shapes");
+  EnsureBatch(std::min(n, kChunk));  // before the maps below: PredictDelta must not regrow them
+  if (spread_mean_.cols() < std::min(n, kChunk)) {
+    spread_mean_.resize(s, kChunk);
+    spread_m2_.resize(s, kChunk);
+  }
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int count = std::min(kChunk, n - begin);
+    nn::MatrixMap delta = Cols(mean_buf_, s, count);
+    nn::MatrixMap logvar = Cols(logvar_buf_, s, count);
+    nn::MatrixMap mean = Cols(spread_mean_, s, count);
+    nn::MatrixMap m2 = Cols(spread_m2_, s, count);
+    nn::MatrixMap step = Cols(u2_, s, count);  // not used by PredictDelta
+    for (int m = 0; m < members(); ++m) {
+      PredictDelta(m, state.middleCols(begin, count), action.middleCols(begin, count), delta,
+                   logvar);
+      if (m == 0) {
+        mean = delta;
+        m2.setZero();
+        continue;
+      }
+      // Welford: no cancellation when the spread is far below the deltas' magnitude.
+      step = delta - mean;
+      mean += step / static_cast<float>(m + 1);
+      m2.array() += step.array() * (delta - mean).array();
+    }
+    m2 = (m2 / static_cast<float>(members())).cwiseSqrt();
+    out.middleCols(begin, count) = m2.colwise().sum() / static_cast<float>(s);
+  }
+}
+
 double GaussianEnsemble::HoldoutMse(int member, const TransitionSet& data) {
   const int s = state_dim_;
   const int n = data.size();

@@ -8,6 +8,7 @@
 // plus, once per optimiser step, 0.01·Σ maxlv − 0.01·Σ minlv. Train() is PETS's loop (scaler
 // re-fit, per-member bootstrap resample, rows reshuffled every epoch, one joint step of all
 // members per minibatch); TrainStep() is one step of one member (MHER-style budgets).
+// It is the DynamicsModel that imagined rollouts (ModelRollout, FGRS) query.
 #pragma once
 
 #include <hdf5.h>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/models/dynamics_model.h"
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
 #include "engine/rng.h"
@@ -65,16 +67,14 @@ struct EnsembleTrainOptions {
   int max_batches = 0;  // stop after this many minibatch steps in total (0: no limit)
 };
 
-enum class PredictMode { kMean, kSample };
-
-class GaussianEnsemble {
+class GaussianEnsemble : public DynamicsModel {
  public:
   GaussianEnsemble(const GaussianEnsembleConfig& config, int state_dim, int action_dim,
                    engine::Rng& init_rng);
 
-  int members() const { return static_cast<int>(members_.size()); }
-  int state_dim() const { return state_dim_; }
-  int action_dim() const { return action_dim_; }
+  int members() const override { return static_cast<int>(members_.size()); }
+  int state_dim() const override { return state_dim_; }
+  int action_dim() const override { return action_dim_; }
 
   // Input standardisation from data (per-dimension mean and population std, σ < 1e-12 → 1).
   void FitInputScaler(const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action);
@@ -94,7 +94,11 @@ class GaussianEnsemble {
   // the IM3HRL paper). next_state may not alias state.
   void PredictNextState(const std::vector<int>& member_of_column, const nn::ConstMatrixRef& state,
                         const nn::ConstMatrixRef& action, PredictMode mode, engine::Rng* rng,
-                        nn::MatrixRef next_state);
+                        nn::MatrixRef next_state) override;
+  // Std over members of the mean delta (= of the mean next state, without the rounding of adding
+  // s), by Welford's update over members in float, in 256-column chunks like PredictDelta.
+  void MemberDisagreement(const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action,
+                          nn::MatrixRef out) override;
   // Mean squared error of the predicted mean delta (over samples and dims): MBPO's holdout metric.
   double HoldoutMse(int member, const TransitionSet& data);
 
@@ -145,6 +149,7 @@ class GaussianEnsemble {
   Eigen::MatrixXf grad_out_;  // [∂/∂μ; ∂/∂raw]
   Eigen::MatrixXf u1_, u2_, lv_, noise_;
   Eigen::MatrixXf mean_buf_, logvar_buf_;
+  Eigen::MatrixXf spread_mean_, spread_m2_;  // MemberDisagreement's Welford accumulators
   std::vector<std::vector<int>> bootstrap_;
   std::vector<int> columns_;
 };

@@ -243,5 +243,42 @@ TEST(GaussianEnsembleTest, LearnedMaxLogvarRisesForVeryNoisyTargets) {
   EXPECT_GT(ensemble.bounds()[0], 1.0f);
 }
 
+// MemberDisagreement = mean over dims of the population std over members of the mean delta, on
+// 300 columns (two 256-column chunks), against a double two-pass reference. Output weights are
+// scaled up so that the members' means differ by more than rounding.
+TEST(GaussianEnsembleTest, MemberDisagreementIsTheMeanOverDimsOfTheStdOverMembers) {
+  engine::Rng rng(14, "ensemble_disagreement_test");
+  GaussianEnsembleConfig config = SmallConfig();
+  config.members = 3;
+  GaussianEnsemble ensemble(config, 4, 2, rng);
+  for (int m = 0; m < 3; ++m) ensemble.member(m).weight(2) *= 10.0f;
+  const int n = 300;
+  const Eigen::MatrixXf state = Uniform(4, n, rng), action = Uniform(2, n, rng);
+  Eigen::MatrixXf spread(1, n);
+  ensemble.MemberDisagreement(state, action, spread);
+  std::vector<Eigen::MatrixXf> means;
+  for (int m = 0; m < 3; ++m) {
+    Eigen::MatrixXf mean(4, n), logvar(4, n);
+    ensemble.PredictDelta(m, state, action, mean, logvar);
+    means.push_back(mean);
+  }
+  for (int j = 0; j < n; ++j) {
+    double total = 0;
+    for (int i = 0; i < 4; ++i) {
+      double sum = 0, squares = 0;
+      for (const Eigen::MatrixXf& mean : means) sum += mean(i, j);
+      for (const Eigen::MatrixXf& mean : means) squares += std::pow(mean(i, j) - sum / 3, 2);
+      total += std::sqrt(squares / 3);
+    }
+    ASSERT_GT(total, 1e-3);
+    EXPECT_NEAR(spread(0, j), total / 4, 1e-5 * total / 4) << "column " << j;
+  }
+  // One member: no spread at all.
+  config.members = 1;
+  GaussianEnsemble single(config, 4, 2, rng);
+  single.MemberDisagreement(state, action, spread);
+  EXPECT_EQ(spread.cwiseAbs().maxCoeff(), 0.0f);
+}
+
 }  // namespace
 }  // namespace im3hrl::algorithms::models
