@@ -1,12 +1,7 @@
-// Steady-state allocation test (its own binary): this file replaces malloc and friends with
-// counting forwarders to glibc, so every heap allocation — operator new, std::vector, and Eigen's
-// aligned_malloc, which calls std::malloc directly — is seen. After one warm-up call at a given
-// batch size, the network, optimiser, ensemble and DDPG hot paths must allocate nothing.
+// Steady-state allocation test (its own binary: allocation_counter.h replaces malloc). After one
+// warm-up call at a given batch size, the network, optimiser, ensemble and DDPG hot paths must
+// allocate nothing.
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cerrno>
-#include <cstdlib>
 
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/models/gaussian_ensemble.h"
@@ -15,52 +10,12 @@
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
 #include "engine/rng.h"
-
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t count, size_t size);
-void* __libc_realloc(void* pointer, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-}
-
-namespace {
-std::atomic<long> allocations{0};
-}
-
-extern "C" {
-void* malloc(size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-void* calloc(size_t count, size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(pointer, size);
-}
-void* memalign(size_t alignment, size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) { return memalign(alignment, size); }
-int posix_memalign(void** out, size_t alignment, size_t size) {
-  *out = memalign(alignment, size);
-  return *out != nullptr ? 0 : ENOMEM;
-}
-}
+#include "tests/algorithms/allocation_counter.h"
 
 namespace im3hrl::algorithms::nn {
 namespace {
 
-// Heap allocations made while running f.
-template <typename F>
-long CountAllocations(F&& f) {
-  const long before = allocations.load();
-  f();
-  return allocations.load() - before;
-}
+using allocation_counter::CountAllocations;
 
 Eigen::MatrixXf Uniform(int rows, int cols, engine::Rng& rng) {
   Eigen::MatrixXf m(rows, cols);
