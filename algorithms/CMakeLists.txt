@@ -5,6 +5,7 @@ add_library(algorithms
   nn/mlp.cc
   nn/normalizer.cc
   models/gaussian_ensemble.cc
+  models/model_rollout.cc
   learners/ddpg.cc
   learners/exploration.cc
   replay/transition_batch.cc

@@ -51,6 +51,7 @@ im3hrl_test(algorithms_test
     algorithms/nn/adam_test.cc
     algorithms/nn/normalizer_test.cc
     algorithms/models/gaussian_ensemble_test.cc
+    algorithms/models/model_rollout_test.cc
     algorithms/nn/serialization_test.cc
   LIBS algorithms sim)
 
@@ -58,6 +59,12 @@ im3hrl_test(algorithms_test
 im3hrl_test(algorithms_allocation_test
   SOURCES
     algorithms/nn/allocation_test.cc
+  LIBS algorithms)
+
+# Its own binary for the same reason: ModelRollout's steady state must allocate nothing.
+im3hrl_test(models_allocation_test
+  SOURCES
+    algorithms/models/model_rollout_allocation_test.cc
   LIBS algorithms)
 
 im3hrl_test(sim_test
