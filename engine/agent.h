@@ -19,6 +19,11 @@ class Rng;
 
 enum class ActMode { kExplore, kExploit };
 
+// Which kind of episode is being run: a training rollout (stored, exploration noise), a
+// self-evaluation (noise-free, its outcome feeds the competence queues) or a test evaluation
+// (the per-epoch success measurement). Self-evaluation and test episodes are noise-free.
+enum class EpisodeKind { kTraining, kSelfEvaluation, kTestEvaluation };
+
 // Per-module curriculum state after a rollout call (DESIGN.md §7 curriculum/*).
 struct CurriculumState {
   std::vector<float> competence;         // C
@@ -32,6 +37,15 @@ class Agent {
 
   // Module for the next training episode that is not a self-evaluation.
   virtual int SelectModule(Rng& rng) = 0;
+  // Called after the reset of every episode, with the env's goal for `module` already sampled
+  // into `goal` (that module's slot, goal_dim values). An agent that chooses its own goals (the
+  // high level of a hierarchical agent) overwrites `goal` and returns true; the episode then
+  // pursues, stores and is scored on that goal. `rng` is a stream of its own for this episode.
+  // Default: pursue the env's goal.
+  virtual bool ChooseGoal(int /*module*/, const float* /*obs*/, EpisodeKind /*kind*/, Rng& /*rng*/,
+                          float* /*goal*/) {
+    return false;
+  }
   // Called before the first Act of every episode (stateful policies reset here).
   virtual void BeginEpisode(int /*module*/, ActMode /*mode*/) {}
   // Action for `obs` pursuing `goal` (modular goal vector) of `module`; kExploit is noise-free.

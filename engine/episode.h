@@ -17,8 +17,12 @@ struct Episode {
   int steps = 0;                 // T
   std::vector<float> obs;        // (T+1) x obs_dim
   std::vector<float> ag;         // (T+1) x ag_dim
-  std::vector<float> goal;       // T x goal_dim (modular vector)
-  std::vector<float> actions;    // T x action_dim
+  std::vector<float> goal;       // T x goal_dim (modular vector): the goal pursued
+  // The env's goal for the module at reset (that module's goal_dim values). It differs from the
+  // pursued goal when the agent chose its own (Agent::ChooseGoal returned true: `goal_chosen`).
+  std::vector<float> env_goal;
+  bool goal_chosen = false;
+  std::vector<float> actions;  // T x action_dim
 };
 
 }  // namespace im3hrl::engine

@@ -116,7 +116,8 @@ std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry
     layout.env_type = method.env_type;
     layout.seed = trial.seed;
     layout.modules = env_layouts[trial.method].modules;
-    layout.train_metrics = registry.TrainMetricNames(method.algorithm, *method.params);
+    layout.train_metrics =
+        registry.TrainMetricNames(method.algorithm, *method.params, env_layouts[trial.method]);
     layouts.push_back(std::move(layout));
   }
   return layouts;

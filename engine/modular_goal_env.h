@@ -45,6 +45,15 @@ class ModularGoalEnv {
 
   // Samples a goal for `module` given the episode's current state: goal_dim values (the slot only).
   virtual void SampleGoal(int module, Rng& rng, float* goal) = 0;
+  // The goal of `module` that a unit action u ∈ [−1, 1]^goal_dim stands for, per dimension
+  // goal = offset + scale·u (offset may depend on `obs`: the Stack goal sits on cube 2; scale 0
+  // marks a dimension the action does not set). Pure, so a high-level policy can propose goals
+  // without drawing random numbers; SampleGoal draws u uniformly and maps it this way (up to
+  // float rounding). Returns false if this env has no such map (agents that need it refuse it).
+  virtual bool GoalMap(int /*module*/, const float* /*obs*/, float* /*offset*/,
+                       float* /*scale*/) const {
+    return false;
+  }
   // Refreshes a state-dependent goal after a step (the Stack goal follows cube 2). Default: fixed.
   virtual void TrackGoal(int module, const float* obs, float* goal) const;
 

@@ -35,8 +35,9 @@ std::unique_ptr<Agent> Registry::MakeAgent(const std::string& name, const Params
 }
 
 std::vector<std::string> Registry::TrainMetricNames(const std::string& name,
-                                                    const ParamsBase& params) const {
-  return algorithms_.at(name).metric_names(params);
+                                                    const ParamsBase& params,
+                                                    const EnvLayout& layout) const {
+  return algorithms_.at(name).metric_names(params, layout);
 }
 
 }  // namespace im3hrl::engine

@@ -37,7 +37,8 @@ class Registry {
   using ParseFn = std::function<std::shared_ptr<const ParamsBase>(SpecReader&)>;
   using EnvMakeFn = std::function<std::unique_ptr<ModularGoalEnv>(const ParamsBase&, uint64_t)>;
   using AgentMakeFn = std::function<std::unique_ptr<Agent>(const ParamsBase&, const AgentContext&)>;
-  using MetricNamesFn = std::function<std::vector<std::string>(const ParamsBase&)>;
+  using MetricNamesFn =
+      std::function<std::vector<std::string>(const ParamsBase&, const EnvLayout&)>;
 
   template <typename Config>
   void AddEnv(const std::string& name,
@@ -57,8 +58,23 @@ class Registry {
                          [make](const ParamsBase& p, const AgentContext& c) {
                            return make(static_cast<const Params<Config>&>(p).config, c);
                          },
-                         [metric_names](const ParamsBase& p) {
+                         [metric_names](const ParamsBase& p, const EnvLayout&) {
                            return metric_names(static_cast<const Params<Config>&>(p).config);
+                         }};
+  }
+  // The same, for agents whose train/ series depend on the env (one per module, say).
+  template <typename Config>
+  void AddAlgorithm(
+      const std::string& name,
+      std::function<std::unique_ptr<Agent>(const Config&, const AgentContext&)> make,
+      std::function<std::vector<std::string>(const Config&, const EnvLayout&)> metric_names) {
+    algorithms_[name] = {ParseAs<Config>(),
+                         [make](const ParamsBase& p, const AgentContext& c) {
+                           return make(static_cast<const Params<Config>&>(p).config, c);
+                         },
+                         [metric_names](const ParamsBase& p, const EnvLayout& layout) {
+                           return metric_names(static_cast<const Params<Config>&>(p).config,
+                                               layout);
                          }};
   }
 
@@ -74,8 +90,8 @@ class Registry {
                                           uint64_t seed) const;
   std::unique_ptr<Agent> MakeAgent(const std::string& name, const ParamsBase& params,
                                    const AgentContext& context) const;
-  std::vector<std::string> TrainMetricNames(const std::string& name,
-                                            const ParamsBase& params) const;
+  std::vector<std::string> TrainMetricNames(const std::string& name, const ParamsBase& params,
+                                            const EnvLayout& layout) const;
 
  private:
   template <typename Config>

@@ -27,7 +27,7 @@ EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& 
       module = static_cast<int>(rng.UniformInt(n));
     }
     RunEpisode(env, agent, module, ActMode::kExploit, seed, "eval", index, training_episode,
-               scratch);
+               scratch, EpisodeKind::kTestEvaluation);
     ++attempts[module];
     successes[module] += scratch.success ? 1 : 0;
   }
@@ -57,7 +57,7 @@ EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& 
 
 void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uint64_t seed,
                 const char* stream_prefix, int64_t stream_index, int64_t training_episode,
-                Episode& episode) {
+                Episode& episode, EpisodeKind kind) {
   const EnvLayout& layout = env.layout();
   const int T = layout.episode_steps;
   const int obs_dim = layout.obs_dim, ag_dim = layout.ag_dim, act_dim = layout.action_dim;
@@ -68,6 +68,7 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
   Rng reset_rng(seed, prefix + ".reset", index);
   Rng goal_rng(seed, prefix + ".goal", index);
   Rng act_rng(seed, prefix + ".act", index);
+  Rng choose_rng(seed, prefix + ".choose_goal", index);  // a stream of its own: others unchanged
 
   episode.index = training_episode;
   episode.module = module;
@@ -84,6 +85,10 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
     if (union_goals || m == module)
       env.SampleGoal(m, goal_rng, goal.data() + layout.goal_offset(m));
   }
+  const int module_goal_dim = layout.modules[module].goal_dim;
+  episode.env_goal.assign(goal.begin() + slot, goal.begin() + slot + module_goal_dim);
+  episode.goal_chosen =
+      !union_goals && agent.ChooseGoal(module, episode.obs.data(), kind, choose_rng, &goal[slot]);
   env.AchievedGoal(episode.obs.data(), episode.ag.data());
   agent.BeginEpisode(module, mode);
   float reward = -1.0f;
@@ -164,7 +169,9 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
           const int slot = w * schedule.envs_per_worker + e;
           const int64_t index = training_episode + slot;
           const ActMode mode = self_eval[w] ? ActMode::kExploit : ActMode::kExplore;
-          RunEpisode(env, agent, modules[slot], mode, seed, "train", index, index, episode);
+          const EpisodeKind kind =
+              self_eval[w] ? EpisodeKind::kSelfEvaluation : EpisodeKind::kTraining;
+          RunEpisode(env, agent, modules[slot], mode, seed, "train", index, index, episode, kind);
           episode.self_evaluation = self_eval[w] != 0;
           if (episode.self_evaluation) agent.RecordSelfEvaluation(episode.module, episode.success);
           if (!episode.self_evaluation || schedule.store_self_evaluation) agent.Store(episode);

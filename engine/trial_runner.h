@@ -38,9 +38,10 @@ class TrialObserver {
 
 // Runs one rollout (no storage); `episode` receives the trajectory. Exposed for tests/tools.
 // Throws std::runtime_error for a non-finite action from the agent.
+// `kind` tells the agent which kind of episode this is (Agent::ChooseGoal).
 void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uint64_t seed,
                 const char* stream_prefix, int64_t stream_index, int64_t training_episode,
-                Episode& episode);
+                Episode& episode, EpisodeKind kind = EpisodeKind::kTraining);
 
 // Runs the whole trial; throws whatever env or agent throw, and std::runtime_error for agent
 // output the loop cannot use (a non-finite action, a module out of range).

@@ -63,6 +63,11 @@ void ModularFetchEnv::TrackGoal(int module, const float* obs, float* goal) const
   task_.TrackGoal(module, obs, goal);
 }
 
+bool ModularFetchEnv::GoalMap(int module, const float* obs, float* offset, float* scale) const {
+  task_.GoalMap(module, obs, offset, scale);
+  return true;
+}
+
 void ModularFetchEnv::AchievedGoal(const float* obs, float* ag) const {
   task_.AchievedGoal(obs, ag);
 }

@@ -38,6 +38,7 @@ class ModularFetchEnv final : public engine::ModularGoalEnv {
   void Step(const float* action, float* obs) override;
   void SampleGoal(int module, engine::Rng& rng, float* goal) override;
   void TrackGoal(int module, const float* obs, float* goal) const override;
+  bool GoalMap(int module, const float* obs, float* offset, float* scale) const override;
   void AchievedGoal(const float* obs, float* ag) const override;
   float Reward(int module, const float* ag, const float* goal) const override;
 

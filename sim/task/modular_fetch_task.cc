@@ -290,6 +290,32 @@ void ModularFetchTask::TrackGoal(int module, const float* obs, float* goal) cons
   }
 }
 
+void ModularFetchTask::GoalMap(int module, const float* obs, float* offset, float* scale) const {
+  // SampleGoal's arithmetic, term by term: xy = g0 ± tr; z by module kind.
+  const double tr = config_.target_range_m, h = config_.height_offset_m;
+  double o[3] = {g0_.x(), g0_.y(), h}, k[3] = {tr, tr, 0.0};
+  const Kind kind = modules_[module].kind;
+  if (kind == Kind::kReach || kind == Kind::kPickPlace) {
+    o[2] = h + 1.5 * tr;  // h + (u + 1)·3tr/2
+    k[2] = 1.5 * tr;
+  }
+  if (kind == Kind::kStack) o[2] = h + cube_size_m_;
+  if (kind == Kind::kPickPlaceAbove) {
+    o[2] = h + 1.25 * 0.45 / 2.25;  // h + (u + 1.25)·0.45/2.25
+    k[2] = 0.45 / 2.25;
+  }
+  if (kind == Kind::kStack || kind == Kind::kPickPlaceAbove) {
+    const float* cube2 = obs + obs_object(1);  // the xy follow cube 2, whatever u says
+    o[0] = cube2[0];
+    o[1] = cube2[1];
+    k[0] = k[1] = 0.0;
+  }
+  for (int i = 0; i < 3; ++i) {
+    offset[i] = static_cast<float>(o[i]);
+    scale[i] = static_cast<float>(k[i]);
+  }
+}
+
 float ModularFetchTask::Reward(int module, const float* ag, const float* goal) const {
   const float* a = ag + layout_.modules[module].ag_offset;
   auto distance = [&](const float* p) {

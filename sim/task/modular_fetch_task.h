@@ -87,6 +87,8 @@ class ModularFetchTask {
   void AchievedGoal(const float* obs, float* ag) const;
   void SampleGoal(int module, engine::Rng& rng, const float* obs, float* goal) const;
   void TrackGoal(int module, const float* obs, float* goal) const;
+  // goal = offset + scale·u for u ∈ [−1, 1]³: the map SampleGoal applies to its three draws.
+  void GoalMap(int module, const float* obs, float* offset, float* scale) const;
   float Reward(int module, const float* ag, const float* goal) const;
 
   // The kinematic distractors' true positions (a perturbation shifts only what Observe

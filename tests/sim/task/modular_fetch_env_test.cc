@@ -125,5 +125,33 @@ TEST(ModularFetchEnv, DistractorGoalsAreNeverAchievedOverAThousandRandomEpisodes
   EXPECT_EQ(achieved, 0);
 }
 
+// The goal map f of each module (AchievedGoal, a pure function of the observation, which FGRS
+// applies to imagined observations) gives on real states what the simulator holds: the grip
+// position for Reach, the cube positions for the cube modules, cube 1 and the grip for Stack.
+TEST(ModularFetchEnv, AchievedGoalOfObservationsIsTheSimulatedState) {
+  ModularFetchEnv env(Config({"reach", "push", "pick_place", "stack"}));
+  const engine::EnvLayout& layout = env.layout();
+  std::vector<float> obs(layout.obs_dim), ag(layout.ag_dim);
+  engine::Rng reset(3, "test.reset"), act(3, "test.act");
+  env.Reset(reset, 0, obs.data());
+  for (int t = 0; t < 30; ++t) {
+    float a[4];
+    for (float& v : a) v = static_cast<float>(act.Uniform(-1, 1));
+    env.Step(a, obs.data());
+    env.AchievedGoal(obs.data(), ag.data());
+    const arm::ArmObservation& truth = env.state().observation;
+    const arm::Vec3d expected[4] = {truth.grip_position_m, truth.cubes[0].position_m,
+                                    truth.cubes[0].position_m, truth.cubes[0].position_m};
+    for (int m = 0; m < 4; ++m) {
+      for (int d = 0; d < 3; ++d) {
+        EXPECT_NEAR(ag[layout.modules[m].ag_offset + d], expected[m][d], 1e-6) << m << " " << t;
+      }
+    }
+    for (int d = 0; d < 3; ++d) {  // Stack's second part: the grip, for the clearance rule
+      EXPECT_NEAR(ag[layout.modules[3].ag_offset + 3 + d], truth.grip_position_m[d], 1e-6);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace im3hrl::sim::task

@@ -305,5 +305,41 @@ TEST(MatToEuler, MatchesGymConventions) {
   EXPECT_TRUE(MatToEuler(roll).isApprox(Eigen::Vector3d(0.2, 0, 0), 1e-12));
 }
 
+// The high level's goal map must stand for the same goals SampleGoal draws: the same three
+// uniforms through offset + scale·u give SampleGoal's goal, for every module kind of both
+// variants, and the goal stays inside the module's goal range for u on the cube's corners.
+TEST(ModularFetchTask, GoalMapReproducesSampleGoal) {
+  for (const std::string variant : {"v5", "v3"}) {
+    ModularFetchConfig config =
+        Config(variant == "v5"
+                   ? kEight
+                   : std::vector<std::string>{"reach", "push", "pick_place_above", "push_cube3"});
+    config.variant = variant;
+    const ModularFetchTask task(config, kArm, kG0);
+    std::vector<float> obs(task.layout().obs_dim);
+    task.Observe(DistinctScene(config.num_simulated_cubes()), obs.data());
+    for (int m = 0; m < task.layout().num_modules(); ++m) {
+      for (uint64_t i = 0; i < 20; ++i) {
+        engine::Rng sample_rng(7, "goal", i), u_rng(7, "goal", i);
+        float goal[3], offset[3], scale[3];
+        task.SampleGoal(m, sample_rng, obs.data(), goal);
+        task.GoalMap(m, obs.data(), offset, scale);
+        for (int d = 0; d < 3; ++d) {
+          const double u = u_rng.Uniform(-1.0, 1.0);
+          EXPECT_NEAR(offset[d] + scale[d] * u, goal[d], 2e-6) << variant << " module " << m;
+        }
+      }
+      float offset[3], scale[3];
+      task.GoalMap(m, obs.data(), offset, scale);
+      for (int d = 0; d < 2; ++d) {  // xy: g0 ± target range, or cube 2's xy (scale 0)
+        EXPECT_TRUE(scale[d] == 0.0f || std::abs(scale[d] - 0.15f) < 1e-6) << m;
+        if (scale[d] > 0) EXPECT_NEAR(offset[d], kG0[d], 1e-6);
+      }
+      EXPECT_GE(scale[2], 0.0f);
+      EXPECT_GE(offset[2] - scale[2], config.height_offset_m - 1e-6);  // never below the table
+    }
+  }
+}
+
 }  // namespace
 }  // namespace im3hrl::sim::task
