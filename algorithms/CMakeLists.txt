@@ -8,6 +8,7 @@ add_library(algorithms
   models/model_rollout.cc
   learners/ddpg.cc
   learners/exploration.cc
+  learners/goal_proposer.cc
   replay/transition_batch.cc
   replay/episode_store.cc
   replay/module_replay.cc
@@ -18,5 +19,8 @@ add_library(algorithms
   agents/random_agent.cc
   agents/curious_agent.cc
   agents/mg_me_agent.cc
-  agents/flat_her_agent.cc)
+  agents/flat_her_agent.cc
+  agents/fgrs.cc
+  agents/im3hrl_agent.cc
+  agents/im3hrl_model.cc)
 target_link_libraries(algorithms PUBLIC engine)

@@ -41,11 +41,14 @@ im3hrl_test(algorithms_test
     algorithms/replay/module_replay_test.cc
     algorithms/learners/ddpg_test.cc
     algorithms/learners/exploration_test.cc
+    algorithms/learners/goal_proposer_test.cc
     algorithms/agents/curious_agent_test.cc
     algorithms/agents/mg_me_agent_test.cc
     algorithms/agents/flat_her_agent_test.cc
     algorithms/agents/learner_common_test.cc
     algorithms/agents/ddpg_agent_core_test.cc
+    algorithms/agents/fgrs_test.cc
+    algorithms/agents/im3hrl_agent_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc

@@ -35,6 +35,10 @@ class DdpgAgentCore {
   engine::Rng NextReplayStream() {
     return {seed_, "agent.replay", static_cast<uint64_t>(updates_++)};
   }
+  // "agent.normalizer" for the next rollout call (FeedNormalizer draws from it).
+  engine::Rng NextNormalizerStream() {
+    return {seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++)};
+  }
   engine::Rng ExpertStream(int64_t epoch) const {
     return {seed_, "agent.expert", static_cast<uint64_t>(epoch)};
   }
@@ -67,7 +71,7 @@ class DdpgAgentCore {
 
 template <typename Replay>
 void DdpgAgentCore::FeedNormalizer(Replay& replay, learners::Ddpg& ddpg) {
-  engine::Rng rng(seed_, "agent.normalizer", static_cast<uint64_t>(rollout_calls_++));
+  engine::Rng rng = NextNormalizerStream();
   const int count = config_.normalizer_samples * schedule_.workers;
   if (replay.has_new() && count > 0) {
     replay.SampleNew(count, rng, normalizer_batch_);

@@ -200,6 +200,29 @@ void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, flo
   for (int i = 0; i < dims_.action; ++i) action[i] = max_u * act_out_[i];
 }
 
+void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
+                    const nn::ConstMatrixRef& g, bool target, nn::MatrixRef action) {
+  const int n = static_cast<int>(o.cols());
+  IM3HRL_DEMAND(o.rows() == dims_.obs && d.rows() == dims_.descriptor && g.rows() == dims_.goal &&
+                    d.cols() == n && g.cols() == n && action.rows() == dims_.action &&
+                    action.cols() == n,
+                "ActBatch shapes");
+  if (act_batch_in_.cols() < n) act_batch_in_.resize(dims_.actor_input(), n);
+  auto in = act_batch_in_.leftCols(n);
+  const float clip = static_cast<float>(config_.clip_obs);
+  auto obs_rows = in.topRows(dims_.obs);
+  auto goal_rows = in.bottomRows(dims_.goal);
+  obs_rows = o.cwiseMax(-clip).cwiseMin(clip);
+  goal_rows = g.cwiseMax(-clip).cwiseMin(clip);
+  if (config_.normalize) {
+    obs_norm_.Normalize(obs_rows, obs_rows);
+    goal_norm_.Normalize(goal_rows, goal_rows);
+  }
+  in.middleRows(dims_.obs, dims_.descriptor) = d;
+  nn::Mlp& net = target ? target_actor_ : actor_;
+  action = net.Forward(in) * static_cast<float>(config_.max_u);
+}
+
 void Ddpg::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
                              const Eigen::Ref<const Eigen::MatrixXf>& g) {
   IM3HRL_DEMAND(o.rows() == dims_.obs && g.rows() == dims_.goal, "normaliser update with "

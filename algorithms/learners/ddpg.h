@@ -97,6 +97,12 @@ class Ddpg {
   // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
   void Act(const float* obs, const float* descriptor, const float* goal, float* action);
 
+  // Deterministic actions of many states at once (columns of o, d, g → columns of `action`,
+  // in [−max_u, max_u]) from the main or the target actor: model rollouts act in batches. The
+  // bits may differ from Act's (GEMM vs GEMV summation order). No allocation once warmed up.
+  void ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
+                const nn::ConstMatrixRef& g, bool target, nn::MatrixRef action);
+
   // Normaliser statistics from raw o and g columns (clipped to ±clip_obs first, as the
   // reference); the new statistics take effect at once (reference recompute_stats).
   void UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
@@ -147,6 +153,7 @@ class Ddpg {
   Eigen::MatrixXf grad_q_;      // ∂L/∂Q (1 × n)
   Eigen::MatrixXf grad_pi_;     // ∂Lπ/∂(actor tanh output)
   Eigen::VectorXf act_in_, act_out_;
+  Eigen::MatrixXf act_batch_in_;  // ActBatch's actor input
 };
 
 }  // namespace im3hrl::algorithms::learners

@@ -84,4 +84,12 @@ size_t EpisodeStore::allocated_bytes() const {
   return blocks * kBlockEpisodes * floats_per_episode_ * sizeof(float);
 }
 
+int EpisodeStore::SampleLiveSlot(engine::Rng& rng) const {
+  IM3HRL_DEMAND(live_ > 0, "sampling an empty episode store");
+  for (;;) {
+    const int slot = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(next_unused_)));
+    if (modules_[slot] >= 0) return slot;
+  }
+}
+
 }  // namespace im3hrl::algorithms::replay

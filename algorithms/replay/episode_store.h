@@ -12,6 +12,7 @@
 #include "engine/check.h"
 #include "engine/episode.h"
 #include "engine/modular_goal_env.h"
+#include "engine/rng.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -42,6 +43,9 @@ class EpisodeStore {
     return Data(slot) + goal_offset_ + t * goal_width_;
   }
   int module(int slot) const { return modules_[slot]; }
+  // A uniformly drawn live slot (rejection over the slots ever used; free ones are rare because
+  // freed slots are reused first). Needs live_episodes() > 0.
+  int SampleLiveSlot(engine::Rng& rng) const;
   int64_t episode_index(int slot) const { return episode_indices_[slot]; }
   int live_episodes() const { return live_; }
   int capacity() const { return static_cast<int>(references_.size()); }

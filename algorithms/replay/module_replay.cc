@@ -154,6 +154,7 @@ void ModuleReplay::WriteTransition(int slot, int t, bool relabel, int t_future, 
   env_.AchievedGoal(store_.obs(slot, t + 1), ag_scratch_.data());
   batch.data.r(0, column) = env_.Reward(target, ag_scratch_.data(), goal.data() + goal_offset);
   batch.module[column] = target;
+  batch.future_step[column] = relabel ? t_future : -1;
 }
 
 void ModuleReplay::Sample(const std::vector<double>& proportions, int size, engine::Rng& rng,
@@ -195,6 +196,23 @@ void ModuleReplay::SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) co
     const int t_future = std::min(steps_, t + 1 + static_cast<int>(rng.Uniform() * (steps_ - t)));
     WriteTransition(slot, t, relabel, t_future, store_.module(slot), batch, i);
   }
+}
+
+int ModuleReplay::SampleRealTransitions(int n, engine::Rng& rng, Eigen::Ref<Eigen::MatrixXf> obs,
+                                        Eigen::Ref<Eigen::MatrixXf> action,
+                                        Eigen::Ref<Eigen::MatrixXf> next_obs) const {
+  const int live = store_.live_episodes();
+  if (live == 0 || n <= 0) return 0;
+  IM3HRL_DEMAND(obs.cols() >= n && action.cols() >= n && next_obs.cols() >= n,
+                "real-transition sample of " << n << " columns");
+  for (int j = 0; j < n; ++j) {
+    const int slot = store_.SampleLiveSlot(rng);
+    const int t = static_cast<int>(rng.UniformInt(steps_));
+    obs.col(j) = Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t), layout_.obs_dim);
+    next_obs.col(j) = Eigen::Map<const Eigen::VectorXf>(store_.obs(slot, t + 1), layout_.obs_dim);
+    action.col(j) = Eigen::Map<const Eigen::VectorXf>(store_.action(slot, t), layout_.action_dim);
+  }
+  return n;
 }
 
 void ModuleReplay::ClearNew() {

@@ -11,6 +11,7 @@
 // otherwise it keeps the episode's module and goal. Rewards are recomputed by the env.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,14 @@ class ModuleReplay {
   // Fills `batch` (resized to `size` columns) following `proportions`.
   void Sample(const std::vector<double>& proportions, int size, engine::Rng& rng,
               TransitionBatch& batch) const;
+
+  // `n` real transitions (o_t, u_t, o_{t+1}) uniformly over the stored episodes and their steps,
+  // into the first n columns (dynamics-model training). Returns n, or 0 if nothing is stored.
+  int SampleRealTransitions(int n, engine::Rng& rng, Eigen::Ref<Eigen::MatrixXf> obs,
+                            Eigen::Ref<Eigen::MatrixXf> action,
+                            Eigen::Ref<Eigen::MatrixXf> next_obs) const;
+  // Slots of the episodes stored since the last ClearNew (not yet replayed by any update).
+  const std::vector<int>& new_slots() const { return new_slots_; }
 
   int buffer_of(int module) const { return buffer_of_module_[module]; }
   int buffer_size(int buffer) const { return static_cast<int>(buffers_[buffer].size()); }

@@ -8,6 +8,7 @@ void TransitionBatch::Resize(int obs_dim, int goal_dim, int descriptor_dim, int 
   module.resize(batch);
   slot.resize(batch);
   step.resize(batch);
+  future_step.assign(batch, -1);
 }
 
 void TransitionBatch::CopyStep(const EpisodeStore& store, int store_slot, int t, int column) {

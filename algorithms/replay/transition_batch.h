@@ -16,6 +16,9 @@ struct TransitionBatch {
   std::vector<int> module;  // the module each transition trains
   std::vector<int> slot;    // episode store slot
   std::vector<int> step;    // t of (o_t, u_t, o_{t+1})
+  // The future step t_f ∈ [t + 1, T] whose achieved goal HER put in the goal, or −1 when the
+  // transition kept its episode's goal (model-based relabeling starts from this).
+  std::vector<int> future_step;
 
   int size() const { return data.size(); }
   void Resize(int obs_dim, int goal_dim, int descriptor_dim, int action_dim, int batch);

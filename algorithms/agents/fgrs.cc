@@ -1,0 +1,177 @@
+#include "algorithms/agents/fgrs.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/check.h"
+
+namespace im3hrl::algorithms::agents {
+
+using engine::Require;
+
+void FgrsConfig::Validate() const {
+  Require(fraction >= 0 && fraction <= 1, "fgrs.fraction", fraction, "must be in [0, 1]");
+  Require(max_horizon >= 1 && max_horizon <= 1000, "fgrs.max_horizon", max_horizon,
+          "must be in [1, 1000]");
+  Require(predict == "sample" || predict == "mean", "fgrs.predict", predict,
+          "must be \"sample\" or \"mean\"");
+  Require(std::isfinite(disagreement_threshold) && disagreement_threshold >= 0,
+          "fgrs.disagreement_threshold", disagreement_threshold, "must be >= 0 (0: off)");
+  Require(goal_step == "last" || goal_step == "uniform", "fgrs.goal_step", goal_step,
+          "must be \"last\" or \"uniform\"");
+  Require(actor == "current" || actor == "target", "fgrs.actor", actor,
+          "must be \"current\" or \"target\"");
+  Require(std::isfinite(action_noise) && action_noise >= 0, "fgrs.action_noise", action_noise,
+          "must be >= 0");
+}
+
+// The low-level actor on each rollout's (g_new, m̂), batched over the active rollouts.
+class Fgrs::ActorPolicy final : public models::RolloutPolicy {
+ public:
+  ActorPolicy(Fgrs& fgrs, learners::Ddpg& ddpg, engine::Rng& rng)
+      : fgrs_(fgrs), ddpg_(ddpg), rng_(rng) {}
+
+  void Act(const std::vector<int>& active, const nn::ConstMatrixRef& states,
+           nn::MatrixRef actions) override {
+    const int k = static_cast<int>(active.size());
+    Fgrs& f = fgrs_;
+    auto goals = f.goals_.rightCols(f.goals_.cols() / 2).leftCols(k);
+    auto descriptors = f.descriptors_.rightCols(f.descriptors_.cols() / 2).leftCols(k);
+    for (int c = 0; c < k; ++c) {
+      goals.col(c) = f.goals_.col(active[c]);
+      descriptors.col(c) = f.descriptors_.col(active[c]);
+    }
+    ddpg_.ActBatch(states, descriptors, goals, f.config_.actor == "target", actions);
+    if (f.config_.action_noise > 0) {
+      const float max_u = static_cast<float>(ddpg_.config().max_u);
+      const float std = static_cast<float>(f.config_.action_noise) * max_u;
+      for (Eigen::Index i = 0; i < actions.size(); ++i) {
+        const float a = actions.data()[i] + std * static_cast<float>(rng_.Normal());
+        actions.data()[i] = std::min(std::max(a, -max_u), max_u);
+      }
+    }
+  }
+
+ private:
+  Fgrs& fgrs_;
+  learners::Ddpg& ddpg_;
+  engine::Rng& rng_;
+};
+
+Fgrs::Fgrs(const FgrsConfig& config, const engine::ModularGoalEnv& env,
+           models::DynamicsModel& model)
+    : config_(config), env_(env), model_(model), layout_(env.layout()), rollout_(model) {
+  config_.Validate();
+  options_.mode =
+      config_.predict == "mean" ? models::PredictMode::kMean : models::PredictMode::kSample;
+  options_.disagreement_threshold = config_.disagreement_threshold;
+  options_.goal_step =
+      config_.goal_step == "uniform" ? models::GoalStep::kUniform : models::GoalStep::kLast;
+  ag_.resize(layout_.ag_dim);
+}
+
+void Fgrs::Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs) {
+  if (obs.cols() == 0) return;
+  const Eigen::VectorXf lo = obs.rowwise().minCoeff(), hi = obs.rowwise().maxCoeff();
+  if (!observed_) {
+    low_ = lo;
+    high_ = hi;
+    observed_ = true;
+  } else {
+    low_ = low_.cwiseMin(lo);
+    high_ = high_.cwiseMax(hi);
+  }
+  if (config_.clip_to_observed) {
+    options_.clip_low = low_;
+    options_.clip_high = high_;
+  }
+}
+
+FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
+                        learners::Ddpg& ddpg, engine::Rng& rng) {
+  const int n = batch.size();
+  const int k = static_cast<int>(std::lround(config_.fraction * n));
+  const int obs_dim = layout_.obs_dim, goal_dim = layout_.goal_dim();
+  const int steps = layout_.episode_steps;
+  FgrsStats stats;
+  if (n == 0) return stats;
+
+  // Which columns: a uniform subset of exactly k (partial Fisher–Yates).
+  order_.resize(n);
+  for (int j = 0; j < n; ++j) order_[j] = j;
+  for (int i = 0; i < k; ++i) {
+    const int pick = i + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(n - i)));
+    std::swap(order_[i], order_[pick]);
+  }
+  chosen_.assign(order_.begin(), order_.begin() + k);
+  std::sort(chosen_.begin(), chosen_.end());  // column order: a fixed, readable draw order
+
+  if (start_.cols() < n) {
+    start_.resize(obs_dim, n);
+    end_.resize(obs_dim, n);
+    goals_.resize(goal_dim, 2 * n);  // right half: the policy's gathered columns
+    descriptors_.resize(layout_.num_modules(), 2 * n);
+  }
+  horizon_.resize(k);
+  member_.resize(k);
+  for (int c = 0; c < k; ++c) {
+    const int j = chosen_[c];
+    const int m = batch.module[j];
+    const engine::ModuleInfo& info = layout_.modules[m];
+    const int offset = layout_.goal_offset(m);
+    // g_new: HER future of m̂ — the replay's if it relabeled this column, else drawn here.
+    int t_future = batch.future_step[j];
+    if (t_future < 0) {
+      const int t = batch.step[j];
+      t_future = std::min(steps, t + 1 + static_cast<int>(rng.Uniform() * (steps - t)));
+      env_.AchievedGoal(store.obs(batch.slot[j], t_future), ag_.data());
+      batch.data.g.col(j).setZero();
+      for (int d = 0; d < info.goal_dim; ++d) batch.data.g(offset + d, j) = ag_[info.ag_offset + d];
+    }
+    goals_.col(c) = batch.data.g.col(j);
+    descriptors_.col(c).setZero();
+    descriptors_(m, c) = 1.0f;
+    start_.col(c) = batch.data.o2.col(j);
+    horizon_[c] =
+        fixed_horizon_ >= 0
+            ? fixed_horizon_
+            : 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(config_.max_horizon)));
+    member_[c] = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(model_.members())));
+  }
+
+  ActorPolicy policy(*this, ddpg, rng);
+  rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
+               &steps_taken_);
+
+  for (int c = 0; c < k; ++c) {
+    const int j = chosen_[c];
+    const int m = batch.module[j];
+    const engine::ModuleInfo& info = layout_.modules[m];
+    const int offset = layout_.goal_offset(m);
+    env_.AchievedGoal(end_.col(c).data(), ag_.data());  // ĝ = f_m̂(ŝ)
+    double shift = 0;
+    for (int d = 0; d < info.goal_dim; ++d) {
+      const float g_hat = ag_[info.ag_offset + d];
+      const double diff = double(g_hat) - goals_(offset + d, c);
+      shift += diff * diff;
+      batch.data.g(offset + d, j) = g_hat;
+    }
+    stats.goal_shift_sum += std::sqrt(shift);
+    stats.imagined_steps += steps_taken_[c];
+    // The reward of the real next state against the imagined goal.
+    env_.AchievedGoal(batch.data.o2.col(j).data(), ag_.data());
+    batch.data.r(0, j) = env_.Reward(m, ag_.data(), batch.data.g.col(j).data() + offset);
+    batch.future_step[j] = -1;  // no longer a HER goal
+    stats.fgrs_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
+  }
+  stats.relabeled = k;
+  for (int i = k; i < n; ++i) {
+    const int j = order_[i];
+    if (batch.future_step[j] < 0) continue;
+    ++stats.her_rows;
+    stats.her_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
+  }
+  return stats;
+}
+
+}  // namespace im3hrl::algorithms::agents

@@ -1,0 +1,105 @@
+// algorithms/agents/fgrs.h — FGRS, IM3HRL's Future Goal Relabeling Strategy (paper Algorithm 1).
+// For a fraction x of a replayed minibatch, after module substitution, each chosen column
+// (s_t, a_t, s_{t+1}) of module m̂:
+//   1. h̃ ~ U{1..h_max};  2. g_new = HER "future" goal of m̂ (the replay's own when it relabeled
+//   the column, else drawn here at t_f ∈ [t+1, T]);  3. one ensemble member, kept for the whole
+//   rollout;  4. from s_{t+1}, h̃ imagined steps with the low-level actor on (g_new, m̂);
+//   5. ĝ = f_m̂(ŝ_{t+1+h̃}) (the env's achieved goal of the imagined state);  6. the goal slot of
+//   m̂ becomes ĝ and r = R_m̂(ag_{t+1}, ĝ) with the REAL ag_{t+1}.
+// The other columns keep CURIOUS's HER relabeling. All chosen columns roll out together
+// (models::ModelRollout: one batched actor forward and one batched model forward per step).
+// Options against compounding error (defaults = the paper): mean vs sampled predictions, a
+// member-disagreement stop, clipping to the observed range, the goal at a uniform rollout step
+// (MHER) instead of the last, the target actor and action noise (MHER) instead of the current
+// actor without noise.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/models/dynamics_model.h"
+#include "algorithms/models/model_rollout.h"
+#include "algorithms/replay/episode_store.h"
+#include "algorithms/replay/transition_batch.h"
+#include "engine/modular_goal_env.h"
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms::agents {
+
+struct FgrsConfig {
+  double fraction = 0.8;              // x (paper §V.A; ablated over 0.6–0.9)
+  int max_horizon = 30;               // h (paper §V.A)
+  std::string predict = "sample";     // "sample" (probabilistic members) or "mean"
+  double disagreement_threshold = 0;  // > 0: stop a rollout where member means disagree more
+  // Clip imagined states to the range seen in real data. On by default (the paper is silent):
+  // without it, early rollouts of up to 30 steps diverge to 1e9–1e28 m (docs/im3hrl.md).
+  bool clip_to_observed = true;
+  std::string goal_step = "last";     // "last" (Algorithm 1) or "uniform" (MHER)
+  std::string actor = "current";      // "current" (paper) or "target" (MHER)
+  double action_noise = 0.0;          // Gaussian std × max_u on imagined actions (MHER: 0.2)
+
+  template <typename V>
+  void Visit(V& v) {
+    v("fraction", fraction);
+    v("max_horizon", max_horizon);
+    v("predict", predict);
+    v("disagreement_threshold", disagreement_threshold);
+    v("clip_to_observed", clip_to_observed);
+    v("goal_step", goal_step);
+    v("actor", actor);
+    v("action_noise", action_noise);
+  }
+  void Validate() const;
+};
+
+struct FgrsStats {
+  int relabeled = 0;      // FGRS columns
+  int fgrs_positive = 0;  // of which with reward 0 (success)
+  int her_rows = 0;       // other columns HER relabeled
+  int her_positive = 0;
+  double goal_shift_sum = 0;   // Σ ‖ĝ − g_new‖ over FGRS columns
+  int64_t imagined_steps = 0;  // Σ steps actually rolled out
+};
+
+// Rolls out the low-level actor inside a dynamics model and relabels a minibatch (see above).
+class Fgrs {
+ public:
+  // `model` (the ensemble, or a test double) must outlive this.
+  Fgrs(const FgrsConfig& config, const engine::ModularGoalEnv& env, models::DynamicsModel& model);
+
+  // Relabels round(x·n) columns of `batch` in place; `store` holds the batch's episodes; `ddpg`
+  // is the low level whose actor acts in the imagined rollouts. Draws from `rng` in this order:
+  // the column subset, then per chosen column (ascending) its t_f when the replay kept the
+  // episode's goal, h̃ and the member; then, step by step, the imagined actions' noise and the
+  // model's samples (models::ModelRollout's order).
+  FgrsStats Relabel(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
+                    learners::Ddpg& ddpg, engine::Rng& rng);
+  // The observed range for clip_to_observed (widened by every call).
+  void Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs);
+
+  // The columns the last Relabel call rolled out (ascending).
+  const std::vector<int>& chosen() const { return chosen_; }
+  // Test hook: when >= 0, every chosen column rolls out exactly this many steps.
+  void set_fixed_horizon(int h) { fixed_horizon_ = h; }
+
+ private:
+  class ActorPolicy;
+
+  FgrsConfig config_;
+  const engine::ModularGoalEnv& env_;
+  models::DynamicsModel& model_;
+  engine::EnvLayout layout_;
+  int fixed_horizon_ = -1;
+  models::ModelRollout rollout_;
+  models::RolloutOptions options_;
+  // Workspace, sized once to the largest batch.
+  std::vector<int> order_, chosen_, horizon_, member_, steps_taken_;
+  Eigen::MatrixXf start_, end_, goals_, descriptors_, actions_, noise_;
+  std::vector<float> ag_;
+  Eigen::VectorXf low_, high_;
+  bool observed_ = false;
+};
+
+}  // namespace im3hrl::algorithms::agents

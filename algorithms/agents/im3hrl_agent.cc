@@ -1,0 +1,341 @@
+#include "algorithms/agents/im3hrl_agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/check.h"
+
+namespace im3hrl::algorithms::agents {
+namespace {
+
+using engine::Require;
+
+constexpr int kHorizons[] = {1, 5, 10, 20, 30};  // model error is recorded at these horizons
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+float MeanOrNaN(double sum, int64_t count) {
+  return count > 0 ? static_cast<float>(sum / static_cast<double>(count)) : kNaN;
+}
+
+}  // namespace
+
+void HighLevelConfig::Validate() const {
+  Require(training == "per_step" || training == "per_proposal", "high_level.training", training,
+          "must be \"per_step\" or \"per_proposal\"");
+  Require(std::isfinite(noise) && noise >= 0, "high_level.noise", noise, "must be >= 0");
+  Require(env_goal_p >= 0 && env_goal_p <= 1, "high_level.env_goal_p", env_goal_p,
+          "must be in [0, 1]");
+  Require(self_evaluation_goals == "env" || self_evaluation_goals == "proposed",
+          "high_level.self_evaluation_goals", self_evaluation_goals,
+          "must be \"env\" or \"proposed\"");
+  Require(proposal_buffer >= 1 && proposal_buffer <= 10000000, "high_level.proposal_buffer",
+          proposal_buffer, "must be in [1, 10 000 000]");
+  Require(update_every >= 1, "high_level.update_every", update_every, "must be at least 1");
+  ddpg.Validate();
+}
+
+void DynamicsConfig::Validate() const {
+  ensemble.Validate();
+  Require(train_steps >= 0, "model.train_steps", train_steps, "must be >= 0");
+  Require(batch_size >= 1 && batch_size <= 1000000, "model.batch_size", batch_size,
+          "must be in [1, 1 000 000]");
+  Require(warmup_episodes >= 0, "model.warmup_episodes", warmup_episodes, "must be >= 0");
+  Require(scaler_refit_cycles >= 1, "model.scaler_refit_cycles", scaler_refit_cycles,
+          "must be at least 1");
+  Require(scaler_samples >= 1 && scaler_samples <= 10000000, "model.scaler_samples", scaler_samples,
+          "must be in [1, 10 000 000]");
+}
+
+void Im3hrlConfig::Validate() const {
+  selector.Validate();
+  Require(replay_modules == "lp" || replay_modules == "clp" || replay_modules == "uniform",
+          "replay_modules", replay_modules, "must be \"lp\", \"clp\" or \"uniform\"");
+  Require(relabel == "fgrs" || relabel == "her", "relabel", relabel, "must be \"fgrs\" or \"her\"");
+  replay.Validate();
+  learner.Validate();
+  high_level.Validate();
+  fgrs.Validate();
+  model.Validate();
+}
+
+std::vector<std::string> Im3hrlAgent::MetricNames(const Im3hrlConfig& /*config*/,
+                                                  const engine::EnvLayout& layout) {
+  std::vector<std::string> names = UpdateAverages::Names();
+  for (const char* name :
+       {"replay_episodes", "high_critic_loss", "high_q_mean", "model_nll", "model_holdout_mse",
+        "fgrs_rows", "fgrs_positive", "her_positive", "fgrs_goal_shift", "fgrs_steps"}) {
+    names.push_back(name);
+  }
+  for (const engine::ModuleInfo& m : layout.modules) {
+    names.push_back("proposals_" + m.name);
+    names.push_back("proposal_success_" + m.name);
+    names.push_back("proposal_spread_" + m.name);
+  }
+  for (int h : kHorizons) {
+    for (const engine::ModuleInfo& m : layout.modules) {
+      names.push_back("model_ag_error_h" + std::to_string(h) + "_" + m.name);
+    }
+  }
+  return names;
+}
+
+Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext& context)
+    : config_(config),
+      env_(context.env),
+      layout_(context.env.layout()),
+      schedule_(context.schedule),
+      seed_(context.seed),
+      core_(config.learner, context),
+      ddpg_(core_.NewLearner(learners::DdpgDims{layout_.obs_dim, layout_.num_modules(),
+                                                layout_.goal_dim(), layout_.action_dim})),
+      high_level_init_(context.seed, "agent.init_high_level"),
+      model_init_(context.seed, "agent.init_model"),
+      proposer_(config.high_level.ddpg,
+                learners::DdpgDims{layout_.obs_dim, layout_.num_modules(), layout_.goal_dim(), 0},
+                high_level_init_),
+      model_(config.model.ensemble, layout_.obs_dim, layout_.action_dim, model_init_),
+      fgrs_(config.fgrs, context.env, model_),
+      replay_(context.env, config.replay, context.schedule.workers,
+              context.schedule.episodes_per_cycle()),
+      selector_(config.selector, layout_.num_modules()),
+      descriptor_(layout_.num_modules(), 0.0f),
+      u_(layout_.goal_dim()),
+      offset_(layout_.goal_dim()),
+      scale_(layout_.goal_dim()) {
+  config_.Validate();
+  if (config_.high_level.enabled) {
+    std::vector<float> obs(layout_.obs_dim, 0.0f);
+    if (!env_.GoalMap(0, obs.data(), offset_.data(), scale_.data())) {
+      throw engine::InputError(
+          "the IM3HRL high level proposes goals through the env's goal map, which this env "
+          "does not provide (set high_level.enabled = false)");
+    }
+  }
+  const int n = layout_.num_modules();
+  proposed_.assign(n, 0);
+  proposal_successes_.assign(n, 0);
+  proposal_sum_.assign(n, std::vector<double>(3, 0.0));
+  proposal_sumsq_.assign(n, std::vector<double>(3, 0.0));
+  for (int m = 0; m < n; ++m) {
+    proposal_sum_[m].assign(layout_.modules[m].goal_dim, 0.0);
+    proposal_sumsq_[m].assign(layout_.modules[m].goal_dim, 0.0);
+  }
+}
+
+bool Im3hrlAgent::fgrs_active() const {
+  return config_.relabel == "fgrs" && model_trained_ && stored_ >= config_.model.warmup_episodes;
+}
+
+bool Im3hrlAgent::ChooseGoal(int module, const float* obs, engine::EpisodeKind kind,
+                             engine::Rng& rng, float* goal) {
+  const HighLevelConfig& high = config_.high_level;
+  if (!high.enabled || kind == engine::EpisodeKind::kTestEvaluation) return false;
+  if (kind == engine::EpisodeKind::kSelfEvaluation && high.self_evaluation_goals == "env") {
+    return false;
+  }
+  const bool explore = kind == engine::EpisodeKind::kTraining;
+  if (explore && rng.Bernoulli(high.env_goal_p)) return false;
+  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
+  descriptor_[module] = 1.0f;
+  proposer_.Act(obs, descriptor_.data(), u_.data());
+  const int offset = layout_.goal_offset(module);
+  const engine::ModuleInfo& info = layout_.modules[module];
+  env_.GoalMap(module, obs, offset_.data(), scale_.data());
+  for (int d = 0; d < info.goal_dim; ++d) {
+    float u = u_[offset + d];
+    if (explore) u += static_cast<float>(high.noise * rng.Normal());
+    u = std::min(1.0f, std::max(-1.0f, u));
+    goal[d] = offset_[d] + scale_[d] * u;
+  }
+  if (explore) {
+    ++proposed_[module];
+    for (int d = 0; d < info.goal_dim; ++d) {
+      proposal_sum_[module][d] += goal[d];
+      proposal_sumsq_[module][d] += double(goal[d]) * goal[d];
+    }
+  }
+  return true;
+}
+
+void Im3hrlAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
+                      engine::Rng& rng, float* action) {
+  core_.ActWithNoise(ddpg_, obs, core_.Descriptor(module), goal, mode, rng, action);
+}
+
+void Im3hrlAgent::Store(const engine::Episode& episode) {
+  engine::Rng rng = core_.NextStoreStream();
+  replay_.Store(episode, rng);
+  ++stored_;
+  if (!episode.goal_chosen || episode.self_evaluation) return;
+  // Reading A: r_h is the success of the proposal at T (the episode was scored on it).
+  proposal_successes_[episode.module] += episode.success ? 1 : 0;
+  if (config_.high_level.training != "per_proposal") return;
+  Proposal p;
+  p.obs.assign(episode.obs.begin(), episode.obs.begin() + layout_.obs_dim);
+  p.goal.assign(episode.goal.begin(), episode.goal.begin() + layout_.goal_dim());
+  p.module = episode.module;
+  p.reward = episode.success ? 0.0f : -1.0f;
+  proposals_.push_back(std::move(p));
+  if (static_cast<int>(proposals_.size()) > config_.high_level.proposal_buffer) {
+    proposals_.pop_front();
+  }
+}
+
+void Im3hrlAgent::EndRolloutCall() {
+  selector_.Update();
+  engine::Rng rng = core_.NextNormalizerStream();
+  if (!replay_.has_new()) return;
+  const int count = config_.learner.normalizer_samples * schedule_.workers;
+  if (count > 0) {
+    replay_.SampleNew(count, rng, normalizer_batch_);
+    ddpg_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
+    proposer_.UpdateNormalizers(normalizer_batch_.data.o, normalizer_batch_.data.g);
+    fgrs_.Observe(normalizer_batch_.data.o);
+  }
+  // The new episodes stay marked until TrainCycle has measured the model on them (held out).
+}
+
+std::vector<double> Im3hrlAgent::ReplayWeights() const {
+  const int n = layout_.num_modules();
+  if (config_.replay_modules == "uniform") return std::vector<double>(n, 0.0);
+  const std::vector<double> lp = selector_.LearningProgress();
+  const std::vector<double> c = selector_.Competence();
+  std::vector<double> weights(n);
+  for (int m = 0; m < n; ++m) {
+    weights[m] = std::abs(lp[m]) * (config_.replay_modules == "clp" ? 1.0 - c[m] : 1.0);
+  }
+  return weights;
+}
+
+void Im3hrlAgent::FillGoalMaps(const replay::TransitionBatch& batch) {
+  const int n = batch.size(), G = layout_.goal_dim();
+  proposer_batch_.rows = &batch.data;
+  proposer_batch_.offset.setZero(G, n);
+  proposer_batch_.scale.setZero(G, n);
+  for (int j = 0; j < n; ++j) {
+    const int m = batch.module[j];
+    const int offset = layout_.goal_offset(m);
+    env_.GoalMap(m, batch.data.o.col(j).data(), proposer_batch_.offset.col(j).data() + offset,
+                 proposer_batch_.scale.col(j).data() + offset);
+  }
+}
+
+void Im3hrlAgent::SampleProposals(int n, engine::Rng& rng) {
+  const int G = layout_.goal_dim();
+  proposal_rows_.Resize(layout_.obs_dim, G, layout_.num_modules(), 0, n);
+  proposer_batch_.offset.setZero(G, n);
+  proposer_batch_.scale.setZero(G, n);
+  proposal_rows_.descriptor.setZero();
+  for (int j = 0; j < n; ++j) {
+    const Proposal& p = proposals_[rng.UniformInt(proposals_.size())];
+    proposal_rows_.o.col(j) = Eigen::Map<const Eigen::VectorXf>(p.obs.data(), layout_.obs_dim);
+    proposal_rows_.o2.col(j) = proposal_rows_.o.col(j);
+    proposal_rows_.g.col(j) = Eigen::Map<const Eigen::VectorXf>(p.goal.data(), G);
+    proposal_rows_.descriptor(p.module, j) = 1.0f;
+    proposal_rows_.r(0, j) = p.reward;
+    const int offset = layout_.goal_offset(p.module);
+    env_.GoalMap(p.module, p.obs.data(), proposer_batch_.offset.col(j).data() + offset,
+                 proposer_batch_.scale.col(j).data() + offset);
+  }
+  proposer_batch_.rows = &proposal_rows_;
+}
+
+void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
+  const int n_modules = layout_.num_modules();
+  metrics.assign(MetricNames(config_, layout_).size(), kNaN);
+  const int base = static_cast<int>(UpdateAverages::Names().size());
+  if (config_.relabel == "fgrs") {
+    MeasureModelHorizons(metrics);  // on the new episodes, before the model trains on them
+    TrainModel(metrics);
+  }
+  replay_.ClearNew();
+
+  UpdateAverages averages;
+  double high_critic = 0, high_q = 0;
+  int high_updates = 0;
+  FgrsStats fgrs;
+  int64_t rows = 0;
+  const std::vector<double> proportions =
+      replay_.Proportions(ReplayWeights(), config_.selector.epsilon);
+  const bool has_data =
+      std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; });
+  const bool per_step = config_.high_level.training == "per_step";
+  if (has_data) {
+    for (int u = 0; u < schedule_.updates; ++u) {
+      const uint64_t index = static_cast<uint64_t>(updates_++);
+      engine::Rng rng = core_.NextReplayStream();
+      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
+      if (fgrs_active()) {  // Algorithm 1 on Mem, then D̂ = the relabeled minibatch
+        engine::Rng fgrs_rng(seed_, "agent.fgrs", index);
+        const FgrsStats s = fgrs_.Relabel(batch_, replay_.store(), ddpg_, fgrs_rng);
+        fgrs.relabeled += s.relabeled;
+        fgrs.fgrs_positive += s.fgrs_positive;
+        fgrs.her_rows += s.her_rows;
+        fgrs.her_positive += s.her_positive;
+        fgrs.goal_shift_sum += s.goal_shift_sum;
+        fgrs.imagined_steps += s.imagined_steps;
+      } else {
+        for (int j = 0; j < batch_.size(); ++j) {
+          if (batch_.future_step[j] < 0) continue;
+          ++fgrs.her_rows;
+          fgrs.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
+        }
+      }
+      rows += batch_.size();
+      averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
+      if (config_.high_level.enabled && u % config_.high_level.update_every == 0) {
+        if (per_step) {
+          FillGoalMaps(batch_);
+        } else if (!proposals_.empty()) {
+          engine::Rng proposal_rng(seed_, "agent.proposals", index);
+          SampleProposals(schedule_.workers * schedule_.batch_size, proposal_rng);
+        }
+        if (per_step || !proposals_.empty()) {
+          const learners::ProposerStats s =
+              proposer_.Update(proposer_batch_, schedule_.workers, per_step);
+          if (!std::isfinite(s.critic_loss)) {
+            throw std::runtime_error("high-level DDPG diverged: critic loss " +
+                                     std::to_string(s.critic_loss));
+          }
+          high_critic += s.critic_loss;
+          high_q += s.q_mean;
+          ++high_updates;
+        }
+      }
+    }
+    ddpg_.UpdateTargets();  // once per cycle, as the reference
+    if (config_.high_level.enabled) proposer_.UpdateTargets();
+  }
+  ++cycles_;
+
+  const std::vector<float> low = averages.Means();
+  std::copy(low.begin(), low.end(), metrics.begin());
+  int i = base;
+  metrics[i++] = static_cast<float>(replay_.store().live_episodes());
+  metrics[i++] = MeanOrNaN(high_critic, high_updates);
+  metrics[i++] = MeanOrNaN(high_q, high_updates);
+  i += 2;  // model_nll, model_holdout_mse: TrainModel's
+  metrics[i++] = rows > 0 ? static_cast<float>(double(fgrs.relabeled) / double(rows)) : kNaN;
+  metrics[i++] = MeanOrNaN(fgrs.fgrs_positive, fgrs.relabeled);
+  metrics[i++] = MeanOrNaN(fgrs.her_positive, fgrs.her_rows);
+  metrics[i++] = MeanOrNaN(fgrs.goal_shift_sum, fgrs.relabeled);
+  metrics[i++] = MeanOrNaN(static_cast<double>(fgrs.imagined_steps), fgrs.relabeled);
+  for (int m = 0; m < n_modules; ++m) {
+    const int count = proposed_[m];
+    metrics[i++] = static_cast<float>(count);
+    metrics[i++] = MeanOrNaN(proposal_successes_[m], count);
+    double spread = 0;  // the proposals' std, averaged over the goal dims
+    for (size_t d = 0; d < proposal_sum_[m].size(); ++d) {
+      const double mean = count ? proposal_sum_[m][d] / count : 0.0;
+      const double var = count ? proposal_sumsq_[m][d] / count - mean * mean : 0.0;
+      spread += std::sqrt(std::max(0.0, var));
+    }
+    metrics[i++] = count > 0 ? static_cast<float>(spread / proposal_sum_[m].size()) : kNaN;
+    proposed_[m] = proposal_successes_[m] = 0;
+    std::fill(proposal_sum_[m].begin(), proposal_sum_[m].end(), 0.0);
+    std::fill(proposal_sumsq_[m].begin(), proposal_sumsq_[m].end(), 0.0);
+  }
+}
+
+}  // namespace im3hrl::algorithms::agents

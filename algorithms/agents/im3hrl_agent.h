@@ -1,0 +1,192 @@
+// algorithms/agents/im3hrl_agent.h — IM3HRL (paper §III–IV, Algorithm 2) and its ablations.
+// Two levels: the high level π_h (learners::GoalProposer) proposes each training episode's goal
+// in the selected module's goal space from s_0 (Reading A: one proposal per episode, H = T);
+// the low level π_l is the modular UVFA of CURIOUS (learners::Ddpg) pursuing it. Modules are
+// chosen by p_CLP (eq. 10) from noise-free self-evaluations; replay splits each minibatch over
+// modules by the same (1 − C)|LP| weights and substitutes modules on relabeled rows; a fraction
+// x of every minibatch is relabeled by FGRS (agents/fgrs.h) with goals reached inside a 5-member
+// Gaussian ensemble trained on the real transitions, the rest by HER "future". Then one DDPG
+// step of π_l and one of π_h on the same rows (eq. 15, 17–18). Presets (spec algorithm names):
+//   im3hrl      high level + CLP + FGRS
+//   im3hrl_her  high level + CLP + HER future (paper Fig. 10)
+//   mha         high level + uniform modules and replay + HER future (paper Fig. 6: the
+//               hierarchy alone, to compare with M-UVFA; docs/im3hrl.md)
+// Evaluation episodes pursue the env's test goals (as CURIOUS evaluates); self-evaluations too,
+// unless high_level.self_evaluation_goals = "proposed".
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algorithms/agents/ddpg_agent_core.h"
+#include "algorithms/agents/fgrs.h"
+#include "algorithms/agents/learner_common.h"
+#include "algorithms/curriculum/module_selector.h"
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/learners/goal_proposer.h"
+#include "algorithms/models/gaussian_ensemble.h"
+#include "algorithms/replay/module_replay.h"
+#include "engine/agent.h"
+
+namespace im3hrl::algorithms::agents {
+
+struct HighLevelConfig {
+  bool enabled = true;
+  // "per_step": trained on the low level's rows of D̂ with r + γ·Q_h′(s′, m_d, g) (eq. 17–18);
+  // "per_proposal": one row per proposal (s_0, m_d, g, R_env = the proposal achieved at T).
+  std::string training = "per_step";
+  double noise = 0.2;       // Gaussian std on u ∈ [−1, 1] of a training proposal
+  double env_goal_p = 0.3;  // a training episode pursues the env's goal instead, with this p
+  std::string self_evaluation_goals = "env";  // "env" or "proposed"
+  int proposal_buffer = 100000;               // per_proposal: proposals kept (FIFO)
+  int update_every = 1;                       // one π_h step per this many π_l steps
+  learners::DdpgConfig ddpg;                  // its networks and optimiser
+
+  template <typename V>
+  void Visit(V& v) {
+    v("enabled", enabled);
+    v("training", training);
+    v("noise", noise);
+    v("env_goal_p", env_goal_p);
+    v("self_evaluation_goals", self_evaluation_goals);
+    v("proposal_buffer", proposal_buffer);
+    v("update_every", update_every);
+    v("ddpg", ddpg);
+  }
+  void Validate() const;
+};
+
+struct DynamicsConfig {
+  models::GaussianEnsembleConfig ensemble;  // 5 members, PETS/MBPO defaults
+  int train_steps = 25;                     // minibatch steps per cycle, members in turn
+  int batch_size = 256;
+  int warmup_episodes = 200;  // FGRS starts once this many episodes are stored (HER until then)
+  int scaler_refit_cycles = 10;
+  int scaler_samples = 10000;
+
+  template <typename V>
+  void Visit(V& v) {
+    v("ensemble", ensemble);
+    v("train_steps", train_steps);
+    v("batch_size", batch_size);
+    v("warmup_episodes", warmup_episodes);
+    v("scaler_refit_cycles", scaler_refit_cycles);
+    v("scaler_samples", scaler_samples);
+  }
+  void Validate() const;
+};
+
+struct Im3hrlConfig {
+  Im3hrlConfig() {
+    selector.selection = "clp";
+    relabel = "fgrs";
+  }
+  curriculum::ModuleSelectorConfig selector;  // selection "clp", ε 0.4, window l
+  std::string replay_modules = "clp";         // "clp", "lp" or "uniform"
+  std::string relabel = "fgrs";               // "fgrs" or "her"
+  replay::ReplayConfig replay;
+  LearnerConfig learner;  // the low level: noise, normaliser samples, ddpg.*
+  HighLevelConfig high_level;
+  FgrsConfig fgrs;
+  DynamicsConfig model;
+
+  template <typename V>
+  void Visit(V& v) {
+    selector.Visit(v);
+    v("replay_modules", replay_modules);
+    v("relabel", relabel);
+    replay.Visit(v);
+    learner.Visit(v);
+    v("high_level", high_level);
+    v("fgrs", fgrs);
+    v("model", model);
+  }
+  void Validate() const;
+};
+
+struct Im3hrlHerConfig : Im3hrlConfig {
+  Im3hrlHerConfig() { relabel = "her"; }
+};
+
+struct MhaConfig : Im3hrlConfig {
+  MhaConfig() {
+    selector.selection = "random";
+    replay_modules = "uniform";
+    relabel = "her";
+  }
+};
+
+class Im3hrlAgent : public engine::Agent {
+ public:
+  Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext& context);
+
+  int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
+  bool ChooseGoal(int module, const float* obs, engine::EpisodeKind kind, engine::Rng& rng,
+                  float* goal) override;
+  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
+           float* action) override;
+  void RecordSelfEvaluation(int module, bool success) override {
+    selector_.Record(module, success);
+  }
+  void Store(const engine::Episode& episode) override;
+  void EndRolloutCall() override;
+  void TrainCycle(std::vector<float>& metrics) override;
+  engine::CurriculumState Curriculum() const override { return CurriculumOf(selector_); }
+  std::vector<std::string> TrainMetricNames() const override {
+    return MetricNames(config_, layout_);
+  }
+  static std::vector<std::string> MetricNames(const Im3hrlConfig& config,
+                                              const engine::EnvLayout& layout);
+
+  const replay::ModuleReplay& replay() const { return replay_; }
+  learners::Ddpg& ddpg() { return ddpg_; }
+  learners::GoalProposer& proposer() { return proposer_; }
+  models::GaussianEnsemble& model() { return model_; }
+  bool fgrs_active() const;
+  // The proposals' per-row training data (per_proposal): s_0, module, goal, r_h.
+  struct Proposal {
+    std::vector<float> obs, goal;
+    int module = 0;
+    float reward = -1;
+  };
+  const std::deque<Proposal>& proposals() const { return proposals_; }
+
+ private:
+  std::vector<double> ReplayWeights() const;
+  void TrainModel(std::vector<float>& metrics);
+  void MeasureModelHorizons(std::vector<float>& metrics);
+  void FillGoalMaps(const replay::TransitionBatch& batch);
+  void SampleProposals(int n, engine::Rng& rng);
+
+  Im3hrlConfig config_;
+  const engine::ModularGoalEnv& env_;
+  engine::EnvLayout layout_;
+  engine::ScheduleConfig schedule_;
+  uint64_t seed_;
+  DdpgAgentCore core_;  // the low level's streams, behaviour noise and normaliser feed
+  learners::Ddpg ddpg_;
+  engine::Rng high_level_init_, model_init_;  // their initial weights' streams
+  learners::GoalProposer proposer_;
+  models::GaussianEnsemble model_;
+  Fgrs fgrs_;
+  replay::ModuleReplay replay_;
+  curriculum::ModuleSelector selector_;
+  replay::TransitionBatch batch_, normalizer_batch_;
+  learners::ProposerBatch proposer_batch_;
+  replay::TransitionColumns proposal_rows_;
+  models::TransitionSet model_batch_, scaler_set_, holdout_set_;
+  Eigen::MatrixXf horizon_state_, horizon_next_, horizon_action_;
+  std::vector<int> horizon_member_;
+  std::vector<float> ag_pred_, ag_real_;
+  std::deque<Proposal> proposals_;
+  std::vector<float> descriptor_, u_, offset_, scale_;  // descriptor_: the high level's
+  // Per-cycle proposal statistics, per module: count, successes, Σg, Σg² (goal dims).
+  std::vector<int> proposed_, proposal_successes_;
+  std::vector<std::vector<double>> proposal_sum_, proposal_sumsq_;
+  int64_t stored_ = 0, updates_ = 0, cycles_ = 0;
+  bool model_trained_ = false;
+};
+
+}  // namespace im3hrl::algorithms::agents

@@ -1,0 +1,213 @@
+#include "algorithms/learners/goal_proposer.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "engine/check.h"
+
+namespace im3hrl::algorithms::learners {
+
+GoalProposer::GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng)
+    : config_(config), dims_(dims) {
+  config_.Validate();
+  IM3HRL_DEMAND(dims.obs >= 1 && dims.goal >= 1,
+                "goal proposer dims obs " << dims.obs << ", goal " << dims.goal);
+  const int state = dims.obs + dims.descriptor;
+  nn::MlpConfig actor_shape{{state}, nn::Activation::kRelu, nn::Activation::kTanh};
+  nn::MlpConfig critic_shape{{state + dims.goal}, nn::Activation::kRelu, nn::Activation::kLinear};
+  for (int l = 0; l < config_.hidden_layers; ++l) {
+    actor_shape.widths.push_back(config_.hidden_units);
+    critic_shape.widths.push_back(config_.hidden_units);
+  }
+  actor_shape.widths.push_back(dims.goal);
+  critic_shape.widths.push_back(1);
+  actor_ = nn::Mlp(actor_shape);
+  actor_.InitGlorotUniform(init_rng);
+  critic_ = nn::Mlp(critic_shape);
+  critic_.InitGlorotUniform(init_rng);
+  target_critic_ = critic_;
+  actor_adam_ = nn::Adam(actor_.num_params(), nn::AdamConfig{config_.actor_lr});
+  critic_adam_ = nn::Adam(critic_.num_params(), nn::AdamConfig{config_.critic_lr});
+  const nn::NormalizerConfig norm{config_.norm_eps, config_.norm_clip};
+  obs_norm_ = nn::RunningNormalizer(dims.obs, norm);
+  goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
+  const float clip_return = static_cast<float>(1.0 / (1.0 - config_.gamma));
+  const float inf = std::numeric_limits<float>::infinity();
+  switch (config_.ResolveTargetClip()) {  // the reward convention, as Ddpg
+    case TargetClip::kNonpositive:
+      target_low_ = -clip_return;
+      target_high_ = 0.0f;
+      break;
+    case TargetClip::kNonnegative:
+      target_low_ = 0.0f;
+      target_high_ = clip_return;
+      break;
+    case TargetClip::kNone:
+      target_low_ = -inf;
+      target_high_ = inf;
+      break;
+  }
+  one_in_.resize(state + dims.goal);
+  one_out_.resize(dims.goal);
+}
+
+void GoalProposer::EnsureBatch(int n) {
+  if (n <= capacity_) return;
+  capacity_ = n;
+  const int rows = dims_.obs + dims_.descriptor + dims_.goal;
+  input_.resize(rows, n);
+  next_input_.resize(rows, n);
+  goal_.resize(dims_.goal, n);
+  target_.resize(1, n);
+  grad_q_.resize(1, n);
+  grad_u_.resize(dims_.goal, n);
+  clipped_.resize(std::max(dims_.obs, dims_.goal), n);
+}
+
+void GoalProposer::FillObs(const Eigen::MatrixXf& o, const Eigen::MatrixXf& d, int begin, int n,
+                           Eigen::Ref<Eigen::MatrixXf> input) {
+  const float clip = static_cast<float>(config_.clip_obs);
+  auto clipped = clipped_.topLeftCorner(dims_.obs, n);
+  clipped = o.middleCols(begin, n).cwiseMax(-clip).cwiseMin(clip);
+  if (config_.normalize) {
+    obs_norm_.Normalize(clipped, input.topRows(dims_.obs));
+  } else {
+    input.topRows(dims_.obs) = clipped;
+  }
+  input.middleRows(dims_.obs, dims_.descriptor) = d.middleCols(begin, n);
+}
+
+void GoalProposer::FillGoal(const Eigen::Ref<const Eigen::MatrixXf>& g,
+                            Eigen::Ref<Eigen::MatrixXf> rows) {
+  const float clip = static_cast<float>(config_.clip_obs);
+  auto clipped = clipped_.topLeftCorner(dims_.goal, g.cols());
+  clipped = g.cwiseMax(-clip).cwiseMin(clip);
+  if (config_.normalize) {
+    goal_norm_.Normalize(clipped, rows);
+  } else {
+    rows = clipped;
+  }
+}
+
+ProposerStats GoalProposer::Update(const ProposerBatch& batch, int workers, bool bootstrap) {
+  const replay::TransitionColumns& rows = *batch.rows;
+  const int total = rows.size();
+  const int s = dims_.obs + dims_.descriptor, G = dims_.goal;
+  IM3HRL_DEMAND(workers >= 1 && total >= workers && total % workers == 0,
+                "goal proposer batch of " << total << " columns for " << workers << " workers");
+  IM3HRL_DEMAND(rows.o.rows() == dims_.obs && rows.g.rows() == G &&
+                    rows.descriptor.rows() == dims_.descriptor && batch.offset.rows() == G &&
+                    batch.scale.rows() == G && batch.offset.cols() == total &&
+                    batch.scale.cols() == total,
+                "goal proposer batch shapes do not match its dims");
+  const int n = total / workers;
+  EnsureBatch(n);
+  const float gamma = static_cast<float>(config_.gamma);
+  const float inv_n = 1.0f / static_cast<float>(n);
+  double critic_sum = 0, q_sum = 0;
+
+  actor_.ZeroGradients();
+  critic_.ZeroGradients();
+  for (int w = 0; w < workers; ++w) {
+    const int begin = w * n;
+    auto in = input_.leftCols(n);
+    auto y = target_.leftCols(n);
+    auto grad_q = grad_q_.leftCols(n);
+    if (bootstrap) {  // y = clip(r + γ·Q_h′(o2, d, g)): the same goal one step later
+      auto next_in = next_input_.leftCols(n);
+      FillObs(rows.o2, rows.descriptor, begin, n, next_in);
+      FillGoal(rows.g.middleCols(begin, n), next_in.bottomRows(G));
+      y = (rows.r.middleCols(begin, n) + gamma * target_critic_.Forward(next_in))
+              .cwiseMax(target_low_)
+              .cwiseMin(target_high_);
+    } else {
+      y = rows.r.middleCols(begin, n).cwiseMax(target_low_).cwiseMin(target_high_);
+    }
+
+    FillObs(rows.o, rows.descriptor, begin, n, in);
+    FillGoal(rows.g.middleCols(begin, n), in.bottomRows(G));
+    const nn::ConstMatrixMap q = critic_.Forward(in);
+    grad_q = q - y;
+    critic_sum += grad_q.cast<double>().squaredNorm();
+    grad_q *= 2.0f * inv_n;
+    critic_.Backward(grad_q);
+
+    // Actor through the critic: g = offset + scale·u, ∂g/∂u = scale, ∂norm(g)/∂g ≈ 1/σ.
+    const nn::ConstMatrixMap u = actor_.Forward(in.topRows(s));
+    auto offset = batch.offset.middleCols(begin, n);
+    auto scale = batch.scale.middleCols(begin, n);
+    auto goal = goal_.leftCols(n);
+    goal = offset + scale.cwiseProduct(u);
+    FillGoal(goal, in.bottomRows(G));
+    const nn::ConstMatrixMap q_pi = critic_.Forward(in);
+    q_sum += q_pi.cast<double>().sum();
+    grad_q.setConstant(-inv_n);
+    auto grad_u = grad_u_.leftCols(n);
+    grad_u = critic_.InputGradient(grad_q, s, G);
+    if (config_.normalize) {
+      grad_u.array().colwise() /= goal_norm_.stddev().array();
+    }
+    grad_u = grad_u.cwiseProduct(scale);
+    const float l2 = static_cast<float>(2.0 * config_.action_l2 * inv_n);
+    for (int j = 0; j < n; ++j) {
+      int set = 0;
+      for (int i = 0; i < G; ++i) set += scale(i, j) != 0.0f ? 1 : 0;
+      if (set == 0) continue;
+      for (int i = 0; i < G; ++i) {
+        if (scale(i, j) != 0.0f) grad_u(i, j) += l2 / static_cast<float>(set) * u(i, j);
+      }
+    }
+    actor_.Backward(grad_u);
+  }
+  critic_adam_.Step(critic_.params(), critic_.grads());
+  actor_adam_.Step(actor_.params(), actor_.grads());
+  return {critic_sum / total, q_sum / total};
+}
+
+void GoalProposer::UpdateTargets() {
+  nn::PolyakUpdate(target_critic_.params(), critic_.params(), config_.polyak);
+}
+
+void GoalProposer::Act(const float* obs, const float* descriptor, float* u) {
+  const float clip = static_cast<float>(config_.clip_obs);
+  float* x = one_in_.data();
+  for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
+  if (config_.normalize) obs_norm_.NormalizeOne(x, x);
+  std::copy(descriptor, descriptor + dims_.descriptor, x + dims_.obs);
+  actor_.ForwardOne(x, u);
+}
+
+float GoalProposer::Value(const float* obs, const float* descriptor, const float* goal) {
+  const float clip = static_cast<float>(config_.clip_obs);
+  float* x = one_in_.data();
+  for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
+  float* xg = x + dims_.obs + dims_.descriptor;
+  for (int i = 0; i < dims_.goal; ++i) xg[i] = std::min(std::max(goal[i], -clip), clip);
+  if (config_.normalize) {
+    obs_norm_.NormalizeOne(x, x);
+    goal_norm_.NormalizeOne(xg, xg);
+  }
+  std::copy(descriptor, descriptor + dims_.descriptor, x + dims_.obs);
+  float q = 0;
+  critic_.ForwardOne(x, &q);
+  return q;
+}
+
+void GoalProposer::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
+                                     const Eigen::Ref<const Eigen::MatrixXf>& g) {
+  IM3HRL_DEMAND(o.rows() == dims_.obs && g.rows() == dims_.goal, "normaliser update shapes");
+  const float clip = static_cast<float>(config_.clip_obs);
+  EnsureBatch(1);
+  auto update = [&](const Eigen::Ref<const Eigen::MatrixXf>& raw, nn::RunningNormalizer& norm) {
+    auto column = clipped_.topLeftCorner(raw.rows(), 1);
+    for (Eigen::Index j = 0; j < raw.cols(); ++j) {
+      column = raw.col(j).cwiseMax(-clip).cwiseMin(clip);
+      norm.Update(column);
+    }
+    norm.RecomputeStats();
+  };
+  update(o, obs_norm_);
+  update(g, goal_norm_);
+}
+
+}  // namespace im3hrl::algorithms::learners

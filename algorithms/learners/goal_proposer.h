@@ -1,0 +1,80 @@
+// algorithms/learners/goal_proposer.h — the high level π_h of IM3HRL's modular hierarchy (MHA).
+// The actor proposes a goal for the selected module: u = tanh(MLP([norm(o), d])) ∈ [−1, 1]^G
+// (G = the modular goal vector's size), mapped by the env's affine goal map g = offset + scale·u
+// (ModularGoalEnv::GoalMap; scale is zero outside the module's slot). The critic is
+// Q_h(o, d, g) = MLP([norm(o), d, norm(g)]), linear output. Update on rows (o, d, g, r, o2),
+// as the paper's eq. 17–18 write it:
+//   y  = clip(r + γ·Q_h′(o2, d, g))      bootstrap: the same g at o2 — a goal-value function
+//   y  = clip(r)                          no bootstrap: one row per proposal, r its outcome at T
+//   Lq = mean (Q_h(o, d, g) − y)²
+//   Lπ = −mean Q_h(o, d, offset + scale·π(o, d)) + action_l2·mean over set dims of u²
+// As in Ddpg: the batch is `workers` chunks whose mean-loss gradients are summed, both gradients
+// at the current parameters, then both Adam steps; UpdateTargets() is the Polyak step. The
+// derivative of the goal normaliser is taken as 1/σ (its ±clip is ignored in the actor gradient).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/nn/adam.h"
+#include "algorithms/nn/mlp.h"
+#include "algorithms/nn/normalizer.h"
+#include "algorithms/replay/transition_columns.h"
+#include "engine/rng.h"
+
+namespace im3hrl::algorithms::learners {
+
+// Rows for the high level: the low level's columns (o, o2, g, descriptor, r; u unused) and, per
+// column, the goal map of its module at o (offset, scale: G × n).
+struct ProposerBatch {
+  const replay::TransitionColumns* rows = nullptr;
+  Eigen::MatrixXf offset, scale;
+};
+
+struct ProposerStats {
+  double critic_loss = 0;
+  double q_mean = 0;  // mean Q_h of the actor's proposals
+};
+
+class GoalProposer {
+ public:
+  // `dims`: obs, descriptor, goal (= G); dims.action is ignored (the action is u ∈ [−1, 1]^G).
+  // Shapes and hyperparameters from `config` (hidden layers, lr, γ, polyak, action_l2, clip_obs,
+  // normaliser, target clip), initialised from `init_rng` (Glorot-uniform, actor then critic).
+  GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng);
+
+  ProposerStats Update(const ProposerBatch& batch, int workers, bool bootstrap);
+  void UpdateTargets();
+
+  // u = π_h(o, d) ∈ [−1, 1]^G, noise-free (the caller explores and maps it to a goal).
+  void Act(const float* obs, const float* descriptor, float* u);
+  // Q_h(o, d, g) of the main critic, one sample (diagnostics and tests).
+  float Value(const float* obs, const float* descriptor, const float* goal);
+
+  // Normaliser statistics from raw o and g columns (clipped to ±clip_obs), as Ddpg.
+  void UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
+                         const Eigen::Ref<const Eigen::MatrixXf>& g);
+
+  nn::Mlp& actor() { return actor_; }
+  nn::Mlp& critic() { return critic_; }
+  const DdpgDims& dims() const { return dims_; }
+
+ private:
+  void FillObs(const Eigen::MatrixXf& o, const Eigen::MatrixXf& d, int begin, int n,
+               Eigen::Ref<Eigen::MatrixXf> input);
+  void FillGoal(const Eigen::Ref<const Eigen::MatrixXf>& g, Eigen::Ref<Eigen::MatrixXf> rows);
+  void EnsureBatch(int n);
+
+  DdpgConfig config_;
+  DdpgDims dims_;
+  float target_low_ = 0, target_high_ = 0;
+  nn::Mlp actor_, critic_, target_critic_;
+  nn::Adam actor_adam_, critic_adam_;
+  nn::RunningNormalizer obs_norm_, goal_norm_;
+
+  int capacity_ = 0;
+  Eigen::MatrixXf input_, next_input_, goal_, target_, grad_q_, grad_u_, clipped_;
+  Eigen::VectorXf one_in_, one_out_;
+};
+
+}  // namespace im3hrl::algorithms::learners

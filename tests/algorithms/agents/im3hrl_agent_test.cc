@@ -1,0 +1,152 @@
+#include "algorithms/agents/im3hrl_agent.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/trial_runner.h"
+#include "sim/fixtures/point_mass_env.h"
+#include "tests/algorithms/agent_fixtures.h"
+
+namespace im3hrl::algorithms::agents {
+namespace {
+
+sim::fixtures::PointMassConfig PointMass() {
+  return PointMassTask({"reach", "reach", "distractor"});
+}
+
+Im3hrlConfig Small() {
+  Im3hrlConfig config;
+  config.learner.ddpg.hidden_units = 64;
+  config.high_level.ddpg.hidden_units = 64;
+  config.model.ensemble.hidden_units = {64, 64};
+  config.model.ensemble.weight_decay = {};
+  config.model.warmup_episodes = 40;
+  config.model.train_steps = 10;
+  config.model.scaler_samples = 500;
+  config.fgrs.max_horizon = 5;
+  return config;
+}
+
+class Recorder : public engine::TrialObserver {
+ public:
+  void OnEvaluation(const engine::EvaluationRow& row) override { last = row; }
+  void OnCurriculum(int64_t, const engine::CurriculumState& state) override { curriculum = state; }
+  void OnTrain(int64_t, const std::vector<float>& metrics) override { train.push_back(metrics); }
+  engine::EvaluationRow last;
+  engine::CurriculumState curriculum;
+  std::vector<std::vector<float>> train;
+};
+
+TEST(Im3hrlAgent, PresetsDifferOnlyInCurriculumAndRelabeling) {
+  const Im3hrlConfig im3hrl;
+  const Im3hrlHerConfig her;
+  const MhaConfig mha;
+  EXPECT_EQ(im3hrl.selector.selection, "clp");
+  EXPECT_EQ(im3hrl.replay_modules, "clp");
+  EXPECT_EQ(im3hrl.relabel, "fgrs");
+  EXPECT_DOUBLE_EQ(im3hrl.selector.epsilon, 0.4);
+  EXPECT_DOUBLE_EQ(im3hrl.fgrs.fraction, 0.8);
+  EXPECT_EQ(im3hrl.fgrs.max_horizon, 30);
+  EXPECT_EQ(im3hrl.model.ensemble.members, 5);
+  EXPECT_EQ(her.relabel, "her");
+  EXPECT_EQ(her.selector.selection, "clp");
+  EXPECT_EQ(mha.relabel, "her");
+  EXPECT_EQ(mha.selector.selection, "random");
+  EXPECT_EQ(mha.replay_modules, "uniform");
+  for (const Im3hrlConfig* c :
+       {&im3hrl, static_cast<const Im3hrlConfig*>(&her), static_cast<const Im3hrlConfig*>(&mha)}) {
+    EXPECT_TRUE(c->high_level.enabled);
+  }
+}
+
+// Reading A: a training proposal lies in the module's goal range (offset ± scale of the env's
+// goal map); test evaluations and (by default) self-evaluations pursue the env's goal.
+TEST(Im3hrlAgent, ProposalsStayInTheModulesGoalRange) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  const engine::ScheduleConfig schedule = SmallSchedule(1, 1, 3);
+  Im3hrlConfig config = Small();
+  config.high_level.env_goal_p = 0.0;
+  config.high_level.noise = 5.0;  // far beyond the range before clipping
+  Im3hrlAgent agent(config, {env, schedule, 1});
+  std::vector<float> obs(env.layout().obs_dim, 0.3f);
+  float offset[2], scale[2];
+  env.GoalMap(0, obs.data(), offset, scale);
+  engine::Rng rng(1, "choose");
+  int at_bound = 0;
+  for (int i = 0; i < 200; ++i) {
+    float goal[2] = {9, 9};
+    ASSERT_TRUE(agent.ChooseGoal(i % 3, obs.data(), engine::EpisodeKind::kTraining, rng, goal));
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_GE(goal[d], offset[d] - scale[d] - 1e-6f);
+      EXPECT_LE(goal[d], offset[d] + scale[d] + 1e-6f);
+      at_bound += std::abs(std::abs(goal[d]) - scale[d]) < 1e-6f ? 1 : 0;
+    }
+  }
+  EXPECT_GT(at_bound, 100);  // the clip to [−1, 1] was exercised
+  float goal[2] = {0.25f, -0.25f};
+  EXPECT_FALSE(agent.ChooseGoal(0, obs.data(), engine::EpisodeKind::kTestEvaluation, rng, goal));
+  EXPECT_FALSE(agent.ChooseGoal(0, obs.data(), engine::EpisodeKind::kSelfEvaluation, rng, goal));
+  EXPECT_EQ(goal[0], 0.25f);
+}
+
+// The high level's reward for one proposal (per_proposal training) is the success of that
+// proposal at T: the episode is scored on the proposed goal, which differs from the env's.
+TEST(Im3hrlAgent, StoresTheProposalsSuccessAtT) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  const engine::ScheduleConfig schedule = SmallSchedule(1, 1, 3);
+  Im3hrlConfig config = Small();
+  config.high_level.env_goal_p = 0.0;
+  config.high_level.training = "per_proposal";
+  Im3hrlAgent agent(config, {env, schedule, 1});
+  const engine::EnvLayout& layout = env.layout();
+  int successes = 0;
+  for (int i = 0; i < 40; ++i) {
+    engine::Episode episode;
+    engine::RunEpisode(env, agent, i % 2, engine::ActMode::kExplore, 2, "train", i, i, episode,
+                       engine::EpisodeKind::kTraining);
+    ASSERT_TRUE(episode.goal_chosen);
+    const int slot = layout.goal_offset(episode.module);
+    const float* last_goal = episode.goal.data() + (layout.episode_steps - 1) * layout.goal_dim();
+    const float* ag_T = episode.ag.data() + layout.episode_steps * layout.ag_dim;
+    const bool success = env.Reward(episode.module, ag_T, last_goal + slot) == 0.0f;
+    EXPECT_EQ(episode.success, success);
+    EXPECT_NE(episode.env_goal[0], last_goal[slot]);  // the proposal, not the env's goal
+    agent.Store(episode);
+    ASSERT_EQ(agent.proposals().size(), static_cast<size_t>(i + 1));
+    EXPECT_EQ(agent.proposals().back().reward, success ? 0.0f : -1.0f);
+    EXPECT_EQ(agent.proposals().back().goal[slot], episode.goal[slot]);
+    successes += success;
+  }
+  (void)successes;
+}
+
+// End to end on the point mass: IM3HRL (high level, CLP, FGRS after its warm-up) learns both
+// reach modules, FGRS really relabels, and its model learns (the NLL and one-step error fall).
+TEST(Im3hrlAgent, LearnsToReachOnThePointMassWithFgrs) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  const engine::ScheduleConfig schedule = SmallSchedule(15, 10, 30);
+  Im3hrlAgent agent(Small(), {env, schedule, 3});
+  Recorder recorder;
+  engine::RunTrial(env, agent, schedule, 3, recorder);
+  EXPECT_GE(recorder.last.success[0], 0.8);
+  EXPECT_GE(recorder.last.success[1], 0.8);
+  EXPECT_EQ(recorder.last.success[2], 0.0);
+  EXPECT_TRUE(agent.fgrs_active());
+  const std::vector<std::string> names = Im3hrlAgent::MetricNames(Small(), env.layout());
+  auto column = [&](const std::string& name) {
+    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::vector<float>& last = recorder.train.back();
+  ASSERT_EQ(last.size(), names.size());
+  EXPECT_NEAR(last[column("fgrs_rows")], std::lround(0.8 * 256) / 256.0, 1e-6);  // per minibatch
+  EXPECT_GT(last[column("fgrs_steps")], 1.0);
+  EXPECT_TRUE(std::isfinite(last[column("model_holdout_mse")]));
+  EXPECT_TRUE(std::isfinite(last[column("high_critic_loss")]));
+  EXPECT_TRUE(std::isfinite(last[column("model_ag_error_h5_reach")]));
+  const std::vector<float>& early = recorder.train[5];
+  EXPECT_LT(last[column("model_nll")], early[column("model_nll")]);
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms::agents
