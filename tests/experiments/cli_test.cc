@@ -28,6 +28,9 @@ using ::testing::HasSubstr;
 constexpr uint64_t kGoldenQuickHash =
     0xcad423711083570eull;  // see ShortCuriousRunOnFetchIsDeterministicAndPinned
 
+// see ShortIm3hrlRunOnFetchIsDeterministicAndPinned
+constexpr uint64_t kGoldenIm3hrlHash = 0x9c6b74c478119edbull;
+
 using Result = ProgramResult;
 
 class CliTest : public ProgramTest {
@@ -151,6 +154,25 @@ uint64_t DatasetsHash(const std::map<std::string, std::string>& datasets) {
 // DDPG, curriculum, RNG streams and file layout — for this compiler and glibc, at the ISA levels
 // CMake selects (x86-64-v3, -v4); a deliberate change of any of them must update it, with the
 // reason.
+// IM3HRL with every part active (proposals, CLP, ensemble training, FGRS rollouts): the same
+// bits at 1 and 2 threads, and pinned so that any change to its numbers is seen. The golden is
+// this build's own output at the commit that introduced it (a regression pin, not a reference).
+TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
+  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
+  ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + spec + " --quiet --threads 2 --out " + b).exit_code, 0);
+  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  ASSERT_FALSE(da.empty());
+  EXPECT_TRUE(da == db);
+  const uint64_t hash = DatasetsHash(da);
+  const Result version = Run("version");
+  if (version.output.find("isa=x86-64-v4") == std::string::npos) {
+    GTEST_SKIP() << "golden hash recorded for x86-64-v4 builds; got " << std::hex << hash;
+  }
+  EXPECT_EQ(hash, kGoldenIm3hrlHash) << std::hex << "hash 0x" << hash;
+}
+
 TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/curious_fetch.toml";
   const std::string small = " --quiet";
