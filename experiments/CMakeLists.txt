@@ -3,6 +3,7 @@ add_library(experiments
   commands.cc
   bench_nn.cc
   bench_memory.cc
+  bench_fgrs.cc
   arm_commands.cc
   expert_commands.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)

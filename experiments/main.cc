@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "experiments/arm_commands.h"
+#include "experiments/bench_fgrs.h"
 #include "experiments/bench_memory.h"
 #include "experiments/bench_nn.h"
 #include "experiments/commands.h"
@@ -68,6 +69,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   bench_nn->add_option("--torch-bench", bench_nn_args.torch_bench,
                        "path of the libtorch program (default: this build's tests/bench)");
+  BenchFgrsArgs bench_fgrs_args;
+  CLI::App* bench_fgrs =
+      bench->add_subcommand("fgrs", "one FGRS relabel of a paper-size minibatch vs a DDPG update");
+  bench_fgrs->add_option("--repetitions", bench_fgrs_args.repetitions, "timed repetitions")
+      ->check(CLI::Range(1, 100));
+  bench_fgrs->add_option("--workers", bench_fgrs_args.workers, "minibatch = workers x 256")
+      ->check(CLI::Range(1, 64));
   CLI::App* bench_memory =
       bench->add_subcommand("memory", "peak memory of one trial at the paper's buffer sizes");
   bench_memory
@@ -123,6 +131,7 @@ int main(int argc, char** argv) {
   if (inspect->parsed()) return InspectCommand(inspect_path);
   if (evaluate->parsed()) return EvaluateCommand(evaluate_path);
   if (bench_nn->parsed()) return BenchNnCommand(bench_nn_args);
+  if (bench_fgrs->parsed()) return BenchFgrsCommand(bench_fgrs_args);
   if (bench_memory->parsed()) return BenchMemoryCommand(bench_memory_args);
   if (trace->parsed()) return TraceCommand(trace_args);
   if (render->parsed()) return RenderCommand(render_args);

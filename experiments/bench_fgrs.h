@@ -1,0 +1,19 @@
+// experiments/bench_fgrs.h — `im3hrl bench fgrs`: the cost of FGRS against a DDPG update.
+// On the 8-module Fetch env (obs 64), with random-policy episodes in replay, one paper-size
+// minibatch (19 workers × 256 = 4 864 transitions) is relabeled by FGRS (x = 0.8, h_max = 30,
+// the default 5-member 4 × 200 swish ensemble, the 3 × 256 actor) and, separately, used for one
+// DDPG update; a 256³ GEMM gives this machine's rate in the same run. Prints a table and the
+// BENCH lines fgrs_relabel (ms), fgrs_vs_update (ratio) and fgrs_gemm_fraction (the rollouts'
+// FLOP rate over the GEMM rate; target ≥ 0.6).
+#pragma once
+
+namespace im3hrl::experiments {
+
+struct BenchFgrsArgs {
+  int repetitions = 5;
+  int workers = 19;
+};
+
+int BenchFgrsCommand(const BenchFgrsArgs& args);
+
+}  // namespace im3hrl::experiments
