@@ -80,6 +80,35 @@ TEST(ModuleSelector, ClpPrefersModulesThatAreNotYetMastered) {
   EXPECT_NEAR(p[2], 0.4 / 3, 1e-12);
 }
 
+// eq. 10 on hand-made queues: a mastered module (C = 1, |LP| > 0) and a stalled one (|LP| = 0)
+// weigh nothing; two learning modules share (1 − ε) as (1 − C)|LP|; when every weight is zero
+// (all mastered or stalled) p falls back to uniform.
+TEST(ModuleSelector, ClpWeightsByOneMinusCompetenceTimesAbsoluteProgress) {
+  ModuleSelectorConfig config;
+  config.selection = "clp";
+  config.window = 10;
+  ModuleSelector s(config, 4);
+  for (int i = 0; i < 20; ++i) s.Record(0, i >= 10);           // C = 1, LP = 1: mastered
+  for (int i = 0; i < 20; ++i) s.Record(1, i % 2 == 0);        // C = 0.5, LP = 0: stalled
+  for (int i = 0; i < 20; ++i) s.Record(2, i >= 16);           // C = 0.4, LP = 0.4 → w = 0.24
+  for (int i = 0; i < 20; ++i) s.Record(3, i >= 12 || i < 4);  // C = 0.8, LP = 0.4 → w = 0.08
+  s.Update();
+  EXPECT_DOUBLE_EQ(s.Competence()[0], 1.0);
+  EXPECT_DOUBLE_EQ(s.LearningProgress()[1], 0.0);
+  const std::vector<double>& p = s.probabilities();
+  EXPECT_NEAR(p[0], 0.1, 1e-12);
+  EXPECT_NEAR(p[1], 0.1, 1e-12);
+  EXPECT_NEAR(p[2], 0.1 + 0.6 * 0.24 / 0.32, 1e-12);
+  EXPECT_NEAR(p[3], 0.1 + 0.6 * 0.08 / 0.32, 1e-12);
+
+  ModuleSelector stalled(config, 2);
+  for (int i = 0; i < 20; ++i) stalled.Record(0, i >= 10);  // mastered
+  for (int i = 0; i < 20; ++i) stalled.Record(1, false);    // never, no progress
+  stalled.Update();
+  EXPECT_DOUBLE_EQ(stalled.probabilities()[0], 0.5);
+  EXPECT_DOUBLE_EQ(stalled.probabilities()[1], 0.5);
+}
+
 TEST(ModuleSelector, RandomStaysUniformAndSamplingFollowsP) {
   const ModuleSelector uniform = SelectorWithHistory("random");
   for (double v : uniform.probabilities()) EXPECT_DOUBLE_EQ(v, 1.0 / 3);
