@@ -70,6 +70,11 @@ im3hrl_test(models_allocation_test
     algorithms/models/model_rollout_allocation_test.cc
   LIBS algorithms)
 
+im3hrl_test(agents_allocation_test
+  SOURCES
+    algorithms/agents/fgrs_allocation_test.cc
+  LIBS algorithms sim)
+
 im3hrl_test(sim_test
   SOURCES
     sim/fixtures/point_mass_env_test.cc

@@ -92,6 +92,9 @@ void GaussianEnsemble::EnsureBatch(int n) {
   noise_.resize(s, n);
   mean_buf_.resize(s, n);
   logvar_buf_.resize(s, n);
+  // A member may be asked for any number of columns up to n (PredictNextState splits a chunk by
+  // member): its workspace is sized for all of them at once, so steady state allocates nothing.
+  for (nn::Mlp& member : members_) member.Reserve(n);
 }
 
 void GaussianEnsemble::FitInputScaler(const nn::ConstMatrixRef& state,

@@ -74,6 +74,14 @@ void RunKernel(Index m, Index n, Index k, const float* a, Index lda, const float
 
 }  // namespace
 
+void GemmWorkspace::Reserve(Index m, Index n, Index k) {
+#if IM3HRL_NN_DIRECT_GEMM
+  if (m > 1 && n > 1 && k > 0) Blocking blocking(m, n, k, pack_a_, pack_b_);
+#else
+  (void)m, (void)n, (void)k;
+#endif
+}
+
 void GemmWorkspace::AddProduct(const Eigen::Ref<const Eigen::MatrixXf>& a, Op op_a,
                                const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
                                Eigen::Ref<Eigen::MatrixXf> c) {

@@ -21,6 +21,10 @@ class GemmWorkspace {
                   const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
                   Eigen::Ref<Eigen::MatrixXf> c);
 
+  // Sizes the packing buffers for every product of at most (m × k)·(k × n) now (they otherwise
+  // grow on demand; Eigen's block sizes grow with m, n and k, so the largest shape covers all).
+  void Reserve(Eigen::Index m, Eigen::Index n, Eigen::Index k);
+
   // Floats held by the packing buffers (for diagnostics).
   Eigen::Index buffer_floats() const { return pack_a_.size() + pack_b_.size(); }
 

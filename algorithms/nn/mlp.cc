@@ -105,6 +105,11 @@ void Mlp::Reserve(int batch) {
   back_a_.resize(Eigen::Index{max_width_} * batch);
   back_b_.resize(Eigen::Index{max_width_} * batch);
   input_grad_.resize(Eigen::Index{input_dim()} * batch);
+  for (const Layer& layer : layers_) {  // forward, ∂W and ∂X products of this batch size
+    gemm_.Reserve(layer.out, batch, layer.in);
+    gemm_.Reserve(layer.out, layer.in, batch);
+    gemm_.Reserve(layer.in, batch, layer.out);
+  }
 }
 
 ConstMatrixMap Mlp::Forward(const ConstMatrixRef& input) {

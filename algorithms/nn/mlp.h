@@ -79,6 +79,10 @@ class Mlp {
   // step needs ∂Q/∂action through the critic, not the critic's own gradients.
   ConstMatrixMap InputGradient(const ConstMatrixRef& grad_output, int begin, int count);
 
+  // Grows the batch workspaces to `batch` columns now (they otherwise grow on demand), so that a
+  // caller whose batch sizes vary can reach its steady state, where nothing is allocated.
+  void Reserve(int batch);
+
   // One sample: input_dim floats → output_dim floats. Does not disturb the batch state.
   void ForwardOne(const float* input, float* output);
 
@@ -95,7 +99,6 @@ class Mlp {
     Eigen::Index b_offset = 0;
   };
   Activation activation(int layer) const;
-  void Reserve(int batch);
   void BackwardImpl(const ConstMatrixRef& grad_output, bool param_grads, int input_begin,
                     int input_count);
   MatrixMap Act(int index);  // act_[index] for the current batch (index 0 = input)
