@@ -11,10 +11,10 @@
 #include "engine/check.h"
 #include "engine/rng.h"
 #include "experiments/commands.h"
-#include "sim/tools/action_csv.h"
 #include "sim/arm/fetch_arm.h"
 #include "sim/task/modular_fetch_env.h"
 #include "sim/task/placements.h"
+#include "sim/tools/action_csv.h"
 #include "sim/tools/render.h"
 #include "sim/tools/scripted.h"
 
@@ -34,8 +34,8 @@ std::vector<sim::arm::CubePlacement> ResetPlacements(const sim::arm::FetchArm& a
 }
 
 // --cubes x0,y0,x1,y1 (validated against the table), or the env's reset distribution.
-std::vector<sim::arm::CubePlacement> Placements(const sim::arm::FetchArm& arm, const std::vector<double>& cubes,
-                                           int seed) {
+std::vector<sim::arm::CubePlacement> Placements(const sim::arm::FetchArm& arm,
+                                                const std::vector<double>& cubes, int seed) {
   if (cubes.empty()) {
     engine::Rng rng(seed, "trace.placements");
     return ResetPlacements(arm, arm.num_cubes(), rng);
@@ -70,7 +70,8 @@ void PrintTraceRow(int step, const sim::arm::ArmState& s) {
 }
 
 // The scripted episode the render command shows; returns every state, the reset first.
-std::vector<sim::arm::ArmState> ScriptedEpisode(sim::arm::FetchArm& arm, const std::string& task, int seed) {
+std::vector<sim::arm::ArmState> ScriptedEpisode(sim::arm::FetchArm& arm, const std::string& task,
+                                                int seed) {
   engine::Rng rng(seed, "render.placements");
   sim::arm::ArmState s = arm.Reset(ResetPlacements(arm, 2, rng));
   std::unique_ptr<sim::tools::ScriptedController> controller;
@@ -103,8 +104,8 @@ double TimeOurs(sim::arm::FetchArm& arm, int steps, uint64_t seed) {
       engine::Rng placements(seed, "bench.placements", k);
       s = arm.Reset(ResetPlacements(arm, 2, placements));
     }
-    const sim::arm::Action a = {actions.Uniform(-1, 1), actions.Uniform(-1, 1), actions.Uniform(-1, 1),
-                      actions.Uniform(-1, 1)};
+    const sim::arm::Action a = {actions.Uniform(-1, 1), actions.Uniform(-1, 1),
+                                actions.Uniform(-1, 1), actions.Uniform(-1, 1)};
     arm.Step(a, s);
   }
   const double seconds =
@@ -253,8 +254,9 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
   const double o = Median(ours), m = Median(modular_rates), r = Median(reference);
   std::printf("median: ours %.1f env steps/s (%.1f us per env step), MuJoCo 2.2.2 %.1f (%.1f us)\n",
               o, 1e6 / o, r, r > 0 ? 1e6 / r : -1.0);
-  std::printf("median: 8-module sim::task::ModularFetchEnv %.1f env steps/s (%.1f us per env step)\n", m,
-              1e6 / m);
+  std::printf(
+      "median: 8-module sim::task::ModularFetchEnv %.1f env steps/s (%.1f us per env step)\n", m,
+      1e6 / m);
   if (r > 0) {
     std::printf("BENCH env_steps_per_s ours=%.1f reference=%.1f ratio=%.2f unit=steps/s\n", o, r,
                 o / r);

@@ -76,7 +76,8 @@ int ExpertsCommand(const ExpertsArgs& args) {
     if (args.policy == "expert") {
       agent = std::make_unique<sim::task::FetchExpert>(sim::task::FetchExpertConfig{}, env);
     } else {
-      agent = std::make_unique<algorithms::agents::RandomAgent>(algorithms::agents::RandomAgentConfig{}, layout);
+      agent = std::make_unique<algorithms::agents::RandomAgent>(
+          algorithms::agents::RandomAgentConfig{}, layout);
     }
 
     const uint64_t seed = static_cast<uint64_t>(args.seed);

@@ -36,9 +36,9 @@ struct FgrsConfig {
   // Clip imagined states to the range seen in real data. On by default (the paper is silent):
   // without it, early rollouts of up to 30 steps diverge to 1e9–1e28 m (docs/im3hrl.md).
   bool clip_to_observed = true;
-  std::string goal_step = "last";     // "last" (Algorithm 1) or "uniform" (MHER)
-  std::string actor = "current";      // "current" (paper) or "target" (MHER)
-  double action_noise = 0.0;          // Gaussian std × max_u on imagined actions (MHER: 0.2)
+  std::string goal_step = "last";  // "last" (Algorithm 1) or "uniform" (MHER)
+  std::string actor = "current";   // "current" (paper) or "target" (MHER)
+  double action_noise = 0.0;       // Gaussian std × max_u on imagined actions (MHER: 0.2)
 
   template <typename V>
   void Visit(V& v) {

@@ -64,7 +64,7 @@ class FetchExpert final : public engine::Agent {
     Skill skill = Skill::kIdle;
     int object = 0;  // the cube carried (observation object index)
   };
-  struct View;  // the observation entries the skills read
+  struct View;    // the observation entries the skills read
   struct Slots {  // where the task's observation holds them
     int grip;
     int object[3];

@@ -153,8 +153,8 @@ ModularFetchTask::ModularFetchTask(const ModularFetchConfig& config, const arm::
 int ModularFetchTask::obs_object(int k) const { return k <= 2 ? 3 + 3 * k : 12 + 3 * (k - 3); }
 
 std::vector<arm::CubePlacement> ModularFetchTask::SampleCubePlacement(engine::Rng& rng) const {
-  return SampleCubePlacements({g0_.x(), g0_.y(), g0_.z()}, num_cubes_,
-                              config_.object_range_m, config_.min_separation_m, rng);
+  return SampleCubePlacements({g0_.x(), g0_.y(), g0_.z()}, num_cubes_, config_.object_range_m,
+                              config_.min_separation_m, rng);
 }
 
 bool ModularFetchTask::TooClose(const Eigen::Vector2d& candidate, int self,
