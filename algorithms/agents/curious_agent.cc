@@ -7,13 +7,6 @@
 
 namespace im3hrl::algorithms::agents {
 
-ReplayModules CuriousConfig::ResolveReplayModules() const {
-  static constexpr engine::Choice<ReplayModules> kNames[] = {{"lp", ReplayModules::kLp},
-                                                             {"clp", ReplayModules::kClp},
-                                                             {"uniform", ReplayModules::kUniform}};
-  return engine::ResolveChoice("replay_modules", replay_modules, kNames);
-}
-
 void CuriousConfig::Validate() const {
   selector.Validate();
   replay.Validate();
@@ -53,23 +46,11 @@ void CuriousAgent::EndRolloutCall() {
   core_.FeedNormalizer(replay_, ddpg_);
 }
 
-std::vector<double> CuriousAgent::ReplayWeights() const {
-  const int n = layout_.num_modules();
-  if (replay_modules_ == ReplayModules::kUniform) return std::vector<double>(n, 0.0);
-  const std::vector<double> lp = selector_.LearningProgress();
-  const std::vector<double> c = selector_.Competence();
-  std::vector<double> weights(n);
-  for (int m = 0; m < n; ++m) {
-    weights[m] = std::abs(lp[m]) * (replay_modules_ == ReplayModules::kClp ? 1.0 - c[m] : 1.0);
-  }
-  return weights;
-}
-
 void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
   const engine::ScheduleConfig& schedule = core_.schedule();
   UpdateAverages averages;
-  const std::vector<double> proportions =
-      replay_.Proportions(ReplayWeights(), config_.selector.epsilon);
+  const std::vector<double> proportions = replay_.Proportions(
+      curriculum::ReplayWeights(selector_, replay_modules_), config_.selector.epsilon);
   const bool has_data =
       std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; });
   if (has_data) {

@@ -21,7 +21,6 @@
 namespace im3hrl::algorithms::agents {
 
 // Module weights in replay: |LP| (CURIOUS), (1 − C)·|LP| (IM3HRL) or none (uniform, M-UVFA).
-enum class ReplayModules { kLp, kClp, kUniform };
 
 struct CuriousConfig {
   curriculum::ModuleSelectorConfig selector;  // selection ("lp", "clp", "random"), epsilon, window
@@ -37,7 +36,9 @@ struct CuriousConfig {
     learner.Visit(v);
   }
   void Validate() const;
-  ReplayModules ResolveReplayModules() const;  // throws ConfigError for an unknown name
+  curriculum::ReplayModules ResolveReplayModules() const {
+    return curriculum::ResolveReplayModules(replay_modules);
+  }  // throws ConfigError for an unknown name
 };
 
 // The same learner with uniform module selection and uniform replay proportions.
@@ -69,11 +70,9 @@ class CuriousAgent : public engine::Agent {
   learners::Ddpg& ddpg() { return ddpg_; }
 
  private:
-  std::vector<double> ReplayWeights() const;
-
   CuriousConfig config_;
   engine::EnvLayout layout_;
-  ReplayModules replay_modules_;
+  curriculum::ReplayModules replay_modules_;
   DdpgAgentCore core_;
   learners::Ddpg ddpg_;
   replay::ModuleReplay replay_;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -13,16 +14,29 @@ void FgrsConfig::Validate() const {
   Require(fraction >= 0 && fraction <= 1, "fgrs.fraction", fraction, "must be in [0, 1]");
   Require(max_horizon >= 1 && max_horizon <= 1000, "fgrs.max_horizon", max_horizon,
           "must be in [1, 1000]");
-  Require(predict == "sample" || predict == "mean", "fgrs.predict", predict,
-          "must be \"sample\" or \"mean\"");
-  Require(std::isfinite(disagreement_threshold) && disagreement_threshold >= 0,
-          "fgrs.disagreement_threshold", disagreement_threshold, "must be >= 0 (0: off)");
-  Require(goal_step == "last" || goal_step == "uniform", "fgrs.goal_step", goal_step,
-          "must be \"last\" or \"uniform\"");
-  Require(actor == "current" || actor == "target", "fgrs.actor", actor,
-          "must be \"current\" or \"target\"");
+  ResolvePredict();
+  ResolveGoalStep();
+  ResolveActor();
   Require(std::isfinite(action_noise) && action_noise >= 0, "fgrs.action_noise", action_noise,
           "must be >= 0");
+}
+
+models::PredictMode FgrsConfig::ResolvePredict() const {
+  static constexpr engine::Choice<models::PredictMode> kNames[] = {
+      {"sample", models::PredictMode::kSample}, {"mean", models::PredictMode::kMean}};
+  return engine::ResolveChoice("fgrs.predict", predict, kNames);
+}
+
+models::GoalStep FgrsConfig::ResolveGoalStep() const {
+  static constexpr engine::Choice<models::GoalStep> kNames[] = {
+      {"last", models::GoalStep::kLast}, {"uniform", models::GoalStep::kUniform}};
+  return engine::ResolveChoice("fgrs.goal_step", goal_step, kNames);
+}
+
+RolloutActor FgrsConfig::ResolveActor() const {
+  static constexpr engine::Choice<RolloutActor> kNames[] = {{"current", RolloutActor::kCurrent},
+                                                            {"target", RolloutActor::kTarget}};
+  return engine::ResolveChoice("fgrs.actor", actor, kNames);
 }
 
 // The low-level actor on each rollout's (g_new, m̂), batched over the active rollouts.
@@ -41,7 +55,7 @@ class Fgrs::ActorPolicy final : public models::RolloutPolicy {
       goals.col(c) = f.goals_.col(active[c]);
       descriptors.col(c) = f.descriptors_.col(active[c]);
     }
-    ddpg_.ActBatch(states, descriptors, goals, f.config_.actor == "target", actions);
+    ddpg_.ActBatch(states, descriptors, goals, f.target_actor_, actions);
     if (f.config_.action_noise > 0) {
       const float max_u = static_cast<float>(ddpg_.config().max_u);
       const float std = static_cast<float>(f.config_.action_noise) * max_u;
@@ -62,11 +76,10 @@ Fgrs::Fgrs(const FgrsConfig& config, const engine::ModularGoalEnv& env,
            models::DynamicsModel& model)
     : config_(config), env_(env), model_(model), layout_(env.layout()), rollout_(model) {
   config_.Validate();
-  options_.mode =
-      config_.predict == "mean" ? models::PredictMode::kMean : models::PredictMode::kSample;
+  options_.mode = config_.ResolvePredict();
   options_.disagreement_threshold = config_.disagreement_threshold;
-  options_.goal_step =
-      config_.goal_step == "uniform" ? models::GoalStep::kUniform : models::GoalStep::kLast;
+  options_.goal_step = config_.ResolveGoalStep();
+  target_actor_ = config_.ResolveActor() == RolloutActor::kTarget;
   ag_.resize(layout_.ag_dim);
 }
 

@@ -28,6 +28,8 @@
 
 namespace im3hrl::algorithms::agents {
 
+enum class RolloutActor { kCurrent, kTarget };
+
 struct FgrsConfig {
   double fraction = 0.8;              // x (paper §V.A; ablated over 0.6–0.9)
   int max_horizon = 30;               // h (paper §V.A)
@@ -52,6 +54,10 @@ struct FgrsConfig {
     v("action_noise", action_noise);
   }
   void Validate() const;
+  // The option strings as enums (each throws ConfigError for an unknown name).
+  models::PredictMode ResolvePredict() const;
+  models::GoalStep ResolveGoalStep() const;
+  RolloutActor ResolveActor() const;
 };
 
 struct FgrsStats {
@@ -94,6 +100,7 @@ class Fgrs {
   int fixed_horizon_ = -1;
   models::ModelRollout rollout_;
   models::RolloutOptions options_;
+  bool target_actor_ = false;
   // Workspace, sized once to the largest batch.
   std::vector<int> order_, chosen_, horizon_, member_, steps_taken_;
   Eigen::MatrixXf start_, end_, goals_, descriptors_, actions_, noise_;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/check.h"
+#include "engine/choice.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -21,18 +22,33 @@ float MeanOrNaN(double sum, int64_t count) {
 }  // namespace
 
 void HighLevelConfig::Validate() const {
-  Require(training == "per_step" || training == "per_proposal", "high_level.training", training,
-          "must be \"per_step\" or \"per_proposal\"");
+  ResolveTraining();
   Require(std::isfinite(noise) && noise >= 0, "high_level.noise", noise, "must be >= 0");
   Require(env_goal_p >= 0 && env_goal_p <= 1, "high_level.env_goal_p", env_goal_p,
           "must be in [0, 1]");
-  Require(self_evaluation_goals == "env" || self_evaluation_goals == "proposed",
-          "high_level.self_evaluation_goals", self_evaluation_goals,
-          "must be \"env\" or \"proposed\"");
+  ResolveSelfEvaluationGoals();
   Require(proposal_buffer >= 1 && proposal_buffer <= 10000000, "high_level.proposal_buffer",
           proposal_buffer, "must be in [1, 10 000 000]");
   Require(update_every >= 1, "high_level.update_every", update_every, "must be at least 1");
   ddpg.Validate();
+}
+
+ProposerTraining HighLevelConfig::ResolveTraining() const {
+  static constexpr engine::Choice<ProposerTraining> kNames[] = {
+      {"per_step", ProposerTraining::kPerStep}, {"per_proposal", ProposerTraining::kPerProposal}};
+  return engine::ResolveChoice("high_level.training", training, kNames);
+}
+
+SelfEvaluationGoals HighLevelConfig::ResolveSelfEvaluationGoals() const {
+  static constexpr engine::Choice<SelfEvaluationGoals> kNames[] = {
+      {"env", SelfEvaluationGoals::kEnv}, {"proposed", SelfEvaluationGoals::kProposed}};
+  return engine::ResolveChoice("high_level.self_evaluation_goals", self_evaluation_goals, kNames);
+}
+
+Relabeling Im3hrlConfig::ResolveRelabel() const {
+  static constexpr engine::Choice<Relabeling> kNames[] = {{"fgrs", Relabeling::kFgrs},
+                                                          {"her", Relabeling::kHer}};
+  return engine::ResolveChoice("relabel", relabel, kNames);
 }
 
 void DynamicsConfig::Validate() const {
@@ -49,9 +65,8 @@ void DynamicsConfig::Validate() const {
 
 void Im3hrlConfig::Validate() const {
   selector.Validate();
-  Require(replay_modules == "lp" || replay_modules == "clp" || replay_modules == "uniform",
-          "replay_modules", replay_modules, "must be \"lp\", \"clp\" or \"uniform\"");
-  Require(relabel == "fgrs" || relabel == "her", "relabel", relabel, "must be \"fgrs\" or \"her\"");
+  curriculum::ResolveReplayModules(replay_modules);
+  ResolveRelabel();
   replay.Validate();
   learner.Validate();
   high_level.Validate();
@@ -82,6 +97,10 @@ std::vector<std::string> Im3hrlAgent::MetricNames(const Im3hrlConfig& /*config*/
 
 Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext& context)
     : config_(config),
+      replay_modules_(curriculum::ResolveReplayModules(config.replay_modules)),
+      relabel_(config.ResolveRelabel()),
+      training_(config.high_level.ResolveTraining()),
+      self_evaluation_goals_(config.high_level.ResolveSelfEvaluationGoals()),
       env_(context.env),
       layout_(context.env.layout()),
       schedule_(context.schedule),
@@ -124,14 +143,16 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
 }
 
 bool Im3hrlAgent::fgrs_active() const {
-  return config_.relabel == "fgrs" && model_trained_ && stored_ >= config_.model.warmup_episodes;
+  return relabel_ == Relabeling::kFgrs && model_trained_ &&
+         stored_ >= config_.model.warmup_episodes;
 }
 
 bool Im3hrlAgent::ChooseGoal(int module, const float* obs, engine::EpisodeKind kind,
                              engine::Rng& rng, float* goal) {
   const HighLevelConfig& high = config_.high_level;
   if (!high.enabled || kind == engine::EpisodeKind::kTestEvaluation) return false;
-  if (kind == engine::EpisodeKind::kSelfEvaluation && high.self_evaluation_goals == "env") {
+  if (kind == engine::EpisodeKind::kSelfEvaluation &&
+      self_evaluation_goals_ == SelfEvaluationGoals::kEnv) {
     return false;
   }
   const bool explore = kind == engine::EpisodeKind::kTraining;
@@ -170,7 +191,7 @@ void Im3hrlAgent::Store(const engine::Episode& episode) {
   if (!episode.goal_chosen || episode.self_evaluation) return;
   // Reading A: r_h is the success of the proposal at T (the episode was scored on it).
   proposal_successes_[episode.module] += episode.success ? 1 : 0;
-  if (config_.high_level.training != "per_proposal") return;
+  if (training_ != ProposerTraining::kPerProposal) return;
   Proposal p;
   p.obs.assign(episode.obs.begin(), episode.obs.begin() + layout_.obs_dim);
   p.goal.assign(episode.goal.begin(), episode.goal.begin() + layout_.goal_dim());
@@ -194,18 +215,6 @@ void Im3hrlAgent::EndRolloutCall() {
     fgrs_.Observe(normalizer_batch_.data.o);
   }
   // The new episodes stay marked until TrainCycle has measured the model on them (held out).
-}
-
-std::vector<double> Im3hrlAgent::ReplayWeights() const {
-  const int n = layout_.num_modules();
-  if (config_.replay_modules == "uniform") return std::vector<double>(n, 0.0);
-  const std::vector<double> lp = selector_.LearningProgress();
-  const std::vector<double> c = selector_.Competence();
-  std::vector<double> weights(n);
-  for (int m = 0; m < n; ++m) {
-    weights[m] = std::abs(lp[m]) * (config_.replay_modules == "clp" ? 1.0 - c[m] : 1.0);
-  }
-  return weights;
 }
 
 void Im3hrlAgent::FillGoalMaps(const replay::TransitionBatch& batch) {
@@ -245,7 +254,7 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   const int n_modules = layout_.num_modules();
   metrics.assign(MetricNames(config_, layout_).size(), kNaN);
   const int base = static_cast<int>(UpdateAverages::Names().size());
-  if (config_.relabel == "fgrs") {
+  if (relabel_ == Relabeling::kFgrs) {
     MeasureModelHorizons(metrics);  // on the new episodes, before the model trains on them
     TrainModel(metrics);
   }
@@ -256,11 +265,11 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   int high_updates = 0;
   FgrsStats fgrs;
   int64_t rows = 0;
-  const std::vector<double> proportions =
-      replay_.Proportions(ReplayWeights(), config_.selector.epsilon);
+  const std::vector<double> proportions = replay_.Proportions(
+      curriculum::ReplayWeights(selector_, replay_modules_), config_.selector.epsilon);
   const bool has_data =
       std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; });
-  const bool per_step = config_.high_level.training == "per_step";
+  const bool per_step = training_ == ProposerTraining::kPerStep;
   if (has_data) {
     for (int u = 0; u < schedule_.updates; ++u) {
       const uint64_t index = static_cast<uint64_t>(updates_++);

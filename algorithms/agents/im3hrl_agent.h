@@ -32,6 +32,10 @@
 
 namespace im3hrl::algorithms::agents {
 
+enum class ProposerTraining { kPerStep, kPerProposal };
+enum class SelfEvaluationGoals { kEnv, kProposed };
+enum class Relabeling { kFgrs, kHer };
+
 struct HighLevelConfig {
   bool enabled = true;
   // "per_step": trained on the low level's rows of D̂ with r + γ·Q_h′(s′, m_d, g) (eq. 17–18);
@@ -56,6 +60,8 @@ struct HighLevelConfig {
     v("ddpg", ddpg);
   }
   void Validate() const;
+  ProposerTraining ResolveTraining() const;                // throws ConfigError
+  SelfEvaluationGoals ResolveSelfEvaluationGoals() const;  // throws ConfigError
 };
 
 struct DynamicsConfig {
@@ -104,6 +110,7 @@ struct Im3hrlConfig {
     v("model", model);
   }
   void Validate() const;
+  Relabeling ResolveRelabel() const;  // throws ConfigError
 };
 
 struct Im3hrlHerConfig : Im3hrlConfig {
@@ -154,13 +161,17 @@ class Im3hrlAgent : public engine::Agent {
   const std::deque<Proposal>& proposals() const { return proposals_; }
 
  private:
-  std::vector<double> ReplayWeights() const;
   void TrainModel(std::vector<float>& metrics);
   void MeasureModelHorizons(std::vector<float>& metrics);
   void FillGoalMaps(const replay::TransitionBatch& batch);
   void SampleProposals(int n, engine::Rng& rng);
 
   Im3hrlConfig config_;
+  // The config's option strings, resolved once.
+  curriculum::ReplayModules replay_modules_;
+  Relabeling relabel_;
+  ProposerTraining training_;
+  SelfEvaluationGoals self_evaluation_goals_;
   const engine::ModularGoalEnv& env_;
   engine::EnvLayout layout_;
   engine::ScheduleConfig schedule_;

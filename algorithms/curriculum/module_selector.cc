@@ -101,4 +101,23 @@ std::vector<double> ModuleSelector::LearningProgress() const {
   return lp;
 }
 
+ReplayModules ResolveReplayModules(std::string_view name) {
+  static constexpr engine::Choice<ReplayModules> kNames[] = {{"lp", ReplayModules::kLp},
+                                                             {"clp", ReplayModules::kClp},
+                                                             {"uniform", ReplayModules::kUniform}};
+  return engine::ResolveChoice("replay_modules", name, kNames);
+}
+
+std::vector<double> ReplayWeights(const ModuleSelector& selector, ReplayModules rule) {
+  const int n = selector.num_modules();
+  if (rule == ReplayModules::kUniform) return std::vector<double>(n, 0.0);
+  const std::vector<double> lp = selector.LearningProgress();
+  const std::vector<double> c = selector.Competence();
+  std::vector<double> weights(n);
+  for (int m = 0; m < n; ++m) {
+    weights[m] = std::abs(lp[m]) * (rule == ReplayModules::kClp ? 1.0 - c[m] : 1.0);
+  }
+  return weights;
+}
+
 }  // namespace im3hrl::algorithms::curriculum

@@ -10,6 +10,7 @@
 
 #include <deque>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/rng.h"
@@ -68,5 +69,11 @@ class ModuleSelector {
 
 // p_i = ε/N + (1−ε)·w_i/Σw (uniform if Σw = 0): the mixing rule shared by selection and replay.
 std::vector<double> MixWithUniform(const std::vector<double>& weights, double epsilon);
+
+// How replay splits a minibatch over modules (spec key `replay_modules`): by |LP| (CURIOUS), by
+// (1 − C)|LP| (IM3HRL, eq. 10) or uniformly (M-UVFA). The weights go to MixWithUniform.
+enum class ReplayModules { kLp, kClp, kUniform };
+ReplayModules ResolveReplayModules(std::string_view name);  // throws ConfigError
+std::vector<double> ReplayWeights(const ModuleSelector& selector, ReplayModules rule);
 
 }  // namespace im3hrl::algorithms::curriculum

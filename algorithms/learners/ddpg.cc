@@ -33,6 +33,32 @@ void DdpgConfig::Validate() const {
   ResolveTargetClip();
 }
 
+nn::MlpConfig NetworkShape(const DdpgConfig& config, int input, int output, nn::Activation out) {
+  nn::MlpConfig shape{{input}, nn::Activation::kRelu, out};
+  for (int l = 0; l < config.hidden_layers; ++l) shape.widths.push_back(config.hidden_units);
+  shape.widths.push_back(output);
+  return shape;
+}
+
+void TargetBounds(const DdpgConfig& config, float* low, float* high) {
+  const float clip_return = static_cast<float>(1.0 / (1.0 - config.gamma));
+  const float inf = std::numeric_limits<float>::infinity();
+  switch (config.ResolveTargetClip()) {
+    case TargetClip::kNonpositive:
+      *low = -clip_return;
+      *high = 0.0f;
+      break;
+    case TargetClip::kNonnegative:
+      *low = 0.0f;
+      *high = clip_return;
+      break;
+    case TargetClip::kNone:
+      *low = -inf;
+      *high = inf;
+      break;
+  }
+}
+
 Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng)
     : config_(config), dims_(dims) {
   config_.Validate();
@@ -40,17 +66,9 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
                     dims.actor_input() >= 1,
                 "DDPG dims obs " << dims.obs << ", descriptor " << dims.descriptor << ", goal "
                                  << dims.goal << ", action " << dims.action);
-  nn::MlpConfig actor_shape{{dims.actor_input()}, nn::Activation::kRelu, nn::Activation::kTanh};
-  nn::MlpConfig critic_shape{{dims.critic_input()}, nn::Activation::kRelu, nn::Activation::kLinear};
-  for (int l = 0; l < config_.hidden_layers; ++l) {
-    actor_shape.widths.push_back(config_.hidden_units);
-    critic_shape.widths.push_back(config_.hidden_units);
-  }
-  actor_shape.widths.push_back(dims.action);
-  critic_shape.widths.push_back(1);
-  actor_ = nn::Mlp(actor_shape);
+  actor_ = nn::Mlp(NetworkShape(config_, dims.actor_input(), dims.action, nn::Activation::kTanh));
   actor_.InitGlorotUniform(init_rng);
-  critic_ = nn::Mlp(critic_shape);
+  critic_ = nn::Mlp(NetworkShape(config_, dims.critic_input(), 1, nn::Activation::kLinear));
   critic_.InitGlorotUniform(init_rng);
   target_actor_ = actor_;
   target_critic_ = critic_;
@@ -60,22 +78,7 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
   obs_norm_ = nn::RunningNormalizer(dims.obs, norm);
   goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
 
-  const float clip_return = static_cast<float>(1.0 / (1.0 - config_.gamma));
-  const float inf = std::numeric_limits<float>::infinity();
-  switch (config_.ResolveTargetClip()) {
-    case TargetClip::kNonpositive:
-      target_low_ = -clip_return;
-      target_high_ = 0.0f;
-      break;
-    case TargetClip::kNonnegative:
-      target_low_ = 0.0f;
-      target_high_ = clip_return;
-      break;
-    case TargetClip::kNone:
-      target_low_ = -inf;
-      target_high_ = inf;
-      break;
-  }
+  TargetBounds(config_, &target_low_, &target_high_);
   act_in_.resize(dims.actor_input());
   act_out_.resize(dims.action);
 }

@@ -69,6 +69,12 @@ struct DdpgConfig {
   TargetClip ResolveTargetClip() const;  // throws ConfigError for an unknown name
 };
 
+// The shape every actor and critic of these learners has: `input` → hidden_layers ×
+// hidden_units ReLU → `output` with activation `out`.
+nn::MlpConfig NetworkShape(const DdpgConfig& config, int input, int output, nn::Activation out);
+// The target clip [low, high] of the config's reward convention (target_clip).
+void TargetBounds(const DdpgConfig& config, float* low, float* high);
+
 struct DdpgDims {
   int obs = 0;
   int descriptor = 0;  // one-hot module descriptor (0 for flat HER)

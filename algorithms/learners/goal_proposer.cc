@@ -13,17 +13,9 @@ GoalProposer::GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engin
   IM3HRL_DEMAND(dims.obs >= 1 && dims.goal >= 1,
                 "goal proposer dims obs " << dims.obs << ", goal " << dims.goal);
   const int state = dims.obs + dims.descriptor;
-  nn::MlpConfig actor_shape{{state}, nn::Activation::kRelu, nn::Activation::kTanh};
-  nn::MlpConfig critic_shape{{state + dims.goal}, nn::Activation::kRelu, nn::Activation::kLinear};
-  for (int l = 0; l < config_.hidden_layers; ++l) {
-    actor_shape.widths.push_back(config_.hidden_units);
-    critic_shape.widths.push_back(config_.hidden_units);
-  }
-  actor_shape.widths.push_back(dims.goal);
-  critic_shape.widths.push_back(1);
-  actor_ = nn::Mlp(actor_shape);
+  actor_ = nn::Mlp(NetworkShape(config_, state, dims.goal, nn::Activation::kTanh));
   actor_.InitGlorotUniform(init_rng);
-  critic_ = nn::Mlp(critic_shape);
+  critic_ = nn::Mlp(NetworkShape(config_, state + dims.goal, 1, nn::Activation::kLinear));
   critic_.InitGlorotUniform(init_rng);
   target_critic_ = critic_;
   actor_adam_ = nn::Adam(actor_.num_params(), nn::AdamConfig{config_.actor_lr});
@@ -31,22 +23,7 @@ GoalProposer::GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engin
   const nn::NormalizerConfig norm{config_.norm_eps, config_.norm_clip};
   obs_norm_ = nn::RunningNormalizer(dims.obs, norm);
   goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
-  const float clip_return = static_cast<float>(1.0 / (1.0 - config_.gamma));
-  const float inf = std::numeric_limits<float>::infinity();
-  switch (config_.ResolveTargetClip()) {  // the reward convention, as Ddpg
-    case TargetClip::kNonpositive:
-      target_low_ = -clip_return;
-      target_high_ = 0.0f;
-      break;
-    case TargetClip::kNonnegative:
-      target_low_ = 0.0f;
-      target_high_ = clip_return;
-      break;
-    case TargetClip::kNone:
-      target_low_ = -inf;
-      target_high_ = inf;
-      break;
-  }
+  TargetBounds(config_, &target_low_, &target_high_);  // the reward convention, as Ddpg
   one_in_.resize(state + dims.goal);
   one_out_.resize(dims.goal);
 }
