@@ -134,11 +134,10 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
   const int n = layout_.num_modules();
   proposed_.assign(n, 0);
   proposal_successes_.assign(n, 0);
-  proposal_sum_.assign(n, std::vector<double>(3, 0.0));
-  proposal_sumsq_.assign(n, std::vector<double>(3, 0.0));
+  recent_proposals_.resize(n);
+  recent_count_.assign(n, 0);
   for (int m = 0; m < n; ++m) {
-    proposal_sum_[m].assign(layout_.modules[m].goal_dim, 0.0);
-    proposal_sumsq_[m].assign(layout_.modules[m].goal_dim, 0.0);
+    recent_proposals_[m].assign(size_t{kSpreadWindow} * layout_.modules[m].goal_dim, 0.0f);
   }
 }
 
@@ -171,10 +170,9 @@ bool Im3hrlAgent::ChooseGoal(int module, const float* obs, engine::EpisodeKind k
   }
   if (explore) {
     ++proposed_[module];
-    for (int d = 0; d < info.goal_dim; ++d) {
-      proposal_sum_[module][d] += goal[d];
-      proposal_sumsq_[module][d] += double(goal[d]) * goal[d];
-    }
+    float* kept = recent_proposals_[module].data() +
+                  size_t(recent_count_[module]++ % kSpreadWindow) * info.goal_dim;
+    std::copy(goal, goal + info.goal_dim, kept);
   }
   return true;
 }
@@ -334,16 +332,22 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
     const int count = proposed_[m];
     metrics[i++] = static_cast<float>(count);
     metrics[i++] = MeanOrNaN(proposal_successes_[m], count);
-    double spread = 0;  // the proposals' std, averaged over the goal dims
-    for (size_t d = 0; d < proposal_sum_[m].size(); ++d) {
-      const double mean = count ? proposal_sum_[m][d] / count : 0.0;
-      const double var = count ? proposal_sumsq_[m][d] / count - mean * mean : 0.0;
-      spread += std::sqrt(std::max(0.0, var));
+    // The spread: std of the last kSpreadWindow proposals, averaged over the goal dims.
+    const int dims = layout_.modules[m].goal_dim;
+    const int kept = std::min(recent_count_[m], kSpreadWindow);
+    double spread = 0;
+    for (int d = 0; d < dims; ++d) {
+      double sum = 0, sumsq = 0;
+      for (int k = 0; k < kept; ++k) {
+        const double g = recent_proposals_[m][size_t(k) * dims + d];
+        sum += g;
+        sumsq += g * g;
+      }
+      const double mean = kept ? sum / kept : 0.0;
+      spread += std::sqrt(std::max(0.0, kept ? sumsq / kept - mean * mean : 0.0));
     }
-    metrics[i++] = count > 0 ? static_cast<float>(spread / proposal_sum_[m].size()) : kNaN;
+    metrics[i++] = kept >= 2 ? static_cast<float>(spread / dims) : kNaN;
     proposed_[m] = proposal_successes_[m] = 0;
-    std::fill(proposal_sum_[m].begin(), proposal_sum_[m].end(), 0.0);
-    std::fill(proposal_sumsq_[m].begin(), proposal_sumsq_[m].end(), 0.0);
   }
 }
 

@@ -193,9 +193,13 @@ class Im3hrlAgent : public engine::Agent {
   std::vector<float> ag_pred_, ag_real_;
   std::deque<Proposal> proposals_;
   std::vector<float> descriptor_, u_, offset_, scale_;  // descriptor_: the high level's
-  // Per-cycle proposal statistics, per module: count, successes, Σg, Σg² (goal dims).
+  // Per-cycle proposal counts and successes per module, and per module a ring of its last
+  // kSpreadWindow training proposals (goal_dim floats each) whose std is the recorded spread: a
+  // cycle holds too few proposals per module for a meaningful std at small scale.
+  static constexpr int kSpreadWindow = 100;
   std::vector<int> proposed_, proposal_successes_;
-  std::vector<std::vector<double>> proposal_sum_, proposal_sumsq_;
+  std::vector<std::vector<float>> recent_proposals_;
+  std::vector<int> recent_count_;
   int64_t stored_ = 0, updates_ = 0, cycles_ = 0;
   bool model_trained_ = false;
 };

@@ -29,7 +29,7 @@ constexpr uint64_t kGoldenQuickHash =
     0xcad423711083570eull;  // see ShortCuriousRunOnFetchIsDeterministicAndPinned
 
 // see ShortIm3hrlRunOnFetchIsDeterministicAndPinned
-constexpr uint64_t kGoldenIm3hrlHash = 0x9c6b74c478119edbull;
+constexpr uint64_t kGoldenIm3hrlHash = 0xf154d5f04c7b8346ull;
 
 using Result = ProgramResult;
 
