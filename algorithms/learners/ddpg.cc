@@ -59,6 +59,15 @@ void TargetBounds(const DdpgConfig& config, float* low, float* high) {
   }
 }
 
+void UpdateClipped(const Eigen::Ref<const Eigen::MatrixXf>& raw, float clip,
+                   nn::RunningNormalizer& norm, Eigen::Ref<Eigen::MatrixXf> column) {
+  for (Eigen::Index j = 0; j < raw.cols(); ++j) {  // column by column: no temporary
+    column = raw.col(j).cwiseMax(-clip).cwiseMin(clip);
+    norm.Update(column);
+  }
+  norm.RecomputeStats();
+}
+
 Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng)
     : config_(config), dims_(dims) {
   config_.Validate();
@@ -233,16 +242,8 @@ void Ddpg::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
                                                                      << g.rows() << " goal rows");
   const float clip = static_cast<float>(config_.clip_obs);
   EnsureBatch(1);
-  auto update = [&](const Eigen::Ref<const Eigen::MatrixXf>& raw, nn::RunningNormalizer& norm) {
-    auto column = clipped_.topLeftCorner(raw.rows(), 1);
-    for (Eigen::Index j = 0; j < raw.cols(); ++j) {  // column by column: no temporary
-      column = raw.col(j).cwiseMax(-clip).cwiseMin(clip);
-      norm.Update(column);
-    }
-    norm.RecomputeStats();
-  };
-  update(o, obs_norm_);
-  update(g, goal_norm_);
+  UpdateClipped(o, clip, obs_norm_, clipped_.topLeftCorner(dims_.obs, 1));
+  UpdateClipped(g, clip, goal_norm_, clipped_.topLeftCorner(dims_.goal, 1));
 }
 
 nn::ConstMatrixMap Ddpg::EvaluateQ(const replay::TransitionColumns& batch) {

@@ -75,6 +75,11 @@ nn::MlpConfig NetworkShape(const DdpgConfig& config, int input, int output, nn::
 // The target clip [low, high] of the config's reward convention (target_clip).
 void TargetBounds(const DdpgConfig& config, float* low, float* high);
 
+// Adds the columns of `raw`, each clipped to ±clip first (the reference's order), to `norm`
+// and refreshes its statistics; `column` (raw.rows() floats) is the scratch for one column.
+void UpdateClipped(const Eigen::Ref<const Eigen::MatrixXf>& raw, float clip,
+                   nn::RunningNormalizer& norm, Eigen::Ref<Eigen::MatrixXf> column);
+
 struct DdpgDims {
   int obs = 0;
   int descriptor = 0;  // one-hot module descriptor (0 for flat HER)

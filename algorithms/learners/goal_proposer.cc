@@ -175,16 +175,8 @@ void GoalProposer::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
   IM3HRL_DEMAND(o.rows() == dims_.obs && g.rows() == dims_.goal, "normaliser update shapes");
   const float clip = static_cast<float>(config_.clip_obs);
   EnsureBatch(1);
-  auto update = [&](const Eigen::Ref<const Eigen::MatrixXf>& raw, nn::RunningNormalizer& norm) {
-    auto column = clipped_.topLeftCorner(raw.rows(), 1);
-    for (Eigen::Index j = 0; j < raw.cols(); ++j) {
-      column = raw.col(j).cwiseMax(-clip).cwiseMin(clip);
-      norm.Update(column);
-    }
-    norm.RecomputeStats();
-  };
-  update(o, obs_norm_);
-  update(g, goal_norm_);
+  UpdateClipped(o, clip, obs_norm_, clipped_.topLeftCorner(dims_.obs, 1));
+  UpdateClipped(g, clip, goal_norm_, clipped_.topLeftCorner(dims_.goal, 1));
 }
 
 }  // namespace im3hrl::algorithms::learners
