@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "engine/check.h"
@@ -12,7 +13,6 @@ namespace {
 
 using engine::Require;
 
-constexpr int kHorizons[] = {1, 5, 10, 20, 30};  // model error is recorded at these horizons
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 float MeanOrNaN(double sum, int64_t count) {
@@ -87,7 +87,7 @@ std::vector<std::string> Im3hrlAgent::MetricNames(const Im3hrlConfig& /*config*/
     names.push_back("proposal_success_" + m.name);
     names.push_back("proposal_spread_" + m.name);
   }
-  for (int h : kHorizons) {
+  for (int h : kModelHorizons) {
     for (const engine::ModuleInfo& m : layout.modules) {
       names.push_back("model_ag_error_h" + std::to_string(h) + "_" + m.name);
     }
@@ -118,11 +118,15 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle()),
       selector_(config.selector, layout_.num_modules()),
-      descriptor_(layout_.num_modules(), 0.0f),
       u_(layout_.goal_dim()),
       offset_(layout_.goal_dim()),
       scale_(layout_.goal_dim()) {
   config_.Validate();
+  metric_count_ = static_cast<int>(MetricNames(config_, layout_).size());
+  IM3HRL_DEMAND(static_cast<int>(UpdateAverages::Names().size()) == kLowLevelSeries &&
+                    metric_count_ ==
+                        HorizonSlot(std::size(kModelHorizons) - 1, layout_.num_modules() - 1) + 1,
+                "the train/ slots do not match MetricNames");
   if (config_.high_level.enabled) {
     std::vector<float> obs(layout_.obs_dim, 0.0f);
     if (!env_.GoalMap(0, obs.data(), offset_.data(), scale_.data())) {
@@ -156,9 +160,7 @@ bool Im3hrlAgent::ChooseGoal(int module, const float* obs, engine::EpisodeKind k
   }
   const bool explore = kind == engine::EpisodeKind::kTraining;
   if (explore && rng.Bernoulli(high.env_goal_p)) return false;
-  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
-  descriptor_[module] = 1.0f;
-  proposer_.Act(obs, descriptor_.data(), u_.data());
+  proposer_.Act(obs, core_.Descriptor(module), u_.data());
   const int offset = layout_.goal_offset(module);
   const engine::ModuleInfo& info = layout_.modules[module];
   env_.GoalMap(module, obs, offset_.data(), scale_.data());
@@ -250,8 +252,7 @@ void Im3hrlAgent::SampleProposals(int n, engine::Rng& rng) {
 
 void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   const int n_modules = layout_.num_modules();
-  metrics.assign(MetricNames(config_, layout_).size(), kNaN);
-  const int base = static_cast<int>(UpdateAverages::Names().size());
+  metrics.assign(metric_count_, kNaN);
   if (relabel_ == Relabeling::kFgrs) {
     MeasureModelHorizons(metrics);  // on the new episodes, before the model trains on them
     TrainModel(metrics);
@@ -318,17 +319,17 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
 
   const std::vector<float> low = averages.Means();
   std::copy(low.begin(), low.end(), metrics.begin());
-  int i = base;
-  metrics[i++] = static_cast<float>(replay_.store().live_episodes());
-  metrics[i++] = MeanOrNaN(high_critic, high_updates);
-  metrics[i++] = MeanOrNaN(high_q, high_updates);
-  i += 2;  // model_nll, model_holdout_mse: TrainModel's
-  metrics[i++] = rows > 0 ? static_cast<float>(double(fgrs.relabeled) / double(rows)) : kNaN;
-  metrics[i++] = MeanOrNaN(fgrs.fgrs_positive, fgrs.relabeled);
-  metrics[i++] = MeanOrNaN(fgrs.her_positive, fgrs.her_rows);
-  metrics[i++] = MeanOrNaN(fgrs.goal_shift_sum, fgrs.relabeled);
-  metrics[i++] = MeanOrNaN(static_cast<double>(fgrs.imagined_steps), fgrs.relabeled);
+  metrics[Slot(kReplayEpisodes)] = static_cast<float>(replay_.store().live_episodes());
+  metrics[Slot(kHighCriticLoss)] = MeanOrNaN(high_critic, high_updates);
+  metrics[Slot(kHighQMean)] = MeanOrNaN(high_q, high_updates);
+  metrics[Slot(kFgrsRows)] =
+      rows > 0 ? static_cast<float>(double(fgrs.relabeled) / double(rows)) : kNaN;
+  metrics[Slot(kFgrsPositive)] = MeanOrNaN(fgrs.fgrs_positive, fgrs.relabeled);
+  metrics[Slot(kHerPositive)] = MeanOrNaN(fgrs.her_positive, fgrs.her_rows);
+  metrics[Slot(kFgrsGoalShift)] = MeanOrNaN(fgrs.goal_shift_sum, fgrs.relabeled);
+  metrics[Slot(kFgrsSteps)] = MeanOrNaN(static_cast<double>(fgrs.imagined_steps), fgrs.relabeled);
   for (int m = 0; m < n_modules; ++m) {
+    int i = ProposalSlot(m);
     const int count = proposed_[m];
     metrics[i++] = static_cast<float>(count);
     metrics[i++] = MeanOrNaN(proposal_successes_[m], count);

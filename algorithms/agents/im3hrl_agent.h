@@ -16,7 +16,6 @@
 #pragma once
 
 #include <deque>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -160,7 +159,33 @@ class Im3hrlAgent : public engine::Agent {
   };
   const std::deque<Proposal>& proposals() const { return proposals_; }
 
+  // The horizons at which the model's achieved-goal error is recorded.
+  static constexpr int kModelHorizons[] = {1, 5, 10, 20, 30};
+
  private:
+  // The train/ series after UpdateAverages' four, in MetricNames order; then per module the
+  // proposal series (count, success, spread), then per horizon × module the model error.
+  enum Series {
+    kReplayEpisodes,
+    kHighCriticLoss,
+    kHighQMean,
+    kModelNll,
+    kModelHoldoutMse,
+    kFgrsRows,
+    kFgrsPositive,
+    kHerPositive,
+    kFgrsGoalShift,
+    kFgrsSteps,
+    kScalarSeries
+  };
+  static constexpr int kLowLevelSeries = 4;  // UpdateAverages::Names()
+  int Slot(Series s) const { return kLowLevelSeries + s; }
+  int ProposalSlot(int module) const { return kLowLevelSeries + kScalarSeries + 3 * module; }
+  int HorizonSlot(int horizon_index, int module) const {
+    return kLowLevelSeries + kScalarSeries + 3 * layout_.num_modules() +
+           horizon_index * layout_.num_modules() + module;
+  }
+
   void TrainModel(std::vector<float>& metrics);
   void MeasureModelHorizons(std::vector<float>& metrics);
   void FillGoalMaps(const replay::TransitionBatch& batch);
@@ -192,7 +217,8 @@ class Im3hrlAgent : public engine::Agent {
   std::vector<int> horizon_member_;
   std::vector<float> ag_pred_, ag_real_;
   std::deque<Proposal> proposals_;
-  std::vector<float> descriptor_, u_, offset_, scale_;  // descriptor_: the high level's
+  std::vector<float> u_, offset_, scale_;  // the high level's proposal and goal map
+  int metric_count_ = 0;
   // Per-cycle proposal counts and successes per module, and per module a ring of its last
   // kSpreadWindow training proposals (goal_dim floats each) whose std is the recorded spread: a
   // cycle holds too few proposals per module for a meaningful std at small scale.

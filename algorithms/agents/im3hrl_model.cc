@@ -1,13 +1,12 @@
 // Im3hrlAgent's dynamics model: its training schedule and its held-out diagnostics.
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "algorithms/agents/im3hrl_agent.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
-
-constexpr int kHorizons[] = {1, 5, 10, 20, 30};
 
 void ResizeSet(models::TransitionSet& set, int obs_dim, int action_dim, int n) {
   set.state.resize(obs_dim, n);
@@ -41,8 +40,7 @@ void Im3hrlAgent::TrainModel(std::vector<float>& metrics) {
                             model_batch_.next_state);
   }
   model_trained_ = true;
-  const int base = static_cast<int>(UpdateAverages::Names().size());
-  metrics[base + 3] = static_cast<float>(nll / mc.train_steps);
+  metrics[Slot(kModelNll)] = static_cast<float>(nll / mc.train_steps);
 }
 
 void Im3hrlAgent::MeasureModelHorizons(std::vector<float>& metrics) {
@@ -52,7 +50,6 @@ void Im3hrlAgent::MeasureModelHorizons(std::vector<float>& metrics) {
   const int episodes = static_cast<int>(slots.size());
   const int T = layout_.episode_steps, obs_dim = layout_.obs_dim, act = layout_.action_dim;
   const int n_modules = layout_.num_modules();
-  const int base = static_cast<int>(UpdateAverages::Names().size());
 
   // One-step holdout MSE (MBPO's metric) over every transition of the new episodes, which no
   // model update has seen yet.
@@ -70,7 +67,7 @@ void Im3hrlAgent::MeasureModelHorizons(std::vector<float>& metrics) {
   }
   double mse = 0;
   for (int m = 0; m < model_.members(); ++m) mse += model_.HoldoutMse(m, holdout_set_);
-  metrics[base + 4] = static_cast<float>(mse / model_.members());
+  metrics[Slot(kModelHoldoutMse)] = static_cast<float>(mse / model_.members());
 
   // Open-loop rollouts of the real actions from s_0 (mean predictions, member = episode mod B):
   // the achieved-goal error per module at the recorded horizons.
@@ -84,7 +81,7 @@ void Im3hrlAgent::MeasureModelHorizons(std::vector<float>& metrics) {
     horizon_state_.col(e) = Eigen::Map<const Eigen::VectorXf>(store.obs(slots[e], 0), obs_dim);
     horizon_member_[e] = e % model_.members();
   }
-  const int last = std::min(T, kHorizons[4]);
+  const int last = std::min(T, kModelHorizons[4]);
   for (int t = 0; t < last; ++t) {
     for (int e = 0; e < episodes; ++e) {
       horizon_action_.col(e) = Eigen::Map<const Eigen::VectorXf>(store.action(slots[e], t), act);
@@ -93,9 +90,10 @@ void Im3hrlAgent::MeasureModelHorizons(std::vector<float>& metrics) {
                             models::PredictMode::kMean, nullptr, horizon_next_);
     horizon_state_.swap(horizon_next_);
     const int h = t + 1;
-    const int hi = static_cast<int>(std::find(std::begin(kHorizons), std::end(kHorizons), h) -
-                                    std::begin(kHorizons));
-    if (hi == 5) continue;
+    const int hi =
+        static_cast<int>(std::find(std::begin(kModelHorizons), std::end(kModelHorizons), h) -
+                         std::begin(kModelHorizons));
+    if (hi == static_cast<int>(std::size(kModelHorizons))) continue;
     std::vector<double> error(n_modules, 0.0);
     for (int e = 0; e < episodes; ++e) {
       env_.AchievedGoal(horizon_state_.col(e).data(), ag_pred_.data());
@@ -111,8 +109,7 @@ void Im3hrlAgent::MeasureModelHorizons(std::vector<float>& metrics) {
       }
     }
     for (int m = 0; m < n_modules; ++m) {
-      metrics[base + 10 + 3 * n_modules + hi * n_modules + m] =
-          static_cast<float>(error[m] / episodes);
+      metrics[HorizonSlot(hi, m)] = static_cast<float>(error[m] / episodes);
     }
   }
 }

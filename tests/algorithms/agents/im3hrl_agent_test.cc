@@ -100,7 +100,6 @@ TEST(Im3hrlAgent, StoresTheProposalsSuccessAtT) {
   config.high_level.training = "per_proposal";
   Im3hrlAgent agent(config, {env, schedule, 1});
   const engine::EnvLayout& layout = env.layout();
-  int successes = 0;
   for (int i = 0; i < 40; ++i) {
     engine::Episode episode;
     engine::RunEpisode(env, agent, i % 2, engine::ActMode::kExplore, 2, "train", i, i, episode,
@@ -116,9 +115,7 @@ TEST(Im3hrlAgent, StoresTheProposalsSuccessAtT) {
     ASSERT_EQ(agent.proposals().size(), static_cast<size_t>(i + 1));
     EXPECT_EQ(agent.proposals().back().reward, success ? 0.0f : -1.0f);
     EXPECT_EQ(agent.proposals().back().goal[slot], episode.goal[slot]);
-    successes += success;
   }
-  (void)successes;
 }
 
 // End to end on the point mass: IM3HRL (high level, CLP, FGRS after its warm-up) learns both
