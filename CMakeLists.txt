@@ -51,6 +51,20 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# oneDNN (Debian's libdnnl-dev) is optional: without it the "onednn" GEMM backend is absent and a
+# spec that names it is refused; everything else builds and tests the same.
+option(IM3HRL_WITH_ONEDNN "use oneDNN when found" ON)
+set(IM3HRL_HAVE_ONEDNN OFF)
+set(IM3HRL_ONEDNN_VERSION "none")
+if(IM3HRL_WITH_ONEDNN)
+  find_package(dnnl CONFIG QUIET)
+  find_package(OpenMP COMPONENTS CXX QUIET)
+  if(dnnl_FOUND AND OpenMP_CXX_FOUND)
+    set(IM3HRL_HAVE_ONEDNN ON)
+    set(IM3HRL_ONEDNN_VERSION "${dnnl_VERSION}")
+  endif()
+endif()
+message(STATUS "im3hrl oneDNN backend: ${IM3HRL_HAVE_ONEDNN} (${IM3HRL_ONEDNN_VERSION})")
 if(HDF5_IS_PARALLEL)
   message(FATAL_ERROR "im3hrl needs the serial HDF5 (libhdf5-dev), not an MPI variant")
 endif()
@@ -72,6 +86,7 @@ add_custom_target(im3hrl_build_info
     -DHDF5_VERSION=${HDF5_VERSION}
     -DTOMLPP_VERSION=${tomlplusplus_VERSION}
     -DCLI11_VERSION=${CLI11_VERSION}
+    -DONEDNN_VERSION=${IM3HRL_ONEDNN_VERSION}
     -P ${CMAKE_SOURCE_DIR}/cmake/GenerateBuildInfo.cmake
   BYPRODUCTS ${IM3HRL_BUILD_INFO_CC}
   COMMENT "Build fingerprint")

@@ -2,6 +2,8 @@ add_library(algorithms
   nn/activation.cc
   nn/adam.cc
   nn/gemm.cc
+  nn/gemm_config.cc
+  nn/onednn_gemm.cc
   nn/mlp.cc
   nn/normalizer.cc
   models/gaussian_ensemble.cc
@@ -24,3 +26,9 @@ add_library(algorithms
   agents/im3hrl_agent.cc
   agents/im3hrl_model.cc)
 target_link_libraries(algorithms PUBLIC engine)
+if(IM3HRL_HAVE_ONEDNN)
+  target_link_libraries(algorithms PRIVATE DNNL::dnnl OpenMP::OpenMP_CXX)
+  target_compile_definitions(algorithms PRIVATE IM3HRL_HAVE_ONEDNN=1)
+else()
+  target_compile_definitions(algorithms PRIVATE IM3HRL_HAVE_ONEDNN=0)
+endif()

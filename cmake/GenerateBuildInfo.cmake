@@ -20,7 +20,7 @@ namespace im3hrl::engine {
 const BuildInfo& GetBuildInfo() {
   static const BuildInfo info{\"${GIT_COMMIT}\", \"${GIT_DIRTY}\", \"${COMPILER}\", \"${FLAGS}\",
       \"${BUILD_TYPE}\", \"${ISA}\", \"${EIGEN_VERSION}\", \"${SIMBODY_VERSION}\", \"${HDF5_VERSION}\",
-      \"${TOMLPP_VERSION}\", \"${CLI11_VERSION}\"};
+      \"${TOMLPP_VERSION}\", \"${CLI11_VERSION}\", \"${ONEDNN_VERSION}\"};
   return info;
 }
 }  // namespace im3hrl::engine

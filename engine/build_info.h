@@ -18,6 +18,7 @@ struct BuildInfo {
   const char* hdf5_version;
   const char* tomlplusplus_version;
   const char* cli11_version;
+  const char* onednn_version;  // "none" in a build without the oneDNN backend
 };
 
 const BuildInfo& GetBuildInfo();

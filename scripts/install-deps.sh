@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libsimbody-dev libhdf5-dev hdf5-tools
   libtomlplusplus-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libdnnl-dev
   zlib1g-dev
   python3-h5py python3-matplotlib python3-numpy
 )

@@ -31,6 +31,7 @@ void DdpgConfig::Validate() const {
   Require(norm_eps > 0, "norm_eps", norm_eps, "must be positive");
   Require(norm_clip > 0, "norm_clip", norm_clip, "must be positive");
   ResolveTargetClip();
+  nn.Validate();
 }
 
 nn::MlpConfig NetworkShape(const DdpgConfig& config, int input, int output, nn::Activation out) {
@@ -75,9 +76,11 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
                     dims.actor_input() >= 1,
                 "DDPG dims obs " << dims.obs << ", descriptor " << dims.descriptor << ", goal "
                                  << dims.goal << ", action " << dims.action);
-  actor_ = nn::Mlp(NetworkShape(config_, dims.actor_input(), dims.action, nn::Activation::kTanh));
+  const nn::GemmConfig gemm = config_.nn.Resolve();
+  actor_ = nn::Mlp(NetworkShape(config_, dims.actor_input(), dims.action, nn::Activation::kTanh),
+                   gemm);
   actor_.InitGlorotUniform(init_rng);
-  critic_ = nn::Mlp(NetworkShape(config_, dims.critic_input(), 1, nn::Activation::kLinear));
+  critic_ = nn::Mlp(NetworkShape(config_, dims.critic_input(), 1, nn::Activation::kLinear), gemm);
   critic_.InitGlorotUniform(init_rng);
   target_actor_ = actor_;
   target_critic_ = critic_;

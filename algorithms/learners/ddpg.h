@@ -48,6 +48,7 @@ struct DdpgConfig {
   // Target clip for the reward convention: "nonpositive" ({−1, 0} rewards) → [−1/(1−γ), 0];
   // "nonnegative" ({0, 1} rewards) → [0, 1/(1−γ)]; "none".
   std::string target_clip = "nonpositive";
+  nn::NnSpec nn;  // the networks' GEMM backend and precision (nn.backend, nn.precision)
 
   template <typename V>
   void Visit(V& v) {
@@ -64,6 +65,7 @@ struct DdpgConfig {
     v("norm_eps", norm_eps);
     v("norm_clip", norm_clip);
     v("target_clip", target_clip);
+    v("nn", nn);
   }
   void Validate() const;
   TargetClip ResolveTargetClip() const;  // throws ConfigError for an unknown name

@@ -13,9 +13,10 @@ GoalProposer::GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engin
   IM3HRL_DEMAND(dims.obs >= 1 && dims.goal >= 1,
                 "goal proposer dims obs " << dims.obs << ", goal " << dims.goal);
   const int state = dims.obs + dims.descriptor;
-  actor_ = nn::Mlp(NetworkShape(config_, state, dims.goal, nn::Activation::kTanh));
+  const nn::GemmConfig gemm = config_.nn.Resolve();
+  actor_ = nn::Mlp(NetworkShape(config_, state, dims.goal, nn::Activation::kTanh), gemm);
   actor_.InitGlorotUniform(init_rng);
-  critic_ = nn::Mlp(NetworkShape(config_, state + dims.goal, 1, nn::Activation::kLinear));
+  critic_ = nn::Mlp(NetworkShape(config_, state + dims.goal, 1, nn::Activation::kLinear), gemm);
   critic_.InitGlorotUniform(init_rng);
   target_critic_ = critic_;
   actor_adam_ = nn::Adam(actor_.num_params(), nn::AdamConfig{config_.actor_lr});

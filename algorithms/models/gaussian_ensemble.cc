@@ -43,6 +43,7 @@ void GaussianEnsembleConfig::Validate() const {
   Require(max_logvar_init > min_logvar_init, "max_logvar_init", max_logvar_init,
           "must exceed min_logvar_init");
   Require(logvar_bound_penalty >= 0, "logvar_bound_penalty", logvar_bound_penalty, "must be >= 0");
+  nn.Validate();
 }
 
 GaussianEnsemble::GaussianEnsemble(const GaussianEnsembleConfig& config, int state_dim,
@@ -57,9 +58,10 @@ GaussianEnsemble::GaussianEnsemble(const GaussianEnsembleConfig& config, int sta
   shape.widths.push_back(2 * state_dim);
   shape.hidden = nn::ParseActivation(config_.activation);
   shape.output = nn::Activation::kLinear;
+  const nn::GemmConfig gemm = config_.nn.Resolve();
   const nn::AdamConfig adam{config_.learning_rate};
   for (int m = 0; m < config_.members; ++m) {
-    members_.emplace_back(shape);
+    members_.emplace_back(shape, gemm);
     if (config_.init == "truncated_normal") {
       members_.back().InitTruncatedNormal(init_rng);
     } else {

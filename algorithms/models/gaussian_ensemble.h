@@ -37,6 +37,7 @@ struct GaussianEnsembleConfig {
   double max_logvar_init = 0.5;
   double min_logvar_init = -10.0;
   double logvar_bound_penalty = 0.01;
+  nn::NnSpec nn;  // the members' GEMM backend and precision (nn.backend, nn.precision)
 
   template <typename V>
   void Visit(V& v) {
@@ -49,6 +50,7 @@ struct GaussianEnsembleConfig {
     v("max_logvar_init", max_logvar_init);
     v("min_logvar_init", min_logvar_init);
     v("logvar_bound_penalty", logvar_bound_penalty);
+    v("nn", nn);
   }
   void Validate() const;
 };

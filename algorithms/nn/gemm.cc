@@ -1,5 +1,6 @@
 #include "algorithms/nn/gemm.h"
 
+#include "algorithms/nn/onednn_gemm.h"
 #include "engine/check.h"
 
 // The direct kernel call below is written against Eigen 3.4's internal interface; any other
@@ -74,7 +75,31 @@ void RunKernel(Index m, Index n, Index k, const float* a, Index lda, const float
 
 }  // namespace
 
+GemmWorkspace::GemmWorkspace(GemmConfig config) : config_(config) {
+  if (config_.backend == GemmBackend::kOneDnn) {
+    onednn_ = std::make_unique<OneDnnGemm>(config_.precision);
+  } else {
+    IM3HRL_DEMAND(config_.precision == Precision::kFp32, "bf16 needs the onednn backend");
+  }
+}
+
+GemmWorkspace::~GemmWorkspace() = default;
+GemmWorkspace::GemmWorkspace(GemmWorkspace&&) noexcept = default;
+GemmWorkspace& GemmWorkspace::operator=(GemmWorkspace&&) noexcept = default;
+
+GemmWorkspace::GemmWorkspace(const GemmWorkspace& other) : GemmWorkspace(other.config_) {}
+
+GemmWorkspace& GemmWorkspace::operator=(const GemmWorkspace& other) {
+  if (this != &other) *this = GemmWorkspace(other.config_);
+  return *this;
+}
+
+const char* GemmWorkspace::last_kernel() const {
+  return onednn_ ? onednn_->last_kernel() : "eigen";
+}
+
 void GemmWorkspace::Reserve(Index m, Index n, Index k) {
+  if (onednn_) return;
 #if IM3HRL_NN_DIRECT_GEMM
   if (m > 1 && n > 1 && k > 0) Blocking blocking(m, n, k, pack_a_, pack_b_);
 #else
@@ -93,6 +118,11 @@ void GemmWorkspace::AddProduct(const Eigen::Ref<const Eigen::MatrixXf>& a, Op op
                 "GEMM shapes: op(a) " << m << "x" << k << ", op(b) " << k_b << "x" << n << ", c "
                                       << c.rows() << "x" << c.cols());
   if (m == 0 || n == 0 || k == 0) return;
+  if (onednn_) {
+    onednn_->AddProduct(m, n, k, a.data(), a.outerStride(), op_a == Op::kTranspose, b.data(),
+                        b.outerStride(), op_b == Op::kTranspose, c.data(), c.outerStride());
+    return;
+  }
   const ConstMap a_map(a.data(), a.rows(), a.cols(), Eigen::OuterStride<>(a.outerStride()));
   const ConstMap b_map(b.data(), b.rows(), b.cols(), Eigen::OuterStride<>(b.outerStride()));
 #if IM3HRL_NN_DIRECT_GEMM

@@ -10,7 +10,7 @@
 
 namespace im3hrl::algorithms::nn {
 
-Mlp::Mlp(MlpConfig config) : config_(std::move(config)) {
+Mlp::Mlp(MlpConfig config, GemmConfig gemm) : config_(std::move(config)), gemm_(gemm) {
   const std::vector<int>& widths = config_.widths;
   IM3HRL_DEMAND(widths.size() >= 2, "an MLP needs input and output widths, got " << widths.size());
   Eigen::Index offset = 0;

@@ -35,7 +35,9 @@ using ConstVectorMap = Eigen::Map<const Eigen::VectorXf>;
 class Mlp {
  public:
   Mlp() = default;
-  explicit Mlp(MlpConfig config);  // all parameters zero
+  // All parameters zero. `gemm`: the batch products' backend and precision (ForwardOne is always
+  // fp32 on Eigen: one sample gains nothing from matrix units).
+  explicit Mlp(MlpConfig config, GemmConfig gemm = {});
 
   // Weights uniform in ±sqrt(6 / (fan_in + fan_out)) (Glorot/Xavier, as the reference), biases
   // zero. Draws layer by layer, each W in storage (column-major) order.
@@ -44,6 +46,7 @@ class Mlp {
   void InitTruncatedNormal(engine::Rng& rng);
 
   const MlpConfig& config() const { return config_; }
+  const GemmConfig& gemm_config() const { return gemm_.config(); }
   int num_layers() const { return static_cast<int>(layers_.size()); }
   int input_dim() const { return config_.widths.front(); }
   int output_dim() const { return config_.widths.back(); }

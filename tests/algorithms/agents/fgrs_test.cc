@@ -126,12 +126,16 @@ TEST_F(FgrsTest, RelabelsExactlyTheFractionOnlyInTheModulesSlotWithRealRewards) 
     EXPECT_EQ(m, before.module[j]);  // FGRS keeps the substituted module
     const int offset = layout_.goal_offset(m), dim = layout_.modules[m].goal_dim;
     for (int i = 0; i < layout_.goal_dim(); ++i) {
-      if (i < offset || i >= offset + dim) EXPECT_EQ(batch.data.g(i, j), 0.0f) << j;
+      if (i < offset || i >= offset + dim) {
+        EXPECT_EQ(batch.data.g(i, j), 0.0f) << j;
+      }
     }
     EXPECT_EQ(batch.data.r(0, j), RealReward(batch, j)) << j;
     EXPECT_TRUE(batch.data.o.col(j) == before.data.o.col(j));
     EXPECT_TRUE(batch.data.u.col(j) == before.data.u.col(j));
-    if (!chosen[j]) EXPECT_TRUE(batch.data.g.col(j) == before.data.g.col(j)) << j;
+    if (!chosen[j]) {
+      EXPECT_TRUE(batch.data.g.col(j) == before.data.g.col(j)) << j;
+    }
   }
   EXPECT_GT(stats.imagined_steps, 200);  // h̃ ≥ 1 for every rollout
 }

@@ -1,0 +1,49 @@
+// algorithms/nn/gemm_config.h — which GEMM kernel a network's products run on, and at what
+// input precision. Spec keys (a table `nn` in every network's config, e.g. `ddpg.nn.backend`):
+//   backend   "eigen"  (default: Eigen's kernel; portable, bit-identical across CPU vendors at one
+//                       ISA level, the reference that the seeded goldens pin)
+//             "onednn" (oneDNN matmul at the best kernel the CPU has; needs a build with oneDNN)
+//   precision "fp32"   (default)
+//             "bf16"   (onednn only: GEMM inputs rounded to bfloat16, fp32 accumulation and output;
+//                       weights, gradients, Adam and element-wise operations stay fp32)
+#pragma once
+
+#include <string>
+
+namespace im3hrl::algorithms::nn {
+
+enum class GemmBackend { kEigen, kOneDnn };
+enum class Precision { kFp32, kBf16 };
+
+struct GemmConfig {
+  GemmBackend backend = GemmBackend::kEigen;
+  Precision precision = Precision::kFp32;
+};
+
+// The spec form of GemmConfig.
+struct NnSpec {
+  std::string backend = "eigen";
+  std::string precision = "fp32";
+
+  template <typename V>
+  void Visit(V& v) {
+    v("backend", backend);
+    v("precision", precision);
+  }
+  // Throws ConfigError for an unknown name, bf16 on the eigen backend, or onednn in a build
+  // without it.
+  void Validate() const;
+  GemmConfig Resolve() const;
+};
+
+const char* BackendName(GemmBackend backend);
+const char* PrecisionName(Precision precision);
+
+// Whether this build has the oneDNN backend.
+bool OneDnnAvailable();
+// oneDNN's run-time version, the ISA it dispatches to and the kernels it picks for a typical
+// network product in fp32 and bf16, e.g. "onednn 2.6.3, isa avx512_core_bf16, fp32 brg:avx512_core,
+// bf16 brg:avx512_core_bf16"; "onednn: not built" without it.
+std::string OneDnnDescription();
+
+}  // namespace im3hrl::algorithms::nn

@@ -1,0 +1,181 @@
+#include "algorithms/nn/onednn_gemm.h"
+
+#include <string>
+
+#include "engine/check.h"
+
+#if IM3HRL_HAVE_ONEDNN
+#include <omp.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <map>
+#include <new>
+#include <stdexcept>
+#include <tuple>
+#include <vector>
+
+#include "algorithms/nn/bf16.h"
+#include "oneapi/dnnl/dnnl.hpp"
+#endif
+
+namespace im3hrl::algorithms::nn {
+
+#if IM3HRL_HAVE_ONEDNN
+namespace {
+
+using Eigen::Index;
+using dt = dnnl::memory::data_type;
+
+// One OpenMP thread for oneDNN while this object lives; the caller's setting comes back after.
+class OneThread {
+ public:
+  OneThread() : saved_(omp_get_max_threads()) {
+    if (saved_ != 1) omp_set_num_threads(1);
+  }
+  ~OneThread() {
+    if (saved_ != 1) omp_set_num_threads(saved_);
+  }
+  OneThread(const OneThread&) = delete;
+  OneThread& operator=(const OneThread&) = delete;
+
+ private:
+  int saved_;
+};
+
+struct Shape {
+  Index m, n, k, lda, ldb, ldc;
+  bool transpose_a, transpose_b;
+  bool operator<(const Shape& o) const {
+    return std::tie(m, n, k, lda, ldb, ldc, transpose_a, transpose_b) <
+           std::tie(o.m, o.n, o.k, o.lda, o.ldb, o.ldc, o.transpose_a, o.transpose_b);
+  }
+};
+
+struct Product {
+  dnnl::matmul primitive;
+  dnnl::memory src, weights, dst, scratchpad;
+  std::string kernel;
+  size_t scratchpad_bytes = 0;
+};
+
+struct FreeDeleter {
+  void operator()(void* p) const { std::free(p); }
+};
+
+}  // namespace
+
+struct OneDnnGemm::State {
+  Precision precision;
+  dnnl::engine engine{dnnl::engine::kind::cpu, 0};
+  dnnl::stream stream{engine};
+  std::map<Shape, Product> products;
+  std::unique_ptr<void, FreeDeleter> scratchpad;
+  size_t scratchpad_bytes = 0;
+  std::vector<uint16_t> a_bf16, b_bf16;
+  const Product* last = nullptr;
+
+  // cᵀ (n × m, row-major, ld ldc) = op(b)ᵀ (n × k) · op(a)ᵀ (k × m) + cᵀ. A column-major matrix
+  // with leading dimension ld is its transpose in row-major order with the same ld, so
+  // op(b)ᵀ has strides {ldb, 1} (b stored k × n) or {1, ldb} (b stored n × k, transposed), and
+  // op(a)ᵀ has strides {lda, 1} or {1, lda}.
+  Product Create(const Shape& s) const {
+    const dt input = precision == Precision::kBf16 ? dt::bf16 : dt::f32;
+    using dims = dnnl::memory::dims;
+    const dnnl::memory::desc src({s.n, s.k}, input,
+                                 s.transpose_b ? dims{1, s.ldb} : dims{s.ldb, 1});
+    const dnnl::memory::desc weights({s.k, s.m}, input,
+                                     s.transpose_a ? dims{1, s.lda} : dims{s.lda, 1});
+    const dnnl::memory::desc dst({s.n, s.m}, dt::f32, dims{s.ldc, 1});
+    dnnl::primitive_attr attr;
+    dnnl::post_ops accumulate;
+    accumulate.append_sum(1.0f);  // dst += product
+    attr.set_post_ops(accumulate);
+    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
+    const dnnl::matmul::primitive_desc desc(dnnl::matmul::desc(src, weights, dst), attr, engine);
+    Product p;
+    p.primitive = dnnl::matmul(desc);
+    p.kernel = desc.impl_info_str();
+    p.scratchpad_bytes = desc.scratchpad_desc().get_size();
+    p.src = dnnl::memory(src, engine, DNNL_MEMORY_NONE);
+    p.weights = dnnl::memory(weights, engine, DNNL_MEMORY_NONE);
+    p.dst = dnnl::memory(dst, engine, DNNL_MEMORY_NONE);
+    p.scratchpad = dnnl::memory(desc.scratchpad_desc(), engine, DNNL_MEMORY_NONE);
+    return p;
+  }
+};
+
+OneDnnGemm::OneDnnGemm(Precision precision) : state_(std::make_unique<State>()) {
+  state_->precision = precision;
+}
+
+OneDnnGemm::~OneDnnGemm() = default;
+
+const char* OneDnnGemm::last_kernel() const {
+  return state_->last == nullptr ? "none" : state_->last->kernel.c_str();
+}
+
+void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda,
+                            bool transpose_a, const float* b, Index ldb, bool transpose_b,
+                            float* c, Index ldc) {
+  State& st = *state_;
+  const void* a_data = a;
+  const void* b_data = b;
+  if (st.precision == Precision::kBf16) {
+    // Stored shapes: a is m × k (k × m transposed), b is k × n (n × k); compact after rounding.
+    const Index a_rows = transpose_a ? k : m, a_cols = transpose_a ? m : k;
+    const Index b_rows = transpose_b ? n : k, b_cols = transpose_b ? k : n;
+    if (static_cast<Index>(st.a_bf16.size()) < a_rows * a_cols) st.a_bf16.resize(a_rows * a_cols);
+    if (static_cast<Index>(st.b_bf16.size()) < b_rows * b_cols) st.b_bf16.resize(b_rows * b_cols);
+    BlockToBf16(a, a_rows, a_cols, lda, st.a_bf16.data());
+    BlockToBf16(b, b_rows, b_cols, ldb, st.b_bf16.data());
+    a_data = st.a_bf16.data();
+    b_data = st.b_bf16.data();
+    lda = a_rows;
+    ldb = b_rows;
+  }
+  const OneThread one_thread;
+  const Shape shape{m, n, k, lda, ldb, ldc, transpose_a, transpose_b};
+  auto it = st.products.find(shape);
+  if (it == st.products.end()) it = st.products.emplace(shape, st.Create(shape)).first;
+  Product& p = it->second;
+  if (p.scratchpad_bytes > st.scratchpad_bytes) {
+    // 64-byte alignment, as oneDNN's own allocations.
+    const size_t bytes = (p.scratchpad_bytes + 63) / 64 * 64;
+    st.scratchpad.reset(std::aligned_alloc(64, bytes));
+    if (st.scratchpad == nullptr) throw std::bad_alloc();
+    st.scratchpad_bytes = bytes;
+  }
+  // The C API: dnnl::primitive::execute would build an std::unordered_map of arguments per call.
+  dnnl_memory_set_data_handle(p.src.get(), const_cast<void*>(b_data));
+  dnnl_memory_set_data_handle(p.weights.get(), const_cast<void*>(a_data));
+  dnnl_memory_set_data_handle(p.dst.get(), c);
+  dnnl_memory_set_data_handle(p.scratchpad.get(), st.scratchpad.get());
+  const dnnl_exec_arg_t args[] = {{DNNL_ARG_SRC, p.src.get()},
+                                  {DNNL_ARG_WEIGHTS, p.weights.get()},
+                                  {DNNL_ARG_DST, p.dst.get()},
+                                  {DNNL_ARG_SCRATCHPAD, p.scratchpad.get()}};
+  const dnnl_status_t status =
+      dnnl_primitive_execute(p.primitive.get(), st.stream.get(), 4, args);
+  if (status != dnnl_success) {
+    throw std::runtime_error("oneDNN matmul (" + p.kernel + ") failed with status " +
+                             std::to_string(status));
+  }
+  st.last = &p;
+}
+
+#else  // !IM3HRL_HAVE_ONEDNN
+
+struct OneDnnGemm::State {};
+
+OneDnnGemm::OneDnnGemm(Precision) {
+  throw engine::InputError("this im3hrl was built without oneDNN (install libdnnl-dev, rebuild)");
+}
+OneDnnGemm::~OneDnnGemm() = default;
+const char* OneDnnGemm::last_kernel() const { return "none"; }
+void OneDnnGemm::AddProduct(Eigen::Index, Eigen::Index, Eigen::Index, const float*, Eigen::Index,
+                            bool, const float*, Eigen::Index, bool, float*, Eigen::Index) {}
+
+#endif
+
+}  // namespace im3hrl::algorithms::nn
