@@ -56,7 +56,13 @@ im3hrl_test(algorithms_test
     algorithms/models/gaussian_ensemble_test.cc
     algorithms/models/model_rollout_test.cc
     algorithms/nn/serialization_test.cc
+    algorithms/nn/gemm_backend_test.cc
   LIBS algorithms sim)
+if(IM3HRL_HAVE_ONEDNN)
+  # The thread-count test sets OpenMP's thread count around oneDNN calls.
+  target_link_libraries(algorithms_test PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(algorithms_test PRIVATE IM3HRL_TEST_OPENMP=1)
+endif()
 
 # Its own binary: it replaces malloc to count allocations, which must not affect other tests.
 im3hrl_test(algorithms_allocation_test

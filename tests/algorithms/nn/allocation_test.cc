@@ -3,6 +3,8 @@
 // allocate nothing.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/nn/adam.h"
@@ -64,6 +66,35 @@ TEST(AllocationTest, MlpForwardBackwardAndActingAllocateNothingInSteadyState) {
               for (int i = 0; i < 3; ++i) work();
             }),
             0);
+}
+
+// On the oneDNN backend our side (primitive cache lookup, bf16 buffers, scratchpad, memory
+// handles) allocates nothing in steady state; what remains is oneDNN's own execute path, which
+// builds its argument map and context per call (a few small blocks). Measured and bounded per product, so a regression on our
+// side (a per-call primitive or buffer) shows up as a jump.
+TEST(AllocationTest, OneDnnBackendAllocatesOnlyInsideOneDnnInSteadyState) {
+  if (!OneDnnAvailable()) GTEST_SKIP() << "this build has no oneDNN backend";
+  for (Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    engine::Rng rng(7, "allocation_onednn");
+    Mlp mlp({{96, 256, 256, 256, 4}, Activation::kRelu, Activation::kTanh},
+            {GemmBackend::kOneDnn, precision});
+    mlp.InitGlorotUniform(rng);
+    const Eigen::MatrixXf x = Uniform(96, 256, rng), g = Uniform(4, 256, rng);
+    auto work = [&] {
+      mlp.Forward(x);
+      mlp.ZeroGradients();
+      mlp.BackwardWithInputGrad(g);
+    };
+    work();
+    const long per_pass = CountAllocations(work);
+    // 4 forward + 4 ∂W + 4 ∂X products per pass.
+    const long products = 12;
+    std::printf("oneDNN %s: %ld allocations per MLP pass (%ld products)\n",
+                PrecisionName(precision), per_pass, products);
+    // oneDNN 2.6.3: 7 per execute (its std::unordered_map of arguments and execution context).
+    EXPECT_LE(per_pass, 8 * products) << PrecisionName(precision);
+    EXPECT_EQ(CountAllocations(work), per_pass);  // steady: the same count every pass
+  }
 }
 
 TEST(AllocationTest, EnsembleStepsAndPredictionsAllocateNothingInSteadyState) {

@@ -1,0 +1,277 @@
+// Tests for the GEMM backends (algorithms/nn/gemm.h, onednn_gemm.h) and bf16 rounding (bf16.h):
+// rounding on hand-computed cases; the oneDNN backend against Eigen's products for every
+// transpose combination, thin and strided shapes and accumulation; bf16 products against exact
+// products of the rounded inputs; bits independent of the OpenMP thread count; an MLP on oneDNN
+// against the finite-difference-checked Eigen MLP; spec validation of the choice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "algorithms/learners/ddpg.h"
+#include "algorithms/nn/bf16.h"
+#include "algorithms/nn/gemm.h"
+#include "algorithms/nn/gemm_config.h"
+#include "algorithms/nn/mlp.h"
+#include "engine/check.h"
+#include "engine/rng.h"
+
+#if IM3HRL_TEST_OPENMP
+#include <omp.h>
+#endif
+
+namespace im3hrl::algorithms::nn {
+namespace {
+
+#define IM3HRL_NEEDS_ONEDNN() \
+  if (!OneDnnAvailable()) GTEST_SKIP() << "this build has no oneDNN backend"
+
+Eigen::MatrixXf RandomMatrix(int rows, int cols, engine::Rng& rng) {
+  Eigen::MatrixXf m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
+  return m;
+}
+
+float FromBits(uint32_t bits) {
+  float f;
+  std::memcpy(&f, &bits, sizeof(f));
+  return f;
+}
+
+TEST(Bf16Test, RoundsToNearestWithTiesToEven) {
+  EXPECT_EQ(ToBf16(1.0f), 0x3F80);
+  EXPECT_EQ(ToBf16(-2.0f), 0xC000);
+  EXPECT_EQ(ToBf16(0.0f), 0x0000);
+  EXPECT_EQ(ToBf16(-0.0f), 0x8000);
+  // bf16 keeps 7 mantissa bits: 1 + 2⁻⁸ is halfway between 1 and 1 + 2⁻⁷ → even (1).
+  EXPECT_EQ(ToBf16(FromBits(0x3F808000)), 0x3F80);
+  // 1 + 2⁻⁷ + 2⁻⁸ is halfway between 1 + 2⁻⁷ (odd) and 1 + 2⁻⁶ → even (up).
+  EXPECT_EQ(ToBf16(FromBits(0x3F818000)), 0x3F82);
+  EXPECT_EQ(ToBf16(FromBits(0x3F808001)), 0x3F81);  // just above halfway → up
+  EXPECT_EQ(ToBf16(FromBits(0x3F807FFF)), 0x3F80);  // just below → down
+  EXPECT_EQ(FromBf16(ToBf16(3.140625f)), 3.140625f);  // exactly representable: unchanged
+}
+
+TEST(Bf16Test, KeepsInfinitiesAndNaNsAndOverflowsToInfinity) {
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(ToBf16(inf), 0x7F80);
+  EXPECT_EQ(ToBf16(-inf), 0xFF80);
+  EXPECT_TRUE(std::isnan(FromBf16(ToBf16(std::numeric_limits<float>::quiet_NaN()))));
+  // A NaN whose payload sits only in the low 16 bits would round to infinity without the guard.
+  EXPECT_TRUE(std::isnan(FromBf16(ToBf16(FromBits(0x7F800001)))));
+  EXPECT_EQ(ToBf16(std::numeric_limits<float>::max()), 0x7F80);  // beyond bf16's largest
+}
+
+TEST(Bf16Test, BlockConversionCompactsAStridedBlock) {
+  const float source[] = {1, 2, -1, 3, 4, -1};  // 2 × 2 with ld 3 (the -1 are outside)
+  uint16_t target[4];
+  BlockToBf16(source, 2, 2, 3, target);
+  EXPECT_EQ(FromBf16(target[0]), 1.0f);
+  EXPECT_EQ(FromBf16(target[1]), 2.0f);
+  EXPECT_EQ(FromBf16(target[2]), 3.0f);
+  EXPECT_EQ(FromBf16(target[3]), 4.0f);
+}
+
+struct ProductCase {
+  int m, n, k;
+  Op op_a, op_b;
+};
+
+// c0 + op(a)·op(b) computed by both backends from the same c0.
+void CompareWithEigen(const ProductCase& p, engine::Rng& rng, int pad) {
+  const bool ta = p.op_a == Op::kTranspose, tb = p.op_b == Op::kTranspose;
+  // Stored operands with `pad` extra rows, used through blocks: a non-unit outer stride.
+  const Eigen::MatrixXf a_full = RandomMatrix((ta ? p.k : p.m) + pad, ta ? p.m : p.k, rng);
+  const Eigen::MatrixXf b_full = RandomMatrix((tb ? p.n : p.k) + pad, tb ? p.k : p.n, rng);
+  const Eigen::MatrixXf c0 = RandomMatrix(p.m + pad, p.n, rng);
+  const auto a = a_full.topRows(a_full.rows() - pad);
+  const auto b = b_full.topRows(b_full.rows() - pad);
+  Eigen::MatrixXf c_eigen = c0, c_onednn = c0;
+  GemmWorkspace eigen;
+  GemmWorkspace onednn({GemmBackend::kOneDnn, Precision::kFp32});
+  eigen.AddProduct(a, p.op_a, b, p.op_b, c_eigen.topRows(p.m));
+  onednn.AddProduct(a, p.op_a, b, p.op_b, c_onednn.topRows(p.m));
+  // fp32 sums of k products in different orders: a few ulps of √k-scaled magnitudes.
+  const double tolerance = 1e-5 * std::sqrt(static_cast<double>(p.k)) * 4;
+  EXPECT_LT((c_eigen - c_onednn).cwiseAbs().maxCoeff(), tolerance)
+      << p.m << "x" << p.n << "x" << p.k << " ta=" << ta << " tb=" << tb << " pad=" << pad;
+  // The padding rows of c are not written.
+  if (pad > 0) {
+    EXPECT_TRUE(c_onednn.bottomRows(pad) == c0.bottomRows(pad));
+  }
+  // It really adds: the product is not zero, so c moved away from c0.
+  EXPECT_GT((c_onednn - c0).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(OneDnnGemmTest, Fp32MatchesEigenForEveryTransposeThinAndStridedShapes) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(1, "onednn_vs_eigen");
+  for (Op op_a : {Op::kNone, Op::kTranspose}) {
+    for (Op op_b : {Op::kNone, Op::kTranspose}) {
+      for (const ProductCase shape : {ProductCase{256, 256, 256, op_a, op_b},
+                                      ProductCase{4, 300, 256, op_a, op_b},
+                                      ProductCase{97, 33, 1000, op_a, op_b},
+                                      ProductCase{1, 17, 40, op_a, op_b},
+                                      ProductCase{23, 1, 40, op_a, op_b}}) {
+        CompareWithEigen(shape, rng, 0);
+        CompareWithEigen(shape, rng, 3);
+      }
+    }
+  }
+}
+
+TEST(OneDnnGemmTest, Bf16IsTheExactProductOfRoundedInputsAccumulatedInFloat) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(2, "onednn_bf16");
+  for (Op op_a : {Op::kNone, Op::kTranspose}) {
+    const int m = 64, n = 96, k = 256;
+    const Eigen::MatrixXf a = op_a == Op::kNone ? RandomMatrix(m, k, rng) : RandomMatrix(k, m, rng);
+    const Eigen::MatrixXf b = RandomMatrix(k, n, rng);
+    const Eigen::MatrixXf c0 = RandomMatrix(m, n, rng);
+    Eigen::MatrixXf c = c0, c_fp32 = c0;
+    GemmWorkspace bf16({GemmBackend::kOneDnn, Precision::kBf16});
+    GemmWorkspace fp32({GemmBackend::kOneDnn, Precision::kFp32});
+    bf16.AddProduct(a, op_a, b, Op::kNone, c);
+    fp32.AddProduct(a, op_a, b, Op::kNone, c_fp32);
+    // Exact reference: inputs rounded to bf16, products and sums in double.
+    const Eigen::MatrixXd ar = a.unaryExpr([](float x) { return FromBf16(ToBf16(x)); }).cast<double>();
+    const Eigen::MatrixXd br = b.unaryExpr([](float x) { return FromBf16(ToBf16(x)); }).cast<double>();
+    const Eigen::MatrixXd expected =
+        c0.cast<double>() + (op_a == Op::kNone ? Eigen::MatrixXd(ar * br)
+                                               : Eigen::MatrixXd(ar.transpose() * br));
+    // bf16 products are exact in fp32; only the fp32 accumulation rounds (≈ k·2⁻²⁴ relative).
+    EXPECT_LT((c.cast<double>() - expected).cwiseAbs().maxCoeff(), 1e-4);
+    // ... and the rounding of the inputs is visible: fp32 inputs give a different product, by
+    // about 2⁻⁸·√k (inputs of magnitude < 1).
+    const double difference = (c - c_fp32).cwiseAbs().maxCoeff();
+    EXPECT_GT(difference, 1e-4);
+    EXPECT_LT(difference, 0.1);
+  }
+}
+
+#if IM3HRL_TEST_OPENMP
+TEST(OneDnnGemmTest, BitsDoNotDependOnTheCallersOpenMpThreadsWhichAreRestored) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(3, "onednn_threads");
+  // A long-k product, the shape for which a library would split the reduction across threads.
+  const Eigen::MatrixXf a = RandomMatrix(256, 4864, rng), b = RandomMatrix(256, 4864, rng);
+  for (Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    Eigen::MatrixXf c1 = Eigen::MatrixXf::Zero(256, 256), c3 = c1;
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    GemmWorkspace one({GemmBackend::kOneDnn, precision});
+    one.AddProduct(a, Op::kNone, b, Op::kTranspose, c1);
+    omp_set_num_threads(3);
+    GemmWorkspace three({GemmBackend::kOneDnn, precision});
+    three.AddProduct(a, Op::kNone, b, Op::kTranspose, c3);
+    EXPECT_EQ(omp_get_max_threads(), 3);  // the caller's setting is back
+    omp_set_num_threads(saved);
+    EXPECT_EQ(std::memcmp(c1.data(), c3.data(), sizeof(float) * c1.size()), 0);
+  }
+}
+#endif
+
+TEST(OneDnnGemmTest, CopiedWorkspaceKeepsItsConfigurationAndWorks) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(4, "onednn_copy");
+  const Eigen::MatrixXf a = RandomMatrix(8, 5, rng), b = RandomMatrix(5, 6, rng);
+  GemmWorkspace original({GemmBackend::kOneDnn, Precision::kBf16});
+  GemmWorkspace copy = original;
+  EXPECT_EQ(copy.config().backend, GemmBackend::kOneDnn);
+  EXPECT_EQ(copy.config().precision, Precision::kBf16);
+  Eigen::MatrixXf c1 = Eigen::MatrixXf::Zero(8, 6), c2 = c1;
+  original.AddProduct(a, Op::kNone, b, Op::kNone, c1);
+  copy.AddProduct(a, Op::kNone, b, Op::kNone, c2);
+  EXPECT_TRUE(c1 == c2);
+  EXPECT_STRNE(copy.last_kernel(), "none");
+}
+
+// The Eigen MLP's gradients are checked against finite differences (mlp_test.cc); the oneDNN MLP
+// must agree with it to float rounding in fp32 and to bf16 rounding in bf16.
+TEST(OneDnnGemmTest, MlpOnOneDnnAgreesWithTheEigenMlp) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(5, "onednn_mlp");
+  const MlpConfig shape{{40, 64, 64, 3}, Activation::kRelu, Activation::kTanh};
+  Mlp eigen(shape);
+  eigen.InitGlorotUniform(rng);
+  const Eigen::MatrixXf x = RandomMatrix(40, 50, rng), dy = RandomMatrix(3, 50, rng);
+  eigen.Forward(x);
+  eigen.ZeroGradients();
+  const Eigen::MatrixXf eigen_dx = eigen.BackwardWithInputGrad(dy);
+  const Eigen::MatrixXf eigen_y = eigen.output();
+  // Relative (Frobenius) errors: fp32 rounding ≈ 1e-7, bf16 input rounding ≈ 2⁻⁹ per product
+  // grows over three layers to about 1e-2 (measured 2–6e-3); a wrong product gives order one.
+  auto relative = [](const Eigen::MatrixXf& got, const Eigen::MatrixXf& want) {
+    return (got - want).norm() / want.norm();
+  };
+  for (const auto& [precision, tolerance] : {std::pair{Precision::kFp32, 1e-5},
+                                            std::pair{Precision::kBf16, 2e-2}}) {
+    Mlp net(shape, {GemmBackend::kOneDnn, precision});
+    net.params() = eigen.params();
+    net.Forward(x);
+    net.ZeroGradients();
+    const Eigen::MatrixXf dx = net.BackwardWithInputGrad(dy);
+    const char* name = PrecisionName(precision);
+    EXPECT_LT(relative(net.output(), eigen_y), tolerance) << name;
+    EXPECT_LT(relative(net.grads(), eigen.grads()), tolerance) << name;
+    EXPECT_LT(relative(dx, eigen_dx), tolerance) << name;
+    if (precision == Precision::kBf16) {
+      EXPECT_GT(relative(net.grads(), eigen.grads()), 1e-4);  // bf16 really is in use
+    }
+    const Eigen::MatrixXf partial = net.InputGradient(dy, 5, 7);
+    EXPECT_TRUE(partial == dx.middleRows(5, 7)) << PrecisionName(precision);
+  }
+}
+
+TEST(OneDnnGemmTest, DdpgUpdatesOnEachBackendAreDeterministic) {
+  IM3HRL_NEEDS_ONEDNN();
+  const learners::DdpgDims dims{10, 2, 3, 4};
+  for (const char* precision : {"fp32", "bf16"}) {
+    learners::DdpgConfig config;
+    config.hidden_units = 32;
+    config.nn.backend = "onednn";
+    config.nn.precision = precision;
+    Eigen::VectorXf params[2];
+    for (int run = 0; run < 2; ++run) {
+      engine::Rng rng(6, "onednn_ddpg");
+      learners::Ddpg ddpg(config, dims, rng);
+      replay::TransitionColumns batch;
+      batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, 64);
+      batch.o = RandomMatrix(10, 64, rng);
+      batch.o2 = RandomMatrix(10, 64, rng);
+      batch.g = RandomMatrix(3, 64, rng);
+      batch.u = RandomMatrix(4, 64, rng);
+      batch.descriptor.setZero();
+      batch.descriptor.row(0).setOnes();
+      batch.r.setConstant(-1.0f);
+      ddpg.UpdateNormalizers(batch.o, batch.g);
+      for (int i = 0; i < 5; ++i) ddpg.Update(batch, 2);
+      params[run] = ddpg.critic().params();
+    }
+    EXPECT_TRUE(params[0] == params[1]) << precision;
+  }
+}
+
+TEST(NnSpecTest, ValidatesNamesAndCombinations) {
+  NnSpec spec;
+  EXPECT_NO_THROW(spec.Validate());
+  spec.precision = "bf16";  // on eigen
+  EXPECT_THROW(spec.Validate(), engine::ConfigError);
+  spec.backend = "cublas";
+  EXPECT_THROW(spec.Validate(), engine::ConfigError);
+  spec.backend = "onednn";
+  spec.precision = "fp16";
+  EXPECT_THROW(spec.Validate(), engine::ConfigError);
+  spec.precision = "bf16";
+  if (OneDnnAvailable()) {
+    EXPECT_NO_THROW(spec.Validate());
+    EXPECT_EQ(spec.Resolve().backend, GemmBackend::kOneDnn);
+    EXPECT_EQ(spec.Resolve().precision, Precision::kBf16);
+  } else {
+    EXPECT_THROW(spec.Validate(), engine::ConfigError);
+  }
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms::nn
