@@ -12,6 +12,7 @@
 
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/nn/gemm.h"
+#include "algorithms/nn/gemm_config.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/replay/transition_columns.h"
 #include "engine/build_info.h"
@@ -104,58 +105,103 @@ void BenchLine(const std::string& metric, double ours, double reference, const c
   }
 }
 
-}  // namespace
+// The figures of one GEMM backend and precision, all with the same seeds and inputs.
+struct NetFigures {
+  double gemm_gflops = 0;    // 256×256×256
+  double mlp_us = 0;         // 96→256³→4 forward + backward, batch 256
+  double ddpg_us = 0;        // one DDPG update, batch 256, 1 worker
+  double ddpg_paper_us = 0;  // one DDPG update, batch 19 × 256, 19 workers (the paper's size)
+  double act_us = 0;         // Act for one observation (always fp32 on Eigen)
+  std::string kernel;        // the kernel the 256³ product ran on
+};
 
-int BenchNnCommand(const BenchNnArgs& args) {
-  const int reps = std::max(1, args.repetitions);
+constexpr int kBatch = 256;
+constexpr int kPaperWorkers = 19;
+const std::vector<int> kMlpWidths = {96, 256, 256, 256, 4};
+
+algorithms::replay::TransitionColumns DdpgBatch(const algorithms::learners::DdpgDims& dims,
+                                                int batch, engine::Rng& rng) {
+  algorithms::replay::TransitionColumns columns;
+  columns.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, batch);
+  columns.o = Uniform(dims.obs, batch, rng);
+  columns.o2 = Uniform(dims.obs, batch, rng);
+  columns.g = Uniform(dims.goal, batch, rng);
+  columns.descriptor.setZero();
+  columns.descriptor.row(0).setOnes();
+  columns.u = Uniform(dims.action, batch, rng);
+  columns.r.setConstant(-1.0f);
+  return columns;
+}
+
+NetFigures Measure(const algorithms::nn::GemmConfig& gemm_config, int reps) {
+  namespace nn = algorithms::nn;
+  NetFigures f;
   engine::Rng rng(1, "bench_nn");
-  const int batch = 256;
-
-  // Single-core float GEMM on the kernel and packing path the networks use.
   const Eigen::MatrixXf a = Uniform(256, 256, rng), b = Uniform(256, 256, rng);
   Eigen::MatrixXf c = Eigen::MatrixXf::Zero(256, 256);
-  algorithms::nn::GemmWorkspace gemm;
-  const double gemm_us = MedianMicros(
-      [&] { gemm.AddProduct(a, algorithms::nn::Op::kNone, b, algorithms::nn::Op::kNone, c); }, 200,
-      reps);
-  const double gemm_gflops = 2.0 * 256 * 256 * 256 / gemm_us / 1e3;
+  nn::GemmWorkspace gemm(gemm_config);
+  const double gemm_us =
+      MedianMicros([&] { gemm.AddProduct(a, nn::Op::kNone, b, nn::Op::kNone, c); }, 200, reps);
+  f.gemm_gflops = 2.0 * 256 * 256 * 256 / gemm_us / 1e3;
+  f.kernel = gemm.last_kernel();
 
-  // MLP forward + backward, the actor's shape at 8 modules.
-  const std::vector<int> widths = {96, 256, 256, 256, 4};
-  algorithms::nn::Mlp mlp(
-      {widths, algorithms::nn::Activation::kRelu, algorithms::nn::Activation::kLinear});
+  nn::Mlp mlp({kMlpWidths, nn::Activation::kRelu, nn::Activation::kLinear}, gemm_config);
   mlp.InitGlorotUniform(rng);
-  const Eigen::MatrixXf x = Uniform(96, batch, rng), grad = Uniform(4, batch, rng);
-  const double mlp_us = MedianMicros(
+  const Eigen::MatrixXf x = Uniform(96, kBatch, rng), grad = Uniform(4, kBatch, rng);
+  f.mlp_us = MedianMicros(
       [&] {
         mlp.ZeroGradients();
         mlp.Forward(x);
         mlp.Backward(grad);
       },
       50, reps);
-  const double mlp_gflops = FwdBwdFlops(widths, batch) / mlp_us / 1e3;
 
   // Full DDPG update at the 8-module sizes (obs 64, descriptor 8, goal 24, action 4).
   const algorithms::learners::DdpgDims dims{64, 8, 24, 4};
-  algorithms::learners::Ddpg ddpg(algorithms::learners::DdpgConfig{}, dims, rng);
-  algorithms::replay::TransitionColumns ddpg_batch;
-  ddpg_batch.Resize(dims.obs, dims.goal, dims.descriptor, dims.action, batch);
-  ddpg_batch.o = Uniform(64, batch, rng);
-  ddpg_batch.o2 = Uniform(64, batch, rng);
-  ddpg_batch.g = Uniform(24, batch, rng);
-  ddpg_batch.descriptor.setZero();
-  ddpg_batch.descriptor.row(0).setOnes();
-  ddpg_batch.u = Uniform(4, batch, rng);
-  ddpg_batch.r.setConstant(-1.0f);
-  ddpg.UpdateNormalizers(ddpg_batch.o, ddpg_batch.g);
-  const double ddpg_us = MedianMicros([&] { ddpg.Update(ddpg_batch, 1); }, 10, reps);
+  algorithms::learners::DdpgConfig config;
+  config.nn.backend = nn::BackendName(gemm_config.backend);
+  config.nn.precision = nn::PrecisionName(gemm_config.precision);
+  algorithms::learners::Ddpg ddpg(config, dims, rng);
+  algorithms::replay::TransitionColumns batch = DdpgBatch(dims, kBatch, rng);
+  ddpg.UpdateNormalizers(batch.o, batch.g);
+  f.ddpg_us = MedianMicros([&] { ddpg.Update(batch, 1); }, 10, reps);
   float action[4];
-  const double act_us = MedianMicros(
+  f.act_us = MedianMicros(
       [&] {
-        ddpg.Act(ddpg_batch.o.col(0).data(), ddpg_batch.descriptor.col(0).data(),
-                 ddpg_batch.g.col(0).data(), action);
+        ddpg.Act(batch.o.col(0).data(), batch.descriptor.col(0).data(), batch.g.col(0).data(),
+                 action);
       },
       2000, reps);
+  algorithms::replay::TransitionColumns paper = DdpgBatch(dims, kPaperWorkers * kBatch, rng);
+  f.ddpg_paper_us = MedianMicros([&] { ddpg.Update(paper, kPaperWorkers); }, 2, reps);
+  return f;
+}
+
+// Hours of network updates in one paper-scale trial (a projection, not a measurement): 30 × 10⁴
+// episodes at 19 workers × 2 episodes per cycle, 40 updates of 19 × 256 per cycle.
+double PaperTrialUpdateHours(double update_us) {
+  const double episodes = 30e4, episodes_per_cycle = kPaperWorkers * 2.0, updates_per_cycle = 40;
+  return episodes / episodes_per_cycle * updates_per_cycle * update_us / 3.6e9;
+}
+
+std::string Suffix(const algorithms::nn::GemmConfig& config) {
+  return std::string(algorithms::nn::BackendName(config.backend)) + "_" +
+         algorithms::nn::PrecisionName(config.precision);
+}
+
+}  // namespace
+
+int BenchNnCommand(const BenchNnArgs& args) {
+  namespace nn = algorithms::nn;
+  const int reps = std::max(1, args.repetitions);
+  std::vector<nn::GemmConfig> configs = {{nn::GemmBackend::kEigen, nn::Precision::kFp32}};
+  if (nn::OneDnnAvailable()) {
+    configs.push_back({nn::GemmBackend::kOneDnn, nn::Precision::kFp32});
+    configs.push_back({nn::GemmBackend::kOneDnn, nn::Precision::kBf16});
+  }
+  std::vector<NetFigures> figures;
+  for (const nn::GemmConfig& config : configs) figures.push_back(Measure(config, reps));
+  const NetFigures& eigen = figures[0];
 
   std::string note, blas_core = "default";
   const std::string torch_path =
@@ -167,37 +213,72 @@ int BenchNnCommand(const BenchNnArgs& args) {
   };
   const double torch_mlp = torch_value("mlp_fwd_bwd");
   const double torch_ddpg = torch_value("ddpg_update");
+  const double torch_paper = torch_value("ddpg_update_paper");
+  const double mlp_flops = FwdBwdFlops(kMlpWidths, kBatch);
 
-  std::printf("im3hrl bench nn — one core, float32, median of %d repetitions\n", reps);
+  std::printf("im3hrl bench nn — one core, median of %d repetitions\n", reps);
   std::printf("build: isa=%s, %s; %s\n", engine::GetBuildInfo().isa, engine::GetBuildInfo().flags,
               engine::CpuModel().c_str());
+  std::printf("%s\n", nn::OneDnnDescription().c_str());
   std::printf("%-44s %12s %12s %8s\n", "workload", "ours", "libtorch", "speedup");
-  auto row = [](const char* name, double ours, double reference, const char* unit) {
+  auto row = [](const std::string& name, double ours, double reference, const char* unit) {
     if (reference > 0) {
-      std::printf("%-44s %9.1f %-2s %9.1f %-2s %7.2fx\n", name, ours, unit, reference, unit,
-                  reference / ours);
+      std::printf("%-44s %9.1f %-2s %9.1f %-2s %7.2fx\n", name.c_str(), ours, unit, reference,
+                  unit, reference / ours);
     } else {
-      std::printf("%-44s %9.1f %-2s %12s %8s\n", name, ours, unit, "-", "-");
+      std::printf("%-44s %9.1f %-2s %12s %8s\n", name.c_str(), ours, unit, "-", "-");
     }
   };
-  row("GEMM 256x256x256", gemm_us, 0, "us");
-  row("MLP 96-256-256-256-4 fwd+bwd, batch 256", mlp_us, torch_mlp, "us");
-  row("DDPG update (8 modules), batch 256", ddpg_us, torch_ddpg, "us");
-  row("actor, one sample", act_us, 0, "us");
-  std::printf("GEMM %.1f GFLOP/s; MLP %.1f GFLOP/s = %.0f %% of GEMM\n", gemm_gflops, mlp_gflops,
-              100 * mlp_gflops / gemm_gflops);
+  for (size_t i = 0; i < configs.size(); ++i) {
+    const NetFigures& f = figures[i];
+    const std::string tag = " [" + Suffix(configs[i]) + "]";
+    std::printf("%-44s %9.1f GFLOP/s (%s)\n", ("GEMM 256x256x256" + tag).c_str(), f.gemm_gflops,
+                f.kernel.c_str());
+    row("MLP 96-256-256-256-4 fwd+bwd, b 256" + tag, f.mlp_us, torch_mlp, "us");
+    row("DDPG update (8 modules), b 256" + tag, f.ddpg_us, torch_ddpg, "us");
+    row("DDPG update, b 19x256 (paper)" + tag, f.ddpg_paper_us, torch_paper, "us");
+    std::printf("  MLP %.1f GFLOP/s; paper-scale trial: %.1f h of updates (projection)\n",
+                mlp_flops / f.mlp_us / 1e3, PaperTrialUpdateHours(f.ddpg_paper_us));
+  }
+  row("actor, one sample", eigen.act_us, 0, "us");
+  if (torch_paper > 0) {
+    std::printf("libtorch paper-scale trial: %.1f h of updates (projection)\n",
+                PaperTrialUpdateHours(torch_paper));
+  }
   if (!torch.empty()) {
     std::printf("libtorch: 1 thread, OpenBLAS core %s (set OPENBLAS_CORETYPE to choose)\n",
                 blas_core.c_str());
   }
   if (!note.empty()) std::printf("note: %s\n", note.c_str());
 
-  BenchLine("gemm_256", gemm_gflops, 0, "GFLOP/s");
-  BenchLine("mlp_fwd_bwd", mlp_us, torch_mlp, "us");
+  // The unsuffixed lines keep meaning the default backend (eigen, fp32).
+  const double mlp_gflops = mlp_flops / eigen.mlp_us / 1e3;
+  BenchLine("gemm_256", eigen.gemm_gflops, 0, "GFLOP/s");
+  BenchLine("mlp_fwd_bwd", eigen.mlp_us, torch_mlp, "us");
   BenchLine("mlp_fwd_bwd_gflops", mlp_gflops, 0, "GFLOP/s");
-  BenchLine("gemm_fraction", mlp_gflops / gemm_gflops, 0, "fraction");
-  BenchLine("ddpg_update", ddpg_us, torch_ddpg, "us");
-  BenchLine("act_one", act_us, 0, "us");
+  BenchLine("gemm_fraction", mlp_gflops / eigen.gemm_gflops, 0, "fraction");
+  BenchLine("ddpg_update", eigen.ddpg_us, torch_ddpg, "us");
+  BenchLine("act_one", eigen.act_us, 0, "us");
+  for (size_t i = 0; i < configs.size(); ++i) {
+    const std::string suffix = Suffix(configs[i]);
+    BenchLine("mlp_fwd_bwd_" + suffix, figures[i].mlp_us, torch_mlp, "us");
+    BenchLine("ddpg_update_" + suffix, figures[i].ddpg_us, torch_ddpg, "us");
+    BenchLine("ddpg_update_paper_" + suffix, figures[i].ddpg_paper_us, torch_paper, "us");
+    BenchLine("paper_trial_update_hours_" + suffix, PaperTrialUpdateHours(figures[i].ddpg_paper_us),
+              torch_paper > 0 ? PaperTrialUpdateHours(torch_paper) : 0, "h");
+  }
+  if (configs.size() == 3) {
+    const NetFigures& fp32 = figures[1];
+    const NetFigures& bf16 = figures[2];
+    // The best fp32 GEMM rate this machine gives us: oneDNN's, beside Eigen's gemm_256.
+    const double best = std::max(fp32.gemm_gflops, eigen.gemm_gflops);
+    BenchLine("gemm_best_fp32", best, 0, "GFLOP/s");
+    BenchLine("mlp_fraction_of_best_fp32", mlp_flops / fp32.mlp_us / 1e3 / best, 0, "fraction");
+    std::printf("BENCH bf16_speedup ours=%.4g reference=%.4g ratio=%.3f unit=us\n", bf16.mlp_us,
+                fp32.mlp_us, fp32.mlp_us / bf16.mlp_us);
+    std::printf("BENCH bf16_speedup_paper_update ours=%.4g reference=%.4g ratio=%.3f unit=us\n",
+                bf16.ddpg_paper_us, fp32.ddpg_paper_us, fp32.ddpg_paper_us / bf16.ddpg_paper_us);
+  }
   return kExitOk;
 }
 
