@@ -133,6 +133,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   provenance.spec_path = spec.path;
   for (const std::string& o : spec.overrides) provenance.overrides += o + "\n";
   provenance.command_line = options.command_line;
+  provenance.nn_backends = options.nn_backends;
   provenance.threads = options.threads;
 
   ResultWriter writer(options.out_path, provenance, layouts);

@@ -20,6 +20,7 @@ struct RunOptions {
   std::string out_path;  // the final NAME.h5
   int threads = 1;
   std::string command_line;
+  std::string nn_backends;  // the compute libraries the networks may use (recorded, not acted on)
   bool live_progress = false;               // a redrawn terminal line instead of log lines
   std::ostream* log = nullptr;              // progress output (null: silent)
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop the run early

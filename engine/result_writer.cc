@@ -116,6 +116,7 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   h5::WriteAttribute(root, "glibc_version", GlibcVersion());
   h5::WriteAttribute(root, "host", HostName());
   h5::WriteAttribute(root, "cpu", CpuModel());
+  h5::WriteAttribute(root, "nn_backends", provenance.nn_backends);
   h5::WriteAttribute(root, "started", UtcNow());
   h5::WriteAttribute(root, "finished", std::string());
 

@@ -36,6 +36,7 @@ struct Provenance {
   std::string overrides;  // --set arguments, one per line
   std::string command_line;
   int64_t threads = 1;
+  std::string nn_backends;  // e.g. oneDNN's version, ISA and kernels; "" when not given
 };
 
 struct TrialOutcome {

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <thread>
 
+#include "algorithms/nn/gemm_config.h"
 #include "engine/build_info.h"
 #include "engine/check.h"
 #include "engine/experiment_runner.h"
@@ -86,6 +87,7 @@ int RunCommand(const RunArgs& args) {
   const int cores = std::max(1u, std::thread::hardware_concurrency());
   options.threads = args.threads > 0 ? args.threads : std::min(cores, trials);
   options.command_line = args.command_line;
+  options.nn_backends = algorithms::nn::OneDnnDescription();
   options.live_progress = !args.quiet && LiveTerminal();
   options.log = args.quiet ? nullptr : &std::cerr;
   options.stop = &g_stop_requested;

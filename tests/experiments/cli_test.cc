@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -30,6 +31,10 @@ constexpr uint64_t kGoldenQuickHash =
 
 // see ShortIm3hrlRunOnFetchIsDeterministicAndPinned
 constexpr uint64_t kGoldenIm3hrlHash = 0xf154d5f04c7b8346ull;
+
+// see ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision
+constexpr uint64_t kGoldenOneDnnFp32Hash = 0x172ee6c84bad58f0ull;
+constexpr uint64_t kGoldenOneDnnBf16Hash = 0xf3e226839eb97d2full;
 
 using Result = ProgramResult;
 
@@ -149,11 +154,6 @@ uint64_t DatasetsHash(const std::map<std::string, std::string>& datasets) {
   return h;
 }
 
-// A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts,
-// and a golden hash. The golden pins everything a result depends on — physics, task, replay,
-// DDPG, curriculum, RNG streams and file layout — for this compiler and glibc, at the ISA levels
-// CMake selects (x86-64-v3, -v4); a deliberate change of any of them must update it, with the
-// reason.
 // IM3HRL with every part active (proposals, CLP, ensemble training, FGRS rollouts): the same
 // bits at 1 and 2 threads, and pinned so that any change to its numbers is seen. The golden is
 // this build's own output at the commit that introduced it (a regression pin, not a reference).
@@ -173,6 +173,11 @@ TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
   EXPECT_EQ(hash, kGoldenIm3hrlHash) << std::hex << "hash 0x" << hash;
 }
 
+// A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts,
+// and a golden hash. The golden pins everything a result depends on — physics, task, replay,
+// DDPG, curriculum, RNG streams and file layout — for this compiler and glibc, at the ISA levels
+// CMake selects (x86-64-v3, -v4); a deliberate change of any of them must update it, with the
+// reason.
 TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/curious_fetch.toml";
   const std::string small = " --quiet";
@@ -189,6 +194,56 @@ TEST_F(CliTest, ShortCuriousRunOnFetchIsDeterministicAndPinned) {
     GTEST_SKIP() << "golden hash recorded for x86-64-v3 and -v4 builds; got " << std::hex << hash;
   }
   EXPECT_EQ(hash, kGoldenQuickHash) << std::hex << "hash 0x" << hash;
+}
+
+// The same CURIOUS run with the networks on oneDNN, in fp32 and in bf16: identical datasets at 1
+// and 2 threads (oneDNN runs single-threaded per product whatever the caller's OpenMP setting),
+// different from the Eigen run (the backend is really in use), and pinned per precision. oneDNN's
+// bits depend on the kernels it dispatches to and their cache blocking, so the goldens hold for
+// the machine type that recorded them (the key below: oneDNN's description and the CPU's cache
+// sizes); elsewhere the test checks everything but the hash and says so. The goldens are this
+// build's own output at the commit that introduced them (regression pins, not references).
+TEST_F(CliTest, ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision) {
+  const Result version = Run("version");
+  if (version.output.find("onednn=none") != std::string::npos) {
+    GTEST_SKIP() << "this build has no oneDNN backend";
+  }
+  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/curious_fetch.toml";
+  // Recorded on the 2-vCPU AMD EPYC (Zen 5) VM: 48 KiB L1d, 1 MiB L2.
+  const std::string pinned_machine =
+      "onednn 2.6.3, isa avx512_core_bf16, fp32 brg:avx512_core, bf16 brg:avx512_core_bf16; "
+      "L1d 49152, L2 1048576";
+  const std::string machine = std::string() + "; L1d " +
+                              std::to_string(sysconf(_SC_LEVEL1_DCACHE_SIZE)) + ", L2 " +
+                              std::to_string(sysconf(_SC_LEVEL2_CACHE_SIZE));
+  const std::map<std::string, uint64_t> goldens = {{"fp32", kGoldenOneDnnFp32Hash},
+                                                   {"bf16", kGoldenOneDnnBf16Hash}};
+  for (const auto& [precision, golden] : goldens) {
+    const std::string set =
+        " --quiet --set method.CURIOUS.ddpg.nn.backend=onednn"
+        " --set method.CURIOUS.ddpg.nn.precision=" +
+        precision;
+    const std::string a = dir_ + "/" + precision + "_a.h5", b = dir_ + "/" + precision + "_b.h5";
+    ASSERT_EQ(Run("run " + spec + set + " --threads 1 --out " + a).exit_code, 0);
+    ASSERT_EQ(Run("run " + spec + set + " --threads 2 --out " + b).exit_code, 0);
+    const auto da = TrialDatasets(a), db = TrialDatasets(b);
+    ASSERT_FALSE(da.empty());
+    EXPECT_TRUE(da == db) << precision;
+    const uint64_t hash = DatasetsHash(da);
+    EXPECT_NE(hash, kGoldenQuickHash) << precision << ": the same bits as the Eigen run";
+    hid_t file = H5Fopen(a.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const std::string backends = engine::h5::ReadStringAttribute(file, "nn_backends");
+    H5Fclose(file);
+    EXPECT_THAT(backends, HasSubstr("onednn "));
+    if (backends + machine != pinned_machine) {
+      std::cout << "[ SKIPPED hash ] " << precision << " golden recorded for \"" << pinned_machine
+                << "\"; this machine: \"" << backends + machine << "\", hash 0x" << std::hex << hash
+                << std::dec << "\n";
+      continue;
+    }
+    EXPECT_EQ(hash, golden) << precision << std::hex << " hash 0x" << hash;
+  }
 }
 
 TEST_F(CliTest, ResultFileFollowsTheSchema) {
