@@ -14,7 +14,8 @@ std::string BuildFingerprint() {
   return std::string("im3hrl ") + b.git_commit + " (" + b.git_state + ") " + b.compiler + " " +
          b.build_type + " [" + b.flags + "] isa=" + b.isa + " eigen=" + b.eigen_version +
          " simbody=" + b.simbody_version + " hdf5=" + b.hdf5_version +
-         " toml++=" + b.tomlplusplus_version + " cli11=" + b.cli11_version + " onednn=" + b.onednn_version;
+         " toml++=" + b.tomlplusplus_version + " cli11=" + b.cli11_version +
+         " onednn=" + b.onednn_version;
 }
 
 std::string RuntimeHdf5Version() {

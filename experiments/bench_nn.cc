@@ -223,8 +223,8 @@ int BenchNnCommand(const BenchNnArgs& args) {
   std::printf("%-44s %12s %12s %8s\n", "workload", "ours", "libtorch", "speedup");
   auto row = [](const std::string& name, double ours, double reference, const char* unit) {
     if (reference > 0) {
-      std::printf("%-44s %9.1f %-2s %9.1f %-2s %7.2fx\n", name.c_str(), ours, unit, reference,
-                  unit, reference / ours);
+      std::printf("%-44s %9.1f %-2s %9.1f %-2s %7.2fx\n", name.c_str(), ours, unit, reference, unit,
+                  reference / ours);
     } else {
       std::printf("%-44s %9.1f %-2s %12s %8s\n", name.c_str(), ours, unit, "-", "-");
     }

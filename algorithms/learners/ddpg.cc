@@ -77,8 +77,8 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
                 "DDPG dims obs " << dims.obs << ", descriptor " << dims.descriptor << ", goal "
                                  << dims.goal << ", action " << dims.action);
   const nn::GemmConfig gemm = config_.nn.Resolve();
-  actor_ = nn::Mlp(NetworkShape(config_, dims.actor_input(), dims.action, nn::Activation::kTanh),
-                   gemm);
+  actor_ =
+      nn::Mlp(NetworkShape(config_, dims.actor_input(), dims.action, nn::Activation::kTanh), gemm);
   actor_.InitGlorotUniform(init_rng);
   critic_ = nn::Mlp(NetworkShape(config_, dims.critic_input(), 1, nn::Activation::kLinear), gemm);
   critic_.InitGlorotUniform(init_rng);

@@ -56,13 +56,27 @@ std::string OneDnnDescription() {
   std::string text = "onednn " + std::to_string(v->major) + "." + std::to_string(v->minor) + "." +
                      std::to_string(v->patch) + ", isa ";
   switch (dnnl::get_effective_cpu_isa()) {
-    case dnnl::cpu_isa::avx2: text += "avx2"; break;
-    case dnnl::cpu_isa::avx2_vnni: text += "avx2_vnni"; break;
-    case dnnl::cpu_isa::avx512_core: text += "avx512_core"; break;
-    case dnnl::cpu_isa::avx512_core_vnni: text += "avx512_core_vnni"; break;
-    case dnnl::cpu_isa::avx512_core_bf16: text += "avx512_core_bf16"; break;
-    case dnnl::cpu_isa::avx512_core_amx: text += "avx512_core_amx"; break;
-    default: text += "other"; break;
+    case dnnl::cpu_isa::avx2:
+      text += "avx2";
+      break;
+    case dnnl::cpu_isa::avx2_vnni:
+      text += "avx2_vnni";
+      break;
+    case dnnl::cpu_isa::avx512_core:
+      text += "avx512_core";
+      break;
+    case dnnl::cpu_isa::avx512_core_vnni:
+      text += "avx512_core_vnni";
+      break;
+    case dnnl::cpu_isa::avx512_core_bf16:
+      text += "avx512_core_bf16";
+      break;
+    case dnnl::cpu_isa::avx512_core_amx:
+      text += "avx512_core_amx";
+      break;
+    default:
+      text += "other";
+      break;
   }
   // The kernels of the actor-critic's hidden-layer product at batch 256.
   for (Precision precision : {Precision::kFp32, Precision::kBf16}) {

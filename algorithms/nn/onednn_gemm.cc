@@ -115,9 +115,8 @@ const char* OneDnnGemm::last_kernel() const {
   return state_->last == nullptr ? "none" : state_->last->kernel.c_str();
 }
 
-void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda,
-                            bool transpose_a, const float* b, Index ldb, bool transpose_b,
-                            float* c, Index ldc) {
+void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda, bool transpose_a,
+                            const float* b, Index ldb, bool transpose_b, float* c, Index ldc) {
   State& st = *state_;
   const void* a_data = a;
   const void* b_data = b;
@@ -155,8 +154,7 @@ void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda
                                   {DNNL_ARG_WEIGHTS, p.weights.get()},
                                   {DNNL_ARG_DST, p.dst.get()},
                                   {DNNL_ARG_SCRATCHPAD, p.scratchpad.get()}};
-  const dnnl_status_t status =
-      dnnl_primitive_execute(p.primitive.get(), st.stream.get(), 4, args);
+  const dnnl_status_t status = dnnl_primitive_execute(p.primitive.get(), st.stream.get(), 4, args);
   if (status != dnnl_success) {
     throw std::runtime_error("oneDNN matmul (" + p.kernel + ") failed with status " +
                              std::to_string(status));

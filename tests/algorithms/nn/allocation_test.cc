@@ -70,8 +70,8 @@ TEST(AllocationTest, MlpForwardBackwardAndActingAllocateNothingInSteadyState) {
 
 // On the oneDNN backend our side (primitive cache lookup, bf16 buffers, scratchpad, memory
 // handles) allocates nothing in steady state; what remains is oneDNN's own execute path, which
-// builds its argument map and context per call (a few small blocks). Measured and bounded per product, so a regression on our
-// side (a per-call primitive or buffer) shows up as a jump.
+// builds its argument map and context per call (a few small blocks). Measured and bounded per
+// product, so a regression on our side (a per-call primitive or buffer) shows up as a jump.
 TEST(AllocationTest, OneDnnBackendAllocatesOnlyInsideOneDnnInSteadyState) {
   if (!OneDnnAvailable()) GTEST_SKIP() << "this build has no oneDNN backend";
   for (Precision precision : {Precision::kFp32, Precision::kBf16}) {

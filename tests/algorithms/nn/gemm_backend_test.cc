@@ -48,8 +48,8 @@ TEST(Bf16Test, RoundsToNearestWithTiesToEven) {
   EXPECT_EQ(ToBf16(FromBits(0x3F808000)), 0x3F80);
   // 1 + 2⁻⁷ + 2⁻⁸ is halfway between 1 + 2⁻⁷ (odd) and 1 + 2⁻⁶ → even (up).
   EXPECT_EQ(ToBf16(FromBits(0x3F818000)), 0x3F82);
-  EXPECT_EQ(ToBf16(FromBits(0x3F808001)), 0x3F81);  // just above halfway → up
-  EXPECT_EQ(ToBf16(FromBits(0x3F807FFF)), 0x3F80);  // just below → down
+  EXPECT_EQ(ToBf16(FromBits(0x3F808001)), 0x3F81);    // just above halfway → up
+  EXPECT_EQ(ToBf16(FromBits(0x3F807FFF)), 0x3F80);    // just below → down
   EXPECT_EQ(FromBf16(ToBf16(3.140625f)), 3.140625f);  // exactly representable: unchanged
 }
 
@@ -109,11 +109,10 @@ TEST(OneDnnGemmTest, Fp32MatchesEigenForEveryTransposeThinAndStridedShapes) {
   engine::Rng rng(1, "onednn_vs_eigen");
   for (Op op_a : {Op::kNone, Op::kTranspose}) {
     for (Op op_b : {Op::kNone, Op::kTranspose}) {
-      for (const ProductCase shape : {ProductCase{256, 256, 256, op_a, op_b},
-                                      ProductCase{4, 300, 256, op_a, op_b},
-                                      ProductCase{97, 33, 1000, op_a, op_b},
-                                      ProductCase{1, 17, 40, op_a, op_b},
-                                      ProductCase{23, 1, 40, op_a, op_b}}) {
+      for (const ProductCase shape :
+           {ProductCase{256, 256, 256, op_a, op_b}, ProductCase{4, 300, 256, op_a, op_b},
+            ProductCase{97, 33, 1000, op_a, op_b}, ProductCase{1, 17, 40, op_a, op_b},
+            ProductCase{23, 1, 40, op_a, op_b}}) {
         CompareWithEigen(shape, rng, 0);
         CompareWithEigen(shape, rng, 3);
       }
@@ -135,11 +134,13 @@ TEST(OneDnnGemmTest, Bf16IsTheExactProductOfRoundedInputsAccumulatedInFloat) {
     bf16.AddProduct(a, op_a, b, Op::kNone, c);
     fp32.AddProduct(a, op_a, b, Op::kNone, c_fp32);
     // Exact reference: inputs rounded to bf16, products and sums in double.
-    const Eigen::MatrixXd ar = a.unaryExpr([](float x) { return FromBf16(ToBf16(x)); }).cast<double>();
-    const Eigen::MatrixXd br = b.unaryExpr([](float x) { return FromBf16(ToBf16(x)); }).cast<double>();
+    const Eigen::MatrixXd ar =
+        a.unaryExpr([](float x) { return FromBf16(ToBf16(x)); }).cast<double>();
+    const Eigen::MatrixXd br =
+        b.unaryExpr([](float x) { return FromBf16(ToBf16(x)); }).cast<double>();
     const Eigen::MatrixXd expected =
-        c0.cast<double>() + (op_a == Op::kNone ? Eigen::MatrixXd(ar * br)
-                                               : Eigen::MatrixXd(ar.transpose() * br));
+        c0.cast<double>() +
+        (op_a == Op::kNone ? Eigen::MatrixXd(ar * br) : Eigen::MatrixXd(ar.transpose() * br));
     // bf16 products are exact in fp32; only the fp32 accumulation rounds (≈ k·2⁻²⁴ relative).
     EXPECT_LT((c.cast<double>() - expected).cwiseAbs().maxCoeff(), 1e-4);
     // ... and the rounding of the inputs is visible: fp32 inputs give a different product, by
@@ -205,8 +206,8 @@ TEST(OneDnnGemmTest, MlpOnOneDnnAgreesWithTheEigenMlp) {
   auto relative = [](const Eigen::MatrixXf& got, const Eigen::MatrixXf& want) {
     return (got - want).norm() / want.norm();
   };
-  for (const auto& [precision, tolerance] : {std::pair{Precision::kFp32, 1e-5},
-                                            std::pair{Precision::kBf16, 2e-2}}) {
+  for (const auto& [precision, tolerance] :
+       {std::pair{Precision::kFp32, 1e-5}, std::pair{Precision::kBf16, 2e-2}}) {
     Mlp net(shape, {GemmBackend::kOneDnn, precision});
     net.params() = eigen.params();
     net.Forward(x);
