@@ -1,0 +1,145 @@
+#!/usr/bin/python3
+"""Compares the methods of im3hrl result files: curves, episodes to a threshold, train traces.
+
+  /usr/bin/python3 analysis/compare_methods.py docs/results/nn_precision/her_reach.h5 \
+      --threshold 0.9 --out docs/results/nn_precision/her_reach
+
+For every method (seeds pooled): the test success of the achievable modules (mean +/- std over
+seeds), the training episodes until the success first reaches --threshold (per seed; the
+success is the mean over the achievable modules of the evaluation, smoothed over --window
+consecutive evaluations), the final success (mean of the last --window evaluations) and the
+train/ traces (critic loss, Q mean, ...) side by side. Writes
+  curves.png      success (mean over achievable modules) and every train/ metric per method
+  summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
+                  final success (each seed, mean +/- std)
+With 2-3 seeds the spread is a rough indication, not a test (issue 13 brings the statistics).
+Reuses plot_results.load (its reader handles growing .h5.part files).
+"""
+import argparse
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_results import load, stack_by_seed  # noqa: E402
+
+
+def smooth(values, window):
+    """Trailing mean over `window` evaluations (fewer at the start)."""
+    out = np.empty_like(values, dtype=float)
+    for i in range(len(values)):
+        out[i] = np.mean(values[max(0, i + 1 - window):i + 1])
+    return out
+
+
+def per_seed(info, window, threshold):
+    """{seed: (episodes to threshold or None, final success)}"""
+    rows = {}
+    for seed, trial in sorted(info["trials"].items()):
+        n = min(trial["eval/episode"].shape[0], trial["eval/success_achievable"].shape[0])
+        if n == 0:
+            continue
+        episodes = trial["eval/episode"][:n]
+        success = smooth(trial["eval/success_achievable"][:n], window)
+        hit = np.nonzero(success >= threshold)[0]
+        reached = int(episodes[hit[0]]) if hit.size else None
+        final = float(np.mean(trial["eval/success_achievable"][:n][-window:]))
+        rows[seed] = (reached, final)
+    return rows
+
+
+def mean_std(values):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    return f"{np.mean(values):.4g} +/- {np.std(values):.2g} (n={len(values)})"
+
+
+def train_metrics(info):
+    trial = next(iter(info["trials"].values()))
+    if "train" not in trial:
+        return []
+    return [name for name in trial["train"] if name != "episode"]
+
+
+def plot(methods, metrics, out_path, title):
+    panels = 1 + len(metrics)
+    cols = min(panels, 3)
+    rows = (panels + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.1 * rows), squeeze=False)
+    for method, info in methods.items():
+        series = [("eval/success_achievable", "success (achievable modules)")]
+        series += [(f"train/{m}", m) for m in metrics]
+        for ax, (dataset, label) in zip(axes.flat, series):
+            if dataset.startswith("train/") and dataset.split("/")[1] not in train_metrics(info):
+                continue
+            values, episodes = stack_by_seed(info["trials"], dataset)
+            if values is None:
+                continue
+            x = episodes / 1000.0
+            mean, std = np.nanmean(values, axis=0), np.nanstd(values, axis=0)
+            (line,) = ax.plot(x, mean, label=f"{method} ({values.shape[0]} seeds)")
+            ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+            ax.set_title(label)
+            ax.set_xlabel("training episodes (x10^3)")
+            ax.grid(alpha=0.3)
+    for i, ax in enumerate(axes.flat):
+        if i >= panels:
+            ax.axis("off")
+    axes.flat[0].set_ylim(-0.05, 1.05)
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=90)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("results", nargs="+", help="result files (.h5 or .h5.part)")
+    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--threshold", type=float, default=0.9,
+                        help="success level for 'episodes to threshold' (default 0.9)")
+    parser.add_argument("--window", type=int, default=3,
+                        help="evaluations averaged for the threshold and the final success")
+    args = parser.parse_args()
+    for path in args.results:
+        if not os.path.isfile(path):
+            sys.exit(f"{path}: no such file")
+    os.makedirs(args.out, exist_ok=True)
+    methods, statuses = {}, []
+    for path in args.results:
+        f, methods = load(path, methods)
+        statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}")
+    metrics = []
+    for info in methods.values():
+        metrics += [m for m in train_metrics(info) if m not in metrics]
+    plot(methods, metrics, os.path.join(args.out, "curves.png"), ", ".join(statuses))
+    lines = [f"# {', '.join(statuses)}", "",
+             f"Episodes to a success of {args.threshold} (mean of {args.window} consecutive "
+             f"evaluations over the achievable modules) and final success (mean of the last "
+             f"{args.window} evaluations), per seed.", "",
+             "| method | seeds | episodes to threshold, per seed | mean +/- std | "
+             "final success, per seed | mean +/- std |", "|---|---|---|---|---|---|"]
+    for method, info in methods.items():
+        rows = per_seed(info, args.window, args.threshold)
+        reached = [rows[s][0] for s in rows]
+        finals = [rows[s][1] for s in rows]
+        lines.append(
+            f"| {method} | {len(rows)} | "
+            + ", ".join("never" if r is None else str(r) for r in reached)
+            + f" | {mean_std(reached)} | " + ", ".join(f"{v:.3f}" for v in finals)
+            + f" | {mean_std(finals)} |")
+    with open(os.path.join(args.out, "summary.md"), "w") as out:
+        out.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"wrote {os.path.join(args.out, 'curves.png')}, {os.path.join(args.out, 'summary.md')}")
+
+
+if __name__ == "__main__":
+    main()
