@@ -10,9 +10,12 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/nn/gemm.h"
+#include "algorithms/nn/gemm_config.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/build_info.h"
+#include "engine/check.h"
 #include "engine/trial_runner.h"
+#include "experiments/commands.h"
 #include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::experiments {
@@ -75,9 +78,22 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   engine::Rng init(1, "bench_fgrs.init");
   const alg::learners::DdpgDims dims{layout.obs_dim, layout.num_modules(), layout.goal_dim(),
                                      layout.action_dim};
-  alg::learners::Ddpg ddpg(alg::learners::DdpgConfig{}, dims, init);
+  alg::nn::NnSpec nn;
+  nn.backend = args.backend;
+  nn.precision = args.precision;
+  try {
+    nn.Validate();
+  } catch (const engine::ConfigError& e) {
+    std::fprintf(stderr, "error: --%s %s: %s\n", e.key().c_str(), e.value().c_str(),
+                 e.problem().c_str());
+    return kExitBadInput;
+  }
+  alg::learners::DdpgConfig ddpg_config;
+  ddpg_config.nn = nn;
+  alg::learners::Ddpg ddpg(ddpg_config, dims, init);
   ddpg.UpdateNormalizers(pristine.data.o, pristine.data.g);
-  const alg::models::GaussianEnsembleConfig ensemble_config;
+  alg::models::GaussianEnsembleConfig ensemble_config;
+  ensemble_config.nn = nn;
   alg::models::GaussianEnsemble model(ensemble_config, layout.obs_dim, layout.action_dim, init);
   alg::models::TransitionSet fit;
   fit.state = pristine.data.o;
@@ -122,7 +138,8 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   const double flops = double(stats.imagined_steps) * (ForwardFlops(actor) + ForwardFlops(member));
   const double fgrs_gflops = flops / relabel_ms / 1e6;
 
-  std::printf("im3hrl bench fgrs — one core, float32, median of %d repetitions\n", reps);
+  std::printf("im3hrl bench fgrs — one core, networks on %s %s, median of %d repetitions\n",
+              args.backend.c_str(), args.precision.c_str(), reps);
   std::printf("build: isa=%s, %s; %s\n", engine::GetBuildInfo().isa, engine::GetBuildInfo().flags,
               engine::CpuModel().c_str());
   std::printf("minibatch %d (%d workers x 256), FGRS rows %d, imagined steps %lld (mean %.1f)\n", n,

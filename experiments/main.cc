@@ -74,6 +74,10 @@ int main(int argc, char** argv) {
       bench->add_subcommand("fgrs", "one FGRS relabel of a paper-size minibatch vs a DDPG update");
   bench_fgrs->add_option("--repetitions", bench_fgrs_args.repetitions, "timed repetitions")
       ->check(CLI::Range(1, 100));
+  bench_fgrs->add_option("--backend", bench_fgrs_args.backend, "networks' GEMM: eigen or onednn")
+      ->check(CLI::IsMember({"eigen", "onednn"}));
+  bench_fgrs->add_option("--precision", bench_fgrs_args.precision, "fp32 or bf16 (onednn)")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
   bench_fgrs->add_option("--workers", bench_fgrs_args.workers, "minibatch = workers x 256")
       ->check(CLI::Range(1, 64));
   CLI::App* bench_memory =
