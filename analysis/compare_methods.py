@@ -12,7 +12,8 @@ train/ traces (critic loss, Q mean, ...) side by side. Writes
   curves.png      success (mean over achievable modules) and every train/ metric per method
   summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
                   final success (each seed, mean +/- std)
-With 2-3 seeds the spread is a rough indication, not a test (issue 13 brings the statistics).
+With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
+with 2-3 seeds they can only flag a large difference, never establish equality.
 Reuses plot_results.load (its reader handles growing .h5.part files).
 """
 import argparse
@@ -27,14 +28,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import load, stack_by_seed  # noqa: E402
-
-
-def smooth(values, window):
-    """Trailing mean over `window` evaluations (fewer at the start)."""
-    out = np.empty_like(values, dtype=float)
-    for i in range(len(values)):
-        out[i] = np.mean(values[max(0, i + 1 - window):i + 1])
-    return out
+from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
 
 
 def per_seed(info, window, threshold):
@@ -45,9 +39,8 @@ def per_seed(info, window, threshold):
         if n == 0:
             continue
         episodes = trial["eval/episode"][:n]
-        success = smooth(trial["eval/success_achievable"][:n], window)
-        hit = np.nonzero(success >= threshold)[0]
-        reached = int(episodes[hit[0]]) if hit.size else None
+        reached = episodes_to_threshold(episodes, trial["eval/success_achievable"][:n], threshold,
+                                        window)
         final = float(np.mean(trial["eval/success_achievable"][:n][-window:]))
         rows[seed] = (reached, final)
     return rows
@@ -135,6 +128,17 @@ def main():
             + ", ".join("never" if r is None else str(r) for r in reached)
             + f" | {mean_std(reached)} | " + ", ".join(f"{v:.3f}" for v in finals)
             + f" | {mean_std(finals)} |")
+    names = list(methods)
+    if len(names) == 2:
+        a, b = (per_seed(methods[m], args.window, args.threshold) for m in names)
+        lines += ["", f"{names[0]} vs {names[1]} (two-sided; seed counts in brackets):", ""]
+        for label, column in (("episodes to threshold", 0), ("final success", 1)):
+            x = [r[column] for r in a.values() if r[column] is not None]
+            y = [r[column] for r in b.values() if r[column] is not None]
+            welch, mwu = welch_t_test(x, y), mann_whitney_u(x, y)
+            lines.append(f"- {label}: Welch t = {welch['t']:.3g}, p = {welch['p']:.3g}; "
+                         f"Mann-Whitney U = {mwu['u']:.3g}, p = {mwu['p']:.3g} "
+                         f"[{welch['n_x']} vs {welch['n_y']}]")
     with open(os.path.join(args.out, "summary.md"), "w") as out:
         out.write("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -5,3 +5,5 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j "$(nproc)"
+# The analysis code (statistics, figures) against hand-computed cases.
+/usr/bin/python3 -m pytest -q tests/analysis

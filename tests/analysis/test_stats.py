@@ -1,0 +1,111 @@
+"""Tests of analysis/stats.py against hand-computed cases (run by scripts/test.sh via pytest)."""
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis"))
+import stats  # noqa: E402
+
+
+def test_trailing_mean_averages_up_to_window_previous_values():
+    assert np.allclose(stats.trailing_mean([1, 2, 3, 4], 2), [1, 1.5, 2.5, 3.5])
+    assert np.allclose(stats.trailing_mean([1, 2, 3], 1), [1, 2, 3])
+    with pytest.raises(ValueError):
+        stats.trailing_mean([1], 0)
+
+
+def test_episodes_to_threshold_with_and_without_smoothing():
+    episodes, values = [100, 200, 300, 400], [0, 0.5, 0.9, 0.95]
+    assert stats.episodes_to_threshold(episodes, values, 0.9) == 300
+    # trailing means of 2: 0, 0.25, 0.7, 0.925
+    assert stats.episodes_to_threshold(episodes, values, 0.9, window=2) == 400
+    assert stats.episodes_to_threshold(episodes, values, 0.99) is None
+
+
+def test_episodes_to_fraction_of_max():
+    # max 1.0 -> level 0.95, first reached at 300
+    assert stats.episodes_to_fraction_of_max([100, 200, 300, 400], [0, 0.5, 1.0, 0.8]) == 300
+
+
+def test_area_under_curve_is_the_mean_over_the_episode_span():
+    # (0+1)/2*10 + (1+1)/2*10 = 15 over a span of 20
+    assert stats.area_under_curve([0, 10, 20], [0, 1, 1]) == pytest.approx(0.75)
+    with pytest.raises(ValueError):
+        stats.area_under_curve([5], [1])
+
+
+def test_recovery_episodes_back_to_the_level_before_the_perturbation():
+    episodes = [0, 10, 20, 30, 40, 50]
+    values = [0.8, 0.8, 0.2, 0.5, 0.8, 0.9]
+    # level 0.8; single evaluations: 0.8 again at episode 40
+    assert stats.recovery_episodes(episodes, values, 20) == 20
+    # pairs after the perturbation: 0.2, 0.35, 0.65, 0.85 -> episode 50
+    assert stats.recovery_episodes(episodes, values, 20, window=2) == 30
+    assert stats.recovery_episodes(episodes, [0.8, 0.8, 0.2, 0.3, 0.4, 0.5], 20) is None
+    assert stats.recovery_episodes(episodes, values, 20, tolerance=0.35) == 10
+    assert stats.recovery_episodes(episodes, values, 0) is None  # nothing before
+
+
+def test_forgetting_events_one_per_drop():
+    c = [0.1, 0.5, 0.9, 0.9, 0.5, 0.4, 0.9, 0.3]
+    # index 4: 0.9 -> 0.5 (event), 5 still down (same event), 6 recovered, 7: 0.9 -> 0.3
+    assert stats.forgetting_events(c, drop=0.3, window=3) == [4, 7]
+    assert stats.forgetting_events(c, drop=0.7, window=3) == []
+
+
+def test_episodes_until_rise():
+    episodes, p = [0, 10, 20, 30], [0.1, 0.1, 0.2, 0.5]
+    assert stats.episodes_until_rise(episodes, p, 0, 0.3) == 30
+    assert stats.episodes_until_rise(episodes, p, 0, 0.5) is None
+
+
+def test_iqm_cuts_a_quarter_from_each_end():
+    assert stats.iqm([1, 2, 3, 4, 5, 6, 7, 8]) == pytest.approx(4.5)  # mean of 3..6
+    assert stats.iqm([1, 2, 3, 100]) == pytest.approx(2.5)  # the outlier is cut
+    assert stats.iqm([[1, 2], [3, 4]]) == pytest.approx(2.5)  # flattened
+
+
+def test_stratified_bootstrap_resamples_within_each_task():
+    # Runs are resampled per task: each task column keeps its constant value, so the mean of
+    # every resample is 0.5 exactly. An unstratified resampling of all six scores would vary.
+    scores = np.array([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])
+    point, low, high = stats.stratified_bootstrap_ci(scores, statistic=np.mean, reps=200)
+    assert (point, low, high) == (0.5, 0.5, 0.5)
+    # A varying task gives a proper interval around the point estimate.
+    scores = np.array([[0.0], [1.0], [2.0], [3.0]])
+    point, low, high = stats.stratified_bootstrap_ci(scores, statistic=np.mean, reps=2000)
+    assert point == pytest.approx(1.5)
+    assert 0.0 <= low < point < high <= 3.0
+    # Reproducible for a seed.
+    assert stats.stratified_bootstrap_ci(scores, reps=300, seed=3) == \
+        stats.stratified_bootstrap_ci(scores, reps=300, seed=3)
+
+
+def test_probability_of_improvement_counts_ties_as_half():
+    # 9 pairs: 4 greater, 1 equal -> (4 + 0.5) / 9
+    assert stats.probability_of_improvement([1, 2, 3], [0, 2, 4]) == pytest.approx(0.5)
+    assert stats.probability_of_improvement([2, 3], [1, 1]) == pytest.approx(1.0)
+    x = np.array([[2, 1], [3, 2], [4, 3]])
+    y = np.array([[1, 0], [1, 2], [1, 4]])
+    # task 0: all greater -> 1; task 1: pairs (1,0)>,(1,2)<,(1,4)<,(2,0)>,(2,2)=,(2,4)<,
+    # (3,0)>,(3,2)>,(3,4)< -> (4 + 0.5)/9 = 0.5; mean 0.75
+    assert stats.probability_of_improvement(x, y) == pytest.approx(0.75)
+
+
+def test_welch_t_test_hand_computed():
+    # means 2 and 5, variances 1 and 1: t = -3 / sqrt(1/3 + 1/3) = -3.674; df = 4
+    result = stats.welch_t_test([1, 2, 3], [4, 5, 6])
+    assert result["t"] == pytest.approx(-3.0 / np.sqrt(2.0 / 3.0))
+    assert 0.020 < result["p"] < 0.023  # two-sided p of t = 3.674 at 4 degrees of freedom
+    assert (result["n_x"], result["n_y"]) == (3, 3)
+    assert np.isnan(stats.welch_t_test([1], [2, 3])["p"])
+
+
+def test_mann_whitney_exact_for_separated_samples():
+    # U = 0; exact two-sided p = 2 / C(6, 3) = 0.1
+    result = stats.mann_whitney_u([1, 2, 3], [4, 5, 6])
+    assert result["u"] == 0
+    assert result["p"] == pytest.approx(0.1)
+    assert (result["n_x"], result["n_y"]) == (3, 3)
