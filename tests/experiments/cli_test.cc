@@ -246,6 +246,42 @@ TEST_F(CliTest, ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision) {
   }
 }
 
+// Every other method, one short seeded run each (tests/experiments/method_goldens.toml): the same
+// bits at 1 and 3 threads, and each method's datasets pinned by their own hash, so a change to
+// one method's numbers names that method. The goldens are this build's own output at the commit
+// that introduced them (regression pins, not references); docs/specs.md says how to re-pin.
+TEST_F(CliTest, EveryMethodsShortRunIsDeterministicAndPinned) {
+  const std::string spec =
+      std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/method_goldens.toml";
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
+  ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + spec + " --quiet --threads 3 --out " + b).exit_code, 0);
+  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  EXPECT_TRUE(da == db);
+  const std::map<std::string, uint64_t> goldens = {{"M-UVFA", 0xd14164598153782eull},
+                                                   {"HER-flat", 0x48c7a32072d46f4dull},
+                                                   {"MG-ME", 0xccc43e4ceb6e3126ull},
+                                                   {"MHA", 0x4f876e2d7324e279ull},
+                                                   {"IM3HRL-HER", 0x955847aca926208cull}};
+  const Result version = Run("version");
+  const bool pinned_isa = version.output.find("isa=x86-64-v4") != std::string::npos;
+  for (const auto& [method, golden] : goldens) {
+    std::map<std::string, std::string> mine;
+    for (const auto& [name, bytes] : da) {
+      if (name.rfind("trials/" + method + "/", 0) == 0) mine[name] = bytes;
+    }
+    ASSERT_FALSE(mine.empty()) << method;
+    const uint64_t hash = DatasetsHash(mine);
+    if (!pinned_isa) {
+      std::cout << "[ SKIPPED hash ] " << method
+                << ": goldens recorded for x86-64-v4 builds; hash 0x" << std::hex << hash
+                << std::dec << "\n";
+      continue;
+    }
+    EXPECT_EQ(hash, golden) << method << std::hex << " hash 0x" << hash;
+  }
+}
+
 TEST_F(CliTest, ResultFileFollowsTheSchema) {
   const std::string out = dir_ + "/schema.h5";
   ASSERT_EQ(
