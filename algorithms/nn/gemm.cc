@@ -98,6 +98,8 @@ const char* GemmWorkspace::last_kernel() const {
   return onednn_ ? onednn_->last_kernel() : "eigen";
 }
 
+size_t GemmWorkspace::onednn_primitives() const { return onednn_ ? onednn_->primitives() : 0; }
+
 void GemmWorkspace::Reserve(Index m, Index n, Index k) {
   if (onednn_) return;
 #if IM3HRL_NN_DIRECT_GEMM

@@ -46,8 +46,10 @@ class GemmWorkspace {
   // Floats held by the packing buffers (for diagnostics).
   Eigen::Index buffer_floats() const { return pack_a_.size() + pack_b_.size(); }
 
-  // oneDNN's implementation of the last product ("eigen" on the eigen backend).
+  // oneDNN's implementation of the last product ("eigen" on the eigen backend), and the number
+  // of oneDNN primitives this workspace holds (0 on eigen).
   const char* last_kernel() const;
+  size_t onednn_primitives() const;
 
  private:
   GemmConfig config_;

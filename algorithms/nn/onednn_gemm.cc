@@ -59,6 +59,23 @@ struct Product {
   size_t scratchpad_bytes = 0;
 };
 
+// The piece size of the batch-like dimensions: the networks' usual minibatch.
+constexpr Index kPiece = 256;
+
+// Calls f(begin, size) for [0, total) cut into pieces of `piece`, then the remainder in
+// descending powers of two (100 → 64, 32, 4).
+template <typename F>
+void ForEachPiece(Index total, Index piece, F&& f) {
+  Index begin = 0;
+  for (; begin + piece <= total; begin += piece) f(begin, piece);
+  for (Index size = piece / 2; size >= 1; size /= 2) {
+    if (begin + size <= total) {
+      f(begin, size);
+      begin += size;
+    }
+  }
+}
+
 struct FreeDeleter {
   void operator()(void* p) const { std::free(p); }
 };
@@ -74,6 +91,35 @@ struct OneDnnGemm::State {
   size_t scratchpad_bytes = 0;
   std::vector<uint16_t> a_bf16, b_bf16;
   const Product* last = nullptr;
+
+  // One product of a cached shape on operands at these addresses.
+  void Run(const Shape& shape, const void* a, const void* b, float* c) {
+    auto it = products.find(shape);
+    if (it == products.end()) it = products.emplace(shape, Create(shape)).first;
+    Product& p = it->second;
+    if (p.scratchpad_bytes > scratchpad_bytes) {
+      // 64-byte alignment, as oneDNN's own allocations.
+      const size_t bytes = (p.scratchpad_bytes + 63) / 64 * 64;
+      scratchpad.reset(std::aligned_alloc(64, bytes));
+      if (scratchpad == nullptr) throw std::bad_alloc();
+      scratchpad_bytes = bytes;
+    }
+    // The C API: dnnl::primitive::execute would build an std::unordered_map of arguments.
+    dnnl_memory_set_data_handle(p.src.get(), const_cast<void*>(b));
+    dnnl_memory_set_data_handle(p.weights.get(), const_cast<void*>(a));
+    dnnl_memory_set_data_handle(p.dst.get(), c);
+    dnnl_memory_set_data_handle(p.scratchpad.get(), scratchpad.get());
+    const dnnl_exec_arg_t args[] = {{DNNL_ARG_SRC, p.src.get()},
+                                    {DNNL_ARG_WEIGHTS, p.weights.get()},
+                                    {DNNL_ARG_DST, p.dst.get()},
+                                    {DNNL_ARG_SCRATCHPAD, p.scratchpad.get()}};
+    const dnnl_status_t status = dnnl_primitive_execute(p.primitive.get(), stream.get(), 4, args);
+    if (status != dnnl_success) {
+      throw std::runtime_error("oneDNN matmul (" + p.kernel + ") failed with status " +
+                               std::to_string(status));
+    }
+    last = &p;
+  }
 
   // cᵀ (n × m, row-major, ld ldc) = op(b)ᵀ (n × k) · op(a)ᵀ (k × m) + cᵀ. A column-major matrix
   // with leading dimension ld is its transpose in row-major order with the same ld, so
@@ -115,6 +161,8 @@ const char* OneDnnGemm::last_kernel() const {
   return state_->last == nullptr ? "none" : state_->last->kernel.c_str();
 }
 
+size_t OneDnnGemm::primitives() const { return state_->products.size(); }
+
 void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda, bool transpose_a,
                             const float* b, Index ldb, bool transpose_b, float* c, Index ldc) {
   State& st = *state_;
@@ -134,32 +182,30 @@ void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda
     ldb = b_rows;
   }
   const OneThread one_thread;
-  const Shape shape{m, n, k, lda, ldb, ldc, transpose_a, transpose_b};
-  auto it = st.products.find(shape);
-  if (it == st.products.end()) it = st.products.emplace(shape, st.Create(shape)).first;
-  Product& p = it->second;
-  if (p.scratchpad_bytes > st.scratchpad_bytes) {
-    // 64-byte alignment, as oneDNN's own allocations.
-    const size_t bytes = (p.scratchpad_bytes + 63) / 64 * 64;
-    st.scratchpad.reset(std::aligned_alloc(64, bytes));
-    if (st.scratchpad == nullptr) throw std::bad_alloc();
-    st.scratchpad_bytes = bytes;
-  }
-  // The C API: dnnl::primitive::execute would build an std::unordered_map of arguments per call.
-  dnnl_memory_set_data_handle(p.src.get(), const_cast<void*>(b_data));
-  dnnl_memory_set_data_handle(p.weights.get(), const_cast<void*>(a_data));
-  dnnl_memory_set_data_handle(p.dst.get(), c);
-  dnnl_memory_set_data_handle(p.scratchpad.get(), st.scratchpad.get());
-  const dnnl_exec_arg_t args[] = {{DNNL_ARG_SRC, p.src.get()},
-                                  {DNNL_ARG_WEIGHTS, p.weights.get()},
-                                  {DNNL_ARG_DST, p.dst.get()},
-                                  {DNNL_ARG_SCRATCHPAD, p.scratchpad.get()}};
-  const dnnl_status_t status = dnnl_primitive_execute(p.primitive.get(), st.stream.get(), 4, args);
-  if (status != dnnl_success) {
-    throw std::runtime_error("oneDNN matmul (" + p.kernel + ") failed with status " +
-                             std::to_string(status));
-  }
-  st.last = &p;
+  // Batch sizes vary (model rollouts shrink their batch every step): one primitive per distinct
+  // size would grow the cache without bound. The columns of c (n) are therefore run in pieces
+  // of kPiece and a remainder split into powers of two, and a long reduction (k > 2·kPiece, only
+  // ever a batch: the ∂W product) likewise, so each product family needs at most a few dozen
+  // primitives. Pieces only change which primitive computes which block; the split is a
+  // function of the shape, so the bits stay deterministic.
+  const size_t element = st.precision == Precision::kBf16 ? sizeof(uint16_t) : sizeof(float);
+  const char* a_bytes = static_cast<const char*>(a_data);
+  const char* b_bytes = static_cast<const char*>(b_data);
+  ForEachPiece(n, kPiece, [&](Index n0, Index nc) {
+    auto run_k = [&](Index k0, Index kc) {
+      // Offsets in elements into the stored operands: a is m × k (k × m transposed), b is k × n
+      // (n × k transposed).
+      const Index a_offset = transpose_a ? k0 : k0 * lda;
+      const Index b_offset = transpose_b ? n0 + k0 * ldb : k0 + n0 * ldb;
+      st.Run(Shape{m, nc, kc, lda, ldb, ldc, transpose_a, transpose_b},
+             a_bytes + a_offset * element, b_bytes + b_offset * element, c + n0 * ldc);
+    };
+    if (k > 2 * kPiece) {
+      ForEachPiece(k, kPiece, run_k);
+    } else {
+      run_k(0, k);
+    }
+  });
 }
 
 #else  // !IM3HRL_HAVE_ONEDNN
@@ -171,6 +217,7 @@ OneDnnGemm::OneDnnGemm(Precision) {
 }
 OneDnnGemm::~OneDnnGemm() = default;
 const char* OneDnnGemm::last_kernel() const { return "none"; }
+size_t OneDnnGemm::primitives() const { return 0; }
 void OneDnnGemm::AddProduct(Eigen::Index, Eigen::Index, Eigen::Index, const float*, Eigen::Index,
                             bool, const float*, Eigen::Index, bool, float*, Eigen::Index) {}
 

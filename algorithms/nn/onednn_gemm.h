@@ -1,11 +1,12 @@
 // algorithms/nn/onednn_gemm.h — c += op(a)·op(b) on oneDNN's matmul (GemmWorkspace's "onednn"
 // backend). Column-major operands are handed to oneDNN as the row-major transposed problem
-// cᵀ = op(b)ᵀ·op(a)ᵀ, the layouts its brgemm kernels take directly. One primitive per product
-// shape (sizes, transposes, strides), created on first use and kept; a user scratchpad that
-// grows to the largest primitive's. Every primitive is created and run with one OpenMP thread
-// (the caller's setting is restored), so the bits never depend on the thread count. In bf16 the
-// operands are first rounded into compact bf16 buffers owned here. Built only with oneDNN;
-// otherwise constructing one throws.
+// cᵀ = op(b)ᵀ·op(a)ᵀ, the layouts its brgemm kernels take directly. The columns of c, and a long
+// reduction, run in pieces of 256 plus a power-of-two remainder, so that varying batch sizes
+// reuse a bounded set of primitives; one primitive per piece shape (sizes, transposes, strides),
+// created on first use and kept; a user scratchpad that grows to the largest primitive's. Every
+// primitive is created and run with one OpenMP thread (the caller's setting is restored), so the
+// bits never depend on the thread count. In bf16 the operands are first rounded into compact bf16
+// buffers owned here. Built only with oneDNN; otherwise constructing one throws.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,6 +31,8 @@ class OneDnnGemm {
 
   // The implementation oneDNN chose for the most recent product (e.g. "brg:avx512_core").
   const char* last_kernel() const;
+  // Primitives created so far (bounded: batch-like dimensions run in fixed-size pieces).
+  size_t primitives() const;
 
  private:
   struct State;

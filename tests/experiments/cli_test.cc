@@ -33,7 +33,7 @@ constexpr uint64_t kGoldenQuickHash =
 constexpr uint64_t kGoldenIm3hrlHash = 0xf154d5f04c7b8346ull;
 
 // see ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision
-constexpr uint64_t kGoldenOneDnnFp32Hash = 0x172ee6c84bad58f0ull;
+constexpr uint64_t kGoldenOneDnnFp32Hash = 0xfb34f710805e0b23ull;
 constexpr uint64_t kGoldenOneDnnBf16Hash = 0xf3e226839eb97d2full;
 
 using Result = ProgramResult;

@@ -120,6 +120,36 @@ TEST(OneDnnGemmTest, Fp32MatchesEigenForEveryTransposeThinAndStridedShapes) {
   }
 }
 
+// Model rollouts shrink their batch every step: every batch size from 1 to 600 and a long
+// reduction must be right, and reuse a bounded set of primitives (pieces of 256 and powers of
+// two) instead of one per size.
+TEST(OneDnnGemmTest, VaryingBatchSizesAreRightAndReuseABoundedSetOfPrimitives) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(7, "onednn_batches");
+  const Eigen::MatrixXf w = RandomMatrix(32, 24, rng);
+  const Eigen::MatrixXf x = RandomMatrix(24, 600, rng);
+  for (Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    GemmWorkspace eigen, onednn({GemmBackend::kOneDnn, precision});
+    const double tolerance = precision == Precision::kFp32 ? 1e-5 : 5e-2;
+    for (int n = 1; n <= 600; ++n) {
+      Eigen::MatrixXf c_eigen = Eigen::MatrixXf::Zero(32, n), c = c_eigen;
+      eigen.AddProduct(w, Op::kNone, x.leftCols(n), Op::kNone, c_eigen);
+      onednn.AddProduct(w, Op::kNone, x.leftCols(n), Op::kNone, c);
+      ASSERT_LT((c - c_eigen).cwiseAbs().maxCoeff(), tolerance) << "n = " << n;
+    }
+    // Pieces: 256 and 128, 64, ..., 1: at most 9 column widths.
+    EXPECT_LE(onednn.onednn_primitives(), 9u) << PrecisionName(precision);
+    // A long reduction (a ∂W product over a batch of 1 000) is cut into pieces too.
+    Eigen::MatrixXf d = Eigen::MatrixXf::Zero(32, 24), d_eigen = d;
+    const Eigen::MatrixXf delta = RandomMatrix(32, 1000, rng), act = RandomMatrix(24, 1000, rng);
+    eigen.AddProduct(delta, Op::kNone, act, Op::kTranspose, d_eigen);
+    onednn.AddProduct(delta, Op::kNone, act, Op::kTranspose, d);
+    // Relative to the largest entry (≈ √1000 / 3): fp32 round-off, or bf16's ≈ 2⁻⁹ per input.
+    const double relative = (d - d_eigen).cwiseAbs().maxCoeff() / d_eigen.cwiseAbs().maxCoeff();
+    EXPECT_LT(relative, precision == Precision::kFp32 ? 1e-5 : 2e-2) << PrecisionName(precision);
+  }
+}
+
 TEST(OneDnnGemmTest, Bf16IsTheExactProductOfRoundedInputsAccumulatedInFloat) {
   IM3HRL_NEEDS_ONEDNN();
   engine::Rng rng(2, "onednn_bf16");
