@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_results import load  # noqa: E402
+from plot_results import check_out_folder, fail, load  # noqa: E402
 
 warnings.filterwarnings("ignore", "Mean of empty slice")
 
@@ -152,10 +152,14 @@ def main():
     parser.add_argument("--tail", type=int, default=50, help="cycles averaged for model_horizon")
     args = parser.parse_args()
     out = args.out or os.path.splitext(args.results[0].replace(".part", ""))[0]
-    os.makedirs(out, exist_ok=True)
+    check_out_folder(out)
     methods = {}
     for path in args.results:
         _, methods = load(path, methods)
+    try:  # only once every input has been read
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        fail(f"--out {out}: {e.strerror}")
     methods = im3hrl_methods(methods)
     written = []
     path = os.path.join(out, "model_horizon.png")

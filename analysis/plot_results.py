@@ -24,31 +24,117 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def fail(message):
+    """Bad input: one line on stderr, exit 2 (the im3hrl program's contract)."""
+    print(f"{os.path.basename(sys.argv[0])}: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def check_file(path):
+    """What h5py would report with a traceback, or not at all: a truncated file makes HDF5's
+    SWMR reader retry for minutes. Checked from the superblock before h5py opens the file."""
+    if not os.path.exists(path):
+        fail(f"{path}: no such file")
+    if os.path.isdir(path):
+        fail(f"{path}: is a directory")
+    if not os.path.isfile(path):
+        fail(f"{path}: not a regular file")
+    try:
+        with open(path, "rb") as f:
+            head = f.read(64)
+    except OSError as e:
+        fail(f"{path}: cannot open: {e.strerror}")
+    size = os.path.getsize(path)
+    if len(head) < 8 or head[:8] != HDF5_SIGNATURE:
+        fail(f"{path}: not an HDF5 file ({'it is empty' if size == 0 else 'no HDF5 signature'})")
+    version = head[8]
+    offset_size = head[13] if version <= 1 else head[9]
+    base_at = 24 if version == 0 else (28 if version == 1 else 12)
+    eof_at = base_at + 2 * offset_size
+    if offset_size not in (4, 8) or len(head) < eof_at + offset_size:
+        fail(f"{path}: not a readable HDF5 file")
+    base = int.from_bytes(head[base_at:base_at + offset_size], "little")
+    eof = int.from_bytes(head[eof_at:eof_at + offset_size], "little")
+    if base + eof > size:
+        fail(f"{path}: truncated HDF5 file ({size} bytes of the {base + eof} its superblock "
+             "records)")
+
+
+def check_out_folder(out):
+    """The output folder must be creatable and writable; nothing is created here."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        fail(f"--out {out}: exists and is not a folder")
+    parent = out
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent) or "."
+    if not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK):
+        fail(f"--out {out}: cannot write in {parent}")
+
+
 def open_results(path):
+    check_file(path)
     try:
         return h5py.File(path, "r")
     except OSError:
+        pass
+    try:
         return h5py.File(path, "r", libver="latest", swmr=True)
+    except OSError as e:
+        fail(f"{path}: cannot open as an HDF5 file ({e})")
 
 
 def strings(dataset):
     return [v.decode() if isinstance(v, bytes) else str(v) for v in dataset[()]]
 
 
+SERIES = {  # dataset: (rank, columns are modules)
+    "eval/episode": (1, False), "eval/success": (2, True), "eval/success_achievable": (1, False),
+    "curriculum/episode": (1, False), "curriculum/C": (2, True), "curriculum/LP": (2, True),
+    "curriculum/p": (2, True), "train/episode": (1, False),
+}
+
+
+def check_trial(path, where, trial, modules):
+    for name, (rank, by_module) in SERIES.items():
+        if name not in trial:
+            fail(f"{path}: malformed result file: dataset {where}/{name} is missing")
+        d = trial[name]
+        if not isinstance(d, h5py.Dataset) or d.ndim != rank or d.dtype.kind not in "iuf" or (
+                by_module and d.shape[1] != modules):
+            fail(f"{path}: malformed result file: dataset {where}/{name} has shape {d.shape} "
+                 f"and type {getattr(d, 'dtype', '?')}, expected rank {rank}"
+                 + (f" with {modules} columns" if by_module else ""))
+
+
 def load(path, methods=None):
-    """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}"""
+    """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}
+    Exits 2 with one line for a file that is not a readable im3hrl result."""
     methods = {} if methods is None else methods
     f = open_results(path)
-    if f.attrs.get("format") != "im3hrl-results":
-        sys.exit(f"{path}: not an im3hrl result file")
-    for method, group in f["trials"].items():
-        modules = strings(group["modules/name"])
-        achievable = list(group["modules/achievable"][()])
-        trials = {}
-        for name, trial in group.items():
-            if name.startswith("seed_"):
-                trials[int(name[5:])] = trial
-        methods[method] = {"modules": modules, "achievable": achievable, "trials": trials}
+    try:
+        if f.attrs.get("format") != "im3hrl-results":
+            fail(f"{path}: not an im3hrl result file (no format=\"im3hrl-results\")")
+        if f.attrs.get("format_version") != 1:
+            fail(f"{path}: result format_version {f.attrs.get('format_version')} is not "
+                 "supported (this script reads version 1)")
+        if "trials" not in f:
+            fail(f"{path}: malformed result file: no group trials")
+        for method, group in f["trials"].items():
+            modules = strings(group["modules/name"])
+            achievable = list(group["modules/achievable"][()])
+            if not modules or len(achievable) != len(modules):
+                fail(f"{path}: malformed result file: trials/{method}/modules")
+            trials = {}
+            for name, trial in group.items():
+                if name.startswith("seed_"):
+                    check_trial(path, f"trials/{method}/{name}", trial, len(modules))
+                    trials[int(name[5:])] = trial
+            methods[method] = {"modules": modules, "achievable": achievable, "trials": trials}
+    except (KeyError, OSError, ValueError, TypeError, AttributeError, IndexError) as e:
+        fail(f"{path}: malformed result file: {e}")
     return f, methods
 
 
@@ -147,11 +233,16 @@ def main():
     parser.add_argument("--seed", type=int, help="seed for the curriculum plots (default: first)")
     args = parser.parse_args()
     out = args.out or os.path.splitext(args.results[0].replace(".part", ""))[0]
-    os.makedirs(out, exist_ok=True)
+    check_out_folder(out)
     methods, statuses = {}, []
     for path in args.results:
         f, methods = load(path, methods)
         statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}")
+    # Only once every input has been read: a bad file leaves no empty folder behind.
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        fail(f"--out {out}: {e.strerror}")
     title = ", ".join(statuses)
     written = [os.path.join(out, "success.png")]
     plot_success(methods, title, written[0])

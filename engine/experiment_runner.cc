@@ -240,6 +240,13 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   for (int64_t e : episodes_done) done_total += e;
   progress.Finish(done_total, trials_done);
 
+  if (!write_error.empty()) {
+    write_error = "writing " + writer.part_path() + " failed: " + write_error;
+    // The trials stopped because of it: say so rather than "interrupted".
+    for (TrialOutcome& outcome : outcomes) {
+      if (outcome.status != "complete") outcome.error = "stopped: the result file failed";
+    }
+  }
   RunSummary summary;
   summary.outcomes = outcomes;
   std::string run_error = write_error;
@@ -253,8 +260,15 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       }
     }
   }
-  writer.Finish(outcomes, summary.complete, run_error);
+  try {
+    writer.Finish(outcomes, summary.complete, run_error);
+  } catch (const std::exception& e) {
+    if (write_error.empty()) throw;
+    // The first failure is the one to report; finishing usually fails for the same reason.
+    throw std::runtime_error(write_error + "; finishing the file failed too: " + e.what());
+  }
   summary.path = summary.complete ? options.out_path : writer.part_path();
+  summary.error = run_error;
   return summary;
 }
 

@@ -30,6 +30,7 @@ struct RunSummary {
   bool complete = false;
   std::string path;  // the file as left on disk (NAME.h5 if complete, NAME.h5.part otherwise)
   std::vector<TrialOutcome> outcomes;
+  std::string error;  // the run's first error ("" if complete), as recorded in the file
 };
 
 // Builds each method's env once to learn its layout (modules, dims) before the file is created.

@@ -5,6 +5,35 @@
 namespace im3hrl::engine::h5 {
 namespace {
 
+// Opens attribute `name` of `object` and checks that it holds exactly one value.
+Hid OpenScalarAttribute(hid_t object, const std::string& name) {
+  Hid attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
+  Check(attr.get(), "open attribute " + name);
+  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) {
+    throw std::runtime_error("HDF5 attribute " + name + " is not a single value");
+  }
+  return attr;
+}
+
+// The element count of a dataspace of rank <= 2, or throws naming `name`.
+int64_t CheckedPoints(hid_t space, const std::string& name, int max_rank) {
+  const int rank = H5Sget_simple_extent_ndims(space);
+  Check(rank, "rank of " + name);
+  if (rank > max_rank) {
+    throw std::runtime_error("HDF5 dataset " + name + " has rank " + std::to_string(rank) +
+                             ", expected at most " + std::to_string(max_rank));
+  }
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  Check(n, "size of " + name);
+  if (n > kMaxReadElements) {
+    throw std::runtime_error("HDF5 dataset " + name + " declares " + std::to_string(n) +
+                             " elements, more than a result file can hold (" +
+                             std::to_string(kMaxReadElements) + ")");
+  }
+  return n;
+}
+
 hid_t NativeType(ElementType type) {
   switch (type) {
     case ElementType::kFloat32:
@@ -54,8 +83,28 @@ void Hid::Reset() {
   id_ = -1;
 }
 
+std::string LastOsReason() {
+  // The sec2 driver words a failed system call as "..., errno = 28, error message = 'No space
+  // left on device', ...": that quoted text is the reason a user can act on.
+  std::string reason;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned, const H5E_error2_t* error, void* out) -> herr_t {
+        const std::string desc = error->desc ? error->desc : "";
+        const std::string key = "error message = '";
+        const size_t at = desc.find(key);
+        if (at != std::string::npos) {
+          const size_t end = desc.find('\'', at + key.size());
+          *static_cast<std::string*>(out) = desc.substr(at + key.size(), end - at - key.size());
+        }
+        return 0;
+      },
+      &reason);
+  return reason.empty() ? "" : " (" + reason + ")";
+}
+
 void Check(int64_t status, const std::string& what) {
-  if (status < 0) throw std::runtime_error("HDF5 error: " + what);
+  if (status < 0) throw std::runtime_error("HDF5 error: " + what + LastOsReason());
 }
 
 void SilenceErrorStack() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
@@ -141,8 +190,11 @@ void WriteAttribute(hid_t object, const std::string& name, double value) {
 }
 
 std::string ReadStringAttribute(hid_t object, const std::string& name) {
-  Hid attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
-  Check(attr.get(), "open attribute " + name);
+  Hid attr = OpenScalarAttribute(object, name);
+  Hid stored(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) <= 0) {
+    throw std::runtime_error("HDF5 attribute " + name + " is not a variable-length string");
+  }
   Hid type = Utf8StringType();
   char* data = nullptr;
   Check(H5Aread(attr.get(), type.get(), &data), "read attribute " + name);
@@ -153,16 +205,22 @@ std::string ReadStringAttribute(hid_t object, const std::string& name) {
 }
 
 int64_t ReadInt64Attribute(hid_t object, const std::string& name) {
-  Hid attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
-  Check(attr.get(), "open attribute " + name);
+  Hid attr = OpenScalarAttribute(object, name);
+  Hid stored(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(stored.get()) != H5T_INTEGER) {
+    throw std::runtime_error("HDF5 attribute " + name + " is not an integer");
+  }
   int64_t value = 0;
   Check(H5Aread(attr.get(), H5T_NATIVE_INT64, &value), "read attribute " + name);
   return value;
 }
 
 double ReadDoubleAttribute(hid_t object, const std::string& name) {
-  Hid attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
-  Check(attr.get(), "open attribute " + name);
+  Hid attr = OpenScalarAttribute(object, name);
+  Hid stored(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(stored.get()) != H5T_FLOAT && H5Tget_class(stored.get()) != H5T_INTEGER) {
+    throw std::runtime_error("HDF5 attribute " + name + " is not a number");
+  }
   double value = 0;
   Check(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &value), "read attribute " + name);
   return value;
@@ -200,9 +258,13 @@ void WriteInts(hid_t parent, const std::string& name, const std::vector<int32_t>
 std::vector<std::string> ReadStrings(hid_t parent, const std::string& name) {
   Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
   Check(dataset.get(), "open dataset " + name);
+  Hid stored(H5Dget_type(dataset.get()), H5Tclose);
+  if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) <= 0) {
+    throw std::runtime_error("HDF5 dataset " + name + " is not of variable-length strings");
+  }
   Hid space(H5Dget_space(dataset.get()), H5Sclose);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  // Rank checked before asking for the dimensions: a rank-2 answer would overrun `n`.
+  const hsize_t n = static_cast<hsize_t>(CheckedPoints(space.get(), name, 1));
   Hid type = Utf8StringType();
   std::vector<char*> data(n, nullptr);
   std::vector<std::string> values;
@@ -240,8 +302,7 @@ std::vector<T> ReadVector(hid_t parent, const std::string& name, hid_t memory_ty
                              (sizeof(T) == 4 ? "float32" : "float64"));
   }
   Hid space(H5Dget_space(dataset.get()), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  Check(n, "size of " + name);
+  const int64_t n = CheckedPoints(space.get(), name, 1);
   std::vector<T> values(static_cast<size_t>(n));
   if (n > 0) {
     Check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
@@ -307,17 +368,21 @@ std::vector<double> ReadAsDouble(hid_t parent, const std::string& name,
                                  std::vector<int64_t>* shape) {
   Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
   Check(dataset.get(), "open dataset " + name);
+  Hid type(H5Dget_type(dataset.get()), H5Tclose);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
+    throw std::runtime_error("HDF5 dataset " + name + " is not numeric");
+  }
   Hid space(H5Dget_space(dataset.get()), H5Sclose);
+  const int64_t total = CheckedPoints(space.get(), name, 2);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   std::vector<hsize_t> dims(rank > 0 ? rank : 1, 1);
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  size_t total = 1;
-  if (shape) shape->clear();
-  for (int i = 0; i < rank; ++i) {
-    total *= dims[i];
-    if (shape) shape->push_back(static_cast<int64_t>(dims[i]));
+  if (shape) {
+    shape->clear();
+    for (int i = 0; i < rank; ++i) shape->push_back(static_cast<int64_t>(dims[i]));
   }
-  std::vector<double> values(total);
+  std::vector<double> values(static_cast<size_t>(total));
   if (total > 0) {
     Check(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
           "read dataset " + name);

@@ -30,8 +30,15 @@ class Hid {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-// Throws with `what` if `status` < 0 (HDF5's error convention).
+// Throws with `what` if `status` < 0 (HDF5's error convention), adding the OS's reason when
+// HDF5's error stack holds one ("HDF5 error: flush (No space left on device)").
 void Check(int64_t status, const std::string& what);
+// The OS error HDF5 recorded for the last failed call, as " (reason)", or "".
+std::string LastOsReason();
+
+// Readers refuse datasets with more elements than this: a corrupt or hostile file can declare
+// dimensions whose buffer would not fit in memory (real series hold at most ~10^5 rows).
+inline constexpr int64_t kMaxReadElements = int64_t{1} << 24;
 
 // Silences HDF5's own error printing; our exceptions say what failed.
 void SilenceErrorStack();
@@ -44,6 +51,7 @@ std::vector<std::string> ChildNames(hid_t group);  // links of a group, in creat
 void WriteAttribute(hid_t object, const std::string& name, const std::string& value);
 void WriteAttribute(hid_t object, const std::string& name, int64_t value);
 void WriteAttribute(hid_t object, const std::string& name, double value);
+// Scalar attributes only; another shape or type throws naming the attribute.
 std::string ReadStringAttribute(hid_t object, const std::string& name);
 int64_t ReadInt64Attribute(hid_t object, const std::string& name);
 double ReadDoubleAttribute(hid_t object, const std::string& name);
@@ -77,7 +85,8 @@ class AppendableDataset {
   std::string name_;
 };
 
-// Reads a whole numeric dataset as doubles (row-major) with its shape; for readers and tests.
+// Reads a whole numeric (integer or float) dataset as doubles (row-major) with its shape; for
+// readers and tests. Throws for another type class or more than kMaxReadElements elements.
 std::vector<double> ReadAsDouble(hid_t parent, const std::string& name,
                                  std::vector<int64_t>* shape = nullptr);
 

@@ -1,6 +1,13 @@
 #include "engine/result_reader.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <limits>
 
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
@@ -9,7 +16,57 @@
 namespace im3hrl::engine {
 namespace {
 
+constexpr char kHdf5Signature[] = "\x89HDF\r\n\x1a\n";
+
+uint64_t LittleEndian(const unsigned char* bytes, int size) {
+  uint64_t value = 0;
+  for (int i = size - 1; i >= 0; --i) value = (value << 8) | bytes[i];
+  return value;
+}
+
+// Checks, before HDF5 sees the file, what HDF5 would report badly or not at all: the OS's reason
+// for not opening it, that it is an HDF5 file at all, and that it is not shorter than its
+// superblock says. A truncated file matters most: HDF5's SWMR reader retries its checksummed
+// metadata reads for a long time instead of failing (a copy cut short, a full disk).
+void CheckFile(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    throw InputError(path + ": cannot open: " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(path + ": cannot open: it is a directory");
+  if (!S_ISREG(st.st_mode)) throw InputError(path + ": cannot open: not a regular file");
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  unsigned char head[64] = {};
+  const ssize_t got = pread(fd, head, sizeof(head), 0);
+  close(fd);
+  if (got < 8 || std::memcmp(head, kHdf5Signature, 8) != 0) {
+    throw InputError(path + ": not an HDF5 file (" +
+                     (st.st_size == 0 ? std::string("it is empty") : "no HDF5 signature") + ")");
+  }
+  // The end-of-file address follows the base address (superblock versions 0-1: at byte 24 or
+  // 28; versions 2-3: at byte 12, then the extension address).
+  const int version = head[8];
+  const int offset_size = version <= 1 ? head[13] : head[9];
+  if (offset_size != 4 && offset_size != 8) {
+    throw InputError(path + ": not a readable HDF5 file (superblock offset size " +
+                     std::to_string(offset_size) + ")");
+  }
+  const int base_at = version == 0 ? 24 : (version == 1 ? 28 : 12);
+  const int eof_at = base_at + 2 * offset_size;
+  if (got < eof_at + offset_size) {
+    throw InputError(path + ": truncated HDF5 file (" + std::to_string(st.st_size) + " bytes)");
+  }
+  const uint64_t base = LittleEndian(head + base_at, offset_size);
+  const uint64_t eof = LittleEndian(head + eof_at, offset_size);
+  if (base + eof > static_cast<uint64_t>(st.st_size)) {
+    throw InputError(path + ": truncated HDF5 file (" + std::to_string(st.st_size) +
+                     " bytes of the " + std::to_string(base + eof) + " its superblock records)");
+  }
+}
+
 h5::Hid OpenForReading(const std::string& path, bool& swmr) {
+  CheckFile(path);
   h5::SilenceErrorStack();
   h5::Hid plain(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (plain) {
@@ -19,23 +76,103 @@ h5::Hid OpenForReading(const std::string& path, bool& swmr) {
   // A file still open for writing, or left so by a killed writer, opens in SWMR read mode.
   h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+  // A few retries of a checksum mismatch cover a writer caught mid-flush; HDF5's default
+  // (100, with growing sleeps) makes a corrupt file look like a hang.
+  H5Pset_metadata_read_attempts(fapl.get(), 10);
   h5::Hid swmr_file(H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get()),
                     H5Fclose);
-  if (!swmr_file) throw InputError(path + ": cannot open as an HDF5 file");
+  if (!swmr_file) {
+    throw InputError(path + ": cannot open as an HDF5 file (corrupt, or not written by HDF5 " +
+                     "1.10 or later)" + h5::LastOsReason());
+  }
   swmr = true;
   return swmr_file;
 }
 
-std::vector<int64_t> ReadInt64s(hid_t parent, const std::string& name) {
-  std::vector<int64_t> out;
-  for (double v : h5::ReadAsDouble(parent, name)) out.push_back(static_cast<int64_t>(v));
+// A numeric dataset of the expected type class and rank (and column count, for rank 2);
+// anything else throws InputError naming the dataset.
+std::vector<double> ReadShaped(hid_t parent, const std::string& group_path, const std::string& name,
+                               H5T_class_t type_class, int rank, size_t cols) {
+  const std::string full = group_path + name;
+  if (!h5::Exists(parent, name)) throw InputError("dataset " + full + " is missing");
+  {
+    h5::Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+    h5::Check(dataset.get(), "open dataset " + full);
+    h5::Hid type(H5Dget_type(dataset.get()), H5Tclose);
+    if (H5Tget_class(type.get()) != type_class) {
+      throw InputError("dataset " + full + " is not of " +
+                       (type_class == H5T_INTEGER ? "integers" : "floating-point numbers"));
+    }
+  }
+  std::vector<int64_t> shape;
+  std::vector<double> values;
+  try {
+    values = h5::ReadAsDouble(parent, name, &shape);
+  } catch (const std::runtime_error& e) {
+    throw InputError("dataset " + full + ": " + e.what());
+  }
+  const bool ok = static_cast<int>(shape.size()) == rank &&
+                  (rank == 1 || static_cast<size_t>(shape[1]) == cols);
+  if (!ok) {
+    std::string got;
+    for (size_t i = 0; i < shape.size(); ++i) got += (i ? " x " : "") + std::to_string(shape[i]);
+    throw InputError("dataset " + full + " has shape (" + got + "), expected " +
+                     (rank == 1 ? std::string("(rows)") : "(rows x " + std::to_string(cols) + ")"));
+  }
+  return values;
+}
+
+// Doubles read from an integer dataset, narrowed without undefined behaviour: an int64 near
+// 2^63 rounds to a double just out of range.
+template <typename T>
+std::vector<T> Narrow(const std::vector<double>& values) {
+  std::vector<T> out;
+  out.reserve(values.size());
+  for (double v : values) {
+    const double lo = static_cast<double>(std::numeric_limits<T>::lowest());
+    const double hi = static_cast<double>(std::numeric_limits<T>::max());
+    if (!(v == v)) v = 0;  // NaN
+    out.push_back(v <= lo ? std::numeric_limits<T>::lowest()
+                          : (v >= hi ? std::numeric_limits<T>::max() : static_cast<T>(v)));
+  }
   return out;
 }
 
-std::vector<float> ReadFloats(hid_t parent, const std::string& name) {
-  std::vector<float> out;
-  for (double v : h5::ReadAsDouble(parent, name)) out.push_back(static_cast<float>(v));
-  return out;
+std::vector<float> ToFloats(const std::vector<double>& values) {
+  return std::vector<float>(values.begin(), values.end());
+}
+
+TrialResults ReadTrial(hid_t g, const std::string& group_path, const std::string& method,
+                       const std::vector<std::string>& modules,
+                       const std::vector<int>& achievable) {
+  TrialResults t;
+  t.method = method;
+  t.modules = modules;
+  t.achievable = achievable;
+  t.algorithm = h5::ReadStringAttribute(g, "algorithm");
+  t.seed = h5::ReadInt64Attribute(g, "seed");
+  t.status = h5::ReadStringAttribute(g, "status");
+  t.error = h5::ReadStringAttribute(g, "error");
+  t.wall_seconds = h5::ReadDoubleAttribute(g, "wall_seconds");
+  const size_t m = modules.size();
+  t.eval_episode = Narrow<int64_t>(ReadShaped(g, group_path, "eval/episode", H5T_INTEGER, 1, 0));
+  t.eval_success = ToFloats(ReadShaped(g, group_path, "eval/success", H5T_FLOAT, 2, m));
+  t.eval_episodes = Narrow<int>(ReadShaped(g, group_path, "eval/episodes", H5T_INTEGER, 2, m));
+  t.eval_success_achievable =
+      ToFloats(ReadShaped(g, group_path, "eval/success_achievable", H5T_FLOAT, 1, 0));
+  t.curriculum_rows = static_cast<int64_t>(
+      ReadShaped(g, group_path, "curriculum/episode", H5T_INTEGER, 1, 0).size());
+  t.train_rows =
+      static_cast<int64_t>(ReadShaped(g, group_path, "train/episode", H5T_INTEGER, 1, 0).size());
+  // A row is appended field by field: a file read while growing, or left by a killed writer,
+  // may hold one more value in some series. Keep the rows complete everywhere.
+  const size_t rows = std::min({t.eval_episode.size(), t.eval_success.size() / m,
+                                t.eval_episodes.size() / m, t.eval_success_achievable.size()});
+  t.eval_episode.resize(rows);
+  t.eval_success.resize(rows * m);
+  t.eval_episodes.resize(rows * m);
+  t.eval_success_achievable.resize(rows);
+  return t;
 }
 
 }  // namespace
@@ -45,12 +182,18 @@ RunResults ReadResults(const std::string& path) {
   run.path = path;
   h5::Hid file = OpenForReading(path, run.opened_while_incomplete);
   const hid_t root = file.get();
-  if (H5Aexists(root, "format") <= 0 || h5::ReadStringAttribute(root, "format") != kResultFormat) {
-    throw InputError(path + ": not an im3hrl result file (no format=\"im3hrl-results\")");
-  }
   try {
+    if (H5Aexists(root, "format") <= 0 ||
+        h5::ReadStringAttribute(root, "format") != kResultFormat) {
+      throw InputError(path + ": not an im3hrl result file (no format=\"im3hrl-results\")");
+    }
     run.format = h5::ReadStringAttribute(root, "format");
     run.format_version = h5::ReadInt64Attribute(root, "format_version");
+    if (run.format_version != kResultFormatVersion) {
+      throw InputError(path + ": result format_version " + std::to_string(run.format_version) +
+                       " is not supported (this build reads version " +
+                       std::to_string(kResultFormatVersion) + ")");
+    }
     run.status = h5::ReadStringAttribute(root, "status");
     run.error = h5::ReadStringAttribute(root, "error");
     run.started = h5::ReadStringAttribute(root, "started");
@@ -63,47 +206,38 @@ RunResults ReadResults(const std::string& path) {
     if (!h5::Exists(root, "trials")) return run;
     h5::Hid trials = h5::OpenGroup(root, "trials");
     for (const std::string& method : h5::ChildNames(trials.get())) {
+      const std::string method_path = "trials/" + method + "/";
       h5::Hid method_group = h5::OpenGroup(trials.get(), method);
       const std::vector<std::string> modules = h5::ReadStrings(method_group.get(), "modules/name");
-      std::vector<int> achievable;
-      for (double a : h5::ReadAsDouble(method_group.get(), "modules/achievable")) {
-        achievable.push_back(static_cast<int>(a));
+      if (modules.empty()) throw InputError("dataset " + method_path + "modules/name is empty");
+      const std::vector<int> achievable = Narrow<int>(
+          ReadShaped(method_group.get(), method_path, "modules/achievable", H5T_INTEGER, 1, 0));
+      if (achievable.size() != modules.size()) {
+        throw InputError("dataset " + method_path + "modules/achievable has " +
+                         std::to_string(achievable.size()) + " values for " +
+                         std::to_string(modules.size()) + " modules");
       }
       for (const std::string& child : h5::ChildNames(method_group.get())) {
         if (child.rfind("seed_", 0) != 0) continue;
-        h5::Hid g = h5::OpenGroup(method_group.get(), child);
-        TrialResults t;
-        t.method = method;
-        t.modules = modules;
-        t.achievable = achievable;
-        t.algorithm = h5::ReadStringAttribute(g.get(), "algorithm");
-        t.seed = h5::ReadInt64Attribute(g.get(), "seed");
-        t.status = h5::ReadStringAttribute(g.get(), "status");
-        t.error = h5::ReadStringAttribute(g.get(), "error");
-        t.wall_seconds = h5::ReadDoubleAttribute(g.get(), "wall_seconds");
-        t.eval_episode = ReadInt64s(g.get(), "eval/episode");
-        t.eval_success = ReadFloats(g.get(), "eval/success");
-        for (double v : h5::ReadAsDouble(g.get(), "eval/episodes")) {
-          t.eval_episodes.push_back(static_cast<int>(v));
+        try {
+          h5::Hid g = h5::OpenGroup(method_group.get(), child);
+          run.trials.push_back(
+              ReadTrial(g.get(), method_path + child + "/", method, modules, achievable));
+        } catch (const InputError&) {
+          throw;
+        } catch (const std::runtime_error& e) {
+          throw InputError("group " + method_path + child + ": " + e.what());
         }
-        t.eval_success_achievable = ReadFloats(g.get(), "eval/success_achievable");
-        t.curriculum_rows = static_cast<int64_t>(ReadInt64s(g.get(), "curriculum/episode").size());
-        t.train_rows = static_cast<int64_t>(ReadInt64s(g.get(), "train/episode").size());
-        // A row is appended field by field: a file read while growing, or left by a killed
-        // writer, may hold one more value in some series. Keep the rows complete everywhere.
-        const size_t modules_count = std::max<size_t>(1, t.modules.size());
-        const size_t rows =
-            std::min({t.eval_episode.size(), t.eval_success.size() / modules_count,
-                      t.eval_episodes.size() / modules_count, t.eval_success_achievable.size()});
-        t.eval_episode.resize(rows);
-        t.eval_success.resize(rows * t.modules.size());
-        t.eval_episodes.resize(rows * t.modules.size());
-        t.eval_success_achievable.resize(rows);
-        run.trials.push_back(std::move(t));
       }
     }
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    throw InputError(what.rfind(path + ":", 0) == 0 ? what
+                                                    : path + ": malformed result file: " + what);
   } catch (const std::runtime_error& e) {
     throw InputError(path + ": malformed result file: " + e.what());
+  } catch (const std::bad_alloc&) {
+    throw InputError(path + ": malformed result file: a dataset does not fit in memory");
   }
   return run;
 }

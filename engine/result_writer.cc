@@ -5,7 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <map>
 #include <stdexcept>
@@ -67,7 +69,8 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   h5::SilenceErrorStack();
   const std::string lock_path = final_path_ + ".lock";
   lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0) throw std::runtime_error("cannot create " + lock_path);
+  // The user's path is at fault (a missing folder, no permission, a directory in the way).
+  if (lock_fd_ < 0) throw InputError("cannot create " + lock_path + ": " + std::strerror(errno));
   if (flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     close(lock_fd_);
     lock_fd_ = -1;
@@ -79,7 +82,8 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
       const std::string aside = part_path_ + "." + std::to_string(k);
       if (!FileExists(aside)) {
         if (std::rename(part_path_.c_str(), aside.c_str()) != 0) {
-          throw std::runtime_error("cannot move the earlier " + part_path_ + " aside");
+          throw std::runtime_error("cannot move the earlier " + part_path_ +
+                                   " aside: " + std::strerror(errno));
         }
         moved_aside_ = aside;
         break;
@@ -90,7 +94,9 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   // SWMR needs the latest file format.
   h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
   file_ = h5::Hid(H5Fcreate(part_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  if (!file_) throw std::runtime_error("cannot create result file " + part_path_);
+  if (!file_) {
+    throw std::runtime_error("cannot create result file " + part_path_ + h5::LastOsReason());
+  }
 
   const hid_t root = file_.get();
   const BuildInfo& build = GetBuildInfo();
@@ -212,7 +218,21 @@ void ResultWriter::AppendTrain(int trial, int64_t episode, const std::vector<flo
 void ResultWriter::Flush() { h5::Check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "flush"); }
 
 void ResultWriter::Close() {
+  // Datasets and groups before the file. After a write error (a full disk) H5Fclose can fail
+  // with objects still open; close whatever HDF5 still holds of this file, then the file, so
+  // that nothing is left for the library to trip over later.
   trials_.clear();
+  if (!file_) return;
+  const unsigned kinds = H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR;
+  const ssize_t open_objects = H5Fget_obj_count(file_.get(), kinds | H5F_OBJ_LOCAL);
+  if (open_objects > 0) {
+    std::vector<hid_t> ids(static_cast<size_t>(open_objects));
+    const ssize_t n = H5Fget_obj_ids(file_.get(), kinds | H5F_OBJ_LOCAL, ids.size(), ids.data());
+    for (ssize_t i = 0; i < n; ++i) {
+      while (H5Iget_ref(ids[i]) > 0 && H5Idec_ref(ids[i]) >= 0) {
+      }
+    }
+  }
   file_.Reset();
 }
 
@@ -226,7 +246,10 @@ void ResultWriter::Finish(const std::vector<TrialOutcome>& outcomes, bool comple
   h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
   h5::Hid file(H5Fopen(part_path_.c_str(), H5F_ACC_RDWR, fapl.get()), H5Fclose);
-  if (!file) throw std::runtime_error("cannot reopen " + part_path_ + " to finish it");
+  if (!file) {
+    finished_ = true;  // nothing more can be done with it
+    throw std::runtime_error("cannot reopen " + part_path_ + " to finish it" + h5::LastOsReason());
+  }
   for (size_t i = 0; i < paths.size(); ++i) {
     h5::Hid group = h5::OpenGroup(file.get(), paths[i]);
     h5::WriteAttribute(group.get(), "status", outcomes[i].status);
@@ -241,7 +264,8 @@ void ResultWriter::Finish(const std::vector<TrialOutcome>& outcomes, bool comple
   if (complete) {
     FsyncPath(part_path_, O_RDONLY);
     if (std::rename(part_path_.c_str(), final_path_.c_str()) != 0) {
-      throw std::runtime_error("cannot rename " + part_path_ + " to " + final_path_);
+      throw std::runtime_error("cannot rename " + part_path_ + " to " + final_path_ + ": " +
+                               std::strerror(errno));
     }
     FsyncPath(DirectoryOf(final_path_), O_RDONLY | O_DIRECTORY);
   }

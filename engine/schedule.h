@@ -4,12 +4,19 @@
 // semantic parameter, not threads: 19 workers on one core give the numbers of 19 machines.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace im3hrl::engine {
 
 enum class EvalModules { kBalanced, kRandom };
 enum class SelfEvaluationModules { kUniform, kSelector };
+
+// Bounds on the products of schedule keys: each factor may be a valid int while the product
+// overflows one (or the memory); the paper needs 38 episodes per cycle and 4 864-row batches.
+inline constexpr int64_t kMaxEpisodesPerCycle = 10000;             // workers × envs_per_worker
+inline constexpr int64_t kMaxMinibatchRows = int64_t{1} << 20;     // workers × batch_size
+inline constexpr int64_t kMaxTrainingEpisodes = int64_t{1} << 40;  // epochs × cycles × above
 
 struct ScheduleConfig {
   int epochs = 316;

@@ -1,7 +1,11 @@
 #include "engine/spec.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -15,6 +19,70 @@ const std::vector<std::string> kMethodOwnKeys = {"name", "algorithm", "schedule"
 
 SourceLocation Where(const toml::node& node) { return LocationOf(node.source()); }
 
+// Limits checked before toml++ sees the text: it recurses once per level of a dotted key or
+// table header ([a.a.a...] 50 000 deep overflows the stack), and a spec is a few KiB of text.
+constexpr size_t kMaxSpecBytes = size_t{1} << 20;
+constexpr int kMaxKeyDepth = 32;
+
+// The first line whose keys nest deeper than kMaxKeyDepth, as an error, or "". Counts the dots
+// outside strings and comments that are not inside a number (1.5), per line: a table header or
+// a dotted key is written on one line, and inline tables cannot span lines.
+std::string CheckKeyDepth(std::string_view text, const std::string& source) {
+  int line = 1, column = 0, dots = 0;
+  char quote = 0;          // inside a '...' or "..." string
+  bool multiline = false;  // inside a ''' or """ string
+  bool comment = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      dots = 0;
+      comment = false;
+      if (!multiline) quote = 0;  // an unterminated string: the parser reports it
+      continue;
+    }
+    if (comment) continue;
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;
+        ++column;
+      } else if (c == quote) {
+        if (!multiline) {
+          quote = 0;
+        } else if (text.substr(i, 3) == std::string(3, quote)) {
+          quote = 0;
+          multiline = false;
+          i += 2;
+          column += 2;
+        }
+      }
+      continue;
+    }
+    if (c == '#') {
+      comment = true;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+      multiline = text.substr(i, 3) == std::string(3, c);
+      if (multiline) {
+        i += 2;
+        column += 2;
+      }
+    } else if (c == '.') {
+      const bool in_number = i > 0 && i + 1 < text.size() &&
+                             std::isdigit(static_cast<unsigned char>(text[i - 1])) &&
+                             std::isdigit(static_cast<unsigned char>(text[i + 1]));
+      if (!in_number && ++dots >= kMaxKeyDepth) {
+        return source + ":" + std::to_string(line) + ":" + std::to_string(column) +
+               ": error: keys nest deeper than " + std::to_string(kMaxKeyDepth) +
+               " levels; a spec needs at most 4";
+      }
+    }
+  }
+  return "";
+}
+
 // Splits "a.b.c" into components.
 std::vector<std::string> SplitKey(const std::string& key) {
   std::vector<std::string> parts;
@@ -25,18 +93,37 @@ std::vector<std::string> SplitKey(const std::string& key) {
 }
 
 // Parses the value of a --set as TOML; a bare word becomes a string (`--set experiment.name=x`).
-toml::table ParseOverrideValue(const std::string& arg, const std::string& value) {
+// Returns false (with `error`) when it is neither.
+bool ParseOverrideValue(const std::string& arg, const std::string& value, toml::table& out,
+                        std::string& error) {
   const std::string source = "--set " + arg;
+  error = CheckKeyDepth(value, source);
+  if (!error.empty()) return false;
   try {
-    return toml::parse(std::string_view("v = " + value), std::string_view(source));
+    out = toml::parse(std::string_view("v = " + value), std::string_view(source));
+    return true;
   } catch (const toml::parse_error&) {
-    std::string escaped;
-    for (char c : value) {
-      if (c == '"' || c == '\\') escaped += '\\';
-      escaped += c;
-    }
-    return toml::parse(std::string_view("v = \"" + escaped + "\""), std::string_view(source));
   }
+  std::string escaped;
+  for (char c : value) {
+    if (c == '"' || c == '\\') escaped += '\\';
+    escaped += c;
+  }
+  try {
+    out = toml::parse(std::string_view("v = \"" + escaped + "\""), std::string_view(source));
+    return true;
+  } catch (const toml::parse_error& e) {
+    error = source + ": error: the value is neither TOML nor a plain string: " +
+            std::string(e.description());
+    return false;
+  }
+}
+
+// An empty table whose source is the --set argument, so that errors about keys below it
+// (unknown keys) name that argument instead of an unknown place.
+toml::table OverrideTable(const std::string& arg) {
+  toml::table parsed = toml::parse(std::string_view("v = {}"), std::string_view("--set " + arg));
+  return std::move(*parsed.get("v")->as_table());
 }
 
 void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& diagnostics) {
@@ -56,6 +143,11 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
   if (path.size() < 2) {
     diagnostics.Error(where,
                       "key " + path[0] + " must name a table and a key, e.g. schedule.epochs");
+    return;
+  }
+  if (path.size() > static_cast<size_t>(kMaxKeyDepth)) {
+    diagnostics.Error(where, "the key nests deeper than " + std::to_string(kMaxKeyDepth) +
+                                 " levels; a spec needs at most 4");
     return;
   }
   toml::table* table = nullptr;
@@ -94,7 +186,7 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
       diagnostics.Error(where, message);
       return;
     }
-    if (!root.contains(path[0])) root.insert(path[0], toml::table{});
+    if (!root.contains(path[0])) root.insert(path[0], OverrideTable(arg));
     table = root[path[0]].as_table();
     if (table == nullptr) {
       diagnostics.Error(where, path[0] + " is not a table in the spec");
@@ -102,7 +194,7 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
     }
   }
   for (; next + 1 < path.size(); ++next) {
-    if (!table->contains(path[next])) table->insert(path[next], toml::table{});
+    if (!table->contains(path[next])) table->insert(path[next], OverrideTable(arg));
     toml::table* sub = (*table)[path[next]].as_table();
     if (sub == nullptr) {
       diagnostics.Error(where, path[next] + " is not a table in the spec");
@@ -110,7 +202,12 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
     }
     table = sub;
   }
-  toml::table parsed = ParseOverrideValue(arg, arg.substr(eq + 1));
+  toml::table parsed;
+  std::string error;
+  if (!ParseOverrideValue(arg, arg.substr(eq + 1), parsed, error)) {
+    diagnostics.Error(where, error.substr(error.find(": error: ") + 9));
+    return;
+  }
   // Moving (not copying) keeps the node's source, so later errors name the --set argument.
   parsed.get("v")->visit(
       [&](auto&& value) { table->insert_or_assign(path.back(), std::move(value)); });
@@ -202,6 +299,13 @@ std::string ExperimentSpec::EffectiveToml() const {
 
 ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
                          const SpecOptions& options, const Registry& registry) {
+  if (text.size() > kMaxSpecBytes) {
+    throw SpecError({path + ": error: " + std::to_string(text.size()) +
+                     " bytes is too large for a spec (at most " + std::to_string(kMaxSpecBytes) +
+                     ")"});
+  }
+  const std::string depth_error = CheckKeyDepth(text, path);
+  if (!depth_error.empty()) throw SpecError({depth_error});
   toml::table root;
   try {
     root = toml::parse(std::string_view(text), std::string_view(path));
@@ -239,8 +343,19 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
                       experiment_table ? Where(*experiment_table) : file_location, diagnostics);
     spec.experiment.Visit(reader);
     reader.ReportUnknownKeys();
-    if (!options.seeds.empty()) spec.experiment.seeds = options.seeds;
-    if (experiment_table != nullptr) reader.ValidateConfig(spec.experiment);
+    if (experiment_table != nullptr && !reader.conversion_failed()) {
+      reader.ValidateConfig(spec.experiment);
+    }
+  }
+  if (!options.seeds.empty()) {
+    // Checked on their own, so that a problem names --seed rather than the spec's list.
+    std::set<int64_t> unique;
+    for (int64_t seed : options.seeds) {
+      const SourceLocation where{"--seed " + std::to_string(seed), 0, 0};
+      if (seed < 0) diagnostics.Error(where, "seeds must be non-negative");
+      if (!unique.insert(seed).second) diagnostics.Error(where, "is given twice");
+    }
+    spec.experiment.seeds = options.seeds;
   }
 
   const toml::table* schedule_table = SubTable(root, "schedule", "", diagnostics);
@@ -272,6 +387,7 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
       const toml::table& m = *methods.get(i)->as_table();
       const SourceLocation m_location = Where(m);
       MethodSpec method;
+      method.location = m_location;
       const std::string index_prefix = "method[" + std::to_string(i) + "].";
       method.name = RequiredString(m, "name", index_prefix, m_location, diagnostics);
       const std::string prefix = method.name.empty() ? index_prefix : "method." + method.name + ".";
@@ -359,13 +475,40 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
   return spec;
 }
 
+void PreflightSpec(const ExperimentSpec& spec, const Registry& registry) {
+  SpecDiagnostics diagnostics;
+  for (const MethodSpec& method : spec.methods) {
+    const std::string prefix = "method." + method.name + ": ";
+    try {
+      std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
+      const AgentContext context{*env, method.schedule, 0};
+      registry.MakeAgent(method.algorithm, *method.params, context);
+    } catch (const InputError& e) {
+      diagnostics.Error(method.location, prefix + e.what());
+    } catch (const std::bad_alloc&) {
+      diagnostics.Error(method.location, prefix + "needs more memory than this machine has");
+    } catch (const std::length_error& e) {
+      diagnostics.Error(method.location, prefix + "a size is too large (" + e.what() + ")");
+    }
+  }
+  diagnostics.ThrowIfErrors();
+}
+
 ExperimentSpec LoadSpec(const std::string& path, const SpecOptions& options,
                         const Registry& registry) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    throw InputError(path + ": cannot open spec file: " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(path + ": cannot open spec file: it is a directory");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open spec file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseSpec(text.str(), path, options, registry);
+  if (!in) throw InputError(path + ": cannot open spec file: " + std::strerror(errno));
+  // Bounded, so that a device or pipe that never ends (/dev/zero) cannot make us hang.
+  std::string text(kMaxSpecBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw InputError(path + ": cannot read spec file: " + std::strerror(errno));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return ParseSpec(text, path, options, registry);
 }
 
 }  // namespace im3hrl::engine

@@ -37,6 +37,7 @@ struct MethodSpec {
   ScheduleConfig schedule;
   std::shared_ptr<const ParamsBase> env;
   std::shared_ptr<const ParamsBase> params;
+  SourceLocation location;  // the [[method]] table
 };
 
 struct ExperimentSpec {
@@ -67,7 +68,15 @@ struct SpecOptions {
 // Parses and validates; throws SpecError (all problems, each with its location) or InputError.
 ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
                          const SpecOptions& options, const Registry& registry);
+// Reads at most 1 MiB; a missing file, a directory or an unreadable one throws InputError
+// with the OS's reason.
 ExperimentSpec LoadSpec(const std::string& path, const SpecOptions& options,
                         const Registry& registry);
+
+// Builds every method's env and agent once, as a trial would, and drops them: limits that
+// join several sections (replay capacity × workers, an algorithm's env) and allocations too
+// large for this machine then fail as bad input before any file is written, not in a trial.
+// Throws SpecError naming each failing method.
+void PreflightSpec(const ExperimentSpec& spec, const Registry& registry);
 
 }  // namespace im3hrl::engine

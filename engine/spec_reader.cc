@@ -233,6 +233,7 @@ SourceLocation SpecReader::Locate(std::string_view key) const {
 
 void SpecReader::TypeError(std::string_view key, const toml::node& node,
                            std::string_view expected) {
+  conversion_failed_ = true;
   diagnostics_.Error(LocationOf(node.source()), prefix_ + std::string(key) + " must be " +
                                                     std::string(expected) + ", got " +
                                                     NodeTypeName(node));
@@ -267,9 +268,16 @@ bool Convert(const toml::node& node, int64_t& out) {
   return true;
 }
 
-bool Convert(const toml::node& node, double& out) {
+bool Convert(const toml::node& node, double& out, std::string& range_error) {
   if (node.is_floating_point()) {
-    out = node.as_floating_point()->get();
+    // No key takes nan or inf: they pass range checks written as `!(x < lo)` and then poison
+    // a whole run, so they are refused here, once for every key.
+    const double v = node.as_floating_point()->get();
+    if (!std::isfinite(v)) {
+      range_error = FormatDouble(v) + " is not a finite number";
+      return false;
+    }
+    out = v;
     return true;
   }
   if (node.is_integer()) {  // `epsilon = 1` means 1.0
@@ -279,9 +287,15 @@ bool Convert(const toml::node& node, double& out) {
   return false;
 }
 
-bool Convert(const toml::node& node, std::string& out) {
+bool Convert(const toml::node& node, std::string& out, std::string& range_error) {
   if (!node.is_string()) return false;
-  out = node.as_string()->get();
+  const std::string& v = node.as_string()->get();
+  // Result files store strings as C strings: a NUL would silently cut the recorded spec.
+  if (v.find('\0') != std::string::npos) {
+    range_error = "a string must not contain a NUL character (\\u0000)";
+    return false;
+  }
+  out = v;
   return true;
 }
 

@@ -68,12 +68,15 @@ class SpecReader {
                    std::move(table_location), diagnostics) {}
 
   // Reads every field of `config`, rejects unknown keys, then validates.
+  // A value that could not be converted leaves its default in place; validating that default
+  // would only add a misleading second error, so Validate() runs only when all converted.
   template <typename Config>
   void Read(Config& config) {
     config.Visit(*this);
     ReportUnknownKeys();
-    ValidateConfig(config);
+    if (!conversion_failed_) ValidateConfig(config);
   }
+  bool conversion_failed() const { return conversion_failed_; }
 
   // Visitor entry point for scalar, string, list and nested-struct fields.
   template <typename T>
@@ -114,6 +117,7 @@ class SpecReader {
   SpecDiagnostics& diagnostics_;
   std::set<std::string> known_;
   std::map<std::string, SourceLocation, std::less<>> locations_;
+  bool conversion_failed_ = false;
 };
 
 class SpecWriter {
@@ -150,11 +154,13 @@ constexpr bool kIsScalar = std::is_same_v<T, bool> || std::is_integral_v<T> ||
                            std::is_floating_point_v<T> || std::is_same_v<T, std::string>;
 
 // Converts one TOML node to a scalar; returns false (leaving `out`) if the type does not fit.
+// A value of the right type that is still unusable (an int beyond 32 bits, a number that is not
+// finite, a string holding NUL) sets `range_error` and returns false.
 bool Convert(const toml::node& node, bool& out);
 bool Convert(const toml::node& node, int& out, std::string& range_error);
 bool Convert(const toml::node& node, int64_t& out);
-bool Convert(const toml::node& node, double& out);
-bool Convert(const toml::node& node, std::string& out);
+bool Convert(const toml::node& node, double& out, std::string& range_error);
+bool Convert(const toml::node& node, std::string& out, std::string& range_error);
 
 template <typename T>
 const char* TypeName() {
@@ -172,7 +178,8 @@ const char* TypeName() {
 
 template <typename T>
 bool ConvertScalar(const toml::node& node, T& out, std::string& range_error) {
-  if constexpr (std::is_same_v<T, int>) {
+  if constexpr (std::is_same_v<T, int> || std::is_same_v<T, double> ||
+                std::is_same_v<T, std::string>) {
     return Convert(node, out, range_error);
   } else {
     (void)range_error;
@@ -216,6 +223,7 @@ void SpecReader::operator()(std::string_view key, T& field, bool required) {
     std::string range_error;
     if (!ConvertScalar(*node, field, range_error)) {
       if (!range_error.empty()) {
+        conversion_failed_ = true;
         diagnostics_.Error(LocationOf(node->source()),
                            prefix_ + std::string(key) + ": " + range_error);
       } else {
@@ -237,7 +245,12 @@ void SpecReader::operator()(std::string_view key, T& field, bool required) {
       if constexpr (kIsScalar<E>) {
         std::string range_error;
         if (!ConvertScalar(item, value, range_error)) {
-          TypeError(item_key, item, TypeName<E>());
+          if (!range_error.empty()) {
+            conversion_failed_ = true;
+            diagnostics_.Error(LocationOf(item.source()), prefix_ + item_key + ": " + range_error);
+          } else {
+            TypeError(item_key, item, TypeName<E>());
+          }
           return;
         }
         locations_[item_key] = LocationOf(item.source());
@@ -261,6 +274,7 @@ void SpecReader::ReadNested(std::string_view key, const toml::node& node, T& fie
   }
   SpecReader reader(sub, prefix_ + std::string(key) + ".", LocationOf(node.source()), diagnostics_);
   reader.Read(field);
+  conversion_failed_ |= reader.conversion_failed_;
   for (const auto& [k, where] : reader.locations_) locations_[std::string(key) + "." + k] = where;
 }
 

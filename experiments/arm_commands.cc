@@ -3,8 +3,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 
@@ -22,6 +24,9 @@ namespace im3hrl::experiments {
 namespace {
 
 using sim::arm::Action;
+
+constexpr int kMaxRenderSide = 8192;
+constexpr int64_t kMaxRenderPixels = int64_t{1} << 26;  // 192 MiB of RGB
 using sim::arm::ArmState;
 using sim::arm::FetchArm;
 
@@ -185,6 +190,9 @@ int TraceCommand(const TraceArgs& args) {
   } catch (const engine::InputError& e) {
     std::cerr << "im3hrl trace: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "im3hrl trace: error: " << e.what() << "\n";
+    return kExitFailure;
   }
   return kExitOk;
 }
@@ -193,6 +201,18 @@ int RenderCommand(const RenderArgs& args) {
   try {
     if (args.frames < 1 || args.columns < 1 || args.width < 16 || args.height < 16) {
       throw engine::InputError("--frames, --columns must be ≥ 1 and --width, --height ≥ 16");
+    }
+    // Upper bounds too: the contact sheet is allocated whole (3 bytes a pixel).
+    if (args.width > kMaxRenderSide || args.height > kMaxRenderSide || args.frames > 1000) {
+      throw engine::InputError("--width " + std::to_string(args.width) + " --height " +
+                               std::to_string(args.height) + " --frames " +
+                               std::to_string(args.frames) + ": --width and --height must be ≤ " +
+                               std::to_string(kMaxRenderSide) + " and --frames ≤ 1000");
+    }
+    const int64_t pixels = int64_t{args.width} * args.height * args.frames;
+    if (pixels > kMaxRenderPixels) {
+      throw engine::InputError("--frames x --width x --height = " + std::to_string(pixels) +
+                               " pixels; at most " + std::to_string(kMaxRenderPixels));
     }
     sim::arm::FetchArm arm;
     std::vector<sim::arm::ArmState> states;
@@ -222,6 +242,9 @@ int RenderCommand(const RenderArgs& args) {
   } catch (const engine::InputError& e) {
     std::cerr << "im3hrl render: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "im3hrl render: error: " << e.what() << "\n";
+    return kExitFailure;
   }
   return kExitOk;
 }
@@ -234,6 +257,18 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
   const std::string bin =
       args.reference_bin.empty() ? SelfDirectory() + "/fetch_mujoco_bench" : args.reference_bin;
   const bool have_reference = access(bin.c_str(), X_OK) == 0;
+  // The default reference is optional (scripts/install-bench-deps.sh); one named on the
+  // command line is not, and neither is its model.
+  if (!have_reference && !args.reference_bin.empty()) {
+    std::cerr << "im3hrl bench env: --reference-bin " << bin << ": " << std::strerror(errno)
+              << "\n";
+    return kExitBadInput;
+  }
+  if (have_reference && access(args.mujoco_model.c_str(), R_OK) != 0) {
+    std::cerr << "im3hrl bench env: --mujoco-model " << args.mujoco_model << ": "
+              << std::strerror(errno) << "\n";
+    return kExitBadInput;
+  }
   if (!have_reference) std::cerr << "no MuJoCo reference program at " << bin << "\n";
   sim::arm::FetchArm arm;
   sim::task::ModularFetchEnv modular(EightModules());
@@ -244,16 +279,29 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
   for (int run = 0; run < args.runs; ++run) {
     ours.push_back(TimeOurs(arm, args.steps, run));
     modular_rates.push_back(TimeModularEnv(modular, args.steps, run));
-    double r = -1;
+    char reference_column[32] = "             -";
     if (have_reference) {
-      r = TimeReference(args, bin, run);
-      if (r > 0) reference.push_back(r);
+      const double r = TimeReference(args, bin, run);
+      if (r <= 0) {
+        std::cerr << "im3hrl bench env: the reference program " << bin
+                  << " failed or printed no env_steps_per_s\n";
+        return kExitFailure;
+      }
+      reference.push_back(r);
+      std::snprintf(reference_column, sizeof(reference_column), "%14.1f", r);
     }
-    std::printf("%3d  %12.1f  %20.1f  %14.1f\n", run, ours.back(), modular_rates.back(), r);
+    std::printf("%3d  %12.1f  %20.1f  %s\n", run, ours.back(), modular_rates.back(),
+                reference_column);
   }
   const double o = Median(ours), m = Median(modular_rates), r = Median(reference);
-  std::printf("median: ours %.1f env steps/s (%.1f us per env step), MuJoCo 2.2.2 %.1f (%.1f us)\n",
-              o, 1e6 / o, r, r > 0 ? 1e6 / r : -1.0);
+  if (r > 0) {
+    std::printf(
+        "median: ours %.1f env steps/s (%.1f us per env step), MuJoCo 2.2.2 %.1f (%.1f us)\n", o,
+        1e6 / o, r, 1e6 / r);
+  } else {
+    std::printf("median: ours %.1f env steps/s (%.1f us per env step), no MuJoCo reference\n", o,
+                1e6 / o);
+  }
   std::printf(
       "median: 8-module sim::task::ModularFetchEnv %.1f env steps/s (%.1f us per env step)\n", m,
       1e6 / m);

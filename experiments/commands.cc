@@ -4,10 +4,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <thread>
 
@@ -44,12 +46,65 @@ void MakeParentDirectories(const std::string& path) {
   }
 }
 
+std::string DirectoryOf(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+}
+
+// What stands at `path`: "" if nothing, else why it is not a plain file ("a directory").
+bool Occupied(const std::string& path, std::string& not_a_file) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    not_a_file = errno == ENOENT ? "" : std::strerror(errno);
+    return errno != ENOENT;
+  }
+  not_a_file =
+      S_ISREG(st.st_mode) ? "" : (S_ISDIR(st.st_mode) ? "a directory" : "not a regular file");
+  return true;
+}
+
+// Decided before any work, so that no run is wasted and nothing but a result is replaced: only
+// a regular file that is an im3hrl result may be replaced (with --force); anything else at
+// --out (a directory, a device, the spec itself) is refused, as is a folder we cannot write.
+// Returns "" if the run may go ahead, else the reason; sets `exists` for a replaceable result.
+std::string CheckOutput(const std::string& out, bool force, bool& exists) {
+  exists = false;
+  std::string not_a_file;
+  if (Occupied(out, not_a_file)) {
+    if (!not_a_file.empty()) return out + " is " + not_a_file + "; --out must name a result file";
+    engine::RunResults existing;
+    try {
+      existing = engine::ReadResults(out);
+    } catch (const engine::InputError& e) {
+      return out + " exists and is not an im3hrl result file (" + std::string(e.what()) +
+             "); refusing to replace it, even with --force";
+    }
+    exists = true;
+    if (!force) {
+      return out + " exists (an im3hrl result, status " + existing.status +
+             "); use --out for another file or --force to replace it";
+    }
+  }
+  const std::string part = engine::PartPath(out);
+  if (Occupied(part, not_a_file) && !not_a_file.empty()) {
+    return part + " is " + not_a_file + "; it is where the run would write";
+  }
+  MakeParentDirectories(out);
+  const std::string directory = DirectoryOf(out);
+  if (access(directory.c_str(), W_OK | X_OK) != 0) {
+    return "cannot write in " + directory + ": " + std::strerror(errno);
+  }
+  return "";
+}
+
 engine::ExperimentSpec Load(const RunArgs& args, const engine::Registry& registry) {
   engine::SpecOptions options;
   options.set = args.set;
   options.methods = args.methods;
   options.seeds = args.seeds;
-  return engine::LoadSpec(args.spec, options, registry);
+  engine::ExperimentSpec spec = engine::LoadSpec(args.spec, options, registry);
+  engine::PreflightSpec(spec, registry);
+  return spec;
 }
 
 // Reads a result file for inspect/evaluate; an unreadable one is reported on stderr.
@@ -91,8 +146,9 @@ int RunCommand(const RunArgs& args) {
   options.live_progress = !args.quiet && LiveTerminal();
   options.log = args.quiet ? nullptr : &std::cerr;
   options.stop = &g_stop_requested;
-  struct stat existing;
-  const bool exists = stat(options.out_path.c_str(), &existing) == 0;
+  bool exists = false;
+  // --reuse is checked first: a current result is kept whatever --force says.
+  const std::string refusal = CheckOutput(options.out_path, args.force || args.reuse, exists);
   if (args.reuse && exists && engine::IsCurrentResult(options.out_path, spec.EffectiveToml())) {
     if (!args.quiet) {
       std::cerr << options.out_path
@@ -100,12 +156,16 @@ int RunCommand(const RunArgs& args) {
     }
     return kExitOk;
   }
-  if (!args.force && exists) {
-    std::cerr << options.out_path << " exists (a finished run); use --out for another file or "
+  if (!refusal.empty()) {
+    std::cerr << refusal << "\n";
+    return kExitBadInput;
+  }
+  if (exists && !args.force) {
+    std::cerr << options.out_path
+              << " exists (an im3hrl result, not current); use --out for another file or "
               << "--force to replace it\n";
     return kExitBadInput;
   }
-  MakeParentDirectories(options.out_path);
   std::signal(SIGINT, HandleInterrupt);
   std::signal(SIGTERM, HandleInterrupt);
   if (!args.quiet) {
@@ -123,6 +183,7 @@ int RunCommand(const RunArgs& args) {
     return kExitFailure;
   }
   if (!summary.complete) {
+    if (!summary.error.empty()) std::cerr << "error: " << summary.error << "\n";
     for (size_t i = 0; i < summary.outcomes.size(); ++i) {
       if (summary.outcomes[i].status != "complete") {
         std::cerr << "trial " << i << " " << summary.outcomes[i].status << ": "

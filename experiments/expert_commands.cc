@@ -1,5 +1,6 @@
 #include "experiments/expert_commands.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -33,6 +34,9 @@ std::vector<int> SelectModules(const engine::EnvLayout& layout,
     }
     if (found < 0) {
       throw engine::InputError("--modules: no module \"" + name + "\" in this env (" + known + ")");
+    }
+    if (std::find(selected.begin(), selected.end(), found) != selected.end()) {
+      throw engine::InputError("--modules: \"" + name + "\" is listed twice");
     }
     selected.push_back(found);
   }

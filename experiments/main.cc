@@ -1,9 +1,15 @@
 // experiments/main.cc — the im3hrl command-line program.
+#include <hdf5.h>
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <iostream>
+#include <limits>
 
+#include "engine/spec_reader.h"
 #include "experiments/arm_commands.h"
 #include "experiments/bench_fgrs.h"
 #include "experiments/bench_memory.h"
@@ -11,7 +17,52 @@
 #include "experiments/commands.h"
 #include "experiments/expert_commands.h"
 
+namespace {
+
+// A seed: a decimal integer in [0, max]. CLI11 alone clamps an int64 beyond 2^63 - 1 silently
+// and words a negative one as a 309-digit double range.
+CLI::Validator SeedIn(long long max) {
+  return CLI::Validator(
+      [max](std::string& text) -> std::string {
+        const std::string range = "a seed is an integer in [0, " + std::to_string(max) + "]";
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+          return "\"" + text + "\" is not a seed: " + range;
+        }
+        errno = 0;
+        const unsigned long long value = std::strtoull(text.c_str(), nullptr, 10);
+        if (errno == ERANGE || value > static_cast<unsigned long long>(max)) {
+          return text + " is too large: " + range;
+        }
+        return "";
+      },
+      "SEED");
+}
+
+// CLI11 answers an unknown subcommand with "A subcommand is required"; name it instead.
+bool UnknownSubcommand(CLI::App& app, int argc, char** argv, int position) {
+  if (argc <= position || argv[position][0] == '-') return false;
+  const std::string word = argv[position];
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    names.push_back(sub->get_name());
+  }
+  if (std::find(names.begin(), names.end(), word) != names.end()) return false;
+  std::string message = "im3hrl: unknown subcommand \"" + word + "\"";
+  const std::string suggestion = im3hrl::engine::DidYouMean(word, names);
+  if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
+  message += "; known:";
+  for (const std::string& name : names) message += " " + name;
+  std::cerr << message << "\n";
+  return true;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  // HDF5's atexit handler closes files left open; after a failed close (a full disk) it
+  // dereferences freed state and segfaults. We close every handle ourselves.
+  H5dont_atexit();
+
   // Eigen allocates GEMM packing buffers per product; glibc's default thresholds serve them with
   // fresh mmaps every time (3.4x slower networks, engineering notes §7.1). Raise them once.
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
@@ -29,7 +80,7 @@ int main(int argc, char** argv) {
         ->take_all();
     command->add_option("--method", run_args.methods, "run only this method (repeatable)");
     command->add_option("--seed", run_args.seeds, "run these seeds instead of the spec's")
-        ->check(CLI::NonNegativeNumber);
+        ->check(SeedIn(std::numeric_limits<int64_t>::max()));
   };
 
   CLI::App* run = app.add_subcommand("run", "run an experiment spec and write its result file");
@@ -93,14 +144,16 @@ int main(int argc, char** argv) {
   CLI::App* trace = app.add_subcommand("trace", "replay actions on the Fetch arm, print a CSV");
   trace->add_option("--actions", trace_args.actions, "CSV, 4 numbers per env step")->required();
   trace->add_option("--cubes", trace_args.cubes, "cube positions x0,y0,x1,y1")->delimiter(',');
-  trace->add_option("--seed", trace_args.seed, "placements seed when --cubes is not given");
+  trace->add_option("--seed", trace_args.seed, "placements seed when --cubes is not given")
+      ->check(SeedIn(std::numeric_limits<int>::max()));
 
   RenderArgs render_args;
   CLI::App* render = app.add_subcommand("render", "draw an episode of the Fetch arm to a PNG");
   render->add_option("--task", render_args.task, "scripted episode: push, pick or stack");
   render->add_option("--actions", render_args.actions, "replay this action CSV instead");
   render->add_option("--out", render_args.out, "PNG file");
-  render->add_option("--seed", render_args.seed, "placements seed");
+  render->add_option("--seed", render_args.seed, "placements seed")
+      ->check(SeedIn(std::numeric_limits<int>::max()));
   render->add_option("--frames", render_args.frames, "frames in the contact sheet");
   render->add_option("--columns", render_args.columns, "frames per row");
   render->add_option("--width", render_args.width, "frame width in pixels");
@@ -120,10 +173,15 @@ int main(int argc, char** argv) {
   experts->add_option("--modules", experts_args.modules, "modules to run (default: all)")
       ->delimiter(',');
   experts->add_option("--policy", experts_args.policy, "expert or random");
-  experts->add_option("--seed", experts_args.seed, "root seed of the episodes' streams");
+  experts->add_option("--seed", experts_args.seed, "root seed of the episodes' streams")
+      ->check(SeedIn(std::numeric_limits<int64_t>::max()));
   experts->add_option("--distractors", experts_args.distractors, "0 (4 modules) or 4 (8)");
   experts->add_flag("--failures", experts_args.failures, "list the failed episodes");
 
+  if (UnknownSubcommand(app, argc, argv, 1)) return kExitBadInput;
+  if (argc > 1 && std::string(argv[1]) == "bench" && UnknownSubcommand(*bench, argc, argv, 2)) {
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

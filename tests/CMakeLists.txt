@@ -30,6 +30,7 @@ im3hrl_test(engine_test
 im3hrl_test(experiments_test
   SOURCES
     experiments/cli_test.cc
+    experiments/bad_input_test.cc
     experiments/expert_commands_test.cc
   LIBS experiments)
 add_dependencies(experiments_test im3hrl)

@@ -15,7 +15,8 @@ FlatReplay::FlatReplay(const engine::ModularGoalEnv& env, const ReplayConfig& co
       reward_(reward),
       threshold_m_(threshold_m),
       capacity_(config.EpisodesPerBuffer(env.layout().episode_steps, workers)),
-      store_(layout_, capacity_ + new_episodes + 1, /*full_goals=*/true) {
+      store_(layout_, config.StoreCapacity(1, capacity_, int64_t{new_episodes} + 1),
+             /*full_goals=*/true) {
   ag_scratch_.resize(layout_.ag_dim);
 }
 

@@ -33,8 +33,21 @@ void ReplayConfig::Validate() const {
 }
 
 int ReplayConfig::EpisodesPerBuffer(int episode_steps, int workers) const {
-  const int per_worker = std::max(1, buffer_transitions / episode_steps);
-  return ResolveBufferScope() == BufferScope::kPerWorker ? per_worker * workers : per_worker;
+  const int64_t per_worker = std::max(1, buffer_transitions / episode_steps);
+  const int64_t episodes =
+      ResolveBufferScope() == BufferScope::kPerWorker ? per_worker * workers : per_worker;
+  return StoreCapacity(1, episodes, 0);
+}
+
+int ReplayConfig::StoreCapacity(int64_t buffers, int64_t per_buffer, int64_t extra) const {
+  // Factors are ints, so the product fits 64 bits; compare before narrowing.
+  const int64_t total = buffers * per_buffer + extra;
+  engine::Require(total <= kMaxStoredEpisodes, "buffer_transitions", buffer_transitions,
+                  "the replay store would hold " + std::to_string(total) +
+                      " episodes (buffers x episodes per buffer" +
+                      (buffer_scope == "per_worker" ? std::string(" x workers") : "") +
+                      "); at most " + std::to_string(kMaxStoredEpisodes));
+  return static_cast<int>(total);
 }
 
 ModuleReplay::ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig& config,
@@ -47,8 +60,8 @@ ModuleReplay::ModuleReplay(const engine::ModularGoalEnv& env, const ReplayConfig
       // Every buffer full of distinct episodes, the current rollout call's new episodes that
       // all buffers have evicted again, and the newcomer being stored.
       store_(layout_,
-             DistinctBuffers(layout_, config.share_distractor_buffers) * episodes_per_buffer_ +
-                 new_episodes + 1) {
+             config.StoreCapacity(DistinctBuffers(layout_, config.share_distractor_buffers),
+                                  episodes_per_buffer_, int64_t{new_episodes} + 1)) {
   int shared_distractor = -1;
   for (int m = 0; m < layout_.num_modules(); ++m) {
     if (!layout_.modules[m].achievable && config_.share_distractor_buffers) {

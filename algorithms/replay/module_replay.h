@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,10 @@
 namespace im3hrl::algorithms::replay {
 
 enum class BufferScope { kPooled, kPerWorker };
+
+// Episodes one trial's store may hold: its slot tables are allocated up front, and a product of
+// valid ints (transitions / steps × workers × buffers) can overflow an int.
+inline constexpr int64_t kMaxStoredEpisodes = int64_t{1} << 24;
 
 struct ReplayConfig {
   int buffer_transitions = 1000000;      // per module buffer (reference: 1e6 = 20 000 episodes)
@@ -45,8 +50,10 @@ struct ReplayConfig {
   void Validate() const;
   BufferScope ResolveBufferScope() const;  // throws ConfigError for an unknown name
   double future_p() const { return 1.0 - 1.0 / (1.0 + replay_k); }
-  // Episodes per module buffer for `workers` workers.
+  // Episodes per module buffer for `workers` workers; ConfigError beyond kMaxStoredEpisodes.
   int EpisodesPerBuffer(int episode_steps, int workers) const;
+  // buffers × per_buffer + extra as an int; ConfigError beyond kMaxStoredEpisodes.
+  int StoreCapacity(int64_t buffers, int64_t per_buffer, int64_t extra) const;
 };
 
 class ModuleReplay {

@@ -1,8 +1,11 @@
 #include "sim/tools/action_csv.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -68,12 +71,28 @@ std::vector<arm::Action> ParseActionsCsv(std::istream& in, const std::string& so
     }
     actions.push_back(a);
   }
+  if (in.bad()) throw engine::InputError(source + ": cannot read: " + std::strerror(errno));
+  // Replaying nothing would look like a successful trace of the reset state alone.
+  if (actions.empty()) {
+    throw engine::InputError(
+        source + ": no action rows (" +
+        (line_number == 0 ? "the file is empty" : "only a header or comments") + ")");
+  }
   return actions;
 }
 
 std::vector<arm::Action> ReadActionsCsv(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    throw engine::InputError("cannot open action file \"" + path + "\": " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) {
+    throw engine::InputError("cannot open action file \"" + path + "\": it is a directory");
+  }
   std::ifstream in(path);
-  if (!in) throw engine::InputError("cannot open action file \"" + path + "\"");
+  if (!in) {
+    throw engine::InputError("cannot open action file \"" + path + "\": " + std::strerror(errno));
+  }
   return ParseActionsCsv(in, path);
 }
 

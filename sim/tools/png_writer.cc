@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 
@@ -68,7 +69,9 @@ void WritePng(const std::string& path, const RgbImage& image) {
   Chunk(png, "IEND", {});
 
   FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) throw engine::InputError("cannot write \"" + path + "\"");
+  if (f == nullptr) {
+    throw engine::InputError("cannot write \"" + path + "\": " + std::strerror(errno));
+  }
   const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
   if (std::fclose(f) != 0 || !ok) throw engine::InputError("failed writing \"" + path + "\"");
 }

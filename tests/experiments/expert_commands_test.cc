@@ -92,7 +92,7 @@ TEST_F(ExpertsCommandTest, BadValuesExitTwoAndSayWhatIsWrong) {
       {"--episodes 1 --modules distractor1", "no module \"distractor1\""},  // 4 modules: none
       {"--episodes 1 --policy smart", "--policy must be expert or random"},
       {"--episodes 1 --distractors 3", "--distractors must be 0"},
-      {"--episodes 1 --seed -1", "--seed must be non-negative"},
+      {"--episodes 1 --seed -1", "--seed: \"-1\" is not a seed"},
   };
   for (const Case& c : cases) {
     const Result r = Run(std::string("experts ") + c.args);
