@@ -96,6 +96,12 @@ add_subdirectory(sim)
 add_subdirectory(algorithms)
 add_subdirectory(experiments)
 
+# libFuzzer targets for the input readers (clang; scripts/fuzz.sh builds and runs them).
+option(IM3HRL_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(IM3HRL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
