@@ -74,8 +74,53 @@ def check_out_folder(out):
         fail(f"--out {out}: cannot write in {parent}")
 
 
+def read_everything(path):
+    """Opens the file and reads every attribute and dataset (what the figures may touch)."""
+    f = open_results_unchecked(path)
+
+    def read(_, obj):  # returns None: anything else would stop visititems
+        dict(obj.attrs.items())
+        if isinstance(obj, h5py.Dataset):
+            obj[()]
+
+    dict(f.attrs.items())
+    f.visititems(read)
+
+
+def probe(path):
+    """Reads the whole file once in a forked child: HDF5 1.10 itself can crash on some corrupt
+    files (found by fuzzing the C++ reader), and a dataset can fail to read only when the
+    figures reach it; either becomes one line and exit 2, before anything is drawn."""
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(read_end)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
+        code = 0
+        try:
+            read_everything(path)
+        except BaseException as e:  # noqa: B902 - any failure is reported by the parent
+            os.write(write_end, str(e).encode()[:500])
+            code = 2
+        os._exit(code)
+    os.close(write_end)
+    with os.fdopen(read_end, "rb") as r:
+        message = r.read().decode(errors="replace")
+    _, status = os.waitpid(pid, 0)
+    if os.WIFSIGNALED(status):
+        fail(f"{path}: malformed result file: the HDF5 library crashed reading it "
+             f"(signal {os.WTERMSIG(status)})")
+    if os.WEXITSTATUS(status) != 0 and message:
+        fail(f"{path}: malformed result file: {message}")
+
+
 def open_results(path):
     check_file(path)
+    probe(path)
+    return open_results_unchecked(path)
+
+
+def open_results_unchecked(path):
     try:
         return h5py.File(path, "r")
     except OSError:

@@ -2,10 +2,12 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <limits>
 
@@ -240,6 +242,31 @@ RunResults ReadResults(const std::string& path) {
     throw InputError(path + ": malformed result file: a dataset does not fit in memory");
   }
   return run;
+}
+
+RunResults ReadResultsIsolated(const std::string& path) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int code = 0;
+    try {
+      ReadResults(path);
+    } catch (const InputError&) {
+      code = 2;  // the parent's own read reports it
+    } catch (...) {
+      code = 3;
+    }
+    _exit(code);  // no atexit handlers, no flushing of the parent's buffers
+  }
+  if (pid > 0) {
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (WIFSIGNALED(status)) {
+      throw InputError(path + ": malformed result file: the HDF5 library crashed reading it (" +
+                       std::string(strsignal(WTERMSIG(status))) + ")");
+    }
+  }
+  return ReadResults(path);  // also if fork failed: then unprotected, as before
 }
 
 }  // namespace im3hrl::engine

@@ -15,7 +15,7 @@ bool IsCurrentResult(const std::string& path, const std::string& effective_spec)
   const std::string git_state = GetBuildInfo().git_state;
   if (git_state != "clean") return false;  // before opening the file: it cannot qualify
   try {
-    return IsReusable(ReadResults(path), effective_spec, BuildFingerprint(), git_state);
+    return IsReusable(ReadResultsIsolated(path), effective_spec, BuildFingerprint(), git_state);
   } catch (const InputError&) {
     return false;
   }

@@ -74,7 +74,7 @@ std::string CheckOutput(const std::string& out, bool force, bool& exists) {
     if (!not_a_file.empty()) return out + " is " + not_a_file + "; --out must name a result file";
     engine::RunResults existing;
     try {
-      existing = engine::ReadResults(out);
+      existing = engine::ReadResultsIsolated(out);
     } catch (const engine::InputError& e) {
       return out + " exists and is not an im3hrl result file (" + std::string(e.what()) +
              "); refusing to replace it, even with --force";
@@ -110,7 +110,7 @@ engine::ExperimentSpec Load(const RunArgs& args, const engine::Registry& registr
 // Reads a result file for inspect/evaluate; an unreadable one is reported on stderr.
 bool ReadOrReport(const std::string& path, engine::RunResults& run) {
   try {
-    run = engine::ReadResults(path);
+    run = engine::ReadResultsIsolated(path);
     return true;
   } catch (const engine::InputError& e) {
     std::cerr << e.what() << "\n";

@@ -1,18 +1,11 @@
-// fuzz/action_csv_fuzzer.cc — the action-CSV reader of `trace` and `render` on arbitrary bytes.
-// Every input must give actions or an InputError.
+// fuzz/action_csv_fuzzer.cc — libFuzzer entry point: the action-CSV reader on arbitrary bytes
+// (fuzz/fuzz_inputs.h).
 #include <cstddef>
 #include <cstdint>
-#include <sstream>
-#include <string>
 
-#include "engine/check.h"
-#include "sim/tools/action_csv.h"
+#include "fuzz/fuzz_inputs.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
-  try {
-    (void)im3hrl::sim::tools::ParseActionsCsv(in, "fuzz.csv");
-  } catch (const im3hrl::engine::InputError&) {
-  }
+  im3hrl::fuzz::ActionCsvInput(data, size);
   return 0;
 }

@@ -42,6 +42,7 @@ mkdir -p "$corpus" "$findings"
 # of the process, which LeakSanitizer would count once per process, not per input.
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp"
 set +e
 "$build/fuzz/${target}_fuzzer" "$corpus" "fuzz/corpus/$target" -max_total_time="$seconds" \
   -rss_limit_mb=2048 -timeout=20 -artifact_prefix="$findings/" -print_final_stats=1 2>&1 |

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# scripts/test-sanitizers.sh — the whole test suite built with AddressSanitizer and
+# UndefinedBehaviorSanitizer (GCC, build-sanitize/), LeakSanitizer on at every process exit.
+# Every report, from a test binary or from an im3hrl process a test starts, is written to
+# build-sanitize/reports/; the run is clean only if ctest passes and that folder stays empty.
+# Excluded: the four *_allocation_test binaries, which replace malloc/operator new to count
+# allocations and so cannot run under ASan's allocator (what they pin is unchanged by ASan).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+
+build=build-sanitize
+launcher=()
+command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+start=$(date +%s)
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
+  "-DCMAKE_C_FLAGS=$sanitize" "-DCMAKE_CXX_FLAGS=$sanitize" \
+  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" > /dev/null
+cmake --build "$build" -j "$(nproc)"
+built=$(date +%s)
+
+reports="$PWD/$build/reports"
+rm -rf "$reports"
+mkdir -p "$reports"
+# detect_leaks: the LeakSanitizer pass, at the exit of every sanitized process.
+export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:log_path=$reports/asan"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
+export LSAN_OPTIONS="log_path=$reports/lsan:suppressions=$PWD/fuzz/lsan.supp"
+status=0
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E 'AllocationTest\.' \
+  --timeout 1800 || status=$?
+done_at=$(date +%s)
+
+if [ -n "$(ls -A "$reports")" ]; then
+  echo "sanitizer reports in $reports:"
+  head -n 40 "$reports"/*
+  status=1
+fi
+echo "test-sanitizers: build $((built - start)) s, tests $((done_at - built)) s, exit $status"
+exit "$status"
