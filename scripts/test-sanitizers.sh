@@ -14,8 +14,13 @@ launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 start=$(date +%s)
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
-  "-DCMAKE_C_FLAGS=$sanitize" "-DCMAKE_CXX_FLAGS=$sanitize" \
+# Build type "Sanitize" has no flags of its own: -O1 compiles Eigen-heavy code several times
+# faster than -O3 with ASan and gives the same bits (-ffp-contract=off, the same ISA level as a
+# Release build, which a first configure resolves), so the golden hashes still hold.
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize "${launcher[@]}" > /dev/null
+isa=$(sed -n 's/^IM3HRL_ISA:STRING=//p' "$build/CMakeCache.txt")
+flags="$sanitize -O1 -g -DNDEBUG -march=$isa -ffp-contract=off"
+cmake -S . -B "$build" "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" \
   "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" > /dev/null
 cmake --build "$build" -j "$(nproc)"
 built=$(date +%s)
