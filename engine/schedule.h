@@ -17,6 +17,8 @@ enum class SelfEvaluationModules { kUniform, kSelector };
 inline constexpr int64_t kMaxEpisodesPerCycle = 10000;             // workers × envs_per_worker
 inline constexpr int64_t kMaxMinibatchRows = int64_t{1} << 20;     // workers × batch_size
 inline constexpr int64_t kMaxTrainingEpisodes = int64_t{1} << 40;  // epochs × cycles × above
+// Episodes per cycle × the env's episode_steps (checked by PreflightSpec, which knows the env).
+inline constexpr int64_t kMaxTransitionsPerCycle = int64_t{1} << 22;
 
 struct ScheduleConfig {
   int epochs = 316;

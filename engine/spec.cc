@@ -481,6 +481,16 @@ void PreflightSpec(const ExperimentSpec& spec, const Registry& registry) {
     const std::string prefix = "method." + method.name + ": ";
     try {
       std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
+      // A rollout call holds all its episodes whole: bound the transitions it stores.
+      const int64_t transitions =
+          int64_t{method.schedule.episodes_per_cycle()} * env->layout().episode_steps;
+      if (transitions > kMaxTransitionsPerCycle) {
+        diagnostics.Error(method.location,
+                          prefix + "schedule.workers x envs_per_worker x env.episode_steps = " +
+                              std::to_string(transitions) + " transitions per cycle; at most " +
+                              std::to_string(kMaxTransitionsPerCycle));
+        continue;
+      }
       const AgentContext context{*env, method.schedule, 0};
       registry.MakeAgent(method.algorithm, *method.params, context);
     } catch (const InputError& e) {

@@ -179,13 +179,19 @@ SpecError::SpecError(std::vector<std::string> messages)
 void SpecDiagnostics::Error(const SourceLocation& where, std::string_view message) {
   // Shared tables ([schedule], [env]) are read once per method: report each problem once.
   std::string line = where.ToString() + ": error: " + std::string(message);
-  if (std::find(errors_.begin(), errors_.end(), line) == errors_.end()) {
+  if (!seen_.insert(line).second) return;
+  if (errors_.size() < kMaxListed) {
     errors_.push_back(std::move(line));
+  } else {
+    ++unlisted_;
   }
 }
 
 void SpecDiagnostics::ThrowIfErrors() const {
-  if (!errors_.empty()) throw SpecError(errors_);
+  if (errors_.empty()) return;
+  std::vector<std::string> messages = errors_;
+  if (unlisted_ > 0) messages.push_back("... and " + std::to_string(unlisted_) + " more errors");
+  throw SpecError(messages);
 }
 
 SpecReader::SpecReader(std::vector<const toml::table*> layers, std::string prefix,

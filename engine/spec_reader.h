@@ -51,8 +51,14 @@ class SpecDiagnostics {
   bool ok() const { return errors_.empty(); }
   void ThrowIfErrors() const;  // throws SpecError
 
+  // Beyond this many, problems are counted, not listed: a spec of 10^5 unknown keys must not
+  // take quadratic time or bury the first error.
+  static constexpr size_t kMaxListed = 50;
+
  private:
   std::vector<std::string> errors_;
+  std::set<std::string, std::less<>> seen_;
+  size_t unlisted_ = 0;
 };
 
 class SpecReader {

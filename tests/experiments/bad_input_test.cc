@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -78,6 +79,9 @@ TEST_F(BadInputTest, OverflowingProductsOfSpecValuesAreBadInput) {
                      "schedule.workers=1000 --set method.CURIOUS.buffer_scope=per_worker --out " +
                      out,
                  "method.CURIOUS: buffer_transitions = 2000000000: the replay store would hold");
+  // Valid alone, but one rollout call would hold 8 * 10^9 transitions (the OOM killer ended it).
+  ExpectBadInput("run " + Pipeline() + " --set env.episode_steps=1000000000 --out " + out,
+                 "env.episode_steps = 8000000000 transitions per cycle; at most");
   EXPECT_FALSE(Exists(out));
   EXPECT_FALSE(Exists(out + ".part"));
   EXPECT_FALSE(Exists(out + ".lock"));
@@ -120,6 +124,15 @@ TEST_F(BadInputTest, DeepNestingAndHugeSizesAreRefusedWithoutASignal) {
   ExpectBadInput(
       "validate " + Pipeline() + " --set 'experiment.description={" + inline_key + "=1}'",
       "nest deeper");
+  // 20 000 problems: listed up to a bound, the rest counted (no quadratic time, no flood).
+  std::string many =
+      "[experiment]\nname = \"m\"\nseeds = [0]\n[env]\ntype = \"point_mass\"\n"
+      "[[method]]\nname = \"a\"\nalgorithm = \"random\"\n[method.schedule]\n";
+  for (int i = 0; i < 20000; ++i) many += "k" + std::to_string(i) + " = 1\n";
+  const ProgramResult flood = Run("validate " + Write("many.toml", many));
+  EXPECT_EQ(flood.exit_code, 2);
+  EXPECT_THAT(flood.err, HasSubstr("... and 19950 more errors"));
+  EXPECT_LE(std::count(flood.err.begin(), flood.err.end(), '\n'), 51);
   const std::string big = Write("big.toml", "# " + std::string(2 << 20, 'x') + "\n");
   ExpectBadInput("validate " + big, "too large for a spec");
   const std::string png = dir_ + "/x.png";
