@@ -49,8 +49,15 @@ def smooth(y, k=10):
 
 
 def im3hrl_methods(methods):
-    return {m: i for m, i in methods.items()
-            if i["trials"] and "train/fgrs_rows" in next(iter(i["trials"].values()))}
+    chosen = {m: i for m, i in methods.items()
+              if i["trials"] and "train/fgrs_rows" in next(iter(i["trials"].values()))}
+    for method, info in chosen.items():  # the train/ series drawn here: 1-D numbers each
+        for seed, trial in info["trials"].items():
+            for name, d in trial["train"].items():
+                if getattr(d, "ndim", None) != 1 or d.dtype.kind not in "iuf":
+                    fail(f"malformed result file: dataset trials/{method}/seed_{seed}/train/"
+                         f"{name} is not a 1-D numeric series")
+    return chosen
 
 
 def plot_horizons(methods, tail, out_path):
