@@ -261,9 +261,16 @@ RunResults ReadResultsIsolated(const std::string& path) {
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    if (WIFSIGNALED(status)) {
+    // 0: read; 2: an InputError the parent's read reports itself; anything else is a crash
+    // (a signal, or a sanitizer's exit status in an instrumented build).
+    const bool crashed = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 &&
+                                                 WEXITSTATUS(status) != 2);
+    if (crashed) {
       throw InputError(path + ": malformed result file: the HDF5 library crashed reading it (" +
-                       std::string(strsignal(WTERMSIG(status))) + ")");
+                       (WIFSIGNALED(status)
+                            ? std::string(strsignal(WTERMSIG(status)))
+                            : "exit status " + std::to_string(WEXITSTATUS(status))) +
+                       ")");
     }
   }
   return ReadResults(path);  // also if fork failed: then unprotected, as before

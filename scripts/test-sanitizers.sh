@@ -3,8 +3,9 @@
 # UndefinedBehaviorSanitizer (GCC, build-sanitize/), LeakSanitizer on at every process exit.
 # Every report, from a test binary or from an im3hrl process a test starts, is written to
 # build-sanitize/reports/; the run is clean only if ctest passes and that folder stays empty.
-# Excluded: the four *_allocation_test binaries, which replace malloc/operator new to count
-# allocations and so cannot run under ASan's allocator (what they pin is unchanged by ASan).
+# Left out (IM3HRL_SANITIZE): the four *_allocation_test binaries, which replace malloc or
+# operator new to count allocations and crash under ASan's allocator; what they pin does not
+# depend on it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -20,7 +21,7 @@ start=$(date +%s)
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize "${launcher[@]}" > /dev/null
 isa=$(sed -n 's/^IM3HRL_ISA:STRING=//p' "$build/CMakeCache.txt")
 flags="$sanitize -O1 -g -DNDEBUG -march=$isa -ffp-contract=off"
-cmake -S . -B "$build" "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" \
+cmake -S . -B "$build" -DIM3HRL_SANITIZE=ON "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" \
   "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" > /dev/null
 cmake --build "$build" -j "$(nproc)"
 built=$(date +%s)
@@ -33,8 +34,7 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:log_path=$r
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
 export LSAN_OPTIONS="log_path=$reports/lsan:suppressions=$PWD/fuzz/lsan.supp"
 status=0
-ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E 'AllocationTest\.' \
-  --timeout 1800 || status=$?
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 1800 || status=$?
 done_at=$(date +%s)
 
 if [ -n "$(ls -A "$reports")" ]; then

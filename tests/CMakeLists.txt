@@ -67,6 +67,10 @@ if(IM3HRL_HAVE_ONEDNN)
   target_compile_definitions(algorithms_test PRIVATE IM3HRL_TEST_OPENMP=1)
 endif()
 
+# The allocation counters replace malloc/operator new, which cannot work under ASan's allocator:
+# scripts/test-sanitizers.sh sets IM3HRL_SANITIZE and leaves them out.
+option(IM3HRL_SANITIZE "a sanitizer build: leave out the allocation-counting tests" OFF)
+if(NOT IM3HRL_SANITIZE)
 # Its own binary: it replaces malloc to count allocations, which must not affect other tests.
 im3hrl_test(algorithms_allocation_test
   SOURCES
@@ -83,6 +87,7 @@ im3hrl_test(agents_allocation_test
   SOURCES
     algorithms/agents/fgrs_allocation_test.cc
   LIBS algorithms sim)
+endif()
 
 im3hrl_test(sim_test
   SOURCES
@@ -106,11 +111,13 @@ im3hrl_test(sim_internal_test
   LIBS sim)
 target_compile_options(sim_internal_test PRIVATE -UNDEBUG)
 
+if(NOT IM3HRL_SANITIZE)
 # Its own binary: it replaces operator new to count allocations per env step.
 im3hrl_test(sim_allocation_test
   SOURCES
     sim/arm/fetch_arm_alloc_test.cc
   LIBS sim)
+endif()
 
 add_test(NAME sim_trace_cli_test
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim/trace_cli_test.sh $<TARGET_FILE:im3hrl>)

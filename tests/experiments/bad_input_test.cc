@@ -178,12 +178,14 @@ TEST_F(BadInputTest, ResultFilesAreCheckedBeforeTheirNumbersAreUsed) {
   });
   ExpectBadInput("inspect " + dims, "eval/episode");
   ExpectBadInput("inspect " + dims, "declares 1099511627776 elements");
+#if !defined(__SANITIZE_ADDRESS__)  // under ASan the contained crash is itself a report
   // Found by the result-file fuzzer: a corrupt global-heap object makes HDF5 1.10 itself
   // segfault (H5HG_read); the CLI reads in a forked child first.
   const std::string crash = std::string(IM3HRL_SOURCE_DIR) +
                             "/tests/fuzz_regressions/result_reader/hdf5_h5hg_read_heap_overflow.h5";
   ExpectBadInput("inspect " + crash, "the HDF5 library crashed reading it");
   ExpectBadInput("evaluate " + crash, "the HDF5 library crashed reading it");
+#endif
 
   // A .part left by a killed writer, then cut short (a copy interrupted): HDF5's SWMR reader
   // used to retry for minutes. Generous bound: 20 s, where it now fails in milliseconds.
