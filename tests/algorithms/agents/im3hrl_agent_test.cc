@@ -132,7 +132,9 @@ TEST(Im3hrlAgent, LearnsToReachOnThePointMassWithFgrs) {
   EXPECT_TRUE(agent.fgrs_active());
   const std::vector<std::string> names = Im3hrlAgent::MetricNames(Small(), env.layout());
   auto column = [&](const std::string& name) {
-    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+    const auto it = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(it, names.end()) << "no train/ series " << name;
+    return it == names.end() ? 0 : static_cast<int>(it - names.begin());
   };
   const std::vector<float>& last = recorder.train.back();
   ASSERT_EQ(last.size(), names.size());
@@ -140,7 +142,7 @@ TEST(Im3hrlAgent, LearnsToReachOnThePointMassWithFgrs) {
   EXPECT_GT(last[column("fgrs_steps")], 1.0);
   EXPECT_TRUE(std::isfinite(last[column("model_holdout_mse")]));
   EXPECT_TRUE(std::isfinite(last[column("high_critic_loss")]));
-  EXPECT_TRUE(std::isfinite(last[column("model_ag_error_h5_reach")]));
+  EXPECT_TRUE(std::isfinite(last[column("model_ag_error_h5_reach1")]));
   const std::vector<float>& early = recorder.train[5];
   EXPECT_LT(last[column("model_nll")], early[column("model_nll")]);
 }
