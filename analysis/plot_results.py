@@ -14,7 +14,9 @@ Unfinished files (.h5.part) are read in SWMR mode, so a run can be watched while
 """
 import argparse
 import os
+import signal
 import sys
+import time
 
 import h5py
 import matplotlib
@@ -104,9 +106,18 @@ def probe(path):
             code = 2
         os._exit(code)
     os.close(write_end)
+    # Bounded: some corrupt files keep HDF5 busy for minutes (found by fuzzing the C++ reader).
+    deadline = time.monotonic() + 30
+    done, status = os.waitpid(pid, os.WNOHANG)
+    while done == 0 and time.monotonic() < deadline:
+        time.sleep(0.01)
+        done, status = os.waitpid(pid, os.WNOHANG)
+    if done == 0:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        fail(f"{path}: malformed result file: reading it did not finish within 30 s")
     with os.fdopen(read_end, "rb") as r:
         message = r.read().decode(errors="replace")
-    _, status = os.waitpid(pid, 0)
     if os.WIFSIGNALED(status):
         fail(f"{path}: malformed result file: the HDF5 library crashed reading it "
              f"(signal {os.WTERMSIG(status)})")

@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <limits>
+#include <thread>
 
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
@@ -244,6 +246,8 @@ RunResults ReadResults(const std::string& path) {
   return run;
 }
 
+constexpr std::chrono::seconds kIsolatedReadLimit{30};
+
 RunResults ReadResultsIsolated(const std::string& path) {
   const pid_t pid = fork();
   if (pid == 0) {
@@ -258,8 +262,20 @@ RunResults ReadResultsIsolated(const std::string& path) {
     _exit(code);  // no atexit handlers, no flushing of the parent's buffers
   }
   if (pid > 0) {
+    // Bounded: some corrupt files (found by fuzzing) keep HDF5 busy for minutes; a real result
+    // file reads in well under a second.
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    const auto deadline = std::chrono::steady_clock::now() + kIsolatedReadLimit;
+    pid_t done = 0;
+    while ((done = waitpid(pid, &status, WNOHANG)) == 0 &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (done == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      throw InputError(path + ": malformed result file: reading it did not finish within " +
+                       std::to_string(kIsolatedReadLimit.count()) + " s");
     }
     // 0: read; 2: an InputError the parent's read reports itself; anything else is a crash
     // (a signal, or a sanitizer's exit status in an instrumented build).
