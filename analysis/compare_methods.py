@@ -68,8 +68,9 @@ def plot(methods, metrics, out_path, title):
     for method, info in methods.items():
         series = [("eval/success_achievable", "success (achievable modules)")]
         series += [(f"train/{m}", m) for m in metrics]
+        recorded = set(train_metrics(info))  # once per method, not once per panel
         for ax, (dataset, label) in zip(axes.flat, series):
-            if dataset.startswith("train/") and dataset.split("/")[1] not in train_metrics(info):
+            if dataset.startswith("train/") and dataset.split("/")[1] not in recorded:
                 continue
             values, episodes = stack_by_seed(info["trials"], dataset)
             if values is None:
