@@ -160,6 +160,50 @@ bool Exists(hid_t parent, const std::string& path) {
   }
 }
 
+namespace {
+
+// Copies one attribute of any type and shape; variable-length members are reclaimed after.
+herr_t CopyAttribute(hid_t from, const char* name, const H5A_info_t*, void* to) {
+  Hid attr(H5Aopen(from, name, H5P_DEFAULT), H5Aclose);
+  if (!attr) return -1;
+  Hid type(H5Aget_type(attr.get()), H5Tclose);
+  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  const hssize_t points = H5Sget_simple_extent_npoints(space.get());
+  if (!type || !space || points < 0) return -1;
+  std::vector<unsigned char> buffer(H5Tget_size(type.get()) * static_cast<size_t>(points));
+  if (H5Aread(attr.get(), type.get(), buffer.data()) < 0) return -1;
+  Hid copy(
+      H5Acreate2(*static_cast<hid_t*>(to), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
+  const herr_t written = copy ? H5Awrite(copy.get(), type.get(), buffer.data()) : -1;
+  H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+  return written < 0 ? -1 : 0;
+}
+
+}  // namespace
+
+void CopyFileCompacted(const std::string& from, const std::string& to) {
+  Hid source(H5Fopen(from.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  Check(source.get(), "open " + from + LastOsReason());
+  Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  // The source's format (SWMR wrote it with the latest), so readers see the same objects.
+  Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
+  Hid target(H5Fcreate(to.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  Check(target.get(), "create " + to + LastOsReason());
+  Hid source_root = OpenGroup(source.get(), "/");
+  Hid target_root = OpenGroup(target.get(), "/");
+  hid_t target_id = target_root.get();
+  Check(H5Aiterate2(source_root.get(), H5_INDEX_CRT_ORDER, H5_ITER_INC, nullptr, CopyAttribute,
+                    &target_id),
+        "copy the attributes of " + from);
+  for (const std::string& name : ChildNames(source_root.get())) {
+    Check(H5Ocopy(source_root.get(), name.c_str(), target_root.get(), name.c_str(), H5P_DEFAULT,
+                  H5P_DEFAULT),
+          "copy " + name + " of " + from + " to " + to + LastOsReason());
+  }
+  Check(H5Fflush(target.get(), H5F_SCOPE_GLOBAL), "flush " + to + LastOsReason());
+}
+
 void WriteAttribute(hid_t object, const std::string& name, const std::string& value) {
   if (H5Aexists(object, name.c_str()) > 0) Check(H5Adelete(object, name.c_str()), "delete " + name);
   Hid type = Utf8StringType();

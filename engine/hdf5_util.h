@@ -67,6 +67,11 @@ void WriteDoubles(hid_t parent, const std::string& name, const double* data, siz
 std::vector<float> ReadFloats(hid_t parent, const std::string& name);
 std::vector<double> ReadDoubles(hid_t parent, const std::string& name);
 
+// Writes a fresh copy of the file `from` at `to` (truncated): the root's attributes and every
+// object below it (H5Ocopy, chunking and filters kept). Space that the source left unreclaimed
+// — a SWMR writer's grown chunk indexes and freed blocks — is not copied. Throws on failure.
+void CopyFileCompacted(const std::string& from, const std::string& to);
+
 enum class ElementType { kFloat32, kInt64, kInt32 };
 
 class AppendableDataset {

@@ -262,6 +262,20 @@ void ResultWriter::Finish(const std::vector<TrialOutcome>& outcomes, bool comple
   file.Reset();
   finished_ = true;
   if (complete) {
+    // A compact copy replaces the .part; should copying fail (a full disk), the .part itself
+    // becomes the result: complete either way, only larger.
+    const std::string compact_path = final_path_ + ".compacting";
+    try {
+      h5::CopyFileCompacted(part_path_, compact_path);
+      FsyncPath(compact_path, O_RDONLY);
+      if (std::rename(compact_path.c_str(), final_path_.c_str()) == 0) {
+        std::remove(part_path_.c_str());
+        FsyncPath(DirectoryOf(final_path_), O_RDONLY | O_DIRECTORY);
+        return;
+      }
+    } catch (const std::runtime_error&) {
+    }
+    std::remove(compact_path.c_str());
     FsyncPath(part_path_, O_RDONLY);
     if (std::rename(part_path_.c_str(), final_path_.c_str()) != 0) {
       throw std::runtime_error("cannot rename " + part_path_ + " to " + final_path_ + ": " +

@@ -2,7 +2,8 @@
 // The file is created as NAME.h5.part with every group and dataset in place, then switched to
 // SWMR mode, so readers (h5py with swmr=True) can follow it while it grows and can still read it
 // after a crash; its status attribute then says "running". Finish() closes it, reopens it to write
-// the final statuses and, if every trial completed, renames it to NAME.h5 — so a NAME.h5 is
+// the final statuses and, if every trial completed, writes a compact copy as NAME.h5 (what SWMR
+// growth left unreclaimed is not copied; the .part is removed) — so a NAME.h5 is
 // always a complete run; a failed run stays NAME.h5.part with status "failed" and the error.
 #pragma once
 

@@ -90,6 +90,42 @@ TEST_F(ResultWriterTest, CompleteRunIsRenamedAndReadsBack) {
   EXPECT_EQ(run.trials[0].train_rows, 1);
 }
 
+off_t SizeOf(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0 ? st.st_size : -1;
+}
+
+// SWMR growth a row at a time leaves most of a long run's .part unreclaimed (quick.h5: ~15 KB
+// of data in ~800 KB): the complete file is a fresh copy, with the same contents.
+TEST_F(ResultWriterTest, CompleteFileIsACompactCopyWithTheSameContents) {
+  off_t part_size = 0;
+  {
+    ResultWriter writer(path_, MakeProvenance(), Layouts());
+    for (int row = 0; row < 2000; ++row) {
+      for (int trial = 0; trial < 2; ++trial) {
+        const float x = 0.001f * static_cast<float>(row + trial);
+        writer.AppendCurriculum(trial, row, {{x, 0.0f}, {x, 0.0f}, {0.5f, 0.5f}});
+        writer.AppendTrain(trial, row, {x, -x});
+      }
+      if (row % 50 == 0) writer.Flush();  // as the runner does after every rollout call
+    }
+    writer.Flush();
+    part_size = SizeOf(path_ + ".part");
+    writer.Finish({{"complete", "", 1.0}, {"complete", "", 2.0}}, true, "");
+  }
+  EXPECT_FALSE(Exists(path_ + ".part"));
+  EXPECT_FALSE(Exists(path_ + ".compacting"));
+  const off_t final_size = SizeOf(path_);
+  EXPECT_LT(final_size, part_size / 2) << "part " << part_size << " B, final " << final_size;
+  const RunResults run = ReadResults(path_);
+  EXPECT_EQ(run.status, "complete");
+  EXPECT_EQ(run.spec_path, "run.toml");
+  ASSERT_EQ(run.trials.size(), 2u);
+  EXPECT_EQ(run.trials[1].seed, 10);  // creation order survives the copy
+  EXPECT_EQ(run.trials[1].curriculum_rows, 2000);
+  EXPECT_EQ(run.trials[0].train_rows, 2000);
+}
+
 TEST_F(ResultWriterTest, FailedRunStaysPartWithTheError) {
   {
     ResultWriter writer(path_, MakeProvenance(), Layouts());
