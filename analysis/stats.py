@@ -20,6 +20,8 @@ Across seeds (the rliable definitions, Agarwal et al. 2021):
 Tests between two methods (seed counts are returned, so a 2-seed claim is visibly weak):
   welch_t_test, mann_whitney_u
 """
+import warnings
+
 import numpy as np
 from scipy import stats as sps
 
@@ -135,12 +137,16 @@ def probability_of_improvement(x, y):
 
 
 def welch_t_test(x, y):
-    """Two-sided Welch t-test: {t, p, n_x, n_y} (p is nan with fewer than 2 runs per side)."""
+    """Two-sided Welch t-test: {t, p, n_x, n_y}; p is nan with fewer than 2 runs per side or when
+    both sides are constant."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
-    if len(x) < 2 or len(y) < 2:
+    # Both sides constant: t is 0/0 or x/0, and scipy's p of 0 would read as certainty.
+    if len(x) < 2 or len(y) < 2 or (np.ptp(x) == 0 and np.ptp(y) == 0):
         return {"t": float("nan"), "p": float("nan"), "n_x": len(x), "n_y": len(y)}
-    result = sps.ttest_ind(x, y, equal_var=False)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # near-constant samples: p stays valid
+        result = sps.ttest_ind(x, y, equal_var=False)
     return {"t": float(result.statistic), "p": float(result.pvalue), "n_x": len(x), "n_y": len(y)}
 
 

@@ -101,6 +101,9 @@ def test_welch_t_test_hand_computed():
     assert 0.020 < result["p"] < 0.023  # two-sided p of t = 3.674 at 4 degrees of freedom
     assert (result["n_x"], result["n_y"]) == (3, 3)
     assert np.isnan(stats.welch_t_test([1], [2, 3])["p"])
+    # Two constant samples (two seeds that both end at 0.25 vs both at 0.255): no variance to
+    # test against, so no p (scipy would say 0, i.e. certainty).
+    assert np.isnan(stats.welch_t_test([0.255, 0.255], [0.25, 0.25])["p"])
 
 
 def test_mann_whitney_exact_for_separated_samples():

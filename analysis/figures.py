@@ -1,0 +1,247 @@
+#!/usr/bin/python3
+"""Every figure and table of the studies in result files, in one command.
+
+  /usr/bin/python3 analysis/figures.py results/paper_small --out results/paper_small/figures
+  /usr/bin/python3 analysis/figures.py docs/results/paper_small/*.h5 --out docs/results/paper_small
+
+Each result file is one study (its experiment name); for each, in OUT/<name>/ as PNG and PDF:
+  success         success per module and the mean over the achievable modules, mean +/- std
+                  over seeds, one line per method (the paper's Figs. 6, 10-13)
+  summary         per method: IQM of the final success with a stratified-bootstrap 95 % CI,
+                  area under the curve, episodes to --level (the ablation / sweep panel)
+  curriculum_<method>   C, |LP| and p_CLP per module of one seed (Fig. 7), for methods whose
+                  selection moves
+  forgetting_<method>   C per module with the detected forgetting drops marked, and p (Fig. 8)
+  perturbation    mean success with the perturbation marked, when the spec has one (Fig. 9)
+and OUT/report.md with every table (also as OUT/*.csv): per method the final success, AUC,
+episodes to --level and to 95 % of the run's maximum; per module the same; the reference method
+(--reference, default IM3HRL when present) against each other method with Welch's t-test,
+Mann-Whitney U and the probability of improvement, seed counts printed; forgetting events and
+recovery after a perturbation. Inputs may be files or folders (their *.h5). A .part, a failed
+run, a file of another format version: one line on stderr, exit 2 (--allow-partial draws
+unfinished runs).
+"""
+import argparse
+import glob
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_results import check_out_folder, fail  # noqa: E402
+import report  # noqa: E402
+import study as st  # noqa: E402
+import stats  # noqa: E402
+
+
+def save(fig, base, written):
+    fig.tight_layout()
+    fig.savefig(base + ".png", dpi=90)
+    # No creation date: the same files give byte-identical PDFs.
+    fig.savefig(base + ".pdf", metadata={"CreationDate": None})
+    plt.close(fig)
+    written.append(base + ".png")
+
+
+def grid(panels, width=4.2, height=3.0):
+    cols = min(panels, 3)
+    rows = (panels + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
+    for ax in axes.flat[panels:]:
+        ax.axis("off")
+    return fig, axes.flat
+
+
+def band(ax, curve, label, **kw):
+    episodes, mean, std = curve
+    x = episodes / 1000.0
+    (line,) = ax.plot(x, mean, label=label, **kw)
+    ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+
+
+def success_axes(ax, title):
+    ax.set_title(title)
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xlabel("training episodes (x10^3)")
+    ax.set_ylabel("success rate")
+    ax.grid(alpha=0.3)
+
+
+def plot_success(s, out, written, marks=(), name="success"):
+    modules = next(iter(s.methods.values()))["modules"]
+    fig, axes = grid(len(modules) + 1)
+    for method, info in s.methods.items():
+        label = f"{method} ({len(info['trials'])} seeds)"
+        values, episodes = st.stack_by_seed(info["trials"], "eval/success")
+        if values is None:
+            continue
+        for m in range(min(len(modules), values.shape[2])):
+            band(axes[m], (episodes, np.nanmean(values[:, :, m], 0), np.nanstd(values[:, :, m], 0)),
+                 label)
+        curve = st.mean_curve(info, "eval/success_achievable")
+        band(axes[len(modules)], curve, label)
+    for i, title in enumerate(modules + ["mean over achievable modules"]):
+        success_axes(axes[i], title)
+        for episode in marks:
+            axes[i].axvline(episode / 1000.0, color="k", linestyle="--", linewidth=0.8)
+    axes[len(modules)].legend(fontsize=7)
+    fig.suptitle(f"{s.name}: test success" + ("; dashed: perturbation" if marks else ""))
+    save(fig, os.path.join(out, name), written)
+
+
+def plot_summary(s, tables, out, written):
+    rows = [r for r in tables["methods"] if r["study"] == s.name]
+    names = [r["method"] for r in rows]
+    fig, axes = plt.subplots(1, 3, figsize=(4.2 * 3, 3.2))
+    x = np.arange(len(rows))
+    iqm = np.array([r["iqm_final"] for r in rows])
+    err = np.array([[r["iqm_final"] - r["iqm_low"], r["iqm_high"] - r["iqm_final"]] for r in rows]).T
+    axes[0].bar(x, iqm, yerr=err, capsize=4)
+    axes[0].set_title("final success: IQM, 95 % CI")
+    axes[0].set_ylim(0, 1.05)
+    axes[1].bar(x, [r["auc_mean"] for r in rows], yerr=[r["auc_std"] for r in rows], capsize=4)
+    axes[1].set_title("area under the curve (mean, std)")
+    axes[1].set_ylim(0, 1.05)
+    reached = [r["to_level_mean"] if r["to_level_mean"] is not None else np.nan for r in rows]
+    axes[2].bar(x, np.array(reached) / 1000.0)
+    for i, r in enumerate(rows):
+        axes[2].annotate(f"{r['to_level_reached']}/{r['seeds']}", (i, 0), ha="center",
+                         va="bottom", fontsize=8)
+    axes[2].set_ylim(0, max(r["episodes"] for r in rows) / 1000.0 * 1.05)
+    axes[2].set_title(f"episodes to {tables['level']:g} (x10^3; reached/seeds)")
+    for ax in axes:
+        ax.set_xticks(x, names, rotation=30, ha="right", fontsize=8)
+        ax.grid(alpha=0.3, axis="y")
+    fig.suptitle(f"{s.name}: per method")
+    save(fig, os.path.join(out, "summary"), written)
+
+
+def plot_curriculum(s, method, info, seed, out, written):
+    trial = info["trials"][seed]
+    n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/LP",
+                                         "curriculum/p"))
+    x = trial["curriculum/episode"][:n] / 1000.0
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
+    for ax, (dataset, label) in zip(axes, [("curriculum/C", "competence C"),
+                                           ("curriculum/LP", "|LP|"),
+                                           ("curriculum/p", "selection probability p")]):
+        values = trial[dataset][:n]
+        values = np.abs(values) if dataset.endswith("LP") else values
+        for m, name in enumerate(info["modules"]):
+            ax.plot(x, values[:, m], label=name, linestyle="-" if info["achievable"][m] else ":")
+        ax.set_title(label)
+        ax.set_xlabel("training episodes (x10^3)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[2].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"{s.name}: {method}, seed {seed}")
+    save(fig, os.path.join(out, f"curriculum_{method}"), written)
+
+
+def plot_forgetting(s, method, info, seed, events, out, written):
+    trial = info["trials"][seed]
+    n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/p"))
+    x = trial["curriculum/episode"][:n] / 1000.0
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4))
+    for m, name in enumerate(info["modules"]):
+        if not info["achievable"][m]:
+            continue
+        (line,) = axes[0].plot(x, trial["curriculum/C"][:n, m], label=name)
+        axes[1].plot(x, trial["curriculum/p"][:n, m], label=name, color=line.get_color())
+        for module, episode, _ in events:
+            if module == name:
+                for ax in axes:
+                    ax.axvline(episode / 1000.0, color=line.get_color(), linestyle="--",
+                               linewidth=0.8)
+    axes[0].set_title(f"competence C; dashed: drops ({len(events)} events)")
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[1].set_title("selection probability p")
+    for ax in axes:
+        ax.set_xlabel("training episodes (x10^3)")
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=7)
+    fig.suptitle(f"{s.name}: {method}, seed {seed}: forgetting")
+    save(fig, os.path.join(out, f"forgetting_{method}"), written)
+
+
+def inputs(paths, allow_partial):
+    files = []
+    for path in paths:
+        if os.path.isdir(path):
+            found = sorted(glob.glob(os.path.join(path, "*.h5")))
+            if allow_partial:
+                found += sorted(p for p in glob.glob(os.path.join(path, "*.h5.part"))
+                                if not os.path.exists(p[:-5]))
+            if not found:
+                fail(f"{path}: no result files (*.h5) in this folder")
+            files += found
+        else:
+            files.append(path)
+    return files
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("results", nargs="+", help="result files or folders of them")
+    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--level", type=float, default=0.8, help="success threshold (0.8)")
+    parser.add_argument("--window", type=int, default=5,
+                        help="evaluations averaged for final success and thresholds (5)")
+    parser.add_argument("--reference", help="method the others are compared with")
+    parser.add_argument("--forget-drop", type=float, default=0.2,
+                        help="competence drop that counts as forgetting (0.2)")
+    parser.add_argument("--forget-window", type=int, default=20,
+                        help="curriculum rows over which the drop is measured (20)")
+    parser.add_argument("--rise", type=float, default=0.05,
+                        help="rise of p that answers a forgetting event (0.05)")
+    parser.add_argument("--seed", type=int, help="seed of the trace figures (default: first)")
+    parser.add_argument("--allow-partial", action="store_true",
+                        help="also draw unfinished (.part) and running files")
+    args = parser.parse_args()
+    if not 0.0 < args.level <= 1.0:
+        fail(f"--level {args.level}: must be in (0, 1]")
+    for name in ("window", "forget_window"):
+        if getattr(args, name) < 1:
+            fail(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
+    check_out_folder(args.out)
+    studies, names = [], set()
+    for path in inputs(args.results, args.allow_partial):
+        s = st.load_study(path, args.allow_partial)
+        if s.name in names:  # two files of one experiment: keep both, apart
+            s.name = f"{s.name}-{os.path.basename(path).split('.')[0]}"
+        names.add(s.name)
+        studies.append(s)
+    # Only once every input has been read: a bad file leaves no empty folder behind.
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        fail(f"--out {args.out}: {e.strerror}")
+    tables = report.tables(studies, args)
+    written = []
+    for s in studies:
+        out = os.path.join(args.out, s.name)
+        os.makedirs(out, exist_ok=True)
+        marks = [p.get("at_episode", 0) for p in s.perturbations()]
+        plot_success(s, out, written)
+        plot_summary(s, tables, out, written)
+        if marks:
+            plot_success(s, out, written, marks, name="perturbation")
+        for method, info in s.methods.items():
+            if not info["trials"] or not st.has_curriculum(info):
+                continue
+            seed = args.seed if args.seed in info["trials"] else min(info["trials"])
+            plot_curriculum(s, method, info, seed, out, written)
+            events = tables["forgetting_events"][(s.name, method)].get(seed, [])
+            plot_forgetting(s, method, info, seed, events, out, written)
+    written += report.write(tables, studies, args.out)
+    for path in written:
+        print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

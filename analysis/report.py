@@ -1,0 +1,233 @@
+"""The report's tables (rows of plain values) from studies, and their markdown and CSV files.
+
+tables(studies, args) -> {"level", "window", "methods", "modules", "comparisons", "forgetting",
+                          "recovery", "forgetting_events"}
+write(tables, studies, out) -> paths written: report.md and one CSV per table.
+Episodes to a level that a seed never reaches are censored at the seed's last evaluation for the
+tests (the seed is at least that slow); the tables say how many seeds reached it.
+"""
+import csv
+import os
+
+import numpy as np
+
+import stats
+import study as st
+
+WEAK_SEEDS = 5  # below this many seeds per side a test can only flag a large difference
+
+
+def mean_std(values):
+    values = [v for v in values if v is not None]
+    if not values:
+        return None, None
+    return float(np.mean(values)), float(np.std(values))
+
+
+def method_row(s, method, info, measures, level):
+    seeds = sorted(measures)
+    # One task, the mean over the achievable modules: pooling the modules as rliable pools tasks
+    # would trim the easy and the unlearned modules away, and they differ in scale, not noise.
+    scores = np.array([[measures[k]["final"] or 0.0] for k in seeds])
+    iqm, low, high = stats.stratified_bootstrap_ci(scores)
+    final_mean, final_std = mean_std([measures[k]["final"] for k in seeds])
+    auc_mean, auc_std = mean_std([measures[k]["auc"] for k in seeds])
+    reached = [measures[k]["to_level"] for k in seeds if measures[k]["to_level"] is not None]
+    to_max_mean, _ = mean_std([measures[k]["to_95max"] for k in seeds])
+    return {
+        "study": s.name, "method": method, "algorithm": info["trials"][seeds[0]].attrs.get(
+            "algorithm", ""), "seeds": len(seeds),
+        "episodes": min(measures[k]["episodes"] for k in seeds),
+        "final_mean": final_mean, "final_std": final_std,
+        "final_per_seed": " ".join(f"{measures[k]['final']:.3f}" for k in seeds),
+        "iqm_final": iqm, "iqm_low": low, "iqm_high": high,
+        "auc_mean": auc_mean, "auc_std": auc_std,
+        "to_level_reached": len(reached),
+        "to_level_mean": float(np.mean(reached)) if reached else None,
+        "to_level_per_seed": " ".join(str(measures[k]["to_level"] or "-") for k in seeds),
+        "to_95max_mean": to_max_mean,
+    }
+
+
+def censored_to_level(measures):
+    return [m["to_level"] if m["to_level"] is not None else m["episodes"]
+            for m in measures.values()]
+
+
+def comparison_rows(s, reference, measures):
+    rows = []
+    ref = measures[reference]
+    for method, other in measures.items():
+        if method == reference:
+            continue
+        for measure, higher_better in (("final", True), ("auc", True), ("to_level", False)):
+            if measure == "to_level":
+                x, y = censored_to_level(ref), censored_to_level(other)
+            else:
+                x = [m[measure] for m in ref.values() if m[measure] is not None]
+                y = [m[measure] for m in other.values() if m[measure] is not None]
+            if not x or not y:
+                continue
+            sign = 1.0 if higher_better else -1.0
+            welch, mwu = stats.welch_t_test(x, y), stats.mann_whitney_u(x, y)
+            rows.append({
+                "study": s.name, "reference": reference, "method": method, "measure": measure,
+                "reference_mean": float(np.mean(x)), "method_mean": float(np.mean(y)),
+                "n_reference": len(x), "n_method": len(y),
+                "welch_p": welch["p"], "mannwhitney_p": mwu["p"],
+                "p_reference_better": stats.probability_of_improvement(
+                    sign * np.array(x)[:, None], sign * np.array(y)[:, None]),
+                "weak": len(x) < WEAK_SEEDS or len(y) < WEAK_SEEDS,
+            })
+    return rows
+
+
+def pick_reference(s, requested):
+    if requested and requested in s.methods:
+        return requested
+    for name in s.methods:
+        if name == "IM3HRL":
+            return name
+    return next(iter(s.methods))
+
+
+def tables(studies, args):
+    out = {"level": args.level, "window": args.window, "methods": [], "modules": [],
+           "comparisons": [], "forgetting": [], "recovery": [], "forgetting_events": {}}
+    for s in studies:
+        measures = {}
+        for method, info in s.methods.items():
+            if not info["trials"]:
+                continue
+            measures[method] = st.method_measures(info, args.level, args.window)
+            if not measures[method]:
+                del measures[method]
+                continue
+            out["methods"].append(method_row(s, method, info, measures[method], args.level))
+            for m, name in enumerate(info["modules"]):
+                per_seed = [measures[method][k]["modules"][name] for k in sorted(measures[method])]
+                final, final_std = mean_std([r["final"] for r in per_seed])
+                reached = [r["to_level"] for r in per_seed if r["to_level"] is not None]
+                out["modules"].append({
+                    "study": s.name, "method": method, "module": name,
+                    "achievable": bool(info["achievable"][m]), "final_mean": final,
+                    "final_std": final_std, "to_level_reached": len(reached),
+                    "seeds": len(per_seed),
+                    "to_level_mean": float(np.mean(reached)) if reached else None})
+            events = st.forgetting(info, args.forget_drop, args.forget_window, args.rise)
+            out["forgetting_events"][(s.name, method)] = events
+            if st.has_curriculum(info):
+                counts = [len(e) for e in events.values()]
+                rises = [r for e in events.values() for (_, _, r) in e if r is not None]
+                total = sum(counts)
+                out["forgetting"].append({
+                    "study": s.name, "method": method, "seeds": len(counts),
+                    "events_per_seed": float(np.mean(counts)), "events": total,
+                    "answered": len(rises),
+                    "median_episodes_to_rise": float(np.median(rises)) if rises else None})
+            for p in s.perturbations():
+                at = int(p.get("at_episode", 0))
+                for seed, per_module in st.recovery(info, at, args.window).items():
+                    for module, (level, episodes) in per_module.items():
+                        out["recovery"].append({
+                            "study": s.name, "method": method, "seed": seed, "module": module,
+                            "perturbation_episode": at, "level_before": level,
+                            "recovery_episodes": episodes})
+        if len(measures) > 1:
+            reference = pick_reference(s, args.reference)
+            out["comparisons"] += comparison_rows(s, reference, measures)
+    return out
+
+
+def fmt(value, digits=3):
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else ""
+    if isinstance(value, float):
+        if np.isnan(value):
+            return "n/a"
+        return f"{value:.{digits}g}" if abs(value) < 1000 else f"{value:.0f}"
+    return str(value)
+
+
+def markdown_table(rows, columns):
+    lines = ["| " + " | ".join(title for title, _ in columns) + " |",
+             "|" + "---|" * len(columns)]
+    for r in rows:
+        lines.append("| " + " | ".join(fmt(get(r)) for _, get in columns) + " |")
+    return lines
+
+
+def write(t, studies, out):
+    level, window = t["level"], t["window"]
+    lines = ["# Study report", "",
+             f"Final success: mean over the achievable modules, mean of the last {window} "
+             f"evaluations. Episodes to {level:g}: first evaluation whose trailing mean over "
+             f"{window} evaluations reaches it. IQM and its 95 % CI: rliable's definitions "
+             "over seeds x achievable modules (stratified bootstrap, 2000 resamplings). "
+             f"Tests with fewer than {WEAK_SEEDS} seeds per side are marked weak.", ""]
+    for s in studies:
+        lines += [f"## {s.name}", "",
+                  f"`{os.path.basename(s.path)}`: status {s.status}; commit {s.commit}; "
+                  f"cpu {s.cpu}; overrides: {s.overrides or 'none'}", ""]
+        rows = [r for r in t["methods"] if r["study"] == s.name]
+        lines += markdown_table(rows, [
+            ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
+            ("episodes", lambda r: r["episodes"]),
+            ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
+            ("per seed", lambda r: r["final_per_seed"]),
+            ("IQM [95 % CI]", lambda r: f"{fmt(r['iqm_final'])} [{fmt(r['iqm_low'])}, "
+                                        f"{fmt(r['iqm_high'])}]"),
+            ("AUC", lambda r: f"{fmt(r['auc_mean'])} ± {fmt(r['auc_std'])}"),
+            (f"episodes to {level:g} (reached)",
+             lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})"),
+            ("per seed", lambda r: r["to_level_per_seed"]),
+            ("episodes to 95 % of max", lambda r: r["to_95max_mean"])]) + [""]
+        modules = [r for r in t["modules"] if r["study"] == s.name and r["achievable"]]
+        lines += ["Per module:", ""] + markdown_table(modules, [
+            ("method", lambda r: r["method"]), ("module", lambda r: r["module"]),
+            ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
+            (f"episodes to {level:g} (reached)",
+             lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})")]) + [""]
+        comparisons = [r for r in t["comparisons"] if r["study"] == s.name]
+        if comparisons:
+            lines += [f"{comparisons[0]['reference']} against each method (episodes to {level:g}: "
+                      "unreached seeds counted at their last evaluation):", ""]
+            lines += markdown_table(comparisons, [
+                ("method", lambda r: r["method"]), ("measure", lambda r: r["measure"]),
+                (comparisons[0]["reference"], lambda r: r["reference_mean"]),
+                ("method's", lambda r: r["method_mean"]),
+                ("n", lambda r: f"{r['n_reference']} vs {r['n_method']}"),
+                ("Welch p", lambda r: r["welch_p"]), ("Mann-Whitney p", lambda r: r["mannwhitney_p"]),
+                ("P(reference better)", lambda r: r["p_reference_better"]),
+                ("weak", lambda r: r["weak"])]) + [""]
+        forgetting = [r for r in t["forgetting"] if r["study"] == s.name]
+        if forgetting:
+            lines += ["Forgetting (competence drops in the curriculum traces):", ""]
+            lines += markdown_table(forgetting, [
+                ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
+                ("events per seed", lambda r: r["events_per_seed"]),
+                ("answered by a rise of p", lambda r: f"{r['answered']}/{r['events']}"),
+                ("median episodes to the rise", lambda r: r["median_episodes_to_rise"])]) + [""]
+        recovery = [r for r in t["recovery"] if r["study"] == s.name]
+        if recovery:
+            lines += ["Recovery after the perturbation (per seed and module):", ""]
+            lines += markdown_table(recovery, [
+                ("method", lambda r: r["method"]), ("seed", lambda r: r["seed"]),
+                ("module", lambda r: r["module"]), ("at episode", lambda r: r["perturbation_episode"]),
+                ("level before", lambda r: r["level_before"]),
+                ("episodes to recover", lambda r: r["recovery_episodes"])]) + [""]
+    written = [os.path.join(out, "report.md")]
+    with open(written[0], "w") as f:
+        f.write("\n".join(lines) + "\n")
+    for name in ("methods", "modules", "comparisons", "forgetting", "recovery"):
+        path = os.path.join(out, f"{name}.csv")
+        rows = t[name]
+        with open(path, "w", newline="") as f:
+            if rows:
+                writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+                writer.writeheader()
+                writer.writerows(rows)
+        written.append(path)
+    return written

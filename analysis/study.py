@@ -1,0 +1,154 @@
+"""A study = one result file: its methods, seeds and the per-seed measures the report tabulates.
+
+load_study(path, allow_partial) -> Study, or exit 2 with one line (a .part, a failed run, an
+unknown format version, a malformed file: plot_results.load's checks plus the run status).
+Measures per seed (analysis/stats.py does the arithmetic):
+  final       mean success over the achievable modules, mean of the last `window` evaluations
+  auc         area under that curve / episode span (the mean success over the run)
+  to_level    episodes until its trailing mean (over `window` evaluations) first reaches `level`
+  to_95max    the same for 95 % of the run's own maximum (the paper's "highest success at ...")
+  per-module  the same final / to_level per module
+Forgetting (paper Fig. 8) is read from the curriculum traces: competence C of a module falling
+>= `drop` below its maximum over the previous `window` rows, and the episodes until that module's
+selection probability p rises by >= `rise` (CLP's answer to forgetting).
+"""
+import os
+import tomllib
+
+import numpy as np
+
+from plot_results import fail, load, stack_by_seed
+import stats
+
+
+class Study:
+    def __init__(self, path, handle, methods):
+        self.path = path
+        self.handle = handle  # the open h5py.File (the series are read lazily)
+        self.methods = methods  # {method: {"modules", "achievable", "trials": {seed: group}}}
+        attrs = handle.attrs
+        self.status = str(attrs.get("status", ""))
+        try:
+            self.spec = tomllib.loads(str(attrs.get("spec", "")))
+        except tomllib.TOMLDecodeError as e:
+            fail(f"{path}: malformed result file: its spec attribute is not TOML ({e})")
+        self.name = self.spec.get("experiment", {}).get("name") or os.path.basename(path)
+        self.build = str(attrs.get("build", "?"))
+        self.cpu = str(attrs.get("cpu", "?"))
+        self.commit = str(attrs.get("git_commit", "?"))[:12]
+        self.overrides = str(attrs.get("overrides", "")).strip().replace("\n", " ")
+
+    def perturbations(self):
+        """The spec's [[perturbation]] entries (the effective spec keeps them in [env])."""
+        env = self.spec.get("env", {})
+        entries = env.get("perturbation", self.spec.get("perturbation", []))
+        return entries if isinstance(entries, list) else []
+
+
+def load_study(path, allow_partial=False):
+    if path.endswith(".part") and not allow_partial:
+        fail(f"{path}: an unfinished run (.part); pass --allow-partial to draw it anyway")
+    handle, methods = load(path, {})
+    study = Study(path, handle, methods)
+    if study.status == "failed":
+        error = str(handle.attrs.get("error", ""))
+        fail(f"{path}: a failed run ({error or 'no error recorded'}); nothing to report")
+    if study.status != "complete" and not allow_partial:
+        fail(f"{path}: run status is \"{study.status}\", not complete; pass --allow-partial")
+    if not any(info["trials"] for info in methods.values()):
+        fail(f"{path}: no trials in the file")
+    return study
+
+
+def evaluations(trial, dataset="eval/success_achievable"):
+    """(episodes, values) of one seed, cut to the rows both series hold."""
+    n = min(trial["eval/episode"].shape[0], trial[dataset].shape[0])
+    return trial["eval/episode"][:n].astype(np.int64), trial[dataset][:n].astype(float)
+
+
+def curve_measures(episodes, values, level, window):
+    """The per-seed measures of one success curve (NaN values, i.e. unvisited modules, are 0)."""
+    values = np.nan_to_num(values, nan=0.0)
+    if values.size == 0:
+        return {"final": None, "auc": None, "to_level": None, "to_95max": None}
+    return {
+        "final": float(np.mean(values[-window:])),
+        "auc": stats.area_under_curve(episodes, values) if episodes.size >= 2 else None,
+        "to_level": stats.episodes_to_threshold(episodes, values, level, window),
+        "to_95max": stats.episodes_to_fraction_of_max(episodes, values, 0.95, window),
+    }
+
+
+def method_measures(info, level, window):
+    """{seed: {"final", "auc", "to_level", "to_95max", "modules": {name: measures}}} for the
+    seeds evaluated at least once"""
+    rows = {}
+    for seed, trial in sorted(info["trials"].items()):
+        episodes, values = evaluations(trial)
+        if episodes.size == 0:  # an unfinished file: this seed has not been evaluated yet
+            continue
+        row = curve_measures(episodes, values, level, window)
+        n = min(trial["eval/episode"].shape[0], trial["eval/success"].shape[0])
+        per_module = trial["eval/success"][:n].astype(float)
+        row["modules"] = {
+            name: curve_measures(episodes[:n], per_module[:, m], level, window)
+            for m, name in enumerate(info["modules"])
+        }
+        row["episodes"] = int(episodes[-1]) if episodes.size else 0
+        rows[seed] = row
+    return rows
+
+
+def forgetting(info, drop, window, rise):
+    """Per seed: [(module, episode of the drop, episodes until p rises or None)]."""
+    result = {}
+    for seed, trial in sorted(info["trials"].items()):
+        n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/p"))
+        episodes = trial["curriculum/episode"][:n]
+        c, p = trial["curriculum/C"][:n], trial["curriculum/p"][:n]
+        events = []
+        for m, name in enumerate(info["modules"]):
+            if not info["achievable"][m]:
+                continue
+            for i in stats.forgetting_events(c[:, m], drop, window):
+                events.append((name, int(episodes[i]),
+                               stats.episodes_until_rise(episodes, p[:, m], i, rise)))
+        result[seed] = events
+    return result
+
+
+def recovery(info, at_episode, window):
+    """Per seed and achievable module: (level before, episodes to recover or None)."""
+    result = {}
+    for seed, trial in sorted(info["trials"].items()):
+        n = min(trial["eval/episode"].shape[0], trial["eval/success"].shape[0])
+        episodes = trial["eval/episode"][:n]
+        success = np.nan_to_num(trial["eval/success"][:n].astype(float), nan=0.0)
+        before = episodes < at_episode
+        per_module = {}
+        for m, name in enumerate(info["modules"]):
+            if not info["achievable"][m] or not before.any():
+                continue
+            level = float(np.mean(success[before][-window:, m]))
+            per_module[name] = (level, stats.recovery_episodes(episodes, success[:, m],
+                                                               at_episode, window))
+        result[seed] = per_module
+    return result
+
+
+def has_curriculum(info):
+    """Whether any seed recorded a curriculum that moves (CLP / LP selection, not uniform)."""
+    for trial in info["trials"].values():
+        p = trial["curriculum/p"][()]
+        if p.shape[0] > 1 and float(np.nanmax(np.nanstd(p, axis=0))) > 1e-6:
+            return True
+    return False
+
+
+def mean_curve(info, dataset):
+    """(episodes, mean, std) over seeds of an eval/ or curriculum/ series; None if empty."""
+    values, episodes = stack_by_seed(info["trials"], dataset)
+    if values is None:
+        return None
+    values = values.astype(float)
+    return episodes, np.nanmean(values, axis=0), np.nanstd(values, axis=0)

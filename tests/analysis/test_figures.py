@@ -1,0 +1,185 @@
+"""Tests of analysis/figures.py on small result files written here with h5py (the schema of
+docs/results-format.md) with curves whose measures are known by construction, plus one file
+made by the engine when a build is present."""
+import csv
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+FIGURES = os.path.join(ROOT, "analysis", "figures.py")
+MODULES = ["reach", "push"]
+
+
+def write_result(path, methods, spec_extra="", status="complete", version=1):
+    """methods: {name: {seed: {"success": (n, 2) array, "C": (k, 2), "p": (k, 2)}}}
+    Evaluations every 100 episodes from 0; curriculum rows every 10 episodes."""
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = "im3hrl-results"
+        f.attrs["format_version"] = version
+        f.attrs["status"] = status
+        f.attrs["error"] = "worker 1 threw" if status == "failed" else ""
+        f.attrs["spec"] = f'[experiment]\nname = "synthetic"\n{spec_extra}'
+        f.attrs["git_commit"] = "0" * 40
+        f.attrs["cpu"] = "test"
+        for method, seeds in methods.items():
+            g = f.create_group(f"trials/{method}")
+            g.attrs["algorithm"] = "test"
+            g["modules/name"] = np.array([m.encode() for m in MODULES])
+            g["modules/achievable"] = np.array([1, 1], dtype=np.int8)
+            for seed, data in seeds.items():
+                t = g.create_group(f"seed_{seed}")
+                t.attrs["algorithm"] = "test"
+                success = np.asarray(data["success"], dtype=np.float32)
+                n = success.shape[0]
+                t["eval/episode"] = np.arange(n, dtype=np.int64) * 100
+                t["eval/success"] = success
+                t["eval/success_achievable"] = success.mean(axis=1)
+                c = np.asarray(data.get("C", np.zeros((3, 2))), dtype=np.float32)
+                p = np.asarray(data.get("p", np.full(c.shape, 0.5)), dtype=np.float32)
+                t["curriculum/episode"] = np.arange(c.shape[0], dtype=np.int64) * 10
+                t["curriculum/C"] = c
+                t["curriculum/LP"] = np.zeros_like(c)
+                t["curriculum/p"] = p
+                t["train/episode"] = np.zeros(0, dtype=np.int64)
+
+
+def run(*args):
+    return subprocess.run([sys.executable, FIGURES, *args], capture_output=True, text=True)
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def ramp(reach_at, n=10):
+    """Reach success 0 until evaluation `reach_at`, then 1; push always 0.5."""
+    reach = np.where(np.arange(n) >= reach_at, 1.0, 0.0)
+    return np.stack([reach, np.full(n, 0.5)], axis=1)
+
+
+@pytest.fixture
+def two_methods(tmp_path):
+    path = str(tmp_path / "study.h5")
+    write_result(path, {"IM3HRL": {0: {"success": ramp(2)}, 1: {"success": ramp(4)}},
+                        "CURIOUS": {0: {"success": ramp(6)}, 1: {"success": ramp(8)}}})
+    return path
+
+
+def test_report_measures_match_the_constructed_curves(two_methods, tmp_path):
+    out = str(tmp_path / "out")
+    r = run(two_methods, "--out", out, "--level", "0.75", "--window", "1")
+    assert r.returncode == 0, r.stderr
+    rows = {row["method"]: row for row in read_csv(os.path.join(out, "methods.csv"))}
+    # Mean over achievable = (reach + 0.5) / 2: 0.25 before the ramp, 0.75 from it on.
+    assert float(rows["IM3HRL"]["final_mean"]) == pytest.approx(0.75)
+    assert rows["IM3HRL"]["to_level_per_seed"] == "200 400"
+    assert float(rows["IM3HRL"]["to_level_mean"]) == pytest.approx(300)
+    assert rows["CURIOUS"]["to_level_per_seed"] == "600 800"
+    # AUC of seed 0 of IM3HRL: 0.25 on [0, 100], a ramp to 0.75 over [100, 200], 0.75 to 900.
+    auc0 = (0.25 * 100 + 0.5 * 100 + 0.75 * 700) / 900
+    auc1 = (0.25 * 300 + 0.5 * 100 + 0.75 * 500) / 900
+    assert float(rows["IM3HRL"]["auc_mean"]) == pytest.approx((auc0 + auc1) / 2, rel=1e-5)
+    comparisons = [c for c in read_csv(os.path.join(out, "comparisons.csv"))
+                   if c["measure"] == "to_level"]
+    assert len(comparisons) == 1 and comparisons[0]["reference"] == "IM3HRL"
+    # Both IM3HRL seeds are faster than both CURIOUS seeds: P(reference better) = 1.
+    assert float(comparisons[0]["p_reference_better"]) == 1.0
+    assert comparisons[0]["weak"] == "True"
+    report = open(os.path.join(out, "report.md")).read()
+    assert "2 vs 2" in report and "## synthetic" in report
+    for name in ("success", "summary"):
+        for ext in ("png", "pdf"):
+            assert os.path.getsize(os.path.join(out, "synthetic", f"{name}.{ext}")) > 1000
+
+
+def test_same_files_give_the_same_report_and_pdfs(two_methods, tmp_path):
+    a, b = str(tmp_path / "a"), str(tmp_path / "b")
+    assert run(two_methods, "--out", a).returncode == 0
+    assert run(two_methods, "--out", b).returncode == 0
+    for name in ("report.md", "methods.csv", "synthetic/success.pdf", "synthetic/summary.pdf"):
+        assert open(os.path.join(a, name), "rb").read() == open(os.path.join(b, name), "rb").read()
+
+
+def test_forgetting_drop_is_found_and_the_rise_of_p_timed(tmp_path):
+    k = 40
+    c = np.zeros((k, 2))
+    c[:, 0] = np.concatenate([np.linspace(0, 0.9, 20), [0.9] * 5, [0.5] * 15])  # drop at row 25
+    p = np.full((k, 2), 0.5)
+    p[28:, 0] = 0.6  # p of reach rises by 0.1, 3 rows (30 episodes) after the drop
+    path = str(tmp_path / "f.h5")
+    write_result(path, {"IM3HRL": {0: {"success": ramp(2), "C": c, "p": p}}})
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out, "--forget-drop", "0.3", "--forget-window", "10")
+    assert r.returncode == 0, r.stderr
+    [row] = read_csv(os.path.join(out, "forgetting.csv"))
+    assert row["events"] == "1" and row["answered"] == "1"
+    assert float(row["median_episodes_to_rise"]) == 30.0
+    assert os.path.exists(os.path.join(out, "synthetic", "curriculum_IM3HRL.pdf"))
+    assert os.path.exists(os.path.join(out, "synthetic", "forgetting_IM3HRL.png"))
+
+
+def test_recovery_after_a_perturbation(tmp_path):
+    success = np.ones((10, 2))
+    success[5:8, 0] = 0.0  # reach lost at the perturbation (episode 500), back at 800
+    path = str(tmp_path / "p.h5")
+    spec = ('[env]\n[[env.perturbation]]\nat_episode = 500\nobject = "cube2"\n'
+            'shift = [0.05, 0.0, 0.0]\n')
+    write_result(path, {"IM3HRL": {0: {"success": success}}}, spec_extra=spec)
+    out = str(tmp_path / "out")
+    assert run(path, "--out", out, "--window", "1").returncode == 0
+    rows = {r["module"]: r for r in read_csv(os.path.join(out, "recovery.csv"))}
+    assert rows["reach"]["recovery_episodes"] == "300"
+    assert rows["push"]["recovery_episodes"] == "0"
+    assert os.path.exists(os.path.join(out, "synthetic", "perturbation.png"))
+
+
+@pytest.mark.parametrize("case, message", [
+    ("part", "unfinished run"), ("failed", "a failed run (worker 1 threw)"),
+    ("version", "format_version 2"), ("garbage", "not an HDF5 file"),
+    ("running", "not complete"),
+])
+def test_bad_result_files_exit_2_with_one_line(tmp_path, case, message):
+    path = str(tmp_path / ("r.h5.part" if case == "part" else "r.h5"))
+    data = {"M": {0: {"success": ramp(2)}}}
+    if case == "garbage":
+        open(path, "wb").write(b"not hdf5 at all")
+    else:
+        write_result(path, data, status={"failed": "failed", "running": "running"}.get(
+            case, "complete"), version=2 if case == "version" else 1)
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out)
+    assert r.returncode == 2
+    assert message in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not os.path.exists(out)  # nothing written for a bad input
+
+
+def test_partial_files_are_drawn_on_request(tmp_path):
+    path = str(tmp_path / "r.h5.part")
+    write_result(path, {"M": {0: {"success": ramp(2)}}}, status="running")
+    r = run(path, "--out", str(tmp_path / "out"), "--allow-partial")
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_file_made_by_the_engine(tmp_path):
+    engine = os.path.join(ROOT, "build", "im3hrl")
+    if not os.path.exists(engine):
+        pytest.skip("no build/im3hrl")
+    path = str(tmp_path / "quick.h5")
+    made = subprocess.run(
+        [engine, "run", os.path.join(ROOT, "experiments", "quick.toml"), "--quiet", "--out", path,
+         "--set", "schedule.epochs=2", "--set", "schedule.cycles=2", "--set", "schedule.updates=2",
+         "--set", "schedule.eval_episodes=8", "--threads", "2"], capture_output=True, text=True)
+    assert made.returncode == 0, made.stderr
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out)
+    assert r.returncode == 0, r.stderr
+    [row] = read_csv(os.path.join(out, "methods.csv"))
+    assert row["method"] == "CURIOUS" and row["seeds"] == "2" and row["episodes"] == "16"
+    assert os.path.exists(os.path.join(out, "quick", "success.pdf"))
