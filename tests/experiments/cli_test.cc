@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -117,16 +118,24 @@ TEST_F(CliTest, ValidateListsTrials) {
   EXPECT_THAT(r.output, HasSubstr("/seed_0"));
 }
 
+// Every spec under experiments/, the study folders (paper/, paper_small/, ...) included. A
+// spec that names the oneDNN backend must instead be refused, with exit 2, by a build without it.
 TEST_F(CliTest, EveryCommittedSpecValidates) {
   const std::string dir = std::string(IM3HRL_SOURCE_DIR) + "/experiments";
-  int specs = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+  const bool has_onednn = Run("version").output.find("onednn=none") == std::string::npos;
+  int specs = 0, study_specs = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
     if (entry.path().extension() != ".toml") continue;
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const bool needs_onednn = text.find("\"onednn\"") != std::string::npos;
     const Result r = Run("validate " + entry.path().string());
-    EXPECT_EQ(r.exit_code, 0) << entry.path() << "\n" << r.output;
+    EXPECT_EQ(r.exit_code, needs_onednn && !has_onednn ? 2 : 0) << entry.path() << "\n" << r.output;
     ++specs;
+    if (entry.path().parent_path().filename().string().rfind("paper", 0) == 0) ++study_specs;
   }
   EXPECT_GE(specs, 10);
+  EXPECT_GE(study_specs, 14);  // paper/ and paper_small/: one spec per figure of the paper's §V
 }
 
 TEST_F(CliTest, QuickRunIsBitIdenticalAcrossRunsAndThreadCounts) {
