@@ -92,13 +92,21 @@ class SpecReader {
   void Allow(std::string_view key) { known_.insert(std::string(key)); }
   void ReportUnknownKeys();
 
+  // A nested table's Validate() runs again inside its parent's: once the nested reader has
+  // reported its error where the key was written, the same error comes back to each enclosing
+  // level under the nested key ("precision", not "nn.precision") at a guessed location. Such
+  // an error (a key this level never read) is not reported again.
   template <typename Config>
   void ValidateConfig(const Config& config) {
     try {
       config.Validate();
     } catch (const ConfigError& e) {
+      validation_failed_ = true;
+      if (nested_invalid_ && locations_.find(e.key()) == locations_.end()) return;
       diagnostics_.Error(Locate(e.key()), prefix_ + e.what());
     } catch (const InputError& e) {
+      validation_failed_ = true;
+      if (nested_invalid_) return;
       diagnostics_.Error(table_location_, prefix_ + e.what());
     }
   }
@@ -124,6 +132,8 @@ class SpecReader {
   std::set<std::string> known_;
   std::map<std::string, SourceLocation, std::less<>> locations_;
   bool conversion_failed_ = false;
+  bool validation_failed_ = false;  // this level's Validate() threw
+  bool nested_invalid_ = false;     // a nested table's did (and reported it)
 };
 
 class SpecWriter {
@@ -281,6 +291,7 @@ void SpecReader::ReadNested(std::string_view key, const toml::node& node, T& fie
   SpecReader reader(sub, prefix_ + std::string(key) + ".", LocationOf(node.source()), diagnostics_);
   reader.Read(field);
   conversion_failed_ |= reader.conversion_failed_;
+  nested_invalid_ |= reader.validation_failed_ || reader.nested_invalid_;
   for (const auto& [k, where] : reader.locations_) locations_[std::string(key) + "." + k] = where;
 }
 

@@ -62,6 +62,30 @@ class BadInputTest : public ProgramTest {
   }
 };
 
+// A nested table's error (ddpg.nn) was reported once per enclosing table, the outer copies
+// under the wrong key at a guessed line ("method.A.ddpg.precision" at 10:1, "method.A.precision"
+// at the method's line): one error, at the key as written.
+TEST_F(BadInputTest, ANestedTablesErrorIsReportedOnceWhereItWasWritten) {
+  const std::string spec = Write("nested.toml", R"([experiment]
+name = "x"
+seeds = [0]
+[env]
+type = "point_mass"
+modules = ["reach"]
+[[method]]
+name = "A"
+algorithm = "curious"
+ddpg.nn.precision = "bf16"
+)");
+  const ProgramResult r = Run("validate " + spec);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.err, HasSubstr("nested.toml:10:21: error: method.A.ddpg.nn.precision = \"bf16\""));
+  EXPECT_THAT(r.err, Not(HasSubstr("method.A.ddpg.precision")));
+  EXPECT_THAT(r.err, Not(HasSubstr("method.A.precision")));
+  const long errors = std::count(r.err.begin(), r.err.end(), '\n');
+  EXPECT_EQ(errors, 1) << r.err;
+}
+
 // Class 1: products of valid ints (workers x envs_per_worker, replay capacity x workers)
 // overflowed; validate said ok and run segfaulted.
 TEST_F(BadInputTest, OverflowingProductsOfSpecValuesAreBadInput) {
