@@ -13,11 +13,13 @@ Each result file is one study (its experiment name); for each, in OUT/<name>/ as
                   selection moves
   forgetting_<method>   C per module with the detected forgetting drops marked, and p (Fig. 8)
   perturbation    mean success with the perturbation marked, when the spec has one (Fig. 9)
+  model_horizon, proposals_<method>, relabel   IM3HRL's own diagnostics (analysis/plot_im3hrl.py:
+                  model error vs rollout horizon, the high level's proposals, FGRS vs HER rows)
 and OUT/report.md with every table (also as OUT/*.csv): per method the final success, AUC,
 episodes to --level and to 95 % of the run's maximum; per module the same; the reference method
 (--reference, default IM3HRL when present) against each other method with Welch's t-test,
 Mann-Whitney U and the probability of improvement, seed counts printed; forgetting events and
-recovery after a perturbation. Inputs may be files or folders (their *.h5). A .part, a failed
+recovery after a perturbation, the model's achieved-goal error per horizon. Inputs may be files or folders (their *.h5). A .part, a failed
 run, a file of another format version: one line on stderr, exit 2 (--allow-partial draws
 unfinished runs).
 """
@@ -34,6 +36,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import check_out_folder, fail  # noqa: E402
+import plot_im3hrl  # noqa: E402
 import report  # noqa: E402
 import study as st  # noqa: E402
 import stats  # noqa: E402
@@ -169,6 +172,21 @@ def plot_forgetting(s, method, info, seed, events, out, written):
     save(fig, os.path.join(out, f"forgetting_{method}"), written)
 
 
+def plot_diagnostics(s, out, tail, written):
+    methods = plot_im3hrl.im3hrl_methods(s.methods)
+    if not methods:
+        return
+    for ext in ("png", "pdf"):
+        if plot_im3hrl.plot_horizons(methods, tail, os.path.join(out, f"model_horizon.{ext}")):
+            if ext == "png":
+                written.append(os.path.join(out, "model_horizon.png"))
+        for method, info in methods.items():
+            plot_im3hrl.plot_proposals(method, info, os.path.join(out, f"proposals_{method}.{ext}"))
+        plot_im3hrl.plot_relabel(methods, os.path.join(out, f"relabel.{ext}"))
+    written += [os.path.join(out, f"proposals_{m}.png") for m in methods]
+    written.append(os.path.join(out, "relabel.png"))
+
+
 def inputs(paths, allow_partial):
     files = []
     for path in paths:
@@ -200,12 +218,14 @@ def main():
     parser.add_argument("--rise", type=float, default=0.05,
                         help="rise of p that answers a forgetting event (0.05)")
     parser.add_argument("--seed", type=int, help="seed of the trace figures (default: first)")
+    parser.add_argument("--tail", type=int, default=100,
+                        help="last train/ rows averaged for the model-error table and plot (100)")
     parser.add_argument("--allow-partial", action="store_true",
                         help="also draw unfinished (.part) and running files")
     args = parser.parse_args()
     if not 0.0 < args.level <= 1.0:
         fail(f"--level {args.level}: must be in (0, 1]")
-    for name in ("window", "forget_window"):
+    for name in ("window", "forget_window", "tail"):
         if getattr(args, name) < 1:
             fail(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
     check_out_folder(args.out)
@@ -238,6 +258,7 @@ def main():
             plot_curriculum(s, method, info, seed, out, written)
             events = tables["forgetting_events"][(s.name, method)].get(seed, [])
             plot_forgetting(s, method, info, seed, events, out, written)
+        plot_diagnostics(s, out, args.tail, written)
     written += report.write(tables, studies, args.out)
     for path in written:
         print(f"wrote {path}")

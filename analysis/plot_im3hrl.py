@@ -123,7 +123,8 @@ def plot_proposals(method, info, out_path):
         ax.set_xlabel("training episodes (x10^3)")
         ax.grid(alpha=0.3)
     axes[1].set_ylim(-0.05, 1.05)
-    axes[2].legend(fontsize=7)
+    if axes[2].get_legend_handles_labels()[0]:
+        axes[2].legend(fontsize=7)
     fig.suptitle(f"{method}: the high level's proposals (first seed, 10-cycle means)")
     fig.tight_layout()
     fig.savefig(out_path, dpi=90)
@@ -136,6 +137,8 @@ def plot_relabel(methods, out_path):
         trial = next(iter(info["trials"].values()))
         for key, ax, label in (("fgrs_positive", axes[0], "FGRS"), ("her_positive", axes[0], "HER"),
                                ("fgrs_goal_shift", axes[1], None), ("fgrs_steps", axes[2], None)):
+            if "train/" + key not in trial:  # a file of an older build
+                continue
             x, y = series(trial, key)
             if np.any(np.isfinite(y)):
                 ax.plot(x, smooth(y), label=f"{method} {label or ''}".strip())
@@ -146,7 +149,8 @@ def plot_relabel(methods, out_path):
     for ax in axes:
         ax.set_xlabel("training episodes (x10^3)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out_path, dpi=90)
     plt.close(fig)

@@ -1,13 +1,14 @@
 """The report's tables (rows of plain values) from studies, and their markdown and CSV files.
 
 tables(studies, args) -> {"level", "window", "methods", "modules", "comparisons", "forgetting",
-                          "recovery", "forgetting_events"}
+                          "recovery", "model_error", "forgetting_events"}
 write(tables, studies, out) -> paths written: report.md and one CSV per table.
 Episodes to a level that a seed never reaches are censored at the seed's last evaluation for the
 tests (the seed is at least that slow); the tables say how many seeds reached it.
 """
 import csv
 import os
+import re
 
 import numpy as np
 
@@ -15,6 +16,7 @@ import stats
 import study as st
 
 WEAK_SEEDS = 5  # below this many seeds per side a test can only flag a large difference
+HORIZON = re.compile(r"model_ag_error_h(\d+)_(.+)")
 
 
 def mean_std(values):
@@ -82,6 +84,29 @@ def comparison_rows(s, reference, measures):
     return rows
 
 
+def model_error_rows(s, method, info, tail):
+    """Mean over the seeds of each series' mean over its last `tail` rows, per module and
+    horizon: the dynamics model's achieved-goal error on held-out real episodes (metres)."""
+    trial0 = next(iter(info["trials"].values()))
+    if "train" not in trial0:
+        return []
+    keys = sorted((int(m.group(1)), m.group(2)) for k in trial0["train"]
+                  if (m := HORIZON.match(k)))
+    rows = []
+    for horizon, module in keys:
+        per_seed = []
+        for trial in info["trials"].values():
+            values = trial[f"train/model_ag_error_h{horizon}_{module}"][()].astype(float)[-tail:]
+            values = values[np.isfinite(values)]
+            if values.size:
+                per_seed.append(float(np.mean(values)))
+        if per_seed:
+            rows.append({"study": s.name, "method": method, "module": module, "horizon": horizon,
+                         "seeds": len(per_seed), "error_m": float(np.mean(per_seed)),
+                         "tail_rows": tail})
+    return rows
+
+
 def pick_reference(s, requested):
     if requested and requested in s.methods:
         return requested
@@ -93,7 +118,8 @@ def pick_reference(s, requested):
 
 def tables(studies, args):
     out = {"level": args.level, "window": args.window, "methods": [], "modules": [],
-           "comparisons": [], "forgetting": [], "recovery": [], "forgetting_events": {}}
+           "comparisons": [], "forgetting": [], "recovery": [], "model_error": [],
+           "forgetting_events": {}}
     for s in studies:
         measures = {}
         for method, info in s.methods.items():
@@ -114,6 +140,7 @@ def tables(studies, args):
                     "final_std": final_std, "to_level_reached": len(reached),
                     "seeds": len(per_seed),
                     "to_level_mean": float(np.mean(reached)) if reached else None})
+            out["model_error"] += model_error_rows(s, method, info, args.tail)
             events = st.forgetting(info, args.forget_drop, args.forget_window, args.rise)
             out["forgetting_events"][(s.name, method)] = events
             if st.has_curriculum(info):
@@ -218,10 +245,23 @@ def write(t, studies, out):
                 ("module", lambda r: r["module"]), ("at episode", lambda r: r["perturbation_episode"]),
                 ("level before", lambda r: r["level_before"]),
                 ("episodes to recover", lambda r: r["recovery_episodes"])]) + [""]
+        errors = [r for r in t["model_error"] if r["study"] == s.name]
+        if errors:
+            horizons = sorted({r["horizon"] for r in errors})
+            keyed = {(r["method"], r["module"], r["horizon"]): r["error_m"] for r in errors}
+            pairs = sorted({(r["method"], r["module"]) for r in errors}, key=lambda p: (
+                list(s.methods).index(p[0]), s.methods[p[0]]["modules"].index(p[1])
+                if p[1] in s.methods[p[0]]["modules"] else 0))
+            lines += [f"Dynamics model: achieved-goal error (m) of open-loop rollouts on held-out "
+                      f"real episodes by horizon, mean of the last {errors[0]['tail_rows']} "
+                      "cycles and the seeds:", ""]
+            lines += markdown_table(pairs, [("method", lambda p: p[0]), ("module", lambda p: p[1])] +
+                                    [(f"h = {h}", lambda p, h=h: keyed.get((p[0], p[1], h)))
+                                     for h in horizons]) + [""]
     written = [os.path.join(out, "report.md")]
     with open(written[0], "w") as f:
         f.write("\n".join(lines) + "\n")
-    for name in ("methods", "modules", "comparisons", "forgetting", "recovery"):
+    for name in ("methods", "modules", "comparisons", "forgetting", "recovery", "model_error"):
         path = os.path.join(out, f"{name}.csv")
         rows = t[name]
         with open(path, "w", newline="") as f:

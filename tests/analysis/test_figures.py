@@ -45,7 +45,11 @@ def write_result(path, methods, spec_extra="", status="complete", version=1):
                 t["curriculum/C"] = c
                 t["curriculum/LP"] = np.zeros_like(c)
                 t["curriculum/p"] = p
-                t["train/episode"] = np.zeros(0, dtype=np.int64)
+                train = data.get("train", {})
+                rows = len(next(iter(train.values()))) if train else 0
+                t["train/episode"] = np.arange(rows, dtype=np.int64) * 10
+                for name, values in train.items():
+                    t[f"train/{name}"] = np.asarray(values, dtype=np.float32)
 
 
 def run(*args):
@@ -183,3 +187,27 @@ def test_a_file_made_by_the_engine(tmp_path):
     [row] = read_csv(os.path.join(out, "methods.csv"))
     assert row["method"] == "CURIOUS" and row["seeds"] == "2" and row["episodes"] == "16"
     assert os.path.exists(os.path.join(out, "quick", "success.pdf"))
+
+
+def test_model_error_table_averages_the_last_rows_then_the_seeds(tmp_path):
+    rows = 150
+    def train(offset):
+        series = {"fgrs_rows": np.ones(rows)}
+        for h in (1, 10):
+            for module in MODULES:
+                values = np.full(rows, 9.0)  # early rows, outside the last 100
+                values[-100:] = 0.01 * h + offset
+                series[f"model_ag_error_h{h}_{module}"] = values
+        return series
+    path = str(tmp_path / "m.h5")
+    write_result(path, {"IM3HRL": {0: {"success": ramp(2), "train": train(0.0)},
+                                   1: {"success": ramp(2), "train": train(0.002)}}})
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out, "--tail", "100")
+    assert r.returncode == 0, r.stderr
+    errors = {(e["module"], e["horizon"]): float(e["error_m"])
+              for e in read_csv(os.path.join(out, "model_error.csv"))}
+    assert errors[("push", "10")] == pytest.approx(0.101)  # (0.1 + 0.102) / 2
+    assert errors[("reach", "1")] == pytest.approx(0.011)
+    assert os.path.exists(os.path.join(out, "synthetic", "model_horizon.png"))
+    assert os.path.exists(os.path.join(out, "synthetic", "proposals_IM3HRL.pdf"))
