@@ -11,6 +11,15 @@ bool IsReusable(const RunResults& existing, const std::string& effective_spec,
          existing.spec == effective_spec;
 }
 
+std::string CompleteResultOfSpec(const std::string& path, const std::string& effective_spec) {
+  try {
+    const RunResults existing = ReadResultsIsolated(path);
+    if (existing.status == "complete" && existing.spec == effective_spec) return existing.build;
+  } catch (const InputError&) {
+  }
+  return "";
+}
+
 bool IsCurrentResult(const std::string& path, const std::string& effective_spec) {
   const std::string git_state = GetBuildInfo().git_state;
   if (git_state != "clean") return false;  // before opening the file: it cannot qualify

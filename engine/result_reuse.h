@@ -19,4 +19,10 @@ bool IsReusable(const RunResults& existing, const std::string& effective_spec,
 // result file.
 bool IsCurrentResult(const std::string& path, const std::string& effective_spec);
 
+// The looser policy of `run --reuse-any-build`, for a study carried over several sittings and
+// commits: a complete run of exactly this effective spec, whichever build wrote it (the file
+// names its build; a later build that adds a spec key changes the effective spec, so its
+// files do not match). Returns that build's fingerprint, or "" if the file does not qualify.
+std::string CompleteResultOfSpec(const std::string& path, const std::string& effective_spec);
+
 }  // namespace im3hrl::engine

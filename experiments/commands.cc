@@ -148,13 +148,24 @@ int RunCommand(const RunArgs& args) {
   options.stop = &g_stop_requested;
   bool exists = false;
   // --reuse is checked first: a current result is kept whatever --force says.
-  const std::string refusal = CheckOutput(options.out_path, args.force || args.reuse, exists);
+  const std::string refusal =
+      CheckOutput(options.out_path, args.force || args.reuse || args.reuse_any_build, exists);
   if (args.reuse && exists && engine::IsCurrentResult(options.out_path, spec.EffectiveToml())) {
     if (!args.quiet) {
       std::cerr << options.out_path
                 << " is up to date (complete, same build and spec); not rerun\n";
     }
     return kExitOk;
+  }
+  if (args.reuse_any_build && exists) {
+    const std::string build = engine::CompleteResultOfSpec(options.out_path, spec.EffectiveToml());
+    if (!build.empty()) {
+      if (!args.quiet) {
+        std::cerr << options.out_path << " is complete from the same spec (written by " << build
+                  << "); not rerun\n";
+      }
+      return kExitOk;
+    }
   }
   if (!refusal.empty()) {
     std::cerr << refusal << "\n";

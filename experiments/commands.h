@@ -22,6 +22,7 @@ struct RunArgs {
   bool quiet = false;
   bool force = false;  // replace an existing complete result file
   bool reuse = false;  // keep an existing file that this build made from the same spec
+  bool reuse_any_build = false;  // ... that any build made from the same spec
   std::string command_line;
 };
 

@@ -93,6 +93,9 @@ int main(int argc, char** argv) {
   run->add_flag("--reuse", run_args.reuse,
                 "do nothing if the result file is complete and was written by this build "
                 "(clean checkout) from the same effective spec");
+  run->add_flag("--reuse-any-build", run_args.reuse_any_build,
+                "do nothing if the result file is complete and was written from the same "
+                "effective spec, by whichever build (a study carried over several commits)");
 
   bool print_spec = false;
   CLI::App* validate =

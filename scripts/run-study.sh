@@ -3,16 +3,21 @@
 #   scripts/run-study.sh paper_small                      every figure's spec at the 2-core scale
 #   scripts/run-study.sh paper_small --only fig10 --only fig11     some of them
 #   scripts/run-study.sh paper --threads 16               anything after NAME goes to `im3hrl run`
+#   scripts/run-study.sh paper_small --keep-complete      keep complete files of any build
 # Result files: results/NAME/<spec>.h5; figures, report.md and CSV tables: results/NAME/figures/.
 # A spec whose complete result file was written by this build from the same effective spec is
 # skipped (`im3hrl run --reuse`), so an interrupted study carries on where it stopped when the
 # same command is run again; the spec that was interrupted starts over (its .part is kept aside).
 # A complete file from another build or spec is not overwritten: `im3hrl run` stops with exit 2
-# (pass --force to rerun it). Environment: IM3HRL (the engine, default build/im3hrl),
+# (pass --force to rerun it). --keep-complete keeps a complete file of the same effective spec
+# whichever build wrote it (`im3hrl run --reuse-any-build`): a study carried over several
+# sittings and commits; each file records its build and the report names each file's commit. Environment: IM3HRL (the engine, default build/im3hrl),
 # IM3HRL_STUDIES (default experiments), IM3HRL_RESULTS (default results).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage() { echo "usage: scripts/run-study.sh NAME [--only PREFIX]... [im3hrl run options]" >&2; }
+usage() {
+  echo "usage: scripts/run-study.sh NAME [--only PREFIX]... [--keep-complete] [im3hrl run options]" >&2
+}
 if [ $# -lt 1 ] || [ "${1#-}" != "$1" ]; then
   usage
   exit 2
@@ -27,12 +32,17 @@ if [ ! -d "$studies/$name" ]; then
 fi
 only=()
 pass=()
+reuse=--reuse
 while [ $# -gt 0 ]; do
   case $1 in
     --only)
       [ $# -ge 2 ] || { usage; exit 2; }
       only+=("$2")
       shift 2
+      ;;
+    --keep-complete)
+      reuse=--reuse-any-build
+      shift
       ;;
     *)
       pass+=("$1")
@@ -68,6 +78,6 @@ out=${IM3HRL_RESULTS:-results}/$name
 mkdir -p "$out"
 for spec in "${specs[@]}"; do
   echo "== $spec"
-  "$engine" run "$spec" --reuse --out "$out/$(basename "$spec" .toml).h5" ${pass[@]+"${pass[@]}"}
+  "$engine" run "$spec" "$reuse" --out "$out/$(basename "$spec" .toml).h5" ${pass[@]+"${pass[@]}"}
 done
 /usr/bin/python3 analysis/figures.py "$out" --out "$out/figures"

@@ -78,3 +78,12 @@ def test_runs_the_specs_in_order_then_draws_the_report(study):
     assert (results / "fig01_a.h5").exists()
     assert (results / "figures" / "report.md").exists()
     assert (results / "figures" / "tiny_fig01_a" / "success.pdf").exists()
+
+
+def test_keep_complete_keeps_the_files_of_an_earlier_build(study):
+    if not os.path.exists(ENGINE):
+        pytest.skip("no build/im3hrl")
+    assert run(["tiny", "--quiet"], study).returncode == 0
+    r = run(["tiny", "--keep-complete"], study)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("is complete from the same spec") == 2

@@ -399,6 +399,29 @@ TEST_F(CliTest, ReuseKeepsACurrentResultAndRerunsAStaleOne) {
   EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 9);
 }
 
+// --reuse-any-build keeps a complete file of the same effective spec whatever build (or
+// checkout state) made it — a study carried over commits — and never one of another spec.
+TEST_F(CliTest, ReuseAnyBuildKeepsACompleteFileOfTheSameSpecOnly) {
+  const std::string out = dir_ + "/kept.h5";
+  ASSERT_EQ(Run("run " + PipelineSpec() + " --quiet --out " + out).exit_code, 0);
+  struct stat before, after;
+  ASSERT_EQ(stat(out.c_str(), &before), 0);
+  const Result again = Run("run " + PipelineSpec() + " --reuse-any-build --out " + out);
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("is complete from the same spec (written by im3hrl "));
+  ASSERT_EQ(stat(out.c_str(), &after), 0);
+  EXPECT_EQ(before.st_ino, after.st_ino);  // not rewritten
+  EXPECT_EQ(before.st_mtime, after.st_mtime);
+  const Result other = Run("run " + PipelineSpec() + " --reuse-any-build --seed 9 --out " + out);
+  EXPECT_EQ(other.exit_code, 2);  // another spec: refused without --force, file kept
+  EXPECT_THAT(other.output, HasSubstr("not current"));
+  EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 0);
+  EXPECT_EQ(Run("run " + PipelineSpec() + " --quiet --reuse-any-build --force --seed 9 --out " +
+                out).exit_code,
+            0);
+  EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 9);
+}
+
 TEST_F(CliTest, ASecondRunOnTheSameFileIsRefusedWhileTheFirstWrites) {
   const std::string out = dir_ + "/busy.h5";
   const pid_t pid = StartEndlessRun(out);
