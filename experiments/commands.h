@@ -20,8 +20,8 @@ struct RunArgs {
   std::vector<int64_t> seeds;
   int threads = 0;  // 0: one per core, at most one per trial
   bool quiet = false;
-  bool force = false;  // replace an existing complete result file
-  bool reuse = false;  // keep an existing file that this build made from the same spec
+  bool force = false;            // replace an existing complete result file
+  bool reuse = false;            // keep an existing file that this build made from the same spec
   bool reuse_any_build = false;  // ... that any build made from the same spec
   std::string command_line;
 };
