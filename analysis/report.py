@@ -107,13 +107,17 @@ def model_error_rows(s, method, info, tail):
     return rows
 
 
-def pick_reference(s, requested):
-    if requested and requested in s.methods:
+def pick_reference(s, requested, measured):
+    """--reference if the study has it, else IM3HRL, else the first of the spec's methods that
+    the file holds (the spec lists the method a figure is about first; HDF5 sorts by name)."""
+    if requested and requested in measured:
         return requested
-    for name in s.methods:
-        if name == "IM3HRL":
-            return name
-    return next(iter(s.methods))
+    if "IM3HRL" in measured:
+        return "IM3HRL"
+    for method in s.spec.get("method", []):
+        if method.get("name") in measured:
+            return method["name"]
+    return next(iter(measured))
 
 
 def tables(studies, args):
@@ -161,7 +165,7 @@ def tables(studies, args):
                             "perturbation_episode": at, "level_before": level,
                             "recovery_episodes": episodes})
         if len(measures) > 1:
-            reference = pick_reference(s, args.reference)
+            reference = pick_reference(s, args.reference, measures)
             out["comparisons"] += comparison_rows(s, reference, measures)
     return out
 
@@ -174,6 +178,8 @@ def fmt(value, digits=3):
     if isinstance(value, float):
         if np.isnan(value):
             return "n/a"
+        if abs(value) < 1e-6:  # float32 round-off of a zero spread, not a number to read
+            return "0"
         return f"{value:.{digits}g}" if abs(value) < 1000 else f"{value:.0f}"
     return str(value)
 
@@ -192,7 +198,7 @@ def write(t, studies, out):
              f"Final success: mean over the achievable modules, mean of the last {window} "
              f"evaluations. Episodes to {level:g}: first evaluation whose trailing mean over "
              f"{window} evaluations reaches it. IQM and its 95 % CI: rliable's definitions "
-             "over seeds x achievable modules (stratified bootstrap, 2000 resamplings). "
+             "over the seeds' final success (percentile bootstrap, 2000 resamplings). "
              f"Tests with fewer than {WEAK_SEEDS} seeds per side are marked weak.", ""]
     for s in studies:
         lines += [f"## {s.name}", "",
