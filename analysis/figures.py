@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_results import check_out_folder, fail  # noqa: E402
+from plot_results import check_out_folder, draw_curriculum, fail  # noqa: E402
 import plot_im3hrl  # noqa: E402
 import report  # noqa: E402
 import study as st  # noqa: E402
@@ -125,25 +125,9 @@ def plot_summary(s, tables, out, written):
 
 
 def plot_curriculum(s, method, info, seed, out, written):
-    trial = info["trials"][seed]
-    n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/LP",
-                                         "curriculum/p"))
-    x = trial["curriculum/episode"][:n] / 1000.0
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
-    for ax, (dataset, label) in zip(axes, [("curriculum/C", "competence C"),
-                                           ("curriculum/LP", "|LP|"),
-                                           ("curriculum/p", "selection probability p")]):
-        values = trial[dataset][:n]
-        values = np.abs(values) if dataset.endswith("LP") else values
-        for m, name in enumerate(info["modules"]):
-            ax.plot(x, values[:, m], label=name, linestyle="-" if info["achievable"][m] else ":")
-        ax.set_title(label)
-        ax.set_xlabel("training episodes (x10^3)")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylim(-0.05, 1.05)
-    axes[2].legend(fontsize=7, ncol=2)
-    fig.suptitle(f"{s.name}: {method}, seed {seed}")
-    save(fig, os.path.join(out, f"curriculum_{method}"), written)
+    fig = draw_curriculum(info["trials"][seed], info, f"{s.name}: {method}, seed {seed}")
+    if fig is not None:
+        save(fig, os.path.join(out, f"curriculum_{method}"), written)
 
 
 def plot_forgetting(s, method, info, seed, events, out, written):

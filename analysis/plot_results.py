@@ -254,10 +254,10 @@ def plot_success(methods, title, out_path):
     plt.close(fig)
 
 
-def plot_curriculum(method, info, seed, out_path):
-    trial = info["trials"][seed]
+def draw_curriculum(trial, info, title):
+    """C, |LP| and p per module of one trial (the paper's Fig. 7), or None without rows."""
     if trial["curriculum/episode"].shape[0] == 0:
-        return False
+        return None
     n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/LP",
                                          "curriculum/p"))
     x = trial["curriculum/episode"][:n] / 1000.0
@@ -275,7 +275,14 @@ def plot_curriculum(method, info, seed, out_path):
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.05, 1.05)
     axes[2].legend(fontsize=7, ncol=2)
-    fig.suptitle(f"{method}, seed {seed}")
+    fig.suptitle(title)
+    return fig
+
+
+def plot_curriculum(method, info, seed, out_path):
+    fig = draw_curriculum(info["trials"][seed], info, f"{method}, seed {seed}")
+    if fig is None:
+        return False
     fig.tight_layout()
     fig.savefig(out_path, dpi=90)
     plt.close(fig)
