@@ -416,9 +416,10 @@ TEST_F(CliTest, ReuseAnyBuildKeepsACompleteFileOfTheSameSpecOnly) {
   EXPECT_EQ(other.exit_code, 2);  // another spec: refused without --force, file kept
   EXPECT_THAT(other.output, HasSubstr("not current"));
   EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 0);
-  EXPECT_EQ(Run("run " + PipelineSpec() + " --quiet --reuse-any-build --force --seed 9 --out " +
-                out).exit_code,
-            0);
+  EXPECT_EQ(
+      Run("run " + PipelineSpec() + " --quiet --reuse-any-build --force --seed 9 --out " + out)
+          .exit_code,
+      0);
   EXPECT_EQ(engine::ReadResults(out).trials[0].seed, 9);
 }
 
