@@ -160,14 +160,13 @@ def plot_diagnostics(s, out, tail, written):
     methods = plot_im3hrl.im3hrl_methods(s.methods)
     if not methods:
         return
-    for ext in ("png", "pdf"):
-        if plot_im3hrl.plot_horizons(methods, tail, os.path.join(out, f"model_horizon.{ext}")):
-            if ext == "png":
-                written.append(os.path.join(out, "model_horizon.png"))
-        for method, info in methods.items():
-            plot_im3hrl.plot_proposals(method, info, os.path.join(out, f"proposals_{method}.{ext}"))
-        plot_im3hrl.plot_relabel(methods, os.path.join(out, f"relabel.{ext}"))
-    written += [os.path.join(out, f"proposals_{m}.png") for m in methods]
+    both = lambda name: [os.path.join(out, f"{name}.png"), os.path.join(out, f"{name}.pdf")]
+    if plot_im3hrl.plot_horizons(methods, tail, both("model_horizon")):
+        written.append(os.path.join(out, "model_horizon.png"))
+    for method, info in methods.items():
+        plot_im3hrl.plot_proposals(method, info, both(f"proposals_{method}"))
+        written.append(os.path.join(out, f"proposals_{method}.png"))
+    plot_im3hrl.plot_relabel(methods, both("relabel"))
     written.append(os.path.join(out, "relabel.png"))
 
 

@@ -33,6 +33,13 @@ warnings.filterwarnings("ignore", "Mean of empty slice")
 HORIZON = re.compile(r"model_ag_error_h(\d+)_(.+)")
 
 
+def save_all(fig, out_path):
+    """out_path: one path, or several (one drawing saved as PNG and PDF, say)."""
+    for path in [out_path] if isinstance(out_path, str) else out_path:
+        fig.savefig(path, dpi=90, **({"metadata": {"CreationDate": None}}
+                                     if path.endswith(".pdf") else {}))
+
+
 def series(trial, name):
     n = min(trial["train/" + name].shape[0], trial["train/episode"].shape[0])
     return trial["train/episode"][:n] / 1000.0, trial["train/" + name][:n]
@@ -102,7 +109,7 @@ def plot_horizons(methods, tail, out_path):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(out_path, dpi=90)
+    save_all(fig, out_path)
     plt.close(fig)
     return True
 
@@ -127,7 +134,7 @@ def plot_proposals(method, info, out_path):
         axes[2].legend(fontsize=7)
     fig.suptitle(f"{method}: the high level's proposals (first seed, 10-cycle means)")
     fig.tight_layout()
-    fig.savefig(out_path, dpi=90)
+    save_all(fig, out_path)
     plt.close(fig)
 
 
@@ -152,7 +159,7 @@ def plot_relabel(methods, out_path):
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out_path, dpi=90)
+    save_all(fig, out_path)
     plt.close(fig)
 
 
