@@ -152,9 +152,31 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     member_[c] = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(model_.members())));
   }
 
+  // Neither the actor nor the model learns during the rollouts: their weights' bf16 rounding is
+  // made once, not at every step (same bits). Thawed on every exit, exceptions included.
+  struct Frozen {
+    nn::Mlp& actor;
+    models::DynamicsModel& model;
+    Frozen(nn::Mlp& a, models::DynamicsModel& m) : actor(a), model(m) {
+      actor.FreezeWeights();
+      model.FreezeWeights();
+    }
+    void Thaw() {
+      model.ThawWeights();
+      actor.ThawWeights();
+    }
+    ~Frozen() {
+      try {
+        Thaw();  // only on an exception's way out: Thaw() below has already run otherwise
+      } catch (...) {
+      }
+    }
+  };
   ActorPolicy policy(*this, ddpg, rng);
+  Frozen frozen(target_actor_ ? ddpg.target_actor() : ddpg.actor(), model_);
   rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
                &steps_taken_);
+  frozen.Thaw();
 
   for (int c = 0; c < k; ++c) {
     const int j = chosen_[c];

@@ -37,6 +37,12 @@ class DynamicsModel {
   // threshold reads as a typical per-dim spread in state units. Deterministic: no randomness.
   virtual void MemberDisagreement(const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action,
                                   nn::MatrixRef out) = 0;
+
+  // Brackets a run of predictions during which the model is not trained (FGRS's rollouts): an
+  // implementation may cache what depends only on its weights (GaussianEnsemble: the bf16
+  // rounding of its members' weights). Predictions are the same bits either way.
+  virtual void FreezeWeights() {}
+  virtual void ThawWeights() {}
 };
 
 }  // namespace im3hrl::algorithms::models

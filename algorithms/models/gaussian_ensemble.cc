@@ -457,4 +457,12 @@ void GaussianEnsemble::Load(hid_t group) {
   read("input_std", input_std_);
 }
 
+void GaussianEnsemble::FreezeWeights() {
+  for (nn::Mlp& member : members_) member.FreezeWeights();
+}
+
+void GaussianEnsemble::ThawWeights() {
+  for (nn::Mlp& member : members_) member.ThawWeights();
+}
+
 }  // namespace im3hrl::algorithms::models

@@ -101,6 +101,8 @@ class GaussianEnsemble : public DynamicsModel {
   // s), by Welford's update over members in float, in 256-column chunks like PredictDelta.
   void MemberDisagreement(const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action,
                           nn::MatrixRef out) override;
+  void FreezeWeights() override;
+  void ThawWeights() override;
   // Mean squared error of the predicted mean delta (over samples and dims): MBPO's holdout metric.
   double HoldoutMse(int member, const TransitionSet& data);
 

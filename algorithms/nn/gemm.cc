@@ -100,6 +100,15 @@ const char* GemmWorkspace::last_kernel() const {
 
 size_t GemmWorkspace::onednn_primitives() const { return onednn_ ? onednn_->primitives() : 0; }
 
+void GemmWorkspace::FreezeOperand(const Eigen::Ref<const Eigen::MatrixXf>& a) {
+  if (onednn_ && a.size() > 0)
+    onednn_->FreezeOperand(a.data(), a.rows(), a.cols(), a.outerStride());
+}
+
+void GemmWorkspace::ThawOperands() {
+  if (onednn_) onednn_->ThawOperands();
+}
+
 void GemmWorkspace::Reserve(Index m, Index n, Index k) {
   if (onednn_) return;
 #if IM3HRL_NN_DIRECT_GEMM

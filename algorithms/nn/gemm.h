@@ -38,6 +38,12 @@ class GemmWorkspace {
                   const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
                   Eigen::Ref<Eigen::MatrixXf> c);
 
+  // On the onednn bf16 backend, products whose `a` is exactly this block reuse one bf16 rounding
+  // of it until ThawOperands (which throws std::logic_error if the block changed meanwhile). Same
+  // bits as without; a no-op on every other backend and precision (OneDnnGemm::FreezeOperand).
+  void FreezeOperand(const Eigen::Ref<const Eigen::MatrixXf>& a);
+  void ThawOperands();
+
   // Sizes the packing buffers for every product of at most (m × k)·(k × n) now (they otherwise
   // grow on demand; Eigen's block sizes grow with m, n and k, so the largest shape covers all).
   // Nothing on the onednn backend (its primitives are created per shape on first use).

@@ -112,6 +112,18 @@ void Mlp::Reserve(int batch) {
   }
 }
 
+void Mlp::FreezeWeights() {
+  IM3HRL_DEMAND(!weights_frozen_, "FreezeWeights on frozen weights");
+  for (int l = 0; l < num_layers(); ++l) gemm_.FreezeOperand(weight(l));
+  weights_frozen_ = true;
+}
+
+void Mlp::ThawWeights() {
+  if (!weights_frozen_) return;
+  weights_frozen_ = false;
+  gemm_.ThawOperands();
+}
+
 ConstMatrixMap Mlp::Forward(const ConstMatrixRef& input) {
   IM3HRL_DEMAND(input.rows() == input_dim() && input.cols() >= 1,
                 "MLP input is " << input.rows() << "x" << input.cols() << ", expected "
@@ -131,6 +143,7 @@ ConstMatrixMap Mlp::Forward(const ConstMatrixRef& input) {
 void Mlp::BackwardImpl(const ConstMatrixRef& grad_output, bool param_grads, int input_begin,
                        int input_count) {
   IM3HRL_DEMAND(batch_ >= 1, "Backward before Forward");
+  IM3HRL_DEMAND(!weights_frozen_, "Backward through frozen weights");
   IM3HRL_DEMAND(grad_output.rows() == output_dim() && grad_output.cols() == batch_,
                 "output gradient is " << grad_output.rows() << "x" << grad_output.cols()
                                       << ", expected " << output_dim() << "x" << batch_);

@@ -86,6 +86,14 @@ class Mlp {
   // caller whose batch sizes vary can reach its steady state, where nothing is allocated.
   void Reserve(int batch);
 
+  // Until ThawWeights, batch Forward passes reuse one bf16 rounding of the weights (onednn bf16
+  // backend; elsewhere nothing changes): for a network that only runs forward for a while, as
+  // the actor and the model members during FGRS rollouts. Same bits as without. Backward while
+  // frozen is refused; ThawWeights throws std::logic_error if the weights changed meanwhile.
+  void FreezeWeights();
+  void ThawWeights();
+  bool weights_frozen() const { return weights_frozen_; }
+
   // One sample: input_dim floats → output_dim floats. Does not disturb the batch state.
   void ForwardOne(const float* input, float* output);
 
@@ -111,6 +119,7 @@ class Mlp {
   std::vector<Layer> layers_;
   Eigen::VectorXf params_;
   Eigen::VectorXf grads_;
+  bool weights_frozen_ = false;
 
   // Workspace (not part of the model's state; never serialised).
   int capacity_ = 0;

@@ -76,6 +76,13 @@ void ForEachPiece(Index total, Index piece, F&& f) {
   }
 }
 
+// A frozen `a` operand and its rounding (compact, leading dimension rows).
+struct FrozenBlock {
+  const float* data = nullptr;
+  Index rows = 0, cols = 0, ld = 0;
+  std::vector<uint16_t> bf16;
+};
+
 struct FreeDeleter {
   void operator()(void* p) const { std::free(p); }
 };
@@ -90,7 +97,20 @@ struct OneDnnGemm::State {
   std::unique_ptr<void, FreeDeleter> scratchpad;
   size_t scratchpad_bytes = 0;
   std::vector<uint16_t> a_bf16, b_bf16;
+  // The first frozen_count entries are frozen; the rest keep their buffers for the next freeze,
+  // so that a steady state of freezes and thaws allocates nothing.
+  std::vector<FrozenBlock> frozen;
+  size_t frozen_count = 0;
+  std::vector<uint16_t> check;
   const Product* last = nullptr;
+
+  const FrozenBlock* FindFrozen(const float* a, Index rows, Index cols, Index ld) const {
+    for (size_t i = 0; i < frozen_count; ++i) {
+      const FrozenBlock& f = frozen[i];
+      if (f.data == a && f.rows == rows && f.cols == cols && f.ld == ld) return &f;
+    }
+    return nullptr;
+  }
 
   // One product of a cached shape on operands at these addresses.
   void Run(const Shape& shape, const void* a, const void* b, float* c) {
@@ -163,6 +183,35 @@ const char* OneDnnGemm::last_kernel() const {
 
 size_t OneDnnGemm::primitives() const { return state_->products.size(); }
 
+void OneDnnGemm::FreezeOperand(const float* a, Index rows, Index cols, Index ld) {
+  State& st = *state_;
+  if (st.precision != Precision::kBf16 || st.FindFrozen(a, rows, cols, ld) != nullptr) return;
+  if (st.frozen_count == st.frozen.size()) st.frozen.emplace_back();
+  FrozenBlock& block = st.frozen[st.frozen_count++];
+  block.data = a;
+  block.rows = rows;
+  block.cols = cols;
+  block.ld = ld;
+  block.bf16.resize(static_cast<size_t>(rows * cols));
+  BlockToBf16(a, rows, cols, ld, block.bf16.data());
+}
+
+void OneDnnGemm::ThawOperands() {
+  State& st = *state_;
+  const size_t count = st.frozen_count;
+  st.frozen_count = 0;
+  // A frozen block that changed would have been multiplied stale: fail loudly, never silently.
+  for (size_t i = 0; i < count; ++i) {
+    const FrozenBlock& f = st.frozen[i];
+    st.check.resize(f.bf16.size());
+    BlockToBf16(f.data, f.rows, f.cols, f.ld, st.check.data());
+    if (st.check != f.bf16) {
+      throw std::logic_error("a frozen GEMM operand (" + std::to_string(f.rows) + "x" +
+                             std::to_string(f.cols) + ") changed while it was frozen");
+    }
+  }
+}
+
 void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda, bool transpose_a,
                             const float* b, Index ldb, bool transpose_b, float* c, Index ldc) {
   State& st = *state_;
@@ -172,11 +221,17 @@ void OneDnnGemm::AddProduct(Index m, Index n, Index k, const float* a, Index lda
     // Stored shapes: a is m × k (k × m transposed), b is k × n (n × k); compact after rounding.
     const Index a_rows = transpose_a ? k : m, a_cols = transpose_a ? m : k;
     const Index b_rows = transpose_b ? n : k, b_cols = transpose_b ? k : n;
-    if (static_cast<Index>(st.a_bf16.size()) < a_rows * a_cols) st.a_bf16.resize(a_rows * a_cols);
+    if (const FrozenBlock* f = st.FindFrozen(a, a_rows, a_cols, lda)) {
+      a_data = f->bf16.data();
+    } else {
+      if (static_cast<Index>(st.a_bf16.size()) < a_rows * a_cols) {
+        st.a_bf16.resize(a_rows * a_cols);
+      }
+      BlockToBf16(a, a_rows, a_cols, lda, st.a_bf16.data());
+      a_data = st.a_bf16.data();
+    }
     if (static_cast<Index>(st.b_bf16.size()) < b_rows * b_cols) st.b_bf16.resize(b_rows * b_cols);
-    BlockToBf16(a, a_rows, a_cols, lda, st.a_bf16.data());
     BlockToBf16(b, b_rows, b_cols, ldb, st.b_bf16.data());
-    a_data = st.a_bf16.data();
     b_data = st.b_bf16.data();
     lda = a_rows;
     ldb = b_rows;
@@ -218,6 +273,8 @@ OneDnnGemm::OneDnnGemm(Precision) {
 OneDnnGemm::~OneDnnGemm() = default;
 const char* OneDnnGemm::last_kernel() const { return "none"; }
 size_t OneDnnGemm::primitives() const { return 0; }
+void OneDnnGemm::FreezeOperand(const float*, Eigen::Index, Eigen::Index, Eigen::Index) {}
+void OneDnnGemm::ThawOperands() {}
 void OneDnnGemm::AddProduct(Eigen::Index, Eigen::Index, Eigen::Index, const float*, Eigen::Index,
                             bool, const float*, Eigen::Index, bool, float*, Eigen::Index) {}
 

@@ -1,13 +1,15 @@
 // Tests for the GEMM backends (algorithms/nn/gemm.h, onednn_gemm.h) and bf16 rounding (bf16.h):
 // rounding on hand-computed cases; the oneDNN backend against Eigen's products for every
 // transpose combination, thin and strided shapes and accumulation; bf16 products against exact
-// products of the rounded inputs; bits independent of the OpenMP thread count; an MLP on oneDNN
-// against the finite-difference-checked Eigen MLP; spec validation of the choice.
+// products of the rounded inputs; frozen operands (kept roundings) give the same bits; bits
+// independent of the OpenMP thread count; an MLP on oneDNN against the finite-difference-checked
+// Eigen MLP; spec validation of the choice.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/nn/bf16.h"
@@ -216,6 +218,55 @@ TEST(OneDnnGemmTest, CopiedWorkspaceKeepsItsConfigurationAndWorks) {
   copy.AddProduct(a, Op::kNone, b, Op::kNone, c2);
   EXPECT_TRUE(c1 == c2);
   EXPECT_STRNE(copy.last_kernel(), "none");
+}
+
+// A frozen operand's kept rounding must give exactly the bits of rounding it at every product;
+// an operand changed while frozen must be reported, never multiplied stale in silence.
+TEST(OneDnnGemmTest, FrozenOperandGivesTheSameBitsAndAChangeIsReported) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(6, "onednn_frozen");
+  Eigen::MatrixXf a = RandomMatrix(200, 60, rng);
+  const Eigen::MatrixXf b = RandomMatrix(60, 37, rng);
+  GemmWorkspace plain({GemmBackend::kOneDnn, Precision::kBf16});
+  GemmWorkspace frozen({GemmBackend::kOneDnn, Precision::kBf16});
+  Eigen::MatrixXf c_plain = Eigen::MatrixXf::Zero(200, 37), c_frozen = c_plain;
+  plain.AddProduct(a, Op::kNone, b, Op::kNone, c_plain);
+  frozen.FreezeOperand(a);
+  frozen.AddProduct(a, Op::kNone, b, Op::kNone, c_frozen);
+  frozen.AddProduct(a, Op::kNone, b, Op::kNone, c_frozen);
+  plain.AddProduct(a, Op::kNone, b, Op::kNone, c_plain);
+  EXPECT_EQ(std::memcmp(c_plain.data(), c_frozen.data(), sizeof(float) * c_plain.size()), 0);
+  // A sub-block at the same address is another operand: rounded afresh, still the same bits.
+  Eigen::MatrixXf c_top = Eigen::MatrixXf::Zero(100, 37), c_top_plain = c_top;
+  frozen.AddProduct(a.topRows(100), Op::kNone, b, Op::kNone, c_top);
+  plain.AddProduct(a.topRows(100), Op::kNone, b, Op::kNone, c_top_plain);
+  EXPECT_TRUE(c_top == c_top_plain);
+  frozen.ThawOperands();  // unchanged: no error
+  frozen.FreezeOperand(a);
+  a(3, 4) += 1.0f;
+  EXPECT_THROW(frozen.ThawOperands(), std::logic_error);
+  frozen.ThawOperands();  // the failed thaw still thawed
+}
+
+TEST(OneDnnGemmTest, FrozenMlpForwardIsBitIdentical) {
+  IM3HRL_NEEDS_ONEDNN();
+  engine::Rng rng(7, "onednn_frozen_mlp");
+  const MlpConfig shape{{30, 200, 200, 8}, Activation::kSwish, Activation::kLinear};
+  for (Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    Mlp net(shape, {GemmBackend::kOneDnn, precision});
+    net.InitGlorotUniform(rng);
+    const Eigen::MatrixXf x = RandomMatrix(30, 77, rng);
+    const Eigen::MatrixXf y = net.Forward(x);
+    net.FreezeWeights();
+    EXPECT_TRUE(net.weights_frozen());
+    const Eigen::MatrixXf y_frozen = net.Forward(x);
+    const Eigen::MatrixXf y_narrow = net.Forward(x.leftCols(5));
+    net.ThawWeights();
+    EXPECT_FALSE(net.weights_frozen());
+    EXPECT_EQ(std::memcmp(y.data(), y_frozen.data(), sizeof(float) * y.size()), 0)
+        << PrecisionName(precision);
+    EXPECT_TRUE(y_narrow == net.Forward(x.leftCols(5)));
+  }
 }
 
 // The Eigen MLP's gradients are checked against finite differences (mlp_test.cc); the oneDNN MLP
