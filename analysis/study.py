@@ -55,6 +55,10 @@ def load_study(path, allow_partial=False):
         fail(f"{path}: a failed run ({error or 'no error recorded'}); nothing to report")
     if study.status != "complete" and not allow_partial:
         fail(f"{path}: run status is \"{study.status}\", not complete; pass --allow-partial")
+    shard = str(handle.attrs.get("shard", ""))
+    if shard and not allow_partial:
+        fail(f"{path}: shard {shard} of a run, not the whole study; join the shards first "
+             "(im3hrl merge SHARDS... --out FILE) or pass --allow-partial")
     if not any(info["trials"] for info in methods.values()):
         fail(f"{path}: no trials in the file")
     return study

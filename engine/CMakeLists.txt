@@ -11,6 +11,7 @@ add_library(engine
   result_writer.cc
   result_reader.cc
   result_reuse.cc
+  result_merge.cc
   final_evaluation.cc
   experiment_runner.cc
   progress.cc

@@ -9,6 +9,7 @@
 #include <thread>
 #include <variant>
 
+#include "engine/check.h"
 #include "engine/progress.h"
 #include "engine/registry.h"
 #include "engine/spec.h"
@@ -102,6 +103,19 @@ std::string FormatSuccess(const EvaluationRow& row) {
 
 }  // namespace
 
+std::vector<Trial> ShardTrials(const ExperimentSpec& spec, int index, int count) {
+  const std::vector<Trial> all = ExpandTrials(spec);
+  std::vector<Trial> shard;
+  for (size_t t = static_cast<size_t>(index); t < all.size(); t += static_cast<size_t>(count)) {
+    shard.push_back(all[t]);
+  }
+  return shard;
+}
+
+std::string ShardName(int index, int count) {
+  return count == 1 ? "" : std::to_string(index) + "/" + std::to_string(count);
+}
+
 std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry& registry) {
   std::vector<EnvLayout> env_layouts;
   for (const MethodSpec& method : spec.methods) {
@@ -125,8 +139,22 @@ std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry
 
 RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
                          const RunOptions& options) {
-  const std::vector<Trial> trials = ExpandTrials(spec);
-  const std::vector<TrialLayout> layouts = TrialLayouts(spec, registry);
+  IM3HRL_DEMAND(options.shard_count >= 1 && options.shard_index >= 0 &&
+                    options.shard_index < options.shard_count,
+                "shard " << options.shard_index << " of " << options.shard_count);
+  const std::vector<Trial> trials = ShardTrials(spec, options.shard_index, options.shard_count);
+  std::vector<TrialLayout> layouts;
+  {
+    const std::vector<TrialLayout> all = TrialLayouts(spec, registry);
+    for (size_t t = options.shard_index; t < all.size(); t += options.shard_count) {
+      layouts.push_back(all[t]);
+    }
+  }
+  if (trials.empty()) {
+    throw InputError("shard " + ShardName(options.shard_index, options.shard_count) +
+                     " has no trials: the spec has only " +
+                     std::to_string(ExpandTrials(spec).size()));
+  }
   Provenance provenance;
   provenance.spec = spec.EffectiveToml();
   provenance.spec_source = spec.source_text;
@@ -135,6 +163,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   provenance.command_line = options.command_line;
   provenance.nn_backends = options.nn_backends;
   provenance.threads = options.threads;
+  provenance.shard = ShardName(options.shard_index, options.shard_count);
 
   ResultWriter writer(options.out_path, provenance, layouts);
   std::ostringstream null_stream;

@@ -10,15 +10,18 @@
 #include <vector>
 
 #include "engine/result_writer.h"
+#include "engine/spec.h"
 
 namespace im3hrl::engine {
 
-struct ExperimentSpec;  // engine/spec.h
-class Registry;         // engine/registry.h
+class Registry;  // engine/registry.h
 
 struct RunOptions {
   std::string out_path;  // the final NAME.h5
   int threads = 1;
+  // Run only the trials t (in ExpandTrials order) with t % shard_count == shard_index.
+  int shard_index = 0;
+  int shard_count = 1;
   std::string command_line;
   std::string nn_backends;  // the compute libraries the networks may use (recorded, not acted on)
   bool live_progress = false;               // a redrawn terminal line instead of log lines
@@ -32,6 +35,11 @@ struct RunSummary {
   std::vector<TrialOutcome> outcomes;
   std::string error;  // the run's first error ("" if complete), as recorded in the file
 };
+
+// The trials of shard `index` of `count`: every count-th of ExpandTrials(spec), from `index`.
+std::vector<Trial> ShardTrials(const ExperimentSpec& spec, int index, int count);
+// "i/n" for a shard, "" for the whole run (count 1): the file's "shard" attribute.
+std::string ShardName(int index, int count);
 
 // Builds each method's env once to learn its layout (modules, dims) before the file is created.
 std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry& registry);

@@ -182,6 +182,12 @@ herr_t CopyAttribute(hid_t from, const char* name, const H5A_info_t*, void* to) 
 
 }  // namespace
 
+void CopyAttributes(hid_t from, hid_t to, const std::string& what) {
+  hid_t target = to;
+  Check(H5Aiterate2(from, H5_INDEX_CRT_ORDER, H5_ITER_INC, nullptr, CopyAttribute, &target),
+        "copy the attributes of " + what);
+}
+
 void CopyFileCompacted(const std::string& from, const std::string& to) {
   Hid source(H5Fopen(from.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   Check(source.get(), "open " + from + LastOsReason());
@@ -192,10 +198,7 @@ void CopyFileCompacted(const std::string& from, const std::string& to) {
   Check(target.get(), "create " + to + LastOsReason());
   Hid source_root = OpenGroup(source.get(), "/");
   Hid target_root = OpenGroup(target.get(), "/");
-  hid_t target_id = target_root.get();
-  Check(H5Aiterate2(source_root.get(), H5_INDEX_CRT_ORDER, H5_ITER_INC, nullptr, CopyAttribute,
-                    &target_id),
-        "copy the attributes of " + from);
+  CopyAttributes(source_root.get(), target_root.get(), from);
   for (const std::string& name : ChildNames(source_root.get())) {
     Check(H5Ocopy(source_root.get(), name.c_str(), target_root.get(), name.c_str(), H5P_DEFAULT,
                   H5P_DEFAULT),

@@ -71,6 +71,9 @@ std::vector<double> ReadDoubles(hid_t parent, const std::string& name);
 // object below it (H5Ocopy, chunking and filters kept). Space that the source left unreclaimed
 // — a SWMR writer's grown chunk indexes and freed blocks — is not copied. Throws on failure.
 void CopyFileCompacted(const std::string& from, const std::string& to);
+// Copies every attribute of the object `from` onto `to` (which must not have them yet), in
+// creation order, any type and shape; `what` names `from` in errors.
+void CopyAttributes(hid_t from, hid_t to, const std::string& what);
 
 enum class ElementType { kFloat32, kInt64, kInt32 };
 

@@ -207,6 +207,10 @@ RunResults ReadResults(const std::string& path) {
     run.build = h5::ReadStringAttribute(root, "build");
     run.spec = h5::ReadStringAttribute(root, "spec");
     run.spec_path = h5::ReadStringAttribute(root, "spec_path");
+    if (H5Aexists(root, "shard") > 0) run.shard = h5::ReadStringAttribute(root, "shard");
+    if (H5Aexists(root, "merged_from") > 0) {
+      run.merged_from = h5::ReadStringAttribute(root, "merged_from");
+    }
     if (!h5::Exists(root, "trials")) return run;
     h5::Hid trials = h5::OpenGroup(root, "trials");
     for (const std::string& method : h5::ChildNames(trials.get())) {

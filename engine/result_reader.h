@@ -39,6 +39,8 @@ struct RunResults {
   std::string build;
   std::string spec;
   std::string spec_path;
+  std::string shard;        // "i/n" for a file of `run --shard i/n`, "" for a whole run
+  std::string merged_from;  // `merge`'s inputs, one per line ("" if not a merge)
   bool opened_while_incomplete = false;
   std::vector<TrialResults> trials;
 };

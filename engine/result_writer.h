@@ -38,6 +38,7 @@ struct Provenance {
   std::string command_line;
   int64_t threads = 1;
   std::string nn_backends;  // e.g. oneDNN's version, ISA and kernels; "" when not given
+  std::string shard;        // "i/n" when the file holds one shard's trials (attribute "shard")
 };
 
 struct TrialOutcome {

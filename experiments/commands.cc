@@ -18,6 +18,7 @@
 #include "engine/check.h"
 #include "engine/experiment_runner.h"
 #include "engine/final_evaluation.h"
+#include "engine/result_merge.h"
 #include "engine/result_reader.h"
 #include "engine/result_reuse.h"
 #include "engine/spec.h"
@@ -125,10 +126,38 @@ std::string FormatRate(float value) {
   return buffer;
 }
 
+// "i/n" with 0 <= i < n; false (and `error`) otherwise.
+bool ParseShard(const std::string& text, int& index, int& count, std::string& error) {
+  index = 0;
+  count = 1;
+  if (text.empty()) return true;
+  const size_t slash = text.find('/');
+  auto number = [](const std::string& s, int& out) {
+    if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos) {
+      return false;
+    }
+    out = std::stoi(s);
+    return true;
+  };
+  if (slash == std::string::npos || !number(text.substr(0, slash), index) ||
+      !number(text.substr(slash + 1), count) || count < 1 || index >= count) {
+    error = "--shard " + text + ": expected i/n with 0 <= i < n (e.g. --shard 0/4)";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int RunCommand(const RunArgs& args) {
   const engine::Registry registry = BuildRegistry();
+  int shard_index = 0, shard_count = 1;
+  std::string shard_error;
+  if (!ParseShard(args.shard, shard_index, shard_count, shard_error)) {
+    std::cerr << shard_error << "\n";
+    return kExitBadInput;
+  }
+  const std::string shard = engine::ShardName(shard_index, shard_count);
   engine::ExperimentSpec spec;
   try {
     spec = Load(args, registry);
@@ -137,8 +166,19 @@ int RunCommand(const RunArgs& args) {
     return kExitBadInput;
   }
   engine::RunOptions options;
-  options.out_path = args.out.empty() ? "results/" + spec.experiment.name + ".h5" : args.out;
-  const int trials = static_cast<int>(engine::ExpandTrials(spec).size());
+  const std::string shard_suffix = shard.empty() ? ""
+                                                 : ".shard-" + std::to_string(shard_index) +
+                                                       "-of-" + std::to_string(shard_count);
+  options.out_path =
+      args.out.empty() ? "results/" + spec.experiment.name + shard_suffix + ".h5" : args.out;
+  options.shard_index = shard_index;
+  options.shard_count = shard_count;
+  const int trials = static_cast<int>(engine::ShardTrials(spec, shard_index, shard_count).size());
+  if (trials == 0) {
+    std::cerr << "--shard " << args.shard << ": the spec has only "
+              << engine::ExpandTrials(spec).size() << " trial(s), so this shard has none\n";
+    return kExitBadInput;
+  }
   const int cores = std::max(1u, std::thread::hardware_concurrency());
   options.threads = args.threads > 0 ? args.threads : std::min(cores, trials);
   options.command_line = args.command_line;
@@ -150,7 +190,8 @@ int RunCommand(const RunArgs& args) {
   // --reuse is checked first: a current result is kept whatever --force says.
   const std::string refusal =
       CheckOutput(options.out_path, args.force || args.reuse || args.reuse_any_build, exists);
-  if (args.reuse && exists && engine::IsCurrentResult(options.out_path, spec.EffectiveToml())) {
+  if (args.reuse && exists &&
+      engine::IsCurrentResult(options.out_path, spec.EffectiveToml(), shard)) {
     if (!args.quiet) {
       std::cerr << options.out_path
                 << " is up to date (complete, same build and spec); not rerun\n";
@@ -158,7 +199,8 @@ int RunCommand(const RunArgs& args) {
     return kExitOk;
   }
   if (args.reuse_any_build && exists) {
-    const std::string build = engine::CompleteResultOfSpec(options.out_path, spec.EffectiveToml());
+    const std::string build =
+        engine::CompleteResultOfSpec(options.out_path, spec.EffectiveToml(), shard);
     if (!build.empty()) {
       if (!args.quiet) {
         std::cerr << options.out_path << " is complete from the same spec (written by " << build
@@ -205,6 +247,40 @@ int RunCommand(const RunArgs& args) {
     return kExitFailure;
   }
   if (!args.quiet) std::cerr << "wrote " << summary.path << "\n";
+  return kExitOk;
+}
+
+int MergeCommand(const MergeArgs& args) {
+  const engine::Registry registry = BuildRegistry();
+  bool exists = false;
+  const std::string refusal = CheckOutput(args.out, args.force, exists);
+  if (!refusal.empty()) {
+    std::cerr << refusal << "\n";
+    return kExitBadInput;
+  }
+  for (const std::string& input : args.inputs) {
+    if (input == args.out) {
+      std::cerr << args.out << " is both an input and --out; write the merge elsewhere\n";
+      return kExitBadInput;
+    }
+  }
+  engine::MergeOptions options;
+  options.any_build = args.any_build;
+  options.command_line = args.command_line;
+  try {
+    const engine::MergeSummary summary =
+        engine::MergeResults(args.inputs, args.out, options, registry);
+    std::cerr << "merged " << args.inputs.size() << " files: " << summary.methods << " method(s) x "
+              << summary.seeds.size() << " seed(s) = " << summary.trials << " trials"
+              << (summary.mixed_builds ? " (from different builds)" : "") << " -> " << args.out
+              << "\n";
+  } catch (const engine::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitFailure;
+  }
   return kExitOk;
 }
 

@@ -23,10 +23,21 @@ struct RunArgs {
   bool force = false;            // replace an existing complete result file
   bool reuse = false;            // keep an existing file that this build made from the same spec
   bool reuse_any_build = false;  // ... that any build made from the same spec
+  std::string shard;             // "i/n": run only every n-th trial from the i-th ("": all)
+  std::string command_line;
+};
+
+struct MergeArgs {
+  std::vector<std::string> inputs;
+  std::string out;
+  bool force = false;
+  bool any_build = false;
   std::string command_line;
 };
 
 int RunCommand(const RunArgs& args);
+// engine/result_merge.h; the output is checked as run's --out is (only a result is replaced).
+int MergeCommand(const MergeArgs& args);
 int ValidateCommand(const RunArgs& args, bool print_spec);
 int InspectCommand(const std::string& path);
 // `EVAL <module> success=<rate> episodes=<n> trial=<method>/seed_<k>` for the last evaluation of

@@ -96,6 +96,19 @@ int main(int argc, char** argv) {
   run->add_flag("--reuse-any-build", run_args.reuse_any_build,
                 "do nothing if the result file is complete and was written from the same "
                 "effective spec, by whichever build (a study carried over several commits)");
+  run->add_option("--shard", run_args.shard,
+                  "i/n: run only every n-th trial from the i-th (0-based), for a cluster array; "
+                  "join the shards with `merge`");
+
+  MergeArgs merge_args;
+  merge_args.command_line = run_args.command_line;
+  CLI::App* merge = app.add_subcommand(
+      "merge", "join complete result files of one spec (shards, or runs of other seeds)");
+  merge->add_option("files", merge_args.inputs, "result files to join (at least two)")->required();
+  merge->add_option("--out", merge_args.out, "the merged result file")->required();
+  merge->add_flag("--force", merge_args.force, "replace an existing result file at --out");
+  merge->add_flag("--any-build", merge_args.any_build,
+                  "accept inputs written by different builds (recorded per trial)");
 
   bool print_spec = false;
   CLI::App* validate =
@@ -193,6 +206,7 @@ int main(int argc, char** argv) {
   }
   if (run->parsed()) return RunCommand(run_args);
   if (validate->parsed()) return ValidateCommand(run_args, print_spec);
+  if (merge->parsed()) return MergeCommand(merge_args);
   if (inspect->parsed()) return InspectCommand(inspect_path);
   if (evaluate->parsed()) return EvaluateCommand(evaluate_path);
   if (bench_nn->parsed()) return BenchNnCommand(bench_nn_args);

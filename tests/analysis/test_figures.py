@@ -146,7 +146,7 @@ def test_recovery_after_a_perturbation(tmp_path):
 @pytest.mark.parametrize("case, message", [
     ("part", "unfinished run"), ("failed", "a failed run (worker 1 threw)"),
     ("version", "format_version 2"), ("garbage", "not an HDF5 file"),
-    ("running", "not complete"),
+    ("running", "not complete"), ("shard", "shard 0/2 of a run"),
 ])
 def test_bad_result_files_exit_2_with_one_line(tmp_path, case, message):
     path = str(tmp_path / ("r.h5.part" if case == "part" else "r.h5"))
@@ -156,6 +156,9 @@ def test_bad_result_files_exit_2_with_one_line(tmp_path, case, message):
     else:
         write_result(path, data, status={"failed": "failed", "running": "running"}.get(
             case, "complete"), version=2 if case == "version" else 1)
+        if case == "shard":
+            with h5py.File(path, "a") as f:
+                f.attrs["shard"] = "0/2"
     out = str(tmp_path / "out")
     r = run(path, "--out", out)
     assert r.returncode == 2

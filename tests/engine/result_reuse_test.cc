@@ -22,16 +22,23 @@ RunResults Complete() {
 
 TEST(IsReusable, OnlyACompleteRunOfTheSameSpecByTheSameCleanBuild) {
   const RunResults run = Complete();
-  EXPECT_TRUE(IsReusable(run, run.spec, run.build, "clean"));
-  EXPECT_FALSE(IsReusable(run, run.spec + "seeds = [1]\n", run.build, "clean"));
-  EXPECT_FALSE(IsReusable(run, run.spec, "im3hrl def (clean) ...", "clean"));
-  EXPECT_FALSE(IsReusable(run, run.spec, run.build, "dirty"));
-  EXPECT_FALSE(IsReusable(run, run.spec, run.build, "unknown"));
+  EXPECT_TRUE(IsReusable(run, run.spec, "", run.build, "clean"));
+  EXPECT_FALSE(IsReusable(run, run.spec + "seeds = [1]\n", "", run.build, "clean"));
+  EXPECT_FALSE(IsReusable(run, run.spec, "", "im3hrl def (clean) ...", "clean"));
+  EXPECT_FALSE(IsReusable(run, run.spec, "", run.build, "dirty"));
+  EXPECT_FALSE(IsReusable(run, run.spec, "", run.build, "unknown"));
   for (const char* status : {"failed", "running"}) {
     RunResults unfinished = run;
     unfinished.status = status;
-    EXPECT_FALSE(IsReusable(unfinished, run.spec, run.build, "clean")) << status;
+    EXPECT_FALSE(IsReusable(unfinished, run.spec, "", run.build, "clean")) << status;
   }
+  // A shard stands for itself only: not for the whole run, nor for another shard.
+  RunResults shard = run;
+  shard.shard = "0/2";
+  EXPECT_TRUE(IsReusable(shard, run.spec, "0/2", run.build, "clean"));
+  EXPECT_FALSE(IsReusable(shard, run.spec, "", run.build, "clean"));
+  EXPECT_FALSE(IsReusable(shard, run.spec, "1/2", run.build, "clean"));
+  EXPECT_FALSE(IsReusable(run, run.spec, "0/2", run.build, "clean"));
 }
 
 class IsCurrentResultTest : public ::testing::Test {
@@ -53,17 +60,17 @@ TEST_F(IsCurrentResultTest, AFileThisBuildFinishedIsCurrentOnlyFromACleanCheckou
     writer.Finish({}, true, "");
   }
   const bool clean = std::string(GetBuildInfo().git_state) == "clean";
-  EXPECT_EQ(IsCurrentResult(path, spec), clean);
-  EXPECT_FALSE(IsCurrentResult(path, spec + "description = \"changed\"\n"));
+  EXPECT_EQ(IsCurrentResult(path, spec, ""), clean);
+  EXPECT_FALSE(IsCurrentResult(path, spec + "description = \"changed\"\n", ""));
 }
 
 TEST_F(IsCurrentResultTest, MissingAndForeignFilesAreNotCurrent) {
-  EXPECT_FALSE(IsCurrentResult(dir_ + "/missing.h5", ""));
+  EXPECT_FALSE(IsCurrentResult(dir_ + "/missing.h5", "", ""));
   const std::string path = dir_ + "/text.h5";
   std::FILE* f = std::fopen(path.c_str(), "w");
   std::fputs("not hdf5", f);
   std::fclose(f);
-  EXPECT_FALSE(IsCurrentResult(path, ""));
+  EXPECT_FALSE(IsCurrentResult(path, "", ""));
 }
 
 }  // namespace

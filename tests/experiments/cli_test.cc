@@ -73,37 +73,6 @@ class CliTest : public ProgramTest {
   }
 };
 
-// Every dataset under /trials, as raw bytes, keyed by path.
-std::map<std::string, std::string> TrialDatasets(const std::string& path) {
-  std::map<std::string, std::string> datasets;
-  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(file, 0) << path;
-  if (file < 0) return datasets;
-  H5Ovisit(
-      file, H5_INDEX_NAME, H5_ITER_INC,
-      [](hid_t root, const char* name, const H5O_info_t* info, void* out) -> herr_t {
-        if (info->type != H5O_TYPE_DATASET || std::string(name).rfind("trials/", 0) != 0) return 0;
-        hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
-        hid_t type = H5Dget_type(d);
-        hid_t space = H5Dget_space(d);
-        std::string data;
-        if (H5Tget_class(type) == H5T_STRING) {
-          for (const std::string& s : engine::h5::ReadStrings(root, name)) data += s + '\n';
-        } else {
-          data.resize(static_cast<size_t>(H5Sget_simple_extent_npoints(space)) * H5Tget_size(type));
-          if (!data.empty()) H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
-        }
-        (*static_cast<std::map<std::string, std::string>*>(out))[name] = data;
-        H5Sclose(space);
-        H5Tclose(type);
-        H5Dclose(d);
-        return 0;
-      },
-      &datasets);
-  H5Fclose(file);
-  return datasets;
-}
-
 TEST_F(CliTest, VersionPrintsTheBuildFingerprint) {
   const Result r = Run("version");
   EXPECT_EQ(r.exit_code, 0);

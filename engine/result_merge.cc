@@ -1,0 +1,236 @@
+#include "engine/result_merge.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <utility>
+
+#include "engine/check.h"
+#include "engine/hdf5_util.h"
+#include "engine/result_reader.h"
+#include "engine/result_writer.h"
+#include "engine/spec.h"
+
+namespace im3hrl::engine {
+namespace {
+
+struct Input {
+  std::string path;
+  RunResults run;
+  ExperimentSpec spec;
+  std::string spec_without_seeds;  // the effective spec with an empty seed list
+};
+
+std::string TrialName(const std::string& method, int64_t seed) {
+  return method + "/seed_" + std::to_string(seed);
+}
+
+// "line N: `a` vs `b`" for the first line where two texts differ.
+std::string FirstDifference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool more_a = static_cast<bool>(std::getline(sa, la));
+    const bool more_b = static_cast<bool>(std::getline(sb, lb));
+    if (!more_a && !more_b) return "";
+    if (!more_a) la = "(end)";
+    if (!more_b) lb = "(end)";
+    if (la != lb) return "line " + std::to_string(line) + ": `" + la + "` vs `" + lb + "`";
+  }
+}
+
+std::string BaseName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+Input ReadInput(const std::string& path, const Registry& registry) {
+  Input input;
+  input.path = path;
+  input.run = ReadResultsIsolated(path);  // InputError names the file
+  if (input.run.status != "complete") {
+    throw InputError(path + ": status \"" + input.run.status +
+                     "\": only complete result files can be merged");
+  }
+  try {
+    input.spec = ParseSpec(input.run.spec, path + " (its spec attribute)", {}, registry);
+  } catch (const InputError& e) {
+    throw InputError(
+        path + ": its recorded spec does not parse with this build: " + std::string(e.what()));
+  }
+  ExperimentSpec seedless = input.spec;
+  seedless.experiment.seeds.clear();
+  input.spec_without_seeds = seedless.EffectiveToml();
+  return input;
+}
+
+// Holds `out`.lock as ResultWriter does, so a merge and a run never write one file at once.
+class OutputLock {
+ public:
+  explicit OutputLock(const std::string& out) {
+    const std::string path = out + ".lock";
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError("cannot create " + path + ": " + std::strerror(errno));
+    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      close(fd_);
+      throw InputError(out + ": another im3hrl process is writing this file (" + path +
+                       " is locked)");
+    }
+  }
+  ~OutputLock() { close(fd_); }
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
+MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::string& out,
+                          const MergeOptions& options, const Registry& registry) {
+  if (inputs.size() < 2) throw InputError("merge needs at least two result files");
+  std::vector<Input> files;
+  for (const std::string& path : inputs) files.push_back(ReadInput(path, registry));
+  const Input& first = files.front();
+
+  MergeSummary summary;
+  std::vector<int64_t> seeds;
+  // Which input holds each trial.
+  std::map<std::pair<std::string, int64_t>, size_t> source;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Input& f = files[i];
+    if (f.spec_without_seeds != first.spec_without_seeds) {
+      throw InputError(f.path + " and " + first.path +
+                       " are runs of different specs (seeds aside), first difference at " +
+                       FirstDifference(first.spec_without_seeds, f.spec_without_seeds));
+    }
+    if (f.run.build != first.run.build) {
+      summary.mixed_builds = true;
+      if (!options.any_build) {
+        throw InputError(f.path + " was written by " + f.run.build + ", " + first.path + " by " +
+                         first.run.build +
+                         "; merging the results of different builds needs --any-build (each "
+                         "trial then records its build)");
+      }
+    }
+    for (int64_t seed : f.spec.experiment.seeds) {
+      if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
+    }
+    for (const TrialResults& t : f.run.trials) {
+      const auto key = std::make_pair(t.method, t.seed);
+      const auto [it, inserted] = source.emplace(key, i);
+      if (!inserted) {
+        throw InputError("trial " + TrialName(t.method, t.seed) + " is in both " +
+                         files[it->second].path + " and " + f.path + "; inputs must not overlap");
+      }
+    }
+  }
+
+  ExperimentSpec merged = first.spec;
+  merged.experiment.seeds = seeds;
+  const std::vector<Trial> trials = ExpandTrials(merged);
+  std::vector<std::string> missing;
+  for (const Trial& t : trials) {
+    if (source.count({merged.methods[t.method].name, t.seed}) == 0) {
+      missing.push_back(TrialName(merged.methods[t.method].name, t.seed));
+    }
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (size_t i = 0; i < missing.size() && i < 8; ++i) list += (i ? ", " : "") + missing[i];
+    if (missing.size() > 8) list += ", ...";
+    throw InputError("the inputs lack " + std::to_string(missing.size()) + " of the " +
+                     std::to_string(trials.size()) + " trials of the merged spec (" + list +
+                     "): a shard or a seed is missing");
+  }
+  if (source.size() != trials.size()) {
+    throw InputError("the inputs hold trials outside their own specs (malformed files)");
+  }
+
+  const OutputLock lock(out);
+  const std::string part = PartPath(out);
+  std::string merged_from, started = first.run.started, finished = first.run.finished;
+  for (const Input& f : files) {
+    merged_from += f.path + " (" + std::to_string(f.run.trials.size()) + " trials, " + f.run.build +
+                   (f.run.shard.empty() ? "" : ", shard " + f.run.shard) + ")\n";
+    started = std::min(started, f.run.started);
+    finished = std::max(finished, f.run.finished);
+  }
+  try {
+    h5::SilenceErrorStack();
+    std::vector<h5::Hid> sources;
+    for (const Input& f : files) {
+      sources.emplace_back(H5Fopen(f.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+      h5::Check(sources.back().get(), "open " + f.path + h5::LastOsReason());
+    }
+    h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
+    h5::Hid target(H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    h5::Check(target.get(), "create " + part + h5::LastOsReason());
+    const hid_t root = target.get();
+    {
+      h5::Hid first_root = h5::OpenGroup(sources[0].get(), "/");
+      h5::CopyAttributes(first_root.get(), root, first.path);
+      h5::Check(H5Ocopy(sources[0].get(), "modules", root, "modules", H5P_DEFAULT, H5P_DEFAULT),
+                "copy modules of " + first.path);
+    }
+    if (H5Aexists(root, "shard") > 0) h5::Check(H5Adelete(root, "shard"), "delete shard");
+    h5::WriteAttribute(root, "spec", merged.EffectiveToml());
+    h5::WriteAttribute(root, "command_line", options.command_line);
+    h5::WriteAttribute(root, "merged_from", merged_from);
+    h5::WriteAttribute(root, "merged", UtcNow());
+    h5::WriteAttribute(root, "started", started);
+    h5::WriteAttribute(root, "finished", finished);
+    if (summary.mixed_builds) {
+      for (const char* key : {"build", "git_commit", "git_state"}) {
+        h5::WriteAttribute(root, key, std::string("mixed: see each trial's source_build"));
+      }
+    }
+    h5::Hid trials_group = h5::CreateGroup(root, "trials");
+    for (const MethodSpec& method : merged.methods) {
+      const std::string method_path = "trials/" + method.name;
+      const size_t method_source = source.at({method.name, merged.experiment.seeds.front()});
+      h5::Hid from_method = h5::OpenGroup(sources[method_source].get(), method_path);
+      h5::Hid to_method = h5::CreateGroup(trials_group.get(), method.name);
+      h5::CopyAttributes(from_method.get(), to_method.get(), files[method_source].path);
+      h5::Check(H5Ocopy(from_method.get(), "modules", to_method.get(), "modules", H5P_DEFAULT,
+                        H5P_DEFAULT),
+                "copy " + method_path + "/modules");
+      for (int64_t seed : merged.experiment.seeds) {
+        const size_t i = source.at({method.name, seed});
+        const std::string name = "seed_" + std::to_string(seed);
+        h5::Hid from = h5::OpenGroup(sources[i].get(), method_path);
+        h5::Check(H5Ocopy(from.get(), name.c_str(), to_method.get(), name.c_str(), H5P_DEFAULT,
+                          H5P_DEFAULT),
+                  "copy " + method_path + "/" + name + " of " + files[i].path + h5::LastOsReason());
+        h5::Hid copied = h5::OpenGroup(to_method.get(), name);
+        h5::WriteAttribute(copied.get(), "source_file", BaseName(files[i].path));
+        h5::WriteAttribute(copied.get(), "source_build", files[i].run.build);
+        h5::WriteAttribute(copied.get(), "source_git_commit", files[i].run.git_commit);
+      }
+    }
+    h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + part + h5::LastOsReason());
+  } catch (const std::exception&) {
+    std::remove(part.c_str());
+    throw;
+  }
+  if (std::rename(part.c_str(), out.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(part.c_str());
+    throw std::runtime_error("cannot rename " + part + " to " + out + ": " + reason);
+  }
+  summary.trials = static_cast<int>(trials.size());
+  summary.methods = static_cast<int>(merged.methods.size());
+  summary.seeds = seeds;
+  return summary;
+}
+
+}  // namespace im3hrl::engine
