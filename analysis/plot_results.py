@@ -165,6 +165,20 @@ def check_trial(path, where, trial, modules):
                  + (f" with {modules} columns" if by_module else ""))
 
 
+def require_hard_links(path, group, where=""):
+    """Exit 2 if anything under `group` is a soft or external link: the engine writes neither, and
+    an external link would make this script open whatever file a crafted result names."""
+    for name in group.keys():
+        link = group.get(name, getlink=True)
+        if not isinstance(link, h5py.HardLink):
+            kind = "link to another file" if isinstance(link, h5py.ExternalLink) else "soft link"
+            fail(f"{path}: {where}{name} is a {kind}; result files hold only plain groups and "
+                 "datasets")
+        child = group[name]
+        if isinstance(child, h5py.Group):
+            require_hard_links(path, child, f"{where}{name}/")
+
+
 def load(path, methods=None):
     """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}
     Exits 2 with one line for a file that is not a readable im3hrl result."""
@@ -176,6 +190,7 @@ def load(path, methods=None):
         if f.attrs.get("format_version") != 1:
             fail(f"{path}: result format_version {f.attrs.get('format_version')} is not "
                  "supported (this script reads version 1)")
+        require_hard_links(path, f)
         if "trials" not in f:
             fail(f"{path}: malformed result file: no group trials")
         for method, group in f["trials"].items():

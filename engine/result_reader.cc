@@ -93,11 +93,30 @@ h5::Hid OpenForReading(const std::string& path, bool& swmr) {
   return swmr_file;
 }
 
+// Every component of `path` under `parent` must be a hard link: the engine writes nothing else,
+// and an external link would make a reader open whatever file a crafted result names (a soft
+// link, any object of this file). Absent components are left to the caller's "missing" check.
+void RequireHardLinks(hid_t parent, const std::string& path, const std::string& full) {
+  for (size_t next = path.find('/');; next = path.find('/', next + 1)) {
+    const std::string prefix = path.substr(0, next);
+    if (H5Lexists(parent, prefix.c_str(), H5P_DEFAULT) <= 0) return;
+    H5L_info_t info;
+    if (H5Lget_info(parent, prefix.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) {
+      throw InputError(full + " is reached through a " +
+                       (info.type == H5L_TYPE_EXTERNAL ? std::string("link to another file")
+                                                       : std::string("soft link")) +
+                       " (" + prefix + "); result files hold only plain groups and datasets");
+    }
+    if (next == std::string::npos) return;
+  }
+}
+
 // A numeric dataset of the expected type class and rank (and column count, for rank 2);
 // anything else throws InputError naming the dataset.
 std::vector<double> ReadShaped(hid_t parent, const std::string& group_path, const std::string& name,
                                H5T_class_t type_class, int rank, size_t cols) {
   const std::string full = group_path + name;
+  RequireHardLinks(parent, name, "dataset " + full);
   if (!h5::Exists(parent, name)) throw InputError("dataset " + full + " is missing");
   {
     h5::Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
@@ -211,10 +230,14 @@ RunResults ReadResults(const std::string& path) {
     if (H5Aexists(root, "merged_from") > 0) {
       run.merged_from = h5::ReadStringAttribute(root, "merged_from");
     }
+    RequireHardLinks(root, "trials", "group trials");
+    RequireHardLinks(root, "modules/name", "dataset modules/name");
     if (!h5::Exists(root, "trials")) return run;
     h5::Hid trials = h5::OpenGroup(root, "trials");
     for (const std::string& method : h5::ChildNames(trials.get())) {
       const std::string method_path = "trials/" + method + "/";
+      RequireHardLinks(trials.get(), method + "/modules/name",
+                       "dataset " + method_path + "modules/name");
       h5::Hid method_group = h5::OpenGroup(trials.get(), method);
       const std::vector<std::string> modules = h5::ReadStrings(method_group.get(), "modules/name");
       if (modules.empty()) throw InputError("dataset " + method_path + "modules/name is empty");
@@ -228,6 +251,7 @@ RunResults ReadResults(const std::string& path) {
       for (const std::string& child : h5::ChildNames(method_group.get())) {
         if (child.rfind("seed_", 0) != 0) continue;
         try {
+          RequireHardLinks(method_group.get(), child, "group " + method_path + child);
           h5::Hid g = h5::OpenGroup(method_group.get(), child);
           run.trials.push_back(
               ReadTrial(g.get(), method_path + child + "/", method, modules, achievable));

@@ -31,11 +31,6 @@ void FsyncPath(const std::string& path, int flags) {
   }
 }
 
-std::string DirectoryOf(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-}
-
 void WriteModules(hid_t parent, const std::vector<ModuleInfo>& modules) {
   h5::Hid group = h5::CreateGroup(parent, "modules");
   std::vector<std::string> names;
@@ -53,6 +48,11 @@ void WriteModules(hid_t parent, const std::vector<ModuleInfo>& modules) {
 }  // namespace
 
 std::string PartPath(const std::string& final_path) { return final_path + ".part"; }
+
+std::string DirectoryOf(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+}
 
 std::string UtcNow() {
   const std::time_t now = std::time(nullptr);

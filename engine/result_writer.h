@@ -49,6 +49,8 @@ struct TrialOutcome {
 
 // The name readers look for while a run is in progress.
 std::string PartPath(const std::string& final_path);
+// The folder `path` is in: "." for a bare name, "/" for a file at the root.
+std::string DirectoryOf(const std::string& path);
 
 class ResultWriter {
  public:

@@ -21,6 +21,7 @@
 #include "engine/result_merge.h"
 #include "engine/result_reader.h"
 #include "engine/result_reuse.h"
+#include "engine/result_writer.h"
 #include "engine/spec.h"
 #include "experiments/registry.h"
 
@@ -45,11 +46,6 @@ void MakeParentDirectories(const std::string& path) {
   for (size_t pos = path.find('/', 1); pos != std::string::npos; pos = path.find('/', pos + 1)) {
     mkdir(path.substr(0, pos).c_str(), 0755);
   }
-}
-
-std::string DirectoryOf(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
 }
 
 // What stands at `path`: "" if nothing, else why it is not a plain file ("a directory").
@@ -91,7 +87,7 @@ std::string CheckOutput(const std::string& out, bool force, bool& exists) {
     return part + " is " + not_a_file + "; it is where the run would write";
   }
   MakeParentDirectories(out);
-  const std::string directory = DirectoryOf(out);
+  const std::string directory = engine::DirectoryOf(out);
   if (access(directory.c_str(), W_OK | X_OK) != 0) {
     return "cannot write in " + directory + ": " + std::strerror(errno);
   }

@@ -69,7 +69,6 @@ int ExpertsCommand(const ExpertsArgs& args) {
       throw engine::InputError("--distractors must be 0 (4 modules) or 4 (8 modules), got " +
                                std::to_string(args.distractors));
     }
-    if (args.seed < 0) throw engine::InputError("--seed must be non-negative");
     sim::task::ModularFetchEnvConfig config;
     config.task.modules = {"reach", "push", "pick_place", "stack"};
     config.task.modules.insert(config.task.modules.end(), args.distractors, "distractor");

@@ -167,6 +167,21 @@ def test_bad_result_files_exit_2_with_one_line(tmp_path, case, message):
     assert not os.path.exists(out)  # nothing written for a bad input
 
 
+def test_links_to_other_files_and_soft_links_are_refused(tmp_path):
+    other = str(tmp_path / "other.h5")
+    write_result(other, {"M": {0: {"success": ramp(2)}}})
+    for kind, message in (("external", "trials/M/seed_1 is a link to another file"),
+                          ("soft", "trials/M/seed_1 is a soft link")):
+        path = str(tmp_path / f"{kind}.h5")
+        write_result(path, {"M": {0: {"success": ramp(2)}}})
+        with h5py.File(path, "a") as f:
+            f["trials/M/seed_1"] = (h5py.ExternalLink(other, "/trials/M/seed_0")
+                                    if kind == "external" else h5py.SoftLink("/trials/M/seed_0"))
+        r = run(path, "--out", str(tmp_path / "out"))
+        assert r.returncode == 2 and message in r.stderr, r.stderr
+        assert "Traceback" not in r.stderr
+
+
 def test_partial_files_are_drawn_on_request(tmp_path):
     path = str(tmp_path / "r.h5.part")
     write_result(path, {"M": {0: {"success": ramp(2)}}}, status="running")

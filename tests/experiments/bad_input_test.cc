@@ -202,6 +202,20 @@ TEST_F(BadInputTest, ResultFilesAreCheckedBeforeTheirNumbersAreUsed) {
   });
   ExpectBadInput("inspect " + dims, "eval/episode");
   ExpectBadInput("inspect " + dims, "declares 1099511627776 elements");
+  // Links: an external link would make the reader open whatever file a crafted result names.
+  const std::string external = modified("external.h5", [&](hid_t file) {
+    H5Ldelete(file, "trials/random-lp/seed_1", H5P_DEFAULT);
+    H5Lcreate_external(good.c_str(), "/trials/random-lp/seed_0", file, "trials/random-lp/seed_1",
+                       H5P_DEFAULT, H5P_DEFAULT);
+  });
+  ExpectBadInput("inspect " + external,
+                 "group trials/random-lp/seed_1 is reached through a link to another file");
+  const std::string soft = modified("soft.h5", [&](hid_t file) {
+    H5Ldelete(file, (trial + "eval/success").c_str(), H5P_DEFAULT);
+    H5Lcreate_soft("/trials/random-lp/seed_1/eval/success", file, (trial + "eval/success").c_str(),
+                   H5P_DEFAULT, H5P_DEFAULT);
+  });
+  ExpectBadInput("evaluate " + soft, "dataset " + trial + "eval/success is reached through a soft");
 #if !defined(__SANITIZE_ADDRESS__)  // under ASan the contained crash is itself a report
   // Found by the result-file fuzzer: a corrupt global-heap object makes HDF5 1.10 itself
   // segfault (H5HG_read); the CLI reads in a forked child first.
