@@ -43,6 +43,7 @@ im3hrl_test(algorithms_test
     algorithms/curriculum/module_selector_test.cc
     algorithms/replay/episode_store_test.cc
     algorithms/replay/module_replay_test.cc
+    algorithms/replay/replay_state_test.cc
     algorithms/learners/ddpg_test.cc
     algorithms/learners/exploration_test.cc
     algorithms/learners/goal_proposer_test.cc

@@ -1,9 +1,11 @@
 #include "algorithms/curriculum/module_selector.h"
 
 #include <cmath>
+#include <string>
 
 #include "engine/check.h"
 #include "engine/choice.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::curriculum {
 
@@ -118,6 +120,45 @@ std::vector<double> ReplayWeights(const ModuleSelector& selector, ReplayModules 
     weights[m] = std::abs(lp[m]) * (rule == ReplayModules::kClp ? 1.0 - c[m] : 1.0);
   }
   return weights;
+}
+
+void CompetenceQueue::Restore(const std::deque<char>& outcomes) {
+  if (static_cast<int>(outcomes.size()) > 2 * window_) {
+    throw engine::InputError("saved competence queue holds " + std::to_string(outcomes.size()) +
+                             " outcomes, more than twice the window " + std::to_string(window_));
+  }
+  outcomes_ = outcomes;
+}
+
+void ModuleSelector::Save(hid_t group) const {
+  namespace h5 = engine::h5;
+  h5::WriteAttribute(group, "window", int64_t{config_.window});
+  for (size_t m = 0; m < queues_.size(); ++m) {
+    const std::deque<char>& q = queues_[m].outcomes();
+    h5::WriteInts(group, "queue_" + std::to_string(m), {q.begin(), q.end()});
+  }
+  h5::WriteDoubles(group, "probabilities", probabilities_.data(), probabilities_.size());
+}
+
+void ModuleSelector::Load(hid_t group) {
+  namespace h5 = engine::h5;
+  if (h5::ReadInt64Attribute(group, "window") != config_.window) {
+    throw engine::InputError("saved module selector has another window");
+  }
+  const std::vector<double> p = h5::ReadDoubles(group, "probabilities");
+  if (p.size() != queues_.size()) {
+    throw engine::InputError("saved module selector has " + std::to_string(p.size()) +
+                             " modules, this one " + std::to_string(queues_.size()));
+  }
+  for (size_t m = 0; m < queues_.size(); ++m) {
+    std::deque<char> outcomes;
+    for (double v : h5::ReadAsDouble(group, "queue_" + std::to_string(m))) {
+      if (v != 0 && v != 1) throw engine::InputError("saved outcome is neither 0 nor 1");
+      outcomes.push_back(v != 0 ? 1 : 0);
+    }
+    queues_[m].Restore(outcomes);
+  }
+  probabilities_ = p;
 }
 
 }  // namespace im3hrl::algorithms::curriculum

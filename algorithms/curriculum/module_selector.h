@@ -8,6 +8,8 @@
 // When the weights sum to zero, p is uniform (CURIOUS's fallback; the paper states none).
 #pragma once
 
+#include <hdf5.h>
+
 #include <deque>
 #include <string>
 #include <string_view>
@@ -41,6 +43,8 @@ class CompetenceQueue {
   double Competence() const;        // C
   double LearningProgress() const;  // signed LP
   int size() const { return static_cast<int>(outcomes_.size()); }
+  const std::deque<char>& outcomes() const { return outcomes_; }
+  void Restore(const std::deque<char>& outcomes);  // a checkpoint's; at most 2 × window
 
  private:
   int window_;
@@ -59,6 +63,11 @@ class ModuleSelector {
   std::vector<double> Competence() const;
   std::vector<double> LearningProgress() const;
   int num_modules() const { return static_cast<int>(queues_.size()); }
+
+  // Queues and probabilities, bit-exact (a checkpoint); Load needs as many modules and the same
+  // window (InputError otherwise).
+  void Save(hid_t group) const;
+  void Load(hid_t group);
 
  private:
   ModuleSelectorConfig config_;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <string>
 
 #include "engine/check.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -89,6 +91,78 @@ int EpisodeStore::SampleLiveSlot(engine::Rng& rng) const {
   for (;;) {
     const int slot = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(next_unused_)));
     if (modules_[slot] >= 0) return slot;
+  }
+}
+
+namespace {
+
+std::vector<int32_t> ToInt32(const std::vector<int>& v) { return {v.begin(), v.end()}; }
+
+// An integer dataset of exactly `expected` values (any count if expected < 0).
+std::vector<int> ReadIntVector(hid_t group, const std::string& name, long expected) {
+  const std::vector<double> values = engine::h5::ReadAsDouble(group, name);
+  if (expected >= 0 && static_cast<long>(values.size()) != expected) {
+    throw engine::InputError("saved " + name + " has " + std::to_string(values.size()) +
+                             " values, expected " + std::to_string(expected));
+  }
+  return {values.begin(), values.end()};
+}
+
+}  // namespace
+
+void EpisodeStore::Save(hid_t group) const {
+  namespace h5 = engine::h5;
+  h5::WriteAttribute(group, "capacity", int64_t{capacity()});
+  h5::WriteAttribute(group, "floats_per_episode", static_cast<int64_t>(floats_per_episode_));
+  h5::WriteAttribute(group, "next_unused", int64_t{next_unused_});
+  h5::WriteAttribute(group, "live", int64_t{live_});
+  h5::WriteInts(group, "references", ToInt32(references_));
+  h5::WriteInts(group, "modules", ToInt32(modules_));
+  h5::WriteInts(group, "free", ToInt32(free_));
+  const std::vector<double> indices(episode_indices_.begin(), episode_indices_.end());
+  h5::WriteDoubles(group, "episode_indices", indices.data(), indices.size());
+  const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
+  for (int b = 0; b < used_blocks; ++b) {
+    const int episodes = std::min(kBlockEpisodes, next_unused_ - b * kBlockEpisodes);
+    h5::WriteFloats(group, "block_" + std::to_string(b), blocks_[b].get(),
+                    size_t(episodes) * floats_per_episode_);
+  }
+}
+
+void EpisodeStore::Load(hid_t group) {
+  namespace h5 = engine::h5;
+  const int64_t capacity_saved = h5::ReadInt64Attribute(group, "capacity");
+  const int64_t floats_saved = h5::ReadInt64Attribute(group, "floats_per_episode");
+  if (capacity_saved != capacity() || floats_saved != static_cast<int64_t>(floats_per_episode_)) {
+    throw engine::InputError("saved episode store holds " + std::to_string(capacity_saved) +
+                             " episodes of " + std::to_string(floats_saved) + " floats; this one " +
+                             std::to_string(capacity()) + " of " +
+                             std::to_string(floats_per_episode_));
+  }
+  const int64_t next = h5::ReadInt64Attribute(group, "next_unused");
+  const int64_t live = h5::ReadInt64Attribute(group, "live");
+  if (next < 0 || next > capacity() || live < 0 || live > next) {
+    throw engine::InputError("saved episode store counts are inconsistent");
+  }
+  references_ = ReadIntVector(group, "references", capacity());
+  modules_ = ReadIntVector(group, "modules", capacity());
+  free_ = ReadIntVector(group, "free", -1);
+  const std::vector<double> indices = h5::ReadDoubles(group, "episode_indices");
+  if (static_cast<int>(indices.size()) != capacity()) {
+    throw engine::InputError("saved episode_indices has the wrong size");
+  }
+  episode_indices_.assign(indices.begin(), indices.end());
+  next_unused_ = static_cast<int>(next);
+  live_ = static_cast<int>(live);
+  for (auto& block : blocks_) block.reset();
+  const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
+  for (int b = 0; b < used_blocks; ++b) {
+    const int episodes = std::min(kBlockEpisodes, next_unused_ - b * kBlockEpisodes);
+    const std::vector<float> values = h5::ReadFloats(group, "block_" + std::to_string(b));
+    if (values.size() != size_t(episodes) * floats_per_episode_) {
+      throw engine::InputError("saved episode block " + std::to_string(b) + " has the wrong size");
+    }
+    std::copy(values.begin(), values.end(), MutableData(b * kBlockEpisodes));
   }
 }
 

@@ -5,6 +5,8 @@
 // Memory grows in blocks as episodes arrive, so small runs do not reserve the full capacity.
 #pragma once
 
+#include <hdf5.h>
+
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -50,6 +52,12 @@ class EpisodeStore {
   int live_episodes() const { return live_; }
   int capacity() const { return static_cast<int>(references_.size()); }
   size_t allocated_bytes() const;
+
+  // Everything above, bit-exact, into an HDF5 group: slot bookkeeping and the floats of every
+  // slot ever used, one dataset per block of 256 episodes (a checkpoint). Load needs a store of
+  // the same layout and capacity (InputError otherwise) and replaces its contents.
+  void Save(hid_t group) const;
+  void Load(hid_t group);
 
  private:
   static constexpr int kBlockEpisodes = 256;

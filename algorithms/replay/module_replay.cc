@@ -6,6 +6,7 @@
 #include "algorithms/curriculum/module_selector.h"
 #include "engine/check.h"
 #include "engine/choice.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {
@@ -231,6 +232,36 @@ int ModuleReplay::SampleRealTransitions(int n, engine::Rng& rng, Eigen::Ref<Eige
 void ModuleReplay::ClearNew() {
   for (int slot : new_slots_) store_.Release(slot);
   new_slots_.clear();
+}
+
+void ModuleReplay::Save(hid_t group) const {
+  namespace h5 = engine::h5;
+  h5::WriteAttribute(group, "buffers", static_cast<int64_t>(buffers_.size()));
+  for (size_t b = 0; b < buffers_.size(); ++b) {
+    h5::WriteInts(group, "buffer_" + std::to_string(b), {buffers_[b].begin(), buffers_[b].end()});
+  }
+  h5::WriteInts(group, "new_slots", {new_slots_.begin(), new_slots_.end()});
+  store_.Save(h5::CreateGroup(group, "store").get());
+}
+
+void ModuleReplay::Load(hid_t group) {
+  namespace h5 = engine::h5;
+  if (h5::ReadInt64Attribute(group, "buffers") != static_cast<int64_t>(buffers_.size())) {
+    throw engine::InputError("saved replay has another number of module buffers");
+  }
+  auto read = [&](const std::string& name) {
+    const std::vector<double> values = h5::ReadAsDouble(group, name);
+    std::vector<int> slots(values.begin(), values.end());
+    for (int slot : slots) {
+      if (slot < 0 || slot >= store_.capacity()) {
+        throw engine::InputError("saved replay " + name + " names slot " + std::to_string(slot));
+      }
+    }
+    return slots;
+  };
+  for (size_t b = 0; b < buffers_.size(); ++b) buffers_[b] = read("buffer_" + std::to_string(b));
+  new_slots_ = read("new_slots");
+  store_.Load(h5::OpenGroup(group, "store").get());
 }
 
 }  // namespace im3hrl::algorithms::replay

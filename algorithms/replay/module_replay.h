@@ -92,6 +92,11 @@ class ModuleReplay {
   int num_buffers() const { return static_cast<int>(buffers_.size()); }
   const EpisodeStore& store() const { return store_; }
 
+  // The buffers, the new-episode list and the store, bit-exact (a checkpoint). Load needs a
+  // replay of the same configuration (InputError otherwise).
+  void Save(hid_t group) const;
+  void Load(hid_t group);
+
  private:
   bool OutcomeChanged(const engine::Episode& episode, int module) const;
   // Writes one transition into column `column`: (slot, t), relabeled for `module` with a future

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cstring>
-#include <filesystem>
 #include <string>
 
 #include "algorithms/learners/ddpg.h"
@@ -16,39 +15,12 @@
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
 #include "engine/rng.h"
+#include "tests/algorithms/temp_h5_file.h"
 
 namespace im3hrl::algorithms::nn {
 namespace {
 
 namespace h5 = engine::h5;
-
-// A fresh HDF5 file in the temp directory, removed at the end of the test.
-class TempFile {
- public:
-  TempFile() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = (std::filesystem::temp_directory_path() /
-             ("im3hrl_" + std::string(info->name()) + "_" + std::to_string(::getpid()) + ".h5"))
-                .string();
-    file_ = h5::Hid(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    h5::Check(file_.get(), "create " + path_);
-  }
-  ~TempFile() {
-    file_.Reset();
-    std::filesystem::remove(path_);
-  }
-  hid_t get() const { return file_.get(); }
-  // Closes and reopens read-only, so loads really read from disk.
-  void Reopen() {
-    file_.Reset();
-    file_ = h5::Hid(H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-    h5::Check(file_.get(), "open " + path_);
-  }
-
- private:
-  std::string path_;
-  h5::Hid file_;
-};
 
 template <typename V>
 bool SameBits(const V& a, const V& b) {
