@@ -1,4 +1,5 @@
 add_library(engine
+  agent.cc
   check.cc
   rng.cc
   spec_reader.cc

@@ -5,6 +5,8 @@
 // headers need only this (no spec library): experiments/ binds the spec names to factories.
 #pragma once
 
+#include <hdf5.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,6 +67,14 @@ class Agent {
 
   virtual CurriculumState Curriculum() const = 0;
   virtual std::vector<std::string> TrainMetricNames() const = 0;
+
+  // Checkpoints: everything the agent has learned and every counter that indexes its random
+  // streams, into an HDF5 group, such that an agent built from the same spec and loaded from it
+  // continues bit-identically to the one saved (between rollout calls, after TrainCycle). An
+  // agent that cannot (yet) says so with Checkpointable() == false; its Save/LoadState throw.
+  virtual bool Checkpointable() const { return false; }
+  virtual void SaveState(hid_t /*group*/) const;
+  virtual void LoadState(hid_t /*group*/);
 };
 
 // Everything an agent factory may use: the env (for its layout and pure reward function),

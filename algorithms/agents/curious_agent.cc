@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/choice.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -66,5 +67,21 @@ void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
 }
 
 engine::CurriculumState CuriousAgent::Curriculum() const { return CurriculumOf(selector_); }
+
+void CuriousAgent::SaveState(hid_t group) const {
+  namespace h5 = engine::h5;
+  core_.SaveCounters(group);
+  ddpg_.Save(h5::CreateGroup(group, "ddpg").get());
+  replay_.Save(h5::CreateGroup(group, "replay").get());
+  selector_.Save(h5::CreateGroup(group, "selector").get());
+}
+
+void CuriousAgent::LoadState(hid_t group) {
+  namespace h5 = engine::h5;
+  core_.LoadCounters(group);
+  ddpg_.Load(h5::OpenGroup(group, "ddpg").get());
+  replay_.Load(h5::OpenGroup(group, "replay").get());
+  selector_.Load(h5::OpenGroup(group, "selector").get());
+}
 
 }  // namespace im3hrl::algorithms::agents

@@ -65,6 +65,10 @@ class CuriousAgent : public engine::Agent {
   engine::CurriculumState Curriculum() const override;
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
   static std::vector<std::string> MetricNames();
+  // Counters, DDPG (networks, optimisers, normalisers), replay and selector.
+  bool Checkpointable() const override { return true; }
+  void SaveState(hid_t group) const override;
+  void LoadState(hid_t group) override;
 
   const replay::ModuleReplay& replay() const { return replay_; }
   learners::Ddpg& ddpg() { return ddpg_; }

@@ -55,6 +55,10 @@ class DdpgAgentCore {
   template <typename Replay>
   void FeedNormalizer(Replay& replay, learners::Ddpg& ddpg);
 
+  // The stream counters, for checkpoints (attributes of `group`).
+  void SaveCounters(hid_t group) const;
+  void LoadCounters(hid_t group);
+
   const engine::ScheduleConfig& schedule() const { return schedule_; }
   // Transitions per update: workers × batch_size.
   int replay_batch() const { return schedule_.workers * schedule_.batch_size; }

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "engine/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
+#include "tests/algorithms/temp_h5_file.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -29,6 +32,68 @@ class LastEvaluation : public engine::TrialObserver {
   engine::CurriculumState curriculum;
   std::vector<float> train;
 };
+
+// One rollout call of the trial loop by hand (a self-evaluation first, then stored training
+// episodes, the curriculum update and a training cycle); returns the cycle's metrics.
+std::vector<float> RunCall(engine::ModularGoalEnv& env, engine::Agent& agent,
+                           const engine::ScheduleConfig& schedule, int64_t call) {
+  engine::Episode episode;
+  for (int e = 0; e < schedule.episodes_per_cycle(); ++e) {
+    const int64_t index = call * schedule.episodes_per_cycle() + e;
+    engine::Rng module_rng(1, "test.module", static_cast<uint64_t>(index));
+    const int module = agent.SelectModule(module_rng);
+    const bool self_evaluation = e == 0;
+    engine::RunEpisode(
+        env, agent, module, self_evaluation ? engine::ActMode::kExploit : engine::ActMode::kExplore,
+        1, "train", index, index, episode,
+        self_evaluation ? engine::EpisodeKind::kSelfEvaluation : engine::EpisodeKind::kTraining);
+    if (self_evaluation) {
+      agent.RecordSelfEvaluation(module, episode.success);
+    } else {
+      agent.Store(episode);
+    }
+  }
+  agent.EndRolloutCall();
+  std::vector<float> metrics;
+  agent.TrainCycle(metrics);
+  return metrics;
+}
+
+bool SameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(float) * a.size()) == 0;
+}
+
+// A checkpoint taken between rollout calls: an agent built from the same config and loaded from
+// it goes on exactly as the saved one (metrics, curriculum, actions), where a fresh one does not.
+TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  engine::ScheduleConfig schedule = Schedule(1);
+  schedule.updates = 5;
+  CuriousConfig config = SmallCurious();
+  config.replay.buffer_transitions = 400;  // 20 episodes per buffer: evictions within the test
+  CuriousAgent saved(config, {env, schedule, 1});
+  ASSERT_TRUE(saved.Checkpointable());
+  for (int64_t call = 0; call < 12; ++call) RunCall(env, saved, schedule, call);
+  TempFile file;
+  saved.SaveState(engine::h5::CreateGroup(file.get(), "agent").get());
+  file.Reopen();
+  CuriousAgent loaded(config, {env, schedule, 1}), fresh(config, {env, schedule, 1});
+  loaded.LoadState(engine::h5::OpenGroup(file.get(), "agent").get());
+  bool fresh_differs = false;
+  for (int64_t call = 12; call < 16; ++call) {
+    const std::vector<float> want = RunCall(env, saved, schedule, call);
+    EXPECT_TRUE(SameBits(RunCall(env, loaded, schedule, call), want)) << "call " << call;
+    fresh_differs |= !SameBits(RunCall(env, fresh, schedule, call), want);
+    EXPECT_EQ(loaded.Curriculum().probability, saved.Curriculum().probability);
+  }
+  EXPECT_TRUE(fresh_differs) << "the test cannot tell a loaded agent from a fresh one";
+  std::vector<float> obs(env.layout().obs_dim, 0.2f), goal(env.layout().goal_dim(), 0.1f);
+  float a[2], b[2];
+  engine::Rng ra(3, "act"), rb(3, "act");
+  saved.Act(obs.data(), 1, goal.data(), engine::ActMode::kExplore, ra, a);
+  loaded.Act(obs.data(), 1, goal.data(), engine::ActMode::kExplore, rb, b);
+  EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0);
+}
 
 TEST(CuriousAgent, ExplorationNoiseStaysInTheActionBoxAndExploitIsDeterministic) {
   sim::fixtures::PointMassEnv env(PointMass());
