@@ -8,6 +8,7 @@ add_library(engine
   registry.cc
   modular_goal_env.cc
   trial_runner.cc
+  trial_checkpoint.cc
   hdf5_util.cc
   result_writer.cc
   result_reader.cc

@@ -4,15 +4,18 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <mutex>
 #include <sstream>
 #include <thread>
 #include <variant>
 
+#include "engine/build_info.h"
 #include "engine/check.h"
 #include "engine/progress.h"
 #include "engine/registry.h"
 #include "engine/spec.h"
+#include "engine/trial_checkpoint.h"
 #include "engine/trial_runner.h"
 
 namespace im3hrl::engine {
@@ -67,18 +70,36 @@ class MessageQueue {
   std::deque<Message> messages_;
 };
 
+// Hands a trial's rows to the writer thread; with checkpoints on, also keeps them (a checkpoint
+// holds every row so far, for the resumed run to write again).
 class QueueObserver final : public TrialObserver {
  public:
   QueueObserver(int trial, MessageQueue& queue, const std::atomic<bool>* stop,
-                const std::atomic<bool>& write_failed)
-      : trial_(trial), queue_(queue), stop_(stop), write_failed_(write_failed) {}
-  void OnEvaluation(const EvaluationRow& row) override { queue_.Push({trial_, EvalMessage{row}}); }
+                const std::atomic<bool>& write_failed, bool keep_rows)
+      : trial_(trial),
+        queue_(queue),
+        stop_(stop),
+        write_failed_(write_failed),
+        keep_rows_(keep_rows) {}
+  void OnEvaluation(const EvaluationRow& row) override {
+    if (keep_rows_) rows_.evaluations.push_back(row);
+    queue_.Push({trial_, EvalMessage{row}});
+  }
   void OnCurriculum(int64_t episode, const CurriculumState& state) override {
+    if (keep_rows_) rows_.curriculum.emplace_back(episode, state);
     queue_.Push({trial_, CurriculumMessage{episode, state}});
   }
   void OnTrain(int64_t episode, const std::vector<float>& metrics) override {
+    if (keep_rows_) rows_.train.emplace_back(episode, metrics);
     queue_.Push({trial_, TrainMessage{episode, metrics}});
   }
+  // A checkpoint's rows, written again (in series order: each series is its own dataset).
+  void Replay(const TrialRows& rows) {
+    for (const EvaluationRow& r : rows.evaluations) OnEvaluation(r);
+    for (const auto& [episode, state] : rows.curriculum) OnCurriculum(episode, state);
+    for (const auto& [episode, metrics] : rows.train) OnTrain(episode, metrics);
+  }
+  const TrialRows& rows() const { return rows_; }
   void OnCycle(int64_t episodes_done) override {
     queue_.Push({trial_, CycleMessage{episodes_done}});
   }
@@ -93,6 +114,31 @@ class QueueObserver final : public TrialObserver {
   MessageQueue& queue_;
   const std::atomic<bool>* stop_;
   const std::atomic<bool>& write_failed_;
+  bool keep_rows_;
+  TrialRows rows_;
+};
+
+class FileCheckpointer final : public TrialCheckpointer {
+ public:
+  FileCheckpointer(int every, std::string path, CheckpointIdentity identity,
+                   const QueueObserver& observer)
+      : every_(every),
+        path_(std::move(path)),
+        identity_(std::move(identity)),
+        observer_(observer) {}
+  int every_epochs() const override { return every_; }
+  void Save(const TrialProgress& progress, const Agent& agent) override {
+    TrialCheckpoint checkpoint;
+    checkpoint.progress = progress;
+    checkpoint.rows = observer_.rows();
+    WriteTrialCheckpoint(path_, identity_, checkpoint, &agent);
+  }
+
+ private:
+  int every_;
+  std::string path_;
+  CheckpointIdentity identity_;
+  const QueueObserver& observer_;
 };
 
 std::string FormatSuccess(const EvaluationRow& row) {
@@ -101,7 +147,13 @@ std::string FormatSuccess(const EvaluationRow& row) {
   return buffer;
 }
 
+std::string CheckpointPath(const std::string& out_path, int trial) {
+  return CheckpointDir(out_path) + "/trial_" + std::to_string(trial) + ".h5";
+}
+
 }  // namespace
+
+std::string CheckpointDir(const std::string& out_path) { return out_path + ".ckpt"; }
 
 std::vector<Trial> ShardTrials(const ExperimentSpec& spec, int index, int count) {
   const std::vector<Trial> all = ExpandTrials(spec);
@@ -165,6 +217,33 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   provenance.threads = options.threads;
   provenance.shard = ShardName(options.shard_index, options.shard_count);
 
+  const std::string effective_spec = spec.EffectiveToml();
+  auto identity_of = [&](size_t i) {
+    return CheckpointIdentity{effective_spec, BuildFingerprint(), layouts[i].method,
+                              layouts[i].seed};
+  };
+  if (options.checkpoint_every > 0) {
+    for (const MethodSpec& method : spec.methods) {
+      std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
+      const AgentContext context{*env, method.schedule, 0};
+      if (!registry.MakeAgent(method.algorithm, *method.params, context)->Checkpointable()) {
+        throw InputError("--checkpoint-every: method " + method.name + " (algorithm " +
+                         method.algorithm + ") cannot be checkpointed yet");
+      }
+    }
+    std::filesystem::create_directories(CheckpointDir(options.out_path));
+  }
+  std::vector<char> has_checkpoint(trials.size(), 0);
+  if (options.resume) {
+    for (size_t i = 0; i < trials.size(); ++i) {
+      const std::string path = CheckpointPath(options.out_path, static_cast<int>(i));
+      if (!std::filesystem::exists(path)) continue;
+      const std::string mismatch = CheckpointMismatch(path, identity_of(i));
+      if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
+      has_checkpoint[i] = 1;
+    }
+  }
+
   ResultWriter writer(options.out_path, provenance, layouts);
   std::ostringstream null_stream;
   std::ostream& log = options.log ? *options.log : null_stream;
@@ -193,15 +272,43 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         const AgentContext context{*env, method.schedule, seed};
         std::unique_ptr<Agent> agent =
             registry.MakeAgent(method.algorithm, *method.params, context);
-        QueueObserver observer(i, queue, options.stop, write_failed);
-        RunTrial(*env, *agent, method.schedule, seed, observer);
+        const bool checkpoints = options.checkpoint_every > 0;
+        QueueObserver observer(i, queue, options.stop, write_failed, checkpoints);
+        const std::string checkpoint_path = CheckpointPath(options.out_path, i);
+        TrialProgress progress;
+        bool resumed = false, finished_before = false;
+        if (has_checkpoint[i]) {
+          const TrialCheckpoint c =
+              ReadTrialCheckpoint(checkpoint_path, identity_of(i), agent.get());
+          observer.Replay(c.rows);
+          progress = c.progress;
+          resumed = true;
+          finished_before = c.complete;
+          if (finished_before) outcome.wall_seconds = c.wall_seconds;
+        }
+        if (!finished_before) {
+          FileCheckpointer checkpointer(options.checkpoint_every, checkpoint_path, identity_of(i),
+                                        observer);
+          RunTrial(*env, *agent, method.schedule, seed, observer,
+                   checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr);
+          if (checkpoints) {
+            TrialCheckpoint done;
+            done.complete = true;
+            done.rows = observer.rows();
+            done.wall_seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            WriteTrialCheckpoint(checkpoint_path, identity_of(i), done, nullptr);
+          }
+        }
         outcome.status = "complete";
       } catch (const std::exception& e) {
         outcome.status = "failed";
         outcome.error = e.what();
       }
-      outcome.wall_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (outcome.wall_seconds == 0) {
+        outcome.wall_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      }
       queue.Push({i, DoneMessage{outcome}});
     }
   };
@@ -297,6 +404,10 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
     throw std::runtime_error(write_error + "; finishing the file failed too: " + e.what());
   }
   summary.path = summary.complete ? options.out_path : writer.part_path();
+  if (summary.complete && options.checkpoint_every + (options.resume ? 1 : 0) > 0) {
+    std::error_code ignored;  // the result is complete: its checkpoints are of no further use
+    std::filesystem::remove_all(CheckpointDir(options.out_path), ignored);
+  }
   summary.error = run_error;
   return summary;
 }

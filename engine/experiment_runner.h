@@ -27,7 +27,16 @@ struct RunOptions {
   bool live_progress = false;               // a redrawn terminal line instead of log lines
   std::ostream* log = nullptr;              // progress output (null: silent)
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop the run early
+  // Every this many epochs each trial saves a checkpoint under CheckpointDir(out_path) (0: off);
+  // every algorithm of the spec must be checkpointable (InputError otherwise).
+  int checkpoint_every = 0;
+  // Trials with a checkpoint there continue from it (a finished one is only written again);
+  // checkpoints of another spec or build are refused (InputError) before anything is written.
+  bool resume = false;
 };
+
+// Where a run writing `out_path` keeps its trials' checkpoints; removed once the run completes.
+std::string CheckpointDir(const std::string& out_path);
 
 struct RunSummary {
   bool complete = false;

@@ -126,7 +126,8 @@ int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule) {
 }
 
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
-              TrialObserver& observer) {
+              TrialObserver& observer, TrialCheckpointer* checkpointer,
+              const TrialProgress* resume) {
   const EnvLayout& layout = env.layout();
   const int n_modules = layout.num_modules();
   const int T = layout.episode_steps;
@@ -134,15 +135,18 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
   std::vector<int> modules(schedule.episodes_per_cycle());
   std::vector<char> self_eval(schedule.workers);
   std::vector<float> metrics(agent.TrainMetricNames().size());
-  int64_t training_episode = 0, env_steps = 0, eval_counter = 0, rollout_call = 0;
+  TrialProgress start;
+  if (resume != nullptr) start = *resume;
+  int64_t training_episode = start.training_episode, env_steps = start.env_steps,
+          eval_counter = start.eval_counter, rollout_call = start.rollout_call;
   const EvalModules eval_modules = schedule.ResolveEvalModules();
   const SelfEvaluationModules self_evaluation_modules = schedule.ResolveSelfEvaluationModules();
 
-  if (schedule.evaluate_before_training) {
+  if (schedule.evaluate_before_training && resume == nullptr) {
     observer.OnEvaluation(
         Evaluate(env, agent, schedule, eval_modules, seed, -1, 0, 0, eval_counter, episode));
   }
-  for (int epoch = 0; epoch < schedule.epochs; ++epoch) {
+  for (int epoch = start.next_epoch; epoch < schedule.epochs; ++epoch) {
     for (int cycle = 0; cycle < schedule.cycles; ++cycle, ++rollout_call) {
       if (observer.StopRequested()) throw std::runtime_error("interrupted");
       // Modules and self-evaluation flags are fixed at the start of the call, from the
@@ -187,6 +191,11 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
     }
     observer.OnEvaluation(Evaluate(env, agent, schedule, eval_modules, seed, epoch,
                                    training_episode, env_steps, eval_counter, episode));
+    if (checkpointer != nullptr && epoch + 1 < schedule.epochs &&
+        (epoch + 1) % checkpointer->every_epochs() == 0) {
+      checkpointer->Save({epoch + 1, training_episode, env_steps, eval_counter, rollout_call},
+                         agent);
+    }
   }
 }
 

@@ -36,6 +36,25 @@ class TrialObserver {
   virtual bool StopRequested() const { return false; }
 };
 
+// Where a trial stands between two epochs: all a checkpoint needs besides the agent's state
+// (every stream of the loop is indexed by these counters).
+struct TrialProgress {
+  int next_epoch = 0;
+  int64_t training_episode = 0;
+  int64_t env_steps = 0;
+  int64_t eval_counter = 0;
+  int64_t rollout_call = 0;
+};
+
+// Called by RunTrial after an epoch's evaluation was handed to the observer, every
+// every_epochs() epochs (the last epoch excluded: the trial is done then).
+class TrialCheckpointer {
+ public:
+  virtual ~TrialCheckpointer() = default;
+  virtual int every_epochs() const = 0;
+  virtual void Save(const TrialProgress& progress, const Agent& agent) = 0;
+};
+
 // Runs one rollout (no storage); `episode` receives the trajectory. Exposed for tests/tools.
 // Throws std::runtime_error for a non-finite action from the agent.
 // `kind` tells the agent which kind of episode this is (Agent::ChooseGoal).
@@ -45,8 +64,11 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
 
 // Runs the whole trial; throws whatever env or agent throw, and std::runtime_error for agent
 // output the loop cannot use (a non-finite action, a module out of range).
+// With `resume`, the trial continues from that progress (the agent already loaded from the same
+// checkpoint), skipping what came before; the rest is bit-identical to an uninterrupted trial.
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
-              TrialObserver& observer);
+              TrialObserver& observer, TrialCheckpointer* checkpointer = nullptr,
+              const TrialProgress* resume = nullptr);
 
 // Total training episodes of a trial (for progress and ETA).
 int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule);

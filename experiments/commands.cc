@@ -169,6 +169,8 @@ int RunCommand(const RunArgs& args) {
       args.out.empty() ? "results/" + spec.experiment.name + shard_suffix + ".h5" : args.out;
   options.shard_index = shard_index;
   options.shard_count = shard_count;
+  options.checkpoint_every = args.checkpoint_every;
+  options.resume = args.resume;
   const int trials = static_cast<int>(engine::ShardTrials(spec, shard_index, shard_count).size());
   if (trials == 0) {
     std::cerr << "--shard " << args.shard << ": the spec has only "

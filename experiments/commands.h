@@ -24,6 +24,8 @@ struct RunArgs {
   bool reuse = false;            // keep an existing file that this build made from the same spec
   bool reuse_any_build = false;  // ... that any build made from the same spec
   std::string shard;             // "i/n": run only every n-th trial from the i-th ("": all)
+  int checkpoint_every = 0;      // epochs between checkpoints (0: none)
+  bool resume = false;           // continue trials from their checkpoints
   std::string command_line;
 };
 

@@ -100,6 +100,14 @@ int main(int argc, char** argv) {
                   "i/n: run only every n-th trial from the i-th (0-based), for a cluster array; "
                   "join the shards with `merge`");
 
+  run->add_option("--checkpoint-every", run_args.checkpoint_every,
+                  "save each trial's state every K epochs under OUT.ckpt/ (0: never); "
+                  "CURIOUS and M-UVFA so far")
+      ->check(CLI::Range(0, 1000000));
+  run->add_flag("--resume", run_args.resume,
+                "continue the trials of an interrupted run from their checkpoints in OUT.ckpt/ "
+                "(bit-identical to an uninterrupted run)");
+
   MergeArgs merge_args;
   merge_args.command_line = run_args.command_line;
   CLI::App* merge = app.add_subcommand(

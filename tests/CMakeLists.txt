@@ -33,6 +33,7 @@ im3hrl_test(experiments_test
     experiments/bad_input_test.cc
     experiments/expert_commands_test.cc
     experiments/shard_merge_test.cc
+    experiments/checkpoint_test.cc
     experiments/fuzz_inputs_test.cc
     ${CMAKE_SOURCE_DIR}/fuzz/fuzz_inputs.cc
   LIBS experiments)

@@ -1,0 +1,96 @@
+// End-to-end tests of `run --checkpoint-every K` and `--resume` (engine/trial_checkpoint.h): a
+// run SIGKILLed at several points and resumed each time ends with every /trials dataset equal to
+// the uninterrupted run's; checkpoints of another spec and algorithms that cannot be
+// checkpointed are refused with exit 2 before anything is written.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include "engine/result_reader.h"
+#include "tests/experiments/program_test.h"
+
+namespace im3hrl {
+namespace {
+
+using ::testing::HasSubstr;
+
+class CheckpointTest : public ProgramTest {
+ protected:
+  std::string Spec() const {
+    return std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/checkpoint.toml";
+  }
+  // Starts `im3hrl run` with checkpoints every epoch and kills it with SIGKILL once it has
+  // written a new checkpoint of trial 0 (renamed into place: a new inode) and `extra` later, so
+  // the kill lands wherever that is, whatever the machine's speed.
+  void RunAndKill(const std::string& out, std::chrono::milliseconds extra, bool resume) const {
+    const std::string checkpoint = out + ".ckpt/trial_0.h5";
+    const auto inode = [&]() -> ino_t {
+      struct stat st;
+      return stat(checkpoint.c_str(), &st) == 0 ? st.st_ino : 0;
+    };
+    const ino_t before = inode();
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string spec = Spec();
+      execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--threads", "2",
+            "--checkpoint-every", "1", resume ? "--resume" : "--quiet", "--out", out.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    ASSERT_GT(pid, 0);
+    for (int i = 0; i < 6000 && (inode() == 0 || inode() == before); ++i) {
+      if (waitpid(pid, nullptr, WNOHANG) == pid) return;  // finished first: nothing to kill
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    std::this_thread::sleep_for(extra);
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+  }
+};
+
+TEST_F(CheckpointTest, KilledAndResumedRunsEqualTheUninterruptedRun) {
+  const std::string want = dir_ + "/uninterrupted.h5", got = dir_ + "/resumed.h5";
+  ASSERT_EQ(Run("run " + Spec() + " --quiet --threads 2 --out " + want).exit_code, 0);
+  // Killed three times at different points, resumed each time, then left to finish. Where a
+  // kill lands does not matter: each resume starts from the last checkpoint written whole.
+  RunAndKill(got, std::chrono::milliseconds(130), false);
+  RunAndKill(got, std::chrono::milliseconds(0), true);
+  RunAndKill(got, std::chrono::milliseconds(70), true);
+  EXPECT_TRUE(std::filesystem::exists(got + ".ckpt/trial_0.h5"));
+  const ProgramResult finish =
+      Run("run " + Spec() + " --quiet --threads 2 --checkpoint-every 1 --resume --out " + got);
+  ASSERT_EQ(finish.exit_code, 0) << finish.output;
+  const auto a = TrialDatasets(want), b = TrialDatasets(got);
+  EXPECT_GT(a.size(), 20u);
+  EXPECT_TRUE(a == b) << "the resumed run differs from the uninterrupted one";
+  EXPECT_EQ(engine::ReadResults(got).status, "complete");
+  EXPECT_FALSE(std::filesystem::exists(got + ".ckpt"));  // removed with the run complete
+}
+
+TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAndUncheckpointableAgentsAreRefused) {
+  const std::string out = dir_ + "/run.h5";
+  RunAndKill(out, std::chrono::milliseconds(0), false);
+  ASSERT_TRUE(std::filesystem::exists(out + ".ckpt/trial_0.h5"));
+  const ProgramResult other = Run("run " + Spec() + " --quiet --checkpoint-every 1 --resume " +
+                                  "--set schedule.eval_episodes=6 --out " + out);
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_THAT(other.output, HasSubstr("cannot resume from it: it was written from another "
+                                      "effective spec"));
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const ProgramResult mg_me =
+      Run("run " + Spec() + " --quiet --checkpoint-every 1 --set method.CURIOUS.algorithm=mg_me" +
+          " --out " + dir_ + "/mg_me.h5");
+  EXPECT_EQ(mg_me.exit_code, 2) << mg_me.output;
+  EXPECT_THAT(mg_me.output, HasSubstr("cannot be checkpointed yet"));
+}
+
+}  // namespace
+}  // namespace im3hrl
