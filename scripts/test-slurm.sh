@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Slurm end to end on a single-node Slurm started here (scripts/slurm/local-cluster.sh; root):
-# a 2-task array of a tiny spec (scripts/slurm/sweep-array.sbatch), one task pre-empted with
-# `scancel --batch --signal=USR1` while it runs, requeued and run again, then the two shards merged
-# and compared with a single-process run of the same spec: every /trials dataset must be equal.
+# a 2-task array of a tiny CURIOUS spec with checkpoints every epoch
+# (scripts/slurm/sweep-array.sbatch), one task pre-empted with `scancel --batch --signal=USR1`
+# while it runs, requeued and resumed from its checkpoint, then the two shards merged and
+# compared with a single-process run of the same spec: every /trials dataset must be equal.
 # Not part of CI (starting Slurm takes a while); docs/scale.md. Prints PASS or FAIL lines; exit 0
 # only if everything passed. Environment: IM3HRL (default build/im3hrl), SLURM_DIR (default
 # /tmp/im3hrl-slurm).
@@ -13,8 +14,8 @@ slurm_dir=${SLURM_DIR:-/tmp/im3hrl-slurm}
 scripts/slurm/local-cluster.sh start "$slurm_dir"
 export SLURM_CONF=$slurm_dir/slurm.conf
 work=$(mktemp -d /tmp/im3hrl-slurm-test.XXXXXX)
-spec=tests/experiments/pipeline.toml
-budget=(--set schedule.epochs=4000)  # ~10 s per shard: long enough to be pre-empted mid-run
+spec=tests/experiments/checkpoint.toml
+budget=(--set schedule.epochs=800)  # ~10 s per shard: long enough to be pre-empted mid-run
 failed=0
 check() {  # check NAME COMMAND...
   if "${@:2}"; then echo "PASS $1"; else echo "FAIL $1"; failed=1; fi
@@ -22,10 +23,10 @@ check() {  # check NAME COMMAND...
 
 "$im3hrl" run "$spec" --quiet --threads 2 "${budget[@]}" --out "$work/single.h5"
 job=$(sbatch --parsable --array=0-1 --chdir="$PWD" --output="$work/task-%a.log" \
-  --export=ALL,IM3HRL="$im3hrl" scripts/slurm/sweep-array.sbatch "$spec" "$work/shards" \
+  --export=ALL,IM3HRL="$im3hrl",IM3HRL_CHECKPOINT_EVERY=1 scripts/slurm/sweep-array.sbatch "$spec" "$work/shards" \
   "${budget[@]}")
 echo "submitted array job $job; work in $work"
-part=$work/shards/pipeline.shard-1-of-2.h5.part
+part=$work/shards/checkpoint.shard-1-of-2.h5.part
 for _ in $(seq 120); do [ -e "$part" ] && break; sleep 0.5; done
 sleep 2  # well inside the run
 scancel --batch --signal=USR1 "${job}_1"
@@ -37,11 +38,13 @@ done
 
 check "the pre-empted task was requeued and ran again" grep -q "attempt 2" "$work/task-1.log"
 check "its interrupted attempt was kept aside" test -e "$part.1"
+check "the second attempt resumed from a checkpoint" grep -q "resuming from the checkpoints" \
+  "$work/task-1.log"
 check "task 0 ran once" test "$(grep -c "^shard 0/2" "$work/task-0.log")" = 1
-check "both shards are complete" test -e "$work/shards/pipeline.shard-0-of-2.h5" -a \
-  -e "$work/shards/pipeline.shard-1-of-2.h5"
-check "merge" "$im3hrl" merge "$work/shards/pipeline.shard-0-of-2.h5" \
-  "$work/shards/pipeline.shard-1-of-2.h5" --out "$work/merged.h5"
+check "both shards are complete" test -e "$work/shards/checkpoint.shard-0-of-2.h5" -a \
+  -e "$work/shards/checkpoint.shard-1-of-2.h5"
+check "merge" "$im3hrl" merge "$work/shards/checkpoint.shard-0-of-2.h5" \
+  "$work/shards/checkpoint.shard-1-of-2.h5" --out "$work/merged.h5"
 check "the merged file equals the single-process run" /usr/bin/python3 - "$work/single.h5" \
   "$work/merged.h5" <<'PY'
 import sys

@@ -6,9 +6,12 @@
 # Pre-emption: Slurm signals the batch shell (USR1 from --signal below or `scancel --signal=USR1
 # --batch`, TERM at a pre-emption): the run is stopped cleanly (its .part kept, marked failed) and
 # the task requeued; the requeued task skips a shard already complete (--reuse-any-build) and
-# otherwise runs it again from the start, its earlier .part moved aside (no checkpoints yet:
-# docs/scale.md). The shard's numbers do not depend on how often it was interrupted.
-# Environment: IM3HRL (the engine; default build/im3hrl under the submit directory).
+# otherwise runs it again, its earlier .part moved aside: from its trials' last checkpoints when
+# IM3HRL_CHECKPOINT_EVERY=K is set (`run --checkpoint-every K --resume`; checkpointable
+# algorithms only, docs/scale.md), else from the start. Either way the shard's numbers do not
+# depend on how often it was interrupted.
+# Environment: IM3HRL (the engine; default build/im3hrl under the submit directory),
+# IM3HRL_CHECKPOINT_EVERY (epochs between checkpoints; unset: none).
 #SBATCH --job-name=im3hrl-shard
 #SBATCH --requeue
 #SBATCH --open-mode=append
@@ -30,6 +33,11 @@ name=$(basename "$spec" .toml)
 out=$outdir/$name.shard-$index-of-$count.h5
 mkdir -p "$outdir"
 echo "shard $index/$count of $spec -> $out (attempt $((${SLURM_RESTART_COUNT:-0} + 1)), $(date -u +%FT%TZ))"
+checkpoints=()
+if [ -n "${IM3HRL_CHECKPOINT_EVERY:-}" ]; then
+  checkpoints=(--checkpoint-every "$IM3HRL_CHECKPOINT_EVERY" --resume)
+  if [ -d "$out.ckpt" ]; then echo "resuming from the checkpoints in $out.ckpt"; fi
+fi
 
 run_pid=
 preempted() {
@@ -41,7 +49,7 @@ preempted() {
 trap preempted USR1 TERM
 
 "$im3hrl" run "$spec" --shard "$index/$count" --out "$out" --reuse-any-build --threads 1 \
-  --quiet "$@" &
+  --quiet "${checkpoints[@]}" "$@" &
 run_pid=$!
 wait "$run_pid"
 status=$?
