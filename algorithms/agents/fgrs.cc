@@ -5,6 +5,7 @@
 
 #include "engine/check.h"
 #include "engine/choice.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -207,6 +208,27 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     stats.her_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
   }
   return stats;
+}
+
+void Fgrs::Save(hid_t group) const {
+  engine::h5::WriteAttribute(group, "observed", int64_t{observed_ ? 1 : 0});
+  engine::h5::WriteFloats(group, "low", low_.data(), static_cast<size_t>(low_.size()));
+  engine::h5::WriteFloats(group, "high", high_.data(), static_cast<size_t>(high_.size()));
+}
+
+void Fgrs::Load(hid_t group) {
+  observed_ = engine::h5::ReadInt64Attribute(group, "observed") != 0;
+  const std::vector<float> low = engine::h5::ReadFloats(group, "low");
+  const std::vector<float> high = engine::h5::ReadFloats(group, "high");
+  if (low.size() != high.size() || (observed_ && static_cast<int>(low.size()) != layout_.obs_dim)) {
+    throw engine::InputError("saved FGRS range has the wrong size");
+  }
+  low_ = Eigen::Map<const Eigen::VectorXf>(low.data(), static_cast<Eigen::Index>(low.size()));
+  high_ = Eigen::Map<const Eigen::VectorXf>(high.data(), static_cast<Eigen::Index>(high.size()));
+  if (observed_ && config_.clip_to_observed) {
+    options_.clip_low = low_;
+    options_.clip_high = high_;
+  }
 }
 
 }  // namespace im3hrl::algorithms::agents

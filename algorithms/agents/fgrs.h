@@ -14,6 +14,8 @@
 // actor without noise.
 #pragma once
 
+#include <hdf5.h>
+
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -84,6 +86,10 @@ class Fgrs {
                     learners::Ddpg& ddpg, engine::Rng& rng);
   // The observed range for clip_to_observed (widened by every call).
   void Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs);
+
+  // The observed range (the only state that outlives a call), for checkpoints.
+  void Save(hid_t group) const;
+  void Load(hid_t group);
 
   // The columns the last Relabel call rolled out (ascending).
   const std::vector<int>& chosen() const { return chosen_; }

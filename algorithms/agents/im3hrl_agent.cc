@@ -7,6 +7,7 @@
 
 #include "engine/check.h"
 #include "engine/choice.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -349,6 +350,105 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
     }
     metrics[i++] = kept >= 2 ? static_cast<float>(spread / dims) : kNaN;
     proposed_[m] = proposal_successes_[m] = 0;
+  }
+}
+
+namespace {
+
+std::vector<int32_t> Ints(const std::vector<int>& v) { return {v.begin(), v.end()}; }
+
+std::vector<int> ReadIntsOf(hid_t group, const std::string& name, size_t expected) {
+  const std::vector<double> values = engine::h5::ReadAsDouble(group, name);
+  if (values.size() != expected) {
+    throw engine::InputError("saved " + name + " has " + std::to_string(values.size()) +
+                             " values, expected " + std::to_string(expected));
+  }
+  return {values.begin(), values.end()};
+}
+
+}  // namespace
+
+void Im3hrlAgent::SaveState(hid_t group) const {
+  namespace h5 = engine::h5;
+  core_.SaveCounters(group);
+  h5::WriteAttribute(group, "im3hrl_stored", stored_);
+  h5::WriteAttribute(group, "im3hrl_updates", updates_);
+  h5::WriteAttribute(group, "im3hrl_cycles", cycles_);
+  h5::WriteAttribute(group, "model_trained", int64_t{model_trained_ ? 1 : 0});
+  ddpg_.Save(h5::CreateGroup(group, "ddpg").get());
+  proposer_.Save(h5::CreateGroup(group, "proposer").get());
+  model_.Save(h5::CreateGroup(group, "model").get());
+  fgrs_.Save(h5::CreateGroup(group, "fgrs").get());
+  replay_.Save(h5::CreateGroup(group, "replay").get());
+  selector_.Save(h5::CreateGroup(group, "selector").get());
+  h5::Hid log = h5::CreateGroup(group, "proposals");
+  std::vector<float> obs, goal, reward;
+  std::vector<int> module;
+  for (const Proposal& p : proposals_) {
+    obs.insert(obs.end(), p.obs.begin(), p.obs.end());
+    goal.insert(goal.end(), p.goal.begin(), p.goal.end());
+    module.push_back(p.module);
+    reward.push_back(p.reward);
+  }
+  h5::WriteAttribute(log.get(), "count", static_cast<int64_t>(proposals_.size()));
+  h5::WriteFloats(log.get(), "obs", obs.data(), obs.size());
+  h5::WriteFloats(log.get(), "goal", goal.data(), goal.size());
+  h5::WriteInts(log.get(), "module", Ints(module));
+  h5::WriteFloats(log.get(), "reward", reward.data(), reward.size());
+  h5::WriteInts(log.get(), "proposed", Ints(proposed_));
+  h5::WriteInts(log.get(), "successes", Ints(proposal_successes_));
+  h5::WriteInts(log.get(), "recent_count", Ints(recent_count_));
+  for (size_t m = 0; m < recent_proposals_.size(); ++m) {
+    h5::WriteFloats(log.get(), "recent_" + std::to_string(m), recent_proposals_[m].data(),
+                    recent_proposals_[m].size());
+  }
+}
+
+void Im3hrlAgent::LoadState(hid_t group) {
+  namespace h5 = engine::h5;
+  core_.LoadCounters(group);
+  stored_ = h5::ReadInt64Attribute(group, "im3hrl_stored");
+  updates_ = h5::ReadInt64Attribute(group, "im3hrl_updates");
+  cycles_ = h5::ReadInt64Attribute(group, "im3hrl_cycles");
+  model_trained_ = h5::ReadInt64Attribute(group, "model_trained") != 0;
+  ddpg_.Load(h5::OpenGroup(group, "ddpg").get());
+  proposer_.Load(h5::OpenGroup(group, "proposer").get());
+  model_.Load(h5::OpenGroup(group, "model").get());
+  fgrs_.Load(h5::OpenGroup(group, "fgrs").get());
+  replay_.Load(h5::OpenGroup(group, "replay").get());
+  selector_.Load(h5::OpenGroup(group, "selector").get());
+  h5::Hid log = h5::OpenGroup(group, "proposals");
+  const size_t count = static_cast<size_t>(h5::ReadInt64Attribute(log.get(), "count"));
+  const std::vector<float> obs = h5::ReadFloats(log.get(), "obs");
+  const std::vector<float> goal = h5::ReadFloats(log.get(), "goal");
+  const std::vector<float> reward = h5::ReadFloats(log.get(), "reward");
+  const std::vector<int> module = ReadIntsOf(log.get(), "module", count);
+  const size_t obs_width = static_cast<size_t>(layout_.obs_dim);
+  if (reward.size() != count || obs.size() != count * obs_width ||
+      (count > 0 && goal.size() % count != 0)) {
+    throw engine::InputError("saved proposal log is malformed");
+  }
+  const size_t goal_width = count > 0 ? goal.size() / count : 0;
+  proposals_.clear();
+  for (size_t i = 0; i < count; ++i) {
+    Proposal p;
+    p.obs.assign(obs.begin() + i * obs_width, obs.begin() + (i + 1) * obs_width);
+    p.goal.assign(goal.begin() + i * goal_width, goal.begin() + (i + 1) * goal_width);
+    p.module = module[i];
+    p.reward = reward[i];
+    proposals_.push_back(std::move(p));
+  }
+  const size_t n = proposed_.size();
+  proposed_ = ReadIntsOf(log.get(), "proposed", n);
+  proposal_successes_ = ReadIntsOf(log.get(), "successes", n);
+  recent_count_ = ReadIntsOf(log.get(), "recent_count", n);
+  for (size_t m = 0; m < n; ++m) {
+    const std::vector<float> recent = h5::ReadFloats(log.get(), "recent_" + std::to_string(m));
+    if (recent.size() != recent_proposals_[m].size()) {
+      throw engine::InputError("saved recent proposals of module " + std::to_string(m) +
+                               " have the wrong size");
+    }
+    recent_proposals_[m] = recent;
   }
 }
 

@@ -140,6 +140,10 @@ class Im3hrlAgent : public engine::Agent {
   void EndRolloutCall() override;
   void TrainCycle(std::vector<float>& metrics) override;
   engine::CurriculumState Curriculum() const override { return CurriculumOf(selector_); }
+  // Counters, both levels, the ensemble, FGRS's range, replay, selector, the proposal log.
+  bool Checkpointable() const override { return true; }
+  void SaveState(hid_t group) const override;
+  void LoadState(hid_t group) override;
   std::vector<std::string> TrainMetricNames() const override {
     return MetricNames(config_, layout_);
   }

@@ -13,6 +13,8 @@
 // derivative of the goal normaliser is taken as 1/σ (its ±clip is ignored in the actor gradient).
 #pragma once
 
+#include <hdf5.h>
+
 #include <Eigen/Core>
 
 #include "algorithms/learners/ddpg.h"
@@ -57,6 +59,9 @@ class GoalProposer {
 
   nn::Mlp& actor() { return actor_; }
   nn::Mlp& critic() { return critic_; }
+  // Networks, optimisers and normalisers, bit-exact (as Ddpg::Save/Load).
+  void Save(hid_t group) const;
+  void Load(hid_t group);
   const DdpgDims& dims() const { return dims_; }
 
  private:

@@ -33,36 +33,6 @@ class LastEvaluation : public engine::TrialObserver {
   std::vector<float> train;
 };
 
-// One rollout call of the trial loop by hand (a self-evaluation first, then stored training
-// episodes, the curriculum update and a training cycle); returns the cycle's metrics.
-std::vector<float> RunCall(engine::ModularGoalEnv& env, engine::Agent& agent,
-                           const engine::ScheduleConfig& schedule, int64_t call) {
-  engine::Episode episode;
-  for (int e = 0; e < schedule.episodes_per_cycle(); ++e) {
-    const int64_t index = call * schedule.episodes_per_cycle() + e;
-    engine::Rng module_rng(1, "test.module", static_cast<uint64_t>(index));
-    const int module = agent.SelectModule(module_rng);
-    const bool self_evaluation = e == 0;
-    engine::RunEpisode(
-        env, agent, module, self_evaluation ? engine::ActMode::kExploit : engine::ActMode::kExplore,
-        1, "train", index, index, episode,
-        self_evaluation ? engine::EpisodeKind::kSelfEvaluation : engine::EpisodeKind::kTraining);
-    if (self_evaluation) {
-      agent.RecordSelfEvaluation(module, episode.success);
-    } else {
-      agent.Store(episode);
-    }
-  }
-  agent.EndRolloutCall();
-  std::vector<float> metrics;
-  agent.TrainCycle(metrics);
-  return metrics;
-}
-
-bool SameBits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(float) * a.size()) == 0;
-}
-
 // A checkpoint taken between rollout calls: an agent built from the same config and loaded from
 // it goes on exactly as the saved one (metrics, curriculum, actions), where a fresh one does not.
 TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {

@@ -7,6 +7,7 @@
 #include "engine/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
+#include "tests/algorithms/temp_h5_file.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -37,6 +38,32 @@ class Recorder : public engine::TrialObserver {
   engine::CurriculumState curriculum;
   std::vector<std::vector<float>> train;
 };
+
+// A checkpoint taken with FGRS running (the model trained, proposals logged): an agent built from
+// the same config and loaded from it goes on exactly as the saved one, where a fresh one does not.
+TEST(Im3hrlAgent, ALoadedCheckpointContinuesBitIdentically) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  engine::ScheduleConfig schedule = SmallSchedule(1, 10, 30);
+  schedule.updates = 5;
+  const Im3hrlConfig config = Small();
+  Im3hrlAgent saved(config, {env, schedule, 1});
+  ASSERT_TRUE(saved.Checkpointable());
+  for (int64_t call = 0; call < 20; ++call) RunCall(env, saved, schedule, call);
+  ASSERT_TRUE(saved.fgrs_active());
+  TempFile file;
+  saved.SaveState(engine::h5::CreateGroup(file.get(), "agent").get());
+  file.Reopen();
+  Im3hrlAgent loaded(config, {env, schedule, 1}), fresh(config, {env, schedule, 1});
+  loaded.LoadState(engine::h5::OpenGroup(file.get(), "agent").get());
+  bool fresh_differs = false;
+  for (int64_t call = 20; call < 24; ++call) {
+    const std::vector<float> want = RunCall(env, saved, schedule, call);
+    EXPECT_TRUE(SameBits(RunCall(env, loaded, schedule, call), want)) << "call " << call;
+    fresh_differs |= !SameBits(RunCall(env, fresh, schedule, call), want);
+    EXPECT_EQ(loaded.Curriculum().probability, saved.Curriculum().probability);
+  }
+  EXPECT_TRUE(fresh_differs) << "the test cannot tell a loaded agent from a fresh one";
+}
 
 TEST(Im3hrlAgent, PresetsDifferOnlyInCurriculumAndRelabeling) {
   const Im3hrlConfig im3hrl;
