@@ -101,8 +101,7 @@ int main(int argc, char** argv) {
                   "join the shards with `merge`");
 
   run->add_option("--checkpoint-every", run_args.checkpoint_every,
-                  "save each trial's state every K epochs under OUT.ckpt/ (0: never); "
-                  "CURIOUS, M-UVFA and the IM3HRL family so far")
+                  "save each trial's state every K epochs under OUT.ckpt/ (0: never)")
       ->check(CLI::Range(0, 1000000));
   run->add_flag("--resume", run_args.resume,
                 "continue the trials of an interrupted run from their checkpoints in OUT.ckpt/ "

@@ -51,6 +51,11 @@ class FlatHerAgent : public engine::Agent {
   void TrainCycle(std::vector<float>& metrics) override;
   bool UsesUnionGoals() const override { return true; }
   engine::CurriculumState Curriculum() const override;
+  // Counters, DDPG, the flat replay and the competence queues.
+  bool Checkpointable() const override { return true; }
+  void SaveState(hid_t group) const override;
+  void LoadState(hid_t group) override;
+
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
   static std::vector<std::string> MetricNames();
 

@@ -53,6 +53,11 @@ class MgMeAgent : public engine::Agent {
   void EndRolloutCall() override;
   void TrainCycle(std::vector<float>& metrics) override;
   engine::CurriculumState Curriculum() const override;
+  // Counters, the current expert, every expert's DDPG, replay and selector.
+  bool Checkpointable() const override { return true; }
+  void SaveState(hid_t group) const override;
+  void LoadState(hid_t group) override;
+
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
   static std::vector<std::string> MetricNames();
 

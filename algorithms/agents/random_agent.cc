@@ -1,6 +1,7 @@
 #include "algorithms/agents/random_agent.h"
 
 #include "algorithms/agents/learner_common.h"
+#include "engine/hdf5_util.h"
 #include "engine/rng.h"
 
 namespace im3hrl::algorithms::agents {
@@ -20,5 +21,15 @@ void RandomAgent::TrainCycle(std::vector<float>& metrics) {
 }
 
 engine::CurriculumState RandomAgent::Curriculum() const { return CurriculumOf(selector_); }
+
+void RandomAgent::SaveState(hid_t group) const {
+  engine::h5::WriteAttribute(group, "stored_episodes", stored_episodes_);
+  selector_.Save(engine::h5::CreateGroup(group, "selector").get());
+}
+
+void RandomAgent::LoadState(hid_t group) {
+  stored_episodes_ = engine::h5::ReadInt64Attribute(group, "stored_episodes");
+  selector_.Load(engine::h5::OpenGroup(group, "selector").get());
+}
 
 }  // namespace im3hrl::algorithms::agents

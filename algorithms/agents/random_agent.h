@@ -34,6 +34,11 @@ class RandomAgent : public engine::Agent {
   void EndRolloutCall() override { selector_.Update(); }
   void TrainCycle(std::vector<float>& metrics) override;
   engine::CurriculumState Curriculum() const override;
+  // The stored-episode count and the competence queues.
+  bool Checkpointable() const override { return true; }
+  void SaveState(hid_t group) const override;
+  void LoadState(hid_t group) override;
+
   std::vector<std::string> TrainMetricNames() const override { return {"stored_episodes"}; }
 
  private:

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/check.h"
+#include "engine/hdf5_util.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -103,6 +104,31 @@ void FlatReplay::SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) cons
     const int t_future = std::min(steps, t + 1 + static_cast<int>(rng.Uniform() * (steps - t)));
     WriteTransition(slot, t, relabel, t_future, batch, i);
   }
+}
+
+void FlatReplay::Save(hid_t group) const {
+  namespace h5 = engine::h5;
+  h5::WriteInts(group, "slots", {slots_.begin(), slots_.end()});
+  h5::WriteInts(group, "new_slots", {new_slots_.begin(), new_slots_.end()});
+  store_.Save(h5::CreateGroup(group, "store").get());
+}
+
+void FlatReplay::Load(hid_t group) {
+  namespace h5 = engine::h5;
+  auto read = [&](const std::string& name) {
+    const std::vector<double> values = h5::ReadAsDouble(group, name);
+    std::vector<int> slots(values.begin(), values.end());
+    for (int slot : slots) {
+      if (slot < 0 || slot >= store_.capacity()) {
+        throw engine::InputError("saved flat replay " + name + " names slot " +
+                                 std::to_string(slot));
+      }
+    }
+    return slots;
+  };
+  slots_ = read("slots");
+  new_slots_ = read("new_slots");
+  store_.Load(h5::OpenGroup(group, "store").get());
 }
 
 }  // namespace im3hrl::algorithms::replay

@@ -187,5 +187,22 @@ TEST_F(ExperimentRunnerTest, AStopRequestEndsEveryTrialAsFailedAndKeepsThePartFi
   EXPECT_EQ(run.error, "random/seed_0: interrupted");
 }
 
+// The fake agent keeps Agent's default Checkpointable() == false: checkpoints are refused before
+// any file is written, rather than failing every trial at its first checkpoint.
+TEST_F(ExperimentRunnerTest, CheckpointsOfAnAgentThatCannotSaveItselfAreRefusedUpFront) {
+  RunOptions options;
+  options.out_path = dir_ + "/refused.h5";
+  options.checkpoint_every = 1;
+  try {
+    RunExperiment(Spec(), registry_, options);
+    ADD_FAILURE() << "not refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be checkpointed yet"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(Exists(options.out_path + ".part"));
+  EXPECT_FALSE(Exists(options.out_path));
+}
+
 }  // namespace
 }  // namespace im3hrl::engine

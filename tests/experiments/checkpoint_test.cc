@@ -1,7 +1,7 @@
 // End-to-end tests of `run --checkpoint-every K` and `--resume` (engine/trial_checkpoint.h): a
 // run SIGKILLed at several points and resumed each time ends with every /trials dataset equal to
-// the uninterrupted run's; checkpoints of another spec and algorithms that cannot be
-// checkpointed are refused with exit 2 before anything is written.
+// the uninterrupted run's, for every checkpointable agent; checkpoints of another spec are
+// refused with exit 2 before anything is written.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -30,7 +30,8 @@ class CheckpointTest : public ProgramTest {
   // Starts `im3hrl run` with checkpoints every epoch and kills it with SIGKILL once it has
   // written a new checkpoint of trial 0 (renamed into place: a new inode) and `extra` later, so
   // the kill lands wherever that is, whatever the machine's speed.
-  void RunAndKill(const std::string& out, std::chrono::milliseconds extra, bool resume) const {
+  void RunAndKill(const std::string& out, std::chrono::milliseconds extra, bool resume,
+                  const std::string& extra_args = "") const {
     const std::string checkpoint = out + ".ckpt/trial_0.h5";
     const auto inode = [&]() -> ino_t {
       struct stat st;
@@ -39,10 +40,10 @@ class CheckpointTest : public ProgramTest {
     const ino_t before = inode();
     const pid_t pid = fork();
     if (pid == 0) {
-      const std::string spec = Spec();
-      execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", spec.c_str(), "--quiet", "--threads", "2",
-            "--checkpoint-every", "1", resume ? "--resume" : "--quiet", "--out", out.c_str(),
-            static_cast<char*>(nullptr));
+      const std::string command = std::string(IM3HRL_BINARY) + " run " + Spec() +
+                                  " --quiet --threads 2 --checkpoint-every 1" +
+                                  (resume ? " --resume" : "") + extra_args + " --out " + out;
+      execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     ASSERT_GT(pid, 0);
@@ -75,7 +76,7 @@ TEST_F(CheckpointTest, KilledAndResumedRunsEqualTheUninterruptedRun) {
   EXPECT_FALSE(std::filesystem::exists(got + ".ckpt"));  // removed with the run complete
 }
 
-TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAndUncheckpointableAgentsAreRefused) {
+TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAreRefused) {
   const std::string out = dir_ + "/run.h5";
   RunAndKill(out, std::chrono::milliseconds(0), false);
   ASSERT_TRUE(std::filesystem::exists(out + ".ckpt/trial_0.h5"));
@@ -85,11 +86,22 @@ TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAndUncheckpointableAgentsAreRefus
   EXPECT_THAT(other.output, HasSubstr("cannot resume from it: it was written from another "
                                       "effective spec"));
   EXPECT_FALSE(std::filesystem::exists(out));
-  const ProgramResult mg_me =
-      Run("run " + Spec() + " --quiet --checkpoint-every 1 --set method.CURIOUS.algorithm=mg_me" +
-          " --out " + dir_ + "/mg_me.h5");
-  EXPECT_EQ(mg_me.exit_code, 2) << mg_me.output;
-  EXPECT_THAT(mg_me.output, HasSubstr("cannot be checkpointed yet"));
+}
+
+// The other learning agents on the same fixture: killed once just after a checkpoint, resumed,
+// equal. (The random agent takes no ddpg keys, so this fixture cannot name it.)
+TEST_F(CheckpointTest, EveryOtherAgentResumesBitIdentically) {
+  for (const std::string algorithm : {"mg_me", "her_ddpg_flat"}) {
+    const std::string set =
+        " --set method.CURIOUS.algorithm=" + algorithm + " --set schedule.epochs=60";
+    const std::string want = dir_ + "/" + algorithm + "_a.h5", got = dir_ + "/" + algorithm + ".h5";
+    ASSERT_EQ(Run("run " + Spec() + set + " --quiet --threads 2 --out " + want).exit_code, 0);
+    RunAndKill(got, std::chrono::milliseconds(20), false, set);
+    const ProgramResult finish = Run(
+        "run " + Spec() + set + " --quiet --threads 2 --checkpoint-every 1 --resume --out " + got);
+    ASSERT_EQ(finish.exit_code, 0) << algorithm << "\n" << finish.output;
+    EXPECT_TRUE(TrialDatasets(want) == TrialDatasets(got)) << algorithm;
+  }
 }
 
 }  // namespace
