@@ -36,6 +36,11 @@ class Study:
         self.build = str(attrs.get("build", "?"))
         self.cpu = str(attrs.get("cpu", "?"))
         self.commit = str(attrs.get("git_commit", "?"))[:12]
+        if str(attrs.get("git_commit", "")).startswith("mixed"):
+            # A merge of files from several builds (im3hrl merge --any-build): name each commit.
+            commits = sorted({str(t.attrs.get("source_git_commit", "?"))[:12]
+                              for info in methods.values() for t in info["trials"].values()})
+            self.commit = "mixed (" + ", ".join(commits) + ")"
         self.overrides = str(attrs.get("overrides", "")).strip().replace("\n", " ")
 
     def perturbations(self):
