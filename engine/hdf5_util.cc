@@ -1,5 +1,6 @@
 #include "engine/hdf5_util.h"
 
+#include <limits>
 #include <stdexcept>
 
 namespace im3hrl::engine::h5 {
@@ -435,6 +436,25 @@ std::vector<double> ReadAsDouble(hid_t parent, const std::string& name,
           "read dataset " + name);
   }
   return values;
+}
+
+std::vector<int> ReadInts(hid_t parent, const std::string& name) {
+  {
+    Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+    Check(dataset.get(), "open dataset " + name);
+    Hid type(H5Dget_type(dataset.get()), H5Tclose);
+    if (H5Tget_class(type.get()) != H5T_INTEGER) {
+      throw std::runtime_error("HDF5 dataset " + name + " is not of integers");
+    }
+  }
+  std::vector<int> out;
+  for (double v : ReadAsDouble(parent, name)) {
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+      throw std::runtime_error("HDF5 dataset " + name + " holds a value outside int's range");
+    }
+    out.push_back(static_cast<int>(v));
+  }
+  return out;
 }
 
 }  // namespace im3hrl::engine::h5

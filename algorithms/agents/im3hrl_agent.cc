@@ -358,12 +358,12 @@ namespace {
 std::vector<int32_t> Ints(const std::vector<int>& v) { return {v.begin(), v.end()}; }
 
 std::vector<int> ReadIntsOf(hid_t group, const std::string& name, size_t expected) {
-  const std::vector<double> values = engine::h5::ReadAsDouble(group, name);
+  std::vector<int> values = engine::h5::ReadInts(group, name);
   if (values.size() != expected) {
     throw engine::InputError("saved " + name + " has " + std::to_string(values.size()) +
                              " values, expected " + std::to_string(expected));
   }
-  return {values.begin(), values.end()};
+  return values;
 }
 
 }  // namespace

@@ -152,7 +152,7 @@ void ModuleSelector::Load(hid_t group) {
   }
   for (size_t m = 0; m < queues_.size(); ++m) {
     std::deque<char> outcomes;
-    for (double v : h5::ReadAsDouble(group, "queue_" + std::to_string(m))) {
+    for (int v : h5::ReadInts(group, "queue_" + std::to_string(m))) {
       if (v != 0 && v != 1) throw engine::InputError("saved outcome is neither 0 nor 1");
       outcomes.push_back(v != 0 ? 1 : 0);
     }

@@ -100,12 +100,12 @@ std::vector<int32_t> ToInt32(const std::vector<int>& v) { return {v.begin(), v.e
 
 // An integer dataset of exactly `expected` values (any count if expected < 0).
 std::vector<int> ReadIntVector(hid_t group, const std::string& name, long expected) {
-  const std::vector<double> values = engine::h5::ReadAsDouble(group, name);
+  std::vector<int> values = engine::h5::ReadInts(group, name);
   if (expected >= 0 && static_cast<long>(values.size()) != expected) {
     throw engine::InputError("saved " + name + " has " + std::to_string(values.size()) +
                              " values, expected " + std::to_string(expected));
   }
-  return {values.begin(), values.end()};
+  return values;
 }
 
 }  // namespace
@@ -164,6 +164,17 @@ void EpisodeStore::Load(hid_t group) {
     }
     std::copy(values.begin(), values.end(), MutableData(b * kBlockEpisodes));
   }
+}
+
+std::vector<int> EpisodeStore::ReadSlots(hid_t group, const std::string& name) const {
+  std::vector<int> slots = engine::h5::ReadInts(group, name);
+  for (int slot : slots) {
+    if (slot < 0 || slot >= capacity()) {
+      throw engine::InputError("saved " + name + " names slot " + std::to_string(slot) + " of " +
+                               std::to_string(capacity()));
+    }
+  }
+  return slots;
 }
 
 }  // namespace im3hrl::algorithms::replay

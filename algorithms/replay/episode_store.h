@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/check.h"
@@ -58,6 +59,8 @@ class EpisodeStore {
   // the same layout and capacity (InputError otherwise) and replaces its contents.
   void Save(hid_t group) const;
   void Load(hid_t group);
+  // A saved list of slots (a buffer's, say), each checked to be a slot of this store.
+  std::vector<int> ReadSlots(hid_t group, const std::string& name) const;
 
  private:
   static constexpr int kBlockEpisodes = 256;

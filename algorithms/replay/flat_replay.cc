@@ -115,19 +115,8 @@ void FlatReplay::Save(hid_t group) const {
 
 void FlatReplay::Load(hid_t group) {
   namespace h5 = engine::h5;
-  auto read = [&](const std::string& name) {
-    const std::vector<double> values = h5::ReadAsDouble(group, name);
-    std::vector<int> slots(values.begin(), values.end());
-    for (int slot : slots) {
-      if (slot < 0 || slot >= store_.capacity()) {
-        throw engine::InputError("saved flat replay " + name + " names slot " +
-                                 std::to_string(slot));
-      }
-    }
-    return slots;
-  };
-  slots_ = read("slots");
-  new_slots_ = read("new_slots");
+  slots_ = store_.ReadSlots(group, "slots");
+  new_slots_ = store_.ReadSlots(group, "new_slots");
   store_.Load(h5::OpenGroup(group, "store").get());
 }
 

@@ -249,18 +249,9 @@ void ModuleReplay::Load(hid_t group) {
   if (h5::ReadInt64Attribute(group, "buffers") != static_cast<int64_t>(buffers_.size())) {
     throw engine::InputError("saved replay has another number of module buffers");
   }
-  auto read = [&](const std::string& name) {
-    const std::vector<double> values = h5::ReadAsDouble(group, name);
-    std::vector<int> slots(values.begin(), values.end());
-    for (int slot : slots) {
-      if (slot < 0 || slot >= store_.capacity()) {
-        throw engine::InputError("saved replay " + name + " names slot " + std::to_string(slot));
-      }
-    }
-    return slots;
-  };
-  for (size_t b = 0; b < buffers_.size(); ++b) buffers_[b] = read("buffer_" + std::to_string(b));
-  new_slots_ = read("new_slots");
+  for (size_t b = 0; b < buffers_.size(); ++b)
+    buffers_[b] = store_.ReadSlots(group, "buffer_" + std::to_string(b));
+  new_slots_ = store_.ReadSlots(group, "new_slots");
   store_.Load(h5::OpenGroup(group, "store").get());
 }
 
