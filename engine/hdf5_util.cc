@@ -438,7 +438,7 @@ std::vector<double> ReadAsDouble(hid_t parent, const std::string& name,
   return values;
 }
 
-std::vector<int> ReadInts(hid_t parent, const std::string& name) {
+std::vector<int> ReadInts(hid_t parent, const std::string& name, int64_t expected) {
   {
     Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
     Check(dataset.get(), "open dataset " + name);
@@ -453,6 +453,10 @@ std::vector<int> ReadInts(hid_t parent, const std::string& name) {
       throw std::runtime_error("HDF5 dataset " + name + " holds a value outside int's range");
     }
     out.push_back(static_cast<int>(v));
+  }
+  if (expected >= 0 && static_cast<int64_t>(out.size()) != expected) {
+    throw std::runtime_error("HDF5 dataset " + name + " has " + std::to_string(out.size()) +
+                             " values, expected " + std::to_string(expected));
   }
   return out;
 }

@@ -60,9 +60,9 @@ double ReadDoubleAttribute(hid_t object, const std::string& name);
 void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::string>& values);
 void WriteInts(hid_t parent, const std::string& name, const std::vector<int32_t>& values);
 std::vector<std::string> ReadStrings(hid_t parent, const std::string& name);
-// A whole 1-D integer dataset (as WriteInts writes); throws for another type class or values
-// outside int's range.
-std::vector<int> ReadInts(hid_t parent, const std::string& name);
+// A whole 1-D integer dataset (as WriteInts writes); throws for another type class, values
+// outside int's range, or (expected >= 0) another number of values than `expected`.
+std::vector<int> ReadInts(hid_t parent, const std::string& name, int64_t expected = -1);
 // 1-D float32/float64 datasets (network parameters, optimiser and normaliser state), read back
 // bit for bit; ReadFloats/ReadDoubles throw if the stored type is of another class or size.
 void WriteFloats(hid_t parent, const std::string& name, const float* data, size_t n);

@@ -357,15 +357,6 @@ namespace {
 
 std::vector<int32_t> Ints(const std::vector<int>& v) { return {v.begin(), v.end()}; }
 
-std::vector<int> ReadIntsOf(hid_t group, const std::string& name, size_t expected) {
-  std::vector<int> values = engine::h5::ReadInts(group, name);
-  if (values.size() != expected) {
-    throw engine::InputError("saved " + name + " has " + std::to_string(values.size()) +
-                             " values, expected " + std::to_string(expected));
-  }
-  return values;
-}
-
 }  // namespace
 
 void Im3hrlAgent::SaveState(hid_t group) const {
@@ -422,7 +413,7 @@ void Im3hrlAgent::LoadState(hid_t group) {
   const std::vector<float> obs = h5::ReadFloats(log.get(), "obs");
   const std::vector<float> goal = h5::ReadFloats(log.get(), "goal");
   const std::vector<float> reward = h5::ReadFloats(log.get(), "reward");
-  const std::vector<int> module = ReadIntsOf(log.get(), "module", count);
+  const std::vector<int> module = h5::ReadInts(log.get(), "module", static_cast<int64_t>(count));
   const size_t obs_width = static_cast<size_t>(layout_.obs_dim);
   if (reward.size() != count || obs.size() != count * obs_width ||
       (count > 0 && goal.size() % count != 0)) {
@@ -439,9 +430,9 @@ void Im3hrlAgent::LoadState(hid_t group) {
     proposals_.push_back(std::move(p));
   }
   const size_t n = proposed_.size();
-  proposed_ = ReadIntsOf(log.get(), "proposed", n);
-  proposal_successes_ = ReadIntsOf(log.get(), "successes", n);
-  recent_count_ = ReadIntsOf(log.get(), "recent_count", n);
+  proposed_ = h5::ReadInts(log.get(), "proposed", static_cast<int64_t>(n));
+  proposal_successes_ = h5::ReadInts(log.get(), "successes", static_cast<int64_t>(n));
+  recent_count_ = h5::ReadInts(log.get(), "recent_count", static_cast<int64_t>(n));
   for (size_t m = 0; m < n; ++m) {
     const std::vector<float> recent = h5::ReadFloats(log.get(), "recent_" + std::to_string(m));
     if (recent.size() != recent_proposals_[m].size()) {

@@ -98,16 +98,6 @@ namespace {
 
 std::vector<int32_t> ToInt32(const std::vector<int>& v) { return {v.begin(), v.end()}; }
 
-// An integer dataset of exactly `expected` values (any count if expected < 0).
-std::vector<int> ReadIntVector(hid_t group, const std::string& name, long expected) {
-  std::vector<int> values = engine::h5::ReadInts(group, name);
-  if (expected >= 0 && static_cast<long>(values.size()) != expected) {
-    throw engine::InputError("saved " + name + " has " + std::to_string(values.size()) +
-                             " values, expected " + std::to_string(expected));
-  }
-  return values;
-}
-
 }  // namespace
 
 void EpisodeStore::Save(hid_t group) const {
@@ -144,9 +134,9 @@ void EpisodeStore::Load(hid_t group) {
   if (next < 0 || next > capacity() || live < 0 || live > next) {
     throw engine::InputError("saved episode store counts are inconsistent");
   }
-  references_ = ReadIntVector(group, "references", capacity());
-  modules_ = ReadIntVector(group, "modules", capacity());
-  free_ = ReadIntVector(group, "free", -1);
+  references_ = engine::h5::ReadInts(group, "references", capacity());
+  modules_ = engine::h5::ReadInts(group, "modules", capacity());
+  free_ = engine::h5::ReadInts(group, "free");
   const std::vector<double> indices = h5::ReadDoubles(group, "episode_indices");
   if (static_cast<int>(indices.size()) != capacity()) {
     throw engine::InputError("saved episode_indices has the wrong size");
