@@ -222,10 +222,11 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
     std::remove(part.c_str());
     throw;
   }
-  if (std::rename(part.c_str(), out.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
+  try {
+    DurableRename(part, out);
+  } catch (const std::runtime_error&) {
     std::remove(part.c_str());
-    throw std::runtime_error("cannot rename " + part + " to " + out + ": " + reason);
+    throw;
   }
   summary.trials = static_cast<int>(trials.size());
   summary.methods = static_cast<int>(merged.methods.size());

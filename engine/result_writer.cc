@@ -54,6 +54,14 @@ std::string DirectoryOf(const std::string& path) {
   return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
 }
 
+void DurableRename(const std::string& from, const std::string& to) {
+  FsyncPath(from, O_RDONLY);
+  if (std::rename(from.c_str(), to.c_str()) != 0) {
+    throw std::runtime_error("cannot rename " + from + " to " + to + ": " + std::strerror(errno));
+  }
+  FsyncPath(DirectoryOf(to), O_RDONLY | O_DIRECTORY);
+}
+
 std::string UtcNow() {
   const std::time_t now = std::time(nullptr);
   std::tm utc{};
@@ -268,21 +276,13 @@ void ResultWriter::Finish(const std::vector<TrialOutcome>& outcomes, bool comple
     const std::string compact_path = final_path_ + ".compacting";
     try {
       h5::CopyFileCompacted(part_path_, compact_path);
-      FsyncPath(compact_path, O_RDONLY);
-      if (std::rename(compact_path.c_str(), final_path_.c_str()) == 0) {
-        std::remove(part_path_.c_str());
-        FsyncPath(DirectoryOf(final_path_), O_RDONLY | O_DIRECTORY);
-        return;
-      }
+      DurableRename(compact_path, final_path_);
+      std::remove(part_path_.c_str());
+      return;
     } catch (const std::runtime_error&) {
     }
     std::remove(compact_path.c_str());
-    FsyncPath(part_path_, O_RDONLY);
-    if (std::rename(part_path_.c_str(), final_path_.c_str()) != 0) {
-      throw std::runtime_error("cannot rename " + part_path_ + " to " + final_path_ + ": " +
-                               std::strerror(errno));
-    }
-    FsyncPath(DirectoryOf(final_path_), O_RDONLY | O_DIRECTORY);
+    DurableRename(part_path_, final_path_);
   }
 }
 

@@ -51,6 +51,10 @@ struct TrialOutcome {
 std::string PartPath(const std::string& final_path);
 // The folder `path` is in: "." for a bare name, "/" for a file at the root.
 std::string DirectoryOf(const std::string& path);
+// Renames `from` to `to` so that a crash leaves one of the two whole: `from`'s data reaches the
+// disk before the rename, the folder's new entry after it. Throws std::runtime_error naming both
+// paths and the reason if the rename fails (`from` is then left in place).
+void DurableRename(const std::string& from, const std::string& to);
 
 class ResultWriter {
  public:

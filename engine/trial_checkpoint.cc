@@ -1,12 +1,10 @@
 #include "engine/trial_checkpoint.h"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <stdexcept>
 
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
+#include "engine/result_writer.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -156,9 +154,7 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
     }
     h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp + h5::LastOsReason());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
-  }
+  DurableRename(tmp, path);  // a kill or a crash leaves the previous checkpoint whole
 }
 
 std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity& identity) {
