@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -120,17 +121,20 @@ class QueueObserver final : public TrialObserver {
 
 class FileCheckpointer final : public TrialCheckpointer {
  public:
+  // `clock` gives the trial's wall seconds so far, earlier attempts' included.
   FileCheckpointer(int every, std::string path, CheckpointIdentity identity,
-                   const QueueObserver& observer)
+                   const QueueObserver& observer, std::function<double()> clock)
       : every_(every),
         path_(std::move(path)),
         identity_(std::move(identity)),
-        observer_(observer) {}
+        observer_(observer),
+        clock_(std::move(clock)) {}
   int every_epochs() const override { return every_; }
   void Save(const TrialProgress& progress, const Agent& agent) override {
     TrialCheckpoint checkpoint;
     checkpoint.progress = progress;
     checkpoint.rows = observer_.rows();
+    checkpoint.wall_seconds = clock_();
     WriteTrialCheckpoint(path_, identity_, checkpoint, &agent);
   }
 
@@ -139,6 +143,7 @@ class FileCheckpointer final : public TrialCheckpointer {
   std::string path_;
   CheckpointIdentity identity_;
   const QueueObserver& observer_;
+  std::function<double()> clock_;
 };
 
 std::string FormatSuccess(const EvaluationRow& row) {
@@ -265,7 +270,15 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       const Trial& trial = trials[i];
       const MethodSpec& method = spec.methods[trial.method];
       const auto start = std::chrono::steady_clock::now();
+      // A resumed trial's time counts its earlier attempts up to their last checkpoint (the
+      // work redone after it is counted once, in this attempt).
+      double earlier_seconds = 0;
+      auto elapsed = [&] {
+        return earlier_seconds +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      };
       TrialOutcome outcome;
+      bool finished_before = false;
       try {
         const uint64_t seed = static_cast<uint64_t>(trial.seed);
         std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, seed);
@@ -276,7 +289,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         QueueObserver observer(i, queue, options.stop, write_failed, checkpoints);
         const std::string checkpoint_path = CheckpointPath(options.out_path, i);
         TrialProgress progress;
-        bool resumed = false, finished_before = false;
+        bool resumed = false;
         if (has_checkpoint[i]) {
           const TrialCheckpoint c =
               ReadTrialCheckpoint(checkpoint_path, identity_of(i), agent.get());
@@ -285,18 +298,18 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
           resumed = true;
           finished_before = c.complete;
           if (finished_before) outcome.wall_seconds = c.wall_seconds;
+          earlier_seconds = c.wall_seconds;
         }
         if (!finished_before) {
           FileCheckpointer checkpointer(options.checkpoint_every, checkpoint_path, identity_of(i),
-                                        observer);
+                                        observer, elapsed);
           RunTrial(*env, *agent, method.schedule, seed, observer,
                    checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr);
           if (checkpoints) {
             TrialCheckpoint done;
             done.complete = true;
             done.rows = observer.rows();
-            done.wall_seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            done.wall_seconds = elapsed();
             WriteTrialCheckpoint(checkpoint_path, identity_of(i), done, nullptr);
           }
         }
@@ -305,10 +318,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
         outcome.status = "failed";
         outcome.error = e.what();
       }
-      if (outcome.wall_seconds == 0) {
-        outcome.wall_seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      }
+      if (!finished_before) outcome.wall_seconds = elapsed();
       queue.Push({i, DoneMessage{outcome}});
     }
   };

@@ -34,7 +34,7 @@ struct TrialCheckpoint {
   TrialProgress progress;
   TrialRows rows;
   bool complete = false;
-  double wall_seconds = 0;
+  double wall_seconds = 0;  // the trial's so far, earlier attempts' included
 };
 
 // `agent` is saved unless the trial is complete (then it may be null).

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "engine/hdf5_util.h"
 #include "engine/result_reader.h"
 #include "tests/experiments/program_test.h"
 
@@ -86,6 +87,28 @@ TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAreRefused) {
   EXPECT_THAT(other.output, HasSubstr("cannot resume from it: it was written from another "
                                       "effective spec"));
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// A resumed trial's wall_seconds adds the time its earlier attempts had spent by their last
+// checkpoint: here a checkpoint is made to say 10 000 s, far more than this fixture can take.
+TEST_F(CheckpointTest, AResumedTrialCountsTheTimeOfItsEarlierAttempts) {
+  const std::string out = dir_ + "/run.h5";
+  RunAndKill(out, std::chrono::milliseconds(0), false);
+  const std::string checkpoint = out + ".ckpt/trial_0.h5";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  {
+    engine::h5::Hid file(H5Fopen(checkpoint.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_GE(file.get(), 0);
+    ASSERT_GE(H5Adelete(file.get(), "wall_seconds"), 0);
+    engine::h5::WriteAttribute(file.get(), "wall_seconds", 10000.0);
+  }
+  const ProgramResult finish =
+      Run("run " + Spec() + " --quiet --threads 2 --checkpoint-every 1 --resume --out " + out);
+  ASSERT_EQ(finish.exit_code, 0) << finish.output;
+  const engine::RunResults results = engine::ReadResults(out);
+  ASSERT_EQ(results.trials.size(), 2u);
+  EXPECT_GE(results.trials[0].wall_seconds, 10000.0);
+  EXPECT_LT(results.trials[1].wall_seconds, 10000.0);
 }
 
 // The other learning agents on the same fixture: killed once just after a checkpoint, resumed,
