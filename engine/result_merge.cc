@@ -25,7 +25,8 @@ struct Input {
   std::string path;
   RunResults run;
   ExperimentSpec spec;
-  std::string spec_without_seeds;  // the effective spec with an empty seed list
+  std::string spec_base;  // the effective spec without its seeds and methods
+  std::map<std::string, std::string> method_toml;  // name -> the spec of that method alone
 };
 
 std::string TrialName(const std::string& method, int64_t seed) {
@@ -65,9 +66,14 @@ Input ReadInput(const std::string& path, const Registry& registry) {
     throw InputError(
         path + ": its recorded spec does not parse with this build: " + std::string(e.what()));
   }
-  ExperimentSpec seedless = input.spec;
-  seedless.experiment.seeds.clear();
-  input.spec_without_seeds = seedless.EffectiveToml();
+  ExperimentSpec base = input.spec;
+  base.experiment.seeds.clear();
+  base.methods.clear();
+  input.spec_base = base.EffectiveToml();
+  for (const MethodSpec& m : input.spec.methods) {
+    base.methods = {m};
+    input.method_toml[m.name] = base.EffectiveToml();
+  }
   return input;
 }
 
@@ -103,14 +109,31 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
 
   MergeSummary summary;
   std::vector<int64_t> seeds;
+  std::vector<MethodSpec> methods;             // the union, in order of first appearance
+  std::map<std::string, size_t> method_first;  // the first input naming each method
   // Which input holds each trial.
   std::map<std::pair<std::string, int64_t>, size_t> source;
   for (size_t i = 0; i < files.size(); ++i) {
     const Input& f = files[i];
-    if (f.spec_without_seeds != first.spec_without_seeds) {
+    if (f.spec_base != first.spec_base) {
       throw InputError(f.path + " and " + first.path +
-                       " are runs of different specs (seeds aside), first difference at " +
-                       FirstDifference(first.spec_without_seeds, f.spec_without_seeds));
+                       " are runs of different specs (seeds and methods aside), first difference "
+                       "at " +
+                       FirstDifference(first.spec_base, f.spec_base));
+    }
+    for (const MethodSpec& m : f.spec.methods) {
+      const auto [it, inserted] = method_first.emplace(m.name, i);
+      if (inserted) {
+        methods.push_back(m);
+        continue;
+      }
+      const Input& earlier = files[it->second];
+      const std::string& a = earlier.method_toml.at(m.name);
+      const std::string& b = f.method_toml.at(m.name);
+      if (a != b) {
+        throw InputError("method \"" + m.name + "\" differs between " + earlier.path + " and " +
+                         f.path + ", first difference at " + FirstDifference(a, b));
+      }
     }
     if (f.run.build != first.run.build) {
       summary.mixed_builds = true;
@@ -136,6 +159,7 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
 
   ExperimentSpec merged = first.spec;
   merged.experiment.seeds = seeds;
+  merged.methods = methods;
   const std::vector<Trial> trials = ExpandTrials(merged);
   std::vector<std::string> missing;
   for (const Trial& t : trials) {
@@ -149,7 +173,7 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
     if (missing.size() > 8) list += ", ...";
     throw InputError("the inputs lack " + std::to_string(missing.size()) + " of the " +
                      std::to_string(trials.size()) + " trials of the merged spec (" + list +
-                     "): a shard or a seed is missing");
+                     "): a shard, a seed or a method is missing");
   }
   if (source.size() != trials.size()) {
     throw InputError("the inputs hold trials outside their own specs (malformed files)");

@@ -1,13 +1,15 @@
 // engine/result_merge.h — joins complete result files of one study into one (`im3hrl merge`): the
-// shards of a `run --shard i/n` sweep, or runs of one spec with different seeds (a study
-// extended by more seeds later). The inputs must be complete, of this format version, runs of
-// the same effective spec apart from its seed list, by one build (unless any_build), and hold no
-// trial twice; together they must hold every trial of the merged spec (its methods × the union
-// of the inputs' seeds), which the output records as its spec: a merge of all shards has the
-// spec of the unsharded run. Trials are copied unchanged (H5Ocopy) in the merged spec's trial
-// order, each gaining source_file / source_build / source_git_commit attributes; the root's
-// attributes are the first input's, with merged_from listing every input. Written as OUT.part
-// and renamed, so OUT is complete or absent.
+// shards of a `run --shard i/n` sweep, runs of one spec with different seeds (a study extended by
+// more seeds later) or with different methods (`run --method`, a method added later). The inputs
+// must be complete, of this format version, runs of the same effective spec apart from their
+// seed lists and method lists (a method in several inputs must be the same there), by one build
+// (unless any_build), and hold no trial twice; together they must hold every trial of the merged
+// spec (the union of the inputs' methods, in order of first appearance, × the union of their
+// seeds), which the output records as its spec: a merge of all shards has the spec of the
+// unsharded run. Trials are copied unchanged (H5Ocopy) in the merged spec's trial order, each
+// gaining source_file / source_build / source_git_commit attributes; the root's attributes are
+// the first input's, with merged_from listing every input. Written as OUT.part and renamed, so
+// OUT is complete or absent.
 #pragma once
 
 #include <cstdint>

@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
   MergeArgs merge_args;
   merge_args.command_line = run_args.command_line;
   CLI::App* merge = app.add_subcommand(
-      "merge", "join complete result files of one spec (shards, or runs of other seeds)");
+      "merge",
+      "join complete result files of one spec (shards, or runs of other seeds or methods)");
   merge->add_option("files", merge_args.inputs, "result files to join (at least two)")->required();
   merge->add_option("--out", merge_args.out, "the merged result file")->required();
   merge->add_flag("--force", merge_args.force, "replace an existing result file at --out");

@@ -1,7 +1,7 @@
-// End-to-end tests of `run --shard i/n` and `merge` (engine/result_merge.h): shards, and runs of
-// other seeds, merge into a file whose every dataset and whose spec equal the single run's; every
-// refusal (overlap, a missing shard, another spec, another build, an unfinished input, --out
-// among the inputs) exits 2 with the reason and leaves nothing at --out.
+// End-to-end tests of `run --shard i/n` and `merge` (engine/result_merge.h): shards, runs of
+// other seeds and runs of other methods merge into a file whose every dataset and whose spec equal
+// the single run's; every refusal (overlap, a missing shard, another spec, another build, an
+// unfinished input, --out among the inputs) exits 2 with the reason and leaves nothing at --out.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -82,10 +82,35 @@ TEST_F(ShardMergeTest, RunsOfOtherSeedsMergeIntoTheRunOfAllSeeds) {
   EXPECT_EQ(engine::ReadResults(full).spec, engine::ReadResults(merged).spec);
 }
 
+// A method added to a study later (its own `run --method`) joins the others' file: the merge of
+// one file per method equals the run of both.
+TEST_F(ShardMergeTest, RunsOfOtherMethodsMergeIntoTheRunOfAllMethods) {
+  const std::string full = RunTo("full.h5");
+  const std::string lp = RunTo("lp.h5", "--method random-lp");
+  const std::string uniform = RunTo("uniform.h5", "--method random-uniform --seed 0 --seed 1");
+  const std::string uniform2 = RunTo("uniform2.h5", "--method random-uniform --seed 2");
+  const std::string merged = dir_ + "/merged.h5";
+  const ProgramResult r = Run("merge " + lp + " " + uniform + " " + uniform2 + " --out " + merged);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("2 method(s) x 3 seed(s) = 6 trials"));
+  EXPECT_TRUE(TrialDatasets(full) == TrialDatasets(merged));
+  const engine::RunResults a = engine::ReadResults(full), b = engine::ReadResults(merged);
+  EXPECT_EQ(a.spec, b.spec);
+  EXPECT_EQ(TrialOrder(a), TrialOrder(b));
+  // One method run with other settings in each file: refused, naming the method.
+  const std::string changed =
+      RunTo("changed.h5", "--method random-lp --set method.random-lp.selection=random --seed 9");
+  const ProgramResult bad = Run("merge " + lp + " " + changed + " --out " + dir_ + "/bad.h5");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.output, HasSubstr("method \"random-lp\" differs between"));
+  EXPECT_FALSE(Exists(dir_ + "/bad.h5"));
+}
+
 TEST_F(ShardMergeTest, EveryRefusalNamesItsReasonAndLeavesNothing) {
   const std::string s0 = RunTo("s0.h5", "--shard 0/2");
   const std::string s1 = RunTo("s1.h5", "--shard 1/2");
   const std::string other = RunTo("other.h5", "--shard 1/2 --set schedule.epochs=3");
+  const std::string renamed = RunTo("renamed.h5", "--shard 1/2 --set experiment.name=other");
   const std::string out = dir_ + "/out.h5";
   struct Case {
     std::string args, message;
@@ -93,7 +118,8 @@ TEST_F(ShardMergeTest, EveryRefusalNamesItsReasonAndLeavesNothing) {
   const std::vector<Case> cases = {
       {s0 + " " + s0, "is in both"},
       {s0, "at least two"},
-      {s0 + " " + other, "different specs (seeds aside), first difference at line"},
+      {s0 + " " + other, "differs between"},
+      {s0 + " " + renamed, "different specs (seeds and methods aside), first difference at line"},
       {s0 + " " + dir_ + "/missing.h5", "missing.h5"},
       {s0 + " " + s1 + " " + s0, "is in both"},
   };
