@@ -277,18 +277,30 @@ RunResults ReadResults(const std::string& path) {
 constexpr std::chrono::seconds kIsolatedReadLimit{30};
 
 RunResults ReadResultsIsolated(const std::string& path) {
+  // The child sends the message of a refusal through a pipe, so a bad file is read once, within
+  // the time limit, and never again unbounded by the parent.
+  int message_pipe[2] = {-1, -1};
+  const bool have_pipe = pipe2(message_pipe, O_CLOEXEC) == 0;
   const pid_t pid = fork();
   if (pid == 0) {
+    if (have_pipe) close(message_pipe[0]);
     int code = 0;
     try {
       ReadResults(path);
-    } catch (const InputError&) {
-      code = 2;  // the parent's own read reports it
+    } catch (const InputError& e) {
+      code = 2;
+      if (have_pipe) {
+        // At most one pipe buffer's worth (the parent reads only after the child has exited).
+        const std::string what = std::string(e.what()).substr(0, 4096);
+        [[maybe_unused]] const ssize_t written = write(message_pipe[1], what.data(), what.size());
+      }
     } catch (...) {
       code = 3;
     }
     _exit(code);  // no atexit handlers, no flushing of the parent's buffers
   }
+  if (have_pipe) close(message_pipe[1]);
+  std::string message;
   if (pid > 0) {
     // Bounded: some corrupt files (found by fuzzing) keep HDF5 busy for minutes; a real result
     // file reads in well under a second.
@@ -302,11 +314,21 @@ RunResults ReadResultsIsolated(const std::string& path) {
     if (done == 0) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
+      if (have_pipe) close(message_pipe[0]);
       throw InputError(path + ": malformed result file: reading it did not finish within " +
                        std::to_string(kIsolatedReadLimit.count()) + " s");
     }
-    // 0: read; 2: an InputError the parent's read reports itself; anything else is a crash
-    // (a signal, or a sanitizer's exit status in an instrumented build).
+    if (have_pipe) {
+      char buffer[4096];
+      ssize_t n;
+      while ((n = read(message_pipe[0], buffer, sizeof(buffer))) > 0) message.append(buffer, n);
+      close(message_pipe[0]);
+    }
+    // 0: read; 2: an InputError (its message in the pipe); anything else is a crash (a signal,
+    // or a sanitizer's exit status in an instrumented build).
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 2 && !message.empty()) {
+      throw InputError(message);
+    }
     const bool crashed = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 &&
                                                  WEXITSTATUS(status) != 2);
     if (crashed) {
@@ -316,6 +338,8 @@ RunResults ReadResultsIsolated(const std::string& path) {
                             : "exit status " + std::to_string(WEXITSTATUS(status))) +
                        ")");
     }
+  } else if (have_pipe) {
+    close(message_pipe[0]);
   }
   return ReadResults(path);  // also if fork failed: then unprotected, as before
 }

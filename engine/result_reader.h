@@ -51,8 +51,9 @@ RunResults ReadResults(const std::string& path);
 // ReadResults, first tried in a forked child: HDF5 1.10 itself can crash on some corrupt files
 // (a heap overflow in H5HG_read when a global-heap object's size is corrupt, found by fuzzing),
 // and a crash must end in exit 2 with a message, not a signal. For the CLI's single-threaded
-// reads (inspect, evaluate, --out checks); costs a second read of a small file. The child gets
-// 30 s: some corrupt files keep HDF5 busy for minutes (also found by fuzzing).
+// reads (inspect, evaluate, --out checks); a good file costs a second read (small), a refused
+// one is read once: the child passes its message back. The child gets 30 s: some corrupt files
+// keep HDF5 busy for minutes (also found by fuzzing).
 RunResults ReadResultsIsolated(const std::string& path);
 
 }  // namespace im3hrl::engine
