@@ -145,7 +145,8 @@ def tables(studies, args):
                     "seeds": len(per_seed),
                     "to_level_mean": float(np.mean(reached)) if reached else None})
             out["model_error"] += model_error_rows(s, method, info, args.tail)
-            events = st.forgetting(info, args.forget_drop, args.forget_window, args.rise)
+            settle = s.queue_fill_episodes(method, len(info["modules"]))
+            events = st.forgetting(info, args.forget_drop, args.forget_window, args.rise, settle)
             out["forgetting_events"][(s.name, method)] = events
             if st.has_curriculum(info):
                 counts = [len(e) for e in events.values()]
@@ -154,6 +155,7 @@ def tables(studies, args):
                 out["forgetting"].append({
                     "study": s.name, "method": method, "seeds": len(counts),
                     "events_per_seed": float(np.mean(counts)), "events": total,
+                    "counted_from_episode": settle,
                     "answered": len(rises),
                     "median_episodes_to_rise": float(np.median(rises)) if rises else None})
             for p in s.perturbations():
@@ -237,9 +239,12 @@ def write(t, studies, out):
                 ("weak", lambda r: r["weak"])]) + [""]
         forgetting = [r for r in t["forgetting"] if r["study"] == s.name]
         if forgetting:
-            lines += ["Forgetting (competence drops in the curriculum traces):", ""]
+            lines += ["Forgetting (competence drops in the curriculum traces, counted from the "
+                      "episode each method's competence queues are expected full: window x "
+                      "modules / p_eval):", ""]
             lines += markdown_table(forgetting, [
                 ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
+                ("counted from episode", lambda r: r["counted_from_episode"]),
                 ("events per seed", lambda r: r["events_per_seed"]),
                 ("answered by a rise of p", lambda r: f"{r['answered']}/{r['events']}"),
                 ("median episodes to the rise", lambda r: r["median_episodes_to_rise"])]) + [""]

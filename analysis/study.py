@@ -10,7 +10,9 @@ Measures per seed (analysis/stats.py does the arithmetic):
   per-module  the same final / to_level per module
 Forgetting (paper Fig. 8) is read from the curriculum traces: competence C of a module falling
 >= `drop` below its maximum over the previous `window` rows, and the episodes until that module's
-selection probability p rises by >= `rise` (CLP's answer to forgetting).
+selection probability p rises by >= `rise` (CLP's answer to forgetting). Drops before the
+method's competence queues are expected full (queue_fill_episodes) are not counted: C over a
+queue of a few self-evaluations jumps by 1/length, which is not forgetting.
 """
 import os
 import tomllib
@@ -42,6 +44,26 @@ class Study:
                               for info in methods.values() for t in info["trials"].values()})
             self.commit = "mixed (" + ", ".join(commits) + ")"
         self.overrides = str(attrs.get("overrides", "")).strip().replace("\n", " ")
+
+    def method_spec(self, method):
+        """The method's table of the effective spec ({} if the spec does not name it)."""
+        for entry in self.spec.get("method", []):
+            if isinstance(entry, dict) and entry.get("name") == method:
+                return entry
+        return {}
+
+    def queue_fill_episodes(self, method, modules):
+        """Training episodes until each module's competence queue of `window` self-evaluations
+        is expected full: window * modules / p_eval with modules drawn uniformly for
+        self-evaluation (0 if the spec does not say: no drop is then left out)."""
+        m = self.method_spec(method)
+        schedule = m.get("schedule", {})
+        window, p_eval = m.get("window"), schedule.get("p_eval")
+        if not isinstance(window, int) or not isinstance(p_eval, (int, float)) or p_eval <= 0:
+            return 0
+        if schedule.get("self_evaluation_modules", "uniform") != "uniform":
+            return 0
+        return int(np.ceil(window * modules / p_eval))
 
     def perturbations(self):
         """The spec's [[perturbation]] entries (the effective spec keeps them in [env])."""
@@ -108,8 +130,9 @@ def method_measures(info, level, window):
     return rows
 
 
-def forgetting(info, drop, window, rise):
-    """Per seed: [(module, episode of the drop, episodes until p rises or None)]."""
+def forgetting(info, drop, window, rise, settle=0):
+    """Per seed: [(module, episode of the drop, episodes until p rises or None)], drops at
+    episodes before `settle` left out."""
     result = {}
     for seed, trial in sorted(info["trials"].items()):
         n = min(trial[d].shape[0] for d in ("curriculum/episode", "curriculum/C", "curriculum/p"))
@@ -120,6 +143,8 @@ def forgetting(info, drop, window, rise):
             if not info["achievable"][m]:
                 continue
             for i in stats.forgetting_events(c[:, m], drop, window):
+                if episodes[i] < settle:
+                    continue
                 events.append((name, int(episodes[i]),
                                stats.episodes_until_rise(episodes, p[:, m], i, rise)))
         result[seed] = events

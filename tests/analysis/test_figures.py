@@ -110,6 +110,31 @@ def test_same_files_give_the_same_report_and_pdfs(two_methods, tmp_path):
         assert open(os.path.join(a, name), "rb").read() == open(os.path.join(b, name), "rb").read()
 
 
+def test_forgetting_drops_before_the_queues_fill_are_not_counted(tmp_path):
+    # window 5 x 2 modules / p_eval 0.1 = 100 episodes: the drop at episode 50 (C over a few
+    # self-evaluations) is left out, the one at episode 250 counted.
+    k = 40
+    c = np.zeros((k, 2))
+    c[:, 0] = np.concatenate([[0.0, 0.5, 0.9, 0.9, 0.9], [0.2] * 5,
+                              np.linspace(0.2, 0.9, 10), [0.9] * 5, [0.5] * 15])
+    p = np.full((k, 2), 0.5)
+    p[28:, 0] = 0.6  # a curriculum that moves (else there is no forgetting table)
+    path = str(tmp_path / "f.h5")
+    spec = '[[method]]\nname = "IM3HRL"\nwindow = 5\n[method.schedule]\np_eval = 0.1\n'
+    write_result(path, {"IM3HRL": {0: {"success": ramp(2), "C": c, "p": p}}}, spec_extra=spec)
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out, "--forget-drop", "0.3", "--forget-window", "10")
+    assert r.returncode == 0, r.stderr
+    [row] = read_csv(os.path.join(out, "forgetting.csv"))
+    assert row["events"] == "1" and row["counted_from_episode"] == "100"
+    # Without the spec's numbers nothing is left out: both drops count.
+    write_result(path, {"IM3HRL": {0: {"success": ramp(2), "C": c, "p": p}}})
+    r = run(path, "--out", out, "--forget-drop", "0.3", "--forget-window", "10")
+    assert r.returncode == 0, r.stderr
+    [row] = read_csv(os.path.join(out, "forgetting.csv"))
+    assert row["events"] == "2" and row["counted_from_episode"] == "0"
+
+
 def test_forgetting_drop_is_found_and_the_rise_of_p_timed(tmp_path):
     k = 40
     c = np.zeros((k, 2))
