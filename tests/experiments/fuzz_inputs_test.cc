@@ -78,7 +78,7 @@ bool IsolatedResultFile(const uint8_t* data, size_t size) {
 }
 
 TEST(FuzzInputsTest, ResultFileCorpusAndFindingsEndInResultsOrAnInputError) {
-  EXPECT_GE(ReplayAll("result_reader", IsolatedResultFile), kAddressSanitizer ? 2 : 4);
+  EXPECT_GE(ReplayAll("result_reader", IsolatedResultFile), kAddressSanitizer ? 2 : 7);
   EXPECT_TRUE(Accepts(IsolatedResultFile, kCorpus + "result_reader/complete.h5"));
   EXPECT_TRUE(Accepts(IsolatedResultFile, kCorpus + "result_reader/killed.h5.part"));
   if (kAddressSanitizer) GTEST_SKIP() << "the HDF5 crash input is replayed in normal builds";
