@@ -10,7 +10,13 @@ else()
   if(git_status STREQUAL "")
     set(GIT_DIRTY "clean")
   else()
-    set(GIT_DIRTY "dirty")
+    # Which uncommitted changes: two builds of different edits must not pass for one build
+    # (checkpoints and merges compare fingerprints).
+    execute_process(COMMAND git -C ${SOURCE_DIR} diff HEAD --no-ext-diff --no-color --binary
+      OUTPUT_VARIABLE git_diff ERROR_QUIET)
+    string(SHA256 diff_hash "${git_diff}")
+    string(SUBSTRING "${diff_hash}" 0 12 diff_hash)
+    set(GIT_DIRTY "dirty-${diff_hash}")
   endif()
 endif()
 string(STRIP "${FLAGS}" FLAGS)

@@ -122,6 +122,10 @@ im3hrl_test(sim_allocation_test
   LIBS sim)
 endif()
 
+add_test(NAME build_info_test
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/engine/build_info_test.sh ${CMAKE_COMMAND}
+                 ${CMAKE_SOURCE_DIR})
+
 add_test(NAME sim_trace_cli_test
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim/trace_cli_test.sh $<TARGET_FILE:im3hrl>)
 
