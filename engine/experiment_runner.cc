@@ -1,5 +1,7 @@
 #include "engine/experiment_runner.h"
 
+#include <hdf5.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -225,9 +227,17 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   const std::string effective_spec = spec.EffectiveToml();
   auto identity_of = [&](size_t i) {
     return CheckpointIdentity{effective_spec, BuildFingerprint(), layouts[i].method,
-                              layouts[i].seed};
+                              layouts[i].seed, options.nn_backends};
   };
   if (options.checkpoint_every > 0) {
+#ifndef H5_HAVE_THREADSAFE
+    // Trials' threads write their checkpoints while the writer thread appends to the result.
+    if (options.threads > 1 && trials.size() > 1) {
+      throw InputError(
+          "--checkpoint-every with --threads > 1 needs an HDF5 built thread-safe; "
+          "this one is not: use --threads 1");
+    }
+#endif
     for (const MethodSpec& method : spec.methods) {
       std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
       const AgentContext context{*env, method.schedule, 0};

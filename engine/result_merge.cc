@@ -181,6 +181,12 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
 
   const OutputLock lock(out);
   const std::string part = PartPath(out);
+  if (access(part.c_str(), F_OK) == 0) {
+    // A killed run's (or merge's) unfinished file: its trials may be all that is left of it.
+    throw InputError(part +
+                     " exists (the file of an unfinished run?): move it away or merge "
+                     "to another --out");
+  }
   std::string merged_from, started = first.run.started, finished = first.run.finished;
   for (const Input& f : files) {
     merged_from += f.path + " (" + std::to_string(f.run.trials.size()) + " trials, " + f.run.build +

@@ -62,6 +62,16 @@ std::string Mismatch(hid_t root, const CheckpointIdentity& identity) {
     return "it was written by another build (" + h5::ReadStringAttribute(root, "build") +
            "); its numbers would not continue bit-identically";
   }
+  // The networks' libraries as this machine runs them (oneDNN picks its kernels by CPU): a
+  // trial requeued onto another kind of node would continue on other kernels.
+  const std::string backends =
+      H5Aexists(root, "nn_backends") > 0 ? h5::ReadStringAttribute(root, "nn_backends") : "";
+  if (backends != identity.nn_backends) {
+    return "it was written where the networks ran on \"" + backends + "\", here \"" +
+           identity.nn_backends +
+           "\" (another CPU kind); its numbers would not continue "
+           "bit-identically";
+  }
   return "";
 }
 
@@ -88,6 +98,7 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
     h5::WriteAttribute(root, "build", identity.build);
     h5::WriteAttribute(root, "method", identity.method);
     h5::WriteAttribute(root, "seed", identity.seed);
+    h5::WriteAttribute(root, "nn_backends", identity.nn_backends);
     h5::WriteAttribute(root, "complete", int64_t{checkpoint.complete ? 1 : 0});
     h5::WriteAttribute(root, "wall_seconds", checkpoint.wall_seconds);
     const TrialProgress& p = checkpoint.progress;

@@ -28,6 +28,7 @@ struct CheckpointIdentity {
   std::string build;  // BuildFingerprint()
   std::string method;
   int64_t seed = 0;
+  std::string nn_backends;  // the networks' libraries and kernels here (RunOptions::nn_backends)
 };
 
 struct TrialCheckpoint {

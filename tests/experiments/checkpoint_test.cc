@@ -87,6 +87,20 @@ TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAreRefused) {
   EXPECT_THAT(other.output, HasSubstr("cannot resume from it: it was written from another "
                                       "effective spec"));
   EXPECT_FALSE(std::filesystem::exists(out));
+  // Written where the networks ran on other kernels (a node of another CPU kind): refused too.
+  {
+    const std::string checkpoint = out + ".ckpt/trial_0.h5";
+    engine::h5::Hid file(H5Fopen(checkpoint.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_GE(file.get(), 0);
+    ASSERT_GE(H5Adelete(file.get(), "nn_backends"), 0);
+    engine::h5::WriteAttribute(file.get(), "nn_backends", std::string("onednn 9.9.9, isa avx2"));
+  }
+  const ProgramResult elsewhere =
+      Run("run " + Spec() + " --quiet --checkpoint-every 1 --resume --out " + out);
+  EXPECT_EQ(elsewhere.exit_code, 2);
+  EXPECT_THAT(elsewhere.output, HasSubstr("onednn 9.9.9, isa avx2"));
+  EXPECT_THAT(elsewhere.output, HasSubstr("another CPU kind"));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 // A resumed trial's wall_seconds adds the time its earlier attempts had spent by their last

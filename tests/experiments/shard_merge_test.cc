@@ -7,6 +7,9 @@
 #include <hdf5.h>
 #include <sys/stat.h>
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -136,6 +139,15 @@ TEST_F(ShardMergeTest, EveryRefusalNamesItsReasonAndLeavesNothing) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("the inputs lack 2 of the 6 trials"));
   EXPECT_FALSE(Exists(out));
+  // An unfinished file at OUT.part (a killed run's) is left alone.
+  { std::ofstream(out + ".part") << "a killed run's trials"; }
+  r = Run("merge " + s0 + " " + s1 + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("exists (the file of an unfinished run?)"));
+  EXPECT_FALSE(Exists(out));
+  std::ifstream kept(out + ".part");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "a killed run's trials");
+  std::remove((out + ".part").c_str());
   // --out among the inputs, or an existing result without --force.
   r = Run("merge " + s0 + " " + s1 + " --out " + s1);
   EXPECT_EQ(r.exit_code, 2);
