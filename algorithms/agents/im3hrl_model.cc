@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
+#include <string>
 
 #include "algorithms/agents/im3hrl_agent.h"
 
@@ -36,8 +38,17 @@ void Im3hrlAgent::TrainModel(std::vector<float>& metrics) {
   for (int s = 0; s < mc.train_steps; ++s) {  // members in turn, each on its own minibatches
     replay_.SampleRealTransitions(mc.batch_size, rng, model_batch_.state, model_batch_.action,
                                   model_batch_.next_state);
-    nll += model_.TrainStep(s % model_.members(), model_batch_.state, model_batch_.action,
-                            model_batch_.next_state);
+    const double loss = model_.TrainStep(s % model_.members(), model_batch_.state,
+                                         model_batch_.action, model_batch_.next_state);
+    // A diverged model would turn every FGRS goal into NaN and the failure would surface later,
+    // blamed on DDPG: stop here with the model's own numbers.
+    if (!std::isfinite(loss)) {
+      throw std::runtime_error("dynamics model diverged: NLL " + std::to_string(loss) +
+                               " at training step " + std::to_string(s) + " of cycle " +
+                               std::to_string(cycles_) + " (member " +
+                               std::to_string(s % model_.members()) + ")");
+    }
+    nll += loss;
   }
   model_trained_ = true;
   metrics[Slot(kModelNll)] = static_cast<float>(nll / mc.train_steps);

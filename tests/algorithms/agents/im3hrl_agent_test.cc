@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "engine/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
@@ -63,6 +65,23 @@ TEST(Im3hrlAgent, ALoadedCheckpointContinuesBitIdentically) {
     EXPECT_EQ(loaded.Curriculum().probability, saved.Curriculum().probability);
   }
   EXPECT_TRUE(fresh_differs) << "the test cannot tell a loaded agent from a fresh one";
+}
+
+// A model that diverges stops the trial with its own message, not a later "DDPG diverged".
+TEST(Im3hrlAgent, ADivergedModelStopsTheTrialNamingTheModel) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  engine::ScheduleConfig schedule = SmallSchedule(1, 10, 30);
+  schedule.updates = 5;
+  Im3hrlConfig config = Small();
+  config.model.ensemble.learning_rate = 1e30;  // one Adam step puts the weights near 1e30
+  Im3hrlAgent agent(config, {env, schedule, 1});
+  std::string message;
+  try {
+    for (int64_t call = 0; call < 40; ++call) RunCall(env, agent, schedule, call);
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("dynamics model diverged"), std::string::npos) << message;
 }
 
 TEST(Im3hrlAgent, PresetsDifferOnlyInCurriculumAndRelabeling) {
