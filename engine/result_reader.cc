@@ -165,9 +165,10 @@ std::vector<float> ToFloats(const std::vector<double>& values) {
   return std::vector<float>(values.begin(), values.end());
 }
 
+// `finished`: the run says it is complete, so no row can be half written.
 TrialResults ReadTrial(hid_t g, const std::string& group_path, const std::string& method,
-                       const std::vector<std::string>& modules,
-                       const std::vector<int>& achievable) {
+                       const std::vector<std::string>& modules, const std::vector<int>& achievable,
+                       bool finished) {
   TrialResults t;
   t.method = method;
   t.modules = modules;
@@ -188,9 +189,19 @@ TrialResults ReadTrial(hid_t g, const std::string& group_path, const std::string
   t.train_rows =
       static_cast<int64_t>(ReadShaped(g, group_path, "train/episode", H5T_INTEGER, 1, 0).size());
   // A row is appended field by field: a file read while growing, or left by a killed writer,
-  // may hold one more value in some series. Keep the rows complete everywhere.
+  // may hold one more value in some series. Keep the rows complete everywhere. A finished trial
+  // has every row whole, so different lengths there mean a damaged file, not a cut.
   const size_t rows = std::min({t.eval_episode.size(), t.eval_success.size() / m,
                                 t.eval_episodes.size() / m, t.eval_success_achievable.size()});
+  if (finished &&
+      (t.eval_episode.size() != rows || t.eval_success.size() != rows * m ||
+       t.eval_episodes.size() != rows * m || t.eval_success_achievable.size() != rows)) {
+    throw InputError(group_path + ": the evaluation series of a finished trial differ in length (" +
+                     std::to_string(t.eval_episode.size()) + " episodes, " +
+                     std::to_string(t.eval_success.size() / m) + " success rows, " +
+                     std::to_string(t.eval_episodes.size() / m) + " episode-count rows, " +
+                     std::to_string(t.eval_success_achievable.size()) + " achievable-mean values)");
+  }
   t.eval_episode.resize(rows);
   t.eval_success.resize(rows * m);
   t.eval_episodes.resize(rows * m);
@@ -253,8 +264,8 @@ RunResults ReadResults(const std::string& path) {
         try {
           RequireHardLinks(method_group.get(), child, "group " + method_path + child);
           h5::Hid g = h5::OpenGroup(method_group.get(), child);
-          run.trials.push_back(
-              ReadTrial(g.get(), method_path + child + "/", method, modules, achievable));
+          run.trials.push_back(ReadTrial(g.get(), method_path + child + "/", method, modules,
+                                         achievable, run.status == "complete"));
         } catch (const InputError&) {
           throw;
         } catch (const std::runtime_error& e) {

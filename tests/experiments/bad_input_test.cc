@@ -189,6 +189,15 @@ TEST_F(BadInputTest, ResultFilesAreCheckedBeforeTheirNumbersAreUsed) {
     engine::h5::WriteFloats(file, trial + "eval/success", flat.data(), flat.size());
   });
   ExpectBadInput("evaluate " + shape, "dataset " + trial + "eval/success has shape (12)");
+  // A complete file whose series disagree in length is damaged, not cut: refused, not trimmed.
+  const std::string uneven = modified("uneven.h5", [&](hid_t file) {
+    const std::vector<float> values =
+        engine::h5::ReadFloats(file, trial + "eval/success_achievable");
+    H5Ldelete(file, (trial + "eval/success_achievable").c_str(), H5P_DEFAULT);
+    engine::h5::WriteFloats(file, trial + "eval/success_achievable", values.data(),
+                            values.size() - 1);
+  });
+  ExpectBadInput("inspect " + uneven, "the evaluation series of a finished trial differ in length");
   const std::string dims = modified("dims.h5", [&](hid_t file) {
     H5Ldelete(file, (trial + "eval/episode").c_str(), H5P_DEFAULT);
     const hsize_t size = hsize_t{1} << 40, max = H5S_UNLIMITED, chunk = 1024;
