@@ -415,11 +415,13 @@ void Im3hrlAgent::LoadState(hid_t group) {
   const std::vector<float> reward = h5::ReadFloats(log.get(), "reward");
   const std::vector<int> module = h5::ReadInts(log.get(), "module", static_cast<int64_t>(count));
   const size_t obs_width = static_cast<size_t>(layout_.obs_dim);
+  const size_t goal_width = static_cast<size_t>(layout_.goal_dim());
   if (reward.size() != count || obs.size() != count * obs_width ||
-      (count > 0 && goal.size() % count != 0)) {
+      goal.size() != count * goal_width || std::any_of(module.begin(), module.end(), [&](int m) {
+        return m < 0 || m >= layout_.num_modules();
+      })) {
     throw engine::InputError("saved proposal log is malformed");
   }
-  const size_t goal_width = count > 0 ? goal.size() / count : 0;
   proposals_.clear();
   for (size_t i = 0; i < count; ++i) {
     Proposal p;
@@ -433,6 +435,9 @@ void Im3hrlAgent::LoadState(hid_t group) {
   proposed_ = h5::ReadInts(log.get(), "proposed", static_cast<int64_t>(n));
   proposal_successes_ = h5::ReadInts(log.get(), "successes", static_cast<int64_t>(n));
   recent_count_ = h5::ReadInts(log.get(), "recent_count", static_cast<int64_t>(n));
+  if (std::any_of(recent_count_.begin(), recent_count_.end(), [](int c) { return c < 0; })) {
+    throw engine::InputError("saved recent proposal counts are negative");
+  }
   for (size_t m = 0; m < n; ++m) {
     const std::vector<float> recent = h5::ReadFloats(log.get(), "recent_" + std::to_string(m));
     if (recent.size() != recent_proposals_[m].size()) {

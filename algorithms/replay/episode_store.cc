@@ -144,6 +144,31 @@ void EpisodeStore::Load(hid_t group) {
   episode_indices_.assign(indices.begin(), indices.end());
   next_unused_ = static_cast<int>(next);
   live_ = static_cast<int>(live);
+  // Every used slot is either live (a module, references >= 0) or free (module -1, listed in
+  // free_ exactly once); slots never used are empty. A damaged file would otherwise index out of
+  // range later.
+  const int n_modules = static_cast<int>(goal_dims_.size());
+  std::vector<char> listed(capacity(), 0);
+  for (int slot : free_) {
+    if (slot < 0 || slot >= next_unused_ || listed[slot] || modules_[slot] != -1) {
+      throw engine::InputError("saved episode store lists slot " + std::to_string(slot) +
+                               " as free wrongly");
+    }
+    listed[slot] = 1;
+  }
+  int counted = 0;
+  for (int slot = 0; slot < capacity(); ++slot) {
+    const int m = modules_[slot];
+    const bool used = slot < next_unused_;
+    if (m < -1 || m >= n_modules || references_[slot] < 0 || (!used && m != -1) ||
+        (used && m == -1 && !listed[slot]) || (m == -1 && references_[slot] != 0)) {
+      throw engine::InputError("saved episode store slot " + std::to_string(slot) +
+                               " is inconsistent (module " + std::to_string(m) + ", references " +
+                               std::to_string(references_[slot]) + ")");
+    }
+    counted += m >= 0 ? 1 : 0;
+  }
+  if (counted != live_) throw engine::InputError("saved episode store counts are inconsistent");
   for (auto& block : blocks_) block.reset();
   const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
   for (int b = 0; b < used_blocks; ++b) {

@@ -115,9 +115,18 @@ void FlatReplay::Save(hid_t group) const {
 
 void FlatReplay::Load(hid_t group) {
   namespace h5 = engine::h5;
-  slots_ = store_.ReadSlots(group, "slots");
-  new_slots_ = store_.ReadSlots(group, "new_slots");
   store_.Load(h5::OpenGroup(group, "store").get());
+  slots_ = store_.ReadSlots(group, "slots");
+  if (static_cast<int>(slots_.size()) > capacity_) {
+    throw engine::InputError("saved replay holds " + std::to_string(slots_.size()) +
+                             " episodes, more than its " + std::to_string(capacity_));
+  }
+  for (int slot : slots_) {
+    if (store_.module(slot) < 0) {
+      throw engine::InputError("saved replay names the free store slot " + std::to_string(slot));
+    }
+  }
+  new_slots_ = store_.ReadSlots(group, "new_slots");
 }
 
 }  // namespace im3hrl::algorithms::replay

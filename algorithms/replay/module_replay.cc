@@ -249,10 +249,22 @@ void ModuleReplay::Load(hid_t group) {
   if (h5::ReadInt64Attribute(group, "buffers") != static_cast<int64_t>(buffers_.size())) {
     throw engine::InputError("saved replay has another number of module buffers");
   }
-  for (size_t b = 0; b < buffers_.size(); ++b)
-    buffers_[b] = store_.ReadSlots(group, "buffer_" + std::to_string(b));
-  new_slots_ = store_.ReadSlots(group, "new_slots");
   store_.Load(h5::OpenGroup(group, "store").get());
+  for (size_t b = 0; b < buffers_.size(); ++b) {
+    buffers_[b] = store_.ReadSlots(group, "buffer_" + std::to_string(b));
+    if (static_cast<int>(buffers_[b].size()) > episodes_per_buffer_) {
+      throw engine::InputError("saved replay buffer " + std::to_string(b) + " holds " +
+                               std::to_string(buffers_[b].size()) + " episodes, more than its " +
+                               std::to_string(episodes_per_buffer_));
+    }
+    for (int slot : buffers_[b]) {
+      if (store_.module(slot) < 0) {
+        throw engine::InputError("saved replay buffer " + std::to_string(b) +
+                                 " names the free store slot " + std::to_string(slot));
+      }
+    }
+  }
+  new_slots_ = store_.ReadSlots(group, "new_slots");
 }
 
 }  // namespace im3hrl::algorithms::replay

@@ -3,9 +3,12 @@
 // loaded copies do next (the same samples, the same evictions, the same probabilities) beside
 // the originals, and refusals of a mismatched configuration.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "algorithms/agents/random_agent.h"
 #include "algorithms/curriculum/module_selector.h"
@@ -104,6 +107,41 @@ TEST_F(ReplayStateTest, AReplayOfAnotherSizeIsRefused) {
   bigger.buffer_transitions = 120;
   replay::ModuleReplay other(env_, bigger, 1, 4);
   EXPECT_THROW(other.Load(h5::OpenGroup(file.get(), "replay").get()), engine::InputError);
+}
+
+// A damaged checkpoint whose slot bookkeeping contradicts itself is refused when loaded, not
+// found out later by an out-of-range write: a free slot listed twice or out of range, a module
+// index beyond the env's, a buffer naming a free slot.
+TEST_F(ReplayStateTest, ALoadedReplayWithInconsistentSlotsIsRefused) {
+  replay::ModuleReplay original(env_, config_, 1, 4);
+  StoreEpisodes(original, 0, 42);
+  TempFile file;
+  original.Save(h5::CreateGroup(file.get(), "replay").get());
+  const std::vector<int> saved_modules =
+      h5::ReadInts(h5::OpenGroup(file.get(), "replay/store").get(), "modules");
+  const std::vector<int32_t> modules(saved_modules.begin(), saved_modules.end());
+  const auto live = std::find_if(modules.begin(), modules.end(), [](int m) { return m >= 0; });
+  const auto empty = std::find(modules.begin(), modules.end(), -1);
+  ASSERT_NE(live, modules.end());
+  ASSERT_NE(empty, modules.end()) << "the fixture should leave a store slot unused";
+  const int live_slot = static_cast<int>(live - modules.begin());
+  const int empty_slot = static_cast<int>(empty - modules.begin());
+  int copies = 0;  // each damaged copy in its own group of the one file
+  const auto damaged = [&](const std::string& dataset, const std::vector<int32_t>& values) {
+    const std::string name = "copy_" + std::to_string(copies++);
+    original.Save(h5::CreateGroup(file.get(), name).get());
+    h5::Hid group = h5::OpenGroup(file.get(), name);
+    H5Ldelete(group.get(), dataset.c_str(), H5P_DEFAULT);
+    h5::WriteInts(group.get(), dataset, values);
+    replay::ModuleReplay loaded(env_, config_, 1, 4);
+    EXPECT_THROW(loaded.Load(group.get()), engine::InputError) << dataset;
+  };
+  damaged("store/free", {live_slot});  // a live slot listed as free
+  damaged("store/free", {1 << 20});    // beyond the store
+  std::vector<int32_t> bad_module = modules;
+  bad_module[live_slot] = 7;  // the env has 3 modules
+  damaged("store/modules", bad_module);
+  damaged("buffer_0", {empty_slot});  // a buffer naming a slot that holds no episode
 }
 
 TEST(ModuleSelectorState, ALoadedSelectorBehavesExactlyAsTheOriginal) {
