@@ -153,7 +153,9 @@ SERIES = {  # dataset: (rank, columns are modules)
 }
 
 
-def check_trial(path, where, trial, modules):
+def check_trial(path, where, trial, modules, finished=False):
+    """Ranks, types and module columns of every series; in a finished run (every row whole) also
+    equal lengths within each group, which the readers otherwise cut to the shortest."""
     for name, (rank, by_module) in SERIES.items():
         if name not in trial:
             fail(f"{path}: malformed result file: dataset {where}/{name} is missing")
@@ -163,6 +165,12 @@ def check_trial(path, where, trial, modules):
             fail(f"{path}: malformed result file: dataset {where}/{name} has shape {d.shape} "
                  f"and type {getattr(d, 'dtype', '?')}, expected rank {rank}"
                  + (f" with {modules} columns" if by_module else ""))
+    if finished:
+        for group in ("eval", "curriculum"):
+            lengths = {n: trial[n].shape[0] for n in SERIES if n.startswith(group + "/")}
+            if len(set(lengths.values())) > 1:
+                fail(f"{path}: malformed result file: the {group} series of the finished trial "
+                     f"{where} differ in length ({lengths})")
 
 
 def require_hard_links(path, group, where=""):
@@ -201,7 +209,8 @@ def load(path, methods=None):
             trials = {}
             for name, trial in group.items():
                 if name.startswith("seed_"):
-                    check_trial(path, f"trials/{method}/{name}", trial, len(modules))
+                    check_trial(path, f"trials/{method}/{name}", trial, len(modules),
+                                finished=f.attrs.get("status") == "complete")
                     trials[int(name[5:])] = trial
             methods[method] = {"modules": modules, "achievable": achievable, "trials": trials}
     except (KeyError, OSError, ValueError, TypeError, AttributeError, IndexError) as e:

@@ -172,6 +172,7 @@ def test_recovery_after_a_perturbation(tmp_path):
     ("part", "unfinished run"), ("failed", "a failed run (worker 1 threw)"),
     ("version", "format_version 2"), ("garbage", "not an HDF5 file"),
     ("running", "not complete"), ("shard", "shard 0/2 of a run"),
+    ("uneven", "the eval series of the finished trial trials/M/seed_0 differ in length"),
 ])
 def test_bad_result_files_exit_2_with_one_line(tmp_path, case, message):
     path = str(tmp_path / ("r.h5.part" if case == "part" else "r.h5"))
@@ -184,6 +185,11 @@ def test_bad_result_files_exit_2_with_one_line(tmp_path, case, message):
         if case == "shard":
             with h5py.File(path, "a") as f:
                 f.attrs["shard"] = "0/2"
+        if case == "uneven":  # a complete file with one value missing: damaged, not cut
+            with h5py.File(path, "a") as f:
+                values = f["trials/M/seed_0/eval/success_achievable"][:-1]
+                del f["trials/M/seed_0/eval/success_achievable"]
+                f["trials/M/seed_0/eval/success_achievable"] = values
     out = str(tmp_path / "out")
     r = run(path, "--out", out)
     assert r.returncode == 2
