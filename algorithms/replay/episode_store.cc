@@ -188,6 +188,10 @@ std::vector<int> EpisodeStore::ReadSlots(hid_t group, const std::string& name) c
       throw engine::InputError("saved " + name + " names slot " + std::to_string(slot) + " of " +
                                std::to_string(capacity()));
     }
+    if (modules_[slot] < 0) {
+      throw engine::InputError("saved " + name + " names the free store slot " +
+                               std::to_string(slot));
+    }
   }
   return slots;
 }

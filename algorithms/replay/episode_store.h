@@ -59,7 +59,8 @@ class EpisodeStore {
   // the same layout and capacity (InputError otherwise) and replaces its contents.
   void Save(hid_t group) const;
   void Load(hid_t group);
-  // A saved list of slots (a buffer's, say), each checked to be a slot of this store.
+  // A saved list of slots (a buffer's, say), each checked to be a slot of this store that holds
+  // an episode: read after Load.
   std::vector<int> ReadSlots(hid_t group, const std::string& name) const;
 
  private:

@@ -121,11 +121,6 @@ void FlatReplay::Load(hid_t group) {
     throw engine::InputError("saved replay holds " + std::to_string(slots_.size()) +
                              " episodes, more than its " + std::to_string(capacity_));
   }
-  for (int slot : slots_) {
-    if (store_.module(slot) < 0) {
-      throw engine::InputError("saved replay names the free store slot " + std::to_string(slot));
-    }
-  }
   new_slots_ = store_.ReadSlots(group, "new_slots");
 }
 

@@ -257,12 +257,6 @@ void ModuleReplay::Load(hid_t group) {
                                std::to_string(buffers_[b].size()) + " episodes, more than its " +
                                std::to_string(episodes_per_buffer_));
     }
-    for (int slot : buffers_[b]) {
-      if (store_.module(slot) < 0) {
-        throw engine::InputError("saved replay buffer " + std::to_string(b) +
-                                 " names the free store slot " + std::to_string(slot));
-      }
-    }
   }
   new_slots_ = store_.ReadSlots(group, "new_slots");
 }
