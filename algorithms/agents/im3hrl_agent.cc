@@ -73,6 +73,14 @@ void Im3hrlConfig::Validate() const {
   high_level.Validate();
   fgrs.Validate();
   model.Validate();
+  // FGRS's clip range is the range of the observations the normalisers are fed: with none,
+  // clipping would be silently off.
+  if (ResolveRelabel() == Relabeling::kFgrs && fgrs.clip_to_observed) {
+    Require(learner.normalizer_samples > 0, "learner.normalizer_samples",
+            learner.normalizer_samples,
+            "must be > 0 with fgrs.clip_to_observed = true (its range is taken from "
+            "those samples); set fgrs.clip_to_observed = false to run without clipping");
+  }
 }
 
 std::vector<std::string> Im3hrlAgent::MetricNames(const Im3hrlConfig& /*config*/,

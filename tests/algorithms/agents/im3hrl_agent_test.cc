@@ -84,6 +84,19 @@ TEST(Im3hrlAgent, ADivergedModelStopsTheTrialNamingTheModel) {
   EXPECT_NE(message.find("dynamics model diverged"), std::string::npos) << message;
 }
 
+// FGRS's clip range comes from the normalisers' samples: without samples the option would be
+// silently off, so the config says so instead.
+TEST(Im3hrlAgent, ClippingToTheObservedRangeNeedsNormaliserSamples) {
+  Im3hrlConfig config = Small();
+  config.learner.normalizer_samples = 0;
+  EXPECT_THROW(config.Validate(), engine::InputError);
+  config.fgrs.clip_to_observed = false;
+  EXPECT_NO_THROW(config.Validate());
+  config.fgrs.clip_to_observed = true;
+  config.relabel = "her";  // no FGRS, nothing to clip
+  EXPECT_NO_THROW(config.Validate());
+}
+
 TEST(Im3hrlAgent, PresetsDifferOnlyInCurriculumAndRelabeling) {
   const Im3hrlConfig im3hrl;
   const Im3hrlHerConfig her;
