@@ -287,31 +287,57 @@ RunResults ReadResults(const std::string& path) {
 
 constexpr std::chrono::seconds kIsolatedReadLimit{30};
 
+namespace {
+
+// A file descriptor closed when it goes out of scope (or by Close()).
+class Fd {
+ public:
+  Fd() = default;
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() { Close(); }
+  void Close() {
+    if (fd_ >= 0) close(fd_);
+    fd_ = -1;
+  }
+  int* receive() { return &fd_; }  // for pipe2
+  int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
 RunResults ReadResultsIsolated(const std::string& path) {
   // The child sends the message of a refusal through a pipe, so a bad file is read once, within
   // the time limit, and never again unbounded by the parent.
-  int message_pipe[2] = {-1, -1};
-  const bool have_pipe = pipe2(message_pipe, O_CLOEXEC) == 0;
+  Fd read_end, write_end;
+  {
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) == 0) {
+      *read_end.receive() = fds[0];
+      *write_end.receive() = fds[1];
+    }
+  }
   const pid_t pid = fork();
   if (pid == 0) {
-    if (have_pipe) close(message_pipe[0]);
     int code = 0;
     try {
       ReadResults(path);
     } catch (const InputError& e) {
       code = 2;
-      if (have_pipe) {
+      if (write_end.get() >= 0) {
         // At most one pipe buffer's worth (the parent reads only after the child has exited).
         const std::string what = std::string(e.what()).substr(0, 4096);
-        [[maybe_unused]] const ssize_t written = write(message_pipe[1], what.data(), what.size());
+        [[maybe_unused]] const ssize_t written = write(write_end.get(), what.data(), what.size());
       }
     } catch (...) {
       code = 3;
     }
     _exit(code);  // no atexit handlers, no flushing of the parent's buffers
   }
-  if (have_pipe) close(message_pipe[1]);
-  std::string message;
+  write_end.Close();  // so that the read below ends once the child has exited
   if (pid > 0) {
     // Bounded: some corrupt files (found by fuzzing) keep HDF5 busy for minutes; a real result
     // file reads in well under a second.
@@ -325,15 +351,14 @@ RunResults ReadResultsIsolated(const std::string& path) {
     if (done == 0) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
-      if (have_pipe) close(message_pipe[0]);
       throw InputError(path + ": malformed result file: reading it did not finish within " +
                        std::to_string(kIsolatedReadLimit.count()) + " s");
     }
-    if (have_pipe) {
-      char buffer[4096];
-      ssize_t n;
-      while ((n = read(message_pipe[0], buffer, sizeof(buffer))) > 0) message.append(buffer, n);
-      close(message_pipe[0]);
+    std::string message;
+    char buffer[4096];
+    ssize_t n;
+    while (read_end.get() >= 0 && (n = read(read_end.get(), buffer, sizeof(buffer))) > 0) {
+      message.append(buffer, n);
     }
     // 0: read; 2: an InputError (its message in the pipe); anything else is a crash (a signal,
     // or a sanitizer's exit status in an instrumented build).
@@ -349,8 +374,6 @@ RunResults ReadResultsIsolated(const std::string& path) {
                             : "exit status " + std::to_string(WEXITSTATUS(status))) +
                        ")");
     }
-  } else if (have_pipe) {
-    close(message_pipe[0]);
   }
   return ReadResults(path);  // also if fork failed: then unprotected, as before
 }
