@@ -14,6 +14,7 @@ add_library(engine
   result_reader.cc
   result_reuse.cc
   result_merge.cc
+  output_lock.cc
   final_evaluation.cc
   experiment_runner.cc
   progress.cc

@@ -1,19 +1,16 @@
 #include "engine/result_merge.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <map>
 #include <sstream>
 #include <utility>
 
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
+#include "engine/output_lock.h"
 #include "engine/result_reader.h"
 #include "engine/result_writer.h"
 #include "engine/spec.h"
@@ -76,27 +73,6 @@ Input ReadInput(const std::string& path, const Registry& registry) {
   }
   return input;
 }
-
-// Holds `out`.lock as ResultWriter does, so a merge and a run never write one file at once.
-class OutputLock {
- public:
-  explicit OutputLock(const std::string& out) {
-    const std::string path = out + ".lock";
-    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError("cannot create " + path + ": " + std::strerror(errno));
-    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      close(fd_);
-      throw InputError(out + ": another im3hrl process is writing this file (" + path +
-                       " is locked)");
-    }
-  }
-  ~OutputLock() { close(fd_); }
-  OutputLock(const OutputLock&) = delete;
-  OutputLock& operator=(const OutputLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 }  // namespace
 

@@ -1,7 +1,6 @@
 #include "engine/result_writer.h"
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -73,18 +72,11 @@ std::string UtcNow() {
 
 ResultWriter::ResultWriter(const std::string& final_path, const Provenance& provenance,
                            const std::vector<TrialLayout>& trials)
-    : final_path_(final_path), part_path_(PartPath(final_path)), layouts_(trials) {
+    : final_path_(final_path),
+      part_path_(PartPath(final_path)),
+      lock_(final_path, "im3hrl run"),
+      layouts_(trials) {
   h5::SilenceErrorStack();
-  const std::string lock_path = final_path_ + ".lock";
-  lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  // The user's path is at fault (a missing folder, no permission, a directory in the way).
-  if (lock_fd_ < 0) throw InputError("cannot create " + lock_path + ": " + std::strerror(errno));
-  if (flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    close(lock_fd_);
-    lock_fd_ = -1;
-    throw InputError(final_path_ + ": another im3hrl run is writing this file (" + lock_path +
-                     " is locked); choose another --out");
-  }
   if (FileExists(part_path_)) {
     for (int k = 1;; ++k) {
       const std::string aside = part_path_ + "." + std::to_string(k);
@@ -185,10 +177,6 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
 
 ResultWriter::~ResultWriter() {
   if (!finished_) Close();  // leaves the .part with status "running": the run did not finish
-  if (lock_fd_ >= 0) {
-    unlink((final_path_ + ".lock").c_str());
-    close(lock_fd_);  // releases the lock
-  }
 }
 
 void ResultWriter::AppendEvaluation(int trial, const EvaluationRow& row) {

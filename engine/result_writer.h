@@ -14,6 +14,7 @@
 #include "engine/agent.h"
 #include "engine/hdf5_util.h"
 #include "engine/modular_goal_env.h"
+#include "engine/output_lock.h"
 #include "engine/trial_runner.h"
 
 namespace im3hrl::engine {
@@ -96,7 +97,7 @@ class ResultWriter {
 
   std::string final_path_;
   std::string part_path_;
-  int lock_fd_ = -1;
+  OutputLock lock_;  // released (and its file removed) after the file is closed
   std::string moved_aside_;
   std::vector<TrialLayout> layouts_;
   h5::Hid file_;

@@ -22,6 +22,7 @@ im3hrl_test(engine_test
     engine/experiment_runner_test.cc
     engine/hdf5_util_test.cc
     engine/result_writer_test.cc
+    engine/output_lock_test.cc
     engine/result_reuse_test.cc
     engine/final_evaluation_test.cc
     engine/progress_test.cc

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -72,6 +73,8 @@ TEST_F(ShardMergeTest, ThreeShardsMergeIntoTheUnshardedRun) {
   EXPECT_EQ(b.status, "complete");
   EXPECT_EQ(TrialOrder(a), TrialOrder(b));
   EXPECT_THAT(b.merged_from, HasSubstr("shard 2/3"));
+  EXPECT_FALSE(std::filesystem::exists(merged + ".lock"));  // released and removed, as a run's
+  EXPECT_FALSE(std::filesystem::exists(full + ".lock"));
 }
 
 TEST_F(ShardMergeTest, RunsOfOtherSeedsMergeIntoTheRunOfAllSeeds) {
