@@ -117,7 +117,9 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   const Eigen::MatrixXf a = Eigen::MatrixXf::Random(256, 256),
                         b = Eigen::MatrixXf::Random(256, 256);
   Eigen::MatrixXf c = Eigen::MatrixXf::Zero(256, 256);
-  alg::nn::GemmWorkspace gemm;
+  // The networks' own backend and precision: the fraction compares FGRS with what its products
+  // could reach, not a bf16 rollout with an fp32 GEMM.
+  alg::nn::GemmWorkspace gemm(nn.Resolve());
   const double gemm_ms = MedianMillis(
       [&] {
         for (int i = 0; i < 100; ++i) {
@@ -147,8 +149,9 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
               stats.relabeled ? double(stats.imagined_steps) / stats.relabeled : 0.0);
   std::printf("%-52s %10.1f ms\n", "FGRS relabel (x 0.8, h_max 30, 5 x 4x200 swish)", relabel_ms);
   std::printf("%-52s %10.1f ms\n", "DDPG update of the same minibatch", update_ms);
-  std::printf("GEMM %.1f GFLOP/s; FGRS rollouts %.1f GFLOP/s = %.0f %% of GEMM\n", gemm_gflops,
-              fgrs_gflops, 100 * fgrs_gflops / gemm_gflops);
+  std::printf("GEMM 256^3 (%s %s) %.1f GFLOP/s; FGRS rollouts %.1f GFLOP/s = %.0f %% of GEMM\n",
+              args.backend.c_str(), args.precision.c_str(), gemm_gflops, fgrs_gflops,
+              100 * fgrs_gflops / gemm_gflops);
   BenchLine("fgrs_relabel", relabel_ms, "ms");
   BenchLine("ddpg_update_paper_batch", update_ms, "ms");
   std::printf("BENCH fgrs_vs_update ours=%.4g reference=- ratio=%.3f unit=ratio\n",
