@@ -1,11 +1,9 @@
-#ifndef IM3HRL_ENGINE_OUTPUT_LOCK_H_
-#define IM3HRL_ENGINE_OUTPUT_LOCK_H_
-
-// OutputLock: the exclusive lock every writer of a result file (a run, a merge) holds on
-// `<path>.lock` for as long as it writes `<path>`, so two processes never write one file at once.
-// The lock file is removed when the lock is released; a process that locked a lock file another
-// process had just removed notices (the path no longer names the inode it locked) and tries again,
-// so two writers can never both believe they hold the lock.
+// engine/output_lock.h — the exclusive lock every writer of a result file (a run, a merge) holds
+// on `<path>.lock` for as long as it writes `<path>`, so two processes never write one file at
+// once. The lock file is removed when the lock is released; a process that locked a lock file
+// another process had just removed notices (the path no longer names the inode it locked) and
+// tries again, so two writers can never both believe they hold the lock.
+#pragma once
 
 #include <string>
 
@@ -20,13 +18,9 @@ class OutputLock {
   OutputLock(const OutputLock&) = delete;
   OutputLock& operator=(const OutputLock&) = delete;
 
-  const std::string& lock_path() const { return lock_path_; }
-
  private:
   std::string lock_path_;
   int fd_ = -1;
 };
 
 }  // namespace im3hrl::engine
-
-#endif  // IM3HRL_ENGINE_OUTPUT_LOCK_H_
