@@ -292,7 +292,7 @@ namespace {
 // A file descriptor closed when it goes out of scope (or by Close()).
 class Fd {
  public:
-  Fd() = default;
+  explicit Fd(int fd) : fd_(fd) {}
   Fd(const Fd&) = delete;
   Fd& operator=(const Fd&) = delete;
   ~Fd() { Close(); }
@@ -300,7 +300,6 @@ class Fd {
     if (fd_ >= 0) close(fd_);
     fd_ = -1;
   }
-  int* receive() { return &fd_; }  // for pipe2
   int get() const { return fd_; }
 
  private:
@@ -312,14 +311,9 @@ class Fd {
 RunResults ReadResultsIsolated(const std::string& path) {
   // The child sends the message of a refusal through a pipe, so a bad file is read once, within
   // the time limit, and never again unbounded by the parent.
-  Fd read_end, write_end;
-  {
-    int fds[2];
-    if (pipe2(fds, O_CLOEXEC) == 0) {
-      *read_end.receive() = fds[0];
-      *write_end.receive() = fds[1];
-    }
-  }
+  int fds[2] = {-1, -1};
+  if (pipe2(fds, O_CLOEXEC) != 0) fds[0] = fds[1] = -1;  // no pipe: the message is left out
+  Fd read_end(fds[0]), write_end(fds[1]);
   const pid_t pid = fork();
   if (pid == 0) {
     int code = 0;

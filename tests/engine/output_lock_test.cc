@@ -1,10 +1,10 @@
 #include "engine/output_lock.h"
 
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 
@@ -12,11 +12,6 @@
 
 namespace im3hrl::engine {
 namespace {
-
-bool Exists(const std::string& path) {
-  struct stat st;
-  return stat(path.c_str(), &st) == 0;
-}
 
 class OutputLockTest : public ::testing::Test {
  protected:
@@ -32,7 +27,7 @@ class OutputLockTest : public ::testing::Test {
 TEST_F(OutputLockTest, ASecondHolderIsRefusedWhileTheFirstHoldsIt) {
   std::optional<OutputLock> first;
   first.emplace(path_, "im3hrl run");
-  EXPECT_TRUE(Exists(path_ + ".lock"));
+  EXPECT_TRUE(std::filesystem::exists(path_ + ".lock"));
   try {
     OutputLock second(path_, "im3hrl run");
     FAIL() << "a second lock on the same file was granted";
@@ -42,16 +37,16 @@ TEST_F(OutputLockTest, ASecondHolderIsRefusedWhileTheFirstHoldsIt) {
         << e.what();
   }
   first.reset();
-  EXPECT_FALSE(Exists(path_ + ".lock"));  // released and removed
-  OutputLock third(path_, "im3hrl run");  // free again
-  EXPECT_TRUE(Exists(path_ + ".lock"));
+  EXPECT_FALSE(std::filesystem::exists(path_ + ".lock"));  // released and removed
+  OutputLock third(path_, "im3hrl run");                   // free again
+  EXPECT_TRUE(std::filesystem::exists(path_ + ".lock"));
 }
 
 // A stale lock file (a killed process leaves its .lock behind, unlocked) does not block.
 TEST_F(OutputLockTest, AnUnlockedLeftoverLockFileIsTakenOver) {
   std::ofstream(path_ + ".lock") << "";
   { OutputLock lock(path_); }
-  EXPECT_FALSE(Exists(path_ + ".lock"));
+  EXPECT_FALSE(std::filesystem::exists(path_ + ".lock"));
 }
 
 TEST_F(OutputLockTest, AnImpossibleLockPathGivesTheOsReason) {
