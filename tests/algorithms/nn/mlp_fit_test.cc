@@ -26,7 +26,9 @@ struct Target {
   }
   Eigen::MatrixXf operator()(const Eigen::MatrixXf& x) const {
     const Eigen::MatrixXf pa = a * x, pb = b * x, pc = c * x;
-    return pa.array().sin().matrix() + 0.5f * pb.cwiseProduct(pc);
+    // std::sin, not Eigen's packet sin: GCC 12 warns (-Wuninitialized, a false positive inside
+    // avx512fintrin.h) on Eigen's AVX-512 sine.
+    return pa.unaryExpr([](float v) { return std::sin(v); }) + 0.5f * pb.cwiseProduct(pc);
   }
 };
 

@@ -333,7 +333,9 @@ TEST(ModularFetchTask, GoalMapReproducesSampleGoal) {
       task.GoalMap(m, obs.data(), offset, scale);
       for (int d = 0; d < 2; ++d) {  // xy: g0 ± target range, or cube 2's xy (scale 0)
         EXPECT_TRUE(scale[d] == 0.0f || std::abs(scale[d] - 0.15f) < 1e-6) << m;
-        if (scale[d] > 0) EXPECT_NEAR(offset[d], kG0[d], 1e-6);
+        if (scale[d] > 0) {
+          EXPECT_NEAR(offset[d], kG0[d], 1e-6);
+        }
       }
       EXPECT_GE(scale[2], 0.0f);
       EXPECT_GE(offset[2] - scale[2], config.height_offset_m - 1e-6);  // never below the table
