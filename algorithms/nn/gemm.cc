@@ -1,5 +1,10 @@
 #include "algorithms/nn/gemm.h"
 
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
 #include "algorithms/nn/onednn_gemm.h"
 #include "engine/check.h"
 
@@ -71,6 +76,49 @@ void RunKernel(Index m, Index n, Index k, const float* a, Index lda, const float
                                                                                  1.0f, blocking,
                                                                                  nullptr);
 }
+
+// Eigen's lhs packing of a whole column-major block as one depth block (kc = cols): its row
+// panels of Traits::mr rows follow each other, so the rows from i on (i a multiple of mr) start
+// at packed + i·cols — exactly what general_matrix_matrix_product packs for an mc-row panel
+// starting at row i when its blocking keeps kc = depth.
+using Traits = Eigen::internal::gebp_traits<float, float>;
+using ColMapper = Eigen::internal::const_blas_data_mapper<float, Index, Eigen::ColMajor>;
+
+void PackLhs(const float* a, Index lda, Index rows, Index cols, float* packed) {
+  Eigen::internal::gemm_pack_lhs<float, Index, ColMapper, Traits::mr, Traits::LhsProgress,
+                                 Traits::LhsPacket4Packing, Eigen::ColMajor>
+      pack;
+  pack(packed, ColMapper(a, lda), cols, rows);
+}
+
+// c += a·op(b) with `a` packed by PackLhs: the kernel's own loop, less its lhs packing. Returns
+// false, doing nothing, where this shape's blocking splits the depth or cuts row panels off the
+// mr grid (the packing would then differ); the caller takes the ordinary path. Each (row panel,
+// column block) of c is one kernel call over the whole depth, so their order does not matter
+// and each packed rhs block serves every row panel.
+template <int kOrderB>
+bool RunPrepacked(Index m, Index n, Index k, const float* packed_a, const float* b, Index ldb,
+                  float* c, Index ldc, Eigen::VectorXf& pack_a, Eigen::VectorXf& pack_b) {
+  Blocking blocking(m, n, k, pack_a, pack_b);
+  const Index mc = std::min(m, blocking.mc()), nc = std::min(n, blocking.nc());
+  if (blocking.kc() != k || (mc != m && mc % Traits::mr != 0)) return false;
+  using RhsMapper = Eigen::internal::const_blas_data_mapper<float, Index, kOrderB>;
+  using ResMapper = Eigen::internal::blas_data_mapper<float, Index, Eigen::ColMajor>;
+  Eigen::internal::gemm_pack_rhs<float, Index, RhsMapper, Traits::nr, kOrderB> pack_rhs;
+  Eigen::internal::gebp_kernel<float, float, Index, ResMapper, Traits::mr, Traits::nr, false, false>
+      gebp;
+  const RhsMapper rhs(b, ldb);
+  const ResMapper res(c, ldc);
+  for (Index j = 0; j < n; j += nc) {
+    const Index cols = std::min(nc, n - j);
+    pack_rhs(blocking.blockB(), rhs.getSubMapper(0, j), k, cols);
+    for (Index i = 0; i < m; i += mc) {
+      gebp(res.getSubMapper(i, j), packed_a + i * k, blocking.blockB(), std::min(mc, m - i), k,
+           cols, 1.0f);
+    }
+  }
+  return true;
+}
 #endif
 
 }  // namespace
@@ -100,13 +148,56 @@ const char* GemmWorkspace::last_kernel() const {
 
 size_t GemmWorkspace::onednn_primitives() const { return onednn_ ? onednn_->primitives() : 0; }
 
+const GemmWorkspace::PackedOperand* GemmWorkspace::FindPacked(
+    const Eigen::Ref<const Eigen::MatrixXf>& a) const {
+  for (size_t i = 0; i < packed_count_; ++i) {
+    const PackedOperand& p = packed_[i];
+    if (p.data == a.data() && p.rows == a.rows() && p.cols == a.cols() && p.ld == a.outerStride())
+      return &p;
+  }
+  return nullptr;
+}
+
 void GemmWorkspace::FreezeOperand(const Eigen::Ref<const Eigen::MatrixXf>& a) {
-  if (onednn_ && a.size() > 0)
+  if (a.size() == 0) return;
+  if (onednn_) {
     onednn_->FreezeOperand(a.data(), a.rows(), a.cols(), a.outerStride());
+    return;
+  }
+#if IM3HRL_NN_DIRECT_GEMM
+  // A single row takes the GEMV path, which packs nothing.
+  if (a.rows() < 2 || FindPacked(a) != nullptr) return;
+  if (packed_count_ == packed_.size()) packed_.emplace_back();
+  PackedOperand& p = packed_[packed_count_++];
+  p.data = a.data();
+  p.rows = a.rows();
+  p.cols = a.cols();
+  p.ld = a.outerStride();
+  if (p.packed.size() < a.size()) p.packed.resize(a.size());
+  PackLhs(a.data(), p.ld, p.rows, p.cols, p.packed.data());
+#endif
 }
 
 void GemmWorkspace::ThawOperands() {
-  if (onednn_) onednn_->ThawOperands();
+  if (onednn_) {
+    onednn_->ThawOperands();
+    return;
+  }
+#if IM3HRL_NN_DIRECT_GEMM
+  const size_t count = packed_count_;
+  packed_count_ = 0;
+  // A frozen block that changed would have been multiplied stale: fail loudly, never silently.
+  for (size_t i = 0; i < count; ++i) {
+    const PackedOperand& p = packed_[i];
+    const Index size = p.rows * p.cols;
+    if (check_.size() < size) check_.resize(size);
+    PackLhs(p.data, p.ld, p.rows, p.cols, check_.data());
+    if (std::memcmp(check_.data(), p.packed.data(), sizeof(float) * size) != 0) {
+      throw std::logic_error("a frozen GEMM operand (" + std::to_string(p.rows) + "x" +
+                             std::to_string(p.cols) + ") changed while it was frozen");
+    }
+  }
+#endif
 }
 
 void GemmWorkspace::Reserve(Index m, Index n, Index k) {
@@ -147,6 +238,15 @@ void GemmWorkspace::AddProduct(const Eigen::Ref<const Eigen::MatrixXf>& a, Op op
     const Index ldb = b.outerStride();
     float* pc = c.data();
     const Index ldc = c.outerStride();
+    const PackedOperand* packed = op_a == Op::kNone ? FindPacked(a) : nullptr;
+    if (packed != nullptr &&
+        (op_b == Op::kNone ? RunPrepacked<kCol>(m, n, k, packed->packed.data(), pb, ldb, pc, ldc,
+                                                pack_a_, pack_b_)
+                           : RunPrepacked<kRow>(m, n, k, packed->packed.data(), pb, ldb, pc, ldc,
+                                                pack_a_, pack_b_))) {
+      ++prepacked_products_;
+      return;
+    }
     if (op_a == Op::kNone && op_b == Op::kNone) {
       RunKernel<kCol, kCol>(m, n, k, pa, lda, pb, ldb, pc, ldc, pack_a_, pack_b_);
     } else if (op_a == Op::kNone) {

@@ -10,7 +10,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "algorithms/nn/gemm_config.h"
 
@@ -38,9 +40,10 @@ class GemmWorkspace {
                   const Eigen::Ref<const Eigen::MatrixXf>& b, Op op_b,
                   Eigen::Ref<Eigen::MatrixXf> c);
 
-  // On the onednn bf16 backend, products whose `a` is exactly this block reuse one bf16 rounding
-  // of it until ThawOperands (which throws std::logic_error if the block changed meanwhile). Same
-  // bits as without; a no-op on every other backend and precision (OneDnnGemm::FreezeOperand).
+  // Until ThawOperands, products whose `a` is exactly this block (address, shape, stride; not
+  // transposed on eigen) reuse one preparation of it: on eigen its packed panels (the copy Eigen's
+  // kernel otherwise makes at every product), on onednn bf16 its bf16 rounding; nothing on onednn
+  // fp32. Same bits as without. ThawOperands throws std::logic_error if the block changed.
   void FreezeOperand(const Eigen::Ref<const Eigen::MatrixXf>& a);
   void ThawOperands();
 
@@ -49,8 +52,10 @@ class GemmWorkspace {
   // Nothing on the onednn backend (its primitives are created per shape on first use).
   void Reserve(Eigen::Index m, Eigen::Index n, Eigen::Index k);
 
-  // Floats held by the packing buffers (for diagnostics).
+  // Floats held by the packing buffers, and products that used a frozen operand's packing on
+  // the eigen backend (for diagnostics).
   Eigen::Index buffer_floats() const { return pack_a_.size() + pack_b_.size(); }
+  int64_t prepacked_products() const { return prepacked_products_; }
 
   // oneDNN's implementation of the last product ("eigen" on the eigen backend), and the number
   // of oneDNN primitives this workspace holds (0 on eigen).
@@ -58,10 +63,24 @@ class GemmWorkspace {
   size_t onednn_primitives() const;
 
  private:
+  // An `a` operand frozen on the eigen backend, packed once as Eigen's kernel packs it.
+  struct PackedOperand {
+    const float* data = nullptr;
+    Eigen::Index rows = 0, cols = 0, ld = 0;
+    Eigen::VectorXf packed;
+  };
+  const PackedOperand* FindPacked(const Eigen::Ref<const Eigen::MatrixXf>& a) const;
+
   GemmConfig config_;
   std::unique_ptr<OneDnnGemm> onednn_;
   Eigen::VectorXf pack_a_;
   Eigen::VectorXf pack_b_;
+  // The first packed_count_ entries are frozen; the others keep their buffers for the next
+  // freeze, so a steady state of freezes and thaws allocates nothing.
+  std::vector<PackedOperand> packed_;
+  size_t packed_count_ = 0;
+  Eigen::VectorXf check_;
+  int64_t prepacked_products_ = 0;
 };
 
 }  // namespace im3hrl::algorithms::nn

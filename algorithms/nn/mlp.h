@@ -86,10 +86,11 @@ class Mlp {
   // caller whose batch sizes vary can reach its steady state, where nothing is allocated.
   void Reserve(int batch);
 
-  // Until ThawWeights, batch Forward passes reuse one bf16 rounding of the weights (onednn bf16
-  // backend; elsewhere nothing changes): for a network that only runs forward for a while, as
-  // the actor and the model members during FGRS rollouts. Same bits as without. Backward while
-  // frozen is refused; ThawWeights throws std::logic_error if the weights changed meanwhile.
+  // Until ThawWeights, batch Forward passes reuse one preparation of the weights (Eigen's packed
+  // panels, or their bf16 rounding on onednn bf16; GemmWorkspace::FreezeOperand): for a network
+  // that only runs forward for a while, as the actor and the model members during FGRS rollouts.
+  // Same bits as without. Backward while frozen is refused; ThawWeights throws
+  // std::logic_error if the weights changed meanwhile.
   void FreezeWeights();
   void ThawWeights();
   bool weights_frozen() const { return weights_frozen_; }

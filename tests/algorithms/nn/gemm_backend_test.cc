@@ -1,9 +1,9 @@
 // Tests for the GEMM backends (algorithms/nn/gemm.h, onednn_gemm.h) and bf16 rounding (bf16.h):
 // rounding on hand-computed cases; the oneDNN backend against Eigen's products for every
 // transpose combination, thin and strided shapes and accumulation; bf16 products against exact
-// products of the rounded inputs; frozen operands (kept roundings) give the same bits; bits
-// independent of the OpenMP thread count; an MLP on oneDNN against the finite-difference-checked
-// Eigen MLP; spec validation of the choice.
+// products of the rounded inputs; frozen operands (kept roundings, kept Eigen packings) give the
+// same bits; bits independent of the OpenMP thread count; an MLP on oneDNN against the
+// finite-difference-checked Eigen MLP; spec validation of the choice.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -218,6 +218,76 @@ TEST(OneDnnGemmTest, CopiedWorkspaceKeepsItsConfigurationAndWorks) {
   copy.AddProduct(a, Op::kNone, b, Op::kNone, c2);
   EXPECT_TRUE(c1 == c2);
   EXPECT_STRNE(copy.last_kernel(), "none");
+}
+
+// On eigen a frozen operand is packed once; every product must keep the bits of packing it each
+// time, over shapes that exercise Eigen's blocking: one panel, row panels cut below m (mc < m, on
+// and off the register-block grid), column blocks, a depth beyond one block (kc < k: the kept
+// packing cannot serve it, the ordinary path must), tiny and transposed right operands.
+TEST(EigenGemmTest, FrozenOperandGivesTheSameBitsOverEigensBlockingsAndAChangeIsReported) {
+  engine::Rng rng(8, "eigen_frozen");
+  struct Shape {
+    int m, k, n;
+    bool transpose_b;
+  };
+  for (const Shape& shape :
+       {Shape{200, 60, 37, false}, Shape{5, 3, 2, false}, Shape{400, 256, 20, false},
+        Shape{601, 256, 300, false}, Shape{64, 1000, 50, false}, Shape{47, 44, 700, false},
+        Shape{2, 200, 800, false}, Shape{230, 200, 96, true}, Shape{1000, 30, 3000, false}}) {
+    const int m = shape.m, k = shape.k, n = shape.n;
+    Eigen::MatrixXf storage = RandomMatrix(m + 3, k, rng);  // a strided block, as weight views
+    const auto a = storage.topRows(m);
+    const Eigen::MatrixXf b = shape.transpose_b ? RandomMatrix(n, k, rng) : RandomMatrix(k, n, rng);
+    const Op op_b = shape.transpose_b ? Op::kTranspose : Op::kNone;
+    GemmWorkspace plain, frozen;
+    Eigen::MatrixXf c_plain = RandomMatrix(m, n, rng), c_frozen = c_plain;  // accumulates onto c
+    plain.AddProduct(a, Op::kNone, b, op_b, c_plain);
+    plain.AddProduct(a, Op::kNone, b, op_b, c_plain);
+    frozen.FreezeOperand(a);
+    frozen.AddProduct(a, Op::kNone, b, op_b, c_frozen);
+    frozen.AddProduct(a, Op::kNone, b, op_b, c_frozen);
+    EXPECT_EQ(std::memcmp(c_plain.data(), c_frozen.data(), sizeof(float) * c_plain.size()), 0)
+        << m << "x" << k << "x" << n;
+    // Used wherever the depth is one block (k = 1000 is two on this build's cache sizes).
+    EXPECT_EQ(frozen.prepacked_products(), k == 1000 ? 0 : 2) << m << "x" << k << "x" << n;
+    frozen.ThawOperands();
+  }
+  // Another block at the same address is another operand; transposed, the packing is not used.
+  Eigen::MatrixXf a = RandomMatrix(120, 50, rng);
+  const Eigen::MatrixXf b = RandomMatrix(50, 40, rng), bt = RandomMatrix(120, 40, rng);
+  GemmWorkspace plain, frozen;
+  frozen.FreezeOperand(a);
+  Eigen::MatrixXf c_top = Eigen::MatrixXf::Zero(60, 40), c_top_plain = c_top;
+  frozen.AddProduct(a.topRows(60), Op::kNone, b, Op::kNone, c_top);
+  plain.AddProduct(a.topRows(60), Op::kNone, b, Op::kNone, c_top_plain);
+  EXPECT_TRUE(c_top == c_top_plain);
+  Eigen::MatrixXf c_t = Eigen::MatrixXf::Zero(50, 40), c_t_plain = c_t;
+  frozen.AddProduct(a, Op::kTranspose, bt, Op::kNone, c_t);
+  plain.AddProduct(a, Op::kTranspose, bt, Op::kNone, c_t_plain);
+  EXPECT_TRUE(c_t == c_t_plain);
+  EXPECT_EQ(frozen.prepacked_products(), 0);
+  frozen.ThawOperands();  // unchanged: no error
+  frozen.FreezeOperand(a);
+  a(3, 4) += 1.0f;
+  EXPECT_THROW(frozen.ThawOperands(), std::logic_error);
+  frozen.ThawOperands();  // the failed thaw still thawed
+  Eigen::MatrixXf c_after = Eigen::MatrixXf::Zero(120, 40), c_after_plain = c_after;
+  frozen.AddProduct(a, Op::kNone, b, Op::kNone, c_after);  // the new values, not the packing
+  plain.AddProduct(a, Op::kNone, b, Op::kNone, c_after_plain);
+  EXPECT_TRUE(c_after == c_after_plain);
+}
+
+TEST(EigenGemmTest, FrozenMlpForwardIsBitIdentical) {
+  engine::Rng rng(9, "eigen_frozen_mlp");
+  Mlp net({{30, 200, 200, 8}, Activation::kSwish, Activation::kLinear});
+  net.InitGlorotUniform(rng);
+  const Eigen::MatrixXf x = RandomMatrix(30, 77, rng);
+  const Eigen::MatrixXf y = net.Forward(x), y_narrow = net.Forward(x.leftCols(5));
+  net.FreezeWeights();
+  const Eigen::MatrixXf y_frozen = net.Forward(x), y_narrow_frozen = net.Forward(x.leftCols(5));
+  net.ThawWeights();
+  EXPECT_EQ(std::memcmp(y.data(), y_frozen.data(), sizeof(float) * y.size()), 0);
+  EXPECT_TRUE(y_narrow == y_narrow_frozen);
 }
 
 // A frozen operand's kept rounding must give exactly the bits of rounding it at every product;
