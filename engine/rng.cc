@@ -18,6 +18,43 @@ uint64_t SplitMix64Finalize(uint64_t z) {
   return z ^ (z >> 31);
 }
 
+// Philox4x32-10 of `count` consecutive counters (lower half from `first`, upper half `index`),
+// as the two 64-bit draws NextU64 makes of each: lanes side by side, so the compiler can run the
+// rounds of many blocks in one vector instruction. Same arithmetic as Philox4x32.
+constexpr int kBulkBlocks = 32;
+void PhiloxBulk(uint64_t first, uint64_t index, std::array<uint32_t, 2> key, int count,
+                uint64_t* out) {
+  uint32_t c0[kBulkBlocks], c1[kBulkBlocks], c2[kBulkBlocks], c3[kBulkBlocks];
+  for (int b = 0; b < kBulkBlocks; ++b) {
+    const uint64_t counter = first + static_cast<uint64_t>(b);
+    c0[b] = static_cast<uint32_t>(counter);
+    c1[b] = static_cast<uint32_t>(counter >> 32);
+    c2[b] = static_cast<uint32_t>(index);
+    c3[b] = static_cast<uint32_t>(index >> 32);
+  }
+  uint32_t k0 = key[0], k1 = key[1];
+  for (int round = 0; round < 10; ++round) {
+    if (round > 0) {
+      k0 += kPhiloxW0;
+      k1 += kPhiloxW1;
+    }
+    for (int b = 0; b < kBulkBlocks; ++b) {
+      const uint64_t p0 = uint64_t{kPhiloxM0} * c0[b];
+      const uint64_t p1 = uint64_t{kPhiloxM1} * c2[b];
+      const uint32_t n0 = static_cast<uint32_t>(p1 >> 32) ^ c1[b] ^ k0;
+      const uint32_t n2 = static_cast<uint32_t>(p0 >> 32) ^ c3[b] ^ k1;
+      c1[b] = static_cast<uint32_t>(p1);
+      c3[b] = static_cast<uint32_t>(p0);
+      c0[b] = n0;
+      c2[b] = n2;
+    }
+  }
+  for (int b = 0; b < count; ++b) {
+    out[2 * b] = uint64_t{c0[b]} | (uint64_t{c1[b]} << 32);
+    out[2 * b + 1] = uint64_t{c2[b]} | (uint64_t{c3[b]} << 32);
+  }
+}
+
 }  // namespace
 
 std::array<uint32_t, 4> Philox4x32(std::array<uint32_t, 4> ctr, std::array<uint32_t, 2> key) {
@@ -96,6 +133,58 @@ double Rng::Normal() {
   spare_normal_ = v * scale;
   has_spare_normal_ = true;
   return u * scale;
+}
+
+void Rng::FillNormal(float* out, size_t n) {
+  size_t i = 0;
+  if (n > 0 && has_spare_normal_) {
+    has_spare_normal_ = false;
+    out[i++] = static_cast<float>(spare_normal_);
+  }
+  if (i == n) return;
+  // The draws, buffered: buffer[pos] is the stream's draw number `next`; blocks are generated
+  // ahead and the stream is set back to the first draw not consumed at the end (counter-based,
+  // so any position is a counter and an offset).
+  uint64_t buffer[2 * kBulkBlocks];
+  int pos = 0, filled = 0;
+  uint64_t next_block = counter_;  // the block after those already in the buffer
+  for (int p = block_pos_; p < 2; ++p) buffer[filled++] = block_[p];  // the current block's rest
+  auto draw = [&]() {
+    if (pos == filled) {
+      PhiloxBulk(next_block, index_, key_, kBulkBlocks, buffer);
+      next_block += kBulkBlocks;
+      pos = 0;
+      filled = 2 * kBulkBlocks;
+    }
+    return static_cast<double>(buffer[pos++] >> 11) * 0x1.0p-53;  // as Uniform()
+  };
+  while (i < n) {
+    double u, v, s;
+    do {
+      u = 2.0 * draw() - 1.0;
+      v = 2.0 * draw() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double scale = std::sqrt(-2.0 * std::log(s) / s);
+    out[i++] = static_cast<float>(u * scale);
+    if (i < n) {
+      out[i++] = static_cast<float>(v * scale);
+    } else {
+      spare_normal_ = v * scale;
+      has_spare_normal_ = true;
+    }
+  }
+  // Where NextU64 would stand: the buffer's draw `pos` is block (next_block − unread blocks).
+  const int unread = filled - pos;  // draws generated but not consumed
+  if (unread % 2 == 0) {
+    counter_ = next_block - static_cast<uint64_t>(unread / 2);
+    block_pos_ = 2;
+  } else {
+    // The last consumed draw was the first half of a block: keep that block, second half next.
+    counter_ = next_block - static_cast<uint64_t>(unread / 2);
+    block_ = {buffer[pos - 1], buffer[pos]};
+    block_pos_ = 1;
+  }
 }
 
 }  // namespace im3hrl::engine

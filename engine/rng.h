@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
@@ -29,6 +30,9 @@ class Rng {
   bool Bernoulli(double p) { return Uniform() < p; }
   double Normal();  // standard normal (Marsaglia polar method)
   double Normal(double mean, double stddev) { return mean + stddev * Normal(); }
+  // out[i] = static_cast<float>(Normal()) for i < n, in order, leaving the stream exactly where
+  // those n calls would: the same numbers, with the Philox blocks computed many at a time.
+  void FillNormal(float* out, size_t n);
 
   uint64_t draws() const { return counter_; }  // Philox blocks consumed so far
 

@@ -322,11 +322,7 @@ void GaussianEnsemble::PredictNextState(const std::vector<int>& member_of_column
   for (int begin = 0; begin < n; begin += kChunk) {
     const int count = std::min(kChunk, n - begin);
     nn::MatrixMap noise = Cols(noise_, s, count);
-    if (mode == PredictMode::kSample) {
-      for (Eigen::Index i = 0; i < noise.size(); ++i) {
-        noise.data()[i] = static_cast<float>(rng->Normal());
-      }
-    }
+    if (mode == PredictMode::kSample) rng->FillNormal(noise.data(), noise.size());
     for (int m = 0; m < members(); ++m) {
       columns_.clear();
       for (int j = begin; j < begin + count; ++j) {

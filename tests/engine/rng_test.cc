@@ -123,6 +123,29 @@ TEST(Rng, BernoulliMatchesItsProbability) {
   EXPECT_NEAR(hits / 100000.0, 0.1, 0.005);
 }
 
+// FillNormal is a faster Normal(): the same numbers and the stream left where the scalar calls
+// leave it, whatever the stream's state before (a spare normal kept, half a Philox block used)
+// and whatever the count (odd counts keep a spare; long fills cross many generated batches).
+TEST(Rng, FillNormalEqualsSuccessiveNormalsAndLeavesTheStreamInStep) {
+  for (size_t n : {0, 1, 2, 3, 7, 64, 65, 1000, 4097}) {
+    for (int prefix = 0; prefix < 4; ++prefix) {
+      Rng scalar(11, "fill", n), filled(11, "fill", n);
+      // prefix 1: a spare normal waiting; 2: half a block used; 3: both.
+      if (prefix & 1) scalar.Normal(), filled.Normal();
+      if (prefix & 2) scalar.NextU64(), filled.NextU64();
+      std::vector<float> want(n), got(n + 1, -7.0f);
+      for (float& x : want) x = static_cast<float>(scalar.Normal());
+      filled.FillNormal(got.data(), n);
+      for (size_t i = 0; i < n; ++i) ASSERT_EQ(got[i], want[i]) << "n " << n << " i " << i;
+      EXPECT_EQ(got[n], -7.0f) << "wrote past the end";
+      EXPECT_EQ(filled.draws(), scalar.draws()) << "n " << n << " prefix " << prefix;
+      EXPECT_EQ(filled.Normal(), scalar.Normal()) << "n " << n << " prefix " << prefix;
+      EXPECT_EQ(filled.NextU64(), scalar.NextU64()) << "n " << n << " prefix " << prefix;
+      EXPECT_EQ(filled.NextU64(), scalar.NextU64()) << "n " << n << " prefix " << prefix;
+    }
+  }
+}
+
 TEST(HashName, DistinguishesNamesAndSeeds) {
   std::set<uint64_t> hashes;
   for (uint64_t seed = 0; seed < 10; ++seed) {
