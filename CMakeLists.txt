@@ -51,6 +51,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# OpenMP spreads one trial's work over cores (--trial-threads); without it a trial uses one.
+find_package(OpenMP COMPONENTS CXX QUIET)
 # oneDNN (Debian's libdnnl-dev) is optional: without it the "onednn" GEMM backend is absent and a
 # spec that names it is refused; everything else builds and tests the same.
 option(IM3HRL_WITH_ONEDNN "use oneDNN when found" ON)

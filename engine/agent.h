@@ -83,6 +83,8 @@ struct AgentContext {
   const ModularGoalEnv& env;
   const ScheduleConfig& schedule;
   uint64_t seed;
+  // Cores the agent may use inside the trial (its learners' updates); results do not depend on it.
+  int threads = 1;
 };
 
 }  // namespace im3hrl::engine

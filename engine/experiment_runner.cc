@@ -222,6 +222,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   provenance.command_line = options.command_line;
   provenance.nn_backends = options.nn_backends;
   provenance.threads = options.threads;
+  provenance.trial_threads = options.trial_threads;
   provenance.shard = ShardName(options.shard_index, options.shard_count);
 
   const std::string effective_spec = spec.EffectiveToml();
@@ -292,7 +293,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       try {
         const uint64_t seed = static_cast<uint64_t>(trial.seed);
         std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, seed);
-        const AgentContext context{*env, method.schedule, seed};
+        const AgentContext context{*env, method.schedule, seed, options.trial_threads};
         std::unique_ptr<Agent> agent =
             registry.MakeAgent(method.algorithm, *method.params, context);
         const bool checkpoints = options.checkpoint_every > 0;

@@ -1,7 +1,8 @@
 // engine/experiment_runner.h — runs every trial of a spec and writes one result file.
-// Trials (method × seed) run one per thread, each single-threaded inside, and hand their rows
+// Trials (method × seed) run one per thread, each on trial_threads cores, and hand their rows
 // to the calling thread, the only one that touches the HDF5 file. A trial's numbers depend only
-// on its seed and spec, so the datasets are bit-identical whatever `threads` is.
+// on its seed and spec, so the datasets are bit-identical whatever `threads` and `trial_threads`
+// are.
 #pragma once
 
 #include <atomic>
@@ -19,6 +20,8 @@ class Registry;  // engine/registry.h
 struct RunOptions {
   std::string out_path;  // the final NAME.h5
   int threads = 1;
+  // Cores each trial may use (OpenMP, AgentContext::threads); results do not depend on it.
+  int trial_threads = 1;
   // Run only the trials t (in ExpandTrials order) with t % shard_count == shard_index.
   int shard_index = 0;
   int shard_count = 1;

@@ -110,6 +110,7 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   h5::WriteAttribute(root, "overrides", provenance.overrides);
   h5::WriteAttribute(root, "command_line", provenance.command_line);
   h5::WriteAttribute(root, "threads", provenance.threads);
+  h5::WriteAttribute(root, "trial_threads", provenance.trial_threads);
   if (!provenance.shard.empty()) h5::WriteAttribute(root, "shard", provenance.shard);
   h5::WriteAttribute(root, "git_commit", std::string(build.git_commit));
   h5::WriteAttribute(root, "git_state", std::string(build.git_state));

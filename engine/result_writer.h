@@ -38,8 +38,9 @@ struct Provenance {
   std::string overrides;  // --set arguments, one per line
   std::string command_line;
   int64_t threads = 1;
-  std::string nn_backends;  // e.g. oneDNN's version, ISA and kernels; "" when not given
-  std::string shard;        // "i/n" when the file holds one shard's trials (attribute "shard")
+  int64_t trial_threads = 1;  // cores each trial used (--trial-threads)
+  std::string nn_backends;    // e.g. oneDNN's version, ISA and kernels; "" when not given
+  std::string shard;          // "i/n" when the file holds one shard's trials (attribute "shard")
 };
 
 struct TrialOutcome {

@@ -4,6 +4,7 @@ add_library(experiments
   bench_nn.cc
   bench_memory.cc
   bench_fgrs.cc
+  bench_scale.cc
   arm_commands.cc
   expert_commands.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)

@@ -178,7 +178,9 @@ int RunCommand(const RunArgs& args) {
     return kExitBadInput;
   }
   const int cores = std::max(1u, std::thread::hardware_concurrency());
-  options.threads = args.threads > 0 ? args.threads : std::min(cores, trials);
+  options.trial_threads = args.trial_threads;
+  options.threads =
+      args.threads > 0 ? args.threads : std::max(1, std::min(cores / args.trial_threads, trials));
   options.command_line = args.command_line;
   options.nn_backends = algorithms::nn::OneDnnDescription();
   options.live_progress = !args.quiet && LiveTerminal();
@@ -221,7 +223,11 @@ int RunCommand(const RunArgs& args) {
   std::signal(SIGTERM, HandleInterrupt);
   if (!args.quiet) {
     std::cerr << "im3hrl run " << spec.path << ": " << trials << " trial(s) on " << options.threads
-              << " thread(s) -> " << options.out_path << "\n";
+              << " thread(s)"
+              << (options.trial_threads > 1
+                      ? " x " + std::to_string(options.trial_threads) + " per trial"
+                      : std::string())
+              << " -> " << options.out_path << "\n";
   }
   engine::RunSummary summary;
   try {

@@ -18,7 +18,8 @@ struct RunArgs {
   std::vector<std::string> set;
   std::vector<std::string> methods;
   std::vector<int64_t> seeds;
-  int threads = 0;  // 0: one per core, at most one per trial
+  int threads = 0;  // 0: one per core (per trial_threads cores), at most one per trial
+  int trial_threads = 1;
   bool quiet = false;
   bool force = false;            // replace an existing complete result file
   bool reuse = false;            // keep an existing file that this build made from the same spec

@@ -14,6 +14,7 @@
 #include "experiments/bench_fgrs.h"
 #include "experiments/bench_memory.h"
 #include "experiments/bench_nn.h"
+#include "experiments/bench_scale.h"
 #include "experiments/commands.h"
 #include "experiments/expert_commands.h"
 
@@ -86,8 +87,12 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "run an experiment spec and write its result file");
   add_spec_options(run);
   run->add_option("--out", run_args.out, "result file (default results/<name>.h5)");
-  run->add_option("--threads", run_args.threads, "trials run in parallel (default: cores)")
+  run->add_option("--threads", run_args.threads,
+                  "trials run in parallel (default: cores / --trial-threads)")
       ->check(CLI::Range(1, 1024));
+  run->add_option("--trial-threads", run_args.trial_threads,
+                  "cores each trial uses (its DDPG updates; default 1; same results)")
+      ->check(CLI::Range(1, 256));
   run->add_flag("--quiet", run_args.quiet, "no progress output");
   run->add_flag("--force", run_args.force, "replace an existing complete result file");
   run->add_flag("--reuse", run_args.reuse,
@@ -144,6 +149,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   bench_nn->add_option("--torch-bench", bench_nn_args.torch_bench,
                        "path of the libtorch program (default: this build's tests/bench)");
+  BenchScaleArgs bench_scale_args;
+  CLI::App* bench_scale =
+      bench->add_subcommand("scale", "one trial and one paper-size update on 1 and 2 cores");
+  bench_scale->add_option("--repetitions", bench_scale_args.repetitions, "timed updates")
+      ->check(CLI::Range(1, 100));
+  bench_scale->add_option("--cycles", bench_scale_args.cycles, "cycles of the timed trial")
+      ->check(CLI::Range(1, 1000));
   BenchFgrsArgs bench_fgrs_args;
   CLI::App* bench_fgrs =
       bench->add_subcommand("fgrs", "one FGRS relabel of a paper-size minibatch vs a DDPG update");
@@ -219,6 +231,7 @@ int main(int argc, char** argv) {
   if (evaluate->parsed()) return EvaluateCommand(evaluate_path);
   if (bench_nn->parsed()) return BenchNnCommand(bench_nn_args);
   if (bench_fgrs->parsed()) return BenchFgrsCommand(bench_fgrs_args);
+  if (bench_scale->parsed()) return BenchScaleCommand(bench_scale_args);
   if (bench_memory->parsed()) return BenchMemoryCommand(bench_memory_args);
   if (trace->parsed()) return TraceCommand(trace_args);
   if (render->parsed()) return RenderCommand(render_args);

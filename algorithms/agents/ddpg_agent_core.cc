@@ -23,12 +23,15 @@ DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentCon
     : config_(config),
       schedule_(context.schedule),
       seed_(context.seed),
+      threads_(context.threads),
       action_dim_(context.env.layout().action_dim),
       descriptor_(context.env.layout().num_modules(), 0.0f) {}
 
 learners::Ddpg DdpgAgentCore::NewLearner(const learners::DdpgDims& dims, int expert) const {
   engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(expert));
-  return learners::Ddpg(config_.ddpg, dims, init);
+  learners::Ddpg ddpg(config_.ddpg, dims, init);
+  ddpg.set_threads(threads_);
+  return ddpg;
 }
 
 const float* DdpgAgentCore::Descriptor(int module) {

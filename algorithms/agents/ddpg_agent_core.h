@@ -67,6 +67,7 @@ class DdpgAgentCore {
   LearnerConfig config_;
   engine::ScheduleConfig schedule_;
   uint64_t seed_;
+  int threads_;
   int action_dim_;
   std::vector<float> descriptor_;
   replay::TransitionBatch normalizer_batch_;

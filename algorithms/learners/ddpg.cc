@@ -1,8 +1,13 @@
 #include "algorithms/learners/ddpg.h"
 
 #include <algorithm>
+#include <exception>
 #include <limits>
 #include <vector>
+
+#if IM3HRL_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 #include "engine/check.h"
 #include "engine/choice.h"
@@ -99,19 +104,25 @@ void Ddpg::EnsureBatch(int n) {
   if (n <= capacity_) return;
   capacity_ = n;
   input_.resize(dims_.critic_input(), n);
-  next_input_.resize(dims_.critic_input(), n);
   clipped_.resize(std::max(dims_.obs, dims_.goal), n);
-  target_.resize(1, n);
-  grad_q_.resize(1, n);
-  grad_pi_.resize(dims_.action, n);
+}
+
+void Ddpg::set_threads(int threads) {
+  IM3HRL_DEMAND(threads >= 1, "DDPG threads must be >= 1, got " << threads);
+#if IM3HRL_HAVE_OPENMP
+  threads_ = threads;
+#else
+  threads_ = 1;
+#endif
 }
 
 void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch,
-                         int begin, int n, Eigen::Ref<Eigen::MatrixXf> input) {
+                         int begin, int n, Eigen::Ref<Eigen::MatrixXf> input,
+                         Eigen::Ref<Eigen::MatrixXf> clipped_rows) const {
   const float clip = static_cast<float>(config_.clip_obs);
   auto fill = [&](const Eigen::MatrixXf& raw, const nn::RunningNormalizer& norm, int row,
                   int rows) {
-    auto clipped = clipped_.topLeftCorner(rows, n);
+    auto clipped = clipped_rows.topLeftCorner(rows, n);
     clipped = raw.middleCols(begin, n).cwiseMax(-clip).cwiseMin(clip);
     if (config_.normalize) {
       norm.Normalize(clipped, input.middleRows(row, rows));
@@ -122,6 +133,50 @@ void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColum
   fill(o, obs_norm_, 0, dims_.obs);
   input.middleRows(dims_.obs, dims_.descriptor) = batch.descriptor.middleCols(begin, n);
   fill(batch.g, goal_norm_, dims_.obs + dims_.descriptor, dims_.goal);
+}
+
+void Ddpg::RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
+                    ChunkSums& sums) const {
+  const int state_rows = dims_.actor_input();
+  const int a = dims_.action;
+  const float gamma = static_cast<float>(config_.gamma);
+  const float max_u = static_cast<float>(config_.max_u);
+  const float inv_n = 1.0f / static_cast<float>(n);
+  const float l2_scale = static_cast<float>(2.0 * config_.action_l2 / (static_cast<double>(n) * a));
+  auto in = ws.input.leftCols(n);
+  auto next_in = ws.next_input.leftCols(n);
+  auto y = ws.target.leftCols(n);
+  auto grad_q = ws.grad_q.leftCols(n);
+  auto grad_pi = ws.grad_pi.leftCols(n);
+  ws.actor.ZeroGradients();
+  ws.critic.ZeroGradients();
+
+  // Target y = clip(r + γ·Q′(o′, π′(o′))), with the same g and descriptor for o′.
+  FillStateRows(batch.o2, batch, begin, n, next_in, ws.clipped);
+  next_in.bottomRows(a) = ws.target_actor.Forward(next_in.topRows(state_rows));  // π′/max_u
+  const nn::ConstMatrixMap q_next = ws.target_critic.Forward(next_in);
+  y = (batch.r.middleCols(begin, n) + gamma * q_next).cwiseMax(target_low_).cwiseMin(target_high_);
+  sums.target = y.cast<double>().sum();
+
+  // Critic: ∂/∂Q of mean (Q − y)² is 2(Q − y)/n.
+  FillStateRows(batch.o, batch, begin, n, in, ws.clipped);
+  in.bottomRows(a) = batch.u.middleCols(begin, n) / max_u;
+  const nn::ConstMatrixMap q = ws.critic.Forward(in);
+  grad_q = q - y;
+  sums.critic = grad_q.cast<double>().squaredNorm();
+  grad_q *= 2.0f * inv_n;
+  ws.critic.Backward(grad_q);
+
+  // Actor, through the critic before its step (the reference computes both gradients first).
+  const nn::ConstMatrixMap pi = ws.actor.Forward(in.topRows(state_rows));  // tanh output = π/max_u
+  in.bottomRows(a) = pi;
+  const nn::ConstMatrixMap q_pi = ws.critic.Forward(in);
+  sums.q_pi = q_pi.cast<double>().sum();
+  sums.l2 = pi.cast<double>().squaredNorm();
+  grad_q.setConstant(-inv_n);  // ∂(−mean Q)/∂Q
+  grad_pi = ws.critic.InputGradient(grad_q, state_rows, a);
+  grad_pi += l2_scale * pi;  // ∂(action_l2·mean (π/max_u)²)/∂(π/max_u)
+  ws.actor.Backward(grad_pi);
 }
 
 DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers) {
@@ -135,62 +190,95 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
           batch.g.cols() == total && batch.descriptor.cols() == total && batch.u.cols() == total,
       "DDPG batch shapes do not match the learner's dims");
   const int n = total / workers;
-  EnsureBatch(n);
-  const int state_rows = dims_.actor_input();
-  const int a = dims_.action;
-  const float gamma = static_cast<float>(config_.gamma);
-  const float max_u = static_cast<float>(config_.max_u);
-  const float inv_n = 1.0f / static_cast<float>(n);
-  const float l2_scale = static_cast<float>(2.0 * config_.action_l2 / (static_cast<double>(n) * a));
-  double critic_sum = 0, q_pi_sum = 0, l2_sum = 0, target_sum = 0;
+  const int threads = std::min(threads_, workers);
 
-  actor_.ZeroGradients();
-  critic_.ZeroGradients();
-  for (int w = 0; w < workers; ++w) {
-    const int begin = w * n;
-    auto in = input_.leftCols(n);
-    auto next_in = next_input_.leftCols(n);
-    auto y = target_.leftCols(n);
-    auto grad_q = grad_q_.leftCols(n);
-    auto grad_pi = grad_pi_.leftCols(n);
+  // Each thread's networks hold the current parameters; its buffers fit a chunk.
+  while (static_cast<int>(chunk_ws_.size()) < threads) {
+    ChunkWorkspace& ws = chunk_ws_.emplace_back();
+    ws.actor = actor_;
+    ws.critic = critic_;
+    ws.target_actor = target_actor_;
+    ws.target_critic = target_critic_;
+  }
+  for (int t = 0; t < threads; ++t) {
+    ChunkWorkspace& ws = chunk_ws_[t];
+    ws.actor.params() = actor_.params();
+    ws.critic.params() = critic_.params();
+    ws.target_actor.params() = target_actor_.params();
+    ws.target_critic.params() = target_critic_.params();
+    if (ws.input.cols() < n) {
+      ws.input.resize(dims_.critic_input(), n);
+      ws.next_input.resize(dims_.critic_input(), n);
+      ws.clipped.resize(std::max(dims_.obs, dims_.goal), n);
+      ws.target.resize(1, n);
+      ws.grad_q.resize(1, n);
+      ws.grad_pi.resize(dims_.action, n);
+    }
+  }
+  chunk_sums_.resize(workers);
 
-    // Target y = clip(r + γ·Q′(o′, π′(o′))), with the same g and descriptor for o′.
-    FillStateRows(batch.o2, batch, begin, n, next_in);
-    next_in.bottomRows(a) = target_actor_.Forward(next_in.topRows(state_rows));  // π′/max_u
-    const nn::ConstMatrixMap q_next = target_critic_.Forward(next_in);
-    y = (batch.r.middleCols(begin, n) + gamma * q_next)
-            .cwiseMax(target_low_)
-            .cwiseMin(target_high_);
-    target_sum += y.cast<double>().sum();
-
-    // Critic: ∂/∂Q of mean (Q − y)² is 2(Q − y)/n.
-    FillStateRows(batch.o, batch, begin, n, in);
-    in.bottomRows(a) = batch.u.middleCols(begin, n) / max_u;
-    const nn::ConstMatrixMap q = critic_.Forward(in);
-    grad_q = q - y;
-    critic_sum += grad_q.cast<double>().squaredNorm();
-    grad_q *= 2.0f * inv_n;
-    critic_.Backward(grad_q);
-
-    // Actor, through the critic before its step (the reference computes both gradients first).
-    const nn::ConstMatrixMap pi = actor_.Forward(in.topRows(state_rows));  // tanh output = π/max_u
-    in.bottomRows(a) = pi;
-    const nn::ConstMatrixMap q_pi = critic_.Forward(in);
-    q_pi_sum += q_pi.cast<double>().sum();
-    l2_sum += pi.cast<double>().squaredNorm();
-    grad_q.setConstant(-inv_n);  // ∂(−mean Q)/∂Q
-    grad_pi = critic_.InputGradient(grad_q, state_rows, a);
-    grad_pi += l2_scale * pi;  // ∂(action_l2·mean (π/max_u)²)/∂(π/max_u)
-    actor_.Backward(grad_pi);
+  // Σ over chunks in worker order, whichever thread computed each: on one thread as each chunk
+  // ends (the same additions in the same order, without keeping every chunk's gradient).
+  auto add = [&](int w, const auto& actor_grads, const auto& critic_grads) {
+    if (w == 0) {
+      actor_.grads() = actor_grads;
+      critic_.grads() = critic_grads;
+    } else {
+      actor_.grads() += actor_grads;
+      critic_.grads() += critic_grads;
+    }
+  };
+#if IM3HRL_HAVE_OPENMP
+  if (threads > 1) {
+    if (chunk_actor_grads_.cols() < workers) {
+      chunk_actor_grads_.resize(actor_.num_params(), workers);
+      chunk_critic_grads_.resize(critic_.num_params(), workers);
+    }
+    auto run = [&](int w, int t) {
+      ChunkWorkspace& ws = chunk_ws_[t];
+      RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
+      chunk_actor_grads_.col(w) = ws.actor.grads();
+      chunk_critic_grads_.col(w) = ws.critic.grads();
+    };
+    // An exception must not leave a parallel region: the first one is rethrown after it.
+    chunk_errors_.assign(workers, nullptr);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int w = 0; w < workers; ++w) {
+      try {
+        run(w, omp_get_thread_num());
+      } catch (...) {
+        chunk_errors_[w] = std::current_exception();
+      }
+    }
+    for (const std::exception_ptr& e : chunk_errors_) {
+      if (e) std::rethrow_exception(e);
+    }
+    for (int w = 0; w < workers; ++w) add(w, chunk_actor_grads_.col(w), chunk_critic_grads_.col(w));
+  } else
+#endif
+  {
+    ChunkWorkspace& ws = chunk_ws_[0];
+    for (int w = 0; w < workers; ++w) {
+      RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
+      add(w, ws.actor.grads(), ws.critic.grads());
+    }
+  }
+  ChunkSums sum = chunk_sums_[0];
+  for (int w = 1; w < workers; ++w) {
+    sum.critic += chunk_sums_[w].critic;
+    sum.q_pi += chunk_sums_[w].q_pi;
+    sum.l2 += chunk_sums_[w].l2;
+    sum.target += chunk_sums_[w].target;
   }
   critic_adam_.Step(critic_.params(), critic_.grads());
   actor_adam_.Step(actor_.params(), actor_.grads());
 
+  const int a = dims_.action;
   DdpgUpdateStats stats;
-  stats.critic_loss = critic_sum / total;
-  stats.q_mean = q_pi_sum / total;
-  stats.actor_loss = -stats.q_mean + config_.action_l2 * l2_sum / (static_cast<double>(total) * a);
-  stats.target_mean = target_sum / total;
+  stats.critic_loss = sum.critic / total;
+  stats.q_mean = sum.q_pi / total;
+  stats.actor_loss = -stats.q_mean + config_.action_l2 * sum.l2 / (static_cast<double>(total) * a);
+  stats.target_mean = sum.target / total;
   return stats;
 }
 
@@ -253,7 +341,7 @@ nn::ConstMatrixMap Ddpg::EvaluateQ(const replay::TransitionColumns& batch) {
   const int n = batch.size();
   EnsureBatch(n);
   auto in = input_.leftCols(n);
-  FillStateRows(batch.o, batch, 0, n, in);
+  FillStateRows(batch.o, batch, 0, n, in, clipped_);
   in.bottomRows(dims_.action) = batch.u / static_cast<float>(config_.max_u);
   return critic_.Forward(in);
 }

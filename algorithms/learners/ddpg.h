@@ -9,16 +9,20 @@
 //   Lπ = −mean Q(o, d, g, π(o, d, g)) + action_l2·mean over batch and dims of (π/max_u)²
 // The batch holds `workers` equal chunks of columns, standing for the reference's workers (the
 // replay fills it module by module, so a chunk is not one worker's sample, but the summed
-// gradient is the same: each loss is a sum over columns). Each chunk's
-// mean-loss gradient is accumulated in turn into the gradient vectors (GEMM adds each chunk's
-// product to the running sum), so the step uses Σ_workers ∇mean_chunk — MpiAdam's sum with
-// scale_grad_by_procs=False — in fixed worker order. UpdateTargets() is the Polyak step.
+// gradient is the same: each loss is a sum over columns). Each chunk's mean-loss gradient is
+// computed on its own, from zero, as each reference worker computes its own; the step uses
+// Σ_workers ∇mean_chunk — MpiAdam's sum with scale_grad_by_procs=False — summed in worker order.
+// The chunks run on set_threads() OpenMP threads, each with its own copy of the networks; the
+// partition into chunks and the order of the sum are fixed, so the bits do not depend on the
+// thread count. UpdateTargets() is the Polyak step.
 #pragma once
 
 #include <hdf5.h>
 
 #include <Eigen/Core>
+#include <exception>
 #include <string>
+#include <vector>
 
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
@@ -105,6 +109,9 @@ class Ddpg {
   Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng);
 
   DdpgUpdateStats Update(const replay::TransitionColumns& batch, int workers);
+  // Threads for Update's chunks (at most `workers` are used; 1 in a build without OpenMP).
+  void set_threads(int threads);
+  int threads() const { return threads_; }
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
 
   // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
@@ -144,9 +151,22 @@ class Ddpg {
   void Load(hid_t group);
 
  private:
-  // Writes [pre(o), d, pre(g)] of columns [begin, begin + n) into the top rows of `input`.
+  // One thread's copy of the four networks and its buffers for one chunk (Update).
+  struct ChunkWorkspace {
+    nn::Mlp actor, critic, target_actor, target_critic;
+    Eigen::MatrixXf input, next_input, clipped, target, grad_q, grad_pi;
+  };
+  struct ChunkSums {
+    double critic = 0, q_pi = 0, l2 = 0, target = 0;
+  };
+  // Writes [pre(o), d, pre(g)] of columns [begin, begin + n) into the top rows of `input`;
+  // `clipped` is scratch of at least max(obs, goal) × n.
   void FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch, int begin,
-                     int n, Eigen::Ref<Eigen::MatrixXf> input);
+                     int n, Eigen::Ref<Eigen::MatrixXf> input,
+                     Eigen::Ref<Eigen::MatrixXf> clipped) const;
+  // Both gradients of columns [begin, begin + n) into ws's networks (zeroed first).
+  void RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
+                ChunkSums& sums) const;
   void EnsureBatch(int n);
 
   DdpgConfig config_;
@@ -157,14 +177,16 @@ class Ddpg {
   nn::Adam actor_adam_, critic_adam_;
   nn::RunningNormalizer obs_norm_, goal_norm_;
 
-  // Workspace for one worker chunk.
+  // Workspace of EvaluateQ and the normaliser updates.
   int capacity_ = 0;
-  Eigen::MatrixXf input_;       // critic input at (o, u), top rows = actor input at o
-  Eigen::MatrixXf next_input_;  // the same at (o′, π′(o′))
-  Eigen::MatrixXf clipped_;     // clip(o) or clip(g) before normalisation
-  Eigen::MatrixXf target_;      // y (1 × n)
-  Eigen::MatrixXf grad_q_;      // ∂L/∂Q (1 × n)
-  Eigen::MatrixXf grad_pi_;     // ∂Lπ/∂(actor tanh output)
+  Eigen::MatrixXf input_;    // critic input at (o, u), top rows = actor input at o
+  Eigen::MatrixXf clipped_;  // clip(o) or clip(g) before normalisation
+  // Update's: one workspace per thread, each chunk's gradients (a column per chunk) and sums.
+  int threads_ = 1;
+  std::vector<ChunkWorkspace> chunk_ws_;
+  Eigen::MatrixXf chunk_actor_grads_, chunk_critic_grads_;
+  std::vector<ChunkSums> chunk_sums_;
+  std::vector<std::exception_ptr> chunk_errors_;
   Eigen::VectorXf act_in_, act_out_;
   Eigen::MatrixXf act_batch_in_;  // ActBatch's actor input
 };

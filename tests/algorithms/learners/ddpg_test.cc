@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "algorithms/replay/transition_columns.h"
 #include "engine/check.h"
@@ -241,6 +242,39 @@ Eigen::VectorXf TrainedParams(uint64_t seed) {
   Eigen::VectorXf all(ddpg.actor().num_params() + ddpg.target_critic().num_params());
   all << ddpg.actor().params(), ddpg.target_critic().params();
   return all;
+}
+
+// Chunks on several threads, each with its own copy of the networks, summed in worker order:
+// parameters, Adam moments and the reported losses carry the same bits at any thread count
+// (also more threads than chunks, and chunks not a multiple of the threads).
+TEST(DdpgTest, UpdateBitsDoNotDependOnTheThreadCount) {
+#if !IM3HRL_HAVE_OPENMP
+  GTEST_SKIP() << "this build has no OpenMP: updates run on one thread";
+#endif
+  const DdpgDims dims{6, 2, 3, 2};
+  auto train = [&](int threads, std::vector<double>* losses) {
+    engine::Rng init(6, "ddpg_threads_init"), data(7, "ddpg_threads_data");
+    Ddpg ddpg(SmallConfig(), dims, init);
+    ddpg.set_threads(threads);
+    for (int step = 0; step < 4; ++step) {
+      const DdpgUpdateStats stats = ddpg.Update(RandomBatch(dims, 5 * 24, data), 5);
+      losses->insert(losses->end(),
+                     {stats.critic_loss, stats.actor_loss, stats.q_mean, stats.target_mean});
+      if (step % 2 == 1) ddpg.UpdateTargets();
+    }
+    Eigen::VectorXf all(ddpg.actor().num_params() + ddpg.critic().num_params() +
+                        ddpg.critic_adam().m().size());
+    all << ddpg.actor().params(), ddpg.critic().params(), ddpg.critic_adam().m();
+    return all;
+  };
+  std::vector<double> losses_1;
+  const Eigen::VectorXf one = train(1, &losses_1);
+  for (int threads : {2, 3, 8}) {
+    std::vector<double> losses;
+    const Eigen::VectorXf many = train(threads, &losses);
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << threads;
+    EXPECT_EQ(losses, losses_1) << threads;
+  }
 }
 
 TEST(DdpgTest, UpdatesAreBitIdenticalForASeedAndDifferAcrossSeeds) {
