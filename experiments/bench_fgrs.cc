@@ -91,10 +91,12 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   alg::learners::DdpgConfig ddpg_config;
   ddpg_config.nn = nn;
   alg::learners::Ddpg ddpg(ddpg_config, dims, init);
+  ddpg.set_threads(args.threads);
   ddpg.UpdateNormalizers(pristine.data.o, pristine.data.g);
   alg::models::GaussianEnsembleConfig ensemble_config;
   ensemble_config.nn = nn;
   alg::models::GaussianEnsemble model(ensemble_config, layout.obs_dim, layout.action_dim, init);
+  model.set_threads(args.threads);
   alg::models::TransitionSet fit;
   fit.state = pristine.data.o;
   fit.action = pristine.data.u;
@@ -140,8 +142,8 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   const double flops = double(stats.imagined_steps) * (ForwardFlops(actor) + ForwardFlops(member));
   const double fgrs_gflops = flops / relabel_ms / 1e6;
 
-  std::printf("im3hrl bench fgrs — one core, networks on %s %s, median of %d repetitions\n",
-              args.backend.c_str(), args.precision.c_str(), reps);
+  std::printf("im3hrl bench fgrs — %d thread(s), networks on %s %s, median of %d repetitions\n",
+              args.threads, args.backend.c_str(), args.precision.c_str(), reps);
   std::printf("build: isa=%s, %s; %s\n", engine::GetBuildInfo().isa, engine::GetBuildInfo().flags,
               engine::CpuModel().c_str());
   std::printf("minibatch %d (%d workers x 256), FGRS rows %d, imagined steps %lld (mean %.1f)\n", n,

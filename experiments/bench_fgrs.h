@@ -19,6 +19,9 @@ struct BenchFgrsArgs {
   // "onednn" and "bf16" to measure IM3HRL's relabeling on bf16 networks.
   std::string backend = "eigen";
   std::string precision = "fp32";
+  // Threads for the ensemble's members and the update's chunks (--trial-threads' work split);
+  // the GEMM rate of the fraction stays one core's.
+  int threads = 1;
 };
 
 int BenchFgrsCommand(const BenchFgrsArgs& args);

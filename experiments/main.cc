@@ -165,6 +165,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"eigen", "onednn"}));
   bench_fgrs->add_option("--precision", bench_fgrs_args.precision, "fp32 or bf16 (onednn)")
       ->check(CLI::IsMember({"fp32", "bf16"}));
+  bench_fgrs
+      ->add_option("--threads", bench_fgrs_args.threads,
+                   "threads for the members and the update (as --trial-threads)")
+      ->check(CLI::Range(1, 64));
   bench_fgrs->add_option("--workers", bench_fgrs_args.workers, "minibatch = workers x 256")
       ->check(CLI::Range(1, 64));
   CLI::App* bench_memory =

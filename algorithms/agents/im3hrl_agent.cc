@@ -131,6 +131,7 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
       offset_(layout_.goal_dim()),
       scale_(layout_.goal_dim()) {
   config_.Validate();
+  model_.set_threads(context.threads);  // FGRS's rollouts: the members' forwards at once
   metric_count_ = static_cast<int>(MetricNames(config_, layout_).size());
   IM3HRL_DEMAND(static_cast<int>(UpdateAverages::Names().size()) == kLowLevelSeries &&
                     metric_count_ ==

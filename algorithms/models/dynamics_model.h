@@ -43,6 +43,10 @@ class DynamicsModel {
   // rounding of its members' weights). Predictions are the same bits either way.
   virtual void FreezeWeights() {}
   virtual void ThawWeights() {}
+
+  // Sizes the workspaces for predictions of up to `columns` columns now, so that later calls
+  // allocate nothing (ModelRollout calls it with its number of rollouts).
+  virtual void Reserve(int /*columns*/) {}
 };
 
 }  // namespace im3hrl::algorithms::models

@@ -1,5 +1,9 @@
 #include "algorithms/models/gaussian_ensemble.h"
 
+#if IM3HRL_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -91,12 +95,33 @@ void GaussianEnsemble::EnsureBatch(int n) {
   u1_.resize(s, n);
   u2_.resize(s, n);
   lv_.resize(s, n);
-  noise_.resize(s, n);
   mean_buf_.resize(s, n);
   logvar_buf_.resize(s, n);
   // A member may be asked for any number of columns up to n (PredictNextState splits a chunk by
   // member): its workspace is sized for all of them at once, so steady state allocates nothing.
   for (nn::Mlp& member : members_) member.Reserve(n);
+  const int chunk = std::min(n, kChunk);
+  scratch_.resize(members_.size());
+  for (MemberScratch& w : scratch_) {
+    w.input.resize(s + action_dim_, chunk);
+    w.u.resize(s, chunk);
+    w.lv.resize(s, chunk);
+    w.state.resize(s, chunk);
+    w.action.resize(action_dim_, chunk);
+    w.mean.resize(s, chunk);
+    w.logvar.resize(s, chunk);
+    w.columns.reserve(chunk);
+  }
+}
+
+void GaussianEnsemble::Reserve(int columns) {
+  EnsureBatch(std::min(columns, kChunk));
+  if (all_noise_.cols() < columns) all_noise_.resize(state_dim_, columns);
+}
+
+void GaussianEnsemble::set_threads(int threads) {
+  IM3HRL_DEMAND(threads >= 1, "ensemble threads must be >= 1, got " << threads);
+  threads_ = IM3HRL_HAVE_OPENMP ? threads : 1;
 }
 
 void GaussianEnsemble::FitInputScaler(const nn::ConstMatrixRef& state,
@@ -283,19 +308,27 @@ double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOpt
 void GaussianEnsemble::PredictDelta(int member, const nn::ConstMatrixRef& state,
                                     const nn::ConstMatrixRef& action, nn::MatrixRef mean,
                                     nn::MatrixRef logvar) {
+  IM3HRL_DEMAND(member >= 0 && member < members(), "PredictDelta of member " << member);
+  EnsureBatch(std::min(static_cast<int>(state.cols()), kChunk));
+  PredictDeltaWith(scratch_[member], member, state, action, mean, logvar);
+}
+
+void GaussianEnsemble::PredictDeltaWith(MemberScratch& w, int member,
+                                        const nn::ConstMatrixRef& state,
+                                        const nn::ConstMatrixRef& action, nn::MatrixRef mean,
+                                        nn::MatrixRef logvar) {
   const int s = state_dim_;
   const int n = static_cast<int>(state.cols());
   IM3HRL_DEMAND(member >= 0 && member < members() && action.cols() == n && mean.cols() == n &&
                     logvar.cols() == n && mean.rows() == s && logvar.rows() == s,
                 "PredictDelta shapes or member " << member);
-  EnsureBatch(std::min(n, kChunk));
   for (int begin = 0; begin < n; begin += kChunk) {
     const int count = std::min(kChunk, n - begin);
-    nn::MatrixMap input = Cols(input_, s + action_dim_, count);
+    nn::MatrixMap input = Cols(w.input, s + action_dim_, count);
     Normalize(state.middleCols(begin, count), action.middleCols(begin, count), input);
     const nn::ConstMatrixMap out = members_[member].Forward(input);
-    nn::MatrixMap u = Cols(u1_, s, count);
-    nn::MatrixMap lv = Cols(lv_, s, count);
+    nn::MatrixMap u = Cols(w.u, s, count);
+    nn::MatrixMap lv = Cols(w.lv, s, count);
     u = (-out.bottomRows(s)).colwise() + bounds_.head(s);
     Softplus(u, lv);
     lv = (-lv).colwise() + bounds_.head(s);
@@ -304,6 +337,39 @@ void GaussianEnsemble::PredictDelta(int member, const nn::ConstMatrixRef& state,
     lv.colwise() += bounds_.tail(s);
     mean.middleCols(begin, count) = out.topRows(s);
     logvar.middleCols(begin, count) = lv;
+  }
+}
+
+// Member `member`'s columns of the chunk [begin, begin + count): gathered, predicted, written to
+// their own columns of next_state (no other member touches them). all_noise_ holds every ε.
+void GaussianEnsemble::PredictMemberColumns(int member, int begin, int count,
+                                            const std::vector<int>& member_of_column,
+                                            const nn::ConstMatrixRef& state,
+                                            const nn::ConstMatrixRef& action, PredictMode mode,
+                                            nn::MatrixRef next_state) {
+  const int s = state_dim_;
+  MemberScratch& w = scratch_[member];
+  w.columns.clear();
+  for (int j = begin; j < begin + count; ++j) {
+    if (member_of_column[j] == member) w.columns.push_back(j);
+  }
+  if (w.columns.empty()) return;
+  const int k = static_cast<int>(w.columns.size());
+  nn::MatrixMap gathered_state = Cols(w.state, s, k);
+  nn::MatrixMap gathered_action = Cols(w.action, action_dim_, k);
+  for (int c = 0; c < k; ++c) {
+    gathered_state.col(c) = state.col(w.columns[c]);
+    gathered_action.col(c) = action.col(w.columns[c]);
+  }
+  nn::MatrixMap mean = Cols(w.mean, s, k);
+  nn::MatrixMap logvar = Cols(w.logvar, s, k);
+  PredictDeltaWith(w, member, gathered_state, gathered_action, mean, logvar);
+  for (int c = 0; c < k; ++c) {
+    const int j = w.columns[c];
+    next_state.col(j) = state.col(j) + mean.col(c);
+    if (mode == PredictMode::kSample) {
+      next_state.col(j).array() += (0.5f * logvar.col(c).array()).exp() * all_noise_.col(j).array();
+    }
   }
 }
 
@@ -317,40 +383,45 @@ void GaussianEnsemble::PredictNextState(const std::vector<int>& member_of_column
                     next_state.rows() == s && next_state.cols() == n,
                 "PredictNextState shapes");
   IM3HRL_DEMAND(mode == PredictMode::kMean || rng != nullptr, "sampling needs an rng");
+  for (int j = 0; j < n; ++j) {
+    IM3HRL_DEMAND(member_of_column[j] >= 0 && member_of_column[j] < members(),
+                  "no ensemble member " << member_of_column[j]);
+  }
   EnsureBatch(std::min(n, kChunk));
-  if (columns_.capacity() < static_cast<size_t>(kChunk)) columns_.reserve(kChunk);
-  for (int begin = 0; begin < n; begin += kChunk) {
-    const int count = std::min(kChunk, n - begin);
-    nn::MatrixMap noise = Cols(noise_, s, count);
-    if (mode == PredictMode::kSample) rng->FillNormal(noise.data(), noise.size());
+  // Every ε first: the same draws, in the same order, as chunk by chunk (chunks are consecutive
+  // column ranges of a column-major matrix), so each member can then run all its chunks.
+  if (mode == PredictMode::kSample) {
+    if (all_noise_.cols() < n) all_noise_.resize(s, n);
+    rng->FillNormal(all_noise_.data(), static_cast<size_t>(s) * n);
+  }
+  // Member by member, each in chunk order: the batches each member's network sees are those of
+  // a chunk-by-chunk loop (rollouts sort their columns by member, so most chunks hold one).
+  auto run = [&](int m) {
+    for (int begin = 0; begin < n; begin += kChunk) {
+      PredictMemberColumns(m, begin, std::min(kChunk, n - begin), member_of_column, state, action,
+                           mode, next_state);
+    }
+  };
+  const int threads = std::min(threads_, members());
+#if IM3HRL_HAVE_OPENMP
+  if (threads > 1) {
+    // An exception must not leave a parallel region: the first one is rethrown after it.
+    member_errors_.assign(members(), nullptr);
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
     for (int m = 0; m < members(); ++m) {
-      columns_.clear();
-      for (int j = begin; j < begin + count; ++j) {
-        const int chosen = member_of_column[j];
-        IM3HRL_DEMAND(chosen >= 0 && chosen < members(), "no ensemble member " << chosen);
-        if (chosen == m) columns_.push_back(j);
-      }
-      if (columns_.empty()) continue;
-      const int k = static_cast<int>(columns_.size());
-      nn::MatrixMap gathered_state = Cols(raw_state_, s, k);
-      nn::MatrixMap gathered_action = Cols(raw_action_, action_dim_, k);
-      for (int c = 0; c < k; ++c) {
-        gathered_state.col(c) = state.col(columns_[c]);
-        gathered_action.col(c) = action.col(columns_[c]);
-      }
-      nn::MatrixMap mean = Cols(mean_buf_, s, k);
-      nn::MatrixMap logvar = Cols(logvar_buf_, s, k);
-      PredictDelta(m, gathered_state, gathered_action, mean, logvar);
-      for (int c = 0; c < k; ++c) {
-        const int j = columns_[c];
-        next_state.col(j) = state.col(j) + mean.col(c);
-        if (mode == PredictMode::kSample) {
-          next_state.col(j).array() +=
-              (0.5f * logvar.col(c).array()).exp() * noise.col(j - begin).array();
-        }
+      try {
+        run(m);
+      } catch (...) {
+        member_errors_[m] = std::current_exception();
       }
     }
+    for (const std::exception_ptr& e : member_errors_) {
+      if (e) std::rethrow_exception(e);
+    }
+    return;
   }
+#endif
+  for (int m = 0; m < members(); ++m) run(m);
 }
 
 void GaussianEnsemble::MemberDisagreement(const nn::ConstMatrixRef& state,

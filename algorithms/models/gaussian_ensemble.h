@@ -14,6 +14,7 @@
 #include <hdf5.h>
 
 #include <Eigen/Core>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -94,9 +95,13 @@ class GaussianEnsemble : public DynamicsModel {
   // next = s + μ, or s + μ + exp(lv/2)·ε with ε ~ N(0, 1) drawn from `rng` in column-major order.
   // member_of_column[j] picks the member for column j (one random member per rollout: PETS TS∞ /
   // the IM3HRL paper). next_state may not alias state.
+  // The members run on set_threads() OpenMP threads, each on its own columns in the same
+  // 256-column batches as on one thread, so the bits do not depend on the thread count.
   void PredictNextState(const std::vector<int>& member_of_column, const nn::ConstMatrixRef& state,
                         const nn::ConstMatrixRef& action, PredictMode mode, engine::Rng* rng,
                         nn::MatrixRef next_state) override;
+  void set_threads(int threads);  // 1 in a build without OpenMP
+  void Reserve(int columns) override;
   // Std over members of the mean delta (= of the mean next state, without the rounding of adding
   // s), by Welford's update over members in float, in 256-column chunks like PredictDelta.
   void MemberDisagreement(const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action,
@@ -132,6 +137,17 @@ class GaussianEnsemble : public DynamicsModel {
   void StepAll(const std::vector<bool>& stepped);
   void Gather(const TransitionSet& data, const std::vector<int>& index, int begin, int count);
   void EnsureBatch(int n);
+  // A member's buffers for PredictDelta and PredictNextState, so members can run at once.
+  struct MemberScratch {
+    Eigen::MatrixXf input, u, lv, state, action, mean, logvar;
+    std::vector<int> columns;
+  };
+  void PredictDeltaWith(MemberScratch& scratch, int member, const nn::ConstMatrixRef& state,
+                        const nn::ConstMatrixRef& action, nn::MatrixRef mean, nn::MatrixRef logvar);
+  void PredictMemberColumns(int member, int begin, int count,
+                            const std::vector<int>& member_of_column,
+                            const nn::ConstMatrixRef& state, const nn::ConstMatrixRef& action,
+                            PredictMode mode, nn::MatrixRef next_state);
 
   GaussianEnsembleConfig config_;
   int state_dim_ = 0;
@@ -151,11 +167,14 @@ class GaussianEnsemble : public DynamicsModel {
   Eigen::MatrixXf raw_action_;
   Eigen::MatrixXf target_;    // s′ − s
   Eigen::MatrixXf grad_out_;  // [∂/∂μ; ∂/∂raw]
-  Eigen::MatrixXf u1_, u2_, lv_, noise_;
+  Eigen::MatrixXf u1_, u2_, lv_;
   Eigen::MatrixXf mean_buf_, logvar_buf_;
   Eigen::MatrixXf spread_mean_, spread_m2_;  // MemberDisagreement's Welford accumulators
   std::vector<std::vector<int>> bootstrap_;
-  std::vector<int> columns_;
+  std::vector<MemberScratch> scratch_;  // one per member
+  Eigen::MatrixXf all_noise_;           // PredictNextState's ε, every column
+  std::vector<std::exception_ptr> member_errors_;
+  int threads_ = 1;
 };
 
 }  // namespace im3hrl::algorithms::models

@@ -27,6 +27,7 @@ ModelRollout::ModelRollout(DynamicsModel& model) : model_(&model) {
 void ModelRollout::Reserve(int n) {
   if (n <= capacity_) return;
   capacity_ = n;
+  model_->Reserve(n);
   state_.resize(model_->state_dim(), n);
   next_.resize(model_->state_dim(), n);
   action_.resize(model_->action_dim(), n);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "engine/rng.h"
 #include "tests/algorithms/nn/reference_mlp.h"
@@ -193,6 +194,39 @@ TEST(GaussianEnsembleTest, PerColumnMembersMatchSingleMemberPredictions) {
         EXPECT_LT((mixed.col(j) - state.col(j) - mean.col(j)).norm(), 1e-6f);
       }
     }
+  }
+}
+
+// The members' forwards of a chunk run on several threads: the same next states (sampled, over
+// several 256-column chunks) and the stream left where one thread leaves it.
+TEST(GaussianEnsembleTest, SampledNextStatesDoNotDependOnTheThreadCount) {
+#if !IM3HRL_HAVE_OPENMP
+  GTEST_SKIP() << "this build has no OpenMP: predictions run on one thread";
+#endif
+  engine::Rng data(12, "ensemble_threads_data");
+  GaussianEnsembleConfig config;
+  config.members = 5;
+  config.hidden_units = {40, 40};
+  const int n = 700;
+  const Eigen::MatrixXf state = Uniform(6, n, data), action = Uniform(2, n, data);
+  std::vector<int> members(n);
+  for (int& m : members) m = static_cast<int>(data.UniformInt(5));
+  auto predict = [&](int threads, uint64_t* draws) {
+    engine::Rng init(13, "ensemble_threads_init"), noise(14, "ensemble_threads_noise");
+    GaussianEnsemble ensemble(config, 6, 2, init);
+    ensemble.set_threads(threads);
+    Eigen::MatrixXf next(6, n);
+    ensemble.PredictNextState(members, state, action, PredictMode::kSample, &noise, next);
+    *draws = noise.NextU64();
+    return next;
+  };
+  uint64_t draws_1 = 0;
+  const Eigen::MatrixXf one = predict(1, &draws_1);
+  for (int threads : {2, 3, 8}) {
+    uint64_t draws = 0;
+    const Eigen::MatrixXf many = predict(threads, &draws);
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << threads;
+    EXPECT_EQ(draws, draws_1) << threads;
   }
 }
 
