@@ -18,12 +18,11 @@ uint64_t SplitMix64Finalize(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-// Philox4x32-10 of `count` consecutive counters (lower half from `first`, upper half `index`),
+// Philox4x32-10 of kBulkBlocks consecutive counters (lower half from `first`, upper `index`),
 // as the two 64-bit draws NextU64 makes of each: lanes side by side, so the compiler can run the
 // rounds of many blocks in one vector instruction. Same arithmetic as Philox4x32.
 constexpr int kBulkBlocks = 32;
-void PhiloxBulk(uint64_t first, uint64_t index, std::array<uint32_t, 2> key, int count,
-                uint64_t* out) {
+void PhiloxBulk(uint64_t first, uint64_t index, std::array<uint32_t, 2> key, uint64_t* out) {
   uint32_t c0[kBulkBlocks], c1[kBulkBlocks], c2[kBulkBlocks], c3[kBulkBlocks];
   for (int b = 0; b < kBulkBlocks; ++b) {
     const uint64_t counter = first + static_cast<uint64_t>(b);
@@ -49,7 +48,7 @@ void PhiloxBulk(uint64_t first, uint64_t index, std::array<uint32_t, 2> key, int
       c2[b] = n2;
     }
   }
-  for (int b = 0; b < count; ++b) {
+  for (int b = 0; b < kBulkBlocks; ++b) {
     out[2 * b] = uint64_t{c0[b]} | (uint64_t{c1[b]} << 32);
     out[2 * b + 1] = uint64_t{c2[b]} | (uint64_t{c3[b]} << 32);
   }
@@ -151,7 +150,7 @@ void Rng::FillNormal(float* out, size_t n) {
   for (int p = block_pos_; p < 2; ++p) buffer[filled++] = block_[p];  // the current block's rest
   auto draw = [&]() {
     if (pos == filled) {
-      PhiloxBulk(next_block, index_, key_, kBulkBlocks, buffer);
+      PhiloxBulk(next_block, index_, key_, buffer);
       next_block += kBulkBlocks;
       pos = 0;
       filled = 2 * kBulkBlocks;

@@ -109,11 +109,7 @@ void Ddpg::EnsureBatch(int n) {
 
 void Ddpg::set_threads(int threads) {
   IM3HRL_DEMAND(threads >= 1, "DDPG threads must be >= 1, got " << threads);
-#if IM3HRL_HAVE_OPENMP
-  threads_ = threads;
-#else
-  threads_ = 1;
-#endif
+  threads_ = IM3HRL_HAVE_OPENMP ? threads : 1;
 }
 
 void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch,

@@ -310,7 +310,7 @@ void GaussianEnsemble::PredictDelta(int member, const nn::ConstMatrixRef& state,
                                     nn::MatrixRef logvar) {
   IM3HRL_DEMAND(member >= 0 && member < members(), "PredictDelta of member " << member);
   EnsureBatch(std::min(static_cast<int>(state.cols()), kChunk));
-  PredictDeltaWith(scratch_[member], member, state, action, mean, logvar);
+  PredictDeltaWith(scratch_[member], member, state, action, mean, logvar);  // checks the shapes
 }
 
 void GaussianEnsemble::PredictDeltaWith(MemberScratch& w, int member,
@@ -319,9 +319,9 @@ void GaussianEnsemble::PredictDeltaWith(MemberScratch& w, int member,
                                         nn::MatrixRef logvar) {
   const int s = state_dim_;
   const int n = static_cast<int>(state.cols());
-  IM3HRL_DEMAND(member >= 0 && member < members() && action.cols() == n && mean.cols() == n &&
-                    logvar.cols() == n && mean.rows() == s && logvar.rows() == s,
-                "PredictDelta shapes or member " << member);
+  IM3HRL_DEMAND(action.cols() == n && mean.cols() == n && logvar.cols() == n && mean.rows() == s &&
+                    logvar.rows() == s,
+                "PredictDelta shapes");
   for (int begin = 0; begin < n; begin += kChunk) {
     const int count = std::min(kChunk, n - begin);
     nn::MatrixMap input = Cols(w.input, s + action_dim_, count);
