@@ -26,12 +26,6 @@ add_library(algorithms
   agents/im3hrl_agent.cc
   agents/im3hrl_model.cc)
 target_link_libraries(algorithms PUBLIC engine)
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(algorithms PRIVATE OpenMP::OpenMP_CXX)
-  target_compile_definitions(algorithms PUBLIC IM3HRL_HAVE_OPENMP=1)
-else()
-  target_compile_definitions(algorithms PUBLIC IM3HRL_HAVE_OPENMP=0)
-endif()
 if(IM3HRL_HAVE_ONEDNN)
   target_link_libraries(algorithms PRIVATE DNNL::dnnl OpenMP::OpenMP_CXX)
   target_compile_definitions(algorithms PRIVATE IM3HRL_HAVE_ONEDNN=1)

@@ -8,6 +8,7 @@ add_library(engine
   registry.cc
   modular_goal_env.cc
   trial_runner.cc
+  parallel_for.cc
   trial_checkpoint.cc
   hdf5_util.cc
   result_writer.cc
@@ -25,3 +26,10 @@ set_source_files_properties(${IM3HRL_BUILD_INFO_CC} PROPERTIES GENERATED TRUE)
 target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(engine PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus HDF5::HDF5
                       Threads::Threads)
+# OpenMP spreads one trial's work over threads (engine/parallel_for.h); without it, one thread.
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(engine PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(engine PUBLIC IM3HRL_HAVE_OPENMP=1)
+else()
+  target_compile_definitions(engine PUBLIC IM3HRL_HAVE_OPENMP=0)
+endif()

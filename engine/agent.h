@@ -39,20 +39,30 @@ class Agent {
 
   // Module for the next training episode that is not a self-evaluation.
   virtual int SelectModule(Rng& rng) = 0;
+  // Acting on several threads (a trial with --trial-threads): the loop asks for `lanes` lanes
+  // and the agent returns how many it supports, 1 ≤ n ≤ lanes (default 1: its acting keeps
+  // state between calls, as a scripted controller's does). The episodes of a rollout call (or
+  // an evaluation) then run on n threads at once; each thread's ChooseGoal, BeginEpisode and
+  // Act calls carry its own `lane` (0 ≤ lane < n; always 0 on one thread), so an agent keeps
+  // one set of acting buffers per lane. Acting must not change what later acting sees: the
+  // loop hands the call's episodes to RecordSelfEvaluation and Store afterwards, in slot order,
+  // so the results do not depend on n.
+  virtual int PrepareLanes(int /*lanes*/) { return 1; }
+
   // Called after the reset of every episode, with the env's goal for `module` already sampled
   // into `goal` (that module's slot, goal_dim values). An agent that chooses its own goals (the
   // high level of a hierarchical agent) overwrites `goal` and returns true; the episode then
-  // pursues, stores and is scored on that goal. `rng` is a stream of its own for this episode.
-  // Default: pursue the env's goal.
-  virtual bool ChooseGoal(int /*module*/, const float* /*obs*/, EpisodeKind /*kind*/, Rng& /*rng*/,
-                          float* /*goal*/) {
+  // pursues, stores and is scored on that goal (Episode::chosen_goal keeps it). `rng` is a
+  // stream of its own for this episode. Default: pursue the env's goal.
+  virtual bool ChooseGoal(int /*lane*/, int /*module*/, const float* /*obs*/,
+                          EpisodeKind /*kind*/, Rng& /*rng*/, float* /*goal*/) {
     return false;
   }
   // Called before the first Act of every episode (stateful policies reset here).
-  virtual void BeginEpisode(int /*module*/, ActMode /*mode*/) {}
+  virtual void BeginEpisode(int /*lane*/, int /*module*/, ActMode /*mode*/) {}
   // Action for `obs` pursuing `goal` (modular goal vector) of `module`; kExploit is noise-free.
-  virtual void Act(const float* obs, int module, const float* goal, ActMode mode, Rng& rng,
-                   float* action) = 0;
+  virtual void Act(int lane, const float* obs, int module, const float* goal, ActMode mode,
+                   Rng& rng, float* action) = 0;
   // The outcome of a noise-free self-evaluation episode (feeds competence and learning progress).
   virtual void RecordSelfEvaluation(int module, bool success) = 0;
   virtual void Store(const Episode& episode) = 0;

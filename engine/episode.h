@@ -22,6 +22,7 @@ struct Episode {
   // pursued goal when the agent chose its own (Agent::ChooseGoal returned true: `goal_chosen`).
   std::vector<float> env_goal;
   bool goal_chosen = false;
+  std::vector<float> chosen_goal;  // the goal the agent chose, as chosen (before any tracking)
   std::vector<float> actions;  // T x action_dim
 };
 

@@ -15,6 +15,7 @@
 
 #include "engine/build_info.h"
 #include "engine/check.h"
+#include "engine/parallel_for.h"
 #include "engine/progress.h"
 #include "engine/registry.h"
 #include "engine/spec.h"
@@ -293,6 +294,13 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       try {
         const uint64_t seed = static_cast<uint64_t>(trial.seed);
         std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, seed);
+        // One env per further thread of the trial: its episodes run on all of them at once.
+        std::vector<std::unique_ptr<ModularGoalEnv>> lane_envs;
+        std::vector<ModularGoalEnv*> more_envs;
+        for (int t = 1; t < UsableThreads(options.trial_threads); ++t) {
+          lane_envs.push_back(registry.MakeEnv(method.env_type, *method.env, seed));
+          more_envs.push_back(lane_envs.back().get());
+        }
         const AgentContext context{*env, method.schedule, seed, options.trial_threads};
         std::unique_ptr<Agent> agent =
             registry.MakeAgent(method.algorithm, *method.params, context);
@@ -315,7 +323,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
           FileCheckpointer checkpointer(options.checkpoint_every, checkpoint_path, identity_of(i),
                                         observer, elapsed);
           RunTrial(*env, *agent, method.schedule, seed, observer,
-                   checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr);
+                   checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr, more_envs);
           if (checkpoints) {
             TrialCheckpoint done;
             done.complete = true;

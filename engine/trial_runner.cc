@@ -6,30 +6,46 @@
 #include <string>
 
 #include "engine/check.h"
+#include "engine/parallel_for.h"
 #include "engine/rng.h"
 
 namespace im3hrl::engine {
 namespace {
 
-EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
+// The envs and episode buffers of the lanes a trial's episodes run on (one per thread).
+struct Lanes {
+  std::vector<ModularGoalEnv*> envs;
+  std::vector<Episode> scratch;  // an evaluation episode per lane
+  int count() const { return static_cast<int>(envs.size()); }
+};
+
+EvaluationRow Evaluate(Lanes& lanes, Agent& agent, const ScheduleConfig& schedule,
                        EvalModules eval_modules, uint64_t seed, int epoch, int64_t training_episode,
-                       int64_t env_steps, int64_t& eval_counter, Episode& scratch) {
-  const EnvLayout& layout = env.layout();
+                       int64_t env_steps, int64_t& eval_counter) {
+  const EnvLayout& layout = lanes.envs[0]->layout();
   const int n = layout.num_modules();
-  std::vector<int32_t> attempts(n, 0), successes(n, 0);
-  for (int i = 0; i < schedule.eval_episodes; ++i) {
-    const int64_t index = eval_counter++;
-    int module;
+  const int count = schedule.eval_episodes;
+  std::vector<int> module_of(count);
+  std::vector<char> success_of(count);
+  for (int i = 0; i < count; ++i) {
     if (eval_modules == EvalModules::kBalanced) {
-      module = i % n;
+      module_of[i] = i % n;
     } else {
-      Rng rng(seed, "eval.module", static_cast<uint64_t>(index));
-      module = static_cast<int>(rng.UniformInt(n));
+      Rng rng(seed, "eval.module", static_cast<uint64_t>(eval_counter + i));
+      module_of[i] = static_cast<int>(rng.UniformInt(n));
     }
-    RunEpisode(env, agent, module, ActMode::kExploit, seed, "eval", index, training_episode,
-               scratch, EpisodeKind::kTestEvaluation);
-    ++attempts[module];
-    successes[module] += scratch.success ? 1 : 0;
+  }
+  ParallelFor(lanes.count(), count, Spread::kDynamic, [&](int i, int lane) {
+    Episode& episode = lanes.scratch[lane];
+    RunEpisode(*lanes.envs[lane], agent, module_of[i], ActMode::kExploit, seed, "eval",
+               eval_counter + i, training_episode, episode, EpisodeKind::kTestEvaluation, lane);
+    success_of[i] = episode.success ? 1 : 0;
+  });
+  eval_counter += count;
+  std::vector<int32_t> attempts(n, 0), successes(n, 0);
+  for (int i = 0; i < count; ++i) {
+    ++attempts[module_of[i]];
+    successes[module_of[i]] += success_of[i];
   }
   EvaluationRow row;
   row.epoch = epoch;
@@ -57,7 +73,7 @@ EvaluationRow Evaluate(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& 
 
 void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uint64_t seed,
                 const char* stream_prefix, int64_t stream_index, int64_t training_episode,
-                Episode& episode, EpisodeKind kind) {
+                Episode& episode, EpisodeKind kind, int lane) {
   const EnvLayout& layout = env.layout();
   const int T = layout.episode_steps;
   const int obs_dim = layout.obs_dim, ag_dim = layout.ag_dim, act_dim = layout.action_dim;
@@ -87,15 +103,20 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
   }
   const int module_goal_dim = layout.modules[module].goal_dim;
   episode.env_goal.assign(goal.begin() + slot, goal.begin() + slot + module_goal_dim);
-  episode.goal_chosen =
-      !union_goals && agent.ChooseGoal(module, episode.obs.data(), kind, choose_rng, &goal[slot]);
+  episode.goal_chosen = !union_goals && agent.ChooseGoal(lane, module, episode.obs.data(), kind,
+                                                          choose_rng, &goal[slot]);
+  if (episode.goal_chosen) {
+    episode.chosen_goal.assign(goal.begin() + slot, goal.begin() + slot + module_goal_dim);
+  } else {
+    episode.chosen_goal.clear();
+  }
   env.AchievedGoal(episode.obs.data(), episode.ag.data());
-  agent.BeginEpisode(module, mode);
+  agent.BeginEpisode(lane, module, mode);
   float reward = -1.0f;
   for (int t = 0; t < T; ++t) {
     const float* obs = episode.obs.data() + static_cast<size_t>(t) * obs_dim;
     float* action = episode.actions.data() + static_cast<size_t>(t) * act_dim;
-    agent.Act(obs, module, goal.data(), mode, act_rng, action);
+    agent.Act(lane, obs, module, goal.data(), mode, act_rng, action);
     for (int i = 0; i < act_dim; ++i) {
       // A diverged policy: the trial fails with where, rather than stepping the env with NaNs.
       if (!std::isfinite(action[i])) {
@@ -127,11 +148,23 @@ int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule) {
 
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
               TrialObserver& observer, TrialCheckpointer* checkpointer,
-              const TrialProgress* resume) {
+              const TrialProgress* resume, const std::vector<ModularGoalEnv*>& more_envs) {
   const EnvLayout& layout = env.layout();
   const int n_modules = layout.num_modules();
   const int T = layout.episode_steps;
-  Episode episode;
+  Lanes lanes;
+  lanes.envs.push_back(&env);
+  for (ModularGoalEnv* e : more_envs) {
+    IM3HRL_DEMAND(e != nullptr && e != &env, "each lane needs an env of its own");
+    lanes.envs.push_back(e);
+  }
+  const int wanted = UsableThreads(lanes.count());
+  const int supported = agent.PrepareLanes(wanted);
+  IM3HRL_DEMAND(supported >= 1 && supported <= wanted,
+                "the agent prepared " << supported << " acting lanes of " << wanted);
+  lanes.envs.resize(supported);
+  lanes.scratch.resize(lanes.count());
+  std::vector<Episode> episodes(schedule.episodes_per_cycle());  // a rollout call's, by slot
   std::vector<int> modules(schedule.episodes_per_cycle());
   std::vector<char> self_eval(schedule.workers);
   std::vector<float> metrics(agent.TrainMetricNames().size());
@@ -144,7 +177,7 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
 
   if (schedule.evaluate_before_training && resume == nullptr) {
     observer.OnEvaluation(
-        Evaluate(env, agent, schedule, eval_modules, seed, -1, 0, 0, eval_counter, episode));
+        Evaluate(lanes, agent, schedule, eval_modules, seed, -1, 0, 0, eval_counter));
   }
   for (int epoch = start.next_epoch; epoch < schedule.epochs; ++epoch) {
     for (int cycle = 0; cycle < schedule.cycles; ++cycle, ++rollout_call) {
@@ -168,18 +201,23 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
           }
         }
       }
-      for (int w = 0; w < schedule.workers; ++w) {
-        for (int e = 0; e < schedule.envs_per_worker; ++e) {
-          const int slot = w * schedule.envs_per_worker + e;
-          const int64_t index = training_episode + slot;
-          const ActMode mode = self_eval[w] ? ActMode::kExploit : ActMode::kExplore;
-          const EpisodeKind kind =
-              self_eval[w] ? EpisodeKind::kSelfEvaluation : EpisodeKind::kTraining;
-          RunEpisode(env, agent, modules[slot], mode, seed, "train", index, index, episode, kind);
-          episode.self_evaluation = self_eval[w] != 0;
-          if (episode.self_evaluation) agent.RecordSelfEvaluation(episode.module, episode.success);
-          if (!episode.self_evaluation || schedule.store_self_evaluation) agent.Store(episode);
-        }
+      // The call's episodes on the lanes (each a pure function of the agent's state and its
+      // slot's streams), then handed to the agent in slot order, as one thread would.
+      ParallelFor(lanes.count(), schedule.episodes_per_cycle(), Spread::kDynamic,
+                  [&](int slot, int lane) {
+                    const int w = slot / schedule.envs_per_worker;
+                    const int64_t index = training_episode + slot;
+                    const ActMode mode = self_eval[w] ? ActMode::kExploit : ActMode::kExplore;
+                    const EpisodeKind kind =
+                        self_eval[w] ? EpisodeKind::kSelfEvaluation : EpisodeKind::kTraining;
+                    Episode& episode = episodes[slot];
+                    RunEpisode(*lanes.envs[lane], agent, modules[slot], mode, seed, "train", index,
+                               index, episode, kind, lane);
+                    episode.self_evaluation = self_eval[w] != 0;
+                  });
+      for (const Episode& episode : episodes) {
+        if (episode.self_evaluation) agent.RecordSelfEvaluation(episode.module, episode.success);
+        if (!episode.self_evaluation || schedule.store_self_evaluation) agent.Store(episode);
       }
       training_episode += schedule.episodes_per_cycle();
       env_steps += int64_t{schedule.episodes_per_cycle()} * T;
@@ -189,8 +227,8 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
       observer.OnTrain(training_episode, metrics);
       observer.OnCycle(training_episode);
     }
-    observer.OnEvaluation(Evaluate(env, agent, schedule, eval_modules, seed, epoch,
-                                   training_episode, env_steps, eval_counter, episode));
+    observer.OnEvaluation(Evaluate(lanes, agent, schedule, eval_modules, seed, epoch,
+                                   training_episode, env_steps, eval_counter));
     if (checkpointer != nullptr && epoch + 1 < schedule.epochs &&
         (epoch + 1) % checkpointer->every_epochs() == 0) {
       checkpointer->Save({epoch + 1, training_episode, env_steps, eval_counter, rollout_call},

@@ -57,18 +57,24 @@ class TrialCheckpointer {
 
 // Runs one rollout (no storage); `episode` receives the trajectory. Exposed for tests/tools.
 // Throws std::runtime_error for a non-finite action from the agent.
-// `kind` tells the agent which kind of episode this is (Agent::ChooseGoal).
+// `kind` tells the agent which kind of episode this is (Agent::ChooseGoal); `lane` is the
+// agent's acting lane (Agent::PrepareLanes) the calling thread owns.
 void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uint64_t seed,
                 const char* stream_prefix, int64_t stream_index, int64_t training_episode,
-                Episode& episode, EpisodeKind kind = EpisodeKind::kTraining);
+                Episode& episode, EpisodeKind kind = EpisodeKind::kTraining, int lane = 0);
 
 // Runs the whole trial; throws whatever env or agent throw, and std::runtime_error for agent
 // output the loop cannot use (a non-finite action, a module out of range).
 // With `resume`, the trial continues from that progress (the agent already loaded from the same
 // checkpoint), skipping what came before; the rest is bit-identical to an uninterrupted trial.
+// `more_envs` (envs of the same spec as `env`, each its own object) let the episodes of a
+// rollout call and of an evaluation run on 1 + more_envs.size() threads at once, as far as the
+// agent supports lanes (Agent::PrepareLanes) and the build has OpenMP; the numbers are those
+// of one thread (an env keeps no state across a reset; episodes are stored in slot order).
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
               TrialObserver& observer, TrialCheckpointer* checkpointer = nullptr,
-              const TrialProgress* resume = nullptr);
+              const TrialProgress* resume = nullptr,
+              const std::vector<ModularGoalEnv*>& more_envs = {});
 
 // Total training episodes of a trial (for progress and ETA).
 int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "algorithms/agents/curious_agent.h"
@@ -11,6 +12,7 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/build_info.h"
+#include "engine/parallel_for.h"
 #include "engine/trial_runner.h"
 #include "sim/task/modular_fetch_env.h"
 
@@ -62,6 +64,13 @@ double TrialSeconds(int cycles, int threads, Eigen::VectorXf* params) {
   sim::task::ModularFetchEnvConfig env_config;
   env_config.task.modules = {"reach", "push", "pick_place", "stack"};
   sim::task::ModularFetchEnv env(env_config);
+  // One env per further thread: the episodes of a rollout call run on all of them at once.
+  std::vector<std::unique_ptr<sim::task::ModularFetchEnv>> lane_envs;
+  std::vector<engine::ModularGoalEnv*> more_envs;
+  for (int t = 1; t < threads; ++t) {
+    lane_envs.push_back(std::make_unique<sim::task::ModularFetchEnv>(env_config));
+    more_envs.push_back(lane_envs.back().get());
+  }
   engine::ScheduleConfig schedule;
   schedule.epochs = 1;
   schedule.cycles = cycles;
@@ -74,7 +83,7 @@ double TrialSeconds(int cycles, int threads, Eigen::VectorXf* params) {
   alg::agents::CuriousAgent agent(alg::agents::CuriousConfig{}, context);
   NullObserver observer;
   const auto start = Clock::now();
-  engine::RunTrial(env, agent, schedule, 3, observer, nullptr, nullptr);
+  engine::RunTrial(env, agent, schedule, 3, observer, nullptr, nullptr, more_envs);
   const double seconds = Seconds(start);
   *params = agent.ddpg().actor().params();
   return seconds;
@@ -85,7 +94,7 @@ double TrialSeconds(int cycles, int threads, Eigen::VectorXf* params) {
 int BenchScaleCommand(const BenchScaleArgs& args) {
   const int reps = std::max(1, args.repetitions);
   std::printf("im3hrl bench scale — one trial on 1 and 2 cores (OpenMP: %s)\n",
-              IM3HRL_HAVE_OPENMP ? "yes" : "no: everything runs on one thread");
+              engine::HaveParallelThreads() ? "yes" : "no: everything runs on one thread");
   std::printf("build: isa=%s, %s; %s\n", engine::GetBuildInfo().isa, engine::GetBuildInfo().flags,
               engine::CpuModel().c_str());
 

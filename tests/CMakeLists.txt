@@ -26,6 +26,7 @@ im3hrl_test(engine_test
     engine/result_reuse_test.cc
     engine/final_evaluation_test.cc
     engine/progress_test.cc
+    engine/parallel_for_test.cc
   LIBS engine)
 
 im3hrl_test(experiments_test
@@ -56,6 +57,7 @@ im3hrl_test(algorithms_test
     algorithms/agents/ddpg_agent_core_test.cc
     algorithms/agents/fgrs_test.cc
     algorithms/agents/im3hrl_agent_test.cc
+    algorithms/agents/rollout_lanes_test.cc
     algorithms/nn/mlp_test.cc
     algorithms/nn/mlp_fit_test.cc
     algorithms/nn/adam_test.cc

@@ -32,9 +32,9 @@ CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentConte
               context.schedule.episodes_per_cycle()),
       selector_(config.selector, layout_.num_modules()) {}
 
-void CuriousAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
-                       engine::Rng& rng, float* action) {
-  core_.ActWithNoise(ddpg_, obs, core_.Descriptor(module), goal, mode, rng, action);
+void CuriousAgent::Act(int lane, const float* obs, int module, const float* goal,
+                       engine::ActMode mode, engine::Rng& rng, float* action) {
+  core_.ActWithNoise(ddpg_, lane, obs, core_.Descriptor(module), goal, mode, rng, action);
 }
 
 void CuriousAgent::Store(const engine::Episode& episode) {

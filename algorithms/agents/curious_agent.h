@@ -54,8 +54,9 @@ class CuriousAgent : public engine::Agent {
   CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context);
 
   int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
-           float* action) override;
+  int PrepareLanes(int lanes) override { return core_.PrepareLanes(lanes); }
+  void Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+           engine::Rng& rng, float* action) override;
   void RecordSelfEvaluation(int module, bool success) override {
     selector_.Record(module, success);
   }

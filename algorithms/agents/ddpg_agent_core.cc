@@ -25,7 +25,16 @@ DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentCon
       seed_(context.seed),
       threads_(context.threads),
       action_dim_(context.env.layout().action_dim),
-      descriptor_(context.env.layout().num_modules(), 0.0f) {}
+      num_modules_(context.env.layout().num_modules()),
+      descriptors_(static_cast<size_t>(num_modules_) * num_modules_, 0.0f),
+      lanes_(1) {
+  for (int m = 0; m < num_modules_; ++m) descriptors_[static_cast<size_t>(m) * num_modules_ + m] = 1;
+}
+
+int DdpgAgentCore::PrepareLanes(int lanes) {
+  lanes_.resize(std::max(lanes, 1));
+  return static_cast<int>(lanes_.size());
+}
 
 learners::Ddpg DdpgAgentCore::NewLearner(const learners::DdpgDims& dims, int expert) const {
   engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(expert));
@@ -34,16 +43,10 @@ learners::Ddpg DdpgAgentCore::NewLearner(const learners::DdpgDims& dims, int exp
   return ddpg;
 }
 
-const float* DdpgAgentCore::Descriptor(int module) {
-  std::fill(descriptor_.begin(), descriptor_.end(), 0.0f);
-  descriptor_[module] = 1.0f;
-  return descriptor_.data();
-}
-
-void DdpgAgentCore::ActWithNoise(learners::Ddpg& ddpg, const float* obs, const float* descriptor,
-                                 const float* goal, engine::ActMode mode, engine::Rng& rng,
-                                 float* action) const {
-  ddpg.Act(obs, descriptor, goal, action);
+void DdpgAgentCore::ActWithNoise(const learners::Ddpg& ddpg, int lane, const float* obs,
+                                 const float* descriptor, const float* goal, engine::ActMode mode,
+                                 engine::Rng& rng, float* action) {
+  ddpg.Act(obs, descriptor, goal, action, lanes_[lane]);
   if (mode == engine::ActMode::kExploit) return;
   learners::AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, rng,
                                 action, action_dim_);

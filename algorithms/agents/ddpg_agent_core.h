@@ -43,11 +43,18 @@ class DdpgAgentCore {
     return {seed_, "agent.expert", static_cast<uint64_t>(epoch)};
   }
 
-  // The one-hot descriptor of `module` (valid until the next call).
-  const float* Descriptor(int module);
-  // `ddpg`'s action; with kExplore plus the behaviour noise (noise_eps, random_eps) from `rng`.
-  void ActWithNoise(learners::Ddpg& ddpg, const float* obs, const float* descriptor,
-                    const float* goal, engine::ActMode mode, engine::Rng& rng, float* action) const;
+  // The one-hot descriptor of `module` (a table: valid as long as the core).
+  const float* Descriptor(int module) const {
+    return descriptors_.data() + static_cast<size_t>(module) * num_modules_;
+  }
+  // Acting lanes (Agent::PrepareLanes): one set of acting buffers per lane; returns `lanes`.
+  int PrepareLanes(int lanes);
+  // Lane `lane`'s buffers (0 ≤ lane < the lanes prepared; lane 0 always exists).
+  learners::ActBuffers& lane_buffers(int lane) { return lanes_[lane]; }
+  // `ddpg`'s action on `lane`; with kExplore plus the behaviour noise (noise_eps, random_eps)
+  // from `rng`. Lanes may act at once: each touches only its own buffers.
+  void ActWithNoise(const learners::Ddpg& ddpg, int lane, const float* obs, const float* descriptor,
+                    const float* goal, engine::ActMode mode, engine::Rng& rng, float* action);
   // End of a rollout call: normalizer_samples × workers HER-relabelled transitions of the episodes
   // stored since the last call update `ddpg`'s normalisers (the reference's store_episode feeds
   // them this way, so the statistics see relabelled goals); clears the replay's new-episode mark.
@@ -69,7 +76,9 @@ class DdpgAgentCore {
   uint64_t seed_;
   int threads_;
   int action_dim_;
-  std::vector<float> descriptor_;
+  int num_modules_;
+  std::vector<float> descriptors_;  // one-hot rows, module-major
+  std::vector<learners::ActBuffers> lanes_;
   replay::TransitionBatch normalizer_batch_;
   int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;
 };

@@ -57,9 +57,9 @@ int FlatHerAgent::SelectModule(engine::Rng& rng) {
   return static_cast<int>(rng.UniformInt(layout_.num_modules()));
 }
 
-void FlatHerAgent::Act(const float* obs, int /*module*/, const float* goal, engine::ActMode mode,
-                       engine::Rng& rng, float* action) {
-  core_.ActWithNoise(ddpg_, obs, /*descriptor=*/nullptr, goal, mode, rng, action);
+void FlatHerAgent::Act(int lane, const float* obs, int /*module*/, const float* goal,
+                       engine::ActMode mode, engine::Rng& rng, float* action) {
+  core_.ActWithNoise(ddpg_, lane, obs, /*descriptor=*/nullptr, goal, mode, rng, action);
 }
 
 void FlatHerAgent::Store(const engine::Episode& episode) {

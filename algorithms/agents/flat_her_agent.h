@@ -41,8 +41,9 @@ class FlatHerAgent : public engine::Agent {
   FlatHerAgent(const FlatHerConfig& config, const engine::AgentContext& context);
 
   int SelectModule(engine::Rng& rng) override;
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
-           float* action) override;
+  int PrepareLanes(int lanes) override { return core_.PrepareLanes(lanes); }
+  void Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+           engine::Rng& rng, float* action) override;
   void RecordSelfEvaluation(int module, bool success) override {
     selector_.Record(module, success);
   }

@@ -126,20 +126,19 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
       fgrs_(config.fgrs, context.env, model_),
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle()),
-      selector_(config.selector, layout_.num_modules()),
-      u_(layout_.goal_dim()),
-      offset_(layout_.goal_dim()),
-      scale_(layout_.goal_dim()) {
+      selector_(config.selector, layout_.num_modules()) {
   config_.Validate();
   model_.set_threads(context.threads);  // FGRS's rollouts: the members' forwards at once
+  PrepareLanes(1);
   metric_count_ = static_cast<int>(MetricNames(config_, layout_).size());
   IM3HRL_DEMAND(static_cast<int>(UpdateAverages::Names().size()) == kLowLevelSeries &&
                     metric_count_ ==
                         HorizonSlot(std::size(kModelHorizons) - 1, layout_.num_modules() - 1) + 1,
                 "the train/ slots do not match MetricNames");
   if (config_.high_level.enabled) {
-    std::vector<float> obs(layout_.obs_dim, 0.0f);
-    if (!env_.GoalMap(0, obs.data(), offset_.data(), scale_.data())) {
+    std::vector<float> obs(layout_.obs_dim, 0.0f), offset(layout_.goal_dim()),
+        scale(layout_.goal_dim());
+    if (!env_.GoalMap(0, obs.data(), offset.data(), scale.data())) {
       throw engine::InputError(
           "the IM3HRL high level proposes goals through the env's goal map, which this env "
           "does not provide (set high_level.enabled = false)");
@@ -160,7 +159,15 @@ bool Im3hrlAgent::fgrs_active() const {
          stored_ >= config_.model.warmup_episodes;
 }
 
-bool Im3hrlAgent::ChooseGoal(int module, const float* obs, engine::EpisodeKind kind,
+int Im3hrlAgent::PrepareLanes(int lanes) {
+  const int n = core_.PrepareLanes(lanes);
+  const size_t G = static_cast<size_t>(layout_.goal_dim());
+  proposal_lanes_.resize(n, ProposalLane{std::vector<float>(G), std::vector<float>(G),
+                                         std::vector<float>(G)});
+  return n;
+}
+
+bool Im3hrlAgent::ChooseGoal(int lane, int module, const float* obs, engine::EpisodeKind kind,
                              engine::Rng& rng, float* goal) {
   const HighLevelConfig& high = config_.high_level;
   if (!high.enabled || kind == engine::EpisodeKind::kTestEvaluation) return false;
@@ -170,28 +177,23 @@ bool Im3hrlAgent::ChooseGoal(int module, const float* obs, engine::EpisodeKind k
   }
   const bool explore = kind == engine::EpisodeKind::kTraining;
   if (explore && rng.Bernoulli(high.env_goal_p)) return false;
-  proposer_.Act(obs, core_.Descriptor(module), u_.data());
+  ProposalLane& buffers = proposal_lanes_[lane];
+  proposer_.Act(obs, core_.Descriptor(module), buffers.u.data(), core_.lane_buffers(lane));
   const int offset = layout_.goal_offset(module);
   const engine::ModuleInfo& info = layout_.modules[module];
-  env_.GoalMap(module, obs, offset_.data(), scale_.data());
+  env_.GoalMap(module, obs, buffers.offset.data(), buffers.scale.data());
   for (int d = 0; d < info.goal_dim; ++d) {
-    float u = u_[offset + d];
+    float u = buffers.u[offset + d];
     if (explore) u += static_cast<float>(high.noise * rng.Normal());
     u = std::min(1.0f, std::max(-1.0f, u));
-    goal[d] = offset_[d] + scale_[d] * u;
-  }
-  if (explore) {
-    ++proposed_[module];
-    float* kept = recent_proposals_[module].data() +
-                  size_t(recent_count_[module]++ % kSpreadWindow) * info.goal_dim;
-    std::copy(goal, goal + info.goal_dim, kept);
+    goal[d] = buffers.offset[d] + buffers.scale[d] * u;
   }
   return true;
 }
 
-void Im3hrlAgent::Act(const float* obs, int module, const float* goal, engine::ActMode mode,
-                      engine::Rng& rng, float* action) {
-  core_.ActWithNoise(ddpg_, obs, core_.Descriptor(module), goal, mode, rng, action);
+void Im3hrlAgent::Act(int lane, const float* obs, int module, const float* goal,
+                      engine::ActMode mode, engine::Rng& rng, float* action) {
+  core_.ActWithNoise(ddpg_, lane, obs, core_.Descriptor(module), goal, mode, rng, action);
 }
 
 void Im3hrlAgent::Store(const engine::Episode& episode) {
@@ -199,6 +201,15 @@ void Im3hrlAgent::Store(const engine::Episode& episode) {
   replay_.Store(episode, rng);
   ++stored_;
   if (!episode.goal_chosen || episode.self_evaluation) return;
+  // A training proposal (a stored episode, in slot order): counted, and kept for its spread.
+  const int goal_dim = layout_.modules[episode.module].goal_dim;
+  IM3HRL_DEMAND(static_cast<int>(episode.chosen_goal.size()) == goal_dim,
+                "a chosen goal of " << episode.chosen_goal.size() << " values for module "
+                                    << episode.module << " (goal_dim " << goal_dim << ")");
+  ++proposed_[episode.module];
+  float* kept = recent_proposals_[episode.module].data() +
+                size_t(recent_count_[episode.module]++ % kSpreadWindow) * goal_dim;
+  std::copy(episode.chosen_goal.begin(), episode.chosen_goal.end(), kept);
   // Reading A: r_h is the success of the proposal at T (the episode was scored on it).
   proposal_successes_[episode.module] += episode.success ? 1 : 0;
   if (training_ != ProposerTraining::kPerProposal) return;

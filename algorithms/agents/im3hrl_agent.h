@@ -129,10 +129,12 @@ class Im3hrlAgent : public engine::Agent {
   Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext& context);
 
   int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
-  bool ChooseGoal(int module, const float* obs, engine::EpisodeKind kind, engine::Rng& rng,
-                  float* goal) override;
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
-           float* action) override;
+  // Proposals are pure (a lane's buffers only); Store counts them and keeps their spread.
+  bool ChooseGoal(int lane, int module, const float* obs, engine::EpisodeKind kind,
+                  engine::Rng& rng, float* goal) override;
+  int PrepareLanes(int lanes) override;
+  void Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+           engine::Rng& rng, float* action) override;
   void RecordSelfEvaluation(int module, bool success) override {
     selector_.Record(module, success);
   }
@@ -221,7 +223,10 @@ class Im3hrlAgent : public engine::Agent {
   std::vector<int> horizon_member_;
   std::vector<float> ag_pred_, ag_real_;
   std::deque<Proposal> proposals_;
-  std::vector<float> u_, offset_, scale_;  // the high level's proposal and goal map
+  struct ProposalLane {  // one lane's proposal u and goal map (ChooseGoal)
+    std::vector<float> u, offset, scale;
+  };
+  std::vector<ProposalLane> proposal_lanes_;
   int metric_count_ = 0;
   // Per-cycle proposal counts and successes per module, and per module a ring of its last
   // kSpreadWindow training proposals (goal_dim floats each) whose std is the recorded spread: a

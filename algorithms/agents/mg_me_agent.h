@@ -44,8 +44,9 @@ class MgMeAgent : public engine::Agent {
   MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context);
 
   int SelectModule(engine::Rng& /*rng*/) override { return expert_; }
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
-           float* action) override;
+  int PrepareLanes(int lanes) override { return core_.PrepareLanes(lanes); }
+  void Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+           engine::Rng& rng, float* action) override;
   void RecordSelfEvaluation(int module, bool success) override {
     selector_.Record(module, success);
   }

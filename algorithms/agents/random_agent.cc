@@ -9,7 +9,7 @@ namespace im3hrl::algorithms::agents {
 RandomAgent::RandomAgent(const RandomAgentConfig& config, const engine::EnvLayout& layout)
     : action_dim_(layout.action_dim), selector_(config.selector, layout.num_modules()) {}
 
-void RandomAgent::Act(const float* /*obs*/, int /*module*/, const float* /*goal*/,
+void RandomAgent::Act(int /*lane*/, const float* /*obs*/, int /*module*/, const float* /*goal*/,
                       engine::ActMode /*mode*/, engine::Rng& rng, float* action) {
   for (int i = 0; i < action_dim_; ++i) action[i] = static_cast<float>(rng.Uniform(-1.0, 1.0));
 }

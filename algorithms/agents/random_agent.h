@@ -25,8 +25,9 @@ class RandomAgent : public engine::Agent {
   RandomAgent(const RandomAgentConfig& config, const engine::EnvLayout& layout);
 
   int SelectModule(engine::Rng& rng) override { return selector_.Sample(rng); }
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
-           float* action) override;
+  int PrepareLanes(int lanes) override { return lanes; }  // acting uses no buffers
+  void Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+           engine::Rng& rng, float* action) override;
   void RecordSelfEvaluation(int module, bool success) override {
     selector_.Record(module, success);
   }

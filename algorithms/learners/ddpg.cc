@@ -1,17 +1,14 @@
 #include "algorithms/learners/ddpg.h"
 
 #include <algorithm>
-#include <exception>
 #include <limits>
 #include <vector>
 
-#if IM3HRL_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 #include "engine/check.h"
 #include "engine/choice.h"
 #include "engine/hdf5_util.h"
+#include "engine/parallel_for.h"
 
 namespace im3hrl::algorithms::learners {
 
@@ -96,8 +93,6 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
   goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
 
   TargetBounds(config_, &target_low_, &target_high_);
-  act_in_.resize(dims.actor_input());
-  act_out_.resize(dims.action);
 }
 
 void Ddpg::EnsureBatch(int n) {
@@ -109,7 +104,7 @@ void Ddpg::EnsureBatch(int n) {
 
 void Ddpg::set_threads(int threads) {
   IM3HRL_DEMAND(threads >= 1, "DDPG threads must be >= 1, got " << threads);
-  threads_ = IM3HRL_HAVE_OPENMP ? threads : 1;
+  threads_ = engine::UsableThreads(threads);
 }
 
 void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch,
@@ -224,34 +219,19 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
       critic_.grads() += critic_grads;
     }
   };
-#if IM3HRL_HAVE_OPENMP
   if (threads > 1) {
     if (chunk_actor_grads_.cols() < workers) {
       chunk_actor_grads_.resize(actor_.num_params(), workers);
       chunk_critic_grads_.resize(critic_.num_params(), workers);
     }
-    auto run = [&](int w, int t) {
+    engine::ParallelFor(threads, workers, engine::Spread::kStatic, [&](int w, int t) {
       ChunkWorkspace& ws = chunk_ws_[t];
       RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
       chunk_actor_grads_.col(w) = ws.actor.grads();
       chunk_critic_grads_.col(w) = ws.critic.grads();
-    };
-    // An exception must not leave a parallel region: the first one is rethrown after it.
-    chunk_errors_.assign(workers, nullptr);
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int w = 0; w < workers; ++w) {
-      try {
-        run(w, omp_get_thread_num());
-      } catch (...) {
-        chunk_errors_[w] = std::current_exception();
-      }
-    }
-    for (const std::exception_ptr& e : chunk_errors_) {
-      if (e) std::rethrow_exception(e);
-    }
+    });
     for (int w = 0; w < workers; ++w) add(w, chunk_actor_grads_.col(w), chunk_critic_grads_.col(w));
   } else
-#endif
   {
     ChunkWorkspace& ws = chunk_ws_[0];
     for (int w = 0; w < workers; ++w) {
@@ -283,9 +263,12 @@ void Ddpg::UpdateTargets() {
   nn::PolyakUpdate(target_critic_.params(), critic_.params(), config_.polyak);
 }
 
-void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, float* action) {
+void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, float* action,
+               ActBuffers& buffers) const {
   const float clip = static_cast<float>(config_.clip_obs);
-  float* x = act_in_.data();
+  if (buffers.in.size() < dims_.actor_input()) buffers.in.resize(dims_.actor_input());
+  if (buffers.out.size() < dims_.action) buffers.out.resize(dims_.action);
+  float* x = buffers.in.data();
   for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
   std::copy(descriptor, descriptor + dims_.descriptor, x + dims_.obs);
   float* xg = x + dims_.obs + dims_.descriptor;
@@ -294,9 +277,9 @@ void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, flo
     obs_norm_.NormalizeOne(x, x);
     goal_norm_.NormalizeOne(xg, xg);
   }
-  actor_.ForwardOne(x, act_out_.data());
+  actor_.ForwardOne(x, buffers.out.data(), buffers.net);
   const float max_u = static_cast<float>(config_.max_u);
-  for (int i = 0; i < dims_.action; ++i) action[i] = max_u * act_out_[i];
+  for (int i = 0; i < dims_.action; ++i) action[i] = max_u * buffers.out[i];
 }
 
 void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,

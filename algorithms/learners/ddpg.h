@@ -20,7 +20,6 @@
 #include <hdf5.h>
 
 #include <Eigen/Core>
-#include <exception>
 #include <string>
 #include <vector>
 
@@ -102,6 +101,13 @@ struct DdpgUpdateStats {
   double target_mean = 0;  // mean y
 };
 
+// One thread's buffers for single-sample acting (Ddpg::Act, GoalProposer::Act): with a set of
+// its own per thread, several threads may act at once on one learner.
+struct ActBuffers {
+  Eigen::VectorXf in, out;
+  nn::Mlp::OneBuffers net;
+};
+
 class Ddpg {
  public:
   // Initialises actor then critic from `init_rng` (Glorot-uniform, zero biases); the targets
@@ -115,7 +121,12 @@ class Ddpg {
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
 
   // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
-  void Act(const float* obs, const float* descriptor, const float* goal, float* action);
+  void Act(const float* obs, const float* descriptor, const float* goal, float* action) {
+    Act(obs, descriptor, goal, action, act_);
+  }
+  // The same with the caller's buffers (the same bits): const, so threads may act at once.
+  void Act(const float* obs, const float* descriptor, const float* goal, float* action,
+           ActBuffers& buffers) const;
 
   // Deterministic actions of many states at once (columns of o, d, g → columns of `action`,
   // in [−max_u, max_u]) from the main or the target actor: model rollouts act in batches. The
@@ -186,8 +197,7 @@ class Ddpg {
   std::vector<ChunkWorkspace> chunk_ws_;
   Eigen::MatrixXf chunk_actor_grads_, chunk_critic_grads_;
   std::vector<ChunkSums> chunk_sums_;
-  std::vector<std::exception_ptr> chunk_errors_;
-  Eigen::VectorXf act_in_, act_out_;
+  ActBuffers act_;                // Act's own buffers
   Eigen::MatrixXf act_batch_in_;  // ActBatch's actor input
 };
 

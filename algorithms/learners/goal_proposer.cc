@@ -27,7 +27,6 @@ GoalProposer::GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engin
   goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
   TargetBounds(config_, &target_low_, &target_high_);  // the reward convention, as Ddpg
   one_in_.resize(state + dims.goal);
-  one_out_.resize(dims.goal);
 }
 
 void GoalProposer::EnsureBatch(int n) {
@@ -147,13 +146,15 @@ void GoalProposer::UpdateTargets() {
   nn::PolyakUpdate(target_critic_.params(), critic_.params(), config_.polyak);
 }
 
-void GoalProposer::Act(const float* obs, const float* descriptor, float* u) {
+void GoalProposer::Act(const float* obs, const float* descriptor, float* u,
+                       ActBuffers& buffers) const {
   const float clip = static_cast<float>(config_.clip_obs);
-  float* x = one_in_.data();
+  if (buffers.in.size() < one_in_.size()) buffers.in.resize(one_in_.size());
+  float* x = buffers.in.data();
   for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
   if (config_.normalize) obs_norm_.NormalizeOne(x, x);
   std::copy(descriptor, descriptor + dims_.descriptor, x + dims_.obs);
-  actor_.ForwardOne(x, u);
+  actor_.ForwardOne(x, u, buffers.net);
 }
 
 float GoalProposer::Value(const float* obs, const float* descriptor, const float* goal) {

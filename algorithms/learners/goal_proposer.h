@@ -49,7 +49,9 @@ class GoalProposer {
   void UpdateTargets();
 
   // u = π_h(o, d) ∈ [−1, 1]^G, noise-free (the caller explores and maps it to a goal).
-  void Act(const float* obs, const float* descriptor, float* u);
+  void Act(const float* obs, const float* descriptor, float* u) { Act(obs, descriptor, u, act_); }
+  // The same with the caller's buffers (the same bits): const, so threads may act at once.
+  void Act(const float* obs, const float* descriptor, float* u, ActBuffers& buffers) const;
   // Q_h(o, d, g) of the main critic, one sample (diagnostics and tests).
   float Value(const float* obs, const float* descriptor, const float* goal);
 
@@ -79,7 +81,8 @@ class GoalProposer {
 
   int capacity_ = 0;
   Eigen::MatrixXf input_, next_input_, goal_, target_, grad_q_, grad_u_, clipped_;
-  Eigen::VectorXf one_in_, one_out_;
+  Eigen::VectorXf one_in_;  // Value's input; its size is also Act's
+  ActBuffers act_;                     // Act's own buffers
 };
 
 }  // namespace im3hrl::algorithms::learners

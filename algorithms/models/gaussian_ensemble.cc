@@ -1,9 +1,5 @@
 #include "algorithms/models/gaussian_ensemble.h"
 
-#if IM3HRL_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -11,6 +7,7 @@
 
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
+#include "engine/parallel_for.h"
 
 namespace im3hrl::algorithms::models {
 namespace {
@@ -121,7 +118,7 @@ void GaussianEnsemble::Reserve(int columns) {
 
 void GaussianEnsemble::set_threads(int threads) {
   IM3HRL_DEMAND(threads >= 1, "ensemble threads must be >= 1, got " << threads);
-  threads_ = IM3HRL_HAVE_OPENMP ? threads : 1;
+  threads_ = engine::UsableThreads(threads);
 }
 
 void GaussianEnsemble::FitInputScaler(const nn::ConstMatrixRef& state,
@@ -403,25 +400,7 @@ void GaussianEnsemble::PredictNextState(const std::vector<int>& member_of_column
     }
   };
   const int threads = std::min(threads_, members());
-#if IM3HRL_HAVE_OPENMP
-  if (threads > 1) {
-    // An exception must not leave a parallel region: the first one is rethrown after it.
-    member_errors_.assign(members(), nullptr);
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-    for (int m = 0; m < members(); ++m) {
-      try {
-        run(m);
-      } catch (...) {
-        member_errors_[m] = std::current_exception();
-      }
-    }
-    for (const std::exception_ptr& e : member_errors_) {
-      if (e) std::rethrow_exception(e);
-    }
-    return;
-  }
-#endif
-  for (int m = 0; m < members(); ++m) run(m);
+  engine::ParallelFor(threads, members(), engine::Spread::kDynamic, [&](int m, int) { run(m); });
 }
 
 void GaussianEnsemble::MemberDisagreement(const nn::ConstMatrixRef& state,

@@ -14,7 +14,6 @@
 #include <hdf5.h>
 
 #include <Eigen/Core>
-#include <exception>
 #include <string>
 #include <vector>
 
@@ -173,7 +172,6 @@ class GaussianEnsemble : public DynamicsModel {
   std::vector<std::vector<int>> bootstrap_;
   std::vector<MemberScratch> scratch_;  // one per member
   Eigen::MatrixXf all_noise_;           // PredictNextState's ε, every column
-  std::vector<std::exception_ptr> member_errors_;
   int threads_ = 1;
 };
 

@@ -30,9 +30,7 @@ Mlp::Mlp(MlpConfig config, GemmConfig gemm) : config_(std::move(config)), gemm_(
   grads_ = Eigen::VectorXf::Zero(offset);
   act_.resize(widths.size());
   sig_.resize(layers_.size());
-  one_a_.resize(max_width_);
-  one_b_.resize(max_width_);
-  one_sig_.resize(max_width_);
+  ReserveOne(one_);
 }
 
 void Mlp::InitGlorotUniform(engine::Rng& rng) {
@@ -189,14 +187,21 @@ ConstMatrixMap Mlp::InputGradient(const ConstMatrixRef& grad_output, int begin, 
   return ConstMatrixMap(input_grad_.data(), count, batch_);
 }
 
-void Mlp::ForwardOne(const float* input, float* output) {
+void Mlp::ReserveOne(OneBuffers& buffers) const {
+  for (Eigen::VectorXf* v : {&buffers.a, &buffers.b, &buffers.sig}) {
+    if (v->size() < max_width_) v->resize(max_width_);
+  }
+}
+
+void Mlp::ForwardOne(const float* input, float* output, OneBuffers& buffers) const {
+  ReserveOne(buffers);
   const float* source = input;
   for (int l = 0; l < num_layers(); ++l) {
-    float* target = (l % 2 == 0) ? one_a_.data() : one_b_.data();
+    float* target = (l % 2 == 0) ? buffers.a.data() : buffers.b.data();
     VectorMap y(target, layers_[l].out);
     y = bias(l);
     y.noalias() += weight(l) * ConstVectorMap(source, layers_[l].in);
-    MatrixMap sig(activation(l) == Activation::kSwish ? one_sig_.data() : nullptr,
+    MatrixMap sig(activation(l) == Activation::kSwish ? buffers.sig.data() : nullptr,
                   activation(l) == Activation::kSwish ? layers_[l].out : 0,
                   activation(l) == Activation::kSwish ? 1 : 0);
     ApplyActivation(activation(l), MatrixMap(target, layers_[l].out, 1), sig);

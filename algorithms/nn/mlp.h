@@ -96,7 +96,14 @@ class Mlp {
   bool weights_frozen() const { return weights_frozen_; }
 
   // One sample: input_dim floats → output_dim floats. Does not disturb the batch state.
-  void ForwardOne(const float* input, float* output);
+  void ForwardOne(const float* input, float* output) { ForwardOne(input, output, one_); }
+  // ForwardOne's buffers. With a set of its own per thread, several threads may act at once on
+  // one network (the const overload below); ReserveOne sizes a set (else the first call does).
+  struct OneBuffers {
+    Eigen::VectorXf a, b, sig;
+  };
+  void ReserveOne(OneBuffers& buffers) const;
+  void ForwardOne(const float* input, float* output, OneBuffers& buffers) const;
 
   // An HDF5 group with attributes widths/activations and a float32 dataset "params". Load
   // requires the same architecture (throws engine::InputError otherwise); bit-exact.
@@ -131,9 +138,7 @@ class Mlp {
   Eigen::VectorXf back_a_;            // ping-pong buffers for the backward pass
   Eigen::VectorXf back_b_;
   Eigen::VectorXf input_grad_;
-  Eigen::VectorXf one_a_;  // ForwardOne buffers
-  Eigen::VectorXf one_b_;
-  Eigen::VectorXf one_sig_;
+  OneBuffers one_;  // ForwardOne's own buffers
   GemmWorkspace gemm_;
 };
 

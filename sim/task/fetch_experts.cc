@@ -90,7 +90,7 @@ int FetchExpert::SelectModule(engine::Rng& rng) {
   return static_cast<int>(rng.UniformInt(plans_.size()));
 }
 
-void FetchExpert::BeginEpisode(int /*module*/, engine::ActMode /*mode*/) {
+void FetchExpert::BeginEpisode(int /*lane*/, int /*module*/, engine::ActMode /*mode*/) {
   phase_ = Phase::kApproach;
   steps_in_phase_ = 0;
   episode_step_ = 0;
@@ -141,8 +141,8 @@ arm::Action FetchExpert::Toward(const arm::Vec3d& grip, const arm::Vec3d& target
   return tools::Toward(grip, target, fingers, action_scale_m_, config_.gain);
 }
 
-void FetchExpert::Act(const float* obs, int module, const float* goal, engine::ActMode /*mode*/,
-                      engine::Rng& /*rng*/, float* action) {
+void FetchExpert::Act(int /*lane*/, const float* obs, int module, const float* goal,
+                      engine::ActMode /*mode*/, engine::Rng& /*rng*/, float* action) {
   const View v(obs, slots_);
   const Plan& plan = plans_[module];
   const arm::Vec3d g = Read3(goal + layout_.goal_offset(module));

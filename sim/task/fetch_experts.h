@@ -45,9 +45,10 @@ class FetchExpert final : public engine::Agent {
   FetchExpert(const FetchExpertConfig& config, const ModularFetchEnv& env);
 
   int SelectModule(engine::Rng& rng) override;
-  void BeginEpisode(int module, engine::ActMode mode) override;
-  void Act(const float* obs, int module, const float* goal, engine::ActMode mode, engine::Rng& rng,
-           float* action) override;
+  // One lane (the default PrepareLanes): the controller's phase carries over between steps.
+  void BeginEpisode(int lane, int module, engine::ActMode mode) override;
+  void Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+           engine::Rng& rng, float* action) override;
   void RecordSelfEvaluation(int module, bool success) override;
   void Store(const engine::Episode& episode) override;
   void EndRolloutCall() override {}

@@ -54,9 +54,10 @@ class FakeAgent : public Agent {
     if (config_.selection == "first") return 0;
     return static_cast<int>(rng.UniformInt(layout_.num_modules()));
   }
-  void BeginEpisode(int /*module*/, ActMode /*mode*/) override { ++episodes_begun_; }
-  void Act(const float* obs, int module, const float* goal, ActMode /*mode*/, Rng& rng,
-           float* action) override {
+  // One lane (the default PrepareLanes): the counters below are kept in call order.
+  void BeginEpisode(int /*lane*/, int /*module*/, ActMode /*mode*/) override { ++episodes_begun_; }
+  void Act(int /*lane*/, const float* obs, int module, const float* goal, ActMode /*mode*/,
+           Rng& rng, float* action) override {
     if (config_.nan_from_act >= 0 && acts_++ >= config_.nan_from_act) {
       std::fill(action, action + layout_.action_dim, std::numeric_limits<float>::quiet_NaN());
       return;

@@ -60,8 +60,8 @@ TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {
   std::vector<float> obs(env.layout().obs_dim, 0.2f), goal(env.layout().goal_dim(), 0.1f);
   float a[2], b[2];
   engine::Rng ra(3, "act"), rb(3, "act");
-  saved.Act(obs.data(), 1, goal.data(), engine::ActMode::kExplore, ra, a);
-  loaded.Act(obs.data(), 1, goal.data(), engine::ActMode::kExplore, rb, b);
+  saved.Act(0, obs.data(), 1, goal.data(), engine::ActMode::kExplore, ra, a);
+  loaded.Act(0, obs.data(), 1, goal.data(), engine::ActMode::kExplore, rb, b);
   EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0);
 }
 
@@ -72,13 +72,13 @@ TEST(CuriousAgent, ExplorationNoiseStaysInTheActionBoxAndExploitIsDeterministic)
   std::vector<float> obs(env.layout().obs_dim, 0.1f), goal(env.layout().goal_dim(), 0.0f);
   float a[2], b[2];
   engine::Rng r1(1, "act"), r2(2, "act");
-  agent.Act(obs.data(), 0, goal.data(), engine::ActMode::kExploit, r1, a);
-  agent.Act(obs.data(), 0, goal.data(), engine::ActMode::kExploit, r2, b);
+  agent.Act(0, obs.data(), 0, goal.data(), engine::ActMode::kExploit, r1, a);
+  agent.Act(0, obs.data(), 0, goal.data(), engine::ActMode::kExploit, r2, b);
   EXPECT_EQ(a[0], b[0]);
   EXPECT_EQ(a[1], b[1]);
   bool differs = false;
   for (int i = 0; i < 200; ++i) {
-    agent.Act(obs.data(), 0, goal.data(), engine::ActMode::kExplore, r1, b);
+    agent.Act(0, obs.data(), 0, goal.data(), engine::ActMode::kExplore, r1, b);
     for (float v : b) {
       EXPECT_GE(v, -1.0f);
       EXPECT_LE(v, 1.0f);

@@ -73,7 +73,7 @@ TEST_F(DdpgAgentCoreTest, NoiseOnlyWhenExploring) {
   float plain[2], exploit[2], explore[2];
   ddpg.Act(obs.data(), descriptor, goal.data(), plain);
   engine::Rng rng(1, "act");
-  core.ActWithNoise(ddpg, obs.data(), descriptor, goal.data(), engine::ActMode::kExploit, rng,
+  core.ActWithNoise(ddpg, 0, obs.data(), descriptor, goal.data(), engine::ActMode::kExploit, rng,
                     exploit);
   EXPECT_EQ(exploit[0], plain[0]);
   EXPECT_EQ(exploit[1], plain[1]);
@@ -83,7 +83,7 @@ TEST_F(DdpgAgentCoreTest, NoiseOnlyWhenExploring) {
   float noisy[2] = {plain[0], plain[1]};
   learners::AddExplorationNoise(config_.noise_eps, config_.random_eps, config_.ddpg.max_u, copy,
                                 noisy, 2);
-  core.ActWithNoise(ddpg, obs.data(), descriptor, goal.data(), engine::ActMode::kExplore, rng,
+  core.ActWithNoise(ddpg, 0, obs.data(), descriptor, goal.data(), engine::ActMode::kExplore, rng,
                     explore);
   EXPECT_EQ(explore[0], noisy[0]);
   EXPECT_EQ(explore[1], noisy[1]);

@@ -135,7 +135,7 @@ TEST(Im3hrlAgent, ProposalsStayInTheModulesGoalRange) {
   int at_bound = 0;
   for (int i = 0; i < 200; ++i) {
     float goal[2] = {9, 9};
-    ASSERT_TRUE(agent.ChooseGoal(i % 3, obs.data(), engine::EpisodeKind::kTraining, rng, goal));
+    ASSERT_TRUE(agent.ChooseGoal(0, i % 3, obs.data(), engine::EpisodeKind::kTraining, rng, goal));
     for (int d = 0; d < 2; ++d) {
       EXPECT_GE(goal[d], offset[d] - scale[d] - 1e-6f);
       EXPECT_LE(goal[d], offset[d] + scale[d] + 1e-6f);
@@ -144,8 +144,8 @@ TEST(Im3hrlAgent, ProposalsStayInTheModulesGoalRange) {
   }
   EXPECT_GT(at_bound, 100);  // the clip to [−1, 1] was exercised
   float goal[2] = {0.25f, -0.25f};
-  EXPECT_FALSE(agent.ChooseGoal(0, obs.data(), engine::EpisodeKind::kTestEvaluation, rng, goal));
-  EXPECT_FALSE(agent.ChooseGoal(0, obs.data(), engine::EpisodeKind::kSelfEvaluation, rng, goal));
+  EXPECT_FALSE(agent.ChooseGoal(0, 0, obs.data(), engine::EpisodeKind::kTestEvaluation, rng, goal));
+  EXPECT_FALSE(agent.ChooseGoal(0, 0, obs.data(), engine::EpisodeKind::kSelfEvaluation, rng, goal));
   EXPECT_EQ(goal[0], 0.25f);
 }
 
