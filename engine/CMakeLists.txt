@@ -9,6 +9,7 @@ add_library(engine
   modular_goal_env.cc
   trial_runner.cc
   parallel_for.cc
+  team.cc
   trial_checkpoint.cc
   hdf5_util.cc
   result_writer.cc
@@ -26,6 +27,12 @@ set_source_files_properties(${IM3HRL_BUILD_INFO_CC} PROPERTIES GENERATED TRUE)
 target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(engine PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus HDF5::HDF5
                       Threads::Threads)
+if(IM3HRL_HAVE_MPI)
+  target_sources(engine PRIVATE mpi_team.cc)
+  target_link_libraries(engine PRIVATE MPI::MPI_CXX)
+else()
+  target_sources(engine PRIVATE no_mpi_team.cc)
+endif()
 # OpenMP spreads one trial's work over threads (engine/parallel_for.h); without it, one thread.
 if(OpenMP_CXX_FOUND)
   target_link_libraries(engine PRIVATE OpenMP::OpenMP_CXX)

@@ -18,6 +18,7 @@
 namespace im3hrl::engine {
 
 class Rng;
+class Team;
 
 enum class ActMode { kExplore, kExploit };
 
@@ -95,6 +96,9 @@ struct AgentContext {
   uint64_t seed;
   // Cores the agent may use inside the trial (its learners' updates); results do not depend on it.
   int threads = 1;
+  // The processes running this trial together (engine/team.h; null: this one alone). The agent's
+  // DDPG learners share their updates' worker chunks out over it; results do not depend on it.
+  Team* team = nullptr;
 };
 
 }  // namespace im3hrl::engine

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <variant>
@@ -19,6 +20,7 @@
 #include "engine/progress.h"
 #include "engine/registry.h"
 #include "engine/spec.h"
+#include "engine/team.h"
 #include "engine/trial_checkpoint.h"
 #include "engine/trial_runner.h"
 
@@ -202,6 +204,12 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   IM3HRL_DEMAND(options.shard_count >= 1 && options.shard_index >= 0 &&
                     options.shard_index < options.shard_count,
                 "shard " << options.shard_index << " of " << options.shard_count);
+  IM3HRL_DEMAND(options.team == nullptr || options.threads == 1,
+                "MPI's data-parallel mode runs one trial at a time (--threads 1), not "
+                    << options.threads);
+  if (options.team != nullptr && options.checkpoint_every > 0) {
+    throw InputError("--checkpoint-every with --mpi data is not supported yet");
+  }
   const std::vector<Trial> trials = ShardTrials(spec, options.shard_index, options.shard_count);
   std::vector<TrialLayout> layouts;
   {
@@ -261,12 +269,15 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
     }
   }
 
-  ResultWriter writer(options.out_path, provenance, layouts);
+  // In MPI's data-parallel mode every rank computes every row; rank 0 alone writes them.
+  const bool writes = options.team == nullptr || options.team->rank() == 0;
+  std::optional<ResultWriter> writer;
+  if (writes) writer.emplace(options.out_path, provenance, layouts);
   std::ostringstream null_stream;
   std::ostream& log = options.log ? *options.log : null_stream;
-  if (!writer.moved_aside().empty()) {
-    log << "note: an earlier unfinished " << writer.part_path() << " was moved to "
-        << writer.moved_aside() << "\n";
+  if (writer && !writer->moved_aside().empty()) {
+    log << "note: an earlier unfinished " << writer->part_path() << " was moved to "
+        << writer->moved_aside() << "\n";
   }
 
   int64_t total_episodes = 0;
@@ -301,7 +312,8 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
           lane_envs.push_back(registry.MakeEnv(method.env_type, *method.env, seed));
           more_envs.push_back(lane_envs.back().get());
         }
-        const AgentContext context{*env, method.schedule, seed, options.trial_threads};
+        const AgentContext context{*env, method.schedule, seed, options.trial_threads,
+                                   options.team};
         std::unique_ptr<Agent> agent =
             registry.MakeAgent(method.algorithm, *method.params, context);
         const bool checkpoints = options.checkpoint_every > 0;
@@ -323,7 +335,8 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
           FileCheckpointer checkpointer(options.checkpoint_every, checkpoint_path, identity_of(i),
                                         observer, elapsed);
           RunTrial(*env, *agent, method.schedule, seed, observer,
-                   checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr, more_envs);
+                   checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr,
+                   {more_envs, options.team});
           if (checkpoints) {
             TrialCheckpoint done;
             done.complete = true;
@@ -358,16 +371,17 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       const TrialLayout& layout = layouts[message.trial];
       try {
         if (auto* eval = std::get_if<EvalMessage>(&message.payload)) {
-          if (write_error.empty()) writer.AppendEvaluation(message.trial, eval->row);
+          if (write_error.empty() && writer) writer->AppendEvaluation(message.trial, eval->row);
           event = layout.method + "/seed_" + std::to_string(layout.seed) + " epoch " +
                   std::to_string(eval->row.epoch) + ": " + FormatSuccess(eval->row);
         } else if (auto* curriculum = std::get_if<CurriculumMessage>(&message.payload)) {
-          if (write_error.empty()) {
-            writer.AppendCurriculum(message.trial, curriculum->episode, curriculum->state);
+          if (write_error.empty() && writer) {
+            writer->AppendCurriculum(message.trial, curriculum->episode, curriculum->state);
           }
         } else if (auto* train = std::get_if<TrainMessage>(&message.payload)) {
-          if (write_error.empty())
-            writer.AppendTrain(message.trial, train->episode, train->metrics);
+          if (write_error.empty() && writer) {
+            writer->AppendTrain(message.trial, train->episode, train->metrics);
+          }
         } else if (auto* cycle = std::get_if<CycleMessage>(&message.payload)) {
           episodes_done[message.trial] = cycle->episodes_done;
         } else if (auto* done = std::get_if<DoneMessage>(&message.payload)) {
@@ -384,9 +398,9 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       }
     }
     const auto now = std::chrono::steady_clock::now();
-    if (write_error.empty() && now - last_flush >= std::chrono::seconds(1)) {
+    if (writer && write_error.empty() && now - last_flush >= std::chrono::seconds(1)) {
       try {
-        writer.Flush();
+        writer->Flush();
       } catch (const std::exception& e) {
         write_error = e.what();
         write_failed = true;
@@ -406,7 +420,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   progress.Finish(done_total, trials_done);
 
   if (!write_error.empty()) {
-    write_error = "writing " + writer.part_path() + " failed: " + write_error;
+    write_error = "writing " + writer->part_path() + " failed: " + write_error;
     // The trials stopped because of it: say so rather than "interrupted".
     for (TrialOutcome& outcome : outcomes) {
       if (outcome.status != "complete") outcome.error = "stopped: the result file failed";
@@ -426,14 +440,14 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
     }
   }
   try {
-    writer.Finish(outcomes, summary.complete, run_error);
+    if (writer) writer->Finish(outcomes, summary.complete, run_error);
   } catch (const std::exception& e) {
     if (write_error.empty()) throw;
     // The first failure is the one to report; finishing usually fails for the same reason.
     throw std::runtime_error(write_error + "; finishing the file failed too: " + e.what());
   }
-  summary.path = summary.complete ? options.out_path : writer.part_path();
-  if (summary.complete && options.checkpoint_every + (options.resume ? 1 : 0) > 0) {
+  if (writer) summary.path = summary.complete ? options.out_path : writer->part_path();
+  if (writes && summary.complete && options.checkpoint_every + (options.resume ? 1 : 0) > 0) {
     std::error_code ignored;  // the result is complete: its checkpoints are of no further use
     std::filesystem::remove_all(CheckpointDir(options.out_path), ignored);
   }

@@ -15,6 +15,8 @@
 
 namespace im3hrl::engine {
 
+class Team;
+
 class Registry;  // engine/registry.h
 
 struct RunOptions {
@@ -36,6 +38,10 @@ struct RunOptions {
   // Trials with a checkpoint there continue from it (a finished one is only written again);
   // checkpoints of another spec or build are refused (InputError) before anything is written.
   bool resume = false;
+  // MPI's data-parallel mode: every trial runs on all of the team's processes together (its
+  // workers shared out, engine/team.h), one trial at a time (`threads` must be 1); only rank 0
+  // writes the result file. Null: this process alone.
+  Team* team = nullptr;
 };
 
 // Where a run writing `out_path` keeps its trials' checkpoints; removed once the run completes.

@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "engine/check.h"
 #include "engine/parallel_for.h"
@@ -12,12 +13,97 @@
 namespace im3hrl::engine {
 namespace {
 
-// The envs and episode buffers of the lanes a trial's episodes run on (one per thread).
+// The envs and episode buffers of the lanes a trial's episodes run on (one per thread), and
+// the team the trial's processes form (TrialParallelism) with its message buffers.
 struct Lanes {
   std::vector<ModularGoalEnv*> envs;
   std::vector<Episode> scratch;  // an evaluation episode per lane
+  Team* team = nullptr;
+  std::vector<char> send, received;
+  std::vector<size_t> sizes;
   int count() const { return static_cast<int>(envs.size()); }
+  bool shared() const { return team != nullptr && team->size() > 1; }
 };
+
+void PutEpisode(const Episode& e, ByteWriter& w) {
+  w.Put(e.index);
+  w.Put<int32_t>(e.module);
+  w.Put<int32_t>(e.steps);
+  w.Put<uint8_t>(e.self_evaluation);
+  w.Put<uint8_t>(e.success);
+  w.Put<uint8_t>(e.goal_chosen);
+  for (const std::vector<float>* v : {&e.obs, &e.ag, &e.goal, &e.env_goal, &e.chosen_goal,
+                                      &e.actions}) {
+    w.PutFloats(*v);
+  }
+}
+
+void GetEpisode(ByteReader& r, Episode& e) {
+  e.index = r.Get<int64_t>();
+  e.module = r.Get<int32_t>();
+  e.steps = r.Get<int32_t>();
+  e.self_evaluation = r.Get<uint8_t>() != 0;
+  e.success = r.Get<uint8_t>() != 0;
+  e.goal_chosen = r.Get<uint8_t>() != 0;
+  for (std::vector<float>* v : {&e.obs, &e.ag, &e.goal, &e.env_goal, &e.chosen_goal, &e.actions}) {
+    r.GetFloats(*v);
+  }
+}
+
+// Items [0, count) of one step of the trial (episodes): without a team all of them on the
+// lanes; with one, this rank's block (whole units of `unit` items: a worker's envs) on its
+// lanes, then every rank's results to every rank — put(i, writer) packs item i's result,
+// get(i, reader) unpacks one computed elsewhere. An error or `stop` on any rank is thrown on
+// every rank after the exchange, so no rank is left waiting in the next one.
+template <typename Run, typename Put, typename Get>
+void RunShared(Lanes& lanes, int count, int unit, bool stop, Run run, Put put, Get get) {
+  if (!lanes.shared()) {
+    if (stop) throw std::runtime_error("interrupted");
+    ParallelFor(lanes.count(), count, Spread::kDynamic, run);
+    return;
+  }
+  Team& team = *lanes.team;
+  auto block = [&](int rank) {
+    const auto [a, b] = team.Block(count / unit, rank);
+    return std::pair<int, int>{a * unit, b * unit};
+  };
+  const auto [first, last] = block(team.rank());
+  std::string error;
+  if (!stop) {
+    try {
+      ParallelFor(lanes.count(), last - first, Spread::kDynamic,
+                  [&](int i, int lane) { run(first + i, lane); });
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  lanes.send.clear();
+  ByteWriter writer(lanes.send);
+  writer.Put<uint8_t>(stop);
+  writer.PutString(error);
+  if (!stop && error.empty()) {
+    for (int i = first; i < last; ++i) put(i, writer);
+  }
+  team.AllGather(lanes.send.data(), lanes.send.size(), lanes.received, lanes.sizes);
+  std::string first_error;
+  bool any_stop = false;
+  size_t offset = 0;
+  for (int rank = 0; rank < team.size(); ++rank) {
+    ByteReader reader(lanes.received.data() + offset, lanes.sizes[rank]);
+    offset += lanes.sizes[rank];
+    const bool rank_stop = reader.Get<uint8_t>() != 0;
+    const std::string rank_error = reader.GetString();
+    any_stop |= rank_stop;
+    if (!rank_error.empty() && first_error.empty()) {
+      first_error = rank_error + " (on rank " + std::to_string(rank) + ")";
+    }
+    if (rank == team.rank() || rank_stop || !rank_error.empty()) continue;
+    const auto [a, b] = block(rank);
+    for (int i = a; i < b; ++i) get(i, reader);
+  }
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  if (any_stop) throw std::runtime_error("interrupted");
+}
 
 EvaluationRow Evaluate(Lanes& lanes, Agent& agent, const ScheduleConfig& schedule,
                        EvalModules eval_modules, uint64_t seed, int epoch, int64_t training_episode,
@@ -35,12 +121,16 @@ EvaluationRow Evaluate(Lanes& lanes, Agent& agent, const ScheduleConfig& schedul
       module_of[i] = static_cast<int>(rng.UniformInt(n));
     }
   }
-  ParallelFor(lanes.count(), count, Spread::kDynamic, [&](int i, int lane) {
-    Episode& episode = lanes.scratch[lane];
-    RunEpisode(*lanes.envs[lane], agent, module_of[i], ActMode::kExploit, seed, "eval",
-               eval_counter + i, training_episode, episode, EpisodeKind::kTestEvaluation, lane);
-    success_of[i] = episode.success ? 1 : 0;
-  });
+  RunShared(
+      lanes, count, 1, false,
+      [&](int i, int lane) {
+        Episode& episode = lanes.scratch[lane];
+        RunEpisode(*lanes.envs[lane], agent, module_of[i], ActMode::kExploit, seed, "eval",
+                   eval_counter + i, training_episode, episode, EpisodeKind::kTestEvaluation, lane);
+        success_of[i] = episode.success ? 1 : 0;
+      },
+      [&](int i, ByteWriter& w) { w.Put(success_of[i]); },
+      [&](int i, ByteReader& r) { success_of[i] = r.Get<char>(); });
   eval_counter += count;
   std::vector<int32_t> attempts(n, 0), successes(n, 0);
   for (int i = 0; i < count; ++i) {
@@ -148,13 +238,14 @@ int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule) {
 
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
               TrialObserver& observer, TrialCheckpointer* checkpointer,
-              const TrialProgress* resume, const std::vector<ModularGoalEnv*>& more_envs) {
+              const TrialProgress* resume, const TrialParallelism& parallel) {
   const EnvLayout& layout = env.layout();
   const int n_modules = layout.num_modules();
   const int T = layout.episode_steps;
   Lanes lanes;
   lanes.envs.push_back(&env);
-  for (ModularGoalEnv* e : more_envs) {
+  lanes.team = parallel.team;
+  for (ModularGoalEnv* e : parallel.more_envs) {
     IM3HRL_DEMAND(e != nullptr && e != &env, "each lane needs an env of its own");
     lanes.envs.push_back(e);
   }
@@ -181,7 +272,7 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
   }
   for (int epoch = start.next_epoch; epoch < schedule.epochs; ++epoch) {
     for (int cycle = 0; cycle < schedule.cycles; ++cycle, ++rollout_call) {
-      if (observer.StopRequested()) throw std::runtime_error("interrupted");
+      const bool stop = observer.StopRequested();  // thrown after the rollouts' exchange
       // Modules and self-evaluation flags are fixed at the start of the call, from the
       // probabilities of the previous call, as rank 0 does in the reference.
       for (int w = 0; w < schedule.workers; ++w) {
@@ -203,18 +294,21 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
       }
       // The call's episodes on the lanes (each a pure function of the agent's state and its
       // slot's streams), then handed to the agent in slot order, as one thread would.
-      ParallelFor(lanes.count(), schedule.episodes_per_cycle(), Spread::kDynamic,
-                  [&](int slot, int lane) {
-                    const int w = slot / schedule.envs_per_worker;
-                    const int64_t index = training_episode + slot;
-                    const ActMode mode = self_eval[w] ? ActMode::kExploit : ActMode::kExplore;
-                    const EpisodeKind kind =
-                        self_eval[w] ? EpisodeKind::kSelfEvaluation : EpisodeKind::kTraining;
-                    Episode& episode = episodes[slot];
-                    RunEpisode(*lanes.envs[lane], agent, modules[slot], mode, seed, "train", index,
-                               index, episode, kind, lane);
-                    episode.self_evaluation = self_eval[w] != 0;
-                  });
+      RunShared(
+          lanes, schedule.episodes_per_cycle(), schedule.envs_per_worker, stop,
+          [&](int slot, int lane) {
+            const int w = slot / schedule.envs_per_worker;
+            const int64_t index = training_episode + slot;
+            const ActMode mode = self_eval[w] ? ActMode::kExploit : ActMode::kExplore;
+            const EpisodeKind kind =
+                self_eval[w] ? EpisodeKind::kSelfEvaluation : EpisodeKind::kTraining;
+            Episode& episode = episodes[slot];
+            RunEpisode(*lanes.envs[lane], agent, modules[slot], mode, seed, "train", index, index,
+                       episode, kind, lane);
+            episode.self_evaluation = self_eval[w] != 0;
+          },
+          [&](int slot, ByteWriter& w) { PutEpisode(episodes[slot], w); },
+          [&](int slot, ByteReader& r) { GetEpisode(r, episodes[slot]); });
       for (const Episode& episode : episodes) {
         if (episode.self_evaluation) agent.RecordSelfEvaluation(episode.module, episode.success);
         if (!episode.self_evaluation || schedule.store_self_evaluation) agent.Store(episode);

@@ -13,6 +13,7 @@
 #include "engine/agent.h"
 #include "engine/modular_goal_env.h"
 #include "engine/schedule.h"
+#include "engine/team.h"
 
 namespace im3hrl::engine {
 
@@ -46,6 +47,19 @@ struct TrialProgress {
   int64_t rollout_call = 0;
 };
 
+// Where a trial's episodes run besides `env` on this thread. `more_envs` (envs of the same spec,
+// each its own object) let the episodes of a rollout call and of an evaluation run on
+// 1 + more_envs.size() threads at once, as far as the agent supports lanes
+// (Agent::PrepareLanes) and the build has OpenMP. With a `team` of several processes each rank
+// runs its block of the workers' episodes (and of the evaluation's), and every rank receives all
+// of them (Team::AllGather); an error or a stop on any rank stops every rank. Either way the
+// agent gets the episodes in slot order, and an env keeps no state across a reset, so the
+// numbers do not change.
+struct TrialParallelism {
+  std::vector<ModularGoalEnv*> more_envs;
+  Team* team = nullptr;
+};
+
 // Called by RunTrial after an epoch's evaluation was handed to the observer, every
 // every_epochs() epochs (the last epoch excluded: the trial is done then).
 class TrialCheckpointer {
@@ -67,14 +81,11 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
 // output the loop cannot use (a non-finite action, a module out of range).
 // With `resume`, the trial continues from that progress (the agent already loaded from the same
 // checkpoint), skipping what came before; the rest is bit-identical to an uninterrupted trial.
-// `more_envs` (envs of the same spec as `env`, each its own object) let the episodes of a
-// rollout call and of an evaluation run on 1 + more_envs.size() threads at once, as far as the
-// agent supports lanes (Agent::PrepareLanes) and the build has OpenMP; the numbers are those
-// of one thread (an env keeps no state across a reset; episodes are stored in slot order).
+// `parallel` spreads the trial over threads and processes; the numbers are those of one thread
+// in one process (TrialParallelism).
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
               TrialObserver& observer, TrialCheckpointer* checkpointer = nullptr,
-              const TrialProgress* resume = nullptr,
-              const std::vector<ModularGoalEnv*>& more_envs = {});
+              const TrialProgress* resume = nullptr, const TrialParallelism& parallel = {});
 
 // Total training episodes of a trial (for progress and ETA).
 int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule);

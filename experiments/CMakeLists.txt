@@ -1,6 +1,7 @@
 add_library(experiments
   registry.cc
   commands.cc
+  mpi_run.cc
   bench_nn.cc
   bench_memory.cc
   bench_fgrs.cc

@@ -83,7 +83,7 @@ double TrialSeconds(int cycles, int threads, Eigen::VectorXf* params) {
   alg::agents::CuriousAgent agent(alg::agents::CuriousConfig{}, context);
   NullObserver observer;
   const auto start = Clock::now();
-  engine::RunTrial(env, agent, schedule, 3, observer, nullptr, nullptr, more_envs);
+  engine::RunTrial(env, agent, schedule, 3, observer, nullptr, nullptr, {more_envs});
   const double seconds = Seconds(start);
   *params = agent.ddpg().actor().params();
   return seconds;

@@ -23,7 +23,9 @@
 #include "engine/result_reuse.h"
 #include "engine/result_writer.h"
 #include "engine/spec.h"
+#include "engine/team.h"
 #include "experiments/registry.h"
+#include "experiments/run_checks.h"
 
 namespace im3hrl::experiments {
 namespace {
@@ -94,16 +96,6 @@ std::string CheckOutput(const std::string& out, bool force, bool& exists) {
   return "";
 }
 
-engine::ExperimentSpec Load(const RunArgs& args, const engine::Registry& registry) {
-  engine::SpecOptions options;
-  options.set = args.set;
-  options.methods = args.methods;
-  options.seeds = args.seeds;
-  engine::ExperimentSpec spec = engine::LoadSpec(args.spec, options, registry);
-  engine::PreflightSpec(spec, registry);
-  return spec;
-}
-
 // Reads a result file for inspect/evaluate; an unreadable one is reported on stderr.
 bool ReadOrReport(const std::string& path, engine::RunResults& run) {
   try {
@@ -145,7 +137,76 @@ bool ParseShard(const std::string& text, int& index, int& count, std::string& er
 
 }  // namespace
 
+engine::ExperimentSpec LoadRunSpec(const RunArgs& args, const engine::Registry& registry) {
+  engine::SpecOptions options;
+  options.set = args.set;
+  options.methods = args.methods;
+  options.seeds = args.seeds;
+  engine::ExperimentSpec spec = engine::LoadSpec(args.spec, options, registry);
+  engine::PreflightSpec(spec, registry);
+  return spec;
+}
+
+int CheckRunOutput(const RunArgs& args, const engine::ExperimentSpec& spec,
+                   const std::string& shard, const std::string& out_path) {
+  bool exists = false;
+  // --reuse is checked first: a current result is kept whatever --force says.
+  const std::string refusal =
+      CheckOutput(out_path, args.force || args.reuse || args.reuse_any_build, exists);
+  if (args.reuse && exists &&
+      engine::IsCurrentResult(out_path, spec.EffectiveToml(), shard)) {
+    if (!args.quiet) {
+      std::cerr << out_path
+                << " is up to date (complete, same build and spec); not rerun\n";
+    }
+    return kExitOk;
+  }
+  if (args.reuse_any_build && exists) {
+    const std::string build =
+        engine::CompleteResultOfSpec(out_path, spec.EffectiveToml(), shard);
+    if (!build.empty()) {
+      if (!args.quiet) {
+        std::cerr << out_path << " is complete from the same spec (written by " << build
+                  << "); not rerun\n";
+      }
+      return kExitOk;
+    }
+  }
+  if (!refusal.empty()) {
+    std::cerr << refusal << "\n";
+    return kExitBadInput;
+  }
+  if (exists && !args.force) {
+    std::cerr << out_path
+              << " exists (an im3hrl result, not current); use --out for another file or "
+              << "--force to replace it\n";
+    return kExitBadInput;
+  }
+  return kGoOn;
+}
+
+int AgreeOnVerdict(engine::Team& team, int verdict) {
+  const int32_t mine = verdict;
+  std::vector<char> all;
+  std::vector<size_t> sizes;
+  team.AllGather(&mine, sizeof(mine), all, sizes);
+  for (int r = 0; r < team.size(); ++r) {
+    int32_t v;
+    std::memcpy(&v, all.data() + sizeof(int32_t) * r, sizeof(v));
+    if (v != kGoOn) return v;
+  }
+  return kGoOn;
+}
+
 int RunCommand(const RunArgs& args) {
+  if (!args.mpi.empty()) return RunMpiCommand(args);
+  return RunCommandInTeam(args, nullptr);
+}
+
+int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
+  // MPI's data-parallel mode: rank 0 checks the output and writes the file; the other ranks
+  // compute alongside and follow rank 0's verdict on whether to run at all.
+  const bool writes = team == nullptr || team->rank() == 0;
   const engine::Registry registry = BuildRegistry();
   int shard_index = 0, shard_count = 1;
   std::string shard_error;
@@ -156,7 +217,7 @@ int RunCommand(const RunArgs& args) {
   const std::string shard = engine::ShardName(shard_index, shard_count);
   engine::ExperimentSpec spec;
   try {
-    spec = Load(args, registry);
+    spec = LoadRunSpec(args, registry);
   } catch (const engine::InputError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
@@ -181,52 +242,31 @@ int RunCommand(const RunArgs& args) {
   options.trial_threads = args.trial_threads;
   options.threads =
       args.threads > 0 ? args.threads : std::max(1, std::min(cores / args.trial_threads, trials));
+  if (team != nullptr) options.threads = 1;  // the ranks go through the trials together
+  options.team = team;
+  const bool quiet = args.quiet || !writes;
   options.command_line = args.command_line;
   options.nn_backends = algorithms::nn::OneDnnDescription();
-  options.live_progress = !args.quiet && LiveTerminal();
-  options.log = args.quiet ? nullptr : &std::cerr;
+  options.live_progress = !quiet && LiveTerminal();
+  options.log = quiet ? nullptr : &std::cerr;
   options.stop = &g_stop_requested;
-  bool exists = false;
-  // --reuse is checked first: a current result is kept whatever --force says.
-  const std::string refusal =
-      CheckOutput(options.out_path, args.force || args.reuse || args.reuse_any_build, exists);
-  if (args.reuse && exists &&
-      engine::IsCurrentResult(options.out_path, spec.EffectiveToml(), shard)) {
-    if (!args.quiet) {
-      std::cerr << options.out_path
-                << " is up to date (complete, same build and spec); not rerun\n";
-    }
-    return kExitOk;
-  }
-  if (args.reuse_any_build && exists) {
-    const std::string build =
-        engine::CompleteResultOfSpec(options.out_path, spec.EffectiveToml(), shard);
-    if (!build.empty()) {
-      if (!args.quiet) {
-        std::cerr << options.out_path << " is complete from the same spec (written by " << build
-                  << "); not rerun\n";
-      }
-      return kExitOk;
-    }
-  }
-  if (!refusal.empty()) {
-    std::cerr << refusal << "\n";
-    return kExitBadInput;
-  }
-  if (exists && !args.force) {
-    std::cerr << options.out_path
-              << " exists (an im3hrl result, not current); use --out for another file or "
-              << "--force to replace it\n";
-    return kExitBadInput;
+  const int verdict = writes ? CheckRunOutput(args, spec, shard, options.out_path) : kGoOn;
+  if (team != nullptr) {
+    const int agreed = AgreeOnVerdict(*team, verdict);
+    if (agreed != kGoOn) return agreed;
+  } else if (verdict != kGoOn) {
+    return verdict;
   }
   std::signal(SIGINT, HandleInterrupt);
   std::signal(SIGTERM, HandleInterrupt);
-  if (!args.quiet) {
+  if (!quiet) {
     std::cerr << "im3hrl run " << spec.path << ": " << trials << " trial(s) on " << options.threads
               << " thread(s)"
               << (options.trial_threads > 1
                       ? " x " + std::to_string(options.trial_threads) + " per trial"
                       : std::string())
+              << (team != nullptr ? ", each on " + std::to_string(team->size()) + " MPI ranks"
+                                  : std::string())
               << " -> " << options.out_path << "\n";
   }
   engine::RunSummary summary;
@@ -240,6 +280,7 @@ int RunCommand(const RunArgs& args) {
     return kExitFailure;
   }
   if (!summary.complete) {
+    if (!writes) return kExitFailure;  // rank 0 reports it
     if (!summary.error.empty()) std::cerr << "error: " << summary.error << "\n";
     for (size_t i = 0; i < summary.outcomes.size(); ++i) {
       if (summary.outcomes[i].status != "complete") {
@@ -250,7 +291,13 @@ int RunCommand(const RunArgs& args) {
     std::cerr << "run failed; partial results in " << summary.path << "\n";
     return kExitFailure;
   }
-  if (!args.quiet) std::cerr << "wrote " << summary.path << "\n";
+  if (!quiet) {
+    std::cerr << "wrote " << summary.path << "\n";
+    if (team != nullptr) {
+      std::cerr << "MPI: rank 0 received " << team->bytes_received() << " bytes from "
+                << team->size() - 1 << " other rank(s)\n";
+    }
+  }
   return kExitOk;
 }
 
@@ -292,7 +339,7 @@ int ValidateCommand(const RunArgs& args, bool print_spec) {
   const engine::Registry registry = BuildRegistry();
   engine::ExperimentSpec spec;
   try {
-    spec = Load(args, registry);
+    spec = LoadRunSpec(args, registry);
   } catch (const engine::InputError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+namespace im3hrl::engine {
+class Team;
+}
+
 namespace im3hrl::experiments {
 
 inline constexpr int kExitOk = 0;
@@ -27,6 +31,7 @@ struct RunArgs {
   std::string shard;             // "i/n": run only every n-th trial from the i-th ("": all)
   int checkpoint_every = 0;      // epochs between checkpoints (0: none)
   bool resume = false;           // continue trials from their checkpoints
+  std::string mpi;               // "trials", "data" (under mpirun) or "": no MPI
   std::string command_line;
 };
 
@@ -39,6 +44,10 @@ struct MergeArgs {
 };
 
 int RunCommand(const RunArgs& args);
+// RunCommand for one process of MPI's data-parallel mode (`team`; null: this process alone).
+int RunCommandInTeam(const RunArgs& args, engine::Team* team);
+// `run --mpi trials|data` (experiments/mpi_run.cc): starts MPI, runs, finalises.
+int RunMpiCommand(const RunArgs& args);
 // engine/result_merge.h; the output is checked as run's --out is (only a result is replaced).
 int MergeCommand(const MergeArgs& args);
 int ValidateCommand(const RunArgs& args, bool print_spec);

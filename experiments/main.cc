@@ -91,7 +91,8 @@ int main(int argc, char** argv) {
                   "trials run in parallel (default: cores / --trial-threads)")
       ->check(CLI::Range(1, 1024));
   run->add_option("--trial-threads", run_args.trial_threads,
-                  "cores each trial uses (its DDPG updates; default 1; same results)")
+                  "cores each trial uses (its episodes, DDPG updates and model rollouts; "
+                  "default 1; same results)")
       ->check(CLI::Range(1, 256));
   run->add_flag("--quiet", run_args.quiet, "no progress output");
   run->add_flag("--force", run_args.force, "replace an existing complete result file");
@@ -105,6 +106,11 @@ int main(int argc, char** argv) {
                   "i/n: run only every n-th trial from the i-th (0-based), for a cluster array; "
                   "join the shards with `merge`");
 
+  run->add_option("--mpi", run_args.mpi,
+                  "under mpirun: 'trials' shares the trials out over the ranks (shards merged by "
+                  "rank 0), 'data' runs each trial on all ranks, their workers shared out "
+                  "(same results as one process)")
+      ->check(CLI::IsMember({"trials", "data"}));
   run->add_option("--checkpoint-every", run_args.checkpoint_every,
                   "save each trial's state every K epochs under OUT.ckpt/ (0: never)")
       ->check(CLI::Range(0, 1000000));

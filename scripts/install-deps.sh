@@ -8,6 +8,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libdnnl-dev
+  libopenmpi-dev openmpi-bin
   zlib1g-dev
   python3-h5py python3-matplotlib python3-numpy python3-scipy python3-pytest
 )

@@ -5,7 +5,8 @@
 # build-sanitize/reports/; the run is clean only if ctest passes and that folder stays empty.
 # Left out (IM3HRL_SANITIZE): the four *_allocation_test binaries, which replace malloc or
 # operator new to count allocations and crash under ASan's allocator; what they pin does not
-# depend on it.
+# depend on it. Built without MPI (IM3HRL_WITH_MPI=OFF): Open MPI keeps allocations past exit that
+# LeakSanitizer would report; the MPI tests run in the plain suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -18,7 +19,7 @@ start=$(date +%s)
 # Build type "Sanitize" has no flags of its own: -O1 compiles Eigen-heavy code several times
 # faster than -O3 with ASan and gives the same bits (-ffp-contract=off, the same ISA level as a
 # Release build, which a first configure resolves), so the golden hashes still hold.
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize "${launcher[@]}" > /dev/null
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize -DIM3HRL_WITH_MPI=OFF "${launcher[@]}" > /dev/null
 isa=$(sed -n 's/^IM3HRL_ISA:STRING=//p' "$build/CMakeCache.txt")
 flags="$sanitize -O1 -g -DNDEBUG -march=$isa -ffp-contract=off"
 cmake -S . -B "$build" -DIM3HRL_SANITIZE=ON "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" \

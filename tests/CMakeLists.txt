@@ -36,10 +36,14 @@ im3hrl_test(experiments_test
     experiments/expert_commands_test.cc
     experiments/shard_merge_test.cc
     experiments/checkpoint_test.cc
+    experiments/mpi_test.cc
     experiments/fuzz_inputs_test.cc
     ${CMAKE_SOURCE_DIR}/fuzz/fuzz_inputs.cc
   LIBS experiments)
 add_dependencies(experiments_test im3hrl)
+if(IM3HRL_HAVE_MPI)
+  target_compile_definitions(experiments_test PRIVATE IM3HRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 
 im3hrl_test(algorithms_test
   SOURCES

@@ -24,6 +24,7 @@ DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentCon
       schedule_(context.schedule),
       seed_(context.seed),
       threads_(context.threads),
+      team_(context.team),
       action_dim_(context.env.layout().action_dim),
       num_modules_(context.env.layout().num_modules()),
       descriptors_(static_cast<size_t>(num_modules_) * num_modules_, 0.0f),
@@ -40,6 +41,7 @@ learners::Ddpg DdpgAgentCore::NewLearner(const learners::DdpgDims& dims, int exp
   engine::Rng init(seed_, "agent.init", static_cast<uint64_t>(expert));
   learners::Ddpg ddpg(config_.ddpg, dims, init);
   ddpg.set_threads(threads_);
+  ddpg.set_team(team_);
   return ddpg;
 }
 

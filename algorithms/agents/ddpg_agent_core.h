@@ -75,6 +75,7 @@ class DdpgAgentCore {
   engine::ScheduleConfig schedule_;
   uint64_t seed_;
   int threads_;
+  engine::Team* team_;
   int action_dim_;
   int num_modules_;
   std::vector<float> descriptors_;  // one-hot rows, module-major

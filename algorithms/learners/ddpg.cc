@@ -219,17 +219,21 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
       critic_.grads() += critic_grads;
     }
   };
-  if (threads > 1) {
+  const bool shared = team_ != nullptr && team_->size() > 1;
+  if (shared || threads > 1) {
     if (chunk_actor_grads_.cols() < workers) {
       chunk_actor_grads_.resize(actor_.num_params(), workers);
       chunk_critic_grads_.resize(critic_.num_params(), workers);
     }
-    engine::ParallelFor(threads, workers, engine::Spread::kStatic, [&](int w, int t) {
+    const auto [first, last] = shared ? team_->MyBlock(workers) : std::pair<int, int>{0, workers};
+    engine::ParallelFor(threads, last - first, engine::Spread::kStatic, [&](int i, int t) {
+      const int w = first + i;
       ChunkWorkspace& ws = chunk_ws_[t];
       RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
       chunk_actor_grads_.col(w) = ws.actor.grads();
       chunk_critic_grads_.col(w) = ws.critic.grads();
     });
+    if (shared) ExchangeChunks(workers);
     for (int w = 0; w < workers; ++w) add(w, chunk_actor_grads_.col(w), chunk_critic_grads_.col(w));
   } else
   {
@@ -256,6 +260,35 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
   stats.actor_loss = -stats.q_mean + config_.action_l2 * sum.l2 / (static_cast<double>(total) * a);
   stats.target_mean = sum.target / total;
   return stats;
+}
+
+void Ddpg::ExchangeChunks(int workers) {
+  const auto [first, last] = team_->MyBlock(workers);
+  const Eigen::Index actor_size = actor_.num_params(), critic_size = critic_.num_params();
+  team_send_.clear();
+  engine::ByteWriter writer(team_send_);
+  for (int w = first; w < last; ++w) {
+    writer.PutFloats(chunk_actor_grads_.col(w).data(), static_cast<size_t>(actor_size));
+    writer.PutFloats(chunk_critic_grads_.col(w).data(), static_cast<size_t>(critic_size));
+    writer.Put(chunk_sums_[w]);
+  }
+  team_->AllGather(team_send_.data(), team_send_.size(), team_received_, team_sizes_);
+  size_t offset = 0;
+  for (int rank = 0; rank < team_->size(); ++rank) {
+    engine::ByteReader reader(team_received_.data() + offset, team_sizes_[rank]);
+    offset += team_sizes_[rank];
+    if (rank == team_->rank()) continue;
+    const auto [a, b] = team_->Block(workers, rank);
+    for (int w = a; w < b; ++w) {
+      IM3HRL_DEMAND(reader.Get<uint64_t>() == static_cast<uint64_t>(actor_size),
+                    "rank " << rank << " sent an actor gradient of another size");
+      reader.GetFloats(chunk_actor_grads_.col(w).data(), static_cast<size_t>(actor_size));
+      IM3HRL_DEMAND(reader.Get<uint64_t>() == static_cast<uint64_t>(critic_size),
+                    "rank " << rank << " sent a critic gradient of another size");
+      reader.GetFloats(chunk_critic_grads_.col(w).data(), static_cast<size_t>(critic_size));
+      chunk_sums_[w] = reader.Get<ChunkSums>();
+    }
+  }
 }
 
 void Ddpg::UpdateTargets() {

@@ -14,7 +14,10 @@
 // Σ_workers ∇mean_chunk — MpiAdam's sum with scale_grad_by_procs=False — summed in worker order.
 // The chunks run on set_threads() OpenMP threads, each with its own copy of the networks; the
 // partition into chunks and the order of the sum are fixed, so the bits do not depend on the
-// thread count. UpdateTargets() is the Polyak step.
+// thread count. With set_team() (MPI's data-parallel mode, engine/team.h) each process computes
+// its block of the chunks and every process receives every chunk's gradient, then sums them all
+// in worker order: the same bits on every process, and as in one. UpdateTargets() is the Polyak
+// step.
 #pragma once
 
 #include <hdf5.h>
@@ -28,6 +31,7 @@
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
 #include "engine/rng.h"
+#include "engine/team.h"
 
 namespace im3hrl::algorithms::learners {
 
@@ -118,6 +122,9 @@ class Ddpg {
   // Threads for Update's chunks (at most `workers` are used; 1 in a build without OpenMP).
   void set_threads(int threads);
   int threads() const { return threads_; }
+  // The processes sharing out Update's chunks (null or a team of one: this process computes all).
+  // Every process of the team must call Update with the same batch at the same point.
+  void set_team(engine::Team* team) { team_ = team; }
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
 
   // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
@@ -176,6 +183,8 @@ class Ddpg {
                      int n, Eigen::Ref<Eigen::MatrixXf> input,
                      Eigen::Ref<Eigen::MatrixXf> clipped) const;
   // Both gradients of columns [begin, begin + n) into ws's networks (zeroed first).
+  // The team's chunks: this rank's block out, every other rank's block in (columns and sums).
+  void ExchangeChunks(int workers);
   void RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
                 ChunkSums& sums) const;
   void EnsureBatch(int n);
@@ -194,6 +203,9 @@ class Ddpg {
   Eigen::MatrixXf clipped_;  // clip(o) or clip(g) before normalisation
   // Update's: one workspace per thread, each chunk's gradients (a column per chunk) and sums.
   int threads_ = 1;
+  engine::Team* team_ = nullptr;
+  std::vector<char> team_send_, team_received_;  // the chunks exchanged with the team
+  std::vector<size_t> team_sizes_;
   std::vector<ChunkWorkspace> chunk_ws_;
   Eigen::MatrixXf chunk_actor_grads_, chunk_critic_grads_;
   std::vector<ChunkSums> chunk_sums_;

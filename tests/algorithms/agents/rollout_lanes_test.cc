@@ -53,7 +53,7 @@ std::vector<float> Trial(int lanes, Make make) {
   schedule.updates = 5;
   auto agent = make(engine::AgentContext{env, schedule, 4});
   Everything observer;
-  engine::RunTrial(env, *agent, schedule, 4, observer, nullptr, nullptr, more);
+  engine::RunTrial(env, *agent, schedule, 4, observer, nullptr, nullptr, {more});
   return observer.values;
 }
 

@@ -1,0 +1,16 @@
+// A build without MPI: --mpi is refused with the reason.
+#include <memory>
+
+#include "engine/check.h"
+#include "engine/team.h"
+
+namespace im3hrl::engine {
+
+bool HaveMpi() { return false; }
+
+std::unique_ptr<Team> StartMpiTeam(int* /*argc*/, char*** /*argv*/) {
+  throw InputError(
+      "--mpi: this build has no MPI (install libopenmpi-dev and openmpi-bin, then reconfigure)");
+}
+
+}  // namespace im3hrl::engine

@@ -1,0 +1,102 @@
+// `run --mpi trials|data` under mpirun on this machine (2 ranks, --oversubscribe): both modes
+// write exactly the /trials datasets of the single-process run, and refuse what they cannot do.
+// Skipped in a build without MPI (the install script brings Open MPI, so CI runs them).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/experiments/program_test.h"
+
+namespace im3hrl::experiments {
+namespace {
+
+class MpiTest : public ProgramTest {
+ protected:
+  void SetUp() override {
+    ProgramTest::SetUp();
+#ifndef IM3HRL_MPIEXEC
+    GTEST_SKIP() << "this build has no MPI";
+#endif
+  }
+  // `mpirun -np ranks im3hrl ARGS` (as root too: CI runs as root).
+  ProgramResult MpiRun(int ranks, const std::string& args) const {
+#ifdef IM3HRL_MPIEXEC
+    const std::string out = dir_ + "/stdout.txt", err = dir_ + "/stderr.txt";
+    const std::string command =
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader " +
+        std::string(IM3HRL_MPIEXEC) + " -np " + std::to_string(ranks) + " --oversubscribe " +
+        std::string(IM3HRL_BINARY) + " " + args + " > " + out + " 2> " + err;
+    const int status = std::system(command.c_str());
+    ProgramResult result{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Read(out), Read(err), ""};
+    result.output = result.out + result.err;
+    return result;
+#else
+    (void)ranks;
+    (void)args;
+    return {};
+#endif
+  }
+  static bool Exists(const std::string& path) { return std::filesystem::exists(path); }
+  static std::string Fixture(const std::string& name) {
+    return std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/" + name;
+  }
+};
+
+TEST_F(MpiTest, TrialsModeMergesTheRanksShardsIntoTheSingleProcessDatasets) {
+  const std::string spec = Fixture("curious_fetch.toml");
+  const std::string one = dir_ + "/one.h5", two = dir_ + "/two.h5";
+  ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + one).exit_code, 0);
+  const ProgramResult r = MpiRun(2, "run " + spec + " --mpi trials --out " + two);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.err.find("wrote " + two + " (the shards of 2 ranks)"), std::string::npos) << r.err;
+  const auto a = TrialDatasets(one), b = TrialDatasets(two);
+  EXPECT_GT(a.size(), 20u);
+  EXPECT_TRUE(a == b);
+  EXPECT_FALSE(Exists(dir_ + "/two.rank-0-of-2.h5"));  // the shards are gone once merged
+  EXPECT_FALSE(Exists(dir_ + "/two.rank-1-of-2.h5"));
+  // Three ranks for two trials: the third has no shard and waits for the merge.
+  const std::string three = dir_ + "/three.h5";
+  const ProgramResult r3 = MpiRun(3, "run " + spec + " --quiet --mpi trials --out " + three);
+  ASSERT_EQ(r3.exit_code, 0) << r3.output;
+  EXPECT_TRUE(TrialDatasets(three) == a);
+}
+
+// Every rank runs every trial, its block of the workers' episodes and gradient chunks; CURIOUS,
+// and IM3HRL with FGRS relabelling (the model and the proposer run on each rank alike).
+TEST_F(MpiTest, DataModeWritesTheSingleProcessDatasetsFromRankZero) {
+  for (const std::string name : {"curious_fetch.toml", "im3hrl_fetch.toml"}) {
+    const std::string spec = Fixture(name);
+    const std::string one = dir_ + "/one_" + name + ".h5", two = dir_ + "/two_" + name + ".h5";
+    ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + one).exit_code, 0) << name;
+    const ProgramResult r =
+        MpiRun(2, "run " + spec + " --mpi data --trial-threads 2 --out " + two);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.err.find("each on 2 MPI ranks"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("MPI: rank 0 received"), std::string::npos) << r.err;
+    const auto a = TrialDatasets(one), b = TrialDatasets(two);
+    EXPECT_GT(a.size(), 20u) << name;
+    EXPECT_TRUE(a == b) << name;
+  }
+}
+
+TEST_F(MpiTest, RefusesWhatItCannotDoWithExit2OnEveryRank) {
+  const std::string spec = Fixture("curious_fetch.toml");
+  ProgramResult r = MpiRun(2, "run " + spec + " --mpi data --shard 0/2 --out " + dir_ + "/x.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--shard with --mpi"), std::string::npos) << r.err;
+  r = MpiRun(2, "run " + spec + " --mpi data --checkpoint-every 1 --out " + dir_ + "/x.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not supported yet"), std::string::npos) << r.err;
+  // An existing result is refused by rank 0, and the others follow (no rank is left waiting).
+  const std::string done = dir_ + "/done.h5";
+  ASSERT_EQ(Run("run " + spec + " --quiet --out " + done).exit_code, 0);
+  for (const std::string mode : {"data", "trials"}) {
+    r = MpiRun(2, "run " + spec + " --mpi " + mode + " --out " + done);
+    EXPECT_EQ(r.exit_code, 2) << mode << r.output;
+    EXPECT_NE(r.err.find("--force"), std::string::npos) << mode << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace im3hrl::experiments
