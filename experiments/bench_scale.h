@@ -4,8 +4,11 @@
 // both give the same parameter bits. (2) A short small-scale CURIOUS trial (4 modules, 2 workers
 // × 2 envs, 40 updates of 2 × 256 per cycle) at --trial-threads 1 and 2: episodes/s, BENCH
 // trial_threads2_speedup, and the same check on its final parameters. Target ≥ 1.8 on a 2-core
-// machine for each; only the updates' worker chunks run in parallel today (rollouts and FGRS do
-// not), so the trial's speedup is bounded by the updates' share of its time.
+// machine for each.
+// `im3hrl bench mpi` (under mpirun -np K): the same update and trial on rank 0 alone, then on
+// all K ranks in MPI's data-parallel mode (engine/team.h): BENCH mpi_<K>rank_speedup (the
+// trial), mpi_<K>rank_update_speedup, the bytes rank 0 receives per update, a projection of
+// that volume at 19 ranks, and the same-bits check.
 #pragma once
 
 namespace im3hrl::experiments {
@@ -16,5 +19,6 @@ struct BenchScaleArgs {
 };
 
 int BenchScaleCommand(const BenchScaleArgs& args);
+int BenchMpiCommand(const BenchScaleArgs& args);
 
 }  // namespace im3hrl::experiments

@@ -162,6 +162,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100));
   bench_scale->add_option("--cycles", bench_scale_args.cycles, "cycles of the timed trial")
       ->check(CLI::Range(1, 1000));
+  BenchScaleArgs bench_mpi_args;
+  CLI::App* bench_mpi = bench->add_subcommand(
+      "mpi", "under mpirun: one trial and one paper-size update on 1 rank and on all ranks");
+  bench_mpi->add_option("--repetitions", bench_mpi_args.repetitions, "timed updates")
+      ->check(CLI::Range(1, 100));
+  bench_mpi->add_option("--cycles", bench_mpi_args.cycles, "cycles of the timed trial")
+      ->check(CLI::Range(1, 1000));
   BenchFgrsArgs bench_fgrs_args;
   CLI::App* bench_fgrs =
       bench->add_subcommand("fgrs", "one FGRS relabel of a paper-size minibatch vs a DDPG update");
@@ -242,6 +249,7 @@ int main(int argc, char** argv) {
   if (bench_nn->parsed()) return BenchNnCommand(bench_nn_args);
   if (bench_fgrs->parsed()) return BenchFgrsCommand(bench_fgrs_args);
   if (bench_scale->parsed()) return BenchScaleCommand(bench_scale_args);
+  if (bench_mpi->parsed()) return BenchMpiCommand(bench_mpi_args);
   if (bench_memory->parsed()) return BenchMemoryCommand(bench_memory_args);
   if (trace->parsed()) return TraceCommand(trace_args);
   if (render->parsed()) return RenderCommand(render_args);
