@@ -165,6 +165,18 @@ std::string CheckpointPath(const std::string& out_path, int trial) {
 
 std::string CheckpointDir(const std::string& out_path) { return out_path + ".ckpt"; }
 
+int DefaultCheckpointEvery(const ExperimentSpec& spec, const Registry& registry) {
+  int epochs = 0;
+  for (const MethodSpec& method : spec.methods) epochs = std::max(epochs, method.schedule.epochs);
+  if (epochs < kLongSpecEpochs) return 0;
+  for (const MethodSpec& method : spec.methods) {
+    std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
+    const AgentContext context{*env, method.schedule, 0};
+    if (!registry.MakeAgent(method.algorithm, *method.params, context)->Checkpointable()) return 0;
+  }
+  return kDefaultCheckpointEvery;
+}
+
 std::vector<Trial> ShardTrials(const ExperimentSpec& spec, int index, int count) {
   const std::vector<Trial> all = ExpandTrials(spec);
   std::vector<Trial> shard;
@@ -442,9 +454,10 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   try {
     if (writer) writer->Finish(outcomes, summary.complete, run_error);
   } catch (const std::exception& e) {
-    if (write_error.empty()) throw;
-    // The first failure is the one to report; finishing usually fails for the same reason.
-    throw std::runtime_error(write_error + "; finishing the file failed too: " + e.what());
+    if (run_error.empty()) throw;
+    // The first failure is the one to report (a trial's, or the file's own); finishing usually
+    // fails for the same reason (a full disk fails checkpoints and the result file alike).
+    throw std::runtime_error(run_error + "; finishing the file failed too: " + e.what());
   }
   if (writer) summary.path = summary.complete ? options.out_path : writer->part_path();
   if (writes && summary.complete && options.checkpoint_every + (options.resume ? 1 : 0) > 0) {

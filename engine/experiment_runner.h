@@ -44,6 +44,14 @@ struct RunOptions {
   Team* team = nullptr;
 };
 
+// The checkpoint interval of a run that does not choose one: every kDefaultCheckpointEvery epochs
+// for a spec with a method of at least kLongSpecEpochs epochs whose algorithms can all be
+// checkpointed (a paper-scale CURIOUS checkpoint takes ~5 s, ~0.2 % of 10 of its epochs), else
+// 0 (none: a short run is cheaper to redo than to checkpoint).
+inline constexpr int kDefaultCheckpointEvery = 10;
+inline constexpr int kLongSpecEpochs = 100;
+int DefaultCheckpointEvery(const ExperimentSpec& spec, const Registry& registry);
+
 // Where a run writing `out_path` keeps its trials' checkpoints; removed once the run completes.
 std::string CheckpointDir(const std::string& out_path);
 

@@ -2,12 +2,15 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
 
 #include "algorithms/agents/curious_agent.h"
 #include "algorithms/agents/random_agent.h"
+#include "engine/build_info.h"
+#include "engine/trial_checkpoint.h"
 #include "engine/trial_runner.h"
 #include "sim/task/modular_fetch_env.h"
 
@@ -90,7 +93,35 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
               peak_kib / 1048576.0);
   std::printf("BENCH replay_store ours=%.3f reference=- ratio=- unit=GiB\n", replay_gib);
   std::printf("BENCH paper_update ours=%.1f reference=- ratio=- unit=ms\n", update_ms);
-  return 0;
+  if (args.checkpoint_dir.empty()) return 0;
+
+  // The trial's checkpoint at this size: written (as a run writes it: .tmp, then renamed) and
+  // read back into a fresh agent, which must then hold the same replay.
+  const std::string path = args.checkpoint_dir + "/im3hrl_bench_checkpoint.h5";
+  const engine::CheckpointIdentity identity{"bench", engine::BuildFingerprint(), "CURIOUS", 0, ""};
+  engine::TrialCheckpoint checkpoint;
+  checkpoint.progress.next_epoch = 1;
+  const auto write_start = std::chrono::steady_clock::now();
+  engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
+  const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                       write_start).count();
+  const double size_gib = static_cast<double>(std::filesystem::file_size(path)) / (1 << 30);
+  algorithms::agents::CuriousAgent loaded(config, {env, schedule, 0});
+  const auto read_start = std::chrono::steady_clock::now();
+  engine::ReadTrialCheckpoint(path, identity, &loaded);
+  const double read_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
+  const bool same = loaded.replay().store().allocated_bytes() ==
+                    agent.replay().store().allocated_bytes();
+  std::filesystem::remove(path);
+  std::printf(
+      "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), read back in %.1f s; the loaded "
+      "replay's store is as large: %s\n",
+      args.checkpoint_dir.c_str(), size_gib, write_s, size_gib * 1073.741824 / write_s, read_s,
+      same ? "yes" : "NO");
+  std::printf("BENCH checkpoint_write ours=%.1f reference=- ratio=- unit=s\n", write_s);
+  std::printf("BENCH checkpoint_size ours=%.3f reference=- ratio=- unit=GiB\n", size_gib);
+  return same ? 0 : 1;
 }
 
 }  // namespace im3hrl::experiments

@@ -29,7 +29,7 @@ struct RunArgs {
   bool reuse = false;            // keep an existing file that this build made from the same spec
   bool reuse_any_build = false;  // ... that any build made from the same spec
   std::string shard;             // "i/n": run only every n-th trial from the i-th ("": all)
-  int checkpoint_every = 0;      // epochs between checkpoints (0: none)
+  int checkpoint_every = -1;     // epochs between checkpoints (0: none; -1: the spec's default)
   bool resume = false;           // continue trials from their checkpoints
   std::string mpi;               // "trials", "data" (under mpirun) or "": no MPI
   std::string command_line;

@@ -112,7 +112,8 @@ int main(int argc, char** argv) {
                   "(same results as one process)")
       ->check(CLI::IsMember({"trials", "data"}));
   run->add_option("--checkpoint-every", run_args.checkpoint_every,
-                  "save each trial's state every K epochs under OUT.ckpt/ (0: never)")
+                  "save each trial's state every K epochs under OUT.ckpt/ (0: never; default: "
+                  "every 10 for specs of >= 100 epochs whose algorithms can all be checkpointed)")
       ->check(CLI::Range(0, 1000000));
   run->add_flag("--resume", run_args.resume,
                 "continue the trials of an interrupted run from their checkpoints in OUT.ckpt/ "
@@ -192,6 +193,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(50, 100000000));
   bench_memory->add_option("--updates", bench_memory_args.updates, "paper-scale updates")
       ->check(CLI::Range(1, 1000));
+  bench_memory->add_option("--checkpoint", bench_memory_args.checkpoint_dir,
+                           "then write and read the trial's checkpoint in this folder")
+      ->check(CLI::ExistingDirectory);
 
   TraceArgs trace_args;
   CLI::App* trace = app.add_subcommand("trace", "replay actions on the Fetch arm, print a CSV");

@@ -7,11 +7,11 @@
 # --batch`, TERM at a pre-emption): the run is stopped cleanly (its .part kept, marked failed) and
 # the task requeued; the requeued task skips a shard already complete (--reuse-any-build) and
 # otherwise runs it again, its earlier .part moved aside: from its trials' last checkpoints when
-# IM3HRL_CHECKPOINT_EVERY=K is set (`run --checkpoint-every K --resume`; checkpointable
-# algorithms only, docs/scale.md), else from the start. Either way the shard's numbers do not
-# depend on how often it was interrupted.
+# there are any (`run --resume`; long specs checkpoint every 10 epochs by default, or every K
+# with IM3HRL_CHECKPOINT_EVERY=K; checkpointable algorithms only, docs/scale.md), else from the
+# start. Either way the shard's numbers do not depend on how often it was interrupted.
 # Environment: IM3HRL (the engine; default build/im3hrl under the submit directory),
-# IM3HRL_CHECKPOINT_EVERY (epochs between checkpoints; unset: none).
+# IM3HRL_CHECKPOINT_EVERY (epochs between checkpoints; unset: the run's default).
 #SBATCH --job-name=im3hrl-shard
 #SBATCH --requeue
 #SBATCH --open-mode=append
@@ -35,8 +35,11 @@ mkdir -p "$outdir"
 echo "shard $index/$count of $spec -> $out (attempt $((${SLURM_RESTART_COUNT:-0} + 1)), $(date -u +%FT%TZ))"
 checkpoints=()
 if [ -n "${IM3HRL_CHECKPOINT_EVERY:-}" ]; then
-  checkpoints=(--checkpoint-every "$IM3HRL_CHECKPOINT_EVERY" --resume)
-  if [ -d "$out.ckpt" ]; then echo "resuming from the checkpoints in $out.ckpt"; fi
+  checkpoints=(--checkpoint-every "$IM3HRL_CHECKPOINT_EVERY")
+fi
+if [ -d "$out.ckpt" ]; then
+  echo "resuming from the checkpoints in $out.ckpt"
+  checkpoints+=(--resume)
 fi
 
 run_pid=

@@ -289,26 +289,40 @@ TEST_F(BadInputTest, OnlyAnIm3hrlResultMayBeReplacedAtOut) {
 // Class 6: a full disk ("HDF5 error: flush") ended in a segfault in HDF5's close path instead
 // of exit 1. A file-size limit stands in for the full disk (EFBIG instead of ENOSPC).
 TEST_F(BadInputTest, AWriteFailureEndsInExitOneWithTheReason) {
+  // Runs the 3000-epoch pipeline with a 64 KiB file-size limit; returns the first error line.
+  auto limited_run = [&](const std::string& out, const char* checkpoint_every) {
+    const std::string err = dir_ + "/err.txt";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const rlimit limit{64 << 10, 64 << 10};
+      setrlimit(RLIMIT_FSIZE, &limit);
+      signal(SIGXFSZ, SIG_IGN);  // write() then fails with EFBIG, as it does on a full disk
+      freopen(err.c_str(), "w", stderr);
+      execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", Pipeline().c_str(), "--quiet", "--threads", "1",
+            "--set", "schedule.epochs=3000", "--checkpoint-every", checkpoint_every, "--out",
+            out.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    EXPECT_GT(pid, 0);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    EXPECT_FALSE(Exists(out));
+    return FirstLine(Read(err));
+  };
   const std::string out = dir_ + "/limited.h5";
-  const std::string err = dir_ + "/err.txt";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const rlimit limit{64 << 10, 64 << 10};
-    setrlimit(RLIMIT_FSIZE, &limit);
-    signal(SIGXFSZ, SIG_IGN);  // write() then fails with EFBIG, as it does on a full disk
-    freopen(err.c_str(), "w", stderr);
-    execl(IM3HRL_BINARY, IM3HRL_BINARY, "run", Pipeline().c_str(), "--quiet", "--threads", "1",
-          "--set", "schedule.epochs=3000", "--out", out.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  ASSERT_GT(pid, 0);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 1);
-  EXPECT_THAT(FirstLine(Read(err)), StartsWith("error: writing " + out + ".part failed: HDF5"));
-  EXPECT_THAT(FirstLine(Read(err)), HasSubstr("(File too large)"));
-  EXPECT_FALSE(Exists(out));
+  const std::string line = limited_run(out, "0");
+  EXPECT_THAT(line, StartsWith("error: writing " + out + ".part failed: HDF5"));
+  EXPECT_THAT(line, HasSubstr("(File too large)"));
+  // With checkpoints (a 3000-epoch spec gets them by default) a checkpoint or the result file
+  // fails first, whichever reaches the limit first: the first error is named either way (not
+  // the result file's later failure to finish, which used to hide a trial's error).
+  const std::string checkpointed = dir_ + "/checkpointed.h5";
+  const std::string first = limited_run(checkpointed, "1");
+  EXPECT_THAT(first, StartsWith("error: ")) << first;
+  EXPECT_THAT(first, HasSubstr("(File too large)")) << first;
+  EXPECT_THAT(first, Not(StartsWith("error: cannot reopen"))) << first;
 }
 
 // Class 7: input silently accepted or misreported.
