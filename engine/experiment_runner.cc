@@ -219,9 +219,6 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   IM3HRL_DEMAND(options.team == nullptr || options.threads == 1,
                 "MPI's data-parallel mode runs one trial at a time (--threads 1), not "
                     << options.threads);
-  if (options.team != nullptr && options.checkpoint_every > 0) {
-    throw InputError("--checkpoint-every with --mpi data is not supported yet");
-  }
   const std::vector<Trial> trials = ShardTrials(spec, options.shard_index, options.shard_count);
   std::vector<TrialLayout> layouts;
   {
@@ -271,6 +268,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
     std::filesystem::create_directories(CheckpointDir(options.out_path));
   }
   std::vector<char> has_checkpoint(trials.size(), 0);
+  std::vector<int> resume_epoch(trials.size(), 0);
   if (options.resume) {
     for (size_t i = 0; i < trials.size(); ++i) {
       const std::string path = CheckpointPath(options.out_path, static_cast<int>(i));
@@ -278,6 +276,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
       const std::string mismatch = CheckpointMismatch(path, identity_of(i));
       if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
       has_checkpoint[i] = 1;
+      resume_epoch[i] = CheckpointNextEpoch(path);
     }
   }
 
@@ -290,6 +289,12 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   if (writer && !writer->moved_aside().empty()) {
     log << "note: an earlier unfinished " << writer->part_path() << " was moved to "
         << writer->moved_aside() << "\n";
+  }
+  for (size_t i = 0; i < trials.size(); ++i) {
+    if (!has_checkpoint[i]) continue;
+    log << layouts[i].method << "/seed_" << layouts[i].seed
+        << (resume_epoch[i] < 0 ? ": finished before, its rows written again\n"
+                                : ": resumed at epoch " + std::to_string(resume_epoch[i]) + "\n");
   }
 
   int64_t total_episodes = 0;
@@ -347,9 +352,9 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
           FileCheckpointer checkpointer(options.checkpoint_every, checkpoint_path, identity_of(i),
                                         observer, elapsed);
           RunTrial(*env, *agent, method.schedule, seed, observer,
-                   checkpoints ? &checkpointer : nullptr, resumed ? &progress : nullptr,
+                   checkpoints && writes ? &checkpointer : nullptr, resumed ? &progress : nullptr,
                    {more_envs, options.team});
-          if (checkpoints) {
+          if (checkpoints && writes) {
             TrialCheckpoint done;
             done.complete = true;
             done.rows = observer.rows();

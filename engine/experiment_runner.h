@@ -40,7 +40,8 @@ struct RunOptions {
   bool resume = false;
   // MPI's data-parallel mode: every trial runs on all of the team's processes together (its
   // workers shared out, engine/team.h), one trial at a time (`threads` must be 1); only rank 0
-  // writes the result file. Null: this process alone.
+  // writes the result file and the checkpoints (every rank reads them to resume: a shared
+  // folder). Null: this process alone.
   Team* team = nullptr;
 };
 

@@ -177,6 +177,12 @@ std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity
   }
 }
 
+int CheckpointNextEpoch(const std::string& path) {
+  h5::Hid file = OpenCheckpoint(path);
+  if (h5::ReadInt64Attribute(file.get(), "complete") != 0) return -1;
+  return static_cast<int>(h5::ReadInt64Attribute(file.get(), "next_epoch"));
+}
+
 TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
                                     Agent* agent) {
   h5::Hid file = OpenCheckpoint(path);

@@ -51,4 +51,8 @@ TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIde
 // else the reason. For checking every trial before a resumed run starts.
 std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity& identity);
 
+// Where a checkpoint stands, from its attributes alone: the epoch its trial continues from, or
+// -1 if the trial had finished. Throws InputError for a file that is not a checkpoint.
+int CheckpointNextEpoch(const std::string& path);
+
 }  // namespace im3hrl::engine

@@ -230,10 +230,9 @@ int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
       args.out.empty() ? "results/" + spec.experiment.name + shard_suffix + ".h5" : args.out;
   options.shard_index = shard_index;
   options.shard_count = shard_count;
-  // Unset: long specs checkpoint by default (not in MPI's data mode, which cannot yet).
-  options.checkpoint_every =
-      args.checkpoint_every >= 0 ? args.checkpoint_every
-      : team != nullptr          ? 0
+  // Unset: long specs checkpoint by default.
+  options.checkpoint_every = args.checkpoint_every >= 0
+                                 ? args.checkpoint_every
                                  : engine::DefaultCheckpointEvery(spec, registry);
   options.resume = args.resume;
   const int trials = static_cast<int>(engine::ShardTrials(spec, shard_index, shard_count).size());

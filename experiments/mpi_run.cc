@@ -1,7 +1,8 @@
 // `run --mpi trials|data`: one process per MPI rank (mpirun -np K build/im3hrl run ... --mpi M).
 // trials: rank r runs shard r/K of the trials into its own file, and rank 0 merges the shards
 //   into the result (engine/result_merge.h: the datasets of the single-process run).
-// data: every trial runs on all ranks together (engine/team.h), rank 0 writes the result.
+// data: every trial runs on all ranks together (engine/team.h), rank 0 writes the result and
+//   the checkpoints, which every rank loads on --resume.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -104,11 +105,6 @@ int RunTrialsOverRanks(const RunArgs& args, engine::Team& team) {
 int RunMpiCommand(const RunArgs& args) {
   if (!args.shard.empty()) {
     std::cerr << "--shard with --mpi: the ranks are the shards (use one or the other)\n";
-    return kExitBadInput;
-  }
-  if (args.mpi == "data" && (args.checkpoint_every > 0 || args.resume)) {
-    std::cerr << "--checkpoint-every / --resume with --mpi data: not supported yet "
-                 "(use --mpi trials, or no MPI)\n";
     return kExitBadInput;
   }
   std::unique_ptr<engine::Team> team;

@@ -4,6 +4,8 @@
 # (scripts/slurm/sweep-array.sbatch), one task pre-empted with `scancel --batch --signal=USR1`
 # while it runs, requeued and resumed from its checkpoint, then the two shards merged and
 # compared with a single-process run of the same spec: every /trials dataset must be equal.
+# Then (with MPI) a 2-task job of scripts/slurm/mpi-trial.sbatch (one trial in MPI's data mode,
+# checkpoints every epoch), pre-empted likewise, requeued, resumed and compared the same way.
 # Not part of CI (starting Slurm takes a while); docs/scale.md. Prints PASS or FAIL lines; exit 0
 # only if everything passed. Environment: IM3HRL (default build/im3hrl), SLURM_DIR (default
 # /tmp/im3hrl-slurm).
@@ -17,6 +19,20 @@ work=$(mktemp -d /tmp/im3hrl-slurm-test.XXXXXX)
 spec=tests/experiments/checkpoint.toml
 budget=(--set schedule.epochs=800)  # ~10 s per shard: long enough to be pre-empted mid-run
 failed=0
+same_datasets() {  # same_datasets A.h5 B.h5: every /trials dataset and the spec equal
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import sys
+import h5py
+import numpy as np
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+names = []
+a.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+names = [n for n in names if n.startswith("trials/")]
+differ = [n for n in names if n not in b or not np.array_equal(a[n][()], b[n][()], equal_nan=a[n].dtype.kind == "f")]
+print(f"{len(names)} datasets compared, {len(differ)} differ {differ[:5]}; spec equal: {a.attrs['spec'] == b.attrs['spec']}")
+sys.exit(0 if names and not differ and a.attrs["spec"] == b.attrs["spec"] else 1)
+PY
+}
 check() {  # check NAME COMMAND...
   if "${@:2}"; then echo "PASS $1"; else echo "FAIL $1"; failed=1; fi
 }
@@ -45,18 +61,29 @@ check "both shards are complete" test -e "$work/shards/checkpoint.shard-0-of-2.h
   -e "$work/shards/checkpoint.shard-1-of-2.h5"
 check "merge" "$im3hrl" merge "$work/shards/checkpoint.shard-0-of-2.h5" \
   "$work/shards/checkpoint.shard-1-of-2.h5" --out "$work/merged.h5"
-check "the merged file equals the single-process run" /usr/bin/python3 - "$work/single.h5" \
-  "$work/merged.h5" <<'PY'
-import sys
-import h5py
-import numpy as np
-a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
-names = []
-a.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
-names = [n for n in names if n.startswith("trials/")]
-differ = [n for n in names if n not in b or not np.array_equal(a[n][()], b[n][()], equal_nan=a[n].dtype.kind == "f")]
-print(f"{len(names)} datasets compared, {len(differ)} differ {differ[:5]}; spec equal: {a.attrs['spec'] == b.attrs['spec']}")
-sys.exit(0 if names and not differ and a.attrs["spec"] == b.attrs["spec"] else 1)
-PY
+check "the merged file equals the single-process run" same_datasets "$work/single.h5" "$work/merged.h5"
 echo "task logs: $work/task-0.log $work/task-1.log"
+
+if command -v mpirun > /dev/null; then
+  one_trial=(--set experiment.seeds=[0])
+  "$im3hrl" run "$spec" --quiet --threads 1 "${budget[@]}" "${one_trial[@]}" --out "$work/mpi-single.h5"
+  mpi_job=$(sbatch --parsable --ntasks=2 --chdir="$PWD" --output="$work/mpi.log" \
+    --export=ALL,IM3HRL="$im3hrl",IM3HRL_CHECKPOINT_EVERY=1 scripts/slurm/mpi-trial.sbatch \
+    "$spec" "$work/mpi.h5" "${budget[@]}" "${one_trial[@]}")
+  echo "submitted MPI job $mpi_job"
+  for _ in $(seq 240); do [ -e "$work/mpi.h5.ckpt/trial_0.h5" ] && break; sleep 0.5; done
+  sleep 2
+  scancel --batch --signal=USR1 "$mpi_job"
+  echo "pre-empted $mpi_job"
+  for _ in $(seq 600); do
+    squeue -h -j "$mpi_job" 2>/dev/null | grep -q . || break
+    sleep 1
+  done
+  check "the pre-empted MPI job was requeued and ran again" grep -q "attempt 2" "$work/mpi.log"
+  check "its second attempt resumed from the checkpoints" grep -q "resuming from the checkpoints" \
+    "$work/mpi.log"
+  check "the MPI job's result equals the single-process run" same_datasets \
+    "$work/mpi-single.h5" "$work/mpi.h5"
+  echo "MPI job log: $work/mpi.log"
+fi
 exit $failed

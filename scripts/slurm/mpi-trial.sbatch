@@ -7,9 +7,11 @@
 # data mode exchanges every chunk's gradients at every update.
 # Pre-emption: on USR1 (from --signal below, or `scancel --batch --signal=USR1`) or TERM the run
 # is stopped (mpirun passes the signal on; the ranks stop together at the next rollout call, the
-# .part kept and marked failed) and the job requeued; data mode has no checkpoints yet, so the
-# requeued job runs the trials again from their start (the earlier .part moved aside).
-# Environment: IM3HRL (the engine; default build/im3hrl), MPIRUN (default mpirun).
+# .part kept and marked failed) and the job requeued; the requeued job resumes from the trials'
+# checkpoints (rank 0 writes them: long specs every 10 epochs by default, or
+# IM3HRL_CHECKPOINT_EVERY=K) when there are any, else runs them again from the start.
+# Environment: IM3HRL (the engine; default build/im3hrl), MPIRUN (default mpirun),
+# IM3HRL_CHECKPOINT_EVERY (epochs between checkpoints; unset: the run's default).
 #SBATCH --job-name=im3hrl-mpi
 #SBATCH --requeue
 #SBATCH --open-mode=append
@@ -30,6 +32,14 @@ ranks=${SLURM_NTASKS:-1}
 echo "$spec on $ranks ranks -> $out (attempt $((${SLURM_RESTART_COUNT:-0} + 1)), $(date -u +%FT%TZ))"
 extra=()
 [ "$(id -u)" = 0 ] && extra=(--allow-run-as-root)
+checkpoints=()
+if [ -n "${IM3HRL_CHECKPOINT_EVERY:-}" ]; then
+  checkpoints=(--checkpoint-every "$IM3HRL_CHECKPOINT_EVERY")
+fi
+if [ -d "$out.ckpt" ]; then
+  echo "resuming from the checkpoints in $out.ckpt"
+  checkpoints+=(--resume)
+fi
 
 run_pid=
 preempted() {
@@ -40,8 +50,8 @@ preempted() {
 }
 trap preempted USR1 TERM
 
-"$mpirun" "${extra[@]}" -np "$ranks" "$im3hrl" run "$spec" --mpi data --out "$out" --force \
-  --quiet "$@" &
+"$mpirun" "${extra[@]}" -np "$ranks" "$im3hrl" run "$spec" --mpi data --out "$out" \
+  --quiet "${checkpoints[@]}" "$@" &
 run_pid=$!
 wait "$run_pid"
 status=$?

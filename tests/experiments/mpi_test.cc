@@ -3,13 +3,25 @@
 // Skipped in a build without MPI (the install script brings Open MPI, so CI runs them).
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "tests/experiments/program_test.h"
 
 namespace im3hrl::experiments {
 namespace {
+
+#ifdef IM3HRL_MPIEXEC
+constexpr const char* kMpiexec = IM3HRL_MPIEXEC;
+#else
+constexpr const char* kMpiexec = "";
+#endif
 
 class MpiTest : public ProgramTest {
  protected:
@@ -80,14 +92,49 @@ TEST_F(MpiTest, DataModeWritesTheSingleProcessDatasetsFromRankZero) {
   }
 }
 
+// Data mode with checkpoints (rank 0 writes them, every rank loads them): stopped by a signal to
+// mpirun right after a new checkpoint, resumed, finished: the single-process datasets.
+TEST_F(MpiTest, DataModeResumesFromRankZerosCheckpointsBitIdentically) {
+  const std::string spec = Fixture("checkpoint.toml");
+  const std::string budget = " --set schedule.epochs=120 --set experiment.seeds=[0]";
+  const std::string one = dir_ + "/one.h5", two = dir_ + "/two.h5";
+  ASSERT_EQ(Run("run " + spec + budget + " --quiet --threads 1 --out " + one).exit_code, 0);
+  const std::string checkpoint = two + ".ckpt/trial_0.h5";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string command = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec " +
+                                std::string(kMpiexec) + " -np 2 --oversubscribe " +
+                                std::string(IM3HRL_BINARY) + " run " + spec + budget +
+                                " --quiet --mpi data --checkpoint-every 1 --out " + two + " > " +
+                                dir_ + "/stopped.txt 2>&1";
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_GT(pid, 0);
+  for (int i = 0; i < 6000 && !Exists(checkpoint); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(Exists(checkpoint));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGTERM);  // mpirun passes it to the ranks, which stop together
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_FALSE(Exists(two)) << "the run finished before it was stopped: give it more epochs";
+  const ProgramResult r =
+      MpiRun(2, "run " + spec + budget + " --mpi data --checkpoint-every 1 --resume --out " + two);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.err.find("CURIOUS/seed_0: resumed at epoch "), std::string::npos) << r.err;
+  EXPECT_NE(Read(dir_ + "/stopped.txt").find("interrupted"), std::string::npos);
+  const auto a = TrialDatasets(one), b = TrialDatasets(two);
+  EXPECT_GT(a.size(), 10u);
+  EXPECT_TRUE(a == b);
+}
+
 TEST_F(MpiTest, RefusesWhatItCannotDoWithExit2OnEveryRank) {
   const std::string spec = Fixture("curious_fetch.toml");
   ProgramResult r = MpiRun(2, "run " + spec + " --mpi data --shard 0/2 --out " + dir_ + "/x.h5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--shard with --mpi"), std::string::npos) << r.err;
-  r = MpiRun(2, "run " + spec + " --mpi data --checkpoint-every 1 --out " + dir_ + "/x.h5");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("not supported yet"), std::string::npos) << r.err;
   // An existing result is refused by rank 0, and the others follow (no rank is left waiting).
   const std::string done = dir_ + "/done.h5";
   ASSERT_EQ(Run("run " + spec + " --quiet --out " + done).exit_code, 0);
