@@ -183,7 +183,8 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
   const int n = total / workers;
   const int threads = std::min(threads_, workers);
 
-  // Each thread's networks hold the current parameters; its buffers fit a chunk.
+  // Each thread's networks (given the current parameters where they compute); buffers that fit
+  // a chunk.
   while (static_cast<int>(chunk_ws_.size()) < threads) {
     ChunkWorkspace& ws = chunk_ws_.emplace_back();
     ws.actor = actor_;
@@ -193,10 +194,6 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
   }
   for (int t = 0; t < threads; ++t) {
     ChunkWorkspace& ws = chunk_ws_[t];
-    ws.actor.params() = actor_.params();
-    ws.critic.params() = critic_.params();
-    ws.target_actor.params() = target_actor_.params();
-    ws.target_critic.params() = target_critic_.params();
     if (ws.input.cols() < n) {
       ws.input.resize(dims_.critic_input(), n);
       ws.next_input.resize(dims_.critic_input(), n);
@@ -206,6 +203,12 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
       ws.grad_pi.resize(dims_.action, n);
     }
   }
+  auto take_params = [&](ChunkWorkspace& ws) {
+    ws.actor.params() = actor_.params();
+    ws.critic.params() = critic_.params();
+    ws.target_actor.params() = target_actor_.params();
+    ws.target_critic.params() = target_critic_.params();
+  };
   chunk_sums_.resize(workers);
 
   // Σ over chunks in worker order, whichever thread computed each: on one thread as each chunk
@@ -225,19 +228,38 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
       chunk_actor_grads_.resize(actor_.num_params(), workers);
       chunk_critic_grads_.resize(critic_.num_params(), workers);
     }
+    // Part t takes the parameters into workspace t, then computes its block of this process's
+    // chunks (all of them, or the team's block of this rank).
     const auto [first, last] = shared ? team_->MyBlock(workers) : std::pair<int, int>{0, workers};
-    engine::ParallelFor(threads, last - first, engine::Spread::kStatic, [&](int i, int t) {
-      const int w = first + i;
+    const int parts = std::max(1, std::min(threads, last - first));
+    engine::ParallelFor(parts, parts, engine::Spread::kStatic, [&](int t, int) {
       ChunkWorkspace& ws = chunk_ws_[t];
-      RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
-      chunk_actor_grads_.col(w) = ws.actor.grads();
-      chunk_critic_grads_.col(w) = ws.critic.grads();
+      take_params(ws);
+      const int count = last - first;
+      for (int w = first + t * count / parts; w < first + (t + 1) * count / parts; ++w) {
+        RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
+        chunk_actor_grads_.col(w) = ws.actor.grads();
+        chunk_critic_grads_.col(w) = ws.critic.grads();
+      }
     });
     if (shared) ExchangeChunks(workers);
-    for (int w = 0; w < workers; ++w) add(w, chunk_actor_grads_.col(w), chunk_critic_grads_.col(w));
-  } else
-  {
+    // The worker-order sum is elementwise: part t sums a slice of each vector, with the same
+    // additions per element as one thread (as Adam's step below, nn/adam.h).
+    engine::ParallelFor(threads, threads, engine::Spread::kStatic, [&](int t, int) {
+      auto sum_slice = [&](Eigen::VectorXf& grads, const Eigen::MatrixXf& chunks) {
+        const Eigen::Index size = grads.size();
+        const Eigen::Index begin = size * t / threads, count = size * (t + 1) / threads - begin;
+        grads.segment(begin, count) = chunks.col(0).segment(begin, count);
+        for (int w = 1; w < workers; ++w) {
+          grads.segment(begin, count) += chunks.col(w).segment(begin, count);
+        }
+      };
+      sum_slice(actor_.grads(), chunk_actor_grads_);
+      sum_slice(critic_.grads(), chunk_critic_grads_);
+    });
+  } else {
     ChunkWorkspace& ws = chunk_ws_[0];
+    take_params(ws);
     for (int w = 0; w < workers; ++w) {
       RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
       add(w, ws.actor.grads(), ws.critic.grads());
@@ -250,8 +272,8 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
     sum.l2 += chunk_sums_[w].l2;
     sum.target += chunk_sums_[w].target;
   }
-  critic_adam_.Step(critic_.params(), critic_.grads());
-  actor_adam_.Step(actor_.params(), actor_.grads());
+  critic_adam_.Step(critic_.params(), critic_.grads(), threads);
+  actor_adam_.Step(actor_.params(), actor_.grads(), threads);
 
   const int a = dims_.action;
   DdpgUpdateStats stats;

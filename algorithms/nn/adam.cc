@@ -6,14 +6,15 @@
 
 #include "engine/check.h"
 #include "engine/hdf5_util.h"
+#include "engine/parallel_for.h"
 
 namespace im3hrl::algorithms::nn {
 
 Adam::Adam(Eigen::Index size, AdamConfig config)
     : config_(config), m_(Eigen::VectorXf::Zero(size)), v_(Eigen::VectorXf::Zero(size)) {}
 
-void Adam::Step(Eigen::Ref<Eigen::VectorXf> params,
-                const Eigen::Ref<const Eigen::VectorXf>& grads) {
+void Adam::Step(Eigen::Ref<Eigen::VectorXf> params, const Eigen::Ref<const Eigen::VectorXf>& grads,
+                int threads) {
   IM3HRL_DEMAND(params.size() == m_.size() && grads.size() == m_.size(),
                 "Adam of size " << m_.size() << " got params " << params.size() << ", grads "
                                 << grads.size());
@@ -27,9 +28,22 @@ void Adam::Step(Eigen::Ref<Eigen::VectorXf> params,
   const float one_minus_beta1 = static_cast<float>(1.0 - config_.beta1);
   const float one_minus_beta2 = static_cast<float>(1.0 - config_.beta2);
   const float epsilon = static_cast<float>(config_.epsilon);
-  m_.array() = beta1 * m_.array() + one_minus_beta1 * grads.array();
-  v_.array() = beta2 * v_.array() + one_minus_beta2 * grads.array().square();
-  params.array() -= lr_t * m_.array() / (v_.array().sqrt() + epsilon);
+  const Eigen::Index size = m_.size();
+  threads = engine::UsableThreads(threads);
+  constexpr Eigen::Index kAlign = 16;  // floats: 64 bytes, Eigen's largest packet here
+  auto bound = [&](int part) {
+    return part == threads ? size : (size * part / threads) / kAlign * kAlign;
+  };
+  engine::ParallelFor(threads, threads, engine::Spread::kStatic, [&](int part, int) {
+    const Eigen::Index begin = bound(part), count = bound(part + 1) - begin;
+    if (count <= 0) return;
+    auto m = m_.segment(begin, count).array();
+    auto v = v_.segment(begin, count).array();
+    const auto g = grads.segment(begin, count).array();
+    m = beta1 * m + one_minus_beta1 * g;
+    v = beta2 * v + one_minus_beta2 * g.square();
+    params.segment(begin, count).array() -= lr_t * m / (v.sqrt() + epsilon);
+  });
 }
 
 void Adam::Save(hid_t group) const {

@@ -25,8 +25,13 @@ class Adam {
   Adam() = default;
   Adam(Eigen::Index size, AdamConfig config);
 
-  // One step on `params` with gradient `grads` (both of the size given at construction).
-  void Step(Eigen::Ref<Eigen::VectorXf> params, const Eigen::Ref<const Eigen::VectorXf>& grads);
+  // One step on `params` with gradient `grads` (both of the size given at construction). With
+  // `threads` > 1, slices of the vectors are stepped at once; they start at multiples of 16
+  // floats (64 bytes), so every element takes the same (vector or scalar) path as on one thread
+  // and the bits do not change (Eigen's vector sqrt and division need not round as its scalar
+  // ones do).
+  void Step(Eigen::Ref<Eigen::VectorXf> params, const Eigen::Ref<const Eigen::VectorXf>& grads,
+            int threads = 1);
 
   const AdamConfig& config() const { return config_; }
   void set_learning_rate(double learning_rate) { config_.learning_rate = learning_rate; }

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include "engine/rng.h"
 
@@ -65,6 +67,38 @@ TEST(AdamTest, AddGradientSumsWorkerGradients) {
   AddGradient(total, Eigen::Vector2f(1.0f, -2.0f));
   AddGradient(total, Eigen::Vector2f(0.5f, 4.0f));
   EXPECT_EQ(total, Eigen::Vector2f(1.5f, 2.0f));
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms::nn
+
+namespace im3hrl::algorithms::nn {
+namespace {
+
+// A step on slices at once (threads > 1): the same bits as one thread, for sizes that split
+// off a 16-float boundary, slices shorter than one, and more threads than slices.
+TEST(AdamTest, SlicedStepsGiveTheSameBitsAsOneThread) {
+  for (const Eigen::Index n : {5, 37, 1031, 40000}) {
+    engine::Rng rng(4, "adam_slices", static_cast<uint64_t>(n));
+    Eigen::VectorXf start(n);
+    for (Eigen::Index i = 0; i < n; ++i) start[i] = static_cast<float>(rng.Normal());
+    std::vector<Eigen::VectorXf> grads(3, Eigen::VectorXf(n));
+    for (auto& g : grads) {
+      for (Eigen::Index i = 0; i < n; ++i) g[i] = static_cast<float>(rng.Normal() * 1e-2);
+    }
+    auto run = [&](int threads) {
+      Adam adam(n, AdamConfig{1e-3});
+      Eigen::VectorXf theta = start;
+      for (const auto& g : grads) adam.Step(theta, g, threads);
+      return theta;
+    };
+    const Eigen::VectorXf one = run(1);
+    for (const int threads : {2, 3, 8}) {
+      const Eigen::VectorXf many = run(threads);
+      EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * n), 0)
+          << n << " values on " << threads << " threads";
+    }
+  }
 }
 
 }  // namespace
