@@ -58,6 +58,23 @@ class MpiTeam final : public Team {
     received_ += static_cast<int64_t>(total - bytes);
   }
 
+  void AllGatherBlocks(void* data, const std::vector<size_t>& block_bytes) override {
+    IM3HRL_DEMAND(static_cast<int>(block_bytes.size()) == size_, "one block per rank");
+    std::vector<int> counts(size_), offsets(size_);
+    uint64_t total = 0;
+    for (int r = 0; r < size_; ++r) {
+      IM3HRL_DEMAND(total + block_bytes[r] < (uint64_t{1} << 31),
+                    "blocks of " << total + block_bytes[r] << " bytes are beyond MPI's int counts");
+      counts[r] = static_cast<int>(block_bytes[r]);
+      offsets[r] = static_cast<int>(total);
+      total += block_bytes[r];
+    }
+    Check(MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, data, counts.data(), offsets.data(),
+                         MPI_BYTE, MPI_COMM_WORLD),
+          "MPI_Allgatherv in place");
+    received_ += static_cast<int64_t>(total - block_bytes[rank_]);
+  }
+
  private:
   int rank_ = 0, size_ = 1;
   int64_t received_ = 0;

@@ -25,7 +25,11 @@ class Team {
   // rank; `sizes` receives each rank's byte count. Every rank must call it, in the same order.
   virtual void AllGather(const void* mine, size_t bytes, std::vector<char>& all,
                          std::vector<size_t>& sizes) = 0;
-  // Bytes this rank has received through AllGather so far (the communication volume).
+  // In place: `data` holds size() consecutive blocks, rank r's of block_bytes[r] bytes; each
+  // rank has filled its own, and afterwards every rank holds all of them (no copies through
+  // message buffers: the chunk gradients of an update).
+  virtual void AllGatherBlocks(void* data, const std::vector<size_t>& block_bytes) = 0;
+  // Bytes this rank has received through AllGather and AllGatherBlocks so far (the volume).
   virtual int64_t bytes_received() const = 0;
 
   // Rank `rank`'s block of `count` items cut into size() contiguous blocks: [first, second).

@@ -285,32 +285,18 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
 }
 
 void Ddpg::ExchangeChunks(int workers) {
-  const auto [first, last] = team_->MyBlock(workers);
-  const Eigen::Index actor_size = actor_.num_params(), critic_size = critic_.num_params();
-  team_send_.clear();
-  engine::ByteWriter writer(team_send_);
-  for (int w = first; w < last; ++w) {
-    writer.PutFloats(chunk_actor_grads_.col(w).data(), static_cast<size_t>(actor_size));
-    writer.PutFloats(chunk_critic_grads_.col(w).data(), static_cast<size_t>(critic_size));
-    writer.Put(chunk_sums_[w]);
-  }
-  team_->AllGather(team_send_.data(), team_send_.size(), team_received_, team_sizes_);
-  size_t offset = 0;
-  for (int rank = 0; rank < team_->size(); ++rank) {
-    engine::ByteReader reader(team_received_.data() + offset, team_sizes_[rank]);
-    offset += team_sizes_[rank];
-    if (rank == team_->rank()) continue;
-    const auto [a, b] = team_->Block(workers, rank);
-    for (int w = a; w < b; ++w) {
-      IM3HRL_DEMAND(reader.Get<uint64_t>() == static_cast<uint64_t>(actor_size),
-                    "rank " << rank << " sent an actor gradient of another size");
-      reader.GetFloats(chunk_actor_grads_.col(w).data(), static_cast<size_t>(actor_size));
-      IM3HRL_DEMAND(reader.Get<uint64_t>() == static_cast<uint64_t>(critic_size),
-                    "rank " << rank << " sent a critic gradient of another size");
-      reader.GetFloats(chunk_critic_grads_.col(w).data(), static_cast<size_t>(critic_size));
-      chunk_sums_[w] = reader.Get<ChunkSums>();
+  // The chunks' columns (and sums) are contiguous, rank blocks in rank order: gathered in place.
+  auto exchange = [&](void* data, size_t bytes_per_chunk) {
+    std::vector<size_t> block_bytes(team_->size());
+    for (int rank = 0; rank < team_->size(); ++rank) {
+      const auto [a, b] = team_->Block(workers, rank);
+      block_bytes[rank] = bytes_per_chunk * static_cast<size_t>(b - a);
     }
-  }
+    team_->AllGatherBlocks(data, block_bytes);
+  };
+  exchange(chunk_actor_grads_.data(), sizeof(float) * static_cast<size_t>(actor_.num_params()));
+  exchange(chunk_critic_grads_.data(), sizeof(float) * static_cast<size_t>(critic_.num_params()));
+  exchange(chunk_sums_.data(), sizeof(ChunkSums));
 }
 
 void Ddpg::UpdateTargets() {

@@ -204,8 +204,6 @@ class Ddpg {
   // Update's: one workspace per thread, each chunk's gradients (a column per chunk) and sums.
   int threads_ = 1;
   engine::Team* team_ = nullptr;
-  std::vector<char> team_send_, team_received_;  // the chunks exchanged with the team
-  std::vector<size_t> team_sizes_;
   std::vector<ChunkWorkspace> chunk_ws_;
   Eigen::MatrixXf chunk_actor_grads_, chunk_critic_grads_;
   std::vector<ChunkSums> chunk_sums_;
