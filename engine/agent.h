@@ -55,8 +55,8 @@ class Agent {
   // high level of a hierarchical agent) overwrites `goal` and returns true; the episode then
   // pursues, stores and is scored on that goal (Episode::chosen_goal keeps it). `rng` is a
   // stream of its own for this episode. Default: pursue the env's goal.
-  virtual bool ChooseGoal(int /*lane*/, int /*module*/, const float* /*obs*/,
-                          EpisodeKind /*kind*/, Rng& /*rng*/, float* /*goal*/) {
+  virtual bool ChooseGoal(int /*lane*/, int /*module*/, const float* /*obs*/, EpisodeKind /*kind*/,
+                          Rng& /*rng*/, float* /*goal*/) {
     return false;
   }
   // Called before the first Act of every episode (stateful policies reset here).

@@ -23,7 +23,7 @@ struct Episode {
   std::vector<float> env_goal;
   bool goal_chosen = false;
   std::vector<float> chosen_goal;  // the goal the agent chose, as chosen (before any tracking)
-  std::vector<float> actions;  // T x action_dim
+  std::vector<float> actions;      // T x action_dim
 };
 
 }  // namespace im3hrl::engine

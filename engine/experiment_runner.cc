@@ -216,9 +216,9 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
   IM3HRL_DEMAND(options.shard_count >= 1 && options.shard_index >= 0 &&
                     options.shard_index < options.shard_count,
                 "shard " << options.shard_index << " of " << options.shard_count);
-  IM3HRL_DEMAND(options.team == nullptr || options.threads == 1,
-                "MPI's data-parallel mode runs one trial at a time (--threads 1), not "
-                    << options.threads);
+  IM3HRL_DEMAND(
+      options.team == nullptr || options.threads == 1,
+      "MPI's data-parallel mode runs one trial at a time (--threads 1), not " << options.threads);
   const std::vector<Trial> trials = ShardTrials(spec, options.shard_index, options.shard_count);
   std::vector<TrialLayout> layouts;
   {

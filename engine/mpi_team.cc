@@ -37,15 +37,16 @@ class MpiTeam final : public Team {
                  std::vector<size_t>& sizes) override {
     const uint64_t my_size = bytes;
     std::vector<uint64_t> all_sizes(size_);
-    Check(MPI_Allgather(&my_size, 1, MPI_UINT64_T, all_sizes.data(), 1, MPI_UINT64_T,
-                        MPI_COMM_WORLD),
-          "MPI_Allgather of the message sizes");
+    Check(
+        MPI_Allgather(&my_size, 1, MPI_UINT64_T, all_sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD),
+        "MPI_Allgather of the message sizes");
     std::vector<int> counts(size_), offsets(size_);
     uint64_t total = 0;
     for (int r = 0; r < size_; ++r) {
-      IM3HRL_DEMAND(all_sizes[r] < (uint64_t{1} << 31) && total + all_sizes[r] < (uint64_t{1} << 31),
-                    "a message of " << all_sizes[r] << " bytes from rank " << r
-                                    << " is beyond MPI's int counts");
+      IM3HRL_DEMAND(
+          all_sizes[r] < (uint64_t{1} << 31) && total + all_sizes[r] < (uint64_t{1} << 31),
+          "a message of " << all_sizes[r] << " bytes from rank " << r
+                          << " is beyond MPI's int counts");
       counts[r] = static_cast<int>(all_sizes[r]);
       offsets[r] = static_cast<int>(total);
       total += all_sizes[r];

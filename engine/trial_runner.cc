@@ -32,8 +32,8 @@ void PutEpisode(const Episode& e, ByteWriter& w) {
   w.Put<uint8_t>(e.self_evaluation);
   w.Put<uint8_t>(e.success);
   w.Put<uint8_t>(e.goal_chosen);
-  for (const std::vector<float>* v : {&e.obs, &e.ag, &e.goal, &e.env_goal, &e.chosen_goal,
-                                      &e.actions}) {
+  for (const std::vector<float>* v :
+       {&e.obs, &e.ag, &e.goal, &e.env_goal, &e.chosen_goal, &e.actions}) {
     w.PutFloats(*v);
   }
 }
@@ -194,7 +194,7 @@ void RunEpisode(ModularGoalEnv& env, Agent& agent, int module, ActMode mode, uin
   const int module_goal_dim = layout.modules[module].goal_dim;
   episode.env_goal.assign(goal.begin() + slot, goal.begin() + slot + module_goal_dim);
   episode.goal_chosen = !union_goals && agent.ChooseGoal(lane, module, episode.obs.data(), kind,
-                                                          choose_rng, &goal[slot]);
+                                                         choose_rng, &goal[slot]);
   if (episode.goal_chosen) {
     episode.chosen_goal.assign(goal.begin() + slot, goal.begin() + slot + module_goal_dim);
   } else {
@@ -237,8 +237,8 @@ int64_t TotalTrainingEpisodes(const ScheduleConfig& schedule) {
 }
 
 void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule, uint64_t seed,
-              TrialObserver& observer, TrialCheckpointer* checkpointer,
-              const TrialProgress* resume, const TrialParallelism& parallel) {
+              TrialObserver& observer, TrialCheckpointer* checkpointer, const TrialProgress* resume,
+              const TrialParallelism& parallel) {
   const EnvLayout& layout = env.layout();
   const int n_modules = layout.num_modules();
   const int T = layout.episode_steps;

@@ -103,16 +103,16 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
   checkpoint.progress.next_epoch = 1;
   const auto write_start = std::chrono::steady_clock::now();
   engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
-  const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                       write_start).count();
+  const double write_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   const double size_gib = static_cast<double>(std::filesystem::file_size(path)) / (1 << 30);
   algorithms::agents::CuriousAgent loaded(config, {env, schedule, 0});
   const auto read_start = std::chrono::steady_clock::now();
   engine::ReadTrialCheckpoint(path, identity, &loaded);
   const double read_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
-  const bool same = loaded.replay().store().allocated_bytes() ==
-                    agent.replay().store().allocated_bytes();
+  const bool same =
+      loaded.replay().store().allocated_bytes() == agent.replay().store().allocated_bytes();
   std::filesystem::remove(path);
   std::printf(
       "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), read back in %.1f s; the loaded "

@@ -156,8 +156,10 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   // (1) One paper-size update.
   const UpdateSetup setup = PaperSizeUpdate();
   Eigen::VectorXf update_1, update_2;
-  const double u1 = UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1);
-  const double u2 = UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 2, nullptr, reps, &update_2);
+  const double u1 =
+      UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1);
+  const double u2 =
+      UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 2, nullptr, reps, &update_2);
   std::printf(
       "DDPG update, 19 x 256 (median of %d): 1 thread %.1f ms (%.2f updates/s), "
       "2 threads %.1f ms (%.2f updates/s); same bits: %s\n",
@@ -218,11 +220,13 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
       args.cycles, t1, trial_episodes / t1, ranks, tk, trial_episodes / tk);
   // Each rank receives every other rank's chunk gradients: (W − W/K) chunks of the actor's and
   // the critic's parameters per update, whatever the network between them.
-  const double chunk_bytes = 4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
+  const double chunk_bytes =
+      4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
   for (const int k : {19}) {
-    std::printf("projection (not measured): %d ranks receive %.1f MB each per update (%d of 19 "
-                "chunks of %.2f MB)\n",
-                k, chunk_bytes * (19 - 19 / k) / 1e6, 19 - 19 / k, chunk_bytes / 1e6);
+    std::printf(
+        "projection (not measured): %d ranks receive %.1f MB each per update (%d of 19 "
+        "chunks of %.2f MB)\n",
+        k, chunk_bytes * (19 - 19 / k) / 1e6, 19 - 19 / k, chunk_bytes / 1e6);
   }
   const std::string metric = "mpi_" + std::to_string(ranks) + "rank_speedup";
   SpeedupLine(metric.c_str(), trial_episodes / t1, trial_episodes / tk);

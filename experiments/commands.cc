@@ -153,17 +153,14 @@ int CheckRunOutput(const RunArgs& args, const engine::ExperimentSpec& spec,
   // --reuse is checked first: a current result is kept whatever --force says.
   const std::string refusal =
       CheckOutput(out_path, args.force || args.reuse || args.reuse_any_build, exists);
-  if (args.reuse && exists &&
-      engine::IsCurrentResult(out_path, spec.EffectiveToml(), shard)) {
+  if (args.reuse && exists && engine::IsCurrentResult(out_path, spec.EffectiveToml(), shard)) {
     if (!args.quiet) {
-      std::cerr << out_path
-                << " is up to date (complete, same build and spec); not rerun\n";
+      std::cerr << out_path << " is up to date (complete, same build and spec); not rerun\n";
     }
     return kExitOk;
   }
   if (args.reuse_any_build && exists) {
-    const std::string build =
-        engine::CompleteResultOfSpec(out_path, spec.EffectiveToml(), shard);
+    const std::string build = engine::CompleteResultOfSpec(out_path, spec.EffectiveToml(), shard);
     if (!build.empty()) {
       if (!args.quiet) {
         std::cerr << out_path << " is complete from the same spec (written by " << build

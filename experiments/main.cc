@@ -193,8 +193,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(50, 100000000));
   bench_memory->add_option("--updates", bench_memory_args.updates, "paper-scale updates")
       ->check(CLI::Range(1, 1000));
-  bench_memory->add_option("--checkpoint", bench_memory_args.checkpoint_dir,
-                           "then write and read the trial's checkpoint in this folder")
+  bench_memory
+      ->add_option("--checkpoint", bench_memory_args.checkpoint_dir,
+                   "then write and read the trial's checkpoint in this folder")
       ->check(CLI::ExistingDirectory);
 
   TraceArgs trace_args;

@@ -34,9 +34,9 @@ std::vector<int32_t> GatherCodes(engine::Team& team, int32_t mine) {
 
 // "results/x.h5" → "results/x.rank-1-of-2.h5".
 std::string RankPath(const std::string& out, int rank, int count) {
-  const std::string stem =
-      out.size() > 3 && out.compare(out.size() - 3, 3, ".h5") == 0 ? out.substr(0, out.size() - 3)
-                                                                  : out;
+  const std::string stem = out.size() > 3 && out.compare(out.size() - 3, 3, ".h5") == 0
+                               ? out.substr(0, out.size() - 3)
+                               : out;
   return stem + ".rank-" + std::to_string(rank) + "-of-" + std::to_string(count) + ".h5";
 }
 
@@ -90,7 +90,8 @@ int RunTrialsOverRanks(const RunArgs& args, engine::Team& team) {
         options.command_line = args.command_line;
         engine::MergeResults(inputs, out, options, registry);
         for (const std::string& input : inputs) std::filesystem::remove(input);
-        if (!args.quiet) std::cerr << "wrote " << out << " (the shards of " << shards << " ranks)\n";
+        if (!args.quiet)
+          std::cerr << "wrote " << out << " (the shards of " << shards << " ranks)\n";
       } catch (const std::exception& e) {
         std::cerr << "merging the ranks' shards into " << out << " failed: " << e.what() << "\n";
         merged = kExitFailure;

@@ -29,7 +29,8 @@ DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentCon
       num_modules_(context.env.layout().num_modules()),
       descriptors_(static_cast<size_t>(num_modules_) * num_modules_, 0.0f),
       lanes_(1) {
-  for (int m = 0; m < num_modules_; ++m) descriptors_[static_cast<size_t>(m) * num_modules_ + m] = 1;
+  for (int m = 0; m < num_modules_; ++m)
+    descriptors_[static_cast<size_t>(m) * num_modules_ + m] = 1;
 }
 
 int DdpgAgentCore::PrepareLanes(int lanes) {

@@ -162,8 +162,8 @@ bool Im3hrlAgent::fgrs_active() const {
 int Im3hrlAgent::PrepareLanes(int lanes) {
   const int n = core_.PrepareLanes(lanes);
   const size_t G = static_cast<size_t>(layout_.goal_dim());
-  proposal_lanes_.resize(n, ProposalLane{std::vector<float>(G), std::vector<float>(G),
-                                         std::vector<float>(G)});
+  proposal_lanes_.resize(
+      n, ProposalLane{std::vector<float>(G), std::vector<float>(G), std::vector<float>(G)});
   return n;
 }
 

@@ -51,9 +51,10 @@ MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& conte
   if (expert_selection_ == ExpertSelection::kLp) ChooseNextExpert();  // from uniform p at the start
 }
 
-void MgMeAgent::Act(int lane, const float* obs, int module, const float* goal,
-                    engine::ActMode mode, engine::Rng& rng, float* action) {
-  core_.ActWithNoise(*experts_[module], lane, obs, core_.Descriptor(module), goal, mode, rng, action);
+void MgMeAgent::Act(int lane, const float* obs, int module, const float* goal, engine::ActMode mode,
+                    engine::Rng& rng, float* action) {
+  core_.ActWithNoise(*experts_[module], lane, obs, core_.Descriptor(module), goal, mode, rng,
+                     action);
 }
 
 void MgMeAgent::Store(const engine::Episode& episode) {

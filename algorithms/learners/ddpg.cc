@@ -4,7 +4,6 @@
 #include <limits>
 #include <vector>
 
-
 #include "engine/check.h"
 #include "engine/choice.h"
 #include "engine/hdf5_util.h"

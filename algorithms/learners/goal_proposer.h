@@ -82,7 +82,7 @@ class GoalProposer {
   int capacity_ = 0;
   Eigen::MatrixXf input_, next_input_, goal_, target_, grad_q_, grad_u_, clipped_;
   Eigen::VectorXf one_in_;  // Value's input; its size is also Act's
-  ActBuffers act_;                     // Act's own buffers
+  ActBuffers act_;          // Act's own buffers
 };
 
 }  // namespace im3hrl::algorithms::learners

@@ -27,9 +27,8 @@ class Adam {
 
   // One step on `params` with gradient `grads` (both of the size given at construction). With
   // `threads` > 1, slices of the vectors are stepped at once; they start at multiples of 16
-  // floats (64 bytes), so every element takes the same (vector or scalar) path as on one thread
-  // and the bits do not change (Eigen's vector sqrt and division need not round as its scalar
-  // ones do).
+  // floats (64 bytes), so every element takes the same (vector or scalar) path through Eigen as
+  // on one thread and the bits do not change (the two paths do not round alike).
   void Step(Eigen::Ref<Eigen::VectorXf> params, const Eigen::Ref<const Eigen::VectorXf>& grads,
             int threads = 1);
 

@@ -2,7 +2,6 @@
 // write exactly the /trials datasets of the single-process run, and refuse what they cannot do.
 // Skipped in a build without MPI (the install script brings Open MPI, so CI runs them).
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -81,8 +80,7 @@ TEST_F(MpiTest, DataModeWritesTheSingleProcessDatasetsFromRankZero) {
     const std::string spec = Fixture(name);
     const std::string one = dir_ + "/one_" + name + ".h5", two = dir_ + "/two_" + name + ".h5";
     ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + one).exit_code, 0) << name;
-    const ProgramResult r =
-        MpiRun(2, "run " + spec + " --mpi data --trial-threads 2 --out " + two);
+    const ProgramResult r = MpiRun(2, "run " + spec + " --mpi data --trial-threads 2 --out " + two);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.err.find("each on 2 MPI ranks"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("MPI: rank 0 received"), std::string::npos) << r.err;

@@ -6,12 +6,12 @@
 #include <memory>
 #include <vector>
 
-#include "tests/algorithms/agent_fixtures.h"
 #include "algorithms/agents/curious_agent.h"
 #include "algorithms/agents/flat_her_agent.h"
 #include "algorithms/agents/im3hrl_agent.h"
 #include "algorithms/agents/mg_me_agent.h"
 #include "engine/parallel_for.h"
+#include "tests/algorithms/agent_fixtures.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -25,8 +25,8 @@ class Everything : public engine::TrialObserver {
     values.push_back(row.success_achievable);
   }
   void OnCurriculum(int64_t, const engine::CurriculumState& state) override {
-    for (const std::vector<float>* v : {&state.competence, &state.learning_progress,
-                                        &state.probability}) {
+    for (const std::vector<float>* v :
+         {&state.competence, &state.learning_progress, &state.probability}) {
       values.insert(values.end(), v->begin(), v->end());
     }
   }
