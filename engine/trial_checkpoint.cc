@@ -1,5 +1,6 @@
 #include "engine/trial_checkpoint.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "engine/check.h"
@@ -161,6 +162,12 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
 
     if (!checkpoint.complete) {
       IM3HRL_DEMAND(agent != nullptr, "a running trial's checkpoint needs its agent");
+      const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0
+                                   ? path.substr(0, path.size() - 3)
+                                   : path;
+      const std::string store_dir = std::filesystem::absolute(stem + ".store").string();
+      std::filesystem::create_directories(store_dir);
+      h5::WriteAttribute(root, kExternalBlocksDirAttribute, store_dir);
       agent->SaveState(h5::CreateGroup(root, "agent").get());
     }
     h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp + h5::LastOsReason());

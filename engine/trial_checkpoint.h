@@ -23,6 +23,11 @@ struct TrialRows {
   std::vector<std::pair<int64_t, std::vector<float>>> train;
 };
 
+// The root attribute naming the folder (absolute) where the agent's episode stores keep their
+// blocks as files of their own, written only when they change (algorithms/replay/episode_store.h):
+// `<checkpoint without .h5>.store` beside the checkpoint.
+inline constexpr const char* kExternalBlocksDirAttribute = "external_blocks_dir";
+
 struct CheckpointIdentity {
   std::string spec;   // the effective spec
   std::string build;  // BuildFingerprint()

@@ -105,7 +105,13 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
   engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
   const double write_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
-  const double size_gib = static_cast<double>(std::filesystem::file_size(path)) / (1 << 30);
+  // The checkpoint file and its episode blocks (files of their own beside it).
+  double size_bytes = static_cast<double>(std::filesystem::file_size(path));
+  for (const auto& entry : std::filesystem::directory_iterator(args.checkpoint_dir +
+                                                               "/im3hrl_bench_checkpoint.store")) {
+    size_bytes += static_cast<double>(entry.file_size());
+  }
+  const double size_gib = size_bytes / (1 << 30);
   algorithms::agents::CuriousAgent loaded(config, {env, schedule, 0});
   const auto read_start = std::chrono::steady_clock::now();
   engine::ReadTrialCheckpoint(path, identity, &loaded);
@@ -113,12 +119,33 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   const bool same =
       loaded.replay().store().allocated_bytes() == agent.replay().store().allocated_bytes();
+  // The next checkpoint after one paper epoch of new episodes (950, evicting as many): only the
+  // episode blocks they changed are written again (algorithms/replay/episode_store.h).
+  const int64_t blocks_before = agent.replay().store().external_blocks_written();
+  engine::Episode next = base;
+  for (int i = 0; i < 950; ++i) {
+    next.index = stored + i;
+    next.module = i % layout.num_modules();
+    agent.Store(next);
+  }
+  agent.EndRolloutCall();
+  const auto again_start = std::chrono::steady_clock::now();
+  engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
+  const double again_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - again_start).count();
+  const int64_t blocks_again = agent.replay().store().external_blocks_written() - blocks_before;
   std::filesystem::remove(path);
+  std::filesystem::remove_all(args.checkpoint_dir + "/im3hrl_bench_checkpoint.store");
   std::printf(
       "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), read back in %.1f s; the loaded "
       "replay's store is as large: %s\n",
       args.checkpoint_dir.c_str(), size_gib, write_s, size_gib * 1073.741824 / write_s, read_s,
       same ? "yes" : "NO");
+  std::printf(
+      "the next checkpoint, after 950 more episodes: %lld of %lld episode blocks written again, "
+      "%.2f s\n",
+      static_cast<long long>(blocks_again), static_cast<long long>(blocks_before), again_s);
+  std::printf("BENCH checkpoint_next_write ours=%.2f reference=- ratio=- unit=s\n", again_s);
   std::printf("BENCH checkpoint_write ours=%.1f reference=- ratio=- unit=s\n", write_s);
   std::printf("BENCH checkpoint_size ours=%.3f reference=- ratio=- unit=GiB\n", size_gib);
   return same ? 0 : 1;

@@ -57,8 +57,17 @@ class EpisodeStore {
   // Everything above, bit-exact, into an HDF5 group: slot bookkeeping and the floats of every
   // slot ever used, one dataset per block of 256 episodes (a checkpoint). Load needs a store of
   // the same layout and capacity (InputError otherwise) and replaces its contents.
+  // Incremental saves: if the group's file names a folder in its root attribute
+  // engine::kExternalBlocksDirAttribute (a trial checkpoint does), each block's floats go to a
+  // file of their own
+  // there, written only when the block changed since the last save (a new file then), and the
+  // group links to them (HDF5 external links, which Load follows). A file a newer save replaced
+  // is removed at the save after that one, when the checkpoint that used it has been replaced
+  // whole; files of no saved checkpoint (an interrupted save) at this store's first save.
   void Save(hid_t group) const;
   void Load(hid_t group);
+  // Blocks written to files of their own by the saves so far (for tests and benchmarks).
+  int64_t external_blocks_written() const { return external_blocks_written_; }
   // A saved list of slots (a buffer's, say), each checked to be a slot of this store that holds
   // an episode: read after Load.
   std::vector<int> ReadSlots(hid_t group, const std::string& name) const;
@@ -85,6 +94,17 @@ class EpisodeStore {
   std::vector<int> free_;  // free slots, LIFO
   int next_unused_ = 0;    // slots beyond this were never used (their block may not exist)
   int live_ = 0;
+
+  // Incremental saves' bookkeeping (not the store's state, hence mutable): per block the file
+  // holding its last saved floats ("" none) and whether it changed since; files the last save
+  // replaced; whether this store has swept its folder yet.
+  void SaveExternalBlocks(hid_t group, const std::string& dir) const;
+  mutable std::vector<std::string> block_files_;
+  mutable std::vector<char> block_changed_;
+  mutable std::vector<std::string> replaced_files_;
+  mutable bool swept_ = false;
+  mutable int64_t save_generation_ = 0;
+  mutable int64_t external_blocks_written_ = 0;
 };
 
 }  // namespace im3hrl::algorithms::replay

@@ -1,6 +1,14 @@
 #include "algorithms/replay/episode_store.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "engine/hdf5_util.h"
+#include "engine/trial_checkpoint.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {
@@ -93,6 +101,92 @@ TEST(EpisodeStore, MemoryGrowsIn256EpisodeBlocksAsEpisodesArrive) {
   EXPECT_EQ(store.allocated_bytes(), block);
   store.Add(e);
   EXPECT_EQ(store.allocated_bytes(), 2 * block);
+}
+
+}  // namespace
+}  // namespace im3hrl::algorithms::replay
+
+namespace im3hrl::algorithms::replay {
+namespace {
+
+// A checkpoint-like file: its root names the folder for external blocks, as
+// engine/trial_checkpoint.cc writes it.
+engine::h5::Hid CheckpointFile(const std::string& path, const std::string& blocks_dir) {
+  engine::h5::Hid file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  engine::h5::Check(file.get(), "create " + path);
+  engine::h5::WriteAttribute(file.get(), engine::kExternalBlocksDirAttribute, blocks_dir);
+  return file;
+}
+
+int FilesIn(const std::string& dir) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) n += entry.is_regular_file();
+  return n;
+}
+
+// Incremental saves: a block goes to a file of its own only when it changed; a later save's
+// group links to the unchanged ones; the replaced file goes at the save after; a load through
+// the links restores every slot; a store saved inline (no folder named) is as before.
+TEST(EpisodeStore, CheckpointSavesWriteOnlyTheBlocksThatChanged) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("im3hrl_store_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "blocks");
+  const std::string blocks = fs::absolute(dir / "blocks").string();
+  EpisodeStore store(Layout(), 1000);
+  for (int i = 0; i < 300; ++i) store.Add(MakeEpisode(i % 2, i, 1000.0f * i));  // blocks 0, 1
+  auto save = [&](const std::string& name) {
+    engine::h5::Hid file = CheckpointFile((dir / name).string(), blocks);
+    store.Save(engine::h5::CreateGroup(file.get(), "store").get());
+  };
+  save("c1.h5");
+  EXPECT_EQ(store.external_blocks_written(), 2);
+  EXPECT_EQ(FilesIn(blocks), 2);
+  store.Add(MakeEpisode(1, 300, -5.0f));  // slot 300: block 1 changes, block 0 does not
+  save("c2.h5");
+  EXPECT_EQ(store.external_blocks_written(), 3);
+  EXPECT_EQ(FilesIn(blocks), 3);  // block 1's first file stays until c2 has replaced c1
+  save("c3.h5");                  // nothing changed: no block written, the replaced one gone
+  EXPECT_EQ(store.external_blocks_written(), 3);
+  EXPECT_EQ(FilesIn(blocks), 2);
+
+  EpisodeStore loaded(Layout(), 1000);
+  {
+    engine::h5::Hid file(H5Fopen((dir / "c3.h5").string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
+                         H5Fclose);
+    loaded.Load(engine::h5::OpenGroup(file.get(), "store").get());
+  }
+  ASSERT_EQ(loaded.live_episodes(), 301);
+  for (int slot : {0, 255, 256, 299, 300}) {
+    for (int t = 0; t <= kSteps; ++t) {
+      EXPECT_EQ(std::memcmp(loaded.obs(slot, t), store.obs(slot, t), sizeof(float) * kObs), 0)
+          << slot;
+    }
+  }
+  // The loaded store knows its blocks' files: a save with nothing changed writes none.
+  {
+    engine::h5::Hid file = CheckpointFile((dir / "c4.h5").string(), blocks);
+    loaded.Save(engine::h5::CreateGroup(file.get(), "store").get());
+  }
+  EXPECT_EQ(loaded.external_blocks_written(), 0);
+
+  // Without the folder attribute the blocks are inline, and the file stands alone.
+  {
+    engine::h5::Hid file(
+        H5Fcreate((dir / "inline.h5").string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+        H5Fclose);
+    store.Save(engine::h5::CreateGroup(file.get(), "store").get());
+  }
+  EXPECT_EQ(store.external_blocks_written(), 3);
+  fs::remove_all(blocks);
+  EpisodeStore from_inline(Layout(), 1000);
+  {
+    engine::h5::Hid file(H5Fopen((dir / "inline.h5").string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
+                         H5Fclose);
+    from_inline.Load(engine::h5::OpenGroup(file.get(), "store").get());
+  }
+  EXPECT_EQ(std::memcmp(from_inline.obs(300, 0), store.obs(300, 0), sizeof(float) * kObs), 0);
+  fs::remove_all(dir);
 }
 
 }  // namespace
