@@ -89,6 +89,10 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
                           const TrialCheckpoint& checkpoint, const Agent* agent) {
   h5::SilenceErrorStack();
   const std::string tmp = path + ".tmp";
+  const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0
+                               ? path.substr(0, path.size() - 3)
+                               : path;
+  const std::string store_dir = std::filesystem::absolute(stem + ".store").string();
   {
     h5::Hid file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     h5::Check(file.get(), "create checkpoint " + tmp + h5::LastOsReason());
@@ -162,10 +166,6 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
 
     if (!checkpoint.complete) {
       IM3HRL_DEMAND(agent != nullptr, "a running trial's checkpoint needs its agent");
-      const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0
-                                   ? path.substr(0, path.size() - 3)
-                                   : path;
-      const std::string store_dir = std::filesystem::absolute(stem + ".store").string();
       std::filesystem::create_directories(store_dir);
       h5::WriteAttribute(root, kExternalBlocksDirAttribute, store_dir);
       agent->SaveState(h5::CreateGroup(root, "agent").get());
@@ -173,6 +173,10 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
     h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp + h5::LastOsReason());
   }
   DurableRename(tmp, path);  // a kill or a crash leaves the previous checkpoint whole
+  if (checkpoint.complete) {
+    std::error_code ignored;  // a finished trial's checkpoint links no episode blocks any more
+    std::filesystem::remove_all(store_dir, ignored);
+  }
 }
 
 std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity& identity) {

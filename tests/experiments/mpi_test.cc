@@ -16,6 +16,12 @@
 namespace im3hrl::experiments {
 namespace {
 
+// mpirun as root (CI runs as root), shared memory between the ranks on this machine, and no
+// single-copy (CMA) transfers, which containers often forbid (ptrace).
+constexpr const char* kMpiEnvironment =
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
+    "OMPI_MCA_btl_vader_single_copy_mechanism=none ";
+
 #ifdef IM3HRL_MPIEXEC
 constexpr const char* kMpiexec = IM3HRL_MPIEXEC;
 #else
@@ -34,10 +40,10 @@ class MpiTest : public ProgramTest {
   ProgramResult MpiRun(int ranks, const std::string& args) const {
 #ifdef IM3HRL_MPIEXEC
     const std::string out = dir_ + "/stdout.txt", err = dir_ + "/stderr.txt";
-    const std::string command =
-        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader " +
-        std::string(IM3HRL_MPIEXEC) + " -np " + std::to_string(ranks) + " --oversubscribe " +
-        std::string(IM3HRL_BINARY) + " " + args + " > " + out + " 2> " + err;
+    const std::string command = std::string(kMpiEnvironment) + std::string(IM3HRL_MPIEXEC) +
+                                " -np " + std::to_string(ranks) + " --oversubscribe " +
+                                std::string(IM3HRL_BINARY) + " " + args + " > " + out + " 2> " +
+                                err;
     const int status = std::system(command.c_str());
     ProgramResult result{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Read(out), Read(err), ""};
     result.output = result.out + result.err;
@@ -100,11 +106,10 @@ TEST_F(MpiTest, DataModeResumesFromRankZerosCheckpointsBitIdentically) {
   const std::string checkpoint = two + ".ckpt/trial_0.h5";
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string command = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec " +
-                                std::string(kMpiexec) + " -np 2 --oversubscribe " +
-                                std::string(IM3HRL_BINARY) + " run " + spec + budget +
-                                " --quiet --mpi data --checkpoint-every 1 --out " + two + " > " +
-                                dir_ + "/stopped.txt 2>&1";
+    const std::string command = std::string(kMpiEnvironment) + "exec " + std::string(kMpiexec) +
+                                " -np 2 --oversubscribe " + std::string(IM3HRL_BINARY) + " run " +
+                                spec + budget + " --quiet --mpi data --checkpoint-every 1 --out " +
+                                two + " > " + dir_ + "/stopped.txt 2>&1";
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }

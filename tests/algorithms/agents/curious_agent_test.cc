@@ -1,9 +1,13 @@
 #include "algorithms/agents/curious_agent.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
+#include <filesystem>
+#include <string>
 
+#include "engine/trial_checkpoint.h"
 #include "engine/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
@@ -63,6 +67,37 @@ TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {
   saved.Act(0, obs.data(), 1, goal.data(), engine::ActMode::kExplore, ra, a);
   loaded.Act(0, obs.data(), 1, goal.data(), engine::ActMode::kExplore, rb, b);
   EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0);
+}
+
+// A trial checkpoint (engine/trial_checkpoint.h) keeps the replay's episode blocks as files
+// beside it, reads back through them, and drops them once the trial's finished checkpoint
+// (rows only) replaces it.
+TEST(CuriousAgent, ATrialCheckpointKeepsItsEpisodeBlocksBesideItUntilTheTrialIsDone) {
+  namespace fs = std::filesystem;
+  sim::fixtures::PointMassEnv env(PointMass());
+  engine::ScheduleConfig schedule = Schedule(1);
+  schedule.updates = 2;
+  CuriousAgent saved(SmallCurious(), {env, schedule, 1});
+  for (int64_t call = 0; call < 3; ++call) RunCall(env, saved, schedule, call);
+  const fs::path dir =
+      fs::temp_directory_path() / ("im3hrl_trial_ckpt_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "trial_0.h5").string();
+  const engine::CheckpointIdentity identity{"spec", "build", "CURIOUS", 1, ""};
+  engine::TrialCheckpoint running;
+  running.progress.next_epoch = 1;
+  engine::WriteTrialCheckpoint(path, identity, running, &saved);
+  ASSERT_TRUE(fs::exists(dir / "trial_0.store"));
+  EXPECT_FALSE(fs::is_empty(dir / "trial_0.store"));
+  EXPECT_GT(saved.replay().store().external_blocks_written(), 0);
+  CuriousAgent loaded(SmallCurious(), {env, schedule, 1});
+  engine::ReadTrialCheckpoint(path, identity, &loaded);
+  EXPECT_TRUE(SameBits(RunCall(env, loaded, schedule, 3), RunCall(env, saved, schedule, 3)));
+  engine::TrialCheckpoint done;
+  done.complete = true;
+  engine::WriteTrialCheckpoint(path, identity, done, nullptr);
+  EXPECT_FALSE(fs::exists(dir / "trial_0.store"));
+  fs::remove_all(dir);
 }
 
 TEST(CuriousAgent, ExplorationNoiseStaysInTheActionBoxAndExploitIsDeterministic) {
