@@ -26,12 +26,22 @@ void ByteReader::Take(void* out, size_t bytes) {
 }
 
 void ByteReader::GetFloats(std::vector<float>& v) {
-  v.resize(Get<uint64_t>());
+  const uint64_t count = Get<uint64_t>();
+  if (count > static_cast<uint64_t>(end_ - p_) / sizeof(float)) {
+    throw std::runtime_error("a message between ranks promises " + std::to_string(count) +
+                             " floats in " + std::to_string(end_ - p_) + " bytes");
+  }
+  v.resize(count);
   GetFloats(v.data(), v.size());
 }
 
 std::string ByteReader::GetString() {
-  std::string s(Get<uint64_t>(), '\0');
+  const uint64_t length = Get<uint64_t>();
+  if (length > static_cast<uint64_t>(end_ - p_)) {
+    throw std::runtime_error("a message between ranks promises a string of " +
+                             std::to_string(length) + " bytes in " + std::to_string(end_ - p_));
+  }
+  std::string s(length, '\0');
   Take(s.data(), s.size());
   return s;
 }

@@ -77,7 +77,6 @@ class ByteReader {
   void GetFloats(float* data, size_t count) { Take(data, sizeof(float) * count); }
   void GetFloats(std::vector<float>& v);  // a count, then the values (as PutFloats(vector))
   std::string GetString();
-  bool done() const { return p_ == end_; }
 
  private:
   void Take(void* out, size_t bytes);

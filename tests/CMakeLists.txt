@@ -27,6 +27,7 @@ im3hrl_test(engine_test
     engine/final_evaluation_test.cc
     engine/progress_test.cc
     engine/parallel_for_test.cc
+    engine/team_test.cc
   LIBS engine)
 
 im3hrl_test(experiments_test
