@@ -208,6 +208,20 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
   const double update_bytes =
       static_cast<double>(team->bytes_received() - before) / (reps + 1);  // + the warm-up
   const double tk = TrialSeconds(args.cycles, 1, team.get(), &trial_k);
+  // Trial-parallel mode's share-out: every rank runs a whole trial of its own at once (rank 0's
+  // alone took t1 above). Throughput ratio: K trials in the slowest rank's time against one in t1.
+  Barrier(*team);
+  Eigen::VectorXf own_trial;
+  const double own = TrialSeconds(args.cycles, 1, nullptr, &own_trial);
+  std::vector<char> all;
+  std::vector<size_t> sizes;
+  team->AllGather(&own, sizeof(own), all, sizes);
+  double slowest = 0;
+  for (int r = 0; r < ranks; ++r) {
+    double t = 0;
+    std::memcpy(&t, all.data() + sizeof(double) * r, sizeof(t));
+    slowest = std::max(slowest, t);
+  }
   if (!root) return 0;
   const bool same = SameBits(update_1, update_k) && SameBits(trial_1, trial_k);
   std::printf(
@@ -228,6 +242,12 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
         "chunks of %.2f MB)\n",
         k, chunk_bytes * (19 - 19 / k) / 1e6, 19 - 19 / k, chunk_bytes / 1e6);
   }
+  std::printf(
+      "trials mode: %d trials at once, one per rank, in %.1f s (the slowest) against one alone "
+      "in %.1f s\n",
+      ranks, slowest, t1);
+  SpeedupLine(("mpi_" + std::to_string(ranks) + "rank_trials_speedup").c_str(), 1 / t1,
+              ranks / slowest);
   const std::string metric = "mpi_" + std::to_string(ranks) + "rank_speedup";
   SpeedupLine(metric.c_str(), trial_episodes / t1, trial_episodes / tk);
   SpeedupLine(("mpi_" + std::to_string(ranks) + "rank_update_speedup").c_str(), 1 / u1, 1 / uk);

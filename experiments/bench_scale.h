@@ -8,7 +8,8 @@
 // `im3hrl bench mpi` (under mpirun -np K): the same update and trial on rank 0 alone, then on
 // all K ranks in MPI's data-parallel mode (engine/team.h): BENCH mpi_<K>rank_speedup (the
 // trial), mpi_<K>rank_update_speedup, the bytes rank 0 receives per update, a projection of
-// that volume at 19 ranks, and the same-bits check.
+// that volume at 19 ranks, and the same-bits check; then the trial-parallel mode's share-out,
+// a trial of its own on every rank at once: BENCH mpi_<K>rank_trials_speedup (throughput).
 #pragma once
 
 namespace im3hrl::experiments {
