@@ -78,6 +78,8 @@ GaussianEnsemble::GaussianEnsemble(const GaussianEnsembleConfig& config, int sta
   input_mean_ = Eigen::VectorXf::Zero(state_dim + action_dim);
   input_std_ = Eigen::VectorXf::Ones(state_dim + action_dim);
   bootstrap_.resize(config_.members);
+  train_scratch_.resize(config_.members);
+  member_nll_.resize(config_.members);
 }
 
 void GaussianEnsemble::EnsureBatch(int n) {
@@ -85,13 +87,8 @@ void GaussianEnsemble::EnsureBatch(int n) {
   capacity_ = n;
   const int s = state_dim_;
   input_.resize(s + action_dim_, n);
-  raw_state_.resize(s, n);
-  raw_action_.resize(action_dim_, n);
   target_.resize(s, n);
-  grad_out_.resize(2 * s, n);
-  u1_.resize(s, n);
   u2_.resize(s, n);
-  lv_.resize(s, n);
   mean_buf_.resize(s, n);
   logvar_buf_.resize(s, n);
   // A member may be asked for any number of columns up to n (PredictNextState splits a chunk by
@@ -166,22 +163,46 @@ void GaussianEnsemble::AddBoundPenaltyGradient() {
   bound_grads_.tail(state_dim_).array() -= penalty;
 }
 
+void GaussianEnsemble::EnsureTrainBatch(TrainScratch& w, int n) {
+  if (n <= w.capacity) return;
+  w.capacity = n;
+  const int s = state_dim_;
+  w.input.resize(s + action_dim_, n);
+  w.raw_state.resize(s, n);
+  w.raw_action.resize(action_dim_, n);
+  w.target.resize(s, n);
+  w.grad_out.resize(2 * s, n);
+  w.u1.resize(s, n);
+  w.u2.resize(s, n);
+  w.lv.resize(s, n);
+  w.bound_grads.resize(2 * s);
+}
+
 double GaussianEnsemble::AccumulateGradients(int member, const nn::ConstMatrixRef& input,
                                              const nn::ConstMatrixRef& target) {
+  TrainScratch& w = train_scratch_[member];
+  const double nll = MemberGradients(w, member, input, target);
+  bound_grads_ += w.bound_grads;
+  return nll;
+}
+
+double GaussianEnsemble::MemberGradients(TrainScratch& w, int member,
+                                         const nn::ConstMatrixRef& input,
+                                         const nn::ConstMatrixRef& target) {
   const int s = state_dim_;
   const int n = static_cast<int>(input.cols());
   IM3HRL_DEMAND(target.rows() == s && target.cols() == n, "ensemble target shape");
-  EnsureBatch(n);
+  EnsureTrainBatch(w, n);
   nn::Mlp& net = members_[member];
   const nn::ConstMatrixMap out = net.Forward(input);
   const auto mean = out.topRows(s);
   const auto raw = out.bottomRows(s);
   const auto max_lv = bounds_.head(s);
   const auto min_lv = bounds_.tail(s);
-  nn::MatrixMap u1 = Cols(u1_, s, n);
-  nn::MatrixMap u2 = Cols(u2_, s, n);
-  nn::MatrixMap lv = Cols(lv_, s, n);
-  nn::MatrixMap grad = Cols(grad_out_, 2 * s, n);
+  nn::MatrixMap u1 = Cols(w.u1, s, n);
+  nn::MatrixMap u2 = Cols(w.u2, s, n);
+  nn::MatrixMap lv = Cols(w.lv, s, n);
+  nn::MatrixMap grad = Cols(w.grad_out, 2 * s, n);
   auto d_mean = grad.topRows(s);
   auto d_raw = grad.bottomRows(s);
 
@@ -202,12 +223,13 @@ double GaussianEnsemble::AccumulateGradients(int member, const nn::ConstMatrixRe
   // ∂L/∂lv = (1 − e²·exp(−lv))/N, ∂L/∂μ = 2e·exp(−lv)/N.
   d_raw.array() = (1.0f - d_mean.array().square() * d_raw.array()) * inv_n;
   d_mean.array() = 2.0f * d_mean.array() * (-lv.array()).exp() * inv_n;
-  // Chain through the bounds: softplus′ = sigmoid.
+  // Chain through the bounds: softplus′ = sigmoid. This member's term only: the caller adds the
+  // members' terms in member order (the same additions as accumulating them one by one).
   u1.array() = u1.array().logistic();
   u2.array() = u2.array().logistic();
-  bound_grads_.tail(s) += (d_raw.array() * (1.0f - u2.array())).matrix().rowwise().sum();
+  w.bound_grads.tail(s) = (d_raw.array() * (1.0f - u2.array())).matrix().rowwise().sum();
   d_raw.array() *= u2.array();
-  bound_grads_.head(s) += (d_raw.array() * (1.0f - u1.array())).matrix().rowwise().sum();
+  w.bound_grads.head(s) = (d_raw.array() * (1.0f - u1.array())).matrix().rowwise().sum();
   d_raw.array() *= u1.array();
   net.Backward(grad);
 
@@ -220,9 +242,10 @@ double GaussianEnsemble::AccumulateGradients(int member, const nn::ConstMatrixRe
 }
 
 void GaussianEnsemble::StepAll(const std::vector<bool>& stepped) {
-  for (int m = 0; m < members(); ++m) {
-    if (stepped[m]) adams_[m].Step(members_[m].params(), members_[m].grads());
-  }
+  engine::ParallelFor(std::min(threads_, members()), members(), engine::Spread::kDynamic,
+                      [&](int m, int) {
+                        if (stepped[m]) adams_[m].Step(members_[m].params(), members_[m].grads());
+                      });
   bounds_adam_.Step(bounds_, bound_grads_);
 }
 
@@ -231,9 +254,10 @@ double GaussianEnsemble::TrainStep(int member, const nn::ConstMatrixRef& state,
                                    const nn::ConstMatrixRef& next_state) {
   IM3HRL_DEMAND(member >= 0 && member < members(), "no ensemble member " << member);
   const int n = static_cast<int>(state.cols());
-  EnsureBatch(n);
-  nn::MatrixMap input = Cols(input_, state_dim_ + action_dim_, n);
-  nn::MatrixMap target = Cols(target_, state_dim_, n);
+  TrainScratch& w = train_scratch_[member];
+  EnsureTrainBatch(w, n);
+  nn::MatrixMap input = Cols(w.input, state_dim_ + action_dim_, n);
+  nn::MatrixMap target = Cols(w.target, state_dim_, n);
   Normalize(state, action, input);
   target = next_state - state;
   members_[member].ZeroGradients();
@@ -245,19 +269,19 @@ double GaussianEnsemble::TrainStep(int member, const nn::ConstMatrixRef& state,
   return nll;
 }
 
-void GaussianEnsemble::Gather(const TransitionSet& data, const std::vector<int>& index, int begin,
-                              int count) {
-  EnsureBatch(count);
-  nn::MatrixMap state = Cols(raw_state_, state_dim_, count);
-  nn::MatrixMap action = Cols(raw_action_, action_dim_, count);
-  nn::MatrixMap target = Cols(target_, state_dim_, count);
+void GaussianEnsemble::Gather(TrainScratch& w, const TransitionSet& data,
+                              const std::vector<int>& index, int begin, int count) {
+  EnsureTrainBatch(w, count);
+  nn::MatrixMap state = Cols(w.raw_state, state_dim_, count);
+  nn::MatrixMap action = Cols(w.raw_action, action_dim_, count);
+  nn::MatrixMap target = Cols(w.target, state_dim_, count);
   for (int k = 0; k < count; ++k) {
     const int j = index[begin + k];
     state.col(k) = data.state.col(j);
     action.col(k) = data.action.col(j);
     target.col(k) = data.next_state.col(j) - data.state.col(j);
   }
-  Normalize(state, action, Cols(input_, state_dim_ + action_dim_, count));
+  Normalize(state, action, Cols(w.input, state_dim_ + action_dim_, count));
 }
 
 double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOptions& options,
@@ -287,10 +311,18 @@ double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOpt
       const int begin = b * options.batch_size;
       const int count = std::min(options.batch_size, n - begin);
       ZeroGradients();
+      // Members at once (each its own network and buffers), then their NLLs and bound terms
+      // summed in member order, as one thread adds them.
+      engine::ParallelFor(
+          std::min(threads_, members()), members(), engine::Spread::kDynamic, [&](int m, int) {
+            TrainScratch& w = train_scratch_[m];
+            Gather(w, data, bootstrap_[m], begin, count);
+            member_nll_[m] = MemberGradients(w, m, Cols(w.input, state_dim_ + action_dim_, count),
+                                             Cols(w.target, state_dim_, count));
+          });
       for (int m = 0; m < members(); ++m) {
-        Gather(data, bootstrap_[m], begin, count);
-        epoch_nll += AccumulateGradients(m, Cols(input_, state_dim_ + action_dim_, count),
-                                         Cols(target_, state_dim_, count));
+        epoch_nll += member_nll_[m];
+        bound_grads_ += train_scratch_[m].bound_grads;
       }
       AddBoundPenaltyGradient();
       StepAll(stepped);

@@ -134,7 +134,18 @@ class GaussianEnsemble : public DynamicsModel {
 
  private:
   void StepAll(const std::vector<bool>& stepped);
-  void Gather(const TransitionSet& data, const std::vector<int>& index, int begin, int count);
+  // A member's buffers for training, so members can train at once (Train on set_threads()).
+  struct TrainScratch {
+    int capacity = 0;
+    Eigen::MatrixXf input, raw_state, raw_action, target, grad_out, u1, u2, lv;
+    Eigen::VectorXf bound_grads;  // this member's term of ∂/∂bounds, added in member order
+  };
+  void EnsureTrainBatch(TrainScratch& w, int n);
+  // AccumulateGradients with `w`'s buffers: the member's bound gradient goes to w.bound_grads.
+  double MemberGradients(TrainScratch& w, int member, const nn::ConstMatrixRef& input,
+                         const nn::ConstMatrixRef& target);
+  void Gather(TrainScratch& w, const TransitionSet& data, const std::vector<int>& index, int begin,
+              int count);
   void EnsureBatch(int n);
   // A member's buffers for PredictDelta and PredictNextState, so members can run at once.
   struct MemberScratch {
@@ -161,17 +172,16 @@ class GaussianEnsemble : public DynamicsModel {
 
   // Workspace.
   int capacity_ = 0;
-  Eigen::MatrixXf input_;      // standardised [s; a]
-  Eigen::MatrixXf raw_state_;  // gathered minibatch
-  Eigen::MatrixXf raw_action_;
-  Eigen::MatrixXf target_;    // s′ − s
-  Eigen::MatrixXf grad_out_;  // [∂/∂μ; ∂/∂raw]
-  Eigen::MatrixXf u1_, u2_, lv_;
+  Eigen::MatrixXf input_;   // standardised [s; a] (HoldoutMse)
+  Eigen::MatrixXf target_;  // s′ − s (HoldoutMse)
+  Eigen::MatrixXf u2_;      // MemberDisagreement's step
   Eigen::MatrixXf mean_buf_, logvar_buf_;
   Eigen::MatrixXf spread_mean_, spread_m2_;  // MemberDisagreement's Welford accumulators
   std::vector<std::vector<int>> bootstrap_;
-  std::vector<MemberScratch> scratch_;  // one per member
-  Eigen::MatrixXf all_noise_;           // PredictNextState's ε, every column
+  std::vector<MemberScratch> scratch_;       // one per member
+  std::vector<TrainScratch> train_scratch_;  // one per member
+  std::vector<double> member_nll_;
+  Eigen::MatrixXf all_noise_;  // PredictNextState's ε, every column
   int threads_ = 1;
 };
 

@@ -230,6 +230,44 @@ TEST(GaussianEnsembleTest, SampledNextStatesDoNotDependOnTheThreadCount) {
   }
 }
 
+// Training with the members at once: every member's parameters, the bounds and the returned NLL
+// have the bits of one thread (members' terms summed in member order), weight decay included.
+TEST(GaussianEnsembleTest, TrainingDoesNotDependOnTheThreadCount) {
+#if !IM3HRL_HAVE_OPENMP
+  GTEST_SKIP() << "this build has no OpenMP: training runs on one thread";
+#endif
+  engine::Rng data(15, "ensemble_train_threads_data");
+  GaussianEnsembleConfig config;
+  config.members = 5;
+  config.hidden_units = {40, 40};
+  config.weight_decay = {1e-4, 2e-4, 3e-4};
+  TransitionSet set;
+  set.state = Uniform(6, 300, data);
+  set.action = Uniform(2, 300, data);
+  set.next_state = set.state + 0.1f * Uniform(6, 300, data);
+  auto train = [&](int threads, double* nll) {
+    engine::Rng init(16, "ensemble_train_threads_init"), rng(17, "ensemble_train_threads");
+    GaussianEnsemble ensemble(config, 6, 2, init);
+    ensemble.set_threads(threads);
+    *nll = ensemble.Train(set, EnsembleTrainOptions{2, 64, 0}, rng);
+    Eigen::VectorXf all(ensemble.bounds().size() + 5 * ensemble.member(0).num_params());
+    all.head(ensemble.bounds().size()) = ensemble.bounds();
+    for (int m = 0; m < 5; ++m) {
+      all.segment(ensemble.bounds().size() + m * ensemble.member(0).num_params(),
+                  ensemble.member(0).num_params()) = ensemble.member(m).params();
+    }
+    return all;
+  };
+  double nll_1 = 0;
+  const Eigen::VectorXf one = train(1, &nll_1);
+  for (int threads : {2, 3, 8}) {
+    double nll = 0;
+    const Eigen::VectorXf many = train(threads, &nll);
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << threads;
+    EXPECT_EQ(nll, nll_1) << threads;
+  }
+}
+
 TEST(GaussianEnsembleTest, InputScalerUsesPopulationStdAndGuardsConstantDims) {
   engine::Rng rng(12, "ensemble_scaler_test");
   GaussianEnsemble ensemble(SmallConfig(), 2, 1, rng);
