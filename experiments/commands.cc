@@ -182,14 +182,17 @@ int CheckRunOutput(const RunArgs& args, const engine::ExperimentSpec& spec,
   return kGoOn;
 }
 
-int AgreeOnVerdict(engine::Team& team, int verdict) {
-  const int32_t mine = verdict;
+std::vector<int32_t> GatherInt32(engine::Team& team, int32_t mine) {
   std::vector<char> all;
   std::vector<size_t> sizes;
   team.AllGather(&mine, sizeof(mine), all, sizes);
-  for (int r = 0; r < team.size(); ++r) {
-    int32_t v;
-    std::memcpy(&v, all.data() + sizeof(int32_t) * r, sizeof(v));
+  std::vector<int32_t> values(team.size());
+  std::memcpy(values.data(), all.data(), sizeof(int32_t) * values.size());
+  return values;
+}
+
+int AgreeOnVerdict(engine::Team& team, int verdict) {
+  for (const int32_t v : GatherInt32(team, verdict)) {
     if (v != kGoOn) return v;
   }
   return kGoOn;

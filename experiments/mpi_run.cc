@@ -4,7 +4,6 @@
 // data: every trial runs on all ranks together (engine/team.h), rank 0 writes the result and
 //   the checkpoints, which every rank loads on --resume.
 #include <algorithm>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -21,16 +20,6 @@
 
 namespace im3hrl::experiments {
 namespace {
-
-// Every rank's exit code, in rank order.
-std::vector<int32_t> GatherCodes(engine::Team& team, int32_t mine) {
-  std::vector<char> all;
-  std::vector<size_t> sizes;
-  team.AllGather(&mine, sizeof(mine), all, sizes);
-  std::vector<int32_t> codes(team.size());
-  std::memcpy(codes.data(), all.data(), sizeof(int32_t) * codes.size());
-  return codes;
-}
 
 // "results/x.h5" → "results/x.rank-1-of-2.h5".
 std::string RankPath(const std::string& out, int rank, int count) {
@@ -72,7 +61,7 @@ int RunTrialsOverRanks(const RunArgs& args, engine::Team& team) {
     if (args.threads == 0) shard.threads = 1;  // one rank per core
     code = RunCommand(shard);
   }
-  const std::vector<int32_t> codes = GatherCodes(team, code);
+  const std::vector<int32_t> codes = GatherInt32(team, code);
   int32_t merged = kExitOk;
   if (root) {
     std::vector<std::string> inputs;
@@ -98,7 +87,7 @@ int RunTrialsOverRanks(const RunArgs& args, engine::Team& team) {
       }
     }
   }
-  return GatherCodes(team, merged)[0];
+  return GatherInt32(team, merged)[0];
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // command (commands.cc) and the MPI one (mpi_run.cc).
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "engine/registry.h"
 #include "engine/spec.h"
@@ -21,6 +23,9 @@ inline constexpr int kGoOn = -1;
 // --reuse-any-build (kExitOk). Says why on stderr.
 int CheckRunOutput(const RunArgs& args, const engine::ExperimentSpec& spec,
                    const std::string& shard, const std::string& out_path);
+
+// Every rank's `mine`, in rank order, on every rank (exit codes, verdicts).
+std::vector<int32_t> GatherInt32(engine::Team& team, int32_t mine);
 
 // Every rank's verdict; kGoOn only if all say so, else the first objection in rank order, so
 // every rank stops alike.

@@ -94,10 +94,11 @@ EpisodeStore::EpisodeStore(const engine::EnvLayout& layout, int capacity_episode
   modules_.assign(capacity_episodes, -1);
   episode_indices_.assign(capacity_episodes, -1);
   blocks_.resize((capacity_episodes + kBlockEpisodes - 1) / kBlockEpisodes);
+  block_files_.resize(blocks_.size());
+  block_changed_.assign(blocks_.size(), 1);
 }
 
 float* EpisodeStore::MutableData(int slot) {
-  if (block_changed_.size() != blocks_.size()) block_changed_.assign(blocks_.size(), 1);
   block_changed_[slot / kBlockEpisodes] = 1;
   std::unique_ptr<float[]>& block = blocks_[slot / kBlockEpisodes];
   if (!block) block.reset(new float[kBlockEpisodes * floats_per_episode_]);
@@ -212,8 +213,6 @@ void EpisodeStore::SaveExternalBlocks(hid_t group, const std::string& dir) const
   replaced_files_.clear();
   ++save_generation_;
   const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
-  block_files_.resize(blocks_.size());
-  block_changed_.resize(blocks_.size(), 1);
   for (int b = 0; b < used_blocks; ++b) {
     if (block_changed_[b] || block_files_[b].empty()) {
       const std::string path = dir + "/" + prefix + ".block_" + std::to_string(b) + ".g" +
