@@ -154,17 +154,18 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
   }
 
   // Neither the actor nor the model learns during the rollouts: their weights' bf16 rounding is
-  // made once, not at every step (same bits). Thawed on every exit, exceptions included.
+  // made once, not at every step (same bits), and the actor's batches spread over the threads.
+  // Thawed on every exit, exceptions included.
   struct Frozen {
-    nn::Mlp& actor;
+    learners::Ddpg& ddpg;
     models::DynamicsModel& model;
-    Frozen(nn::Mlp& a, models::DynamicsModel& m) : actor(a), model(m) {
-      actor.FreezeWeights();
+    Frozen(learners::Ddpg& d, bool target, models::DynamicsModel& m) : ddpg(d), model(m) {
+      ddpg.BeginBatchActing(target);
       model.FreezeWeights();
     }
     void Thaw() {
       model.ThawWeights();
-      actor.ThawWeights();
+      ddpg.EndBatchActing();
     }
     ~Frozen() {
       try {
@@ -174,7 +175,7 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     }
   };
   ActorPolicy policy(*this, ddpg, rng);
-  Frozen frozen(target_actor_ ? ddpg.target_actor() : ddpg.actor(), model_);
+  Frozen frozen(ddpg, target_actor_, model_);
   rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
                &steps_taken_);
   frozen.Thaw();

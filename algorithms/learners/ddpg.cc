@@ -10,6 +10,14 @@
 #include "engine/parallel_for.h"
 
 namespace im3hrl::algorithms::learners {
+namespace {
+
+// ActBatch's slices hold whole groups of this many columns: a slice then starts where the
+// whole batch's vector loops (16 floats with AVX-512) and GEMM column panels (4) start, so
+// each column is computed by the same code path as in one batch.
+constexpr int kActSliceColumns = 16;
+
+}  // namespace
 
 TargetClip DdpgConfig::ResolveTargetClip() const {
   static constexpr engine::Choice<TargetClip> kNames[] = {{"nonpositive", TargetClip::kNonpositive},
@@ -342,7 +350,42 @@ void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
   }
   in.middleRows(dims_.obs, dims_.descriptor) = d;
   nn::Mlp& net = target ? target_actor_ : actor_;
-  action = net.Forward(in) * static_cast<float>(config_.max_u);
+  const float max_u = static_cast<float>(config_.max_u);
+  const int groups = n / kActSliceColumns;
+  const int parts =
+      batch_acting_ == static_cast<int>(target) ? std::min(1 + act_copies_used_, groups) : 1;
+  if (parts <= 1) {
+    action = net.Forward(in) * max_u;
+    return;
+  }
+  // Part t: groups [groups·t/parts, groups·(t+1)/parts), the last part to column n.
+  auto slice_begin = [&](int t) { return t == parts ? n : groups * t / parts * kActSliceColumns; };
+  engine::ParallelFor(parts, parts, engine::Spread::kStatic, [&](int t, int) {
+    const int begin = slice_begin(t), count = slice_begin(t + 1) - begin;
+    nn::Mlp& part_net = t == 0 ? net : act_copies_[t - 1];
+    action.middleCols(begin, count) = part_net.Forward(in.middleCols(begin, count)) * max_u;
+  });
+}
+
+void Ddpg::BeginBatchActing(bool target) {
+  IM3HRL_DEMAND(batch_acting_ < 0, "BeginBatchActing twice");
+  nn::Mlp& net = target ? target_actor_ : actor_;
+  act_copies_used_ = threads_ - 1;
+  while (static_cast<int>(act_copies_.size()) < act_copies_used_) act_copies_.push_back(net);
+  for (int c = 0; c < act_copies_used_; ++c) {
+    act_copies_[c].params() = net.params();  // the actor and its target share one shape
+    act_copies_[c].FreezeWeights();
+  }
+  net.FreezeWeights();
+  batch_acting_ = target ? 1 : 0;
+}
+
+void Ddpg::EndBatchActing() {
+  if (batch_acting_ < 0) return;
+  const bool target = batch_acting_ == 1;
+  batch_acting_ = -1;
+  for (int c = 0; c < act_copies_used_; ++c) act_copies_[c].ThawWeights();
+  (target ? target_actor_ : actor_).ThawWeights();  // throws if its weights changed meanwhile
 }
 
 void Ddpg::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,

@@ -140,6 +140,13 @@ class Ddpg {
   // bits may differ from Act's (GEMM vs GEMV summation order). No allocation once warmed up.
   void ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
                 const nn::ConstMatrixRef& g, bool target, nn::MatrixRef action);
+  // From BeginBatchActing until EndBatchActing the actor (the target's if `target`) is frozen
+  // (nn::Mlp::FreezeWeights) and its ActBatch calls spread their columns over the threads
+  // (set_threads): each thread forwards a slice of whole 16-column groups on a frozen copy of
+  // its own. A column's output depends on that column alone and every slice keeps the column
+  // positions' alignment, so the bits are those of one thread. Model rollouts act this way.
+  void BeginBatchActing(bool target);
+  void EndBatchActing();
 
   // Normaliser statistics from raw o and g columns (clipped to ±clip_obs first, as the
   // reference); the new statistics take effect at once (reference recompute_stats).
@@ -209,6 +216,9 @@ class Ddpg {
   std::vector<ChunkSums> chunk_sums_;
   ActBuffers act_;                // Act's own buffers
   Eigen::MatrixXf act_batch_in_;  // ActBatch's actor input
+  int batch_acting_ = -1;         // BeginBatchActing's: -1 none, 0 the actor, 1 the target actor
+  int act_copies_used_ = 0;       // of act_copies_: the batch-acting threads beyond the first
+  std::vector<nn::Mlp> act_copies_;
 };
 
 }  // namespace im3hrl::algorithms::learners

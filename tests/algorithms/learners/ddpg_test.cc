@@ -1,6 +1,6 @@
 // Tests for algorithms/ddpg.h: target clipping, the critic's fixed point on a tiny known MDP,
 // the actor's optimum on a bandit (sign of ∂Q/∂u and the action_l2 term), worker gradient sums,
-// acting, normalisation switch, validation and determinism.
+// acting (also batched on threads), normalisation switch, validation and determinism.
 #include "algorithms/learners/ddpg.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "algorithms/nn/gemm_config.h"
 #include "algorithms/replay/transition_columns.h"
 #include "engine/check.h"
 #include "engine/rng.h"
@@ -274,6 +275,62 @@ TEST(DdpgTest, UpdateBitsDoNotDependOnTheThreadCount) {
     const Eigen::VectorXf many = train(threads, &losses);
     EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << threads;
     EXPECT_EQ(losses, losses_1) << threads;
+  }
+}
+
+// Model rollouts act in batches between BeginBatchActing and EndBatchActing, their columns
+// spread over the threads: every action carries the bits of one thread, on every backend and
+// precision, for the actor and its target, for batches of whole 16-column groups and not, and
+// for a smaller batch after a larger one. The main network forwarding fewer columns than the
+// batch shows that the columns were indeed split.
+TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
+#if !IM3HRL_HAVE_OPENMP
+  GTEST_SKIP() << "this build has no OpenMP: batches run on one thread";
+#endif
+  const DdpgDims dims{10, 3, 6, 4};
+  std::vector<nn::NnSpec> specs = {{"eigen", "fp32"}};
+  if (nn::OneDnnAvailable()) specs.insert(specs.end(), {{"onednn", "fp32"}, {"onednn", "bf16"}});
+  for (const nn::NnSpec& spec : specs) {
+    for (const bool target : {false, true}) {
+      for (const int n : {7, 40, 256, 411}) {
+        auto act = [&](int threads, int* main_batch) {
+          DdpgConfig config = SmallConfig();
+          config.nn = spec;
+          engine::Rng init(11, "ddpg_act_init"), data(12, "ddpg_act_data");
+          Ddpg ddpg(config, dims, init);
+          ddpg.set_threads(threads);
+          ddpg.Update(RandomBatch(dims, 64, data), 2);  // the actor and its target now differ
+          Eigen::MatrixXf o(dims.obs, n), d = Eigen::MatrixXf::Zero(dims.descriptor, n),
+                                          g(dims.goal, n), actions(dims.action, n + n / 2 + 1);
+          FillUniform(o, data, -3, 3);
+          FillUniform(g, data, -3, 3);
+          for (int j = 0; j < n; ++j) d(j % dims.descriptor, j) = 1;
+          ddpg.UpdateNormalizers(o, g);
+          ddpg.BeginBatchActing(target);
+          ddpg.ActBatch(o, d, g, target, actions.leftCols(n));
+          *main_batch = (target ? ddpg.target_actor() : ddpg.actor()).batch();
+          const int m = n / 2 + 1;
+          ddpg.ActBatch(o.rightCols(m), d.rightCols(m), g.rightCols(m), target,
+                        actions.rightCols(m));
+          ddpg.EndBatchActing();
+          return actions;
+        };
+        int batch_1 = 0;
+        const Eigen::MatrixXf one = act(1, &batch_1);
+        EXPECT_EQ(batch_1, n);
+        for (const int threads : {2, 3}) {
+          int batch_k = 0;
+          const Eigen::MatrixXf many = act(threads, &batch_k);
+          const std::string what = spec.backend + " " + spec.precision +
+                                   (target ? " target" : " actor") + ", " + std::to_string(n) +
+                                   " columns, " + std::to_string(threads) + " threads";
+          EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << what;
+          if (n >= 32) {
+            EXPECT_LT(batch_k, n) << what;
+          }
+        }
+      }
+    }
   }
 }
 
