@@ -1,6 +1,12 @@
 // MPI's world as a Team (built only when CMake finds MPI; engine/no_mpi_team.cc otherwise).
+#include <fcntl.h>
 #include <mpi.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -20,6 +26,35 @@ void Check(int code, const char* what) {
   }
 }
 
+// A POSIX shared-memory object's mapping. The object's name is unlinked as soon as every rank
+// has mapped it, so the memory goes when the last rank unmaps it (or dies).
+class PosixSharedMemory final : public SharedMemory {
+ public:
+  PosixSharedMemory(char* data, size_t size) : data_(data), size_(size) {}
+  ~PosixSharedMemory() override { munmap(data_, size_); }
+  char* data() override { return data_; }
+  size_t size() const override { return size_; }
+
+ private:
+  char* data_;
+  size_t size_;
+};
+
+// Maps `name` (`create`: makes it first, `bytes` long, zero-filled); null where it fails.
+char* MapShared(const std::string& name, size_t bytes, bool create) {
+  const int fd = shm_open(name.c_str(), create ? O_RDWR | O_CREAT | O_EXCL : O_RDWR, 0600);
+  if (fd < 0) return nullptr;
+  // posix_fallocate reserves the pages now: a full /dev/shm fails here, not with SIGBUS later.
+  if (create && (ftruncate(fd, static_cast<off_t>(bytes)) != 0 ||
+                 posix_fallocate(fd, 0, static_cast<off_t>(bytes)) != 0)) {
+    close(fd);
+    return nullptr;
+  }
+  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  close(fd);
+  return p == MAP_FAILED ? nullptr : static_cast<char*>(p);
+}
+
 class MpiTeam final : public Team {
  public:
   MpiTeam() {
@@ -27,8 +62,45 @@ class MpiTeam final : public Team {
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
     // Errors come back as codes (Check throws), rather than aborting the job silently.
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+    // All ranks on one machine: MPI-3's shared-memory split of the world is the world.
+    MPI_Comm node = MPI_COMM_NULL;
+    int node_size = 0;
+    Check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node),
+          "MPI_Comm_split_type");
+    MPI_Comm_size(node, &node_size);
+    MPI_Comm_free(&node);
+    one_machine_ = node_size == size_;
   }
   ~MpiTeam() override { MPI_Finalize(); }
+
+  void Barrier() override {
+    std::atomic_thread_fence(std::memory_order_seq_cst);
+    Check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");
+    std::atomic_thread_fence(std::memory_order_seq_cst);
+  }
+
+  std::unique_ptr<SharedMemory> MapMemory(size_t bytes) override {
+    if (!one_machine_ || size_ == 1 || bytes == 0) return nullptr;
+    // Rank 0 makes the object under a name of its own (process id, a count), the others map it
+    // by that name; every rank then says whether it has it, and all keep it or none does.
+    char name[64] = {};
+    char* data = nullptr;
+    if (rank_ == 0) {
+      std::snprintf(name, sizeof(name), "/im3hrl-%ld-%d", static_cast<long>(getpid()), shared_++);
+      data = MapShared(name, bytes, true);
+      if (data == nullptr) name[0] = '\0';
+    }
+    Check(MPI_Bcast(name, sizeof(name), MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
+    if (rank_ != 0 && name[0] != '\0') data = MapShared(name, bytes, false);
+    int mine = data != nullptr ? 1 : 0, all = 0;
+    Check(MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD), "MPI_Allreduce");
+    if (rank_ == 0 && name[0] != '\0') shm_unlink(name);  // every rank has tried to map it
+    if (all == 0) {
+      if (data != nullptr) munmap(data, bytes);
+      return nullptr;
+    }
+    return std::make_unique<PosixSharedMemory>(data, bytes);
+  }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   int64_t bytes_received() const override { return received_; }
@@ -78,6 +150,8 @@ class MpiTeam final : public Team {
 
  private:
   int rank_ = 0, size_ = 1;
+  bool one_machine_ = false;
+  int shared_ = 0;  // shared-memory objects made so far (rank 0's names)
   int64_t received_ = 0;
 };
 

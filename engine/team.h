@@ -4,7 +4,9 @@
 // the same episodes in the same slot order and sum the same chunk gradients in worker order,
 // so every rank holds the same replay and networks and the numbers are those of one process.
 // Everything else (selection, sampling, the optimiser steps, model training) runs on every rank
-// alike. A trial without a team, or with a team of one, is the single-process trial.
+// alike. A trial without a team, or with a team of one, is the single-process trial. Ranks on
+// one machine may share memory instead (ShareMemory): the chunk gradients then stay where they
+// were computed and each rank sums its slice of them (learners/ddpg.h).
 #pragma once
 
 #include <cstddef>
@@ -15,6 +17,15 @@
 #include <vector>
 
 namespace im3hrl::engine {
+
+// Bytes that every rank of a team has mapped at once (Team::ShareMemory). The destructor unmaps
+// this rank's view only; it is not collective.
+class SharedMemory {
+ public:
+  virtual ~SharedMemory() = default;
+  virtual char* data() = 0;
+  virtual size_t size() const = 0;
+};
 
 class Team {
  public:
@@ -31,6 +42,22 @@ class Team {
   virtual void AllGatherBlocks(void* data, const std::vector<size_t>& block_bytes) = 0;
   // Bytes this rank has received through AllGather and AllGatherBlocks so far (the volume).
   virtual int64_t bytes_received() const = 0;
+  // Returns once every rank has called it; what any rank wrote to shared memory before its call
+  // is visible to every rank after. Collective.
+  virtual void Barrier() = 0;
+  // `bytes` zero-filled bytes that every rank reads and writes directly, where all the ranks run
+  // on one machine; otherwise, where the machine does not give the memory or sharing is off,
+  // null (the data then goes through AllGatherBlocks). Collective: all ranks get memory or none.
+  std::unique_ptr<SharedMemory> ShareMemory(size_t bytes) {
+    return memory_sharing_ ? MapMemory(bytes) : nullptr;
+  }
+  // On by default; off, ranks on one machine exchange messages as ranks on several machines do
+  // (`run --mpi data --no-shared-memory`). Set alike on every rank.
+  void set_memory_sharing(bool on) { memory_sharing_ = on; }
+  // What users of shared memory read of what other ranks wrote there: the traffic that messages
+  // would otherwise carry, counted by those users (learners::Ddpg).
+  void CountSharedRead(int64_t bytes) { shared_bytes_read_ += bytes; }
+  int64_t shared_bytes_read() const { return shared_bytes_read_; }
 
   // Rank `rank`'s block of `count` items cut into size() contiguous blocks: [first, second).
   std::pair<int, int> Block(int count, int rank) const {
@@ -38,6 +65,13 @@ class Team {
             static_cast<int>(int64_t{count} * (rank + 1) / size())};
   }
   std::pair<int, int> MyBlock(int count) const { return Block(count, rank()); }
+
+ protected:
+  virtual std::unique_ptr<SharedMemory> MapMemory(size_t /*bytes*/) { return nullptr; }
+
+ private:
+  bool memory_sharing_ = true;
+  int64_t shared_bytes_read_ = 0;
 };
 
 // Whether this build has MPI (found at configure time: Open MPI from Debian).

@@ -37,6 +37,12 @@ void SpeedupLine(const char* metric, double one, double two) {
               two / one);
 }
 
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 // Median seconds of `repetitions` paper-size updates on `threads` threads (and the ranks of
 // `team`, if any), after one warm-up.
 double UpdateSeconds(const alg::learners::Ddpg& initial, const alg::replay::TransitionBatch& batch,
@@ -140,13 +146,6 @@ void PrintBuild(const char* title) {
               engine::CpuModel().c_str());
 }
 
-// Waits until every rank gets here.
-void Barrier(engine::Team& team) {
-  std::vector<char> all;
-  std::vector<size_t> sizes;
-  team.AllGather(nullptr, 0, all, sizes);
-}
-
 }  // namespace
 
 int BenchScaleCommand(const BenchScaleArgs& args) {
@@ -193,24 +192,41 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
   const int reps = std::max(1, args.repetitions);
   if (root) PrintBuild("im3hrl bench mpi — one trial on 1 rank and on all ranks (data mode)");
   const UpdateSetup setup = PaperSizeUpdate();
-  // Rank 0 alone first (the others wait, so it has the machine), then all ranks together.
-  Eigen::VectorXf update_1, update_k, trial_1, trial_k;
-  double u1 = 0, t1 = 0;
+  // Rounds of: rank 0 alone (the others wait), then all ranks in data mode with the chunk
+  // gradients in memory they share (the default on one machine), then as messages
+  // (--no-shared-memory; what ranks on several machines exchange). Alternating rounds and their
+  // medians keep a slow spell of a shared machine out of one side of a ratio (one core of the
+  // 2-vCPU VM ran the same update in 90 to 117 ms within minutes).
+  struct Timing {
+    std::vector<double> update, trial;
+    double received = 0, shared_read = 0;  // bytes per update
+    Eigen::VectorXf update_params, trial_params;
+  };
+  Timing alone, shared, messages;
   const int trial_episodes = args.cycles * 4;
-  if (root) {
-    u1 = UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1);
-    t1 = TrialSeconds(args.cycles, 1, nullptr, &trial_1);
+  auto data_mode = [&](bool share, Timing& m) {
+    team->set_memory_sharing(share);
+    team->Barrier();
+    const int64_t received = team->bytes_received(), read = team->shared_bytes_read();
+    m.update.push_back(UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, team.get(), reps,
+                                     &m.update_params));
+    m.received = static_cast<double>(team->bytes_received() - received) / (reps + 1);  // warm-up
+    m.shared_read = static_cast<double>(team->shared_bytes_read() - read) / (reps + 1);
+    m.trial.push_back(TrialSeconds(args.cycles, 1, team.get(), &m.trial_params));
+  };
+  for (int round = 0; round < std::max(1, args.rounds); ++round) {
+    if (root) {
+      alone.update.push_back(UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr,
+                                           reps, &alone.update_params));
+      alone.trial.push_back(TrialSeconds(args.cycles, 1, nullptr, &alone.trial_params));
+    }
+    team->Barrier();
+    data_mode(true, shared);
+    data_mode(false, messages);
   }
-  Barrier(*team);
-  const int64_t before = team->bytes_received();
-  const double uk =
-      UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, team.get(), reps, &update_k);
-  const double update_bytes =
-      static_cast<double>(team->bytes_received() - before) / (reps + 1);  // + the warm-up
-  const double tk = TrialSeconds(args.cycles, 1, team.get(), &trial_k);
   // Trial-parallel mode's share-out: every rank runs a whole trial of its own at once (rank 0's
   // alone took t1 above). Throughput ratio: K trials in the slowest rank's time against one in t1.
-  Barrier(*team);
+  team->Barrier();
   Eigen::VectorXf own_trial;
   const double own = TrialSeconds(args.cycles, 1, nullptr, &own_trial);
   std::vector<char> all;
@@ -223,35 +239,50 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     slowest = std::max(slowest, t);
   }
   if (!root) return 0;
-  const bool same = SameBits(update_1, update_k) && SameBits(trial_1, trial_k);
-  std::printf(
-      "DDPG update, 19 x 256 (median of %d): 1 rank %.1f ms, %d ranks %.1f ms; rank 0 received "
-      "%.2f MB per update; same bits: %s\n",
-      reps, 1e3 * u1, ranks, 1e3 * uk, update_bytes / 1e6, same ? "yes" : "NO");
-  std::printf(
-      "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256: 1 rank %.1f s "
-      "(%.2f episodes/s), %d ranks %.1f s (%.2f episodes/s)\n",
-      args.cycles, t1, trial_episodes / t1, ranks, tk, trial_episodes / tk);
-  // Each rank receives every other rank's chunk gradients: (W − W/K) chunks of the actor's and
-  // the critic's parameters per update, whatever the network between them.
-  const double chunk_bytes =
-      4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
-  for (const int k : {19}) {
-    std::printf(
-        "projection (not measured): %d ranks receive %.1f MB each per update (%d of 19 "
-        "chunks of %.2f MB)\n",
-        k, chunk_bytes * (19 - 19 / k) / 1e6, 19 - 19 / k, chunk_bytes / 1e6);
+  const double u1 = Median(alone.update), t1 = Median(alone.trial);
+  bool same = true;
+  for (const Timing* m : {&shared, &messages}) {
+    same = same && SameBits(alone.update_params, m->update_params) &&
+           SameBits(alone.trial_params, m->trial_params);
   }
+  const double shared_update = Median(shared.update), shared_trial = Median(shared.trial);
+  const double messages_update = Median(messages.update), messages_trial = Median(messages.trial);
+  std::printf(
+      "DDPG update, 19 x 256 (median of %d rounds of %d): 1 rank %.1f ms; %d ranks %.1f ms "
+      "through shared memory (rank 0 read %.2f MB of the others' writes per update), %.1f ms as "
+      "messages (received %.2f MB); same bits: %s\n",
+      static_cast<int>(alone.update.size()), reps, 1e3 * u1, ranks, 1e3 * shared_update,
+      shared.shared_read / 1e6, 1e3 * messages_update, messages.received / 1e6,
+      same ? "yes" : "NO");
+  std::printf(
+      "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256 (median of %d rounds): 1 "
+      "rank %.1f s (%.2f episodes/s); %d ranks %.1f s (%.2f episodes/s) through shared memory, "
+      "%.1f s as messages\n",
+      args.cycles, static_cast<int>(alone.trial.size()), t1, trial_episodes / t1, ranks,
+      shared_trial, trial_episodes / shared_trial, messages_trial);
+  // Per update and rank, for W = 19 chunks on K = 19 ranks: as messages every other rank's
+  // chunk, (W − W/K) of them; through shared memory the others' chunks' part of this rank's
+  // slice, (W − W/K)·P/K, and the others' slices of the sum, P·(K − 1)/K.
+  const double p = 4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
+  const int w = 19, k = 19;
+  std::printf(
+      "projection (not measured): 19 ranks on one machine read %.2f MB each per update of "
+      "shared memory; on 4 machines (messages: the shared path needs every rank on one "
+      "machine) each receives %.1f MB (%d of 19 chunks of %.2f MB)\n",
+      ((w - w / k) * p / k + p * (k - 1) / k) / 1e6, p * (w - w / k) / 1e6, w - w / k, p / 1e6);
   std::printf(
       "trials mode: %d trials at once, one per rank, in %.1f s (the slowest) against one alone "
       "in %.1f s\n",
       ranks, slowest, t1);
-  SpeedupLine(("mpi_" + std::to_string(ranks) + "rank_trials_speedup").c_str(), 1 / t1,
-              ranks / slowest);
-  const std::string metric = "mpi_" + std::to_string(ranks) + "rank_speedup";
-  SpeedupLine(metric.c_str(), trial_episodes / t1, trial_episodes / tk);
-  SpeedupLine(("mpi_" + std::to_string(ranks) + "rank_update_speedup").c_str(), 1 / u1, 1 / uk);
-  std::printf("BENCH mpi_update_bytes ours=%.0f unit=bytes\n", update_bytes);
+  const std::string prefix = "mpi_" + std::to_string(ranks) + "rank_";
+  SpeedupLine((prefix + "trials_speedup").c_str(), 1 / t1, ranks / slowest);
+  SpeedupLine((prefix + "speedup").c_str(), trial_episodes / t1, trial_episodes / shared_trial);
+  SpeedupLine((prefix + "speedup_messages").c_str(), trial_episodes / t1,
+              trial_episodes / messages_trial);
+  SpeedupLine((prefix + "update_speedup").c_str(), 1 / u1, 1 / shared_update);
+  SpeedupLine((prefix + "update_speedup_messages").c_str(), 1 / u1, 1 / messages_update);
+  std::printf("BENCH mpi_update_bytes ours=%.0f unit=bytes\n", messages.received);
+  std::printf("BENCH mpi_update_shared_bytes ours=%.0f unit=bytes\n", shared.shared_read);
   return same ? 0 : 1;
 }
 

@@ -17,6 +17,7 @@ namespace im3hrl::experiments {
 struct BenchScaleArgs {
   int repetitions = 5;
   int cycles = 10;  // of the small-scale trial
+  int rounds = 3;   // bench mpi: alternating rounds of one rank alone and all ranks, medians
 };
 
 int BenchScaleCommand(const BenchScaleArgs& args);

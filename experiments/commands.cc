@@ -199,6 +199,10 @@ int AgreeOnVerdict(engine::Team& team, int verdict) {
 }
 
 int RunCommand(const RunArgs& args) {
+  if (args.no_shared_memory && args.mpi != "data") {
+    std::cerr << "--no-shared-memory is for --mpi data (how its ranks exchange gradients)\n";
+    return kExitBadInput;
+  }
   if (!args.mpi.empty()) return RunMpiCommand(args);
   return RunCommandInTeam(args, nullptr);
 }
@@ -298,7 +302,8 @@ int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
     std::cerr << "wrote " << summary.path << "\n";
     if (team != nullptr) {
       std::cerr << "MPI: rank 0 received " << team->bytes_received() << " bytes from "
-                << team->size() - 1 << " other rank(s)\n";
+                << team->size() - 1 << " other rank(s) and read " << team->shared_bytes_read()
+                << " bytes they wrote to memory shared with it\n";
     }
   }
   return kExitOk;

@@ -25,13 +25,14 @@ struct RunArgs {
   int threads = 0;  // 0: one per core (per trial_threads cores), at most one per trial
   int trial_threads = 1;
   bool quiet = false;
-  bool force = false;            // replace an existing complete result file
-  bool reuse = false;            // keep an existing file that this build made from the same spec
-  bool reuse_any_build = false;  // ... that any build made from the same spec
-  std::string shard;             // "i/n": run only every n-th trial from the i-th ("": all)
-  int checkpoint_every = -1;     // epochs between checkpoints (0: none; -1: the spec's default)
-  bool resume = false;           // continue trials from their checkpoints
-  std::string mpi;               // "trials", "data" (under mpirun) or "": no MPI
+  bool force = false;             // replace an existing complete result file
+  bool reuse = false;             // keep an existing file that this build made from the same spec
+  bool reuse_any_build = false;   // ... that any build made from the same spec
+  std::string shard;              // "i/n": run only every n-th trial from the i-th ("": all)
+  int checkpoint_every = -1;      // epochs between checkpoints (0: none; -1: the spec's default)
+  bool resume = false;            // continue trials from their checkpoints
+  std::string mpi;                // "trials", "data" (under mpirun) or "": no MPI
+  bool no_shared_memory = false;  // data mode: messages even between ranks on one machine
   std::string command_line;
 };
 

@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
                   "rank 0), 'data' runs each trial on all ranks, their workers shared out "
                   "(same results as one process)")
       ->check(CLI::IsMember({"trials", "data"}));
+  run->add_flag("--no-shared-memory", run_args.no_shared_memory,
+                "with --mpi data: ranks on one machine exchange their gradient chunks as "
+                "messages, as across machines, rather than through shared memory (same results)");
   run->add_option("--checkpoint-every", run_args.checkpoint_every,
                   "save each trial's state every K epochs under OUT.ckpt/ (0: never; default: "
                   "every 10 for specs of >= 100 epochs whose algorithms can all be checkpointed)")
@@ -170,6 +173,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100));
   bench_mpi->add_option("--cycles", bench_mpi_args.cycles, "cycles of the timed trial")
       ->check(CLI::Range(1, 1000));
+  bench_mpi
+      ->add_option("--rounds", bench_mpi_args.rounds,
+                   "alternating rounds of rank 0 alone and all ranks (medians reported)")
+      ->check(CLI::Range(1, 20));
   BenchFgrsArgs bench_fgrs_args;
   CLI::App* bench_fgrs =
       bench->add_subcommand("fgrs", "one FGRS relabel of a paper-size minibatch vs a DDPG update");

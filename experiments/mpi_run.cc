@@ -104,6 +104,7 @@ int RunMpiCommand(const RunArgs& args) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   }
+  team->set_memory_sharing(!args.no_shared_memory);
   if (args.mpi == "data") return RunCommandInTeam(args, team.get());
   return RunTrialsOverRanks(args, *team);
 }

@@ -231,10 +231,17 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
   };
   const bool shared = team_ != nullptr && team_->size() > 1;
   if (shared || threads > 1) {
-    if (chunk_actor_grads_.cols() < workers) {
+    // The chunks' gradients: in memory the team's ranks share (one machine), or in this
+    // process's matrices (threads only, or ranks that exchange messages).
+    const SharedChunks* in_memory = shared ? ShareChunks(workers) : nullptr;
+    if (in_memory == nullptr && chunk_actor_grads_.cols() < workers) {
       chunk_actor_grads_.resize(actor_.num_params(), workers);
       chunk_critic_grads_.resize(critic_.num_params(), workers);
     }
+    Eigen::Map<Eigen::MatrixXf> actor_chunks(
+        in_memory ? in_memory->actor : chunk_actor_grads_.data(), actor_.num_params(), workers);
+    Eigen::Map<Eigen::MatrixXf> critic_chunks(
+        in_memory ? in_memory->critic : chunk_critic_grads_.data(), critic_.num_params(), workers);
     // Part t takes the parameters into workspace t, then computes its block of this process's
     // chunks (all of them, or the team's block of this rank).
     const auto [first, last] = shared ? team_->MyBlock(workers) : std::pair<int, int>{0, workers};
@@ -245,25 +252,50 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
       const int count = last - first;
       for (int w = first + t * count / parts; w < first + (t + 1) * count / parts; ++w) {
         RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
-        chunk_actor_grads_.col(w) = ws.actor.grads();
-        chunk_critic_grads_.col(w) = ws.critic.grads();
+        actor_chunks.col(w) = ws.actor.grads();
+        critic_chunks.col(w) = ws.critic.grads();
       }
     });
-    if (shared) ExchangeChunks(workers);
-    // The worker-order sum is elementwise: part t sums a slice of each vector, with the same
-    // additions per element as one thread (as Adam's step below, nn/adam.h).
-    engine::ParallelFor(threads, threads, engine::Spread::kStatic, [&](int t, int) {
-      auto sum_slice = [&](Eigen::VectorXf& grads, const Eigen::MatrixXf& chunks) {
-        const Eigen::Index size = grads.size();
-        const Eigen::Index begin = size * t / threads, count = size * (t + 1) / threads - begin;
-        grads.segment(begin, count) = chunks.col(0).segment(begin, count);
-        for (int w = 1; w < workers; ++w) {
-          grads.segment(begin, count) += chunks.col(w).segment(begin, count);
-        }
-      };
-      sum_slice(actor_.grads(), chunk_actor_grads_);
-      sum_slice(critic_.grads(), chunk_critic_grads_);
-    });
+    // Elements [begin, end) of the worker-order sum, on the threads: elementwise, so any slicing
+    // gives the additions of one thread.
+    auto sum_range = [&](Eigen::Index begin, Eigen::Index end, float* out,
+                         const Eigen::Map<Eigen::MatrixXf>& chunks) {
+      engine::ParallelFor(threads, threads, engine::Spread::kStatic, [&](int t, int) {
+        const Eigen::Index b = begin + (end - begin) * t / threads;
+        const Eigen::Index count = begin + (end - begin) * (t + 1) / threads - b;
+        Eigen::Map<Eigen::VectorXf> sum(out + b, count);
+        sum = chunks.col(0).segment(b, count);
+        for (int w = 1; w < workers; ++w) sum += chunks.col(w).segment(b, count);
+      });
+    };
+    if (in_memory != nullptr) {
+      // Each rank sums its slice of every vector over all chunks, in place, then takes the
+      // whole sum; the chunks' loss sums are read before the second barrier, since the next
+      // update rewrites them after it.
+      std::copy(chunk_sums_.begin() + first, chunk_sums_.begin() + last, in_memory->sums + first);
+      team_->Barrier();
+      const auto [a0, a1] = team_->MyBlock(static_cast<int>(actor_.num_params()));
+      const auto [c0, c1] = team_->MyBlock(static_cast<int>(critic_.num_params()));
+      sum_range(a0, a1, in_memory->actor_sum, actor_chunks);
+      sum_range(c0, c1, in_memory->critic_sum, critic_chunks);
+      std::copy(in_memory->sums, in_memory->sums + workers, chunk_sums_.begin());
+      team_->Barrier();
+      actor_.grads() = Eigen::Map<const Eigen::VectorXf>(in_memory->actor_sum, actor_.num_params());
+      critic_.grads() =
+          Eigen::Map<const Eigen::VectorXf>(in_memory->critic_sum, critic_.num_params());
+      const int64_t others_chunks = workers - (last - first);
+      // Read of the other ranks' writes: their chunks' part of this slice, the rest of the sum
+      // and their loss sums.
+      team_->CountSharedRead(static_cast<int64_t>(sizeof(float)) *
+                                 (others_chunks * (a1 - a0 + c1 - c0) +
+                                  (actor_.num_params() - (a1 - a0)) +
+                                  (critic_.num_params() - (c1 - c0))) +
+                             static_cast<int64_t>(sizeof(ChunkSums)) * others_chunks);
+    } else {
+      if (shared) ExchangeChunks(workers);
+      sum_range(0, actor_.num_params(), actor_.grads().data(), actor_chunks);
+      sum_range(0, critic_.num_params(), critic_.grads().data(), critic_chunks);
+    }
   } else {
     ChunkWorkspace& ws = chunk_ws_[0];
     take_params(ws);
@@ -289,6 +321,33 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
   stats.actor_loss = -stats.q_mean + config_.action_l2 * sum.l2 / (static_cast<double>(total) * a);
   stats.target_mean = sum.target / total;
   return stats;
+}
+
+const Ddpg::SharedChunks* Ddpg::ShareChunks(int workers) {
+  if (shared_chunks_.workers == workers) {
+    return shared_chunks_.memory != nullptr ? &shared_chunks_ : nullptr;
+  }
+  // Every array starts on a 64-byte boundary (Adam's vector paths; nn/adam.h).
+  auto padded = [](size_t bytes) { return (bytes + 63) / 64 * 64; };
+  const size_t actor = sizeof(float) * static_cast<size_t>(actor_.num_params());
+  const size_t critic = sizeof(float) * static_cast<size_t>(critic_.num_params());
+  const size_t w = static_cast<size_t>(workers);
+  const size_t offsets[] = {
+      0, padded(actor * w), padded(actor * w) + padded(critic * w),
+      padded(actor * w) + padded(critic * w) + padded(actor),
+      padded(actor * w) + padded(critic * w) + padded(actor) + padded(critic)};
+  const size_t bytes = offsets[4] + sizeof(ChunkSums) * w;
+  shared_chunks_ = SharedChunks{};
+  shared_chunks_.workers = workers;
+  shared_chunks_.memory = team_->ShareMemory(bytes);  // every rank calls Update here alike
+  if (shared_chunks_.memory == nullptr) return nullptr;
+  char* base = shared_chunks_.memory->data();
+  shared_chunks_.actor = reinterpret_cast<float*>(base + offsets[0]);
+  shared_chunks_.critic = reinterpret_cast<float*>(base + offsets[1]);
+  shared_chunks_.actor_sum = reinterpret_cast<float*>(base + offsets[2]);
+  shared_chunks_.critic_sum = reinterpret_cast<float*>(base + offsets[3]);
+  shared_chunks_.sums = reinterpret_cast<ChunkSums*>(base + offsets[4]);
+  return &shared_chunks_;
 }
 
 void Ddpg::ExchangeChunks(int workers) {

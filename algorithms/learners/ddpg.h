@@ -23,6 +23,7 @@
 #include <hdf5.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -124,7 +125,11 @@ class Ddpg {
   int threads() const { return threads_; }
   // The processes sharing out Update's chunks (null or a team of one: this process computes all).
   // Every process of the team must call Update with the same batch at the same point.
+  // Where the team's ranks share one machine, the chunks' gradients stay in memory they share
+  // (engine::Team::ShareMemory) and each rank sums its slice of them: no chunk is copied. What
+  // it reads of the other ranks' writes is counted as the team's (Team::CountSharedRead).
   void set_team(engine::Team* team) { team_ = team; }
+
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
 
   // Deterministic action (noise is the caller's): obs, descriptor, goal → action (action dims).
@@ -192,6 +197,24 @@ class Ddpg {
   // Both gradients of columns [begin, begin + n) into ws's networks (zeroed first).
   // The team's chunks: this rank's block out, every other rank's block in (columns and sums).
   void ExchangeChunks(int workers);
+  // Memory shared with the team's ranks for `workers` chunks (made at the first such update,
+  // collectively), or null where the ranks cannot share memory.
+  struct SharedChunks {
+    SharedChunks() = default;
+    // A copy of a learner shares nothing: it makes memory of its own at its first shared update.
+    SharedChunks(const SharedChunks&) {}
+    SharedChunks& operator=(const SharedChunks&) { return *this = SharedChunks(); }
+    SharedChunks(SharedChunks&&) = default;
+    SharedChunks& operator=(SharedChunks&&) = default;
+    std::unique_ptr<engine::SharedMemory> memory;
+    int workers = 0;
+    float* actor = nullptr;  // the chunks' gradients, a column each
+    float* critic = nullptr;
+    float* actor_sum = nullptr;  // their worker-order sums
+    float* critic_sum = nullptr;
+    ChunkSums* sums = nullptr;  // each chunk's loss sums
+  };
+  const SharedChunks* ShareChunks(int workers);
   void RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
                 ChunkSums& sums) const;
   void EnsureBatch(int n);
@@ -214,6 +237,7 @@ class Ddpg {
   std::vector<ChunkWorkspace> chunk_ws_;
   Eigen::MatrixXf chunk_actor_grads_, chunk_critic_grads_;
   std::vector<ChunkSums> chunk_sums_;
+  SharedChunks shared_chunks_;
   ActBuffers act_;                // Act's own buffers
   Eigen::MatrixXf act_batch_in_;  // ActBatch's actor input
   int batch_acting_ = -1;         // BeginBatchActing's: -1 none, 0 the actor, 1 the target actor

@@ -20,6 +20,7 @@ class Numbers final : public Team {
   void AllGather(const void*, size_t, std::vector<char>&, std::vector<size_t>&) override {}
   void AllGatherBlocks(void*, const std::vector<size_t>&) override {}
   int64_t bytes_received() const override { return 0; }
+  void Barrier() override {}
 
  private:
   int rank_, size_;

@@ -80,20 +80,35 @@ TEST_F(MpiTest, TrialsModeMergesTheRanksShardsIntoTheSingleProcessDatasets) {
 }
 
 // Every rank runs every trial, its block of the workers' episodes and gradient chunks; CURIOUS,
-// and IM3HRL with FGRS relabelling (the model and the proposer run on each rank alike).
+// and IM3HRL with FGRS relabelling (the model and the proposer run on each rank alike). The
+// chunks go through memory the ranks share (one machine), and with --no-shared-memory as
+// messages, as between machines: the chunk bytes then show in what rank 0 received.
 TEST_F(MpiTest, DataModeWritesTheSingleProcessDatasetsFromRankZero) {
   for (const std::string name : {"curious_fetch.toml", "im3hrl_fetch.toml"}) {
     const std::string spec = Fixture(name);
-    const std::string one = dir_ + "/one_" + name + ".h5", two = dir_ + "/two_" + name + ".h5";
+    const std::string one = dir_ + "/one_" + name + ".h5";
     ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + one).exit_code, 0) << name;
-    const ProgramResult r = MpiRun(2, "run " + spec + " --mpi data --trial-threads 2 --out " + two);
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.err.find("each on 2 MPI ranks"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("MPI: rank 0 received"), std::string::npos) << r.err;
-    const auto a = TrialDatasets(one), b = TrialDatasets(two);
+    const auto a = TrialDatasets(one);
     EXPECT_GT(a.size(), 20u) << name;
-    EXPECT_TRUE(a == b) << name;
+    int64_t received[2] = {0, 0};
+    for (const bool messages : {false, true}) {
+      const std::string two = dir_ + "/two_" + std::to_string(messages) + name + ".h5";
+      const ProgramResult r = MpiRun(2, "run " + spec + " --mpi data --trial-threads 2 --out " +
+                                            two + (messages ? " --no-shared-memory" : ""));
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      EXPECT_NE(r.err.find("each on 2 MPI ranks"), std::string::npos) << r.err;
+      const size_t at = r.err.find("MPI: rank 0 received ");
+      ASSERT_NE(at, std::string::npos) << r.err;
+      received[messages] = std::stoll(r.err.substr(at + 21));
+      EXPECT_TRUE(TrialDatasets(two) == a) << name << (messages ? ", messages" : ", shared memory");
+    }
+    // Episodes are messages either way; the chunks (a megabyte or more per update) only so.
+    EXPECT_GT(received[1], received[0] + 1000000) << name;
   }
+  // The flag is refused where it means nothing.
+  const ProgramResult r = Run("run " + Fixture("curious_fetch.toml") + " --no-shared-memory");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--no-shared-memory is for --mpi data"), std::string::npos) << r.err;
 }
 
 // Data mode with checkpoints (rank 0 writes them, every rank loads them): stopped by a signal to
