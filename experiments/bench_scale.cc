@@ -152,27 +152,32 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   const int reps = std::max(1, args.repetitions);
   PrintBuild("im3hrl bench scale — one trial on 1 and 2 cores");
 
-  // (1) One paper-size update.
+  // A paper-size update and a short small-scale trial at 1 and 2 threads, in alternating rounds
+  // whose medians are reported (a slow spell of the machine then touches both sides alike).
   const UpdateSetup setup = PaperSizeUpdate();
-  Eigen::VectorXf update_1, update_2;
-  const double u1 =
-      UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1);
-  const double u2 =
-      UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 2, nullptr, reps, &update_2);
-  std::printf(
-      "DDPG update, 19 x 256 (median of %d): 1 thread %.1f ms (%.2f updates/s), "
-      "2 threads %.1f ms (%.2f updates/s); same bits: %s\n",
-      reps, 1e3 * u1, 1 / u1, 1e3 * u2, 1 / u2, SameBits(update_1, update_2) ? "yes" : "NO");
-
-  // (2) A short small-scale trial.
-  Eigen::VectorXf trial_1, trial_2;
+  std::vector<double> update_1s, update_2s, trial_1s, trial_2s;
+  Eigen::VectorXf update_1, update_2, trial_1, trial_2;
   const int trial_episodes = args.cycles * 4;
-  const double t1 = TrialSeconds(args.cycles, 1, nullptr, &trial_1);
-  const double t2 = TrialSeconds(args.cycles, 2, nullptr, &trial_2);
+  for (int round = 0; round < std::max(1, args.rounds); ++round) {
+    update_1s.push_back(
+        UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1));
+    update_2s.push_back(
+        UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 2, nullptr, reps, &update_2));
+    trial_1s.push_back(TrialSeconds(args.cycles, 1, nullptr, &trial_1));
+    trial_2s.push_back(TrialSeconds(args.cycles, 2, nullptr, &trial_2));
+  }
+  const double u1 = Median(update_1s), u2 = Median(update_2s);
+  const double t1 = Median(trial_1s), t2 = Median(trial_2s);
+  const int rounds = static_cast<int>(update_1s.size());
   std::printf(
-      "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256: 1 thread %.1f s "
-      "(%.2f episodes/s), 2 threads %.1f s (%.2f episodes/s); same bits: %s\n",
-      args.cycles, t1, trial_episodes / t1, t2, trial_episodes / t2,
+      "DDPG update, 19 x 256 (median of %d rounds of %d): 1 thread %.1f ms (%.2f updates/s), "
+      "2 threads %.1f ms (%.2f updates/s); same bits: %s\n",
+      rounds, reps, 1e3 * u1, 1 / u1, 1e3 * u2, 1 / u2,
+      SameBits(update_1, update_2) ? "yes" : "NO");
+  std::printf(
+      "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256 (median of %d rounds): 1 "
+      "thread %.1f s (%.2f episodes/s), 2 threads %.1f s (%.2f episodes/s); same bits: %s\n",
+      args.cycles, rounds, t1, trial_episodes / t1, t2, trial_episodes / t2,
       SameBits(trial_1, trial_2) ? "yes" : "NO");
   SpeedupLine("update_threads2_speedup", 1 / u1, 1 / u2);
   SpeedupLine("trial_threads2_speedup", trial_episodes / t1, trial_episodes / t2);

@@ -17,7 +17,7 @@ namespace im3hrl::experiments {
 struct BenchScaleArgs {
   int repetitions = 5;
   int cycles = 10;  // of the small-scale trial
-  int rounds = 3;   // bench mpi: alternating rounds of one rank alone and all ranks, medians
+  int rounds = 3;   // alternating rounds (1 and 2 threads; one rank alone and all), medians
 };
 
 int BenchScaleCommand(const BenchScaleArgs& args);

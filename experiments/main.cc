@@ -166,6 +166,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100));
   bench_scale->add_option("--cycles", bench_scale_args.cycles, "cycles of the timed trial")
       ->check(CLI::Range(1, 1000));
+  bench_scale
+      ->add_option("--rounds", bench_scale_args.rounds,
+                   "alternating rounds of 1 and 2 threads (medians reported)")
+      ->check(CLI::Range(1, 20));
   BenchScaleArgs bench_mpi_args;
   CLI::App* bench_mpi = bench->add_subcommand(
       "mpi", "under mpirun: one trial and one paper-size update on 1 rank and on all ranks");
