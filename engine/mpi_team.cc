@@ -159,6 +159,15 @@ class MpiTeam final : public Team {
 
 bool HaveMpi() { return true; }
 
+std::string MpiLibrary() {
+#ifdef OMPI_MAJOR_VERSION
+  return "Open MPI " + std::to_string(OMPI_MAJOR_VERSION) + "." +
+         std::to_string(OMPI_MINOR_VERSION) + "." + std::to_string(OMPI_RELEASE_VERSION);
+#else
+  return "MPI " + std::to_string(MPI_VERSION) + "." + std::to_string(MPI_SUBVERSION);
+#endif
+}
+
 std::unique_ptr<Team> StartMpiTeam(int* argc, char*** argv) {
   int provided = 0;
   Check(MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided), "MPI_Init_thread");

@@ -1,5 +1,6 @@
 // A build without MPI: --mpi is refused with the reason.
 #include <memory>
+#include <string>
 
 #include "engine/check.h"
 #include "engine/team.h"
@@ -7,6 +8,8 @@
 namespace im3hrl::engine {
 
 bool HaveMpi() { return false; }
+
+std::string MpiLibrary() { return "none"; }
 
 std::unique_ptr<Team> StartMpiTeam(int* /*argc*/, char*** /*argv*/) {
   throw InputError(

@@ -76,6 +76,8 @@ class Team {
 
 // Whether this build has MPI (found at configure time: Open MPI from Debian).
 bool HaveMpi();
+// The MPI this build was compiled against ("Open MPI 4.1.4"), or "none".
+std::string MpiLibrary();
 // MPI's world as a Team (MPI_Init_thread, MPI_THREAD_SERIALIZED: trials call it from their own
 // thread, one at a time); MPI_Finalize when it is destroyed. Throws InputError in a build without
 // MPI. At most one per process.

@@ -18,6 +18,7 @@
 #include "engine/check.h"
 #include "engine/experiment_runner.h"
 #include "engine/final_evaluation.h"
+#include "engine/parallel_for.h"
 #include "engine/result_merge.h"
 #include "engine/result_reader.h"
 #include "engine/result_reuse.h"
@@ -429,6 +430,9 @@ int EvaluateCommand(const std::string& path) {
 
 int VersionCommand() {
   std::cout << engine::BuildFingerprint() << "\n";
+  // Not part of the fingerprint: neither changes a result's bits (docs/scale.md).
+  std::cout << "parallel: OpenMP " << (engine::HaveParallelThreads() ? "yes" : "no")
+            << ", MPI: " << engine::MpiLibrary() << "\n";
   return kExitOk;
 }
 

@@ -78,6 +78,8 @@ TEST_F(CliTest, VersionPrintsTheBuildFingerprint) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("isa="));
   EXPECT_THAT(r.output, HasSubstr("hdf5="));
+  EXPECT_THAT(r.output, HasSubstr("parallel: OpenMP "));
+  EXPECT_THAT(r.output, HasSubstr(", MPI: "));
 }
 
 TEST_F(CliTest, ValidateListsTrials) {
