@@ -82,7 +82,7 @@ def plot_horizons(methods, tail, out_path):
                          if HORIZON.match(k).group(2) == module})
             values = []
             for h in hs:
-                per_seed = [np.nanmean(series(t, f"model_ag_error_h{h}_{module}")[1][-tail:])
+                per_seed = [np.nanmedian(series(t, f"model_ag_error_h{h}_{module}")[1][-tail:])
                             for t in info["trials"].values()]
                 values.append(np.nanmean(per_seed))
             if hs and np.any(np.isfinite(values)):
@@ -101,7 +101,7 @@ def plot_horizons(methods, tail, out_path):
     axes[0].set_xlabel("rollout horizon (env steps)")
     axes[0].set_ylabel("achieved-goal error (m)")
     axes[0].set_yscale("log")
-    axes[0].set_title(f"model error vs horizon (last {tail} cycles)")
+    axes[0].set_title(f"model error vs horizon (median of the last {tail} cycles)")
     axes[1].set_xlabel("training episodes (x10^3)")
     axes[1].set_yscale("log")
     axes[1].set_title("model error during training (first seed)")

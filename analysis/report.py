@@ -85,8 +85,10 @@ def comparison_rows(s, reference, measures):
 
 
 def model_error_rows(s, method, info, tail):
-    """Mean over the seeds of each series' mean over its last `tail` rows, per module and
-    horizon: the dynamics model's achieved-goal error on held-out real episodes (metres)."""
+    """Mean over the seeds of each series' median over its last `tail` rows, per module and
+    horizon: the dynamics model's achieved-goal error on held-out real episodes (metres). The
+    median, because an open-loop rollout that diverges on a few held-out episodes (seen: up to
+    1e27 m in 11 % of the cycles, the median 0.15 m) would otherwise decide the mean."""
     trial0 = next(iter(info["trials"].values()))
     if "train" not in trial0:
         return []
@@ -99,7 +101,7 @@ def model_error_rows(s, method, info, tail):
             values = trial[f"train/model_ag_error_h{horizon}_{module}"][()].astype(float)[-tail:]
             values = values[np.isfinite(values)]
             if values.size:
-                per_seed.append(float(np.mean(values)))
+                per_seed.append(float(np.median(values)))
         if per_seed:
             rows.append({"study": s.name, "method": method, "module": module, "horizon": horizon,
                          "seeds": len(per_seed), "error_m": float(np.mean(per_seed)),
@@ -264,8 +266,8 @@ def write(t, studies, out):
                 list(s.methods).index(p[0]), s.methods[p[0]]["modules"].index(p[1])
                 if p[1] in s.methods[p[0]]["modules"] else 0))
             lines += [f"Dynamics model: achieved-goal error (m) of open-loop rollouts on held-out "
-                      f"real episodes by horizon, mean of the last {errors[0]['tail_rows']} "
-                      "cycles and the seeds:", ""]
+                      f"real episodes by horizon: median of the last {errors[0]['tail_rows']} "
+                      "cycles, mean over the seeds:", ""]
             lines += markdown_table(pairs, [("method", lambda p: p[0]), ("module", lambda p: p[1])] +
                                     [(f"h = {h}", lambda p, h=h: keyed.get((p[0], p[1], h)))
                                      for h in horizons]) + [""]

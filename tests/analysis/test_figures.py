@@ -238,7 +238,7 @@ def test_a_file_made_by_the_engine(tmp_path):
     assert os.path.exists(os.path.join(out, "quick", "success.pdf"))
 
 
-def test_model_error_table_averages_the_last_rows_then_the_seeds(tmp_path):
+def test_model_error_table_takes_the_median_of_the_last_rows_then_the_seeds_mean(tmp_path):
     rows = 150
     def train(offset):
         series = {"fgrs_rows": np.ones(rows)}
@@ -246,6 +246,7 @@ def test_model_error_table_averages_the_last_rows_then_the_seeds(tmp_path):
             for module in MODULES:
                 values = np.full(rows, 9.0)  # early rows, outside the last 100
                 values[-100:] = 0.01 * h + offset
+                values[-7:] = 1e27  # a few diverged rollouts: the median ignores them
                 series[f"model_ag_error_h{h}_{module}"] = values
         return series
     path = str(tmp_path / "m.h5")
