@@ -2,9 +2,11 @@
 #include <fcntl.h>
 #include <mpi.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -45,14 +47,18 @@ char* MapShared(const std::string& name, size_t bytes, bool create) {
   const int fd = shm_open(name.c_str(), create ? O_RDWR | O_CREAT | O_EXCL : O_RDWR, 0600);
   if (fd < 0) return nullptr;
   // posix_fallocate reserves the pages now: a full /dev/shm fails here, not with SIGBUS later.
-  if (create && (ftruncate(fd, static_cast<off_t>(bytes)) != 0 ||
-                 posix_fallocate(fd, 0, static_cast<off_t>(bytes)) != 0)) {
-    close(fd);
+  // The others check the size: a name taken by something else must not be mapped short.
+  struct stat info {};
+  const bool sized = create ? ftruncate(fd, static_cast<off_t>(bytes)) == 0 &&
+                                  posix_fallocate(fd, 0, static_cast<off_t>(bytes)) == 0
+                            : fstat(fd, &info) == 0 && static_cast<size_t>(info.st_size) >= bytes;
+  void* p = sized ? mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0) : MAP_FAILED;
+  close(fd);
+  if (p == MAP_FAILED) {
+    if (create) shm_unlink(name.c_str());  // not left behind in /dev/shm
     return nullptr;
   }
-  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  close(fd);
-  return p == MAP_FAILED ? nullptr : static_cast<char*>(p);
+  return static_cast<char*>(p);
 }
 
 class MpiTeam final : public Team {
@@ -86,7 +92,10 @@ class MpiTeam final : public Team {
     char name[64] = {};
     char* data = nullptr;
     if (rank_ == 0) {
-      std::snprintf(name, sizeof(name), "/im3hrl-%ld-%d", static_cast<long>(getpid()), shared_++);
+      // The clock too: a stale object of an earlier process with this pid must not collide.
+      const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+      std::snprintf(name, sizeof(name), "/im3hrl-%ld-%d-%llx", static_cast<long>(getpid()),
+                    shared_++, static_cast<unsigned long long>(now));
       data = MapShared(name, bytes, true);
       if (data == nullptr) name[0] = '\0';
     }
@@ -97,6 +106,12 @@ class MpiTeam final : public Team {
     if (rank_ == 0 && name[0] != '\0') shm_unlink(name);  // every rank has tried to map it
     if (all == 0) {
       if (data != nullptr) munmap(data, bytes);
+      if (rank_ == 0) {
+        std::fprintf(stderr,
+                     "MPI: no shared memory of %zu bytes for all ranks (/dev/shm full?): "
+                     "messages instead\n",
+                     bytes);
+      }
       return nullptr;
     }
     return std::make_unique<PosixSharedMemory>(data, bytes);

@@ -161,7 +161,13 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     models::DynamicsModel& model;
     Frozen(learners::Ddpg& d, bool target, models::DynamicsModel& m) : ddpg(d), model(m) {
       ddpg.BeginBatchActing(target);
-      model.FreezeWeights();
+      try {
+        model.FreezeWeights();
+      } catch (...) {  // the destructor does not run for a constructor that throws
+        model.ThawWeights();
+        ddpg.EndBatchActing();
+        throw;
+      }
     }
     void Thaw() {
       model.ThawWeights();

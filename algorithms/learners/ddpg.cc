@@ -10,15 +10,6 @@
 #include "engine/parallel_for.h"
 
 namespace im3hrl::algorithms::learners {
-namespace {
-
-// ActBatch's slices hold whole groups of this many columns: a slice then starts where the
-// whole batch's vector loops (16 floats with AVX-512) and GEMM column panels (4) start, so
-// each column is computed by the same code path as in one batch.
-constexpr int kActSliceColumns = 16;
-
-}  // namespace
-
 TargetClip DdpgConfig::ResolveTargetClip() const {
   static constexpr engine::Choice<TargetClip> kNames[] = {{"nonpositive", TargetClip::kNonpositive},
                                                           {"nonnegative", TargetClip::kNonnegative},
@@ -327,7 +318,8 @@ const Ddpg::SharedChunks* Ddpg::ShareChunks(int workers) {
   if (shared_chunks_.workers == workers) {
     return shared_chunks_.memory != nullptr ? &shared_chunks_ : nullptr;
   }
-  // Every array starts on a 64-byte boundary (Adam's vector paths; nn/adam.h).
+  // Every array starts on a 64-byte boundary (cache lines: ranks writing neighbouring arrays
+  // do not share one).
   auto padded = [](size_t bytes) { return (bytes + 63) / 64 * 64; };
   const size_t actor = sizeof(float) * static_cast<size_t>(actor_.num_params());
   const size_t critic = sizeof(float) * static_cast<size_t>(critic_.num_params());
@@ -410,7 +402,9 @@ void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
   in.middleRows(dims_.obs, dims_.descriptor) = d;
   nn::Mlp& net = target ? target_actor_ : actor_;
   const float max_u = static_cast<float>(config_.max_u);
-  const int groups = n / kActSliceColumns;
+  // Whole groups of columns that the GEMM computes alike however the batch is cut.
+  const int unit = nn::IndependentColumnBlock(net.gemm_config().backend);
+  const int groups = n / unit;
   const int parts =
       batch_acting_ == static_cast<int>(target) ? std::min(1 + act_copies_used_, groups) : 1;
   if (parts <= 1) {
@@ -418,7 +412,7 @@ void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
     return;
   }
   // Part t: groups [groups·t/parts, groups·(t+1)/parts), the last part to column n.
-  auto slice_begin = [&](int t) { return t == parts ? n : groups * t / parts * kActSliceColumns; };
+  auto slice_begin = [&](int t) { return t == parts ? n : groups * t / parts * unit; };
   engine::ParallelFor(parts, parts, engine::Spread::kStatic, [&](int t, int) {
     const int begin = slice_begin(t), count = slice_begin(t + 1) - begin;
     nn::Mlp& part_net = t == 0 ? net : act_copies_[t - 1];
@@ -430,12 +424,20 @@ void Ddpg::BeginBatchActing(bool target) {
   IM3HRL_DEMAND(batch_acting_ < 0, "BeginBatchActing twice");
   nn::Mlp& net = target ? target_actor_ : actor_;
   act_copies_used_ = threads_ - 1;
-  while (static_cast<int>(act_copies_.size()) < act_copies_used_) act_copies_.push_back(net);
-  for (int c = 0; c < act_copies_used_; ++c) {
-    act_copies_[c].params() = net.params();  // the actor and its target share one shape
-    act_copies_[c].FreezeWeights();
+  try {
+    while (static_cast<int>(act_copies_.size()) < act_copies_used_) act_copies_.push_back(net);
+    for (int c = 0; c < act_copies_used_; ++c) {
+      act_copies_[c].params() = net.params();  // the actor and its target share one shape
+      act_copies_[c].FreezeWeights();
+    }
+    net.FreezeWeights();
+  } catch (...) {  // nothing left frozen: a later Begin starts afresh
+    for (int c = 0; c < act_copies_used_ && c < static_cast<int>(act_copies_.size()); ++c) {
+      act_copies_[c].ThawWeights();
+    }
+    net.ThawWeights();
+    throw;
   }
-  net.FreezeWeights();
   batch_acting_ = target ? 1 : 0;
 }
 

@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "algorithms/nn/adam.h"
@@ -147,9 +148,10 @@ class Ddpg {
                 const nn::ConstMatrixRef& g, bool target, nn::MatrixRef action);
   // From BeginBatchActing until EndBatchActing the actor (the target's if `target`) is frozen
   // (nn::Mlp::FreezeWeights) and its ActBatch calls spread their columns over the threads
-  // (set_threads): each thread forwards a slice of whole 16-column groups on a frozen copy of
-  // its own. A column's output depends on that column alone and every slice keeps the column
-  // positions' alignment, so the bits are those of one thread. Model rollouts act this way.
+  // (set_threads): each thread forwards a slice of whole column groups (16 on eigen, 256 on
+  // onednn: nn::IndependentColumnBlock) on a frozen copy of its own. A column's output depends
+  // on that column alone and is computed as in the whole batch, so the bits are those of one
+  // thread. Model rollouts act this way. A Begin that throws leaves nothing frozen.
   void BeginBatchActing(bool target);
   void EndBatchActing();
 
@@ -204,8 +206,17 @@ class Ddpg {
     // A copy of a learner shares nothing: it makes memory of its own at its first shared update.
     SharedChunks(const SharedChunks&) {}
     SharedChunks& operator=(const SharedChunks&) { return *this = SharedChunks(); }
-    SharedChunks(SharedChunks&&) = default;
-    SharedChunks& operator=(SharedChunks&&) = default;
+    SharedChunks(SharedChunks&& other) noexcept { *this = std::move(other); }
+    SharedChunks& operator=(SharedChunks&& other) noexcept {  // `other` left empty
+      memory = std::move(other.memory);
+      workers = std::exchange(other.workers, 0);
+      actor = std::exchange(other.actor, nullptr);
+      critic = std::exchange(other.critic, nullptr);
+      actor_sum = std::exchange(other.actor_sum, nullptr);
+      critic_sum = std::exchange(other.critic_sum, nullptr);
+      sums = std::exchange(other.sums, nullptr);
+      return *this;
+    }
     std::unique_ptr<engine::SharedMemory> memory;
     int workers = 0;
     float* actor = nullptr;  // the chunks' gradients, a column each

@@ -50,6 +50,10 @@ const char* PrecisionName(Precision precision) {
 
 bool OneDnnAvailable() { return IM3HRL_HAVE_ONEDNN != 0; }
 
+int IndependentColumnBlock(GemmBackend backend) {
+  return backend == GemmBackend::kOneDnn ? kOneDnnColumnPiece : 16;
+}
+
 std::string OneDnnDescription() {
 #if IM3HRL_HAVE_ONEDNN
   const dnnl_version_t* v = dnnl_version();

@@ -41,6 +41,15 @@ const char* PrecisionName(Precision precision);
 
 // Whether this build has the oneDNN backend.
 bool OneDnnAvailable();
+
+// The columns of onednn products are run in pieces of this many, then a remainder in powers of
+// two (onednn_gemm.cc): each piece size is a primitive of its own.
+constexpr int kOneDnnColumnPiece = 256;
+// A product's columns may be computed in separate calls that each start at a multiple of this
+// (the last ending where the whole would), every column's bits unchanged: on eigen, whole
+// 16-column groups keep each column's place in the vector loops and the kernel's column panels;
+// on onednn, whole pieces keep the primitive that computes each column.
+int IndependentColumnBlock(GemmBackend backend);
 // oneDNN's run-time version, the ISA it dispatches to and the kernels it picks for a typical
 // network product in fp32 and bf16, e.g. "onednn 2.6.3, isa avx512_core_bf16, fp32 brg:avx512_core,
 // bf16 brg:avx512_core_bf16"; "onednn: not built" without it.

@@ -60,7 +60,7 @@ struct Product {
 };
 
 // The piece size of the batch-like dimensions: the networks' usual minibatch.
-constexpr Index kPiece = 256;
+constexpr Index kPiece = kOneDnnColumnPiece;
 
 // Calls f(begin, size) for [0, total) cut into pieces of `piece`, then the remainder in
 // descending powers of two (100 → 64, 32, 4).

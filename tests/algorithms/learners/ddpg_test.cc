@@ -282,7 +282,8 @@ TEST(DdpgTest, UpdateBitsDoNotDependOnTheThreadCount) {
 // spread over the threads: every action carries the bits of one thread, on every backend and
 // precision, for the actor and its target, for batches of whole 16-column groups and not, and
 // for a smaller batch after a larger one. The main network forwarding fewer columns than the
-// batch shows that the columns were indeed split.
+// batch shows that the columns were indeed split (from two column groups on: 16 columns on
+// eigen, 256 on onednn).
 TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
 #if !IM3HRL_HAVE_OPENMP
   GTEST_SKIP() << "this build has no OpenMP: batches run on one thread";
@@ -292,7 +293,8 @@ TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
   if (nn::OneDnnAvailable()) specs.insert(specs.end(), {{"onednn", "fp32"}, {"onednn", "bf16"}});
   for (const nn::NnSpec& spec : specs) {
     for (const bool target : {false, true}) {
-      for (const int n : {7, 40, 256, 411}) {
+      const int unit = nn::IndependentColumnBlock(spec.Resolve().backend);
+      for (const int n : {7, 40, 256, 411, 700}) {
         auto act = [&](int threads, int* main_batch) {
           DdpgConfig config = SmallConfig();
           config.nn = spec;
@@ -325,7 +327,7 @@ TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
                                    (target ? " target" : " actor") + ", " + std::to_string(n) +
                                    " columns, " + std::to_string(threads) + " threads";
           EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << what;
-          if (n >= 32) {
+          if (n >= 2 * unit) {
             EXPECT_LT(batch_k, n) << what;
           }
         }
