@@ -13,6 +13,7 @@
 #include "engine/check.h"
 #include "engine/rng.h"
 #include "experiments/commands.h"
+#include "experiments/median.h"
 #include "sim/arm/fetch_arm.h"
 #include "sim/task/modular_fetch_env.h"
 #include "sim/task/placements.h"
@@ -165,11 +166,6 @@ std::string SelfDirectory() {
   if (n <= 0) return ".";
   const std::string exe(path, n);
   return exe.substr(0, exe.find_last_of('/'));
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? -1 : v[v.size() / 2];
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "engine/check.h"
 #include "engine/trial_runner.h"
 #include "experiments/commands.h"
+#include "experiments/median.h"
 #include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::experiments {
@@ -33,8 +34,7 @@ double MedianMillis(F&& f, int repetitions) {
     f();
     times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
   }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+  return Median(times);
 }
 
 // Forward FLOPs of one column through layers of these widths (2 per multiply-add).

@@ -18,6 +18,7 @@
 #include "engine/build_info.h"
 #include "engine/rng.h"
 #include "experiments/commands.h"
+#include "experiments/median.h"
 
 #ifndef IM3HRL_TORCH_BENCH_PATH
 #define IM3HRL_TORCH_BENCH_PATH ""
@@ -39,8 +40,7 @@ double MedianMicros(F&& f, int iterations, int repetitions) {
     times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count() /
                     iterations);
   }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+  return Median(times);
 }
 
 Eigen::MatrixXf Uniform(int rows, int cols, engine::Rng& rng) {

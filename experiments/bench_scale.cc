@@ -16,6 +16,7 @@
 #include "engine/parallel_for.h"
 #include "engine/team.h"
 #include "engine/trial_runner.h"
+#include "experiments/median.h"
 #include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::experiments {
@@ -37,12 +38,6 @@ void SpeedupLine(const char* metric, double one, double two) {
               two / one);
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // Median seconds of `repetitions` paper-size updates on `threads` threads (and the ranks of
 // `team`, if any), after one warm-up.
 double UpdateSeconds(const alg::learners::Ddpg& initial, const alg::replay::TransitionBatch& batch,
@@ -59,8 +54,7 @@ double UpdateSeconds(const alg::learners::Ddpg& initial, const alg::replay::Tran
     ddpg.Update(batch.data, workers);
     times.push_back(Seconds(start));
   }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+  return Median(times);
 }
 
 class NullObserver final : public engine::TrialObserver {

@@ -324,11 +324,13 @@ const Ddpg::SharedChunks* Ddpg::ShareChunks(int workers) {
   const size_t actor = sizeof(float) * static_cast<size_t>(actor_.num_params());
   const size_t critic = sizeof(float) * static_cast<size_t>(critic_.num_params());
   const size_t w = static_cast<size_t>(workers);
-  const size_t offsets[] = {
-      0, padded(actor * w), padded(actor * w) + padded(critic * w),
-      padded(actor * w) + padded(critic * w) + padded(actor),
-      padded(actor * w) + padded(critic * w) + padded(actor) + padded(critic)};
-  const size_t bytes = offsets[4] + sizeof(ChunkSums) * w;
+  // The arrays in order: chunks' actor and critic gradients, their sums, the loss sums.
+  const size_t sizes[] = {actor * w, critic * w, actor, critic, sizeof(ChunkSums) * w};
+  size_t offsets[5] = {}, bytes = 0;
+  for (int i = 0; i < 5; ++i) {
+    offsets[i] = bytes;
+    bytes += padded(sizes[i]);
+  }
   shared_chunks_ = SharedChunks{};
   shared_chunks_.workers = workers;
   shared_chunks_.memory = team_->ShareMemory(bytes);  // every rank calls Update here alike
