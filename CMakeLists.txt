@@ -59,7 +59,16 @@ option(IM3HRL_WITH_ONEDNN "use oneDNN when found" ON)
 set(IM3HRL_HAVE_ONEDNN OFF)
 set(IM3HRL_ONEDNN_VERSION "none")
 if(IM3HRL_WITH_ONEDNN)
-  find_package(dnnl CONFIG QUIET)
+  # Debian's dnnl-config.cmake (built with the OpenCL GPU runtime) calls find_package(OpenCL
+  # REQUIRED), which stops the configuration even under QUIET when ocl-icd-opencl-dev is missing
+  # (it is only a Recommends of libdnnl-dev). So OpenCL is looked for first, and without it the
+  # backend is left out with the reason.
+  find_package(OpenCL QUIET)
+  if(OpenCL_FOUND)
+    find_package(dnnl CONFIG QUIET)
+  else()
+    message(STATUS "im3hrl oneDNN: not looked for without OpenCL (install ocl-icd-opencl-dev)")
+  endif()
   find_package(OpenMP COMPONENTS CXX QUIET)
   if(dnnl_FOUND AND OpenMP_CXX_FOUND)
     set(IM3HRL_HAVE_ONEDNN ON)

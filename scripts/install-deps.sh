@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libsimbody-dev libhdf5-dev hdf5-tools
   libtomlplusplus-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libdnnl-dev
+  libdnnl-dev ocl-icd-opencl-dev  # dnnl-config.cmake needs OpenCL (only a Recommends)
   libopenmpi-dev openmpi-bin
   zlib1g-dev
   python3-h5py python3-matplotlib python3-numpy python3-scipy python3-pytest
