@@ -14,11 +14,18 @@ train/ traces (critic loss, Q mean, ...) side by side. Writes
                   final success (each seed, mean +/- std)
 With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
 with 2-3 seeds they can only flag a large difference, never establish equality.
+Files of several runs are compared as one study: a method in several files pools their seeds (a
+seed twice is an error), and their effective specs must agree apart from the experiment's name,
+seeds and methods, and a method's table wherever it appears (else exit 2; --any-spec compares
+them anyway and lists the differences). summary.md says in which keys each method's table
+differs from the first method's: what the comparison varies.
 Reuses plot_results.load (its reader handles growing .h5.part files).
 """
 import argparse
 import os
 import sys
+import tomllib
+import warnings
 
 import matplotlib
 
@@ -27,7 +34,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_results import load, stack_by_seed  # noqa: E402
+from plot_results import fail, load, stack_by_seed  # noqa: E402
 from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
 
 
@@ -44,6 +51,68 @@ def per_seed(info, window, threshold):
         final = float(np.mean(trial["eval/success_achievable"][:n][-window:]))
         rows[seed] = (reached, final)
     return rows
+
+
+def flatten(table, prefix=""):
+    """{dotted key: value} of a TOML table (arrays of tables stay values)."""
+    items = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            items.update(flatten(value, f"{prefix}{key}."))
+        else:
+            items[f"{prefix}{key}"] = value
+    return items
+
+
+def differences(a, b):
+    """Dotted keys whose values differ between two flattened tables, sorted."""
+    return sorted(k for k in set(a) | set(b) if a.get(k, "<absent>") != b.get(k, "<absent>"))
+
+
+def spec_of(path, f):
+    try:
+        return tomllib.loads(str(f.attrs.get("spec", "")))
+    except tomllib.TOMLDecodeError as e:
+        fail(f"{path}: malformed result file: its spec attribute is not TOML ({e})")
+
+
+def check_specs(paths, specs, any_spec):
+    """Exit 2 unless the runs agree apart from the experiment's name, seeds and methods, and each
+    method's table is the same in every file that holds it; returns notes for summary.md."""
+    notes, tables, first_rest = [], {}, None
+    for path, spec in zip(paths, specs):
+        rest = {k: v for k, v in spec.items() if k != "method"}
+        rest["experiment"] = {k: v for k, v in rest.get("experiment", {}).items()
+                              if k not in ("name", "seeds", "description")}
+        # The protocol: each method's table carries the env and schedule it ran with.
+        first = (spec.get("method") or [{}])[0]
+        rest["protocol"] = {k: first[k] for k in ("env", "schedule") if k in first}
+        rest = flatten(rest)
+        if first_rest is None:
+            first_rest = rest
+        elif differences(first_rest, rest):
+            keys = ", ".join(differences(first_rest, rest)[:5])
+            message = f"{path}: its spec differs from {paths[0]}'s in {keys}"
+            if not any_spec:
+                fail(message + " (not one study; --any-spec compares them anyway)")
+            notes.append(message)
+        for method in spec.get("method", []):
+            name, table = method.get("name"), flatten(method)
+            if name in tables and differences(tables[name][1], table):
+                keys = ", ".join(differences(tables[name][1], table)[:5])
+                message = f"{path}: method {name} differs from {tables[name][0]}'s in {keys}"
+                if not any_spec:
+                    fail(message + " (--any-spec compares them anyway)")
+                notes.append(message)
+            tables.setdefault(name, (path, table))
+    names = list(tables)
+    for name in names[1:]:
+        keys = [k for k in differences(tables[names[0]][1], tables[name][1]) if k != "name"]
+        shown = ", ".join(f"{k} = {tables[name][1].get(k, '<absent>')!r} "
+                          f"(vs {tables[names[0]][1].get(k, '<absent>')!r})" for k in keys[:6])
+        notes.append(f"{name} differs from {names[0]} in "
+                     + (shown + (" ..." if len(keys) > 6 else "") if keys else "nothing"))
+    return notes
 
 
 def mean_std(values):
@@ -72,11 +141,15 @@ def plot(methods, metrics, out_path, title):
         for ax, (dataset, label) in zip(axes.flat, series):
             if dataset.startswith("train/") and dataset.split("/")[1] not in recorded:
                 continue
-            values, episodes = stack_by_seed(info["trials"], dataset)
+            with warnings.catch_warnings():  # a metric NaN at every seed: a gap, not an error
+                warnings.simplefilter("ignore", RuntimeWarning)
+                values, episodes = stack_by_seed(info["trials"], dataset)
             if values is None:
                 continue
             x = episodes / 1000.0
-            mean, std = np.nanmean(values, axis=0), np.nanstd(values, axis=0)
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean, std = np.nanmean(values, axis=0), np.nanstd(values, axis=0)
             (line,) = ax.plot(x, mean, label=f"{method} ({values.shape[0]} seeds)")
             ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
             ax.set_title(label)
@@ -101,15 +174,19 @@ def main():
                         help="success level for 'episodes to threshold' (default 0.9)")
     parser.add_argument("--window", type=int, default=3,
                         help="evaluations averaged for the threshold and the final success")
+    parser.add_argument("--any-spec", action="store_true",
+                        help="compare runs whose specs differ beyond names, seeds and methods")
     args = parser.parse_args()
     for path in args.results:
         if not os.path.isfile(path):
             sys.exit(f"{path}: no such file")
     os.makedirs(args.out, exist_ok=True)
-    methods, statuses = {}, []
+    methods, statuses, specs = {}, [], []
     for path in args.results:
         f, methods = load(path, methods)
         statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}")
+        specs.append(spec_of(path, f))
+    notes = check_specs(args.results, specs, args.any_spec)
     metrics = []
     for info in methods.values():
         metrics += [m for m in train_metrics(info) if m not in metrics]
@@ -120,6 +197,7 @@ def main():
              f"{args.window} evaluations), per seed.", "",
              "| method | seeds | episodes to threshold, per seed | mean +/- std | "
              "final success, per seed | mean +/- std |", "|---|---|---|---|---|---|"]
+    lines[1:1] = [""] + [f"- {n}" for n in notes]
     for method, info in methods.items():
         rows = per_seed(info, args.window, args.threshold)
         reached = [rows[s][0] for s in rows]

@@ -188,8 +188,9 @@ def require_hard_links(path, group, where=""):
 
 
 def load(path, methods=None):
-    """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}
-    Exits 2 with one line for a file that is not a readable im3hrl result."""
+    """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}, added to
+    `methods`: a method already there gains this file's seeds (a seed in both, or other modules,
+    is an error). Exits 2 with one line for a file that is not a readable im3hrl result."""
     methods = {} if methods is None else methods
     f = open_results(path)
     try:
@@ -212,7 +213,19 @@ def load(path, methods=None):
                     check_trial(path, f"trials/{method}/{name}", trial, len(modules),
                                 finished=f.attrs.get("status") == "complete")
                     trials[int(name[5:])] = trial
-            methods[method] = {"modules": modules, "achievable": achievable, "trials": trials}
+            if method in methods:  # a method read from an earlier file too: one pool of seeds
+                known = methods[method]
+                if known["modules"] != modules or list(known["achievable"]) != achievable:
+                    fail(f"{path}: method {method} has other modules here ({modules}) than in "
+                         f"an earlier file ({known['modules']})")
+                twice = sorted(set(known["trials"]) & set(trials))
+                if twice:
+                    fail(f"{path}: {method} seed {twice[0]} is in an earlier file too")
+                known["trials"].update(trials)
+                known["trials"] = dict(sorted(known["trials"].items()))
+            else:
+                methods[method] = {"modules": modules, "achievable": achievable,
+                                   "trials": trials}
     except (KeyError, OSError, ValueError, TypeError, AttributeError, IndexError) as e:
         fail(f"{path}: malformed result file: {e}")
     return f, methods

@@ -1,0 +1,89 @@
+"""Tests of analysis/compare_methods.py across several result files: seeds of one method pooled,
+a seed twice refused, runs of another protocol refused, and what each method varies listed."""
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+from test_figures import write_result
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+COMPARE = os.path.join(ROOT, "analysis", "compare_methods.py")
+
+
+def spec(methods, epochs=10):
+    """An effective spec as the engine writes it: each method's table holds its schedule."""
+    text = '[experiment]\nname = "synthetic"\nseeds = [0]\n'
+    for name, epsilon in methods.items():
+        text += (f'\n[[method]]\nname = "{name}"\nalgorithm = "im3hrl"\nepsilon = {epsilon}\n'
+                 f'[method.schedule]\nepochs = {epochs}\n')
+    return text
+
+
+def write(path, methods, seeds, finals, spec_text):
+    """One result file: each method's seeds end at the given final success (both modules)."""
+    data = {m: {s: {"success": np.outer(np.linspace(0, 1, 10), [f, f])}
+                for s, f in zip(seeds, finals)} for m in methods}
+    write_result(path, data)
+    with h5py.File(path, "a") as f:
+        f.attrs["spec"] = spec_text
+
+
+def run(*args):
+    return subprocess.run([sys.executable, COMPARE, *args], capture_output=True, text=True)
+
+
+def test_seeds_of_one_method_in_two_files_are_pooled(tmp_path):
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["IM3HRL"], [0, 1], [0.2, 0.4], spec({"IM3HRL": 0.4}))
+    write(b, ["IM3HRL"], [2, 3], [0.6, 0.8], spec({"IM3HRL": 0.4}))
+    r = run(a, b, "--window", "1", "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    row = next(line for line in r.stdout.splitlines() if line.startswith("| IM3HRL |"))
+    # Before, the second file's seeds replaced the first's: 2 seeds, mean 0.7.
+    assert "| 4 |" in row and "0.200, 0.400, 0.600, 0.800" in row and "0.5 +/-" in row
+
+
+def test_a_seed_in_two_files_is_refused(tmp_path):
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["IM3HRL"], [0, 1], [0.2, 0.4], spec({"IM3HRL": 0.4}))
+    write(b, ["IM3HRL"], [1, 2], [0.6, 0.8], spec({"IM3HRL": 0.4}))
+    r = run(a, b, "--out", str(tmp_path / "out"))
+    assert r.returncode == 2
+    assert "IM3HRL seed 1 is in an earlier file too" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_runs_of_another_schedule_are_refused_unless_asked(tmp_path):
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["IM3HRL"], [0], [0.2], spec({"IM3HRL": 0.4}, epochs=10))
+    write(b, ["IM3HRL-eps0_2"], [0], [0.4], spec({"IM3HRL-eps0_2": 0.2}, epochs=20))
+    r = run(a, b, "--out", str(tmp_path / "out"))
+    assert r.returncode == 2
+    assert "protocol.schedule.epochs" in r.stderr and "--any-spec" in r.stderr
+    r = run(a, b, "--any-spec", "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    assert "its spec differs from" in r.stdout and "protocol.schedule.epochs" in r.stdout
+
+
+def test_a_method_with_another_table_in_another_file_is_refused(tmp_path):
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["IM3HRL"], [0], [0.2], spec({"IM3HRL": 0.4}))
+    write(b, ["IM3HRL"], [1], [0.4], spec({"IM3HRL": 0.3}))
+    r = run(a, b, "--out", str(tmp_path / "out"))
+    assert r.returncode == 2
+    assert "method IM3HRL differs from" in r.stderr and "epsilon" in r.stderr
+
+
+def test_the_summary_says_what_each_method_varies(tmp_path):
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["IM3HRL"], [0, 1], [0.2, 0.4], spec({"IM3HRL": 0.4}))
+    write(b, ["IM3HRL-eps0_2"], [0, 1], [0.6, 0.8], spec({"IM3HRL-eps0_2": 0.2}))
+    r = run(a, b, "--window", "1", "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "out" / "summary.md") as f:
+        summary = f.read()
+    assert "- IM3HRL-eps0_2 differs from IM3HRL in epsilon = 0.2 (vs 0.4)" in summary
+    assert "IM3HRL vs IM3HRL-eps0_2" in summary  # two methods: the tests are run
