@@ -7,7 +7,9 @@
 # Result files: results/NAME/<spec>.h5; figures, report.md and CSV tables: results/NAME/figures/.
 # A spec whose complete result file was written by this build from the same effective spec is
 # skipped (`im3hrl run --reuse`), so an interrupted study carries on where it stopped when the
-# same command is run again; the spec that was interrupted starts over (its .part is kept aside).
+# same command is run again; the spec that was interrupted resumes from its checkpoints (`im3hrl
+# run --resume`: specs of >= 100 epochs write one every 10 epochs by default; bit-identical to an
+# uninterrupted run), or starts over without them (its .part is kept aside).
 # A complete file from another build or spec is not overwritten: `im3hrl run` stops with exit 2
 # (pass --force to rerun it). --keep-complete keeps a complete file of the same effective spec
 # whichever build wrote it (`im3hrl run --reuse-any-build`): a study carried over several
@@ -66,6 +68,11 @@ if [ ${#specs[@]} -eq 0 ]; then
   echo "run-study.sh: no spec of $studies/$name matches ${only[*]}" >&2
   exit 2
 fi
+# An interrupted spec carries on from its checkpoints (trials without one start over).
+resume=--resume
+for arg in ${pass[@]+"${pass[@]}"}; do
+  if [ "$arg" = --resume ]; then resume=; fi
+done
 engine=${IM3HRL:-build/im3hrl}
 if [ ! -x "$engine" ]; then
   echo "run-study.sh: $engine not found: build first (scripts/build.sh) or set IM3HRL" >&2
@@ -78,6 +85,7 @@ out=${IM3HRL_RESULTS:-results}/$name
 mkdir -p "$out"
 for spec in "${specs[@]}"; do
   echo "== $spec"
-  "$engine" run "$spec" "$reuse" --out "$out/$(basename "$spec" .toml).h5" ${pass[@]+"${pass[@]}"}
+  "$engine" run "$spec" "$reuse" $resume --out "$out/$(basename "$spec" .toml).h5" \
+    ${pass[@]+"${pass[@]}"}
 done
 /usr/bin/python3 analysis/figures.py "$out" --out "$out/figures"

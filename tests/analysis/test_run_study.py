@@ -87,3 +87,20 @@ def test_keep_complete_keeps_the_files_of_an_earlier_build(study):
     r = run(["tiny", "--keep-complete"], study)
     assert r.returncode == 0, r.stderr
     assert r.stderr.count("is complete from the same spec") == 2
+
+
+def test_an_interrupted_spec_resumes_from_its_checkpoints(study):
+    if not os.path.exists(ENGINE):
+        pytest.skip("no build/im3hrl")
+    # A checkpoint folder left by an interrupted run: the script passes --resume, so the engine
+    # reads it (and refuses this one, which is no checkpoint) rather than starting over.
+    results = study / "results" / "tiny"
+    (results / "fig01_a.h5.ckpt").mkdir(parents=True)
+    (results / "fig01_a.h5.ckpt" / "trial_0.h5").write_text("not a checkpoint")
+    r = run(["tiny", "--only", "fig01", "--quiet"], study)
+    assert r.returncode == 2 and "cannot resume from it" in r.stderr
+    # Without a checkpoint folder --resume starts every trial afresh; given twice it is one.
+    (results / "fig01_a.h5.ckpt" / "trial_0.h5").unlink()
+    r = run(["tiny", "--only", "fig01", "--quiet", "--resume"], study)
+    assert r.returncode == 0, r.stderr
+    assert (results / "fig01_a.h5").exists()
