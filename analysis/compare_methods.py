@@ -17,7 +17,8 @@ with 2-3 seeds they can only flag a large difference, never establish equality.
 Files of several runs are compared as one study: a method in several files pools their seeds (a
 seed twice is an error), and their effective specs must agree apart from the experiment's name,
 seeds and methods, and a method's table wherever it appears (else exit 2; --any-spec compares
-them anyway and lists the differences). summary.md says in which keys each method's table
+them anyway and lists the differences); --method picks the methods compared (repeatable, in
+that order). summary.md says in which keys each method's table
 differs from the first method's: what the comparison varies.
 Reuses plot_results.load (its reader handles growing .h5.part files).
 """
@@ -81,6 +82,8 @@ def check_specs(paths, specs, any_spec):
     method's table is the same in every file that holds it; returns notes for summary.md."""
     notes, tables, first_rest = [], {}, None
     for path, spec in zip(paths, specs):
+        if not spec.get("method"):  # none of the compared methods is in this file
+            continue
         rest = {k: v for k, v in spec.items() if k != "method"}
         rest["experiment"] = {k: v for k, v in rest.get("experiment", {}).items()
                               if k not in ("name", "seeds", "description")}
@@ -174,6 +177,8 @@ def main():
                         help="success level for 'episodes to threshold' (default 0.9)")
     parser.add_argument("--window", type=int, default=3,
                         help="evaluations averaged for the threshold and the final success")
+    parser.add_argument("--method", action="append", default=[],
+                        help="compare only this method (repeatable; default: every method)")
     parser.add_argument("--any-spec", action="store_true",
                         help="compare runs whose specs differ beyond names, seeds and methods")
     args = parser.parse_args()
@@ -186,6 +191,13 @@ def main():
         f, methods = load(path, methods)
         statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}")
         specs.append(spec_of(path, f))
+    if args.method:
+        unknown = [m for m in args.method if m not in methods]
+        if unknown:
+            fail(f"--method {unknown[0]}: not in the files (methods: {', '.join(methods)})")
+        methods = {m: methods[m] for m in args.method}
+        for spec in specs:
+            spec["method"] = [t for t in spec.get("method", []) if t.get("name") in methods]
     notes = check_specs(args.results, specs, args.any_spec)
     metrics = []
     for info in methods.values():

@@ -87,3 +87,15 @@ def test_the_summary_says_what_each_method_varies(tmp_path):
         summary = f.read()
     assert "- IM3HRL-eps0_2 differs from IM3HRL in epsilon = 0.2 (vs 0.4)" in summary
     assert "IM3HRL vs IM3HRL-eps0_2" in summary  # two methods: the tests are run
+
+
+def test_method_picks_the_methods_compared(tmp_path):
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["IM3HRL", "CURIOUS"], [0, 1], [0.2, 0.4], spec({"IM3HRL": 0.4, "CURIOUS": 0.4}))
+    write(b, ["IM3HRL-eps0_2"], [0, 1], [0.6, 0.8], spec({"IM3HRL-eps0_2": 0.2}))
+    r = run(a, b, "--method", "IM3HRL-eps0_2", "--method", "IM3HRL", "--out",
+            str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    assert "| CURIOUS |" not in r.stdout and "IM3HRL-eps0_2 vs IM3HRL" in r.stdout
+    r = run(a, b, "--method", "MHA", "--out", str(tmp_path / "out"))
+    assert r.returncode == 2 and "--method MHA: not in the files" in r.stderr
