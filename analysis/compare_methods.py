@@ -18,7 +18,8 @@ Files of several runs are compared as one study: a method in several files pools
 seed twice is an error), and their effective specs must agree apart from the experiment's name,
 seeds and methods, and a method's table wherever it appears (else exit 2; --any-spec compares
 them anyway and lists the differences); --method picks the methods compared (repeatable, in
-that order). summary.md says in which keys each method's table
+that order); --train-metric picks the train/ panels. summary.md says in which keys each
+method's table
 differs from the first method's: what the comparison varies.
 Reuses plot_results.load (its reader handles growing .h5.part files).
 """
@@ -179,6 +180,8 @@ def main():
                         help="evaluations averaged for the threshold and the final success")
     parser.add_argument("--method", action="append", default=[],
                         help="compare only this method (repeatable; default: every method)")
+    parser.add_argument("--train-metric", action="append", default=[],
+                        help="draw only this train/ metric (repeatable; default: every one)")
     parser.add_argument("--any-spec", action="store_true",
                         help="compare runs whose specs differ beyond names, seeds and methods")
     args = parser.parse_args()
@@ -202,6 +205,11 @@ def main():
     metrics = []
     for info in methods.values():
         metrics += [m for m in train_metrics(info) if m not in metrics]
+    if args.train_metric:
+        unknown = [m for m in args.train_metric if m not in metrics]
+        if unknown:
+            fail(f"--train-metric {unknown[0]}: no method records it (train/: {', '.join(metrics)})")
+        metrics = args.train_metric
     plot(methods, metrics, os.path.join(args.out, "curves.png"), ", ".join(statuses))
     lines = [f"# {', '.join(statuses)}", "",
              f"Episodes to a success of {args.threshold} (mean of {args.window} consecutive "

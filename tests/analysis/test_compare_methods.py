@@ -99,3 +99,10 @@ def test_method_picks_the_methods_compared(tmp_path):
     assert "| CURIOUS |" not in r.stdout and "IM3HRL-eps0_2 vs IM3HRL" in r.stdout
     r = run(a, b, "--method", "MHA", "--out", str(tmp_path / "out"))
     assert r.returncode == 2 and "--method MHA: not in the files" in r.stderr
+
+
+def test_train_metric_must_be_recorded(tmp_path):
+    a = str(tmp_path / "a.h5")
+    write(a, ["IM3HRL"], [0], [0.2], spec({"IM3HRL": 0.4}))
+    r = run(a, "--train-metric", "critic_loss", "--out", str(tmp_path / "out"))
+    assert r.returncode == 2 and "--train-metric critic_loss: no method records it" in r.stderr
