@@ -19,8 +19,7 @@ seed twice is an error), and their effective specs must agree apart from the exp
 seeds and methods, and a method's table wherever it appears (else exit 2; --any-spec compares
 them anyway and lists the differences); --method picks the methods compared (repeatable, in
 that order); --train-metric picks the train/ panels. summary.md says in which keys each
-method's table
-differs from the first method's: what the comparison varies.
+method's table differs from the first method's: what the comparison varies.
 Reuses plot_results.load (its reader handles growing .h5.part files).
 """
 import argparse
@@ -81,7 +80,7 @@ def spec_of(path, f):
 def check_specs(paths, specs, any_spec):
     """Exit 2 unless the runs agree apart from the experiment's name, seeds and methods, and each
     method's table is the same in every file that holds it; returns notes for summary.md."""
-    notes, tables, first_rest = [], {}, None
+    notes, tables, first_rest, first_path = [], {}, None, None
     for path, spec in zip(paths, specs):
         if not spec.get("method"):  # none of the compared methods is in this file
             continue
@@ -89,14 +88,14 @@ def check_specs(paths, specs, any_spec):
         rest["experiment"] = {k: v for k, v in rest.get("experiment", {}).items()
                               if k not in ("name", "seeds", "description")}
         # The protocol: each method's table carries the env and schedule it ran with.
-        first = (spec.get("method") or [{}])[0]
+        first = spec["method"][0]
         rest["protocol"] = {k: first[k] for k in ("env", "schedule") if k in first}
         rest = flatten(rest)
         if first_rest is None:
-            first_rest = rest
+            first_rest, first_path = rest, path
         elif differences(first_rest, rest):
             keys = ", ".join(differences(first_rest, rest)[:5])
-            message = f"{path}: its spec differs from {paths[0]}'s in {keys}"
+            message = f"{path}: its spec differs from {first_path}'s in {keys}"
             if not any_spec:
                 fail(message + " (not one study; --any-spec compares them anyway)")
             notes.append(message)
