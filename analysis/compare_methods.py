@@ -191,7 +191,9 @@ def main():
     methods, statuses, specs = {}, [], []
     for path in args.results:
         f, methods = load(path, methods)
-        statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}")
+        commit = str(f.attrs.get("git_commit", "?"))
+        statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}, commit "
+                        + (commit if commit.startswith("mixed") else commit[:7]))
         specs.append(spec_of(path, f))
     if args.method:
         unknown = [m for m in args.method if m not in methods]
@@ -209,8 +211,8 @@ def main():
         if unknown:
             fail(f"--train-metric {unknown[0]}: no method records it (train/: {', '.join(metrics)})")
         metrics = args.train_metric
-    plot(methods, metrics, os.path.join(args.out, "curves.png"), ", ".join(statuses))
-    lines = [f"# {', '.join(statuses)}", "",
+    plot(methods, metrics, os.path.join(args.out, "curves.png"), "; ".join(statuses))
+    lines = [f"# {'; '.join(statuses)}", "",
              f"Episodes to a success of {args.threshold} (mean of {args.window} consecutive "
              f"evaluations over the achievable modules) and final success (mean of the last "
              f"{args.window} evaluations), per seed.", "",
