@@ -25,7 +25,6 @@ Reuses plot_results.load (its reader handles growing .h5.part files).
 import argparse
 import os
 import sys
-import tomllib
 import warnings
 
 import matplotlib
@@ -36,6 +35,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import fail, load, stack_by_seed  # noqa: E402
+from spec_check import check_specs, spec_of  # noqa: E402
 from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
 
 
@@ -52,70 +52,6 @@ def per_seed(info, window, threshold):
         final = float(np.mean(trial["eval/success_achievable"][:n][-window:]))
         rows[seed] = (reached, final)
     return rows
-
-
-def flatten(table, prefix=""):
-    """{dotted key: value} of a TOML table (arrays of tables stay values)."""
-    items = {}
-    for key, value in table.items():
-        if isinstance(value, dict):
-            items.update(flatten(value, f"{prefix}{key}."))
-        else:
-            items[f"{prefix}{key}"] = value
-    return items
-
-
-def differences(a, b):
-    """Dotted keys whose values differ between two flattened tables, sorted."""
-    return sorted(k for k in set(a) | set(b) if a.get(k, "<absent>") != b.get(k, "<absent>"))
-
-
-def spec_of(path, f):
-    try:
-        return tomllib.loads(str(f.attrs.get("spec", "")))
-    except tomllib.TOMLDecodeError as e:
-        fail(f"{path}: malformed result file: its spec attribute is not TOML ({e})")
-
-
-def check_specs(paths, specs, any_spec):
-    """Exit 2 unless the runs agree apart from the experiment's name, seeds and methods, and each
-    method's table is the same in every file that holds it; returns notes for summary.md."""
-    notes, tables, first_rest, first_path = [], {}, None, None
-    for path, spec in zip(paths, specs):
-        if not spec.get("method"):  # none of the compared methods is in this file
-            continue
-        rest = {k: v for k, v in spec.items() if k != "method"}
-        rest["experiment"] = {k: v for k, v in rest.get("experiment", {}).items()
-                              if k not in ("name", "seeds", "description")}
-        # The protocol: each method's table carries the env and schedule it ran with.
-        first = spec["method"][0]
-        rest["protocol"] = {k: first[k] for k in ("env", "schedule") if k in first}
-        rest = flatten(rest)
-        if first_rest is None:
-            first_rest, first_path = rest, path
-        elif differences(first_rest, rest):
-            keys = ", ".join(differences(first_rest, rest)[:5])
-            message = f"{path}: its spec differs from {first_path}'s in {keys}"
-            if not any_spec:
-                fail(message + " (not one study; --any-spec compares them anyway)")
-            notes.append(message)
-        for method in spec.get("method", []):
-            name, table = method.get("name"), flatten(method)
-            if name in tables and differences(tables[name][1], table):
-                keys = ", ".join(differences(tables[name][1], table)[:5])
-                message = f"{path}: method {name} differs from {tables[name][0]}'s in {keys}"
-                if not any_spec:
-                    fail(message + " (--any-spec compares them anyway)")
-                notes.append(message)
-            tables.setdefault(name, (path, table))
-    names = list(tables)
-    for name in names[1:]:
-        keys = [k for k in differences(tables[names[0]][1], tables[name][1]) if k != "name"]
-        shown = ", ".join(f"{k} = {tables[name][1].get(k, '<absent>')!r} "
-                          f"(vs {tables[names[0]][1].get(k, '<absent>')!r})" for k in keys[:6])
-        notes.append(f"{name} differs from {names[0]} in "
-                     + (shown + (" ..." if len(keys) > 6 else "") if keys else "nothing"))
-    return notes
 
 
 def mean_std(values):

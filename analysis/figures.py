@@ -22,6 +22,10 @@ Mann-Whitney U and the probability of improvement, seed counts printed; forgetti
 recovery after a perturbation, the model's achieved-goal error per horizon. Inputs may be files or folders (their *.h5). A .part, a failed
 run, a file of another format version: one line on stderr, exit 2 (--allow-partial draws
 unfinished runs).
+--join NAME draws every input as one study NAME, a method's seeds pooled over the files: for a
+figure whose points are runs of several studies (Fig. 12's epsilon = 0.4 is Fig. 10's IM3HRL).
+The files must be runs of one study apart from names, seeds and methods (spec_check.py), else
+exit 2. --method picks the methods drawn (repeatable).
 """
 import argparse
 import glob
@@ -38,6 +42,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import check_out_folder, draw_curriculum, fail  # noqa: E402
 import plot_im3hrl  # noqa: E402
 import report  # noqa: E402
+from spec_check import check_specs  # noqa: E402
 import study as st  # noqa: E402
 import stats  # noqa: E402
 
@@ -205,6 +210,11 @@ def main():
                         help="last train/ rows averaged for the model-error table and plot (100)")
     parser.add_argument("--allow-partial", action="store_true",
                         help="also draw unfinished (.part) and running files")
+    parser.add_argument("--join", metavar="NAME",
+                        help="draw every input as one study NAME (runs of one study, checked: "
+                        "specs equal apart from names, seeds and methods)")
+    parser.add_argument("--method", action="append", default=[],
+                        help="draw only this method (repeatable; default: every method)")
     args = parser.parse_args()
     if not 0.0 < args.level <= 1.0:
         fail(f"--level {args.level}: must be in (0, 1]")
@@ -215,10 +225,22 @@ def main():
     studies, names = [], set()
     for path in inputs(args.results, args.allow_partial):
         s = st.load_study(path, args.allow_partial)
-        if s.name in names:  # two files of one experiment: keep both, apart
+        if s.name in names and not args.join:  # two files of one experiment: keep both, apart
             s.name = f"{s.name}-{os.path.basename(path).split('.')[0]}"
         names.add(s.name)
         studies.append(s)
+    if args.method:
+        known = {m for s in studies for m in s.methods}
+        unknown = [m for m in args.method if m not in known]
+        if unknown:
+            fail(f"--method {unknown[0]}: not in the files (methods: {', '.join(sorted(known))})")
+        for s in studies:
+            s.methods = {m: s.methods[m] for m in args.method if m in s.methods}
+            s.spec["method"] = [t for t in s.spec.get("method", []) if t.get("name") in s.methods]
+        studies = [s for s in studies if s.methods]
+    if args.join:
+        check_specs([s.path for s in studies], [s.spec for s in studies], any_spec=False)
+        studies = [st.join(studies, args.join)]
     # Only once every input has been read: a bad file leaves no empty folder behind.
     try:
         os.makedirs(args.out, exist_ok=True)

@@ -187,6 +187,23 @@ def require_hard_links(path, group, where=""):
             require_hard_links(path, child, f"{where}{name}/")
 
 
+def pool(methods, path, method, info):
+    """Adds one file's `info` of `method` to `methods`: a method already there (read from an
+    earlier file) gains these seeds; a seed in both, or other modules, is an error."""
+    if method not in methods:
+        methods[method] = info
+        return
+    known = methods[method]
+    if known["modules"] != info["modules"] or list(known["achievable"]) != list(
+            info["achievable"]):
+        fail(f"{path}: method {method} has other modules here ({info['modules']}) than in "
+             f"an earlier file ({known['modules']})")
+    twice = sorted(set(known["trials"]) & set(info["trials"]))
+    if twice:
+        fail(f"{path}: {method} seed {twice[0]} is in an earlier file too")
+    known["trials"] = dict(sorted({**known["trials"], **info["trials"]}.items()))
+
+
 def load(path, methods=None):
     """{method: {"modules": [...], "achievable": [...], "trials": {seed: group}}}, added to
     `methods`: a method already there gains this file's seeds (a seed in both, or other modules,
@@ -213,19 +230,8 @@ def load(path, methods=None):
                     check_trial(path, f"trials/{method}/{name}", trial, len(modules),
                                 finished=f.attrs.get("status") == "complete")
                     trials[int(name[5:])] = trial
-            if method in methods:  # a method read from an earlier file too: one pool of seeds
-                known = methods[method]
-                if known["modules"] != modules or list(known["achievable"]) != achievable:
-                    fail(f"{path}: method {method} has other modules here ({modules}) than in "
-                         f"an earlier file ({known['modules']})")
-                twice = sorted(set(known["trials"]) & set(trials))
-                if twice:
-                    fail(f"{path}: {method} seed {twice[0]} is in an earlier file too")
-                known["trials"].update(trials)
-                known["trials"] = dict(sorted(known["trials"].items()))
-            else:
-                methods[method] = {"modules": modules, "achievable": achievable,
-                                   "trials": trials}
+            pool(methods, path, method,
+                 {"modules": modules, "achievable": achievable, "trials": trials})
     except (KeyError, OSError, ValueError, TypeError, AttributeError, IndexError) as e:
         fail(f"{path}: malformed result file: {e}")
     return f, methods

@@ -19,7 +19,7 @@ import tomllib
 
 import numpy as np
 
-from plot_results import fail, load, stack_by_seed
+from plot_results import fail, load, pool, stack_by_seed
 import stats
 
 
@@ -89,6 +89,27 @@ def load_study(path, allow_partial=False):
     if not any(info["trials"] for info in methods.values()):
         fail(f"{path}: no trials in the file")
     return study
+
+
+def join(studies, name):
+    """One study named `name` of several files (figures.py --join): their methods' seeds pooled,
+    the spec the first file's with every file's method tables; the caller has checked that
+    the files are runs of one study (spec_check)."""
+    methods, tables = {}, []
+    for s in studies:
+        for method, info in s.methods.items():
+            pool(methods, s.path, method, {**info, "trials": dict(info["trials"])})
+        tables += [t for t in s.spec.get("method", [])
+                   if t.get("name") not in {u.get("name") for u in tables}]
+    first = studies[0]
+    joined = Study(" + ".join(os.path.basename(s.path) for s in studies), first.handle, methods)
+    joined.name = name
+    joined.spec = {**first.spec, "method": tables}
+    joined.status = "complete" if all(s.status == "complete" for s in studies) else "partial"
+    joined.commit = ", ".join(dict.fromkeys(s.commit for s in studies))
+    joined.cpu = ", ".join(dict.fromkeys(s.cpu for s in studies))
+    joined.overrides = "; ".join(dict.fromkeys(s.overrides for s in studies if s.overrides))
+    return joined
 
 
 def evaluations(trial, dataset="eval/success_achievable"):

@@ -261,3 +261,41 @@ def test_model_error_table_takes_the_median_of_the_last_rows_then_the_seeds_mean
     assert errors[("reach", "1")] == pytest.approx(0.011)
     assert os.path.exists(os.path.join(out, "synthetic", "model_horizon.png"))
     assert os.path.exists(os.path.join(out, "synthetic", "proposals_IM3HRL.pdf"))
+
+
+def method_tables(names, epochs=10):
+    """Effective-spec [[method]] tables as the engine writes them (the schedule inside)."""
+    return "".join(f'\n[[method]]\nname = "{n}"\nalgorithm = "test"\n[method.schedule]\n'
+                   f'epochs = {epochs}\n' for n in names)
+
+
+def test_join_draws_several_files_as_one_study(tmp_path):
+    # Seeds 0, 1 of IM3HRL and CURIOUS in one file, seeds 2, 3 of IM3HRL and a variant in another.
+    a, b, out = str(tmp_path / "a.h5"), str(tmp_path / "b.h5"), str(tmp_path / "out")
+    write_result(a, {"IM3HRL": {0: {"success": ramp(2)}, 1: {"success": ramp(4)}},
+                     "CURIOUS": {0: {"success": ramp(6)}, 1: {"success": ramp(8)}}},
+                 method_tables(["IM3HRL", "CURIOUS"]))
+    write_result(b, {"IM3HRL": {2: {"success": ramp(3)}, 3: {"success": ramp(5)}},
+                     "IM3HRL-x": {0: {"success": ramp(7)}}}, method_tables(["IM3HRL", "IM3HRL-x"]))
+    r = run(a, b, "--join", "joined", "--method", "IM3HRL", "--method", "IM3HRL-x", "--out", out,
+            "--level", "0.75", "--window", "1")
+    assert r.returncode == 0, r.stderr
+    rows = {row["method"]: row for row in read_csv(os.path.join(out, "methods.csv"))}
+    assert set(rows) == {"IM3HRL", "IM3HRL-x"} and rows["IM3HRL"]["study"] == "joined"
+    assert rows["IM3HRL"]["to_level_per_seed"] == "200 400 300 500"  # seeds 0-3, in seed order
+    assert os.path.exists(os.path.join(out, "joined", "success.pdf"))
+    assert "`a.h5 + b.h5`" in open(os.path.join(out, "report.md")).read()
+
+
+def test_join_refuses_runs_of_another_schedule_or_a_seed_twice(tmp_path):
+    a, b, out = str(tmp_path / "a.h5"), str(tmp_path / "b.h5"), str(tmp_path / "out")
+    write_result(a, {"IM3HRL": {0: {"success": ramp(2)}}}, method_tables(["IM3HRL"]))
+    write_result(b, {"IM3HRL-x": {0: {"success": ramp(2)}}}, method_tables(["IM3HRL-x"], 20))
+    r = run(a, b, "--join", "joined", "--out", out)
+    assert r.returncode == 2 and "protocol.schedule.epochs" in r.stderr
+    write_result(b, {"IM3HRL": {0: {"success": ramp(2)}}}, method_tables(["IM3HRL"]))
+    r = run(a, b, "--join", "joined", "--out", out)
+    assert r.returncode == 2 and "IM3HRL seed 0 is in an earlier file too" in r.stderr
+    r = run(a, "--method", "MHA", "--out", out)
+    assert r.returncode == 2 and "--method MHA: not in the files" in r.stderr
+    assert not os.path.exists(out)
