@@ -50,16 +50,15 @@ def check_specs(paths, specs, any_spec):
         rest = flatten(rest)
         if first_rest is None:
             first_rest, first_path = rest, path
-        elif differences(first_rest, rest):
-            keys = ", ".join(differences(first_rest, rest)[:5])
-            message = f"{path}: its spec differs from {first_path}'s in {keys}"
+        elif keys := differences(first_rest, rest):
+            message = f"{path}: its spec differs from {first_path}'s in {', '.join(keys[:5])}"
             if not any_spec:
                 fail(message + " (not one study; --any-spec compares them anyway)")
             notes.append(message)
-        for method in spec.get("method", []):
+        for method in spec["method"]:
             name, table = method.get("name"), flatten(method)
-            if name in tables and differences(tables[name][1], table):
-                keys = ", ".join(differences(tables[name][1], table)[:5])
+            if name in tables and (keys := differences(tables[name][1], table)):
+                keys = ", ".join(keys[:5])
                 message = f"{path}: method {name} differs from {tables[name][0]}'s in {keys}"
                 if not any_spec:
                     fail(message + " (--any-spec compares them anyway)")

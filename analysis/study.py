@@ -15,11 +15,11 @@ method's competence queues are expected full (queue_fill_episodes) are not count
 queue of a few self-evaluations jumps by 1/length, which is not forgetting.
 """
 import os
-import tomllib
 
 import numpy as np
 
 from plot_results import fail, load, pool, stack_by_seed
+from spec_check import spec_of
 import stats
 
 
@@ -30,10 +30,7 @@ class Study:
         self.methods = methods  # {method: {"modules", "achievable", "trials": {seed: group}}}
         attrs = handle.attrs
         self.status = str(attrs.get("status", ""))
-        try:
-            self.spec = tomllib.loads(str(attrs.get("spec", "")))
-        except tomllib.TOMLDecodeError as e:
-            fail(f"{path}: malformed result file: its spec attribute is not TOML ({e})")
+        self.spec = spec_of(path, handle)
         self.name = self.spec.get("experiment", {}).get("name") or os.path.basename(path)
         self.build = str(attrs.get("build", "?"))
         self.cpu = str(attrs.get("cpu", "?"))
@@ -95,16 +92,16 @@ def join(studies, name):
     """One study named `name` of several files (figures.py --join): their methods' seeds pooled,
     the spec the first file's with every file's method tables; the caller has checked that
     the files are runs of one study (spec_check)."""
-    methods, tables = {}, []
+    methods, tables = {}, {}
     for s in studies:
         for method, info in s.methods.items():
-            pool(methods, s.path, method, {**info, "trials": dict(info["trials"])})
-        tables += [t for t in s.spec.get("method", [])
-                   if t.get("name") not in {u.get("name") for u in tables}]
+            pool(methods, s.path, method, dict(info))  # a copy: pool rebinds its "trials"
+        for t in s.spec.get("method", []):
+            tables.setdefault(t.get("name"), t)
     first = studies[0]
     joined = Study(" + ".join(os.path.basename(s.path) for s in studies), first.handle, methods)
     joined.name = name
-    joined.spec = {**first.spec, "method": tables}
+    joined.spec = {**first.spec, "method": list(tables.values())}
     joined.status = "complete" if all(s.status == "complete" for s in studies) else "partial"
     joined.commit = ", ".join(dict.fromkeys(s.commit for s in studies))
     joined.cpu = ", ".join(dict.fromkeys(s.cpu for s in studies))
