@@ -2,8 +2,22 @@
 execute_process(COMMAND git -C ${SOURCE_DIR} rev-parse HEAD
   OUTPUT_VARIABLE GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_rc)
 if(NOT git_rc EQUAL 0 OR GIT_COMMIT STREQUAL "")
+  # Outside a git checkout (a source archive): name the sources by their content, so two
+  # builds of different sources still differ (checkpoints and merges compare fingerprints).
+  # The paths are relative and sorted: the same tree gives the same hash wherever it lies.
   set(GIT_COMMIT "unknown")
-  set(GIT_DIRTY "unknown")
+  file(GLOB_RECURSE sources RELATIVE ${SOURCE_DIR} LIST_DIRECTORIES false
+    ${SOURCE_DIR}/engine/* ${SOURCE_DIR}/sim/* ${SOURCE_DIR}/algorithms/*
+    ${SOURCE_DIR}/experiments/* ${SOURCE_DIR}/cmake/* ${SOURCE_DIR}/CMakeLists.txt)
+  list(SORT sources)
+  set(manifest "")
+  foreach(source IN LISTS sources)
+    file(SHA256 ${SOURCE_DIR}/${source} source_hash)
+    string(APPEND manifest "${source_hash}  ${source}\n")
+  endforeach()
+  string(SHA256 tree_hash "${manifest}")
+  string(SUBSTRING "${tree_hash}" 0 12 tree_hash)
+  set(GIT_DIRTY "source-${tree_hash}")
 else()
   execute_process(COMMAND git -C ${SOURCE_DIR} status --porcelain --untracked-files=no
     OUTPUT_VARIABLE git_status OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

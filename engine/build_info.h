@@ -8,7 +8,8 @@ namespace im3hrl::engine {
 
 struct BuildInfo {
   const char* git_commit;  // "unknown" outside a git checkout
-  const char* git_state;   // "clean", "dirty-<12 hex of the diff against HEAD>" or "unknown"
+  const char* git_state;   // "clean", "dirty-<12 hex of the diff against HEAD>", or outside
+                           // git "source-<12 hex of the sources' content>"
   const char* compiler;
   const char* flags;
   const char* build_type;
