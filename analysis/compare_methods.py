@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import fail, load, stack_by_seed  # noqa: E402
-from spec_check import check_specs, spec_of  # noqa: E402
+from spec_check import check_specs, keep_tables, pick_methods, spec_of  # noqa: E402
 from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
 
 
@@ -132,12 +132,9 @@ def main():
                         + (commit if commit.startswith("mixed") else commit[:7]))
         specs.append(spec_of(path, f))
     if args.method:
-        unknown = [m for m in args.method if m not in methods]
-        if unknown:
-            fail(f"--method {unknown[0]}: not in the files (methods: {', '.join(methods)})")
+        pick_methods(args.method, methods)
         methods = {m: methods[m] for m in args.method}
-        for spec in specs:
-            spec["method"] = [t for t in spec.get("method", []) if t.get("name") in methods]
+        specs = [keep_tables(spec, methods) for spec in specs]
     notes = check_specs(args.results, specs, args.any_spec)
     metrics = []
     for info in methods.values():

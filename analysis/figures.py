@@ -42,9 +42,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import check_out_folder, draw_curriculum, fail  # noqa: E402
 import plot_im3hrl  # noqa: E402
 import report  # noqa: E402
-from spec_check import check_specs  # noqa: E402
+from spec_check import check_specs, keep_tables, pick_methods  # noqa: E402
 import study as st  # noqa: E402
-import stats  # noqa: E402
 
 
 def save(fig, base, written):
@@ -230,13 +229,10 @@ def main():
         names.add(s.name)
         studies.append(s)
     if args.method:
-        known = {m for s in studies for m in s.methods}
-        unknown = [m for m in args.method if m not in known]
-        if unknown:
-            fail(f"--method {unknown[0]}: not in the files (methods: {', '.join(sorted(known))})")
+        pick_methods(args.method, sorted({m for s in studies for m in s.methods}))
         for s in studies:
             s.methods = {m: s.methods[m] for m in args.method if m in s.methods}
-            s.spec["method"] = [t for t in s.spec.get("method", []) if t.get("name") in s.methods]
+            keep_tables(s.spec, s.methods)
         studies = [s for s in studies if s.methods]
     if args.join:
         check_specs([s.path for s in studies], [s.spec for s in studies], any_spec=False)

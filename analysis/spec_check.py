@@ -5,6 +5,8 @@ holds it. Used by compare_methods.py and figures.py --join.
 
   check_specs(paths, specs, any_spec) -> notes; exit 2 on a difference unless any_spec
   spec_of(path, h5file) -> the file's effective spec as a dict
+  pick_methods(requested, known) -> exit 2 naming a --method that no file holds
+  keep_tables(spec, names)       -> the spec with only these methods' tables
 """
 import tomllib
 
@@ -32,6 +34,17 @@ def spec_of(path, f):
         return tomllib.loads(str(f.attrs.get("spec", "")))
     except tomllib.TOMLDecodeError as e:
         fail(f"{path}: malformed result file: its spec attribute is not TOML ({e})")
+
+
+def pick_methods(requested, known):
+    unknown = [m for m in requested if m not in known]
+    if unknown:
+        fail(f"--method {unknown[0]}: not in the files (methods: {', '.join(known)})")
+
+
+def keep_tables(spec, names):
+    spec["method"] = [t for t in spec.get("method", []) if t.get("name") in names]
+    return spec
 
 
 def check_specs(paths, specs, any_spec):
