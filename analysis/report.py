@@ -265,12 +265,18 @@ def write(t, studies, out):
             pairs = sorted({(r["method"], r["module"]) for r in errors}, key=lambda p: (
                 list(s.methods).index(p[0]), s.methods[p[0]]["modules"].index(p[1])
                 if p[1] in s.methods[p[0]]["modules"] else 0))
+            # Modules whose achieved goal is the same quantity (Push, Pick & Place and Stack all
+            # track cube 1) have the same errors: one row names them all (the CSV keeps each).
+            merged = {}
+            for method, module in pairs:
+                values = tuple(keyed.get((method, module, h)) for h in horizons)
+                merged.setdefault((method, values), []).append(module)
             lines += [f"Dynamics model: achieved-goal error (m) of open-loop rollouts on held-out "
                       f"real episodes by horizon: median of the last {errors[0]['tail_rows']} "
                       "cycles, mean over the seeds:", ""]
-            lines += markdown_table(pairs, [("method", lambda p: p[0]), ("module", lambda p: p[1])] +
-                                    [(f"h = {h}", lambda p, h=h: keyed.get((p[0], p[1], h)))
-                                     for h in horizons]) + [""]
+            lines += markdown_table(list(merged.items()), [
+                ("method", lambda m: m[0][0]), ("module", lambda m: ", ".join(m[1]))] +
+                [(f"h = {h}", lambda m, i=i: m[0][1][i]) for i, h in enumerate(horizons)]) + [""]
     written = [os.path.join(out, "report.md")]
     with open(written[0], "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -240,25 +240,35 @@ def test_a_file_made_by_the_engine(tmp_path):
 
 def test_model_error_table_takes_the_median_of_the_last_rows_then_the_seeds_mean(tmp_path):
     rows = 150
-    def train(offset):
+    def train(offset, push_shift=0.0):
         series = {"fgrs_rows": np.ones(rows)}
         for h in (1, 10):
             for module in MODULES:
                 values = np.full(rows, 9.0)  # early rows, outside the last 100
-                values[-100:] = 0.01 * h + offset
+                values[-100:] = 0.01 * h + offset + (push_shift if module == "push" else 0.0)
                 values[-7:] = 1e27  # a few diverged rollouts: the median ignores them
                 series[f"model_ag_error_h{h}_{module}"] = values
         return series
     path = str(tmp_path / "m.h5")
+    # In IM3HRL both modules' errors are equal (as for modules tracking the same cube); in
+    # "Shifted" push's are 0.5 m larger.
     write_result(path, {"IM3HRL": {0: {"success": ramp(2), "train": train(0.0)},
-                                   1: {"success": ramp(2), "train": train(0.002)}}})
+                                   1: {"success": ramp(2), "train": train(0.002)}},
+                        "Shifted": {0: {"success": ramp(2), "train": train(0.0, 0.5)}}})
     out = str(tmp_path / "out")
     r = run(path, "--out", out, "--tail", "100")
     assert r.returncode == 0, r.stderr
-    errors = {(e["module"], e["horizon"]): float(e["error_m"])
+    errors = {(e["method"], e["module"], e["horizon"]): float(e["error_m"])
               for e in read_csv(os.path.join(out, "model_error.csv"))}
-    assert errors[("push", "10")] == pytest.approx(0.101)  # (0.1 + 0.102) / 2
-    assert errors[("reach", "1")] == pytest.approx(0.011)
+    assert errors[("IM3HRL", "push", "10")] == pytest.approx(0.101)  # (0.1 + 0.102) / 2
+    assert errors[("IM3HRL", "reach", "1")] == pytest.approx(0.011)
+    assert errors[("Shifted", "push", "1")] == pytest.approx(0.51)
+    # The report prints equal modules as one row, different ones apart; the CSV keeps each.
+    with open(os.path.join(out, "report.md")) as f:
+        report = f.read()
+    assert "| IM3HRL | reach, push | 0.011 | 0.101 |" in report, report
+    assert "| Shifted | reach | 0.01 | 0.1 |" in report, report
+    assert "| Shifted | push | 0.51 | 0.6 |" in report, report
     assert os.path.exists(os.path.join(out, "synthetic", "model_horizon.png"))
     assert os.path.exists(os.path.join(out, "synthetic", "proposals_IM3HRL.pdf"))
 
