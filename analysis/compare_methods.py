@@ -12,6 +12,9 @@ train/ traces (critic loss, Q mean, ...) side by side. Writes
   curves.png      success (mean over achievable modules) and every train/ metric per method
   summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
                   final success (each seed, mean +/- std)
+When the methods' tables differ in one numeric key only (a parameter sweep: Figs. 12 and 13),
+also sweep.png (final success and episodes to threshold against the key's value: each seed a
+dot, the mean +/- std a bar) and summary.md's sweep table, ordered by the value.
 With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
 with 2-3 seeds they can only flag a large difference, never establish equality.
 Files of several runs are compared as one study: a method in several files pools their seeds (a
@@ -25,6 +28,7 @@ Reuses plot_results.load (its reader handles growing .h5.part files).
 import argparse
 import os
 import sys
+import textwrap
 import warnings
 
 import matplotlib
@@ -35,7 +39,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import fail, load, stack_by_seed  # noqa: E402
-from spec_check import check_specs, keep_tables, pick_methods, spec_of  # noqa: E402
+from spec_check import check_specs, keep_tables, pick_methods, spec_of, swept_key  # noqa: E402
 from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
 
 
@@ -105,6 +109,45 @@ def plot(methods, metrics, out_path, title):
     plt.close(fig)
 
 
+def plot_sweep(key, values, rows, threshold, out_path, title):
+    """rows: {method: per_seed rows}. Each seed a dot, the mean +/- std over seeds a bar; a seed
+    that never reaches the threshold is left out of the right panel (its count in the legend)."""
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
+    for ax, column, label in ((axes[0], 1, "final success (achievable modules)"),
+                              (axes[1], 0, f"training episodes to {threshold:g}")):
+        for method in sorted(rows, key=lambda m: values[m]):
+            ys = [r[column] for r in rows[method].values() if r[column] is not None]
+            never = len(rows[method]) - len(ys)
+            x = values[method]
+            ax.plot([x] * len(ys), ys, "o", color="0.55", markersize=4)
+            if ys:
+                ax.errorbar([x], [np.mean(ys)], yerr=[np.std(ys)], fmt="s", color="C0",
+                            capsize=4)
+            if never:
+                ax.annotate(f"{never} never", (x, 0.02), xycoords=("data", "axes fraction"),
+                            fontsize=7, xytext=(4, 0), textcoords="offset points")
+        ax.set_xlabel(key)
+        ax.set_title(label, fontsize=10)
+        ax.set_xticks(sorted(set(values.values())))
+        ax.grid(alpha=0.3)
+    fig.suptitle(textwrap.fill(title, 130), fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=90)
+    plt.close(fig)
+
+
+def sweep_lines(key, values, rows):
+    lines = ["", f"Sweep over {key} (the only key in which the methods' tables differ):", "",
+             f"| {key} | method | seeds | final success, mean +/- std | "
+             "episodes to threshold, mean +/- std |", "|---|---|---|---|---|"]
+    for method in sorted(rows, key=lambda m: values[m]):
+        finals = [r[1] for r in rows[method].values()]
+        reached = [r[0] for r in rows[method].values()]
+        lines.append(f"| {values[method]:g} | {method} | {len(finals)} | {mean_std(finals)} | "
+                     f"{mean_std(reached)} |")
+    return lines
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", nargs="+", help="result files (.h5 or .h5.part)")
@@ -162,6 +205,13 @@ def main():
             + f" | {mean_std(reached)} | " + ", ".join(f"{v:.3f}" for v in finals)
             + f" | {mean_std(finals)} |")
     names = list(methods)
+    written = [os.path.join(args.out, "curves.png")]
+    if sweep := swept_key(specs, names):
+        key, values = sweep
+        rows = {m: per_seed(methods[m], args.window, args.threshold) for m in names}
+        lines += sweep_lines(key, values, rows)
+        written.append(os.path.join(args.out, "sweep.png"))
+        plot_sweep(key, values, rows, args.threshold, written[-1], "; ".join(statuses))
     if len(names) == 2:
         a, b = (per_seed(methods[m], args.window, args.threshold) for m in names)
         lines += ["", f"{names[0]} vs {names[1]} (two-sided; seed counts in brackets):", ""]
@@ -175,7 +225,7 @@ def main():
     with open(os.path.join(args.out, "summary.md"), "w") as out:
         out.write("\n".join(lines) + "\n")
     print("\n".join(lines))
-    print(f"wrote {os.path.join(args.out, 'curves.png')}, {os.path.join(args.out, 'summary.md')}")
+    print("wrote " + ", ".join(written + [os.path.join(args.out, "summary.md")]))
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@ holds it. Used by compare_methods.py and figures.py --join.
   spec_of(path, h5file) -> the file's effective spec as a dict
   pick_methods(requested, known) -> exit 2 naming a --method that no file holds
   keep_tables(spec, names)       -> the spec with only these methods' tables
+  swept_key(specs, names)        -> (key, {method: value}) when the methods' tables differ in one
+                                    numeric key only (a parameter sweep), else None
 """
 import tomllib
 
@@ -85,3 +87,27 @@ def check_specs(paths, specs, any_spec):
         notes.append(f"{name} differs from {names[0]} in "
                      + (shown + (" ..." if len(keys) > 6 else "") if keys else "nothing"))
     return notes
+
+
+def swept_key(specs, names):
+    """The one key in which the methods' tables differ, with each method's value, when there is
+    exactly one and every value is a number: the methods are one parameter's sweep. A method's
+    table is taken from the first spec holding it (check_specs has made them agree)."""
+    tables = {}
+    for spec in specs:
+        for method in spec.get("method", []):
+            if method.get("name") in names:
+                tables.setdefault(method["name"], flatten(method))
+    if len(tables) < 2:
+        return None
+    keys = set()
+    first = tables[names[0]] if names[0] in tables else next(iter(tables.values()))
+    for table in tables.values():
+        keys.update(k for k in differences(first, table) if k != "name")
+    if len(keys) != 1:
+        return None
+    [key] = keys
+    values = {name: table.get(key) for name, table in tables.items()}
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values.values()):
+        return None
+    return key, values

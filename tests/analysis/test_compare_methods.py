@@ -106,3 +106,30 @@ def test_train_metric_must_be_recorded(tmp_path):
     write(a, ["IM3HRL"], [0], [0.2], spec({"IM3HRL": 0.4}))
     r = run(a, "--train-metric", "critic_loss", "--out", str(tmp_path / "out"))
     assert r.returncode == 2 and "--train-metric critic_loss: no method records it" in r.stderr
+
+
+def test_a_one_parameter_sweep_gets_its_table_and_figure_in_value_order(tmp_path):
+    # Three files, one value each, listed out of order: the table orders them by epsilon.
+    paths, out = [str(tmp_path / f"{n}.h5") for n in "abc"], str(tmp_path / "out")
+    for path, (name, epsilon, finals) in zip(paths, [("E5", 0.5, [0.3, 0.5]),
+                                                     ("E2", 0.2, [0.1, 0.2]),
+                                                     ("E4", 0.4, [0.6, 0.8])]):
+        write(path, [name], [0, 1], finals, spec({name: epsilon}))
+    r = run(*paths, "--window", "1", "--threshold", "0.5", "--out", out)
+    assert r.returncode == 0, r.stderr
+    table = r.stdout[r.stdout.index("Sweep over epsilon"):].splitlines()
+    rows = [line for line in table if line.startswith("| 0.")]
+    assert [row.split(" | ")[1] for row in rows] == ["E2", "E4", "E5"]
+    assert "0.7 +/- 0.1 (n=2)" in rows[1]  # E4's finals 0.6, 0.8
+    assert rows[0].endswith("| - |")  # E2 never reaches 0.5
+    assert os.path.getsize(os.path.join(out, "sweep.png")) > 0
+
+
+def test_methods_differing_in_a_non_numeric_key_are_no_sweep(tmp_path):
+    a, out = str(tmp_path / "a.h5"), str(tmp_path / "out")
+    text = spec({"A": 0.4, "B": 0.4}).replace('name = "B"\nalgorithm = "im3hrl"',
+                                              'name = "B"\nalgorithm = "mha"')
+    write(a, ["A", "B"], [0, 1], [0.2, 0.4], text)
+    r = run(a, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "Sweep over" not in r.stdout and not os.path.exists(os.path.join(out, "sweep.png"))
