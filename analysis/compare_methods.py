@@ -51,9 +51,11 @@ def per_seed(info, window, threshold):
         if n == 0:
             continue
         episodes = trial["eval/episode"][:n]
-        reached = episodes_to_threshold(episodes, trial["eval/success_achievable"][:n], threshold,
-                                        window)
-        final = float(np.mean(trial["eval/success_achievable"][:n][-window:]))
+        # In float64, as report.py: a float32 mean rounds equal finals far apart (0.355 as
+        # 0.35500002 and 0.35499996); stats.tie_rounded absorbs what float32 storage leaves.
+        success = trial["eval/success_achievable"][:n].astype(np.float64)
+        reached = episodes_to_threshold(episodes, success, threshold, window)
+        final = float(np.mean(success[-window:]))
         rows[seed] = (reached, final)
     return rows
 

@@ -133,3 +133,18 @@ def test_methods_differing_in_a_non_numeric_key_are_no_sweep(tmp_path):
     r = run(a, "--out", out)
     assert r.returncode == 0, r.stderr
     assert "Sweep over" not in r.stdout and not os.path.exists(os.path.join(out, "sweep.png"))
+
+
+def test_equal_final_successes_tie_whatever_the_float32_rounding_of_their_evaluations(tmp_path):
+    # Both means are 0.355 exactly; summed in float32 they came out 0.35500002 and 0.35499996,
+    # which made the rank test see a strict order (U = 1 instead of a tie's 0.5; seen with
+    # fig12_8k_eps0_3.h5 against fig10_8k.h5).
+    a, out = str(tmp_path / "a.h5"), str(tmp_path / "out")
+    curves = {"A": [0.375, 0.375, 0.325, 0.4, 0.3], "B": [0.375, 0.375, 0.275, 0.45, 0.3]}
+    write_result(a, {m: {0: {"success": np.outer(v, [1.0, 1.0])}} for m, v in curves.items()})
+    with h5py.File(a, "a") as f:
+        f.attrs["spec"] = spec({"A": 0.4, "B": 0.3})
+    r = run(a, "--window", "5", "--out", out)
+    assert r.returncode == 0, r.stderr
+    line = next(line for line in r.stdout.splitlines() if line.startswith("- final success"))
+    assert "Mann-Whitney U = 0.5," in line, line

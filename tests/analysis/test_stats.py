@@ -112,3 +112,16 @@ def test_mann_whitney_exact_for_separated_samples():
     assert result["u"] == 0
     assert result["p"] == pytest.approx(0.1)
     assert (result["n_x"], result["n_y"]) == (3, 3)
+
+
+def test_finals_equal_up_to_float32_storage_are_ties():
+    # Two seeds' last three evaluations as the engine stores them (float32): both sum to 0.725,
+    # but their float64 means differ in the 8th digit (seen in nn_precision/quick.h5).
+    a = float(np.mean(np.array([0.225, 0.25, 0.25], dtype=np.float32).astype(float)))
+    b = float(np.mean(np.array([0.2, 0.275, 0.25], dtype=np.float32).astype(float)))
+    assert a != b
+    assert stats.mann_whitney_u([a], [b])["u"] == 0.5  # a tie, not an order
+    assert stats.probability_of_improvement([a], [b]) == 0.5
+    assert np.isnan(stats.welch_t_test([a, a], [b, b])["p"])  # both constant
+    # A real difference of 1e-4 (far above float32 noise, far below one evaluation's 1/40) stays.
+    assert stats.probability_of_improvement([0.2501], [0.25]) == 1.0
