@@ -82,9 +82,12 @@ def plot_horizons(methods, tail, out_path):
                          if HORIZON.match(k).group(2) == module})
             values = []
             for h in hs:
-                per_seed = [np.nanmedian(series(t, f"model_ag_error_h{h}_{module}")[1][-tail:])
-                            for t in info["trials"].values()]
-                values.append(np.nanmean(per_seed))
+                # As report.py's table: a seed whose last rows hold no finite error (a model not
+                # evaluated on this module yet) is left out, not a NaN with a numpy warning.
+                tails = [series(t, f"model_ag_error_h{h}_{module}")[1][-tail:]
+                         for t in info["trials"].values()]
+                per_seed = [np.median(v[np.isfinite(v)]) for v in tails if np.isfinite(v).any()]
+                values.append(np.mean(per_seed) if per_seed else np.nan)
             if hs and np.any(np.isfinite(values)):
                 axes[0].plot(hs, values, marker="o", label=f"{method}: {module}")
                 drawn = True

@@ -273,6 +273,24 @@ def test_model_error_table_takes_the_median_of_the_last_rows_then_the_seeds_mean
     assert os.path.exists(os.path.join(out, "synthetic", "proposals_IM3HRL.pdf"))
 
 
+def test_a_seed_without_finite_model_errors_is_left_out_without_warnings(tmp_path):
+    # Seed 1's model was never evaluated (all NaN): the plot and the table use seed 0 alone and
+    # numpy warns of nothing (an All-NaN median warning reached the user before).
+    def train(value):
+        return {"fgrs_rows": np.ones(20), **{f"model_ag_error_h{h}_{m}": np.full(20, value * h)
+                                             for h in (1, 10) for m in MODULES}}
+    path, out = str(tmp_path / "m.h5"), str(tmp_path / "out")
+    write_result(path, {"IM3HRL": {0: {"success": ramp(2), "train": train(0.01)},
+                                   1: {"success": ramp(2), "train": train(np.nan)}}})
+    r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", FIGURES, path, "--out", out],
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and "Warning" not in r.stderr, r.stderr
+    errors = {(e["module"], e["horizon"]): (float(e["error_m"]), e["seeds"])
+              for e in read_csv(os.path.join(out, "model_error.csv"))}
+    assert errors[("push", "10")] == (pytest.approx(0.1), "1")
+    assert os.path.exists(os.path.join(out, "synthetic", "model_horizon.png"))
+
+
 def method_tables(names, epochs=10):
     """Effective-spec [[method]] tables as the engine writes them (the schedule inside)."""
     return "".join(f'\n[[method]]\nname = "{n}"\nalgorithm = "test"\n[method.schedule]\n'
