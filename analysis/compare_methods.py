@@ -12,7 +12,8 @@ train/ traces (critic loss, Q mean, ...) side by side. Writes
   curves.png      success (mean over achievable modules) and every train/ metric per method
   summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
                   final success (each seed, mean +/- std)
-When the methods' tables differ in one numeric key only (a parameter sweep: Figs. 12 and 13),
+When the methods' tables differ in one numeric key only, a value per method (a parameter sweep:
+Figs. 12 and 13; not under --any-spec),
 also sweep.png (final success and episodes to threshold against the key's value: each seed a
 dot, the mean +/- std a bar) and summary.md's sweep table, ordered by the value.
 With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
@@ -52,7 +53,7 @@ def per_seed(info, window, threshold):
             continue
         episodes = trial["eval/episode"][:n]
         # In float64, as report.py: a float32 mean rounds equal finals far apart (0.355 as
-        # 0.35500002 and 0.35499996); stats.tie_rounded absorbs what float32 storage leaves.
+        # 0.35500002 and 0.35499996); stats.tie_grouped absorbs what float32 storage leaves.
         success = trial["eval/success_achievable"][:n].astype(np.float64)
         reached = episodes_to_threshold(episodes, success, threshold, window)
         final = float(np.mean(success[-window:]))
@@ -112,8 +113,8 @@ def plot(methods, metrics, out_path, title):
 
 
 def plot_sweep(key, values, rows, threshold, out_path, title):
-    """rows: {method: per_seed rows}. Each seed a dot, the mean +/- std over seeds a bar; a seed
-    that never reaches the threshold is left out of the right panel (its count in the legend)."""
+    """rows: {method: per_seed rows}. Each seed a dot, the mean +/- std over seeds a bar; seeds
+    that never reach the threshold are left out of the right panel and counted beside its axis."""
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
     for ax, column, label in ((axes[0], 1, "final success (achievable modules)"),
                               (axes[1], 0, f"training episodes to {threshold:g}")):
@@ -145,7 +146,7 @@ def sweep_lines(key, values, rows):
     for method in sorted(rows, key=lambda m: values[m]):
         finals = [r[1] for r in rows[method].values()]
         reached = [r[0] for r in rows[method].values()]
-        lines.append(f"| {values[method]:g} | {method} | {len(finals)} | {mean_std(finals)} | "
+        lines.append(f"| {values[method]} | {method} | {len(finals)} | {mean_std(finals)} | "
                      f"{mean_std(reached)} |")
     return lines
 
@@ -197,8 +198,8 @@ def main():
              "| method | seeds | episodes to threshold, per seed | mean +/- std | "
              "final success, per seed | mean +/- std |", "|---|---|---|---|---|---|"]
     lines[1:1] = [""] + [f"- {n}" for n in notes]
-    for method, info in methods.items():
-        rows = per_seed(info, args.window, args.threshold)
+    seeds = {m: per_seed(info, args.window, args.threshold) for m, info in methods.items()}
+    for method, rows in seeds.items():
         reached = [rows[s][0] for s in rows]
         finals = [rows[s][1] for s in rows]
         lines.append(
@@ -208,14 +209,14 @@ def main():
             + f" | {mean_std(finals)} |")
     names = list(methods)
     written = [os.path.join(args.out, "curves.png")]
-    if sweep := swept_key(specs, names):
+    # Under --any-spec the files may disagree beyond the swept key: no sweep is claimed then.
+    if not args.any_spec and (sweep := swept_key(specs, names)):
         key, values = sweep
-        rows = {m: per_seed(methods[m], args.window, args.threshold) for m in names}
-        lines += sweep_lines(key, values, rows)
+        lines += sweep_lines(key, values, seeds)
         written.append(os.path.join(args.out, "sweep.png"))
-        plot_sweep(key, values, rows, args.threshold, written[-1], "; ".join(statuses))
+        plot_sweep(key, values, seeds, args.threshold, written[-1], "; ".join(statuses))
     if len(names) == 2:
-        a, b = (per_seed(methods[m], args.window, args.threshold) for m in names)
+        a, b = (seeds[m] for m in names)
         lines += ["", f"{names[0]} vs {names[1]} (two-sided; seed counts in brackets):", ""]
         for label, column in (("episodes to threshold", 0), ("final success", 1)):
             x = [r[column] for r in a.values() if r[column] is not None]

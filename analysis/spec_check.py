@@ -91,14 +91,15 @@ def check_specs(paths, specs, any_spec):
 
 def swept_key(specs, names):
     """The one key in which the methods' tables differ, with each method's value, when there is
-    exactly one and every value is a number: the methods are one parameter's sweep. A method's
-    table is taken from the first spec holding it (check_specs has made them agree)."""
+    exactly one, every method has a table and a value of its own, and the values are numbers:
+    the methods are one parameter's sweep. A method's table is taken from the first spec holding
+    it (check_specs has made them agree; not to be called after --any-spec)."""
     tables = {}
     for spec in specs:
         for method in spec.get("method", []):
             if method.get("name") in names:
                 tables.setdefault(method["name"], flatten(method))
-    if len(tables) < 2:
+    if len(tables) < 2 or set(tables) != set(names):  # a file without a spec: no sweep
         return None
     keys = set()
     first = tables[names[0]] if names[0] in tables else next(iter(tables.values()))
@@ -109,5 +110,7 @@ def swept_key(specs, names):
     [key] = keys
     values = {name: table.get(key) for name, table in tables.items()}
     if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values.values()):
+        return None
+    if len(set(values.values())) != len(values):  # two methods at one value: not one sweep
         return None
     return key, values

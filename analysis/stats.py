@@ -19,7 +19,7 @@ Across seeds (the rliable definitions, Agarwal et al. 2021):
   probability_of_improvement   P(X > Y) + P(X = Y)/2 per task, averaged over tasks
 Tests between two methods (seed counts are returned, so a 2-seed claim is visibly weak):
   welch_t_test, mann_whitney_u
-The across-seed functions compare scores rounded to TIE_DECIMALS: successes are stored in
+The across-seed tests compare scores grouped within TIE_TOLERANCE: successes are stored in
 float32, so two seeds whose final success is the same fraction of evaluation episodes (e.g.
 0.725 / 3 from 0.225 + 0.25 + 0.25 and from 0.2 + 0.275 + 0.25) differ in the 8th digit, and a
 rank test would otherwise order what is a tie.
@@ -30,12 +30,22 @@ import numpy as np
 from scipy import stats as sps
 
 
-TIE_DECIMALS = 6
+TIE_TOLERANCE = 1e-6
 
 
-def tie_rounded(values):
-    """Across-seed scores as float64, rounded so that float32 noise cannot break a tie."""
-    return np.round(np.asarray(values, dtype=float), TIE_DECIMALS)
+def tie_grouped(x, y):
+    """x and y as float64, with every value within TIE_TOLERANCE of its group's smallest value
+    (over both samples, in sorted order) replaced by it: float32 noise cannot break a tie, even
+    where rounding to a fixed decimal would split two equal values across a digit."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    both = np.concatenate([x.ravel(), y.ravel()])
+    order = np.argsort(both, kind="stable")
+    start = None
+    for i in order:
+        if start is None or not both[i] - start <= TIE_TOLERANCE:  # a NaN starts a group
+            start = both[i]
+        both[i] = start
+    return both[:x.size].reshape(x.shape), both[x.size:].reshape(y.shape)
 
 
 def trailing_mean(values, window):
@@ -136,7 +146,7 @@ def stratified_bootstrap_ci(scores, statistic=iqm, reps=2000, confidence=0.95, s
 
 def probability_of_improvement(x, y):
     """x: (runs_x, tasks), y: (runs_y, tasks). Mean over tasks of P(X > Y) + P(X = Y)/2."""
-    x, y = tie_rounded(x), tie_rounded(y)
+    x, y = tie_grouped(x, y)
     if x.ndim == 1:
         x, y = x[:, None], y[:, None]
     per_task = []
@@ -150,7 +160,7 @@ def probability_of_improvement(x, y):
 def welch_t_test(x, y):
     """Two-sided Welch t-test: {t, p, n_x, n_y}; p is nan with fewer than 2 runs per side or when
     both sides are constant."""
-    x, y = tie_rounded(x), tie_rounded(y)
+    x, y = tie_grouped(x, y)
     # Both sides constant: t is 0/0 or x/0, and scipy's p of 0 would read as certainty.
     if len(x) < 2 or len(y) < 2 or (np.ptp(x) == 0 and np.ptp(y) == 0):
         return {"t": float("nan"), "p": float("nan"), "n_x": len(x), "n_y": len(y)}
@@ -162,7 +172,7 @@ def welch_t_test(x, y):
 
 def mann_whitney_u(x, y):
     """Two-sided Mann-Whitney U: {u, p, n_x, n_y} (exact p for small samples without ties)."""
-    x, y = tie_rounded(x), tie_rounded(y)
+    x, y = tie_grouped(x, y)
     if len(x) < 1 or len(y) < 1:
         return {"u": float("nan"), "p": float("nan"), "n_x": len(x), "n_y": len(y)}
     result = sps.mannwhitneyu(x, y, alternative="two-sided")

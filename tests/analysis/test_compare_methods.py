@@ -129,6 +129,7 @@ def test_methods_differing_in_a_non_numeric_key_are_no_sweep(tmp_path):
     a, out = str(tmp_path / "a.h5"), str(tmp_path / "out")
     text = spec({"A": 0.4, "B": 0.4}).replace('name = "B"\nalgorithm = "im3hrl"',
                                               'name = "B"\nalgorithm = "mha"')
+    assert 'algorithm = "mha"' in text  # else A and B are equal and the test proves nothing
     write(a, ["A", "B"], [0, 1], [0.2, 0.4], text)
     r = run(a, "--out", out)
     assert r.returncode == 0, r.stderr
@@ -148,3 +149,19 @@ def test_equal_final_successes_tie_whatever_the_float32_rounding_of_their_evalua
     assert r.returncode == 0, r.stderr
     line = next(line for line in r.stdout.splitlines() if line.startswith("- final success"))
     assert "Mann-Whitney U = 0.5," in line, line
+
+
+def test_no_sweep_when_two_methods_share_a_value_or_a_file_has_no_spec(tmp_path):
+    a, b, out = str(tmp_path / "a.h5"), str(tmp_path / "b.h5"), str(tmp_path / "out")
+    # E4 and F4 both at epsilon 0.4 (a rerun under another name): no single sweep axis.
+    write(a, ["E2", "E4", "F4"], [0, 1], [0.2, 0.4], spec({"E2": 0.2, "E4": 0.4, "F4": 0.4}))
+    r = run(a, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "Sweep over" not in r.stdout and not os.path.exists(os.path.join(out, "sweep.png"))
+    # A method read from a file without a spec attribute has no value: no sweep, no traceback.
+    write(b, ["G"], [0, 1], [0.2, 0.4], spec({"G": 0.3}))
+    with h5py.File(b, "a") as f:
+        del f.attrs["spec"]
+    r = run(a, b, "--method", "E2", "--method", "E4", "--method", "G", "--out", out)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
+    assert "Sweep over" not in r.stdout

@@ -123,5 +123,10 @@ def test_finals_equal_up_to_float32_storage_are_ties():
     assert stats.mann_whitney_u([a], [b])["u"] == 0.5  # a tie, not an order
     assert stats.probability_of_improvement([a], [b]) == 0.5
     assert np.isnan(stats.welch_t_test([a, a], [b, b])["p"])  # both constant
+    # Equal values near a 6th-decimal boundary (307/570: 190 evaluation episodes, window 3) a
+    # float32 step apart: rounding to 6 decimals split them (0.538596 / 0.538597), grouping not.
+    c = 307 / 570
+    assert stats.mann_whitney_u([c], [c + 1.5e-8])["u"] == 0.5
     # A real difference of 1e-4 (far above float32 noise, far below one evaluation's 1/40) stays.
     assert stats.probability_of_improvement([0.2501], [0.25]) == 1.0
+    assert stats.probability_of_improvement([0.25, 0.26], [0.2600004, 0.3]) == 0.125
