@@ -12,9 +12,8 @@ train/ traces (critic loss, Q mean, ...) side by side. Writes
   curves.png      success (mean over achievable modules) and every train/ metric per method
   summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
                   final success (each seed, mean +/- std)
-When the methods' tables differ in one numeric key only, a value per method (a parameter sweep:
-Figs. 12 and 13; not under --any-spec),
-also sweep.png (final success and episodes to threshold against the key's value: each seed a
+When the methods' tables differ in one numeric key only, one value per method (a parameter
+sweep: Figs. 12 and 13; not under --any-spec), also sweep.png (final success and episodes to threshold against the key's value: each seed a
 dot, the mean +/- std a bar) and summary.md's sweep table, ordered by the value.
 With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
 with 2-3 seeds they can only flag a large difference, never establish equality.

@@ -102,7 +102,7 @@ def swept_key(specs, names):
     if len(tables) < 2 or set(tables) != set(names):  # a file without a spec: no sweep
         return None
     keys = set()
-    first = tables[names[0]] if names[0] in tables else next(iter(tables.values()))
+    first = tables[names[0]]
     for table in tables.values():
         keys.update(k for k in differences(first, table) if k != "name")
     if len(keys) != 1:

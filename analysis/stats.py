@@ -34,16 +34,17 @@ TIE_TOLERANCE = 1e-6
 
 
 def tie_grouped(x, y):
-    """x and y as float64, with every value within TIE_TOLERANCE of its group's smallest value
-    (over both samples, in sorted order) replaced by it: float32 noise cannot break a tie, even
-    where rounding to a fixed decimal would split two equal values across a digit."""
+    """x and y as float64, each run of values (over both samples, sorted) whose neighbours are
+    within TIE_TOLERANCE replaced by the run's smallest: float32 noise cannot break a tie, even
+    where rounding to a fixed decimal (or to a group's start) would split two equal values."""
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     both = np.concatenate([x.ravel(), y.ravel()])
     order = np.argsort(both, kind="stable")
-    start = None
+    start = previous = None
     for i in order:
-        if start is None or not both[i] - start <= TIE_TOLERANCE:  # a NaN starts a group
+        if previous is None or not both[i] - previous <= TIE_TOLERANCE:  # a NaN starts a run
             start = both[i]
+        previous = both[i]
         both[i] = start
     return both[:x.size].reshape(x.shape), both[x.size:].reshape(y.shape)
 
@@ -146,11 +147,13 @@ def stratified_bootstrap_ci(scores, statistic=iqm, reps=2000, confidence=0.95, s
 
 def probability_of_improvement(x, y):
     """x: (runs_x, tasks), y: (runs_y, tasks). Mean over tasks of P(X > Y) + P(X = Y)/2."""
-    x, y = tie_grouped(x, y)
+    x = np.array(x, dtype=float)  # copies: the ties are written into them
+    y = np.array(y, dtype=float)
     if x.ndim == 1:
         x, y = x[:, None], y[:, None]
     per_task = []
     for t in range(x.shape[1]):
+        x[:, t], y[:, t] = tie_grouped(x[:, t], y[:, t])  # ties within a task only
         greater = (x[:, t][:, None] > y[:, t][None, :]).mean()
         equal = (x[:, t][:, None] == y[:, t][None, :]).mean()
         per_task.append(greater + 0.5 * equal)

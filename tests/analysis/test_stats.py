@@ -127,6 +127,13 @@ def test_finals_equal_up_to_float32_storage_are_ties():
     # float32 step apart: rounding to 6 decimals split them (0.538596 / 0.538597), grouping not.
     c = 307 / 570
     assert stats.mann_whitney_u([c], [c + 1.5e-8])["u"] == 0.5
+    # Neighbours within the tolerance are one tie even when the run spans more than it (a
+    # group measured from its start would split 0.5 + 0.8e-6 and 0.5 + 1.5e-6).
+    assert stats.mann_whitney_u([0.5, 0.5 + 1.5e-6], [0.5 + 0.8e-6])["u"] == 1.0
+    # Per task, and the caller's arrays are left as they were.
+    x, y = np.array([[0.3, 0.7]]), np.array([[0.3 + 1e-8, 0.1]])
+    assert stats.probability_of_improvement(x, y) == 0.75
+    assert x[0, 0] == 0.3 and y[0, 0] == 0.3 + 1e-8
     # A real difference of 1e-4 (far above float32 noise, far below one evaluation's 1/40) stays.
     assert stats.probability_of_improvement([0.2501], [0.25]) == 1.0
     assert stats.probability_of_improvement([0.25, 0.26], [0.2600004, 0.3]) == 0.125
