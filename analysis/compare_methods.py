@@ -41,19 +41,18 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import fail, load, stack_by_seed  # noqa: E402
 from spec_check import check_specs, keep_tables, pick_methods, spec_of, swept_key  # noqa: E402
 from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
+from study import evaluations  # noqa: E402
 
 
 def per_seed(info, window, threshold):
     """{seed: (episodes to threshold or None, final success)}"""
     rows = {}
     for seed, trial in sorted(info["trials"].items()):
-        n = min(trial["eval/episode"].shape[0], trial["eval/success_achievable"].shape[0])
-        if n == 0:
+        # study.evaluations reads them in float64: a float32 mean rounds equal finals far apart
+        # (0.355 as 0.35500002 and 0.35499996); stats.tie_grouped absorbs what storage leaves.
+        episodes, success = evaluations(trial)
+        if success.size == 0:
             continue
-        episodes = trial["eval/episode"][:n]
-        # In float64, as report.py: a float32 mean rounds equal finals far apart (0.355 as
-        # 0.35500002 and 0.35499996); stats.tie_grouped absorbs what float32 storage leaves.
-        success = trial["eval/success_achievable"][:n].astype(np.float64)
         reached = episodes_to_threshold(episodes, success, threshold, window)
         final = float(np.mean(success[-window:]))
         rows[seed] = (reached, final)

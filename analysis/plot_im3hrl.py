@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_results import check_out_folder, fail, load  # noqa: E402
+import study as st  # noqa: E402
 
 warnings.filterwarnings("ignore", "Mean of empty slice")
 
@@ -82,11 +83,9 @@ def plot_horizons(methods, tail, out_path):
                          if HORIZON.match(k).group(2) == module})
             values = []
             for h in hs:
-                # As report.py's table: a seed whose last rows hold no finite error (a model not
-                # evaluated on this module yet) is left out, not a NaN with a numpy warning.
-                tails = [series(t, f"model_ag_error_h{h}_{module}")[1][-tail:]
-                         for t in info["trials"].values()]
-                per_seed = [np.median(v[np.isfinite(v)]) for v in tails if np.isfinite(v).any()]
+                # As report.py's table: a seed without a finite error is left out.
+                per_seed = [e for t in info["trials"].values()
+                            if (e := st.model_error(t, h, module, tail)) is not None]
                 values.append(np.mean(per_seed) if per_seed else np.nan)
             if hs and np.any(np.isfinite(values)):
                 axes[0].plot(hs, values, marker="o", label=f"{method}: {module}")

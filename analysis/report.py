@@ -85,10 +85,8 @@ def comparison_rows(s, reference, measures):
 
 
 def model_error_rows(s, method, info, tail):
-    """Mean over the seeds of each series' median over its last `tail` rows, per module and
-    horizon: the dynamics model's achieved-goal error on held-out real episodes (metres). The
-    median, because an open-loop rollout that diverges on a few held-out episodes (seen: up to
-    1e27 m in 11 % of the cycles, the median 0.15 m) would otherwise decide the mean."""
+    """Mean over the seeds of each seed's model error (study.model_error: the median of its last
+    `tail` rows), per module and horizon, in metres."""
     trial0 = next(iter(info["trials"].values()))
     if "train" not in trial0:
         return []
@@ -96,12 +94,8 @@ def model_error_rows(s, method, info, tail):
                   if (m := HORIZON.match(k)))
     rows = []
     for horizon, module in keys:
-        per_seed = []
-        for trial in info["trials"].values():
-            values = trial[f"train/model_ag_error_h{horizon}_{module}"][()].astype(float)[-tail:]
-            values = values[np.isfinite(values)]
-            if values.size:
-                per_seed.append(float(np.median(values)))
+        per_seed = [e for t in info["trials"].values()
+                    if (e := st.model_error(t, horizon, module, tail)) is not None]
         if per_seed:
             rows.append({"study": s.name, "method": method, "module": module, "horizon": horizon,
                          "seeds": len(per_seed), "error_m": float(np.mean(per_seed)),

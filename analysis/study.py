@@ -13,6 +13,7 @@ Forgetting (paper Fig. 8) is read from the curriculum traces: competence C of a 
 selection probability p rises by >= `rise` (CLP's answer to forgetting). Drops before the
 method's competence queues are expected full (queue_fill_episodes) are not counted: C over a
 queue of a few self-evaluations jumps by 1/length, which is not forgetting.
+model_error(trial, horizon, module, tail) -> one seed's dynamics-model error (report and plot).
 """
 import os
 
@@ -113,6 +114,19 @@ def evaluations(trial, dataset="eval/success_achievable"):
     """(episodes, values) of one seed, cut to the rows both series hold."""
     n = min(trial["eval/episode"].shape[0], trial[dataset].shape[0])
     return trial["eval/episode"][:n].astype(np.int64), trial[dataset][:n].astype(float)
+
+
+def model_error(trial, horizon, module, tail):
+    """One seed's median over the finite values among its last `tail` train/ rows of the model's
+    achieved-goal error at this horizon (metres), or None when none is finite (a model not yet
+    evaluated on the module). The median, because an open-loop rollout that diverges on a few
+    held-out episodes (seen: up to 1e27 m in 11 % of the cycles, the median 0.15 m) would
+    otherwise decide the mean."""
+    name = f"train/model_ag_error_h{horizon}_{module}"
+    n = min(trial[name].shape[0], trial["train/episode"].shape[0])
+    values = trial[name][:n].astype(float)[-tail:]
+    values = values[np.isfinite(values)]
+    return float(np.median(values)) if values.size else None
 
 
 def curve_measures(episodes, values, level, window):
