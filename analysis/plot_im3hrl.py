@@ -7,6 +7,7 @@ Only methods that record them (algorithms im3hrl, im3hrl_her, mha) are drawn. Wr
   model_horizon.png   achieved-goal prediction error of the dynamics model vs rollout horizon,
                       per module, on held-out real episodes (mean over the last --tail cycles
                       and the seeds), and its evolution at horizons 1, 10, 30
+  Series over training are the seeds' mean, with their min-max range shaded.
   proposals_<method>.png  per module: the high level's proposals per cycle, their success at T
                       and the spread (std) of the proposed goals: a collapse shows as spread -> 0
   relabel.png         fraction of successful (r = 0) rows among FGRS- and HER-relabeled rows,
@@ -56,6 +57,43 @@ def smooth(y, k=10):
     return out
 
 
+def seed_band(info, name, k=10):
+    """The seeds' mean of one train/ series (each smoothed over k cycles first) and their min and
+    max, cut to the rows every seed holds: (x, mean, lo, hi, seeds), or None when no seed has a
+    finite value of it (an older build's file; a method without that part, MHA's model).
+    A method's seeds share its schedule, so row i is the same episode in each."""
+    runs = [series(t, name) for t in info["trials"].values() if "train/" + name in t]
+    if not runs:
+        return None
+    n = min(len(x) for x, _ in runs)
+    ys = np.stack([smooth(np.asarray(y[:n], dtype=float), k) for _, y in runs])
+    finite = np.isfinite(ys).any(axis=0)
+    if not finite.any():
+        return None
+    mean, lo, hi = (np.full(n, np.nan) for _ in range(3))
+    mean[finite] = np.nanmean(ys[:, finite], axis=0)
+    lo[finite] = np.nanmin(ys[:, finite], axis=0)
+    hi[finite] = np.nanmax(ys[:, finite], axis=0)
+    return runs[0][0][:n], mean, lo, hi, len(runs)
+
+
+def plot_band(ax, band, style="-", label=None):
+    """The mean as a line and, over two or more seeds, the min-max range as a shaded band."""
+    x, mean, lo, hi, seeds = band
+    (line,) = ax.plot(x, mean, style, label=label)
+    if seeds > 1:
+        ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.15, linewidth=0)
+    return seeds
+
+
+def seeds_title(counts):
+    """'mean of 2 seeds, band min-max' for the seed counts of the lines drawn in one figure."""
+    counts = sorted(set(counts))
+    if counts in ([], [1]):
+        return "1 seed"
+    return f"mean of {'/'.join(map(str, counts))} seeds, band min-max"
+
+
 def im3hrl_methods(methods):
     chosen = {m: i for m, i in methods.items()
               if i["trials"] and "train/fgrs_rows" in next(iter(i["trials"].values()))}
@@ -71,6 +109,7 @@ def im3hrl_methods(methods):
 def plot_horizons(methods, tail, out_path):
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
     drawn = False
+    counts = []
     for method, info in methods.items():
         trial0 = next(iter(info["trials"].values()))
         names = [k for k in trial0["train"].keys() if HORIZON.match(k)]
@@ -90,13 +129,11 @@ def plot_horizons(methods, tail, out_path):
             if hs and np.any(np.isfinite(values)):
                 axes[0].plot(hs, values, marker="o", label=f"{method}: {module}")
                 drawn = True
-        t = next(iter(info["trials"].values()))
         module = info["modules"][1] if len(info["modules"]) > 1 else info["modules"][0]
         for h in (1, 10, 30):
-            key = f"model_ag_error_h{h}_{module}"
-            if "train/" + key in t:
-                x, y = series(t, key)
-                axes[1].plot(x, smooth(y), label=f"{method}: {module}, h={h}")
+            band = seed_band(info, f"model_ag_error_h{h}_{module}")
+            if band is not None:
+                counts.append(plot_band(axes[1], band, label=f"{method}: {module}, h={h}"))
     if not drawn:
         plt.close(fig)
         return False
@@ -106,7 +143,7 @@ def plot_horizons(methods, tail, out_path):
     axes[0].set_title(f"model error vs horizon (median of the last {tail} cycles)")
     axes[1].set_xlabel("training episodes (x10^3)")
     axes[1].set_yscale("log")
-    axes[1].set_title("model error during training (first seed)")
+    axes[1].set_title(f"during training ({seeds_title(counts)})")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6)
@@ -117,15 +154,14 @@ def plot_horizons(methods, tail, out_path):
 
 
 def plot_proposals(method, info, out_path):
-    trial = next(iter(info["trials"].values()))
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
+    counts = []
     for m, module in enumerate(info["modules"]):
         style = "-" if info["achievable"][m] else ":"
         for ax, key in zip(axes, ("proposals_", "proposal_success_", "proposal_spread_")):
-            if "train/" + key + module not in trial:
-                continue
-            x, y = series(trial, key + module)
-            ax.plot(x, smooth(y), style, label=module)
+            band = seed_band(info, key + module)
+            if band is not None:
+                counts.append(plot_band(ax, band, style, label=module))
     titles = ("proposals per cycle", "proposal success at T", "proposal spread (std, m)")
     for ax, title in zip(axes, titles):
         ax.set_title(title)
@@ -134,7 +170,7 @@ def plot_proposals(method, info, out_path):
     axes[1].set_ylim(-0.05, 1.05)
     if axes[2].get_legend_handles_labels()[0]:
         axes[2].legend(fontsize=7)
-    fig.suptitle(f"{method}: the high level's proposals (first seed, 10-cycle means)")
+    fig.suptitle(f"{method}: the high level's proposals ({seeds_title(counts)}, 10-cycle means)")
     fig.tight_layout()
     save_all(fig, out_path)
     plt.close(fig)
@@ -142,15 +178,13 @@ def plot_proposals(method, info, out_path):
 
 def plot_relabel(methods, out_path):
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
+    counts = []
     for method, info in methods.items():
-        trial = next(iter(info["trials"].values()))
         for key, ax, label in (("fgrs_positive", axes[0], "FGRS"), ("her_positive", axes[0], "HER"),
                                ("fgrs_goal_shift", axes[1], None), ("fgrs_steps", axes[2], None)):
-            if "train/" + key not in trial:  # a file of an older build
-                continue
-            x, y = series(trial, key)
-            if np.any(np.isfinite(y)):
-                ax.plot(x, smooth(y), label=f"{method} {label or ''}".strip())
+            band = seed_band(info, key)
+            if band is not None:
+                counts.append(plot_band(ax, band, label=f"{method} {label or ''}".strip()))
     axes[0].set_title("successful relabeled rows (r = 0)")
     axes[1].set_title("mean ||g_FGRS - g_HER|| (m)")
     axes[1].set_yscale("log")
@@ -160,6 +194,7 @@ def plot_relabel(methods, out_path):
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
+    fig.suptitle(f"relabeling ({seeds_title(counts)}, 10-cycle means)")
     fig.tight_layout()
     save_all(fig, out_path)
     plt.close(fig)
