@@ -4,7 +4,9 @@ tables(studies, args) -> {"level", "window", "methods", "modules", "comparisons"
                           "recovery", "model_error", "forgetting_events"}
 write(tables, studies, out) -> paths written: report.md and one CSV per table.
 Episodes to a level that a seed never reaches are censored at the seed's last evaluation for the
-tests (the seed is at least that slow); the tables say how many seeds reached it.
+tests (the seed is at least that slow); the tables say how many seeds reached it. Recovery
+after a perturbation (Fig. 9) is compared on the mean over the achievable modules, a seed not
+back by its last evaluation censored at the episodes it was observed after the perturbation.
 """
 import csv
 import os
@@ -62,9 +64,13 @@ def comparison_rows(s, reference, measures):
     for method, other in measures.items():
         if method == reference:
             continue
-        for measure, higher_better in (("final", True), ("auc", True), ("to_level", False)):
+        for measure, higher_better in (("final", True), ("auc", True), ("to_level", False),
+                                       ("recovery", False)):
             if measure == "to_level":
                 x, y = censored_to_level(ref), censored_to_level(other)
+            elif measure == "recovery":  # the first perturbation's, already censored
+                x = [m["recovery"] for m in ref.values() if "recovery" in m]
+                y = [m["recovery"] for m in other.values() if "recovery" in m]
             else:
                 x = [m[measure] for m in ref.values() if m[measure] is not None]
                 y = [m[measure] for m in other.values() if m[measure] is not None]
@@ -156,12 +162,18 @@ def tables(studies, args):
                     "median_episodes_to_rise": float(np.median(rises)) if rises else None})
             for p in s.perturbations():
                 at = int(p.get("at_episode", 0))
-                for seed, per_module in st.recovery(info, at, args.window).items():
-                    for module, (level, episodes) in per_module.items():
+                for seed, per_curve in st.recovery(info, at, args.window).items():
+                    for curve, (level, lowest, episodes, observed) in per_curve.items():
                         out["recovery"].append({
-                            "study": s.name, "method": method, "seed": seed, "module": module,
+                            "study": s.name, "method": method, "seed": seed, "module": curve,
                             "perturbation_episode": at, "level_before": level,
-                            "recovery_episodes": episodes})
+                            "lowest_after": lowest, "recovery_episodes": episodes,
+                            "observed_after": observed})
+                        if curve == st.MEAN and seed in measures[method]:
+                            # Compared as the paper's Fig. 9 does; a seed not back by the end
+                            # counts with the episodes it was observed for (a lower bound).
+                            measures[method][seed]["recovery"] = (
+                                episodes if episodes is not None else observed)
         if len(measures) > 1:
             reference = pick_reference(s, args.reference, measures)
             out["comparisons"] += comparison_rows(s, reference, measures)
@@ -224,7 +236,11 @@ def write(t, studies, out):
         comparisons = [r for r in t["comparisons"] if r["study"] == s.name]
         if comparisons:
             lines += [f"{comparisons[0]['reference']} against each method (episodes to {level:g}: "
-                      "unreached seeds counted at their last evaluation):", ""]
+                      "unreached seeds counted at their last evaluation"
+                      + ("; recovery: the achievable mean's episodes to recover, a seed not back "
+                         "counted at the episodes it was observed after the perturbation"
+                         if any(r["measure"] == "recovery" for r in comparisons) else "")
+                      + "):", ""]
             lines += markdown_table(comparisons, [
                 ("method", lambda r: r["method"]), ("measure", lambda r: r["measure"]),
                 (comparisons[0]["reference"], lambda r: r["reference_mean"]),
@@ -246,12 +262,19 @@ def write(t, studies, out):
                 ("median episodes to the rise", lambda r: r["median_episodes_to_rise"])]) + [""]
         recovery = [r for r in t["recovery"] if r["study"] == s.name]
         if recovery:
-            lines += ["Recovery after the perturbation (per seed and module):", ""]
+            lines += [f"Recovery after the perturbation, per seed, of the {st.MEAN} (the "
+                      "paper's Fig. 9 measure) and of each achievable module: the level is the "
+                      f"mean of the last {window} evaluations before it, the lowest the lowest "
+                      f"trailing mean ({window} evaluations after it) until it is back; a module "
+                      "the perturbation does not touch shows no dip.", ""]
             lines += markdown_table(recovery, [
                 ("method", lambda r: r["method"]), ("seed", lambda r: r["seed"]),
-                ("module", lambda r: r["module"]), ("at episode", lambda r: r["perturbation_episode"]),
+                ("curve", lambda r: r["module"]), ("at episode", lambda r: r["perturbation_episode"]),
                 ("level before", lambda r: r["level_before"]),
-                ("episodes to recover", lambda r: r["recovery_episodes"])]) + [""]
+                ("lowest after", lambda r: r["lowest_after"]),
+                ("episodes to recover", lambda r: r["recovery_episodes"]
+                 if r["recovery_episodes"] is not None else f"not within {r['observed_after']}")
+            ]) + [""]
         errors = [r for r in t["model_error"] if r["study"] == s.name]
         if errors:
             horizons = sorted({r["horizon"] for r in errors})

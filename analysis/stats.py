@@ -8,6 +8,7 @@ Curve measures (one seed: `episodes` and `values`, same length, one value per ev
   recovery_episodes        after a perturbation at episode t: episodes until the trailing mean is
                            back to the pre-perturbation level (mean of the `window` evaluations
                            before t), minus `tolerance`
+  perturbation_response    the same with the level before and the lowest trailing mean after
   forgetting_events        evaluations at which competence has dropped by >= `drop` below its
                            running maximum of the last `window` evaluations (one event per drop)
   episodes_until_rise      episodes from an event until p rises by >= `rise` above its value there
@@ -82,22 +83,39 @@ def area_under_curve(episodes, values):
     return float(area / (episodes[-1] - episodes[0]))
 
 
-def recovery_episodes(episodes, values, perturbation_episode, window=1, tolerance=0.0):
-    """Episodes after the perturbation until the trailing mean is back to the level before it;
-    None if it never recovers (or nothing precedes the perturbation)."""
-    episodes = np.asarray(episodes)
-    values = np.asarray(values, dtype=float)
-    before = np.nonzero(episodes < perturbation_episode)[0]
-    if before.size == 0:
-        return None
-    level = float(np.mean(values[before[-window:]])) - tolerance
-    # The trailing mean must be formed from evaluations after the perturbation only.
+def _trailing_after(episodes, values, perturbation_episode, window):
+    """(index, trailing mean) for each evaluation at or after the perturbation, the mean formed
+    from evaluations after it only."""
     after = np.nonzero(episodes >= perturbation_episode)[0]
     for k, i in enumerate(after):
         start = after[max(0, k + 1 - window)]
-        if np.mean(values[start:i + 1]) >= level:
-            return int(episodes[i] - perturbation_episode)
-    return None
+        yield i, float(np.mean(values[start:i + 1]))
+
+
+def perturbation_response(episodes, values, perturbation_episode, window=1, tolerance=0.0):
+    """(level before, lowest trailing mean after, episodes to recover or None) of one curve, or
+    None if no evaluation precedes or follows the perturbation. The level is the mean of the last
+    `window` evaluations before it; recovery is the first trailing mean back at level - tolerance;
+    the lowest is taken up to that evaluation (or the last one): the dip the recovery undoes."""
+    episodes = np.asarray(episodes)
+    values = np.asarray(values, dtype=float)
+    before = np.nonzero(episodes < perturbation_episode)[0]
+    if before.size == 0 or not np.any(episodes >= perturbation_episode):
+        return None
+    level = float(np.mean(values[before[-window:]]))
+    lowest = np.inf
+    for i, mean in _trailing_after(episodes, values, perturbation_episode, window):
+        lowest = min(lowest, mean)
+        if mean >= level - tolerance:
+            return level, lowest, int(episodes[i] - perturbation_episode)
+    return level, lowest, None
+
+
+def recovery_episodes(episodes, values, perturbation_episode, window=1, tolerance=0.0):
+    """Episodes after the perturbation until the trailing mean is back to the level before it;
+    None if it never recovers (or nothing precedes the perturbation)."""
+    response = perturbation_response(episodes, values, perturbation_episode, window, tolerance)
+    return None if response is None else response[2]
 
 
 def forgetting_events(competence, drop, window):

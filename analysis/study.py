@@ -183,22 +183,28 @@ def forgetting(info, drop, window, rise, settle=0):
     return result
 
 
+MEAN = "achievable mean"  # recovery's name for the mean over the achievable modules
+
+
 def recovery(info, at_episode, window):
-    """Per seed and achievable module: (level before, episodes to recover or None)."""
+    """Per seed: {MEAN or an achievable module: (level before, lowest trailing mean after, episodes
+    to recover or None, episodes evaluated after the perturbation)} (stats.perturbation_response);
+    a seed with no evaluation on both sides of it has none. The paper's Fig. 9 measure is MEAN's."""
     result = {}
     for seed, trial in sorted(info["trials"].items()):
-        n = min(trial["eval/episode"].shape[0], trial["eval/success"].shape[0])
-        episodes = trial["eval/episode"][:n]
+        episodes, mean = evaluations(trial)
+        mean = np.nan_to_num(mean, nan=0.0)
+        n = min(episodes.shape[0], trial["eval/success"].shape[0])
         success = np.nan_to_num(trial["eval/success"][:n].astype(float), nan=0.0)
-        before = episodes < at_episode
-        per_module = {}
-        for m, name in enumerate(info["modules"]):
-            if not info["achievable"][m] or not before.any():
-                continue
-            level = float(np.mean(success[before][-window:, m]))
-            per_module[name] = (level, stats.recovery_episodes(episodes, success[:, m],
-                                                               at_episode, window))
-        result[seed] = per_module
+        curves = [(MEAN, episodes, mean)] + [
+            (name, episodes[:n], success[:, m]) for m, name in enumerate(info["modules"])
+            if info["achievable"][m]]
+        per_curve = {}
+        for name, x, y in curves:
+            response = stats.perturbation_response(x, y, at_episode, window)
+            if response is not None:
+                per_curve[name] = (*response, int(x[-1] - at_episode))
+        result[seed] = per_curve
     return result
 
 

@@ -164,8 +164,39 @@ def test_recovery_after_a_perturbation(tmp_path):
     assert run(path, "--out", out, "--window", "1").returncode == 0
     rows = {r["module"]: r for r in read_csv(os.path.join(out, "recovery.csv"))}
     assert rows["reach"]["recovery_episodes"] == "300"
+    assert float(rows["reach"]["lowest_after"]) == 0.0
     assert rows["push"]["recovery_episodes"] == "0"
+    assert float(rows["push"]["lowest_after"]) == 1.0  # untouched: no dip
+    # The paper's measure: the mean over the achievable modules, down to 0.5 while reach is lost.
+    mean = rows["achievable mean"]
+    assert (float(mean["level_before"]), float(mean["lowest_after"])) == (1.0, 0.5)
+    assert mean["recovery_episodes"] == "300" and mean["observed_after"] == "400"
     assert os.path.exists(os.path.join(out, "synthetic", "perturbation.png"))
+
+
+def test_recovery_is_compared_between_methods_with_unrecovered_seeds_censored(tmp_path):
+    # IM3HRL's mean is back 100 and 300 episodes after the perturbation at 500; MHA's first
+    # seed after 400 and its second not by the last evaluation (900): counted as 400 observed.
+    def lost(first, back):
+        success = np.ones((10, 2))
+        success[first:back, 0] = 0.0
+        return {"success": success}
+    path = str(tmp_path / "p.h5")
+    spec = ('[env]\n[[env.perturbation]]\nat_episode = 500\nobject = "cube2"\n'
+            'shift = [0.05, 0.0, 0.0]\n')
+    write_result(path, {"IM3HRL": {0: lost(5, 6), 1: lost(5, 8)},
+                        "MHA": {0: lost(5, 9), 1: lost(5, 10)}}, spec_extra=spec)
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out, "--window", "1")
+    assert r.returncode == 0, r.stderr
+    [row] = [c for c in read_csv(os.path.join(out, "comparisons.csv")) if c["measure"] == "recovery"]
+    assert (row["reference"], row["method"]) == ("IM3HRL", "MHA")
+    assert float(row["reference_mean"]) == 200.0 and float(row["method_mean"]) == 400.0
+    assert row["n_reference"] == "2" and row["weak"] == "True"
+    assert float(row["p_reference_better"]) == 1.0  # 100, 300 vs 400, >= 400
+    with open(os.path.join(out, "report.md")) as f:
+        report = f.read()
+    assert "| MHA | 1 | achievable mean | 500 | 1 | 0.5 | not within 400 |" in report, report
 
 
 @pytest.mark.parametrize("case, message", [

@@ -48,6 +48,22 @@ def test_recovery_episodes_back_to_the_level_before_the_perturbation():
     assert stats.recovery_episodes(episodes, values, 0) is None  # nothing before
 
 
+def test_perturbation_response_level_dip_and_recovery():
+    episodes = [0, 10, 20, 30, 40, 50]
+    values = [0.8, 0.8, 0.2, 0.5, 0.8, 0.9]
+    assert stats.perturbation_response(episodes, values, 20) == (0.8, 0.2, 20)
+    level, lowest, back = stats.perturbation_response(episodes, values, 20, window=2)
+    assert (level, back) == (0.8, 30) and lowest == pytest.approx(0.2)  # 0.2, 0.35, 0.65, 0.85
+    # Never back: the lowest over every evaluation after it.
+    assert stats.perturbation_response(episodes, [0.8, 0.8, 0.3, 0.2, 0.4, 0.5], 20) == (
+        0.8, 0.2, None)
+    # A later drop, after the recovery, is not the perturbation's dip.
+    assert stats.perturbation_response(episodes, [0.8, 0.8, 0.5, 0.9, 0.1, 0.1], 20) == (
+        0.8, 0.5, 10)
+    assert stats.perturbation_response(episodes, values, 0) is None  # nothing before
+    assert stats.perturbation_response(episodes, values, 60) is None  # nothing after yet
+
+
 def test_forgetting_events_one_per_drop():
     c = [0.1, 0.5, 0.9, 0.9, 0.5, 0.4, 0.9, 0.3]
     # index 4: 0.9 -> 0.5 (event), 5 still down (same event), 6 recovered, 7: 0.9 -> 0.3
