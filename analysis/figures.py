@@ -12,7 +12,9 @@ Each result file is one study (its experiment name); for each, in OUT/<name>/ as
   curriculum_<method>   C, |LP| and p_CLP per module of one seed (Fig. 7), for methods whose
                   selection moves
   forgetting_<method>   C per module with the detected forgetting drops marked, and p (Fig. 8)
-  perturbation    mean success with the perturbation marked, when the spec has one (Fig. 9)
+  perturbation    when the spec has one (Fig. 9): the mean over the achievable modules and the
+                  module hit hardest, the level before the shift and each seed's recovery
+                  marked; success_perturbed: the success figure with the shift marked
   model_horizon, proposals_<method>, relabel   IM3HRL's own diagnostics (analysis/plot_im3hrl.py:
                   model error vs rollout horizon, the high level's proposals, FGRS vs HER rows)
 and OUT/report.md with every table (also as OUT/*.csv): per method the final success, AUC,
@@ -69,6 +71,7 @@ def band(ax, curve, label, **kw):
     x = episodes / 1000.0
     (line,) = ax.plot(x, mean, label=label, **kw)
     ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+    return line
 
 
 def success_axes(ax, title):
@@ -99,6 +102,51 @@ def plot_success(s, out, written, marks=(), name="success"):
     axes[len(modules)].legend(fontsize=7)
     fig.suptitle(f"{s.name}: test success" + ("; dashed: perturbation" if marks else ""))
     save(fig, os.path.join(out, name), written)
+
+
+def plot_perturbation(s, tables, at, out, written):
+    """Fig. 9: the mean over the achievable modules and the module the shift hits hardest (the
+    largest mean dip in the recovery table), mean +/- std over seeds, with each method's level
+    before the shift (dotted) and each seed's recovery (a triangle on that level)."""
+    rows = [r for r in tables["recovery"]
+            if r["study"] == s.name and r["perturbation_episode"] == at]
+    dips = {}
+    for r in rows:
+        if r["module"] != st.MEAN:
+            dips.setdefault(r["module"], []).append(r["level_before"] - r["lowest_after"])
+    hit = max(dips, key=lambda m: np.mean(dips[m])) if dips else None
+    curves = [(st.MEAN, "mean over achievable modules")]
+    if hit is not None:
+        curves.append((hit, f"{hit}: the largest dip"))
+    fig, axes = grid(len(curves), width=5.2, height=3.4)
+    axes = list(axes)[:len(curves)]  # a flat iterator, consumed by each zip otherwise
+    for method, info in s.methods.items():
+        values, episodes = st.stack_by_seed(info["trials"], "eval/success")
+        if values is None:
+            continue
+        label = f"{method} ({values.shape[0]} seeds)"
+        for ax, (curve, _) in zip(axes, curves):
+            if curve == st.MEAN:
+                line = band(ax, st.mean_curve(info, "eval/success_achievable"), label)
+            else:
+                m = info["modules"].index(curve)
+                line = band(ax, (episodes, np.nanmean(values[:, :, m], 0),
+                                 np.nanstd(values[:, :, m], 0)), label)
+            mine = [r for r in rows if r["method"] == method and r["module"] == curve]
+            if not mine:
+                continue
+            level = float(np.mean([r["level_before"] for r in mine]))
+            ax.axhline(level, color=line.get_color(), linestyle=":", linewidth=1)
+            back = [(at + r["recovery_episodes"]) / 1000.0 for r in mine
+                    if r["recovery_episodes"] is not None]
+            ax.plot(back, [level] * len(back), "v", color=line.get_color(), markersize=6)
+    for ax, (_, title) in zip(axes, curves):
+        success_axes(ax, title)
+        ax.axvline(at / 1000.0, color="k", linestyle="--", linewidth=0.8)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"{s.name}: the perturbation at episode {at} (dashed); dotted: the level "
+                 "before it; triangles: a seed back to it", fontsize=9)
+    save(fig, os.path.join(out, "perturbation"), written)
 
 
 def plot_summary(s, tables, out, written):
@@ -250,8 +298,9 @@ def main():
         marks = [p.get("at_episode", 0) for p in s.perturbations()]
         plot_success(s, out, written)
         plot_summary(s, tables, out, written)
-        if marks:
-            plot_success(s, out, written, marks, name="perturbation")
+        if marks:  # the success figure with the shift marked, and Fig. 9's own panels
+            plot_success(s, out, written, marks, name="success_perturbed")
+            plot_perturbation(s, tables, marks[0], out, written)
         for method, info in s.methods.items():
             if not info["trials"] or not st.has_curriculum(info):
                 continue

@@ -172,6 +172,7 @@ def test_recovery_after_a_perturbation(tmp_path):
     assert (float(mean["level_before"]), float(mean["lowest_after"])) == (1.0, 0.5)
     assert mean["recovery_episodes"] == "300" and mean["observed_after"] == "400"
     assert os.path.exists(os.path.join(out, "synthetic", "perturbation.png"))
+    assert os.path.exists(os.path.join(out, "synthetic", "success_perturbed.png"))
 
 
 def test_recovery_is_compared_between_methods_with_unrecovered_seeds_censored(tmp_path):
