@@ -104,7 +104,8 @@ def plot(methods, metrics, out_path, title):
             ax.axis("off")
     axes.flat[0].set_ylim(-0.05, 1.05)
     axes.flat[0].legend(fontsize=8)
-    # One status per file, wrapped to the figure's width: ~14 characters an inch at 9 pt.
+    # The title names every input file's status and commit; a comparison of 5 files overran the
+    # figure on one line. Wrapped to its width: ~14 characters an inch at 9 pt.
     fig.suptitle(textwrap.fill(title, int(14 * 4.4 * cols)), fontsize=9)
     fig.tight_layout()
     fig.savefig(out_path, dpi=90)

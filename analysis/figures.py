@@ -105,9 +105,10 @@ def plot_success(s, out, written, marks=(), name="success"):
 
 
 def plot_perturbation(s, tables, at, out, written):
-    """Fig. 9: the mean over the achievable modules and the module the shift hits hardest (the
-    largest mean dip in the recovery table), mean +/- std over seeds, with each method's level
-    before the shift (dotted) and each seed's recovery (a triangle on that level)."""
+    """Fig. 9 for the perturbation at episode `at`: the mean over the achievable modules and the
+    module the shift hits hardest (the largest mean dip in the recovery table), mean +/- std over
+    seeds, with each method's level before the shift (dotted) and each seed's recovery (a
+    triangle on that level)."""
     rows = [r for r in tables["recovery"]
             if r["study"] == s.name and r["perturbation_episode"] == at]
     dips = {}
@@ -116,10 +117,10 @@ def plot_perturbation(s, tables, at, out, written):
             dips.setdefault(r["module"], []).append(r["level_before"] - r["lowest_after"])
     hit = max(dips, key=lambda m: np.mean(dips[m])) if dips else None
     curves = [(st.MEAN, "mean over achievable modules")]
-    if hit is not None:
+    if hit is not None and np.mean(dips[hit]) > 0:  # else no module dipped: nothing to single out
         curves.append((hit, f"{hit}: the largest dip"))
     fig, axes = grid(len(curves), width=5.2, height=3.4)
-    axes = list(axes)[:len(curves)]  # a flat iterator, consumed by each zip otherwise
+    axes = list(axes)[:len(curves)]  # grid's flat iterator would be used up by the first zip
     for method, info in s.methods.items():
         values, episodes = st.stack_by_seed(info["trials"], "eval/success")
         if values is None:
@@ -144,7 +145,8 @@ def plot_perturbation(s, tables, at, out, written):
         success_axes(ax, title)
         ax.axvline(at / 1000.0, color="k", linestyle="--", linewidth=0.8)
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"{s.name}: the perturbation at episode {at} (dashed); dotted: the level "
+    which = "the perturbation" if len(s.perturbation_episodes()) == 1 else "the first perturbation"
+    fig.suptitle(f"{s.name}: {which}, at episode {at} (dashed); dotted: the level "
                  "before it; triangles: a seed back to it", fontsize=9)
     save(fig, os.path.join(out, "perturbation"), written)
 
@@ -295,7 +297,7 @@ def main():
     for s in studies:
         out = os.path.join(args.out, s.name)
         os.makedirs(out, exist_ok=True)
-        marks = [p.get("at_episode", 0) for p in s.perturbations()]
+        marks = s.perturbation_episodes()
         plot_success(s, out, written)
         plot_summary(s, tables, out, written)
         if marks:  # the success figure with the shift marked, and Fig. 9's own panels

@@ -7,12 +7,13 @@ Only methods that record them (algorithms im3hrl, im3hrl_her, mha) are drawn. Wr
   model_horizon.png   achieved-goal prediction error of the dynamics model vs rollout horizon,
                       per module, on held-out real episodes (mean over the last --tail cycles
                       and the seeds), and its evolution at horizons 1, 10, 30
-  Series over training are the seeds' mean, with their min-max range shaded.
   proposals_<method>.png  per module: the high level's proposals per cycle, their success at T
                       and the spread (std) of the proposed goals: a collapse shows as spread -> 0
   relabel.png         fraction of successful (r = 0) rows among FGRS- and HER-relabeled rows,
                       the mean ||g_FGRS - g_HER|| and the mean imagined steps
-Reuses plot_results.load (its reader handles growing .h5.part files).
+Series over training are the seeds' mean, with their min-max range shaded (2-4 seeds: a std band
+would claim a spread the data cannot estimate). Reuses plot_results.load (its reader handles
+growing .h5.part files).
 """
 import argparse
 import os
@@ -63,6 +64,7 @@ def seed_band(info, name, k=10):
     finite value of it (an older build's file; a method without that part, MHA's model).
     A method's seeds share its schedule, so row i is the same episode in each."""
     runs = [series(t, name) for t in info["trials"].values() if "train/" + name in t]
+    runs = [r for r in runs if len(r[0])]  # a seed of a growing .part without rows yet
     if not runs:
         return None
     n = min(len(x) for x, _ in runs)
@@ -89,7 +91,9 @@ def plot_band(ax, band, style="-", label=None):
 def seeds_title(counts):
     """'mean of 2 seeds, band min-max' for the seed counts of the lines drawn in one figure."""
     counts = sorted(set(counts))
-    if counts in ([], [1]):
+    if not counts:
+        return ""
+    if counts == [1]:
         return "1 seed"
     return f"mean of {'/'.join(map(str, counts))} seeds, band min-max"
 

@@ -68,7 +68,7 @@ def comparison_rows(s, reference, measures):
                                        ("recovery", False)):
             if measure == "to_level":
                 x, y = censored_to_level(ref), censored_to_level(other)
-            elif measure == "recovery":  # the first perturbation's, already censored
+            elif measure == "recovery":  # the earliest perturbation's, already censored
                 x = [m["recovery"] for m in ref.values() if "recovery" in m]
                 y = [m["recovery"] for m in other.values() if "recovery" in m]
             else:
@@ -160,18 +160,20 @@ def tables(studies, args):
                     "counted_from_episode": settle,
                     "answered": len(rises),
                     "median_episodes_to_rise": float(np.median(rises)) if rises else None})
-            for p in s.perturbations():
-                at = int(p.get("at_episode", 0))
-                for seed, per_curve in st.recovery(info, at, args.window).items():
+            starts = s.perturbation_episodes()
+            for k, at in enumerate(starts):
+                until = starts[k + 1] if k + 1 < len(starts) else None
+                for seed, per_curve in st.recovery(info, at, args.window, until).items():
                     for curve, (level, lowest, episodes, observed) in per_curve.items():
                         out["recovery"].append({
                             "study": s.name, "method": method, "seed": seed, "module": curve,
                             "perturbation_episode": at, "level_before": level,
                             "lowest_after": lowest, "recovery_episodes": episodes,
                             "observed_after": observed})
-                        if curve == st.MEAN and seed in measures[method]:
-                            # Compared as the paper's Fig. 9 does; a seed not back by the end
-                            # counts with the episodes it was observed for (a lower bound).
+                        if k == 0 and curve == st.MEAN and seed in measures[method]:
+                            # Compared as the paper's Fig. 9 does (one perturbation): a seed
+                            # not back by the end counts with the episodes it was observed for,
+                            # a lower bound, rather than leave the slowest seeds out.
                             measures[method][seed]["recovery"] = (
                                 episodes if episodes is not None else observed)
         if len(measures) > 1:
@@ -269,7 +271,8 @@ def write(t, studies, out):
                       "the perturbation does not touch shows no dip.", ""]
             lines += markdown_table(recovery, [
                 ("method", lambda r: r["method"]), ("seed", lambda r: r["seed"]),
-                ("curve", lambda r: r["module"]), ("at episode", lambda r: r["perturbation_episode"]),
+                ("curve", lambda r: r["module"]),
+                ("at episode", lambda r: r["perturbation_episode"]),
                 ("level before", lambda r: r["level_before"]),
                 ("lowest after", lambda r: r["lowest_after"]),
                 ("episodes to recover", lambda r: r["recovery_episodes"]

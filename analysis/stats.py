@@ -83,28 +83,37 @@ def area_under_curve(episodes, values):
     return float(area / (episodes[-1] - episodes[0]))
 
 
-def _trailing_after(episodes, values, perturbation_episode, window):
-    """(index, trailing mean) for each evaluation at or after the perturbation, the mean formed
-    from evaluations after it only."""
-    after = np.nonzero(episodes >= perturbation_episode)[0]
+def _after(episodes, perturbation_episode, until):
+    after = episodes >= perturbation_episode
+    if until is not None:
+        after &= episodes < until
+    return np.nonzero(after)[0]
+
+
+def _trailing_after(episodes, values, perturbation_episode, window, until):
+    """(index, trailing mean) for each evaluation from the perturbation until `until`, the mean
+    formed from evaluations after it only."""
+    after = _after(episodes, perturbation_episode, until)
     for k, i in enumerate(after):
         start = after[max(0, k + 1 - window)]
         yield i, float(np.mean(values[start:i + 1]))
 
 
-def perturbation_response(episodes, values, perturbation_episode, window=1, tolerance=0.0):
-    """(level before, lowest trailing mean after, episodes to recover or None) of one curve, or
-    None if no evaluation precedes or follows the perturbation. The level is the mean of the last
-    `window` evaluations before it; recovery is the first trailing mean back at level - tolerance;
-    the lowest is taken up to that evaluation (or the last one): the dip the recovery undoes."""
+def perturbation_response(episodes, values, perturbation_episode, window=1, tolerance=0.0,
+                          until=None):
+    """(level before, lowest trailing mean after, episodes to recover or None) of one curve
+    (values without NaN), or None if no evaluation precedes or follows the perturbation. The
+    level is the mean of the last `window` evaluations before it; recovery is the first trailing
+    mean back at level - tolerance; the lowest is taken up to that evaluation (or the last one):
+    the dip the recovery undoes. Evaluations from `until` on (a next perturbation) are not its."""
     episodes = np.asarray(episodes)
     values = np.asarray(values, dtype=float)
     before = np.nonzero(episodes < perturbation_episode)[0]
-    if before.size == 0 or not np.any(episodes >= perturbation_episode):
+    if before.size == 0 or _after(episodes, perturbation_episode, until).size == 0:
         return None
     level = float(np.mean(values[before[-window:]]))
     lowest = np.inf
-    for i, mean in _trailing_after(episodes, values, perturbation_episode, window):
+    for i, mean in _trailing_after(episodes, values, perturbation_episode, window, until):
         lowest = min(lowest, mean)
         if mean >= level - tolerance:
             return level, lowest, int(episodes[i] - perturbation_episode)

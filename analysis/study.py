@@ -69,6 +69,10 @@ class Study:
         entries = env.get("perturbation", self.spec.get("perturbation", []))
         return entries if isinstance(entries, list) else []
 
+    def perturbation_episodes(self):
+        """The episodes at which the spec's perturbations start, earliest first, each once."""
+        return sorted({int(p.get("at_episode", 0)) for p in self.perturbations()})
+
 
 def load_study(path, allow_partial=False):
     if path.endswith(".part") and not allow_partial:
@@ -186,10 +190,12 @@ def forgetting(info, drop, window, rise, settle=0):
 MEAN = "achievable mean"  # recovery's name for the mean over the achievable modules
 
 
-def recovery(info, at_episode, window):
+def recovery(info, at_episode, window, until=None):
     """Per seed: {MEAN or an achievable module: (level before, lowest trailing mean after, episodes
-    to recover or None, episodes evaluated after the perturbation)} (stats.perturbation_response);
-    a seed with no evaluation on both sides of it has none. The paper's Fig. 9 measure is MEAN's."""
+    to recover or None, episodes evaluated after the perturbation)} (stats.perturbation_response,
+    up to the next perturbation at `until`); a seed with no evaluation on both sides of it has
+    none. The paper's Fig. 9 measure is MEAN's. Unvisited modules' NaN evaluations count as 0, as
+    in curve_measures."""
     result = {}
     for seed, trial in sorted(info["trials"].items()):
         episodes, mean = evaluations(trial)
@@ -201,9 +207,10 @@ def recovery(info, at_episode, window):
             if info["achievable"][m]]
         per_curve = {}
         for name, x, y in curves:
-            response = stats.perturbation_response(x, y, at_episode, window)
+            response = stats.perturbation_response(x, y, at_episode, window, until=until)
             if response is not None:
-                per_curve[name] = (*response, int(x[-1] - at_episode))
+                seen = x[x < until] if until is not None else x
+                per_curve[name] = (*response, int(seen[-1] - at_episode))
         result[seed] = per_curve
     return result
 

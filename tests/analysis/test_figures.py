@@ -177,7 +177,8 @@ def test_recovery_after_a_perturbation(tmp_path):
 
 def test_recovery_is_compared_between_methods_with_unrecovered_seeds_censored(tmp_path):
     # IM3HRL's mean is back 100 and 300 episodes after the perturbation at 500; MHA's first
-    # seed after 400 and its second not by the last evaluation (900): counted as 400 observed.
+    # seed after 300 and its second not by the last evaluation (900): counted as the 400
+    # episodes it was observed for, so MHA's mean is 350 (300 if that seed were dropped).
     def lost(first, back):
         success = np.ones((10, 2))
         success[first:back, 0] = 0.0
@@ -186,18 +187,53 @@ def test_recovery_is_compared_between_methods_with_unrecovered_seeds_censored(tm
     spec = ('[env]\n[[env.perturbation]]\nat_episode = 500\nobject = "cube2"\n'
             'shift = [0.05, 0.0, 0.0]\n')
     write_result(path, {"IM3HRL": {0: lost(5, 6), 1: lost(5, 8)},
-                        "MHA": {0: lost(5, 9), 1: lost(5, 10)}}, spec_extra=spec)
+                        "MHA": {0: lost(5, 8), 1: lost(5, 10)}}, spec_extra=spec)
     out = str(tmp_path / "out")
     r = run(path, "--out", out, "--window", "1")
     assert r.returncode == 0, r.stderr
-    [row] = [c for c in read_csv(os.path.join(out, "comparisons.csv")) if c["measure"] == "recovery"]
+    comparisons = read_csv(os.path.join(out, "comparisons.csv"))
+    [row] = [c for c in comparisons if c["measure"] == "recovery"]
     assert (row["reference"], row["method"]) == ("IM3HRL", "MHA")
-    assert float(row["reference_mean"]) == 200.0 and float(row["method_mean"]) == 400.0
-    assert row["n_reference"] == "2" and row["weak"] == "True"
-    assert float(row["p_reference_better"]) == 1.0  # 100, 300 vs 400, >= 400
+    assert float(row["reference_mean"]) == 200.0 and float(row["method_mean"]) == 350.0
+    assert (row["n_reference"], row["n_method"], row["weak"]) == ("2", "2", "True")
+    # -100 > -300, -400; -300 = -300 (half); -300 > -400: 3.5 of 4 pairs
+    assert float(row["p_reference_better"]) == 0.875
     with open(os.path.join(out, "report.md")) as f:
         report = f.read()
     assert "| MHA | 1 | achievable mean | 500 | 1 | 0.5 | not within 400 |" in report, report
+
+
+def test_each_perturbation_is_measured_until_the_next_and_the_first_is_compared(tmp_path):
+    # Shifts at 300 and 600. IM3HRL's reach: 0.5 from 300, 0 at 600-700, 1 from 800: the first
+    # is not undone before the second (its lowest 0.75 and 200 observed, not the second's dip);
+    # the second, from a level of 0.75, is undone at 800. MHA's reach: untouched by the first,
+    # lost at 600-800.
+    im3hrl = np.ones((10, 2))
+    im3hrl[3:6, 0], im3hrl[6:8, 0] = 0.5, 0.0
+    mha = np.ones((10, 2))
+    mha[6:9, 0] = 0.0
+    path = str(tmp_path / "p.h5")
+    spec = "[env]\n" + "".join(f'[[env.perturbation]]\nat_episode = {at}\nobject = "cube2"\n'
+                               'shift = [0.05, 0.0, 0.0]\n' for at in (600, 300))
+    write_result(path, {"IM3HRL": {0: {"success": im3hrl}}, "MHA": {0: {"success": mha}}},
+                 spec_extra=spec)
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out, "--window", "1")
+    assert r.returncode == 0, r.stderr
+    rows = {(r["method"], r["perturbation_episode"]): r
+            for r in read_csv(os.path.join(out, "recovery.csv"))
+            if r["module"] == "achievable mean"}
+    first, second = rows[("IM3HRL", "300")], rows[("IM3HRL", "600")]
+    assert (float(first["lowest_after"]), first["recovery_episodes"]) == (0.75, "")
+    assert first["observed_after"] == "200"
+    assert (float(second["level_before"]), float(second["lowest_after"])) == (0.75, 0.5)
+    assert (second["recovery_episodes"], second["observed_after"]) == ("200", "300")
+    assert rows[("MHA", "300")]["recovery_episodes"] == "0"
+    # Compared on the earliest shift (the spec lists it second): 200 observed vs 0.
+    [row] = [c for c in read_csv(os.path.join(out, "comparisons.csv"))
+             if c["measure"] == "recovery"]
+    assert (float(row["reference_mean"]), float(row["method_mean"])) == (200.0, 0.0)
+    assert os.path.exists(os.path.join(out, "synthetic", "perturbation.png"))
 
 
 @pytest.mark.parametrize("case, message", [

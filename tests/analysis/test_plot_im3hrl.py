@@ -36,5 +36,10 @@ def test_seed_band_smooths_each_seed_then_skips_rows_no_seed_has():
 def test_seed_band_of_a_series_no_seed_records_or_all_nan_is_none_and_titles_count_the_seeds():
     assert plot_im3hrl.seed_band({"trials": {0: trial([1.0])}}, "y") is None
     assert plot_im3hrl.seed_band({"trials": {0: trial([np.nan] * 3)}}, "x") is None
+    # A seed of a growing .part with no rows yet does not hide the others'.
+    _, mean, _, _, seeds = plot_im3hrl.seed_band(
+        {"trials": {0: trial([]), 1: trial([2.0, 2.0])}}, "x")
+    assert seeds == 1 and np.allclose(mean, 2.0)
+    assert plot_im3hrl.seeds_title([]) == ""  # nothing drawn
     assert plot_im3hrl.seeds_title([1, 1]) == "1 seed"
     assert plot_im3hrl.seeds_title([2, 3, 2]) == "mean of 2/3 seeds, band min-max"
