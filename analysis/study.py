@@ -64,9 +64,15 @@ class Study:
         return int(np.ceil(window * modules / p_eval))
 
     def perturbations(self):
-        """The spec's [[perturbation]] entries (the effective spec keeps them in [env])."""
+        """The spec's [[perturbation]] entries: at the top or in [env] as a spec file has them, or
+        in a method's env as the effective spec the engine records does (each method carries its
+        whole env there; the first that has them speaks for the study)."""
         env = self.spec.get("env", {})
-        entries = env.get("perturbation", self.spec.get("perturbation", []))
+        entries = env.get("perturbation", self.spec.get("perturbation"))
+        for method in self.spec.get("method", []) if entries is None else []:
+            entries = method.get("env", {}).get("perturbation")
+            if entries:
+                break
         return entries if isinstance(entries, list) else []
 
     def perturbation_episodes(self):

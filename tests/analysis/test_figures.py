@@ -203,6 +203,22 @@ def test_recovery_is_compared_between_methods_with_unrecovered_seeds_censored(tm
     assert "| MHA | 1 | achievable mean | 500 | 1 | 0.5 | not within 400 |" in report, report
 
 
+def test_a_perturbation_in_the_methods_env_as_the_engine_records_it(tmp_path):
+    # The engine's effective spec carries the env, perturbations included, in each [[method]].
+    success = np.ones((10, 2))
+    success[5:7, 0] = 0.0
+    path = str(tmp_path / "p.h5")
+    spec = ('[[method]]\nname = "IM3HRL"\n[[method.env.perturbation]]\nat_episode = 500\n'
+            'object = "cube2"\nshift = [0.05, 0.0, 0.0]\n')
+    write_result(path, {"IM3HRL": {0: {"success": success}}}, spec_extra=spec)
+    out = str(tmp_path / "out")
+    r = run(path, "--out", out, "--window", "1")
+    assert r.returncode == 0, r.stderr
+    rows = {r["module"]: r for r in read_csv(os.path.join(out, "recovery.csv"))}
+    assert rows["reach"]["recovery_episodes"] == "200"
+    assert os.path.exists(os.path.join(out, "synthetic", "perturbation.png"))
+
+
 def test_each_perturbation_is_measured_until_the_next_and_the_first_is_compared(tmp_path):
     # Shifts at 300 and 600. IM3HRL's reach: 0.5 from 300, 0 at 600-700, 1 from 800: the first
     # is not undone before the second (its lowest 0.75 and 200 observed, not the second's dip);
