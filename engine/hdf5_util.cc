@@ -189,6 +189,21 @@ void CopyAttributes(hid_t from, hid_t to, const std::string& what) {
         "copy the attributes of " + what);
 }
 
+void CopyTree(hid_t from, const std::string& name, hid_t to, const std::string& what) {
+  Hid object(H5Oopen(from, name.c_str(), H5P_DEFAULT), H5Oclose);
+  Check(object.get(), "open " + what);
+  if (H5Iget_type(object.get()) != H5I_GROUP) {
+    Check(H5Ocopy(from, name.c_str(), to, name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+          "copy " + what + LastOsReason());
+    return;
+  }
+  Hid target = CreateGroup(to, name);
+  CopyAttributes(object.get(), target.get(), what);
+  for (const std::string& child : ChildNames(object.get())) {
+    CopyTree(object.get(), child, target.get(), what + "/" + child);
+  }
+}
+
 void CopyFileCompacted(const std::string& from, const std::string& to) {
   Hid source(H5Fopen(from.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   Check(source.get(), "open " + from + LastOsReason());

@@ -74,11 +74,40 @@ Input ReadInput(const std::string& path, const Registry& registry) {
   return input;
 }
 
+template <typename T>
+bool Wanted(const std::vector<T>& wanted, const T& x) {
+  return wanted.empty() || std::find(wanted.begin(), wanted.end(), x) != wanted.end();
+}
+
+// `all` restricted to the `wanted` names (empty: all), in `all`'s order; a wanted name that no
+// input holds is refused, naming it and what there is.
+template <typename T, typename NameOf>
+std::vector<T> Kept(const std::vector<T>& all, const std::vector<std::string>& wanted,
+                    const std::string& what, NameOf name_of) {
+  if (wanted.empty()) return all;
+  std::string there;
+  for (const T& x : all) there += (there.empty() ? "" : ", ") + name_of(x);
+  for (const std::string& w : wanted) {
+    if (std::none_of(all.begin(), all.end(), [&](const T& x) { return name_of(x) == w; })) {
+      throw InputError("--" + what + " " + w + ": no input holds that " + what + " (they hold " +
+                       there + ")");
+    }
+  }
+  std::vector<T> kept;
+  for (const T& x : all) {
+    if (std::find(wanted.begin(), wanted.end(), name_of(x)) != wanted.end()) kept.push_back(x);
+  }
+  return kept;
+}
+
 }  // namespace
 
 MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::string& out,
                           const MergeOptions& options, const Registry& registry) {
-  if (inputs.size() < 2) throw InputError("merge needs at least two result files");
+  const bool selecting = !options.methods.empty() || !options.seeds.empty();
+  if (inputs.empty() || (inputs.size() < 2 && !selecting)) {
+    throw InputError("merge needs at least two result files (or --method / --seed to keep)");
+  }
   std::vector<Input> files;
   for (const std::string& path : inputs) files.push_back(ReadInput(path, registry));
   const Input& first = files.front();
@@ -124,6 +153,7 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
       if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
     }
     for (const TrialResults& t : f.run.trials) {
+      if (!Wanted(options.methods, t.method) || !Wanted(options.seeds, t.seed)) continue;
       const auto key = std::make_pair(t.method, t.seed);
       const auto [it, inserted] = source.emplace(key, i);
       if (!inserted) {
@@ -132,6 +162,11 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
       }
     }
   }
+
+  methods = Kept(methods, options.methods, "method", [](const MethodSpec& m) { return m.name; });
+  std::vector<std::string> wanted_seeds;
+  for (int64_t seed : options.seeds) wanted_seeds.push_back(std::to_string(seed));
+  seeds = Kept(seeds, wanted_seeds, "seed", [](int64_t seed) { return std::to_string(seed); });
 
   ExperimentSpec merged = first.spec;
   merged.experiment.seeds = seeds;
@@ -214,9 +249,9 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
         const size_t i = source.at({method.name, seed});
         const std::string name = "seed_" + std::to_string(seed);
         h5::Hid from = h5::OpenGroup(sources[i].get(), method_path);
-        h5::Check(H5Ocopy(from.get(), name.c_str(), to_method.get(), name.c_str(), H5P_DEFAULT,
-                          H5P_DEFAULT),
-                  "copy " + method_path + "/" + name + " of " + files[i].path + h5::LastOsReason());
+        // Not H5Ocopy: a trial merged before holds 9 attributes (h5::CopyTree says why).
+        h5::CopyTree(from.get(), name, to_method.get(),
+                     method_path + "/" + name + " of " + files[i].path);
         h5::Hid copied = h5::OpenGroup(to_method.get(), name);
         h5::WriteAttribute(copied.get(), "source_file", BaseName(files[i].path));
         h5::WriteAttribute(copied.get(), "source_build", files[i].run.build);

@@ -9,7 +9,8 @@
 // unsharded run. Trials are copied unchanged (H5Ocopy) in the merged spec's trial order, each
 // gaining source_file / source_build / source_git_commit attributes; the root's attributes are
 // the first input's, with merged_from listing every input. Written as OUT.part and renamed, so
-// OUT is complete or absent.
+// OUT is complete or absent. With `methods` or `seeds` only those trials are kept (from one input
+// or several): a file split by method or seed, each part the file a run of that subset writes.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +23,9 @@ class Registry;
 
 struct MergeOptions {
   bool any_build = false;  // accept inputs written by different builds (recorded per trial)
+  // Keep only these methods / seeds (empty: all); each must be in some input.
+  std::vector<std::string> methods;
+  std::vector<int64_t> seeds;
   std::string command_line;
 };
 

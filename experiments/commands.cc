@@ -326,14 +326,17 @@ int MergeCommand(const MergeArgs& args) {
   }
   engine::MergeOptions options;
   options.any_build = args.any_build;
+  options.methods = args.methods;
+  options.seeds = args.seeds;
   options.command_line = args.command_line;
   try {
     const engine::MergeSummary summary =
         engine::MergeResults(args.inputs, args.out, options, registry);
-    std::cerr << "merged " << args.inputs.size() << " files: " << summary.methods << " method(s) x "
-              << summary.seeds.size() << " seed(s) = " << summary.trials << " trials"
-              << (summary.mixed_builds ? " (from different builds)" : "") << " -> " << args.out
-              << "\n";
+    std::cerr << "merged " << args.inputs.size()
+              << (args.inputs.size() == 1 ? " file: " : " files: ") << summary.methods
+              << " method(s) x " << summary.seeds.size() << " seed(s) = " << summary.trials
+              << " trials" << (summary.mixed_builds ? " (from different builds)" : "") << " -> "
+              << args.out << "\n";
   } catch (const engine::InputError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

@@ -41,6 +41,8 @@ struct MergeArgs {
   std::string out;
   bool force = false;
   bool any_build = false;
+  std::vector<std::string> methods;  // keep only these (empty: all)
+  std::vector<int64_t> seeds;
   std::string command_line;
 };
 

@@ -126,12 +126,19 @@ int main(int argc, char** argv) {
   merge_args.command_line = run_args.command_line;
   CLI::App* merge = app.add_subcommand(
       "merge",
-      "join complete result files of one spec (shards, or runs of other seeds or methods)");
-  merge->add_option("files", merge_args.inputs, "result files to join (at least two)")->required();
+      "join complete result files of one spec (shards, or runs of other seeds or methods), or "
+      "keep some of their trials");
+  merge
+      ->add_option("files", merge_args.inputs,
+                   "result files to join (at least two, or one with --method / --seed)")
+      ->required();
   merge->add_option("--out", merge_args.out, "the merged result file")->required();
   merge->add_flag("--force", merge_args.force, "replace an existing result file at --out");
   merge->add_flag("--any-build", merge_args.any_build,
                   "accept inputs written by different builds (recorded per trial)");
+  merge->add_option("--method", merge_args.methods,
+                    "keep only this method's trials (repeatable; e.g. to split a file by method)");
+  merge->add_option("--seed", merge_args.seeds, "keep only this seed's trials (repeatable)");
 
   bool print_spec = false;
   CLI::App* validate =

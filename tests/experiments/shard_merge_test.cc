@@ -1,7 +1,9 @@
 // End-to-end tests of `run --shard i/n` and `merge` (engine/result_merge.h): shards, runs of
 // other seeds and runs of other methods merge into a file whose every dataset and whose spec equal
-// the single run's; every refusal (overlap, a missing shard, another spec, another build, an
-// unfinished input, --out among the inputs) exits 2 with the reason and leaves nothing at --out.
+// the single run's; --method / --seed keep a subset that equals the run of that subset (a file
+// split in parts that merge back into it); every refusal (overlap, a missing shard, another spec,
+// another build, an unfinished input, --out among the inputs) exits 2 with the reason and leaves
+// nothing at --out.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -12,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/hdf5_util.h"
@@ -110,6 +113,67 @@ TEST_F(ShardMergeTest, RunsOfOtherMethodsMergeIntoTheRunOfAllMethods) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.output, HasSubstr("method \"random-lp\" differs between"));
   EXPECT_FALSE(Exists(dir_ + "/bad.h5"));
+}
+
+// A file split by method (to keep each part small) and by seed: each part is the file the run of
+// that subset writes, and the parts merge back into the whole.
+TEST_F(ShardMergeTest, KeptMethodsAndSeedsEqualTheRunOfThatSubset) {
+  const std::string full = RunTo("full.h5");
+  const std::string lp = RunTo("lp.h5", "--method random-lp");
+  const std::string seed2 = RunTo("seed2.h5", "--seed 2");
+  struct Case {
+    std::string keep, run, summary;
+  };
+  for (const Case& c : {Case{"--method random-lp", lp, "1 method(s) x 3 seed(s) = 3 trials"},
+                        Case{"--seed 2", seed2, "2 method(s) x 1 seed(s) = 2 trials"}}) {
+    const std::string part = dir_ + "/part.h5";
+    const ProgramResult r = Run("merge " + full + " " + c.keep + " --force --out " + part);
+    ASSERT_EQ(r.exit_code, 0) << c.keep << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(c.summary)) << c.keep;
+    const auto want = TrialDatasets(c.run), got = TrialDatasets(part);
+    EXPECT_GT(want.size(), 5u) << c.keep;
+    EXPECT_TRUE(want == got) << c.keep << ": the kept trials differ from the run of them";
+    const engine::RunResults a = engine::ReadResults(c.run), b = engine::ReadResults(part);
+    EXPECT_EQ(a.spec, b.spec) << c.keep;
+    EXPECT_EQ(TrialOrder(a), TrialOrder(b)) << c.keep;
+    EXPECT_EQ(b.status, "complete");
+  }
+  // Split by method, then joined again: the whole file's datasets, spec and trial order. The
+  // parts' trials carry source_* attributes, 9 in all, stored densely: HDF5's H5Ocopy crashed
+  // on them, so a merged file could not be merged again.
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5", joined = dir_ + "/joined.h5";
+  ASSERT_EQ(Run("merge " + full + " --method random-lp --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("merge " + full + " --method random-uniform --out " + b).exit_code, 0);
+  ASSERT_EQ(Run("merge " + a + " " + b + " --out " + joined).exit_code, 0);
+  EXPECT_TRUE(TrialDatasets(full) == TrialDatasets(joined));
+  EXPECT_EQ(engine::ReadResults(full).spec, engine::ReadResults(joined).spec);
+  EXPECT_EQ(TrialOrder(engine::ReadResults(full)), TrialOrder(engine::ReadResults(joined)));
+  // Keeping from several inputs: the kept seeds of both.
+  const std::string seeds01 = RunTo("s01.h5", "--seed 0 --seed 1");
+  const std::string seeds02 = dir_ + "/s02.h5";
+  ASSERT_EQ(Run("merge " + seeds01 + " " + seed2 + " --seed 0 --seed 2 --out " + seeds02).exit_code,
+            0);
+  EXPECT_EQ(TrialOrder(engine::ReadResults(seeds02)),
+            (std::vector<std::string>{"random-lp/0", "random-lp/2", "random-uniform/0",
+                                      "random-uniform/2"}));
+  // What no input holds is refused, naming the value and what there is; nothing is written.
+  const std::string out = dir_ + "/out.h5";
+  for (const auto& [keep, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--method nope",
+            "--method nope: no input holds that method (they hold random-lp, "
+            "random-uniform)"},
+           {"--seed 7", "--seed 7: no input holds that seed (they hold 0, 1, 2)"}}) {
+    const ProgramResult r = Run("merge " + full + " " + keep + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << keep;
+    EXPECT_THAT(r.output, HasSubstr(message)) << r.output;
+    EXPECT_FALSE(Exists(out)) << keep;
+  }
+  // A kept seed that a kept method's input lacks: the subset is incomplete.
+  const ProgramResult r =
+      Run("merge " + lp + " " + seed2 + " --method random-uniform --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("the inputs lack 2 of the 3 trials"));
+  EXPECT_FALSE(Exists(out));
 }
 
 TEST_F(ShardMergeTest, EveryRefusalNamesItsReasonAndLeavesNothing) {
