@@ -190,11 +190,19 @@ void CopyAttributes(hid_t from, hid_t to, const std::string& what) {
 }
 
 void CopyTree(hid_t from, const std::string& name, hid_t to, const std::string& what) {
+  // H5Oopen would follow a soft or external link (to another file, or round in a cycle) where
+  // H5Ocopy kept it a link; result files have none, so one is refused.
+  H5L_info_t link;
+  Check(H5Lget_info(from, name.c_str(), &link, H5P_DEFAULT), "look up " + what);
+  if (link.type != H5L_TYPE_HARD) {
+    throw std::runtime_error(what +
+                             " is a soft or external link; result files hold only plain "
+                             "groups and datasets");
+  }
   Hid object(H5Oopen(from, name.c_str(), H5P_DEFAULT), H5Oclose);
   Check(object.get(), "open " + what);
   if (H5Iget_type(object.get()) != H5I_GROUP) {
-    Check(H5Ocopy(from, name.c_str(), to, name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
-          "copy " + what + LastOsReason());
+    Check(H5Ocopy(from, name.c_str(), to, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), "copy " + what);
     return;
   }
   Hid target = CreateGroup(to, name);

@@ -79,21 +79,31 @@ bool Wanted(const std::vector<T>& wanted, const T& x) {
   return wanted.empty() || std::find(wanted.begin(), wanted.end(), x) != wanted.end();
 }
 
-// `all` restricted to the `wanted` names (empty: all), in `all`'s order; a wanted name that no
-// input holds is refused, naming it and what there is.
+// `all` restricted to the `wanted` names (empty: all): in `all`'s order, or in `wanted`'s when
+// `given_order` (seeds: a run records them as given). A name given twice or held by no input is
+// refused, naming it and what there is.
 template <typename T, typename NameOf>
 std::vector<T> Kept(const std::vector<T>& all, const std::vector<std::string>& wanted,
-                    const std::string& what, NameOf name_of) {
+                    const std::string& what, bool given_order, NameOf name_of) {
   if (wanted.empty()) return all;
   std::string there;
   for (const T& x : all) there += (there.empty() ? "" : ", ") + name_of(x);
-  for (const std::string& w : wanted) {
-    if (std::none_of(all.begin(), all.end(), [&](const T& x) { return name_of(x) == w; })) {
+  std::vector<T> kept;
+  for (size_t i = 0; i < wanted.size(); ++i) {
+    const std::string& w = wanted[i];
+    if (std::find(wanted.begin(), wanted.begin() + i, w) != wanted.begin() + i) {
+      throw InputError("--" + what + " " + w + " is given twice");
+    }
+    const auto it =
+        std::find_if(all.begin(), all.end(), [&](const T& x) { return name_of(x) == w; });
+    if (it == all.end()) {
       throw InputError("--" + what + " " + w + ": no input holds that " + what + " (they hold " +
                        there + ")");
     }
+    kept.push_back(*it);
   }
-  std::vector<T> kept;
+  if (given_order) return kept;
+  kept.clear();
   for (const T& x : all) {
     if (std::find(wanted.begin(), wanted.end(), name_of(x)) != wanted.end()) kept.push_back(x);
   }
@@ -163,10 +173,21 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
     }
   }
 
-  methods = Kept(methods, options.methods, "method", [](const MethodSpec& m) { return m.name; });
+  methods =
+      Kept(methods, options.methods, "method", false, [](const MethodSpec& m) { return m.name; });
   std::vector<std::string> wanted_seeds;
   for (int64_t seed : options.seeds) wanted_seeds.push_back(std::to_string(seed));
-  seeds = Kept(seeds, wanted_seeds, "seed", [](int64_t seed) { return std::to_string(seed); });
+  seeds =
+      Kept(seeds, wanted_seeds, "seed", true, [](int64_t seed) { return std::to_string(seed); });
+
+  // An input that gives no kept trial would still set the root's attributes and builds.
+  for (const Input& f : files) {
+    if (std::none_of(f.run.trials.begin(), f.run.trials.end(), [&](const TrialResults& t) {
+          return Wanted(options.methods, t.method) && Wanted(options.seeds, t.seed);
+        })) {
+      throw InputError(f.path + " holds none of the kept trials: leave it out");
+    }
+  }
 
   ExperimentSpec merged = first.spec;
   merged.experiment.seeds = seeds;
@@ -253,9 +274,12 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
         h5::CopyTree(from.get(), name, to_method.get(),
                      method_path + "/" + name + " of " + files[i].path);
         h5::Hid copied = h5::OpenGroup(to_method.get(), name);
-        h5::WriteAttribute(copied.get(), "source_file", BaseName(files[i].path));
-        h5::WriteAttribute(copied.get(), "source_build", files[i].run.build);
-        h5::WriteAttribute(copied.get(), "source_git_commit", files[i].run.git_commit);
+        // A trial merged before keeps the file and build it was run in.
+        if (H5Aexists(copied.get(), "source_file") <= 0) {
+          h5::WriteAttribute(copied.get(), "source_file", BaseName(files[i].path));
+          h5::WriteAttribute(copied.get(), "source_build", files[i].run.build);
+          h5::WriteAttribute(copied.get(), "source_git_commit", files[i].run.git_commit);
+        }
       }
     }
     h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + part + h5::LastOsReason());

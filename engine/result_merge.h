@@ -6,11 +6,12 @@
 // (unless any_build), and hold no trial twice; together they must hold every trial of the merged
 // spec (the union of the inputs' methods, in order of first appearance, × the union of their
 // seeds), which the output records as its spec: a merge of all shards has the spec of the
-// unsharded run. Trials are copied unchanged (H5Ocopy) in the merged spec's trial order, each
-// gaining source_file / source_build / source_git_commit attributes; the root's attributes are
-// the first input's, with merged_from listing every input. Written as OUT.part and renamed, so
-// OUT is complete or absent. With `methods` or `seeds` only those trials are kept (from one input
-// or several): a file split by method or seed, each part the file a run of that subset writes.
+// unsharded run. Trials are copied unchanged in the merged spec's trial order, each gaining
+// source_file / source_build / source_git_commit attributes (kept if it has them); the root's
+// attributes are the first input's, with merged_from listing every input. Written as OUT.part and
+// renamed, so OUT is complete or absent. With `methods` or `seeds` only those trials are kept (from
+// one input or several): a file split by method or seed, each part the file a run of that subset
+// writes.
 #pragma once
 
 #include <cstdint>

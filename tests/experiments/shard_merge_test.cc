@@ -148,6 +148,17 @@ TEST_F(ShardMergeTest, KeptMethodsAndSeedsEqualTheRunOfThatSubset) {
   EXPECT_TRUE(TrialDatasets(full) == TrialDatasets(joined));
   EXPECT_EQ(engine::ReadResults(full).spec, engine::ReadResults(joined).spec);
   EXPECT_EQ(TrialOrder(engine::ReadResults(full)), TrialOrder(engine::ReadResults(joined)));
+  {  // The joined trials still name the file they were run in, not the part.
+    engine::h5::Hid file(H5Fopen(joined.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    engine::h5::Hid trial = engine::h5::OpenGroup(file.get(), "trials/random-uniform/seed_2");
+    EXPECT_EQ(engine::h5::ReadStringAttribute(trial.get(), "source_file"), "full.h5");
+    EXPECT_EQ(engine::h5::ReadStringAttribute(trial.get(), "method"), "random-uniform");
+  }
+  // Seeds are kept in the order given, as a run records them.
+  const std::string seed20 = dir_ + "/s20.h5";
+  ASSERT_EQ(Run("merge " + full + " --seed 2 --seed 0 --out " + seed20).exit_code, 0);
+  EXPECT_EQ(engine::ReadResults(seed20).spec,
+            engine::ReadResults(RunTo("run20.h5", "--seed 2 --seed 0")).spec);
   // Keeping from several inputs: the kept seeds of both.
   const std::string seeds01 = RunTo("s01.h5", "--seed 0 --seed 1");
   const std::string seeds02 = dir_ + "/s02.h5";
@@ -162,17 +173,22 @@ TEST_F(ShardMergeTest, KeptMethodsAndSeedsEqualTheRunOfThatSubset) {
            {"--method nope",
             "--method nope: no input holds that method (they hold random-lp, "
             "random-uniform)"},
-           {"--seed 7", "--seed 7: no input holds that seed (they hold 0, 1, 2)"}}) {
+           {"--seed 7", "--seed 7: no input holds that seed (they hold 0, 1, 2)"},
+           {"--seed 1 --seed 1", "--seed 1 is given twice"},
+           {"--method random-lp --method random-lp", "--method random-lp is given twice"},
+           {lp + " --method random-uniform", "lp.h5 holds none of the kept trials"}}) {
     const ProgramResult r = Run("merge " + full + " " + keep + " --out " + out);
     EXPECT_EQ(r.exit_code, 2) << keep;
     EXPECT_THAT(r.output, HasSubstr(message)) << r.output;
     EXPECT_FALSE(Exists(out)) << keep;
   }
   // A kept seed that a kept method's input lacks: the subset is incomplete.
-  const ProgramResult r =
-      Run("merge " + lp + " " + seed2 + " --method random-uniform --out " + out);
+  const std::string uniform2 = RunTo("u2.h5", "--method random-uniform --seed 2");
+  const ProgramResult r = Run("merge " + lp + " " + uniform2 + " --seed 0 --seed 2 --out " + out);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.output, HasSubstr("the inputs lack 2 of the 3 trials"));
+  EXPECT_THAT(
+      r.output,
+      HasSubstr("the inputs lack 1 of the 4 trials of the merged spec (random-uniform/seed_0)"));
   EXPECT_FALSE(Exists(out));
 }
 
