@@ -74,13 +74,16 @@ std::vector<double> ReadDoubles(hid_t parent, const std::string& name);
 // object below it (H5Ocopy, chunking and filters kept). Space that the source left unreclaimed
 // — a SWMR writer's grown chunk indexes and freed blocks — is not copied. Throws on failure.
 void CopyFileCompacted(const std::string& from, const std::string& to);
-// Copies every attribute of the object `from` onto `to` (which must not have them yet), in
-// creation order, any type and shape; `what` names `from` in errors.
+// Copies every attribute of the object `from` onto `to` (which must not have them yet), any type
+// and shape, in creation order while they are few (more than 8 are stored densely, where objects
+// that do not track attribute creation order, as ours, give HDF5's order); `what` names `from` in
+// errors.
 void CopyAttributes(hid_t from, hid_t to, const std::string& what);
 // Copies the object `name` under `from` to `name` under `to`: a group is recreated (as
 // CreateGroup makes one), its attributes copied by CopyAttributes and its members by CopyTree;
-// anything else by H5Ocopy. Use it for objects that may hold more than 8 attributes: HDF5 1.10's
-// H5Ocopy crashes on variable-length string attributes in dense storage. Throws on failure.
+// anything else (datasets) by H5Ocopy. Use it for groups that may hold more than 8 attributes:
+// HDF5 1.10's H5Ocopy crashes on variable-length string attributes in dense storage. Soft and
+// external links are refused. Throws on failure.
 void CopyTree(hid_t from, const std::string& name, hid_t to, const std::string& what);
 
 enum class ElementType { kFloat32, kInt64, kInt32 };

@@ -121,6 +121,9 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
   std::vector<Input> files;
   for (const std::string& path : inputs) files.push_back(ReadInput(path, registry));
   const Input& first = files.front();
+  const auto kept_trial = [&](const TrialResults& t) {
+    return Wanted(options.methods, t.method) && Wanted(options.seeds, t.seed);
+  };
 
   MergeSummary summary;
   std::vector<int64_t> seeds;
@@ -163,7 +166,7 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
       if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
     }
     for (const TrialResults& t : f.run.trials) {
-      if (!Wanted(options.methods, t.method) || !Wanted(options.seeds, t.seed)) continue;
+      if (!kept_trial(t)) continue;
       const auto key = std::make_pair(t.method, t.seed);
       const auto [it, inserted] = source.emplace(key, i);
       if (!inserted) {
@@ -182,9 +185,7 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
 
   // An input that gives no kept trial would still set the root's attributes and builds.
   for (const Input& f : files) {
-    if (std::none_of(f.run.trials.begin(), f.run.trials.end(), [&](const TrialResults& t) {
-          return Wanted(options.methods, t.method) && Wanted(options.seeds, t.seed);
-        })) {
+    if (std::none_of(f.run.trials.begin(), f.run.trials.end(), kept_trial)) {
       throw InputError(f.path + " holds none of the kept trials: leave it out");
     }
   }
