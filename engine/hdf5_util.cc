@@ -223,10 +223,10 @@ void CopyFileCompacted(const std::string& from, const std::string& to) {
   Hid source_root = OpenGroup(source.get(), "/");
   Hid target_root = OpenGroup(target.get(), "/");
   CopyAttributes(source_root.get(), target_root.get(), from);
+  // CopyTree rather than H5Ocopy, so a trial group that one day holds more than 8 attributes
+  // does not crash every run at its end.
   for (const std::string& name : ChildNames(source_root.get())) {
-    Check(H5Ocopy(source_root.get(), name.c_str(), target_root.get(), name.c_str(), H5P_DEFAULT,
-                  H5P_DEFAULT),
-          "copy " + name + " of " + from + " to " + to + LastOsReason());
+    CopyTree(source_root.get(), name, target_root.get(), name + " of " + from + " to " + to);
   }
   Check(H5Fflush(target.get(), H5F_SCOPE_GLOBAL), "flush " + to + LastOsReason());
 }
