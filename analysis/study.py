@@ -69,10 +69,9 @@ class Study:
         whole env there; the first that has them speaks for the study)."""
         env = self.spec.get("env", {})
         entries = env.get("perturbation", self.spec.get("perturbation"))
-        for method in self.spec.get("method", []) if entries is None else []:
-            entries = method.get("env", {}).get("perturbation")
-            if entries:
-                break
+        if entries is None:
+            in_methods = (m.get("env", {}).get("perturbation") for m in self.spec.get("method", []))
+            entries = next((e for e in in_methods if e), None)
         return entries if isinstance(entries, list) else []
 
     def perturbation_episodes(self):

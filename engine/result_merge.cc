@@ -79,33 +79,37 @@ bool Wanted(const std::vector<T>& wanted, const T& x) {
   return wanted.empty() || std::find(wanted.begin(), wanted.end(), x) != wanted.end();
 }
 
-// `all` restricted to the `wanted` names (empty: all): in `all`'s order, or in `wanted`'s when
-// `given_order` (seeds: a run records them as given). A name given twice or held by no input is
+std::string Name(const std::string& name) { return name; }
+std::string Name(int64_t seed) { return std::to_string(seed); }
+
+// `all` restricted to the `wanted` keys (empty: all): in `all`'s order, or in `wanted`'s when
+// `given_order` (seeds: a run records them as given). A key given twice or held by no input is
 // refused, naming it and what there is.
-template <typename T, typename NameOf>
-std::vector<T> Kept(const std::vector<T>& all, const std::vector<std::string>& wanted,
-                    const std::string& what, bool given_order, NameOf name_of) {
+template <typename T, typename K, typename KeyOf>
+std::vector<T> Kept(const std::vector<T>& all, const std::vector<K>& wanted,
+                    const std::string& what, bool given_order, KeyOf key_of) {
   if (wanted.empty()) return all;
-  std::string there;
-  for (const T& x : all) there += (there.empty() ? "" : ", ") + name_of(x);
-  std::vector<T> kept;
+  const auto find = [&](const K& key) {
+    return std::find_if(all.begin(), all.end(), [&](const T& x) { return key_of(x) == key; });
+  };
   for (size_t i = 0; i < wanted.size(); ++i) {
-    const std::string& w = wanted[i];
-    if (std::find(wanted.begin(), wanted.begin() + i, w) != wanted.begin() + i) {
-      throw InputError("--" + what + " " + w + " is given twice");
+    const std::string flag = "--" + what + " " + Name(wanted[i]);
+    if (std::find(wanted.begin(), wanted.begin() + i, wanted[i]) != wanted.begin() + i) {
+      throw InputError(flag + " is given twice");
     }
-    const auto it =
-        std::find_if(all.begin(), all.end(), [&](const T& x) { return name_of(x) == w; });
-    if (it == all.end()) {
-      throw InputError("--" + what + " " + w + ": no input holds that " + what + " (they hold " +
-                       there + ")");
+    if (find(wanted[i]) == all.end()) {
+      std::string there;
+      for (const T& x : all) there += (there.empty() ? "" : ", ") + Name(key_of(x));
+      throw InputError(flag + ": no input holds that " + what + " (they hold " + there + ")");
     }
-    kept.push_back(*it);
   }
-  if (given_order) return kept;
-  kept.clear();
-  for (const T& x : all) {
-    if (std::find(wanted.begin(), wanted.end(), name_of(x)) != wanted.end()) kept.push_back(x);
+  std::vector<T> kept;
+  if (given_order) {
+    for (const K& key : wanted) kept.push_back(*find(key));
+  } else {
+    for (const T& x : all) {
+      if (Wanted(wanted, key_of(x))) kept.push_back(x);
+    }
   }
   return kept;
 }
@@ -178,10 +182,7 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
 
   methods =
       Kept(methods, options.methods, "method", false, [](const MethodSpec& m) { return m.name; });
-  std::vector<std::string> wanted_seeds;
-  for (int64_t seed : options.seeds) wanted_seeds.push_back(std::to_string(seed));
-  seeds =
-      Kept(seeds, wanted_seeds, "seed", true, [](int64_t seed) { return std::to_string(seed); });
+  seeds = Kept(seeds, options.seeds, "seed", true, [](int64_t seed) { return seed; });
 
   // An input that gives no kept trial would still set the root's attributes and builds.
   for (const Input& f : files) {
