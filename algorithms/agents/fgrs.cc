@@ -20,6 +20,14 @@ void FgrsConfig::Validate() const {
   ResolveActor();
   Require(std::isfinite(action_noise) && action_noise >= 0, "fgrs.action_noise", action_noise,
           "must be >= 0");
+  NoiseGoals();
+  Require(std::isfinite(goal_noise) && goal_noise >= 0, "fgrs.goal_noise", goal_noise,
+          "must be >= 0");
+}
+
+bool FgrsConfig::NoiseGoals() const {
+  static constexpr engine::Choice<bool> kNames[] = {{"model", false}, {"noise", true}};
+  return engine::ResolveChoice("fgrs.goal_source", goal_source, kNames);
 }
 
 models::PredictMode FgrsConfig::ResolvePredict() const {
@@ -81,6 +89,7 @@ Fgrs::Fgrs(const FgrsConfig& config, const engine::ModularGoalEnv& env,
   options_.disagreement_threshold = config_.disagreement_threshold;
   options_.goal_step = config_.ResolveGoalStep();
   target_actor_ = config_.ResolveActor() == RolloutActor::kTarget;
+  noise_goals_ = config_.NoiseGoals();
   ag_.resize(layout_.ag_dim);
 }
 
@@ -124,6 +133,7 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     start_.resize(obs_dim, n);
     end_.resize(obs_dim, n);
     goals_.resize(goal_dim, 2 * n);  // right half: the policy's gathered columns
+    if (noise_goals_) noisy_goals_.resize(goal_dim, n);
     descriptors_.resize(layout_.num_modules(), 2 * n);
   }
   horizon_.resize(k);
@@ -146,6 +156,13 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     descriptors_.col(c).setZero();
     descriptors_(m, c) = 1.0f;
     start_.col(c) = batch.data.o2.col(j);
+    if (noise_goals_) {  // the control: g_new plus isotropic noise, no model
+      for (int d = 0; d < info.goal_dim; ++d) {
+        noisy_goals_(offset + d, c) =
+            goals_(offset + d, c) + static_cast<float>(config_.goal_noise * rng.Normal());
+      }
+      continue;
+    }
     horizon_[c] =
         fixed_horizon_ >= 0
             ? fixed_horizon_
@@ -180,27 +197,29 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
       }
     }
   };
-  ActorPolicy policy(*this, ddpg, rng);
-  Frozen frozen(ddpg, target_actor_, model_);
-  rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
-               &steps_taken_);
-  frozen.Thaw();
+  if (!noise_goals_) {
+    ActorPolicy policy(*this, ddpg, rng);
+    Frozen frozen(ddpg, target_actor_, model_);
+    rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
+                 &steps_taken_);
+    frozen.Thaw();
+  }
 
   for (int c = 0; c < k; ++c) {
     const int j = chosen_[c];
     const int m = batch.module[j];
     const engine::ModuleInfo& info = layout_.modules[m];
     const int offset = layout_.goal_offset(m);
-    env_.AchievedGoal(end_.col(c).data(), ag_.data());  // ĝ = f_m̂(ŝ)
+    if (!noise_goals_) env_.AchievedGoal(end_.col(c).data(), ag_.data());  // ĝ = f_m̂(ŝ)
     double shift = 0;
     for (int d = 0; d < info.goal_dim; ++d) {
-      const float g_hat = ag_[info.ag_offset + d];
+      const float g_hat = noise_goals_ ? noisy_goals_(offset + d, c) : ag_[info.ag_offset + d];
       const double diff = double(g_hat) - goals_(offset + d, c);
       shift += diff * diff;
       batch.data.g(offset + d, j) = g_hat;
     }
     stats.goal_shift_sum += std::sqrt(shift);
-    stats.imagined_steps += steps_taken_[c];
+    if (!noise_goals_) stats.imagined_steps += steps_taken_[c];
     // The reward of the real next state against the imagined goal.
     env_.AchievedGoal(batch.data.o2.col(j).data(), ag_.data());
     batch.data.r(0, j) = env_.Reward(m, ag_.data(), batch.data.g.col(j).data() + offset);

@@ -43,6 +43,10 @@ struct FgrsConfig {
   std::string goal_step = "last";  // "last" (Algorithm 1) or "uniform" (MHER)
   std::string actor = "current";   // "current" (paper) or "target" (MHER)
   double action_noise = 0.0;       // Gaussian std × max_u on imagined actions (MHER: 0.2)
+  // "model" (the paper) or "noise": the control "HER + goal noise" — no rollout and no model;
+  // ĝ = g_new + N(0, goal_noise²·I) in m̂'s goal slot, on the same columns (docs/im3hrl.md).
+  std::string goal_source = "model";
+  double goal_noise = 0.07;  // metres; 0.07 gives E‖n‖ = 0.112 m in 3-D, FGRS's measured shift
 
   template <typename V>
   void Visit(V& v) {
@@ -54,12 +58,15 @@ struct FgrsConfig {
     v("goal_step", goal_step);
     v("actor", actor);
     v("action_noise", action_noise);
+    v("goal_source", goal_source);
+    v("goal_noise", goal_noise);
   }
   void Validate() const;
   // The option strings as enums (each throws ConfigError for an unknown name).
   models::PredictMode ResolvePredict() const;
   models::GoalStep ResolveGoalStep() const;
   RolloutActor ResolveActor() const;
+  bool NoiseGoals() const;  // goal_source == "noise" (throws ConfigError for an unknown name)
 };
 
 struct FgrsStats {
@@ -81,7 +88,8 @@ class Fgrs {
   // is the low level whose actor acts in the imagined rollouts. Draws from `rng` in this order:
   // the column subset, then per chosen column (ascending) its t_f when the replay kept the
   // episode's goal, h̃ and the member; then, step by step, the imagined actions' noise and the
-  // model's samples (models::ModelRollout's order).
+  // model's samples (models::ModelRollout's order). With goal_source "noise": the subset, then
+  // per chosen column its t_f (as above) and its goal_dim normal draws; no rollout.
   FgrsStats Relabel(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
                     learners::Ddpg& ddpg, engine::Rng& rng);
   // The observed range for clip_to_observed (widened by every call).
@@ -107,9 +115,10 @@ class Fgrs {
   models::ModelRollout rollout_;
   models::RolloutOptions options_;
   bool target_actor_ = false;
+  bool noise_goals_ = false;
   // Workspace, sized once to the largest batch.
   std::vector<int> order_, chosen_, horizon_, member_, steps_taken_;
-  Eigen::MatrixXf start_, end_, goals_, descriptors_, actions_, noise_;
+  Eigen::MatrixXf start_, end_, goals_, descriptors_, actions_, noise_, noisy_goals_;
   std::vector<float> ag_;
   Eigen::VectorXf low_, high_;
   bool observed_ = false;

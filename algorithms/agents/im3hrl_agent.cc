@@ -88,7 +88,8 @@ std::vector<std::string> Im3hrlAgent::MetricNames(const Im3hrlConfig& /*config*/
   std::vector<std::string> names = UpdateAverages::Names();
   for (const char* name :
        {"replay_episodes", "high_critic_loss", "high_q_mean", "model_nll", "model_holdout_mse",
-        "fgrs_rows", "fgrs_positive", "her_positive", "fgrs_goal_shift", "fgrs_steps"}) {
+        "fgrs_rows", "fgrs_positive", "her_positive", "fgrs_goal_shift", "fgrs_steps",
+        "original_goal_rows", "positive_rows"}) {
     names.push_back(name);
   }
   for (const engine::ModuleInfo& m : layout.modules) {
@@ -154,8 +155,12 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
   }
 }
 
+bool Im3hrlAgent::uses_model() const {
+  return relabel_ == Relabeling::kFgrs && !config_.fgrs.NoiseGoals();
+}
+
 bool Im3hrlAgent::fgrs_active() const {
-  return relabel_ == Relabeling::kFgrs && model_trained_ &&
+  return relabel_ == Relabeling::kFgrs && (model_trained_ || !uses_model()) &&
          stored_ >= config_.model.warmup_episodes;
 }
 
@@ -274,7 +279,7 @@ void Im3hrlAgent::SampleProposals(int n, engine::Rng& rng) {
 void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   const int n_modules = layout_.num_modules();
   metrics.assign(metric_count_, kNaN);
-  if (relabel_ == Relabeling::kFgrs) {
+  if (uses_model()) {
     MeasureModelHorizons(metrics);  // on the new episodes, before the model trains on them
     TrainModel(metrics);
   }
@@ -284,7 +289,8 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   double high_critic = 0, high_q = 0;
   int high_updates = 0;
   FgrsStats fgrs;
-  int64_t rows = 0;
+  // Rows still holding their episode's own goal, and rows with r = 0 (after all relabeling).
+  int64_t rows = 0, original_rows = 0, positive_rows = 0;
   const std::vector<double> proportions = replay_.Proportions(
       curriculum::ReplayWeights(selector_, replay_modules_), config_.selector.epsilon);
   const bool has_data =
@@ -304,14 +310,18 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
         fgrs.her_positive += s.her_positive;
         fgrs.goal_shift_sum += s.goal_shift_sum;
         fgrs.imagined_steps += s.imagined_steps;
+        original_rows += batch_.size() - s.relabeled - s.her_rows;
       } else {
+        const int her_rows_before = fgrs.her_rows;
         for (int j = 0; j < batch_.size(); ++j) {
           if (batch_.future_step[j] < 0) continue;
           ++fgrs.her_rows;
           fgrs.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
         }
+        original_rows += batch_.size() - fgrs.her_rows + her_rows_before;
       }
       rows += batch_.size();
+      for (int j = 0; j < batch_.size(); ++j) positive_rows += batch_.data.r(0, j) == 0.0f ? 1 : 0;
       averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
       if (config_.high_level.enabled && u % config_.high_level.update_every == 0) {
         if (per_step) {
@@ -349,6 +359,8 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   metrics[Slot(kHerPositive)] = MeanOrNaN(fgrs.her_positive, fgrs.her_rows);
   metrics[Slot(kFgrsGoalShift)] = MeanOrNaN(fgrs.goal_shift_sum, fgrs.relabeled);
   metrics[Slot(kFgrsSteps)] = MeanOrNaN(static_cast<double>(fgrs.imagined_steps), fgrs.relabeled);
+  metrics[Slot(kOriginalGoalRows)] = MeanOrNaN(static_cast<double>(original_rows), rows);
+  metrics[Slot(kPositiveRows)] = MeanOrNaN(static_cast<double>(positive_rows), rows);
   for (int m = 0; m < n_modules; ++m) {
     int i = ProposalSlot(m);
     const int count = proposed_[m];

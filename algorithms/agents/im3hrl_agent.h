@@ -70,6 +70,10 @@ struct DynamicsConfig {
   int warmup_episodes = 200;  // FGRS starts once this many episodes are stored (HER until then)
   int scaler_refit_cycles = 10;
   int scaler_samples = 10000;
+  // false: the control "FGRS with an untrained model" — the members keep their initial weights
+  // (their input scaler is still fitted on real data, so the rollouts start in range), and FGRS
+  // relabels from the same warm-up on with goals that carry no knowledge of the dynamics.
+  bool learn = true;
 
   template <typename V>
   void Visit(V& v) {
@@ -79,6 +83,7 @@ struct DynamicsConfig {
     v("warmup_episodes", warmup_episodes);
     v("scaler_refit_cycles", scaler_refit_cycles);
     v("scaler_samples", scaler_samples);
+    v("learn", learn);
   }
   void Validate() const;
 };
@@ -157,6 +162,8 @@ class Im3hrlAgent : public engine::Agent {
   learners::GoalProposer& proposer() { return proposer_; }
   models::GaussianEnsemble& model() { return model_; }
   bool fgrs_active() const;
+  // FGRS with goals from the ensemble (not fgrs.goal_source = "noise"): the model is trained.
+  bool uses_model() const;
   // The proposals' per-row training data (per_proposal): s_0, module, goal, r_h.
   struct Proposal {
     std::vector<float> obs, goal;
@@ -182,6 +189,8 @@ class Im3hrlAgent : public engine::Agent {
     kHerPositive,
     kFgrsGoalShift,
     kFgrsSteps,
+    kOriginalGoalRows,
+    kPositiveRows,
     kScalarSeries
   };
   static constexpr int kLowLevelSeries = 4;  // UpdateAverages::Names()

@@ -31,6 +31,10 @@ void Im3hrlAgent::TrainModel(std::vector<float>& metrics) {
                                   scaler_set_.next_state);
     model_.FitInputScaler(scaler_set_.state, scaler_set_.action);
   }
+  if (!mc.learn) {  // the untrained-model control: the initial weights, no training steps
+    model_trained_ = true;
+    return;
+  }
   if (model_batch_.size() != mc.batch_size) {
     ResizeSet(model_batch_, obs_dim, action_dim, mc.batch_size);
   }

@@ -31,7 +31,7 @@ constexpr uint64_t kGoldenQuickHash =
     0x7d37d91de8066925ull;  // see ShortCuriousRunOnFetchIsDeterministicAndPinned
 
 // see ShortIm3hrlRunOnFetchIsDeterministicAndPinned
-constexpr uint64_t kGoldenIm3hrlHash = 0x7046f8168a49f13aull;
+constexpr uint64_t kGoldenIm3hrlHash = 0x0aacdd3d60e8909full;
 
 // see ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision
 constexpr uint64_t kGoldenOneDnnFp32Hash = 0xfd8ac2e6e0fb7d73ull;
@@ -244,8 +244,8 @@ TEST_F(CliTest, EveryMethodsShortRunIsDeterministicAndPinned) {
   const std::map<std::string, uint64_t> goldens = {{"M-UVFA", 0x97f42d8008de6eedull},
                                                    {"HER-flat", 0xc39ed3864f8f92afull},
                                                    {"MG-ME", 0x0e5be7814ea8ee7dull},
-                                                   {"MHA", 0x65055752cf2b6ac3ull},
-                                                   {"IM3HRL-HER", 0x8d81a1e9b64a1f20ull}};
+                                                   {"MHA", 0x22a52758743ff2beull},
+                                                   {"IM3HRL-HER", 0x77946fd37522a025ull}};
   const Result version = Run("version");
   const bool pinned_isa = version.output.find("isa=x86-64-v4") != std::string::npos;
   for (const auto& [method, golden] : goldens) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <string>
@@ -181,6 +182,84 @@ TEST_F(FgrsTest, SameStreamSameRelabeling) {
   fgrs.Relabel(b, replay_.store(), *ddpg_, r2);
   EXPECT_TRUE(a.data.g == b.data.g);
   EXPECT_TRUE(a.data.r == b.data.r);
+}
+
+// A model that must not be asked: the goal-noise control rolls nothing out.
+class UnusedModel final : public models::DynamicsModel {
+ public:
+  int members() const override { return 3; }
+  int state_dim() const override { return 0; }
+  int action_dim() const override { return 0; }
+  void PredictNextState(const std::vector<int>&, const nn::ConstMatrixRef&,
+                        const nn::ConstMatrixRef&, models::PredictMode, engine::Rng*,
+                        nn::MatrixRef) override {
+    ADD_FAILURE() << "the goal-noise control queried the model";
+  }
+  void MemberDisagreement(const nn::ConstMatrixRef&, const nn::ConstMatrixRef&,
+                          nn::MatrixRef) override {
+    ADD_FAILURE() << "the goal-noise control queried the model";
+  }
+};
+
+// goal_source = "noise" (the control "HER + goal noise"): the same columns as FGRS, each goal
+// HER's future goal plus N(0, σ²) in the module's slot only, the reward the real one; σ = 0
+// gives HER's goal exactly, so the noise is the only difference from HER on those columns.
+TEST_F(FgrsTest, NoiseGoalsAreHersFutureGoalPlusIsotropicNoiseOfTheGivenScale) {
+  UnusedModel model;
+  FgrsConfig config;
+  config.fraction = 0.8;
+  config.goal_source = "noise";
+  for (double sigma : {0.0, 0.3}) {
+    config.goal_noise = sigma;
+    Fgrs fgrs(config, env_, model);
+    replay::TransitionBatch batch = Sample(2000, 30);
+    const replay::TransitionBatch before = batch;
+    engine::Rng rng(7, "fgrs");
+    const FgrsStats stats = fgrs.Relabel(batch, replay_.store(), *ddpg_, rng);
+    EXPECT_EQ(stats.relabeled, 1600);
+    EXPECT_EQ(stats.imagined_steps, 0);
+    std::vector<char> chosen(batch.size(), 0);
+    for (int j : fgrs.chosen()) chosen[j] = 1;
+    double sum = 0, sumsq = 0;
+    int64_t values = 0;
+    std::vector<float> ag(layout_.ag_dim);
+    for (int j = 0; j < batch.size(); ++j) {
+      const int m = batch.module[j];
+      const engine::ModuleInfo& info = layout_.modules[m];
+      const int offset = layout_.goal_offset(m);
+      ASSERT_EQ(info.goal_dim, 2);
+      EXPECT_EQ(batch.data.r(0, j), RealReward(batch, j)) << j;
+      for (int i = 0; i < layout_.goal_dim(); ++i) {
+        if (i < offset || i >= offset + info.goal_dim) {
+          EXPECT_EQ(batch.data.g(i, j), 0.0f);
+        }
+      }
+      if (!chosen[j]) {
+        EXPECT_TRUE(batch.data.g.col(j) == before.data.g.col(j)) << j;
+        continue;
+      }
+      // g_new: the replay's future goal, or (the replay kept the episode's goal) one drawn here;
+      // only the former is known to the test, so the noise is measured on those columns.
+      if (before.future_step[j] < 0) continue;
+      for (int d = 0; d < info.goal_dim; ++d) {
+        const double n = double(batch.data.g(offset + d, j)) - before.data.g(offset + d, j);
+        sum += n;
+        sumsq += n * n;
+        ++values;
+      }
+    }
+    ASSERT_GT(values, 1500);
+    const double mean = sum / values, std = std::sqrt(sumsq / values - mean * mean);
+    if (sigma == 0) {
+      EXPECT_EQ(sumsq, 0.0);
+    } else {  // ~2 500 draws: the sample std is within 5 % of σ, the mean within 4 σ/√n
+      EXPECT_NEAR(std, sigma, 0.05 * sigma);
+      EXPECT_NEAR(mean, 0.0, 4 * sigma / std::sqrt(double(values)));
+      // Every slot here is 2-D, where E‖n‖ = σ·√(π/2): the recorded goal shift measures it.
+      EXPECT_NEAR(stats.goal_shift_sum / stats.relabeled, sigma * std::sqrt(M_PI / 2),
+                  0.05 * sigma);
+    }
+  }
 }
 
 }  // namespace

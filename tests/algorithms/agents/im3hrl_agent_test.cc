@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -117,6 +118,87 @@ TEST(Im3hrlAgent, PresetsDifferOnlyInCurriculumAndRelabeling) {
        {&im3hrl, static_cast<const Im3hrlConfig*>(&her), static_cast<const Im3hrlConfig*>(&mha)}) {
     EXPECT_TRUE(c->high_level.enabled);
   }
+}
+
+int MetricIndex(const Im3hrlConfig& config, const engine::ModularGoalEnv& env,
+                const std::string& name) {
+  const std::vector<std::string> names = Im3hrlAgent::MetricNames(config, env.layout());
+  const auto found = std::find(names.begin(), names.end(), name);
+  EXPECT_NE(found, names.end()) << name;
+  return static_cast<int>(found - names.begin());
+}
+
+// The mean of a train/ series over the given cycles.
+double MeanOf(const std::vector<std::vector<float>>& cycles, int index) {
+  double sum = 0;
+  for (const std::vector<float>& m : cycles) sum += m[index];
+  return sum / static_cast<double>(cycles.size());
+}
+
+// The FGRS controls' bookkeeping: the share of rows that keep their episode's goal is
+// (1 − x)/(1 + k) with FGRS (x of all rows relabeled, HER's 1 − 1/(1 + k) of the rest) and
+// 1/(1 + k) with HER alone, so IM3HRL-HER at k = 24 matches IM3HRL's 0.04 at x = 0.8, k = 4;
+// the goal-noise control relabels the same share without a model; positive_rows is r = 0's share.
+TEST(Im3hrlAgent, RecordsTheOriginalGoalShareThatTheMatchedControlMatches) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  engine::ScheduleConfig schedule = SmallSchedule(1, 10, 30);
+  Im3hrlConfig im3hrl = Small();
+  Im3hrlConfig her = Small();
+  her.relabel = "her";
+  Im3hrlConfig matched = her;
+  matched.replay.replay_k = 24;
+  Im3hrlConfig noise = Small();
+  noise.fgrs.goal_source = "noise";
+  const struct {
+    const char* name;
+    Im3hrlConfig config;
+    double share;
+  } cases[] = {{"im3hrl", im3hrl, 0.2 * 0.2}, {"her", her, 0.2},
+               {"matched", matched, 1.0 / 25}, {"noise", noise, 0.2 * 0.2}};
+  for (const auto& c : cases) {
+    Im3hrlAgent agent(c.config, {env, schedule, 1});
+    std::vector<std::vector<float>> late;
+    for (int64_t call = 0; call < 24; ++call) {
+      std::vector<float> metrics = RunCall(env, agent, schedule, call);
+      if (call >= 18) late.push_back(std::move(metrics));
+    }
+    const bool fgrs = c.config.relabel == "fgrs";
+    EXPECT_EQ(agent.fgrs_active(), fgrs) << c.name;
+    // 6 cycles × 20 updates × 256 rows: the share's standard error is below 0.002.
+    EXPECT_NEAR(MeanOf(late, MetricIndex(c.config, env, "original_goal_rows")), c.share, 0.01)
+        << c.name;
+    const double positive = MeanOf(late, MetricIndex(c.config, env, "positive_rows"));
+    EXPECT_GT(positive, 0.0) << c.name;
+    EXPECT_LT(positive, 1.0) << c.name;
+    const double nll = MeanOf(late, MetricIndex(c.config, env, "model_nll"));
+    EXPECT_EQ(std::isnan(nll), c.config.relabel == "her" || c.config.fgrs.goal_source == "noise")
+        << c.name << ": only FGRS with the model trains one";
+  }
+}
+
+// model.learn = false (the control "FGRS with an untrained model"): FGRS relabels from the same
+// warm-up on, but the members keep the weights they were initialised with.
+TEST(Im3hrlAgent, TheUntrainedModelControlRelabelsWithTheInitialWeights) {
+  sim::fixtures::PointMassEnv env(PointMass());
+  engine::ScheduleConfig schedule = SmallSchedule(1, 10, 30);
+  schedule.updates = 5;
+  Im3hrlConfig frozen = Small();
+  frozen.model.learn = false;
+  Im3hrlAgent untrained(frozen, {env, schedule, 1}), trained(Small(), {env, schedule, 1});
+  const Eigen::VectorXf initial = untrained.model().member(0).params();
+  ASSERT_TRUE(initial == trained.model().member(0).params());
+  double relabeled = 0;
+  for (int64_t call = 0; call < 20; ++call) {
+    relabeled += RunCall(env, untrained, schedule, call)[MetricIndex(frozen, env, "fgrs_rows")];
+    RunCall(env, trained, schedule, call);
+  }
+  EXPECT_TRUE(untrained.fgrs_active());
+  EXPECT_GT(relabeled, 0.0);
+  for (int m = 0; m < untrained.model().members(); ++m) {
+    Im3hrlAgent fresh(frozen, {env, schedule, 1});
+    EXPECT_TRUE(untrained.model().member(m).params() == fresh.model().member(m).params()) << m;
+  }
+  EXPECT_FALSE(trained.model().member(0).params() == initial) << "the trained model did not learn";
 }
 
 // Reading A: a training proposal lies in the module's goal range (offset ± scale of the env's
