@@ -1,18 +1,20 @@
+# The program: cli/ (main, the commands, the registry naming every implementation) and bench/
+# (the `bench` subcommands); the spec files stay beside them, where users look for them.
 add_library(experiments
-  registry.cc
-  commands.cc
-  mpi_run.cc
-  bench_nn.cc
-  bench_memory.cc
-  bench_fgrs.cc
-  bench_scale.cc
-  arm_commands.cc
-  expert_commands.cc)
+  cli/registry.cc
+  cli/commands.cc
+  cli/mpi_run.cc
+  cli/arm_commands.cc
+  cli/expert_commands.cc
+  bench/bench_nn.cc
+  bench/bench_memory.cc
+  bench/bench_fgrs.cc
+  bench/bench_scale.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms)
 # Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).
-set_source_files_properties(bench_nn.cc PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(bench/bench_nn.cc PROPERTIES COMPILE_DEFINITIONS
   IM3HRL_TORCH_BENCH_PATH="${CMAKE_BINARY_DIR}/tests/bench/torch_nn_bench")
 
-add_executable(im3hrl main.cc)
+add_executable(im3hrl cli/main.cc)
 target_link_libraries(im3hrl PRIVATE experiments CLI11::CLI11)
 set_target_properties(im3hrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

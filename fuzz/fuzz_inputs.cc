@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/check.h"
-#include "engine/final_evaluation.h"
-#include "engine/result_reader.h"
-#include "engine/spec.h"
+#include "engine/core/check.h"
+#include "engine/results/final_evaluation.h"
+#include "engine/results/result_reader.h"
+#include "engine/spec/spec.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "sim/tools/action_csv.h"
 #include "tests/engine/fake_registry.h"

@@ -3,7 +3,7 @@
 # + UBSan) in build-fuzz/ and run it for SECONDS from the seed corpus in fuzz/corpus/<name>/.
 # result_reader runs in libFuzzer's fork mode and goes on after a crash: libhdf5 itself (not
 # instrumented, not ours) crashes on some corrupt files, which the CLI contains in a child
-# process (engine/result_reader.h); each crash is kept in findings/ for triage.
+# process (engine/results/result_reader.h); each crash is kept in findings/ for triage.
 # TARGET: spec, action_csv or result_reader. The working corpus grows in build-fuzz/corpus/;
 # crashes land in build-fuzz/findings/. Prints libFuzzer's final stats (execs, coverage).
 set -euo pipefail

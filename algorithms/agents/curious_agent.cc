@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/choice.h"
-#include "engine/hdf5_util.h"
+#include "engine/core/choice.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 

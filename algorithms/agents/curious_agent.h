@@ -16,7 +16,7 @@
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/module_replay.h"
-#include "engine/agent.h"
+#include "engine/core/agent.h"
 
 namespace im3hrl::algorithms::agents {
 

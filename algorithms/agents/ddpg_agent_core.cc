@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "algorithms/learners/exploration.h"
-#include "engine/hdf5_util.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 

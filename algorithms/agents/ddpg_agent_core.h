@@ -17,9 +17,9 @@
 #include "algorithms/agents/learner_common.h"
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/transition_batch.h"
-#include "engine/agent.h"
-#include "engine/rng.h"
-#include "engine/schedule.h"
+#include "engine/core/agent.h"
+#include "engine/core/rng.h"
+#include "engine/core/schedule.h"
 
 namespace im3hrl::algorithms::agents {
 

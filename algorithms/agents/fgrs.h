@@ -25,8 +25,8 @@
 #include "algorithms/models/model_rollout.h"
 #include "algorithms/replay/episode_store.h"
 #include "algorithms/replay/transition_batch.h"
-#include "engine/modular_goal_env.h"
-#include "engine/rng.h"
+#include "engine/core/modular_goal_env.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::agents {
 

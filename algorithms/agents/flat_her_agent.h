@@ -13,7 +13,7 @@
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/flat_replay.h"
-#include "engine/agent.h"
+#include "engine/core/agent.h"
 
 namespace im3hrl::algorithms::agents {
 

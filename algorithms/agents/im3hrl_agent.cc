@@ -5,9 +5,9 @@
 #include <iterator>
 #include <limits>
 
-#include "engine/check.h"
-#include "engine/choice.h"
-#include "engine/hdf5_util.h"
+#include "engine/core/check.h"
+#include "engine/core/choice.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {

@@ -27,7 +27,7 @@
 #include "algorithms/learners/goal_proposer.h"
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/replay/module_replay.h"
-#include "engine/agent.h"
+#include "engine/core/agent.h"
 
 namespace im3hrl::algorithms::agents {
 

@@ -1,8 +1,8 @@
 #include "algorithms/agents/random_agent.h"
 
 #include "algorithms/agents/learner_common.h"
-#include "engine/hdf5_util.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 

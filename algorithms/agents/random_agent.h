@@ -5,8 +5,8 @@
 #pragma once
 
 #include "algorithms/curriculum/module_selector.h"
-#include "engine/agent.h"
-#include "engine/modular_goal_env.h"
+#include "engine/core/agent.h"
+#include "engine/core/modular_goal_env.h"
 
 namespace im3hrl::algorithms::agents {
 

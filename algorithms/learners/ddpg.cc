@@ -4,10 +4,10 @@
 #include <limits>
 #include <vector>
 
-#include "engine/check.h"
-#include "engine/choice.h"
-#include "engine/hdf5_util.h"
-#include "engine/parallel_for.h"
+#include "engine/core/check.h"
+#include "engine/core/choice.h"
+#include "engine/core/parallel_for.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::learners {
 TargetClip DdpgConfig::ResolveTargetClip() const {

@@ -14,10 +14,10 @@
 // Σ_workers ∇mean_chunk — MpiAdam's sum with scale_grad_by_procs=False — summed in worker order.
 // The chunks run on set_threads() OpenMP threads, each with its own copy of the networks; the
 // partition into chunks and the order of the sum are fixed, so the bits do not depend on the
-// thread count. With set_team() (MPI's data-parallel mode, engine/team.h) each process computes
-// its block of the chunks and every process receives every chunk's gradient, then sums them all
-// in worker order: the same bits on every process, and as in one. UpdateTargets() is the Polyak
-// step.
+// thread count. With set_team() (MPI's data-parallel mode, engine/core/team.h) each process
+// computes its block of the chunks and every process receives every chunk's gradient, then sums
+// them all in worker order: the same bits on every process, and as in one. UpdateTargets() is the
+// Polyak step.
 #pragma once
 
 #include <hdf5.h>
@@ -32,8 +32,8 @@
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
-#include "engine/rng.h"
-#include "engine/team.h"
+#include "engine/core/rng.h"
+#include "engine/core/team.h"
 
 namespace im3hrl::algorithms::learners {
 

@@ -4,7 +4,7 @@
 // (polar rejection) vary in number, which is harmless: streams are per episode.
 #pragma once
 
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::learners {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <limits>
 
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::learners {
 

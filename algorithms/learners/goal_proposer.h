@@ -22,7 +22,7 @@
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::learners {
 

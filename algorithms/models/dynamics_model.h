@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "algorithms/nn/activation.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::models {
 

@@ -5,9 +5,9 @@
 #include <string>
 #include <utility>
 
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
-#include "engine/parallel_for.h"
+#include "engine/core/check.h"
+#include "engine/core/parallel_for.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::models {
 namespace {

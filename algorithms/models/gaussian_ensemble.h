@@ -20,7 +20,7 @@
 #include "algorithms/models/dynamics_model.h"
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::models {
 

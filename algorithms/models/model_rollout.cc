@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::algorithms::models {
 

@@ -27,7 +27,7 @@
 
 #include "algorithms/models/dynamics_model.h"
 #include "algorithms/nn/activation.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::models {
 

@@ -1,6 +1,6 @@
 #include "algorithms/nn/activation.h"
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::algorithms::nn {
 

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
-#include "engine/parallel_for.h"
+#include "engine/core/check.h"
+#include "engine/core/parallel_for.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::nn {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "algorithms/nn/onednn_gemm.h"
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 // The direct kernel call below is written against Eigen 3.4's internal interface; any other
 // version uses the public API (correct, but it allocates packing buffers per product, which the

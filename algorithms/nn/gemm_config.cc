@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "algorithms/nn/onednn_gemm.h"
-#include "engine/check.h"
-#include "engine/choice.h"
+#include "engine/core/check.h"
+#include "engine/core/choice.h"
 
 #if IM3HRL_HAVE_ONEDNN
 #include "oneapi/dnnl/dnnl.hpp"

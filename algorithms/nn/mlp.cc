@@ -5,8 +5,8 @@
 #include <string>
 #include <utility>
 
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::nn {
 

@@ -17,7 +17,7 @@
 
 #include "algorithms/nn/activation.h"
 #include "algorithms/nn/gemm.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::nn {
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 #if IM3HRL_HAVE_ONEDNN
 #include <omp.h>

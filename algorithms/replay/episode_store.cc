@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
-#include "engine/trial_checkpoint.h"
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/run/trial_checkpoint.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/check.h"
-#include "engine/episode.h"
-#include "engine/modular_goal_env.h"
-#include "engine/rng.h"
+#include "engine/core/check.h"
+#include "engine/core/episode.h"
+#include "engine/core/modular_goal_env.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::replay {
 

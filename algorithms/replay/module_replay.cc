@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "algorithms/curriculum/module_selector.h"
-#include "engine/check.h"
-#include "engine/choice.h"
-#include "engine/hdf5_util.h"
+#include "engine/core/check.h"
+#include "engine/core/choice.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {

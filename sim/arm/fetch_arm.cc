@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 #include "sim/arm/internal/arm_stepper.h"
 #include "sim/arm/internal/fetch_model.h"
 #include "sim/arm/internal/scene_contacts.h"
@@ -268,6 +268,31 @@ void FetchArm::Step(const Action& action, ArmState& st) {
 
   m.RunEnvStep(st, inputs);
   m.Store(st);
+}
+
+namespace {
+
+Vec3d ToVec3d(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
+
+}  // namespace
+
+const BodyGeometry& FetchArm::Geometry() {
+  static const BodyGeometry geometry = [] {
+    BodyGeometry g;
+    g.gripper_body = internal::kGripperBody;
+    g.finger_bodies = {internal::kRightFinger, internal::kLeftFinger};
+    for (const internal::ArmJointSpec& joint : internal::ArmJoints()) {
+      g.joint_offsets_m.push_back({joint.offset_m[0], joint.offset_m[1], joint.offset_m[2]});
+    }
+    g.palm_center_m = ToVec3d(internal::FetchModel::PalmCenter());
+    g.palm_half_extent_m = ToVec3d(internal::FetchModel::PalmHalfExtent());
+    for (int i = 0; i < 2; ++i) {
+      g.pad_centers_m[i] = ToVec3d(internal::FetchModel::PadCenter(g.finger_bodies[i]));
+    }
+    g.pad_half_extent_m = ToVec3d(internal::FetchModel::PadHalfExtent());
+    return g;
+  }();
+  return geometry;
 }
 
 void FetchArm::BodyPoses(const ArmState& st, std::vector<BodyPose>& robot,

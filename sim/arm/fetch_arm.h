@@ -39,6 +39,17 @@ struct BodyPose {
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
 };
 
+// The collision and drawing geometry of the robot bodies that BodyPoses places, in each body's
+// own frame: what a renderer needs without reaching into the model (arm/internal/).
+struct BodyGeometry {
+  int gripper_body = 0;                // index in BodyPoses' robot list
+  std::array<int, 2> finger_bodies{};  // right, left
+  std::vector<Vec3d> joint_offsets_m;  // joint j's origin in body j − 1's frame (j ≥ 1)
+  Vec3d palm_center_m{}, palm_half_extent_m{};
+  std::array<Vec3d, 2> pad_centers_m{};  // per finger, in its body frame
+  Vec3d pad_half_extent_m{};
+};
+
 class FetchArm {
  public:
   explicit FetchArm(const FetchArmConfig& config = {});  // throws ConfigError on bad config
@@ -72,6 +83,8 @@ class FetchArm {
   // The 9 robot bodies (7 arm links, the gripper merged into the last, right and left
   // finger) and the cubes, in Ground, for rendering.
   void BodyPoses(const ArmState& state, std::vector<BodyPose>& robot, std::vector<BodyPose>& cubes);
+
+  static const BodyGeometry& Geometry();
 
   // Contact pairs in ArmState::contacts order, e.g. "right_pad/cube0".
   const std::vector<std::string>& contact_pair_names() const;

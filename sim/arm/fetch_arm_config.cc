@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::arm {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/agent.h"
-#include "engine/modular_goal_env.h"
+#include "engine/core/agent.h"
+#include "engine/core/modular_goal_env.h"
 #include "sim/arm/arm_state.h"
 #include "sim/task/modular_fetch_env.h"
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::task {
 

@@ -9,8 +9,8 @@
 
 #include <memory>
 
-#include "engine/modular_goal_env.h"
-#include "engine/rng.h"
+#include "engine/core/modular_goal_env.h"
+#include "engine/core/rng.h"
 #include "sim/arm/fetch_arm.h"
 #include "sim/task/modular_fetch_task.h"
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/check.h"
-#include "engine/choice.h"
+#include "engine/core/check.h"
+#include "engine/core/choice.h"
 #include "sim/task/placements.h"
 
 namespace im3hrl::sim::task {

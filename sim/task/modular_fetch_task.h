@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/modular_goal_env.h"
-#include "engine/rng.h"
-#include "engine/visit.h"
+#include "engine/core/modular_goal_env.h"
+#include "engine/core/rng.h"
+#include "engine/core/visit.h"
 #include "sim/arm/arm_state.h"
 #include "sim/arm/fetch_arm.h"
 #include "sim/arm/fetch_arm_config.h"

@@ -1,6 +1,6 @@
 #include "sim/task/perturbation.h"
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::task {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/visit.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::sim::task {
 

@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 #include "sim/arm/fetch_arm.h"
 
 namespace im3hrl::sim::task {

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::tools {
 namespace {

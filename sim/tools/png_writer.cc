@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::tools {
 namespace {

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 
-#include "engine/check.h"
-#include "sim/arm/internal/fetch_model.h"
+#include "SimTKcommon.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::tools {
 namespace {
@@ -180,22 +181,24 @@ std::vector<Box> SceneBoxes(arm::FetchArm& arm, const arm::ArmState& state) {
   boxes.push_back({Vec3(0.60, 0.744, 0.60), Identity(), Vec3(0.10, 0.15, 0.24), kFetchWhite});
   boxes.push_back({Vec3(0.72, 0.744, 1.03), Identity(), Vec3(0.09, 0.14, 0.07), kFetchBlue});
   // Links: a box from each joint origin to the next, alternating Fetch's blue and white.
-  const double radius[arm::internal::kArmJoints] = {0.06, 0.055, 0.055, 0.05, 0.05, 0.045, 0.04};
-  for (int j = 0; j + 1 < arm::internal::kArmJoints; ++j) {
-    const double* o = arm::internal::ArmJoints()[j + 1].offset_m;
-    const Vec3 next(o[0], o[1], o[2]);
+  const arm::BodyGeometry& geometry = arm::FetchArm::Geometry();
+  const auto vec = [](const arm::Vec3d& v) { return Vec3(v[0], v[1], v[2]); };
+  const int joints = static_cast<int>(geometry.joint_offsets_m.size());
+  const double radius[] = {0.06, 0.055, 0.055, 0.05, 0.05, 0.045, 0.04};
+  IM3HRL_DEMAND(joints == static_cast<int>(std::size(radius)), "a link radius per arm joint");
+  for (int j = 0; j + 1 < joints; ++j) {
+    const Vec3 next = vec(geometry.joint_offsets_m[j + 1]);
     const Vec3 half(0.5 * std::abs(next[0]) + 0.6 * radius[j], radius[j],
                     radius[j] + 0.5 * std::abs(next[2]));
     boxes.push_back(OnBody(robot[j], next * 0.5, half, j % 2 == 0 ? kFetchBlue : kFetchWhite));
   }
-  boxes.push_back(OnBody(robot[arm::internal::kGripperBody], Vec3(0.04, 0, 0),
-                         Vec3(0.045, 0.045, 0.045), kFetchWhite));
-  boxes.push_back(OnBody(robot[arm::internal::kGripperBody],
-                         arm::internal::FetchModel::PalmCenter(),
-                         arm::internal::FetchModel::PalmHalfExtent(), kGripperGrey));
-  for (int f : {arm::internal::kRightFinger, arm::internal::kLeftFinger}) {
-    boxes.push_back(OnBody(robot[f], arm::internal::FetchModel::PadCenter(f),
-                           arm::internal::FetchModel::PadHalfExtent(), {60, 62, 66}));
+  const arm::BodyPose& gripper = robot[geometry.gripper_body];
+  boxes.push_back(OnBody(gripper, Vec3(0.04, 0, 0), Vec3(0.045, 0.045, 0.045), kFetchWhite));
+  boxes.push_back(
+      OnBody(gripper, vec(geometry.palm_center_m), vec(geometry.palm_half_extent_m), kGripperGrey));
+  for (int i = 0; i < 2; ++i) {
+    boxes.push_back(OnBody(robot[geometry.finger_bodies[i]], vec(geometry.pad_centers_m[i]),
+                           vec(geometry.pad_half_extent_m), {60, 62, 66}));
   }
   const double h = arm.config().cube_half_size_m;
   for (size_t c = 0; c < cubes.size(); ++c) {
@@ -217,9 +220,7 @@ std::vector<Box> SceneBoxes(arm::FetchArm& arm, const arm::ArmState& state) {
   };
   const size_t first_cube = boxes.size() - cubes.size();
   for (size_t c = 0; c < cubes.size(); ++c) drop_shadow(boxes[first_cube + c], h, h);
-  drop_shadow(OnBody(robot[arm::internal::kGripperBody], arm::internal::FetchModel::PalmCenter(),
-                     Vec3(0), shadow),
-              0.035, 0.06);
+  drop_shadow(OnBody(gripper, vec(geometry.palm_center_m), Vec3(0), shadow), 0.035, 0.06);
   return boxes;
 }
 

@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "engine/agent.h"
-#include "engine/schedule.h"
-#include "engine/trial_runner.h"
+#include "engine/core/agent.h"
+#include "engine/core/schedule.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 
 namespace im3hrl::algorithms {

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/hdf5_util.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl {
 

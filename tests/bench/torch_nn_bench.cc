@@ -1,6 +1,6 @@
 // tests/bench/torch_nn_bench.cc — the libtorch side of `im3hrl bench nn` (benchmark only).
 // Built only when libtorch is installed; never a dependency of the engine. Runs the same two
-// workloads as experiments/bench_nn.cc on one thread and prints one line per workload:
+// workloads as experiments/bench/bench_nn.cc on one thread and prints one line per workload:
 //   TORCH mlp_fwd_bwd <median µs>      96→256→256→256→4 ReLU, batch 256, output gradient given
 //   TORCH ddpg_update <median µs>      target, critic and actor gradients + two Adam steps
 //   TORCH ddpg_update_paper <median µs>  the same at batch 19 × 256 (the paper's 19 workers)

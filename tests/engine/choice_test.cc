@@ -1,4 +1,4 @@
-#include "engine/choice.h"
+#include "engine/core/choice.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "engine/experiment_runner.h"
+#include "engine/run/experiment_runner.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "engine/result_reader.h"
-#include "engine/spec.h"
+#include "engine/results/result_reader.h"
+#include "engine/spec/spec.h"
 #include "tests/engine/fake_registry.h"
 
 namespace im3hrl::engine {

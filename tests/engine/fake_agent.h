@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/agent.h"
-#include "engine/check.h"
-#include "engine/modular_goal_env.h"
-#include "engine/rng.h"
-#include "engine/spec_reader.h"
+#include "engine/core/agent.h"
+#include "engine/core/check.h"
+#include "engine/core/modular_goal_env.h"
+#include "engine/core/rng.h"
+#include "engine/spec/spec_reader.h"
 
 namespace im3hrl::engine::fake {
 

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/check.h"
-#include "engine/modular_goal_env.h"
-#include "engine/rng.h"
-#include "engine/spec_reader.h"
+#include "engine/core/check.h"
+#include "engine/core/modular_goal_env.h"
+#include "engine/core/rng.h"
+#include "engine/spec/spec_reader.h"
 
 namespace im3hrl::engine::fake {
 

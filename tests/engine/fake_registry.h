@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include "engine/registry.h"
+#include "engine/spec/registry.h"
 #include "tests/engine/fake_agent.h"
 #include "tests/engine/fake_env.h"
 

@@ -1,4 +1,4 @@
-#include "engine/final_evaluation.h"
+#include "engine/results/final_evaluation.h"
 
 #include <gtest/gtest.h>
 

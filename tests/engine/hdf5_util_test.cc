@@ -1,4 +1,4 @@
-#include "engine/hdf5_util.h"
+#include "engine/results/hdf5_util.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "engine/output_lock.h"
+#include "engine/results/output_lock.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <optional>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::engine {
 namespace {

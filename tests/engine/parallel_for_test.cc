@@ -1,5 +1,5 @@
 // ParallelFor: each index once, thread ids in range, the smallest failing index's exception.
-#include "engine/parallel_for.h"
+#include "engine/core/parallel_for.h"
 
 #include <gtest/gtest.h>
 

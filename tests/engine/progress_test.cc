@@ -1,4 +1,4 @@
-#include "engine/progress.h"
+#include "engine/run/progress.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "engine/result_reuse.h"
+#include "engine/results/result_reuse.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "engine/build_info.h"
-#include "engine/result_writer.h"
+#include "engine/core/build_info.h"
+#include "engine/results/result_writer.h"
 
 namespace im3hrl::engine {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/result_writer.h"
+#include "engine/results/result_writer.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "engine/check.h"
-#include "engine/result_reader.h"
+#include "engine/core/check.h"
+#include "engine/results/result_reader.h"
 
 namespace im3hrl::engine {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/spec.h"
+#include "engine/spec/spec.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

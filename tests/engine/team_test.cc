@@ -1,5 +1,5 @@
-// engine/team.h without MPI: the blocks ranks own, and the byte stream they exchange.
-#include "engine/team.h"
+// engine/core/team.h without MPI: the blocks ranks own, and the byte stream they exchange.
+#include "engine/core/team.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -18,8 +18,8 @@
 #include <sstream>
 #include <thread>
 
-#include "engine/hdf5_util.h"
-#include "engine/result_reader.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/result_reader.h"
 #include "tests/experiments/program_test.h"
 
 namespace im3hrl {

@@ -1,4 +1,4 @@
-// End-to-end tests of `run --checkpoint-every K` and `--resume` (engine/trial_checkpoint.h): a
+// End-to-end tests of `run --checkpoint-every K` and `--resume` (engine/run/trial_checkpoint.h): a
 // run SIGKILLed at several points and resumed each time ends with every /trials dataset equal to
 // the uninterrupted run's, for every checkpointable agent; checkpoints of another spec are
 // refused with exit 2 before anything is written.
@@ -14,8 +14,8 @@
 #include <string>
 #include <thread>
 
-#include "engine/hdf5_util.h"
-#include "engine/result_reader.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/result_reader.h"
 #include "tests/experiments/program_test.h"
 
 namespace im3hrl {

@@ -17,9 +17,9 @@
 #include <sstream>
 #include <thread>
 
-#include "engine/build_info.h"
-#include "engine/hdf5_util.h"
-#include "engine/result_reader.h"
+#include "engine/core/build_info.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/result_reader.h"
 #include "tests/experiments/program_test.h"
 
 namespace im3hrl {

@@ -14,7 +14,7 @@
 #include <sstream>
 #include <string>
 
-#include "engine/hdf5_util.h"
+#include "engine/results/hdf5_util.h"
 
 namespace im3hrl {
 

@@ -1,9 +1,9 @@
-// End-to-end tests of `run --shard i/n` and `merge` (engine/result_merge.h): shards, runs of
-// other seeds and runs of other methods merge into a file whose every dataset and whose spec equal
-// the single run's; --method / --seed keep a subset that equals the run of that subset (a file
-// split in parts that merge back into it); every refusal (overlap, a missing shard, another spec,
-// another build, an unfinished input, --out among the inputs) exits 2 with the reason and leaves
-// nothing at --out.
+// End-to-end tests of `run --shard i/n` and `merge` (engine/results/result_merge.h): shards, runs
+// of other seeds and runs of other methods merge into a file whose every dataset and whose spec
+// equal the single run's; --method / --seed keep a subset that equals the run of that subset (a
+// file split in parts that merge back into it); every refusal (overlap, a missing shard, another
+// spec, another build, an unfinished input, --out among the inputs) exits 2 with the reason and
+// leaves nothing at --out.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include "engine/hdf5_util.h"
-#include "engine/result_reader.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/result_reader.h"
 #include "tests/experiments/program_test.h"
 
 namespace im3hrl {

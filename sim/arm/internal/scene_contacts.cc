@@ -1,6 +1,6 @@
 #include "sim/arm/internal/scene_contacts.h"
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::arm::internal {
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/trial_checkpoint.h"
-#include "engine/trial_runner.h"
+#include "engine/run/trial_checkpoint.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
 #include "tests/algorithms/temp_h5_file.h"
@@ -69,7 +69,7 @@ TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {
   EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0);
 }
 
-// A trial checkpoint (engine/trial_checkpoint.h) keeps the replay's episode blocks as files
+// A trial checkpoint (engine/run/trial_checkpoint.h) keeps the replay's episode blocks as files
 // beside it, reads back through them, and drops them once the trial's finished checkpoint
 // (rows only) replaces it.
 TEST(CuriousAgent, ATrialCheckpointKeepsItsEpisodeBlocksBesideItUntilTheTrialIsDone) {

@@ -7,7 +7,7 @@
 #include "algorithms/agents/random_agent.h"
 #include "algorithms/learners/exploration.h"
 #include "algorithms/replay/module_replay.h"
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
 

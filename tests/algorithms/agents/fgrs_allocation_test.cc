@@ -7,7 +7,7 @@
 #include "algorithms/learners/goal_proposer.h"
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/replay/module_replay.h"
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/allocation_counter.h"
 

@@ -9,7 +9,7 @@
 
 #include "algorithms/agents/random_agent.h"
 #include "algorithms/replay/module_replay.h"
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 
 namespace im3hrl::algorithms::agents {

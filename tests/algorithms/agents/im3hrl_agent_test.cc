@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
 #include "tests/algorithms/temp_h5_file.h"
@@ -153,8 +153,10 @@ TEST(Im3hrlAgent, RecordsTheOriginalGoalShareThatTheMatchedControlMatches) {
     const char* name;
     Im3hrlConfig config;
     double share;
-  } cases[] = {{"im3hrl", im3hrl, 0.2 * 0.2}, {"her", her, 0.2},
-               {"matched", matched, 1.0 / 25}, {"noise", noise, 0.2 * 0.2}};
+  } cases[] = {{"im3hrl", im3hrl, 0.2 * 0.2},
+               {"her", her, 0.2},
+               {"matched", matched, 1.0 / 25},
+               {"noise", noise, 0.2 * 0.2}};
   for (const auto& c : cases) {
     Im3hrlAgent agent(c.config, {env, schedule, 1});
     std::vector<std::vector<float>> late;

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/agent_fixtures.h"
 

@@ -10,7 +10,7 @@
 #include "algorithms/agents/flat_her_agent.h"
 #include "algorithms/agents/im3hrl_agent.h"
 #include "algorithms/agents/mg_me_agent.h"
-#include "engine/parallel_for.h"
+#include "engine/core/parallel_for.h"
 #include "tests/algorithms/agent_fixtures.h"
 
 namespace im3hrl::algorithms::agents {

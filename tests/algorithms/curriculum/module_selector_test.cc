@@ -4,7 +4,7 @@
 
 #include <numeric>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::algorithms::curriculum {
 namespace {

@@ -11,8 +11,8 @@
 
 #include "algorithms/nn/gemm_config.h"
 #include "algorithms/replay/transition_columns.h"
-#include "engine/check.h"
-#include "engine/rng.h"
+#include "engine/core/check.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::learners {
 namespace {

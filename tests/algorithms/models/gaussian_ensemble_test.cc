@@ -9,7 +9,7 @@
 #include <cstring>
 #include <vector>
 
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 #include "tests/algorithms/nn/reference_mlp.h"
 
 namespace im3hrl::algorithms::models {

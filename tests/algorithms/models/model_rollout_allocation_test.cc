@@ -9,7 +9,7 @@
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/models/model_rollout.h"
 #include "algorithms/nn/mlp.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 #include "tests/algorithms/allocation_counter.h"
 
 namespace im3hrl::algorithms::models {

@@ -16,8 +16,8 @@
 #include <utility>
 
 #include "algorithms/models/gaussian_ensemble.h"
-#include "engine/check.h"
-#include "engine/rng.h"
+#include "engine/core/check.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::models {
 namespace {

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <vector>
 
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::nn {
 namespace {

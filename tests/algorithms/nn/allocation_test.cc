@@ -11,7 +11,7 @@
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 #include "tests/algorithms/allocation_counter.h"
 
 namespace im3hrl::algorithms::nn {

@@ -16,8 +16,8 @@
 #include "algorithms/nn/gemm.h"
 #include "algorithms/nn/gemm_config.h"
 #include "algorithms/nn/mlp.h"
-#include "engine/check.h"
-#include "engine/rng.h"
+#include "engine/core/check.h"
+#include "engine/core/rng.h"
 
 #if IM3HRL_TEST_OPENMP
 #include <omp.h>

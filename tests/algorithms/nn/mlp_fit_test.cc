@@ -7,7 +7,7 @@
 
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::nn {
 namespace {

@@ -10,7 +10,7 @@
 #include <tuple>
 
 #include "algorithms/nn/adam.h"
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 #include "tests/algorithms/nn/reference_mlp.h"
 
 namespace im3hrl::algorithms::nn {

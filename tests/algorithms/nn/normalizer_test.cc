@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 
 namespace im3hrl::algorithms::nn {
 namespace {

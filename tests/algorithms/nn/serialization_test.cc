@@ -12,9 +12,9 @@
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
-#include "engine/rng.h"
+#include "engine/core/check.h"
+#include "engine/core/rng.h"
+#include "engine/results/hdf5_util.h"
 #include "tests/algorithms/temp_h5_file.h"
 
 namespace im3hrl::algorithms::nn {

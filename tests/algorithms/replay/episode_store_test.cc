@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/hdf5_util.h"
-#include "engine/trial_checkpoint.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/run/trial_checkpoint.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {
@@ -110,7 +110,7 @@ namespace im3hrl::algorithms::replay {
 namespace {
 
 // A checkpoint-like file: its root names the folder for external blocks, as
-// engine/trial_checkpoint.cc writes it.
+// engine/run/trial_checkpoint.cc writes it.
 engine::h5::Hid CheckpointFile(const std::string& path, const std::string& blocks_dir) {
   engine::h5::Hid file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   engine::h5::Check(file.get(), "create " + path);

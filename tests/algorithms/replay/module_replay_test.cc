@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "algorithms/agents/random_agent.h"
-#include "engine/trial_runner.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 
 namespace im3hrl::algorithms::replay {

@@ -13,9 +13,9 @@
 #include "algorithms/agents/random_agent.h"
 #include "algorithms/curriculum/module_selector.h"
 #include "algorithms/replay/module_replay.h"
-#include "engine/check.h"
-#include "engine/hdf5_util.h"
-#include "engine/trial_runner.h"
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/run/trial_runner.h"
 #include "sim/fixtures/point_mass_env.h"
 #include "tests/algorithms/temp_h5_file.h"
 

@@ -8,9 +8,9 @@
 
 #include <cmath>
 
-#include "engine/check.h"
-#include "engine/episode.h"
-#include "engine/trial_runner.h"
+#include "engine/core/check.h"
+#include "engine/core/episode.h"
+#include "engine/run/trial_runner.h"
 #include "sim/task/modular_fetch_env.h"
 
 namespace im3hrl::sim::task {

@@ -6,7 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::task {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::task {
 namespace {

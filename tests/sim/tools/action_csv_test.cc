@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "engine/check.h"
+#include "engine/core/check.h"
 
 namespace im3hrl::sim::tools {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "engine/rng.h"
+#include "engine/core/rng.h"
 #include "sim/arm/fetch_arm.h"
 #include "sim/task/placements.h"
 

@@ -1,0 +1,304 @@
+#include "engine/results/result_merge.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <utility>
+
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/output_lock.h"
+#include "engine/results/result_reader.h"
+#include "engine/results/result_writer.h"
+#include "engine/spec/spec.h"
+
+namespace im3hrl::engine {
+namespace {
+
+struct Input {
+  std::string path;
+  RunResults run;
+  ExperimentSpec spec;
+  std::string spec_base;  // the effective spec without its seeds and methods
+  std::map<std::string, std::string> method_toml;  // name -> the spec of that method alone
+};
+
+std::string TrialName(const std::string& method, int64_t seed) {
+  return method + "/seed_" + std::to_string(seed);
+}
+
+// "line N: `a` vs `b`" for the first line where two texts differ.
+std::string FirstDifference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool more_a = static_cast<bool>(std::getline(sa, la));
+    const bool more_b = static_cast<bool>(std::getline(sb, lb));
+    if (!more_a && !more_b) return "";
+    if (!more_a) la = "(end)";
+    if (!more_b) lb = "(end)";
+    if (la != lb) return "line " + std::to_string(line) + ": `" + la + "` vs `" + lb + "`";
+  }
+}
+
+std::string BaseName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+Input ReadInput(const std::string& path, const Registry& registry) {
+  Input input;
+  input.path = path;
+  input.run = ReadResultsIsolated(path);  // InputError names the file
+  if (input.run.status != "complete") {
+    throw InputError(path + ": status \"" + input.run.status +
+                     "\": only complete result files can be merged");
+  }
+  try {
+    input.spec = ParseSpec(input.run.spec, path + " (its spec attribute)", {}, registry);
+  } catch (const InputError& e) {
+    throw InputError(
+        path + ": its recorded spec does not parse with this build: " + std::string(e.what()));
+  }
+  ExperimentSpec base = input.spec;
+  base.experiment.seeds.clear();
+  base.methods.clear();
+  input.spec_base = base.EffectiveToml();
+  for (const MethodSpec& m : input.spec.methods) {
+    base.methods = {m};
+    input.method_toml[m.name] = base.EffectiveToml();
+  }
+  return input;
+}
+
+template <typename T>
+bool Wanted(const std::vector<T>& wanted, const T& x) {
+  return wanted.empty() || std::find(wanted.begin(), wanted.end(), x) != wanted.end();
+}
+
+std::string Name(const std::string& name) { return name; }
+std::string Name(int64_t seed) { return std::to_string(seed); }
+
+// `all` restricted to the `wanted` keys (empty: all): in `all`'s order, or in `wanted`'s when
+// `given_order` (seeds: a run records them as given). A key given twice or held by no input is
+// refused, naming it and what there is.
+template <typename T, typename K, typename KeyOf>
+std::vector<T> Kept(const std::vector<T>& all, const std::vector<K>& wanted,
+                    const std::string& what, bool given_order, KeyOf key_of) {
+  if (wanted.empty()) return all;
+  const auto find = [&](const K& key) {
+    return std::find_if(all.begin(), all.end(), [&](const T& x) { return key_of(x) == key; });
+  };
+  for (size_t i = 0; i < wanted.size(); ++i) {
+    const std::string flag = "--" + what + " " + Name(wanted[i]);
+    if (std::find(wanted.begin(), wanted.begin() + i, wanted[i]) != wanted.begin() + i) {
+      throw InputError(flag + " is given twice");
+    }
+    if (find(wanted[i]) == all.end()) {
+      std::string there;
+      for (const T& x : all) there += (there.empty() ? "" : ", ") + Name(key_of(x));
+      throw InputError(flag + ": no input holds that " + what + " (they hold " + there + ")");
+    }
+  }
+  std::vector<T> kept;
+  if (given_order) {
+    for (const K& key : wanted) kept.push_back(*find(key));
+  } else {
+    for (const T& x : all) {
+      if (Wanted(wanted, key_of(x))) kept.push_back(x);
+    }
+  }
+  return kept;
+}
+
+}  // namespace
+
+MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::string& out,
+                          const MergeOptions& options, const Registry& registry) {
+  const bool selecting = !options.methods.empty() || !options.seeds.empty();
+  if (inputs.empty() || (inputs.size() < 2 && !selecting)) {
+    throw InputError("merge needs at least two result files (or --method / --seed to keep)");
+  }
+  std::vector<Input> files;
+  for (const std::string& path : inputs) files.push_back(ReadInput(path, registry));
+  const Input& first = files.front();
+  const auto kept_trial = [&](const TrialResults& t) {
+    return Wanted(options.methods, t.method) && Wanted(options.seeds, t.seed);
+  };
+
+  MergeSummary summary;
+  std::vector<int64_t> seeds;
+  std::vector<MethodSpec> methods;             // the union, in order of first appearance
+  std::map<std::string, size_t> method_first;  // the first input naming each method
+  // Which input holds each trial.
+  std::map<std::pair<std::string, int64_t>, size_t> source;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Input& f = files[i];
+    if (f.spec_base != first.spec_base) {
+      throw InputError(f.path + " and " + first.path +
+                       " are runs of different specs (seeds and methods aside), first difference "
+                       "at " +
+                       FirstDifference(first.spec_base, f.spec_base));
+    }
+    for (const MethodSpec& m : f.spec.methods) {
+      const auto [it, inserted] = method_first.emplace(m.name, i);
+      if (inserted) {
+        methods.push_back(m);
+        continue;
+      }
+      const Input& earlier = files[it->second];
+      const std::string& a = earlier.method_toml.at(m.name);
+      const std::string& b = f.method_toml.at(m.name);
+      if (a != b) {
+        throw InputError("method \"" + m.name + "\" differs between " + earlier.path + " and " +
+                         f.path + ", first difference at " + FirstDifference(a, b));
+      }
+    }
+    if (f.run.build != first.run.build) {
+      summary.mixed_builds = true;
+      if (!options.any_build) {
+        throw InputError(f.path + " was written by " + f.run.build + ", " + first.path + " by " +
+                         first.run.build +
+                         "; merging the results of different builds needs --any-build (each "
+                         "trial then records its build)");
+      }
+    }
+    for (int64_t seed : f.spec.experiment.seeds) {
+      if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
+    }
+    for (const TrialResults& t : f.run.trials) {
+      if (!kept_trial(t)) continue;
+      const auto key = std::make_pair(t.method, t.seed);
+      const auto [it, inserted] = source.emplace(key, i);
+      if (!inserted) {
+        throw InputError("trial " + TrialName(t.method, t.seed) + " is in both " +
+                         files[it->second].path + " and " + f.path + "; inputs must not overlap");
+      }
+    }
+  }
+
+  methods =
+      Kept(methods, options.methods, "method", false, [](const MethodSpec& m) { return m.name; });
+  seeds = Kept(seeds, options.seeds, "seed", true, [](int64_t seed) { return seed; });
+
+  // An input that gives no kept trial would still set the root's attributes and builds.
+  for (const Input& f : files) {
+    if (std::none_of(f.run.trials.begin(), f.run.trials.end(), kept_trial)) {
+      throw InputError(f.path + " holds none of the kept trials: leave it out");
+    }
+  }
+
+  ExperimentSpec merged = first.spec;
+  merged.experiment.seeds = seeds;
+  merged.methods = methods;
+  const std::vector<Trial> trials = ExpandTrials(merged);
+  std::vector<std::string> missing;
+  for (const Trial& t : trials) {
+    if (source.count({merged.methods[t.method].name, t.seed}) == 0) {
+      missing.push_back(TrialName(merged.methods[t.method].name, t.seed));
+    }
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (size_t i = 0; i < missing.size() && i < 8; ++i) list += (i ? ", " : "") + missing[i];
+    if (missing.size() > 8) list += ", ...";
+    throw InputError("the inputs lack " + std::to_string(missing.size()) + " of the " +
+                     std::to_string(trials.size()) + " trials of the merged spec (" + list +
+                     "): a shard, a seed or a method is missing");
+  }
+  if (source.size() != trials.size()) {
+    throw InputError("the inputs hold trials outside their own specs (malformed files)");
+  }
+
+  const OutputLock lock(out);
+  const std::string part = PartPath(out);
+  if (access(part.c_str(), F_OK) == 0) {
+    // A killed run's (or merge's) unfinished file: its trials may be all that is left of it.
+    throw InputError(part +
+                     " exists (the file of an unfinished run?): move it away or merge "
+                     "to another --out");
+  }
+  std::string merged_from, started = first.run.started, finished = first.run.finished;
+  for (const Input& f : files) {
+    merged_from += f.path + " (" + std::to_string(f.run.trials.size()) + " trials, " + f.run.build +
+                   (f.run.shard.empty() ? "" : ", shard " + f.run.shard) + ")\n";
+    started = std::min(started, f.run.started);
+    finished = std::max(finished, f.run.finished);
+  }
+  try {
+    h5::SilenceErrorStack();
+    std::vector<h5::Hid> sources;
+    for (const Input& f : files) {
+      sources.emplace_back(H5Fopen(f.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+      h5::Check(sources.back().get(), "open " + f.path + h5::LastOsReason());
+    }
+    h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
+    h5::Hid target(H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    h5::Check(target.get(), "create " + part + h5::LastOsReason());
+    const hid_t root = target.get();
+    {
+      h5::Hid first_root = h5::OpenGroup(sources[0].get(), "/");
+      h5::CopyAttributes(first_root.get(), root, first.path);
+      h5::Check(H5Ocopy(sources[0].get(), "modules", root, "modules", H5P_DEFAULT, H5P_DEFAULT),
+                "copy modules of " + first.path);
+    }
+    if (H5Aexists(root, "shard") > 0) h5::Check(H5Adelete(root, "shard"), "delete shard");
+    h5::WriteAttribute(root, "spec", merged.EffectiveToml());
+    h5::WriteAttribute(root, "command_line", options.command_line);
+    h5::WriteAttribute(root, "merged_from", merged_from);
+    h5::WriteAttribute(root, "merged", UtcNow());
+    h5::WriteAttribute(root, "started", started);
+    h5::WriteAttribute(root, "finished", finished);
+    if (summary.mixed_builds) {
+      for (const char* key : {"build", "git_commit", "git_state"}) {
+        h5::WriteAttribute(root, key, std::string("mixed: see each trial's source_build"));
+      }
+    }
+    h5::Hid trials_group = h5::CreateGroup(root, "trials");
+    for (const MethodSpec& method : merged.methods) {
+      const std::string method_path = "trials/" + method.name;
+      const size_t method_source = source.at({method.name, merged.experiment.seeds.front()});
+      h5::Hid from_method = h5::OpenGroup(sources[method_source].get(), method_path);
+      h5::Hid to_method = h5::CreateGroup(trials_group.get(), method.name);
+      h5::CopyAttributes(from_method.get(), to_method.get(), files[method_source].path);
+      h5::Check(H5Ocopy(from_method.get(), "modules", to_method.get(), "modules", H5P_DEFAULT,
+                        H5P_DEFAULT),
+                "copy " + method_path + "/modules");
+      for (int64_t seed : merged.experiment.seeds) {
+        const size_t i = source.at({method.name, seed});
+        const std::string name = "seed_" + std::to_string(seed);
+        h5::Hid from = h5::OpenGroup(sources[i].get(), method_path);
+        // Not H5Ocopy: a trial merged before holds 9 attributes (h5::CopyTree says why).
+        h5::CopyTree(from.get(), name, to_method.get(),
+                     method_path + "/" + name + " of " + files[i].path);
+        h5::Hid copied = h5::OpenGroup(to_method.get(), name);
+        // A trial merged before keeps the file and build it was run in.
+        if (H5Aexists(copied.get(), "source_file") <= 0) {
+          h5::WriteAttribute(copied.get(), "source_file", BaseName(files[i].path));
+          h5::WriteAttribute(copied.get(), "source_build", files[i].run.build);
+          h5::WriteAttribute(copied.get(), "source_git_commit", files[i].run.git_commit);
+        }
+      }
+    }
+    h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + part + h5::LastOsReason());
+  } catch (const std::exception&) {
+    std::remove(part.c_str());
+    throw;
+  }
+  try {
+    DurableRename(part, out);
+  } catch (const std::runtime_error&) {
+    std::remove(part.c_str());
+    throw;
+  }
+  summary.trials = static_cast<int>(trials.size());
+  summary.methods = static_cast<int>(merged.methods.size());
+  summary.seeds = seeds;
+  return summary;
+}
+
+}  // namespace im3hrl::engine

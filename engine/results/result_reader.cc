@@ -1,0 +1,375 @@
+#include "engine/results/result_reader.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <limits>
+#include <thread>
+
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/result_writer.h"
+
+namespace im3hrl::engine {
+namespace {
+
+constexpr char kHdf5Signature[] = "\x89HDF\r\n\x1a\n";
+
+uint64_t LittleEndian(const unsigned char* bytes, int size) {
+  uint64_t value = 0;
+  for (int i = size - 1; i >= 0; --i) value = (value << 8) | bytes[i];
+  return value;
+}
+
+// Checks, before HDF5 sees the file, what HDF5 would report badly or not at all: the OS's reason
+// for not opening it, that it is an HDF5 file at all, and that it is not shorter than its
+// superblock says. A truncated file matters most: HDF5's SWMR reader retries its checksummed
+// metadata reads for a long time instead of failing (a copy cut short, a full disk).
+void CheckFile(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    throw InputError(path + ": cannot open: " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(path + ": cannot open: it is a directory");
+  if (!S_ISREG(st.st_mode)) throw InputError(path + ": cannot open: not a regular file");
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  unsigned char head[64] = {};
+  const ssize_t got = pread(fd, head, sizeof(head), 0);
+  close(fd);
+  if (got < 8 || std::memcmp(head, kHdf5Signature, 8) != 0) {
+    throw InputError(path + ": not an HDF5 file (" +
+                     (st.st_size == 0 ? std::string("it is empty") : "no HDF5 signature") + ")");
+  }
+  // The end-of-file address follows the base address (superblock versions 0-1: at byte 24 or
+  // 28; versions 2-3: at byte 12, then the extension address).
+  const int version = head[8];
+  const int offset_size = version <= 1 ? head[13] : head[9];
+  if (offset_size != 4 && offset_size != 8) {
+    throw InputError(path + ": not a readable HDF5 file (superblock offset size " +
+                     std::to_string(offset_size) + ")");
+  }
+  const int base_at = version == 0 ? 24 : (version == 1 ? 28 : 12);
+  const int eof_at = base_at + 2 * offset_size;
+  if (got < eof_at + offset_size) {
+    throw InputError(path + ": truncated HDF5 file (" + std::to_string(st.st_size) + " bytes)");
+  }
+  const uint64_t base = LittleEndian(head + base_at, offset_size);
+  const uint64_t eof = LittleEndian(head + eof_at, offset_size);
+  if (base + eof > static_cast<uint64_t>(st.st_size)) {
+    throw InputError(path + ": truncated HDF5 file (" + std::to_string(st.st_size) +
+                     " bytes of the " + std::to_string(base + eof) + " its superblock records)");
+  }
+}
+
+h5::Hid OpenForReading(const std::string& path, bool& swmr) {
+  CheckFile(path);
+  h5::SilenceErrorStack();
+  h5::Hid plain(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (plain) {
+    swmr = false;
+    return plain;
+  }
+  // A file still open for writing, or left so by a killed writer, opens in SWMR read mode.
+  h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+  // A few retries of a checksum mismatch cover a writer caught mid-flush; HDF5's default
+  // (100, with growing sleeps) makes a corrupt file look like a hang.
+  H5Pset_metadata_read_attempts(fapl.get(), 10);
+  h5::Hid swmr_file(H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get()),
+                    H5Fclose);
+  if (!swmr_file) {
+    throw InputError(path + ": cannot open as an HDF5 file (corrupt, or not written by HDF5 " +
+                     "1.10 or later)" + h5::LastOsReason());
+  }
+  swmr = true;
+  return swmr_file;
+}
+
+// Every component of `path` under `parent` must be a hard link: the engine writes nothing else,
+// and an external link would make a reader open whatever file a crafted result names (a soft
+// link, any object of this file). Absent components are left to the caller's "missing" check.
+void RequireHardLinks(hid_t parent, const std::string& path, const std::string& full) {
+  for (size_t next = path.find('/');; next = path.find('/', next + 1)) {
+    const std::string prefix = path.substr(0, next);
+    if (H5Lexists(parent, prefix.c_str(), H5P_DEFAULT) <= 0) return;
+    H5L_info_t info;
+    if (H5Lget_info(parent, prefix.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) {
+      throw InputError(full + " is reached through a " +
+                       (info.type == H5L_TYPE_EXTERNAL ? std::string("link to another file")
+                                                       : std::string("soft link")) +
+                       " (" + prefix + "); result files hold only plain groups and datasets");
+    }
+    if (next == std::string::npos) return;
+  }
+}
+
+// A numeric dataset of the expected type class and rank (and column count, for rank 2);
+// anything else throws InputError naming the dataset.
+std::vector<double> ReadShaped(hid_t parent, const std::string& group_path, const std::string& name,
+                               H5T_class_t type_class, int rank, size_t cols) {
+  const std::string full = group_path + name;
+  RequireHardLinks(parent, name, "dataset " + full);
+  if (!h5::Exists(parent, name)) throw InputError("dataset " + full + " is missing");
+  {
+    h5::Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+    h5::Check(dataset.get(), "open dataset " + full);
+    h5::Hid type(H5Dget_type(dataset.get()), H5Tclose);
+    if (H5Tget_class(type.get()) != type_class) {
+      throw InputError("dataset " + full + " is not of " +
+                       (type_class == H5T_INTEGER ? "integers" : "floating-point numbers"));
+    }
+  }
+  std::vector<int64_t> shape;
+  std::vector<double> values;
+  try {
+    values = h5::ReadAsDouble(parent, name, &shape);
+  } catch (const std::runtime_error& e) {
+    throw InputError("dataset " + full + ": " + e.what());
+  }
+  const bool ok = static_cast<int>(shape.size()) == rank &&
+                  (rank == 1 || static_cast<size_t>(shape[1]) == cols);
+  if (!ok) {
+    std::string got;
+    for (size_t i = 0; i < shape.size(); ++i) got += (i ? " x " : "") + std::to_string(shape[i]);
+    throw InputError("dataset " + full + " has shape (" + got + "), expected " +
+                     (rank == 1 ? std::string("(rows)") : "(rows x " + std::to_string(cols) + ")"));
+  }
+  return values;
+}
+
+// Doubles read from an integer dataset, narrowed without undefined behaviour: an int64 near
+// 2^63 rounds to a double just out of range.
+template <typename T>
+std::vector<T> Narrow(const std::vector<double>& values) {
+  std::vector<T> out;
+  out.reserve(values.size());
+  for (double v : values) {
+    const double lo = static_cast<double>(std::numeric_limits<T>::lowest());
+    const double hi = static_cast<double>(std::numeric_limits<T>::max());
+    if (!(v == v)) v = 0;  // NaN
+    out.push_back(v <= lo ? std::numeric_limits<T>::lowest()
+                          : (v >= hi ? std::numeric_limits<T>::max() : static_cast<T>(v)));
+  }
+  return out;
+}
+
+std::vector<float> ToFloats(const std::vector<double>& values) {
+  return std::vector<float>(values.begin(), values.end());
+}
+
+// `finished`: the run says it is complete, so no row can be half written.
+TrialResults ReadTrial(hid_t g, const std::string& group_path, const std::string& method,
+                       const std::vector<std::string>& modules, const std::vector<int>& achievable,
+                       bool finished) {
+  TrialResults t;
+  t.method = method;
+  t.modules = modules;
+  t.achievable = achievable;
+  t.algorithm = h5::ReadStringAttribute(g, "algorithm");
+  t.seed = h5::ReadInt64Attribute(g, "seed");
+  t.status = h5::ReadStringAttribute(g, "status");
+  t.error = h5::ReadStringAttribute(g, "error");
+  t.wall_seconds = h5::ReadDoubleAttribute(g, "wall_seconds");
+  const size_t m = modules.size();
+  t.eval_episode = Narrow<int64_t>(ReadShaped(g, group_path, "eval/episode", H5T_INTEGER, 1, 0));
+  t.eval_success = ToFloats(ReadShaped(g, group_path, "eval/success", H5T_FLOAT, 2, m));
+  t.eval_episodes = Narrow<int>(ReadShaped(g, group_path, "eval/episodes", H5T_INTEGER, 2, m));
+  t.eval_success_achievable =
+      ToFloats(ReadShaped(g, group_path, "eval/success_achievable", H5T_FLOAT, 1, 0));
+  t.curriculum_rows = static_cast<int64_t>(
+      ReadShaped(g, group_path, "curriculum/episode", H5T_INTEGER, 1, 0).size());
+  t.train_rows =
+      static_cast<int64_t>(ReadShaped(g, group_path, "train/episode", H5T_INTEGER, 1, 0).size());
+  // A row is appended field by field: a file read while growing, or left by a killed writer,
+  // may hold one more value in some series. Keep the rows complete everywhere. A finished trial
+  // has every row whole, so different lengths there mean a damaged file, not a cut.
+  const size_t rows = std::min({t.eval_episode.size(), t.eval_success.size() / m,
+                                t.eval_episodes.size() / m, t.eval_success_achievable.size()});
+  if (finished &&
+      (t.eval_episode.size() != rows || t.eval_success.size() != rows * m ||
+       t.eval_episodes.size() != rows * m || t.eval_success_achievable.size() != rows)) {
+    throw InputError(group_path + ": the evaluation series of a finished trial differ in length (" +
+                     std::to_string(t.eval_episode.size()) + " episodes, " +
+                     std::to_string(t.eval_success.size() / m) + " success rows, " +
+                     std::to_string(t.eval_episodes.size() / m) + " episode-count rows, " +
+                     std::to_string(t.eval_success_achievable.size()) + " achievable-mean values)");
+  }
+  t.eval_episode.resize(rows);
+  t.eval_success.resize(rows * m);
+  t.eval_episodes.resize(rows * m);
+  t.eval_success_achievable.resize(rows);
+  return t;
+}
+
+}  // namespace
+
+RunResults ReadResults(const std::string& path) {
+  RunResults run;
+  run.path = path;
+  h5::Hid file = OpenForReading(path, run.opened_while_incomplete);
+  const hid_t root = file.get();
+  try {
+    if (H5Aexists(root, "format") <= 0 ||
+        h5::ReadStringAttribute(root, "format") != kResultFormat) {
+      throw InputError(path + ": not an im3hrl result file (no format=\"im3hrl-results\")");
+    }
+    run.format = h5::ReadStringAttribute(root, "format");
+    run.format_version = h5::ReadInt64Attribute(root, "format_version");
+    if (run.format_version != kResultFormatVersion) {
+      throw InputError(path + ": result format_version " + std::to_string(run.format_version) +
+                       " is not supported (this build reads version " +
+                       std::to_string(kResultFormatVersion) + ")");
+    }
+    run.status = h5::ReadStringAttribute(root, "status");
+    run.error = h5::ReadStringAttribute(root, "error");
+    run.started = h5::ReadStringAttribute(root, "started");
+    run.finished = h5::ReadStringAttribute(root, "finished");
+    run.git_commit = h5::ReadStringAttribute(root, "git_commit");
+    run.git_state = h5::ReadStringAttribute(root, "git_state");
+    run.build = h5::ReadStringAttribute(root, "build");
+    run.spec = h5::ReadStringAttribute(root, "spec");
+    run.spec_path = h5::ReadStringAttribute(root, "spec_path");
+    if (H5Aexists(root, "shard") > 0) run.shard = h5::ReadStringAttribute(root, "shard");
+    if (H5Aexists(root, "merged_from") > 0) {
+      run.merged_from = h5::ReadStringAttribute(root, "merged_from");
+    }
+    RequireHardLinks(root, "trials", "group trials");
+    RequireHardLinks(root, "modules/name", "dataset modules/name");
+    if (!h5::Exists(root, "trials")) return run;
+    h5::Hid trials = h5::OpenGroup(root, "trials");
+    for (const std::string& method : h5::ChildNames(trials.get())) {
+      const std::string method_path = "trials/" + method + "/";
+      RequireHardLinks(trials.get(), method + "/modules/name",
+                       "dataset " + method_path + "modules/name");
+      h5::Hid method_group = h5::OpenGroup(trials.get(), method);
+      const std::vector<std::string> modules = h5::ReadStrings(method_group.get(), "modules/name");
+      if (modules.empty()) throw InputError("dataset " + method_path + "modules/name is empty");
+      const std::vector<int> achievable = Narrow<int>(
+          ReadShaped(method_group.get(), method_path, "modules/achievable", H5T_INTEGER, 1, 0));
+      if (achievable.size() != modules.size()) {
+        throw InputError("dataset " + method_path + "modules/achievable has " +
+                         std::to_string(achievable.size()) + " values for " +
+                         std::to_string(modules.size()) + " modules");
+      }
+      for (const std::string& child : h5::ChildNames(method_group.get())) {
+        if (child.rfind("seed_", 0) != 0) continue;
+        try {
+          RequireHardLinks(method_group.get(), child, "group " + method_path + child);
+          h5::Hid g = h5::OpenGroup(method_group.get(), child);
+          run.trials.push_back(ReadTrial(g.get(), method_path + child + "/", method, modules,
+                                         achievable, run.status == "complete"));
+        } catch (const InputError&) {
+          throw;
+        } catch (const std::runtime_error& e) {
+          throw InputError("group " + method_path + child + ": " + e.what());
+        }
+      }
+    }
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    throw InputError(what.rfind(path + ":", 0) == 0 ? what
+                                                    : path + ": malformed result file: " + what);
+  } catch (const std::runtime_error& e) {
+    throw InputError(path + ": malformed result file: " + e.what());
+  } catch (const std::bad_alloc&) {
+    throw InputError(path + ": malformed result file: a dataset does not fit in memory");
+  }
+  return run;
+}
+
+constexpr std::chrono::seconds kIsolatedReadLimit{30};
+
+namespace {
+
+// A file descriptor closed when it goes out of scope (or by Close()).
+class Fd {
+ public:
+  explicit Fd(int fd) : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() { Close(); }
+  void Close() {
+    if (fd_ >= 0) close(fd_);
+    fd_ = -1;
+  }
+  int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
+RunResults ReadResultsIsolated(const std::string& path) {
+  // The child sends the message of a refusal through a pipe, so a bad file is read once, within
+  // the time limit, and never again unbounded by the parent.
+  int fds[2] = {-1, -1};
+  if (pipe2(fds, O_CLOEXEC) != 0) fds[0] = fds[1] = -1;  // no pipe: the message is left out
+  Fd read_end(fds[0]), write_end(fds[1]);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int code = 0;
+    try {
+      ReadResults(path);
+    } catch (const InputError& e) {
+      code = 2;
+      if (write_end.get() >= 0) {
+        // At most one pipe buffer's worth (the parent reads only after the child has exited).
+        const std::string what = std::string(e.what()).substr(0, 4096);
+        [[maybe_unused]] const ssize_t written = write(write_end.get(), what.data(), what.size());
+      }
+    } catch (...) {
+      code = 3;
+    }
+    _exit(code);  // no atexit handlers, no flushing of the parent's buffers
+  }
+  write_end.Close();  // so that the read below ends once the child has exited
+  if (pid > 0) {
+    // Bounded: some corrupt files (found by fuzzing) keep HDF5 busy for minutes; a real result
+    // file reads in well under a second.
+    int status = 0;
+    const auto deadline = std::chrono::steady_clock::now() + kIsolatedReadLimit;
+    pid_t done = 0;
+    while ((done = waitpid(pid, &status, WNOHANG)) == 0 &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (done == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      throw InputError(path + ": malformed result file: reading it did not finish within " +
+                       std::to_string(kIsolatedReadLimit.count()) + " s");
+    }
+    std::string message;
+    char buffer[4096];
+    ssize_t n;
+    while (read_end.get() >= 0 && (n = read(read_end.get(), buffer, sizeof(buffer))) > 0) {
+      message.append(buffer, n);
+    }
+    // 0: read; 2: an InputError (its message in the pipe); anything else is a crash (a signal,
+    // or a sanitizer's exit status in an instrumented build).
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 2 && !message.empty()) {
+      throw InputError(message);
+    }
+    const bool crashed = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 &&
+                                                 WEXITSTATUS(status) != 2);
+    if (crashed) {
+      throw InputError(path + ": malformed result file: the HDF5 library crashed reading it (" +
+                       (WIFSIGNALED(status)
+                            ? std::string(strsignal(WTERMSIG(status)))
+                            : "exit status " + std::to_string(WEXITSTATUS(status))) +
+                       ")");
+    }
+  }
+  return ReadResults(path);  // also if fork failed: then unprotected, as before
+}
+
+}  // namespace im3hrl::engine

@@ -1,0 +1,267 @@
+#include "engine/run/trial_checkpoint.h"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "engine/core/check.h"
+#include "engine/results/hdf5_util.h"
+#include "engine/results/result_writer.h"
+
+namespace im3hrl::engine {
+namespace {
+
+constexpr const char* kFormat = "im3hrl-trial-checkpoint";
+constexpr int64_t kVersion = 1;
+
+void WriteInt64s(hid_t group, const std::string& name, const std::vector<int64_t>& values) {
+  const std::vector<double> exact(values.begin(), values.end());  // < 2^53: exact
+  h5::WriteDoubles(group, name, exact.data(), exact.size());
+}
+
+std::vector<int64_t> ReadInt64s(hid_t group, const std::string& name) {
+  const std::vector<double> values = h5::ReadDoubles(group, name);
+  return {values.begin(), values.end()};
+}
+
+// Rows of equal-length float vectors, flattened, with the row length as an attribute.
+void WriteRows(hid_t group, const std::string& name,
+               const std::vector<const std::vector<float>*>& rows) {
+  std::vector<float> flat;
+  const size_t width = rows.empty() ? 0 : rows.front()->size();
+  for (const std::vector<float>* r : rows) {
+    if (r->size() != width) throw std::logic_error("checkpoint rows of unequal width: " + name);
+    flat.insert(flat.end(), r->begin(), r->end());
+  }
+  h5::WriteFloats(group, name, flat.data(), flat.size());
+}
+
+std::vector<std::vector<float>> ReadRows(hid_t group, const std::string& name, size_t rows) {
+  const std::vector<float> flat = h5::ReadFloats(group, name);
+  if (rows == 0) return {};
+  if (flat.size() % rows != 0) throw InputError("checkpoint dataset " + name + " is malformed");
+  const size_t width = flat.size() / rows;
+  std::vector<std::vector<float>> out(rows);
+  for (size_t i = 0; i < rows; ++i)
+    out[i].assign(flat.begin() + i * width, flat.begin() + (i + 1) * width);
+  return out;
+}
+
+std::string Mismatch(hid_t root, const CheckpointIdentity& identity) {
+  if (H5Aexists(root, "format") <= 0 || h5::ReadStringAttribute(root, "format") != kFormat) {
+    return "not an im3hrl trial checkpoint";
+  }
+  if (h5::ReadInt64Attribute(root, "version") != kVersion) return "another checkpoint version";
+  if (h5::ReadStringAttribute(root, "method") != identity.method ||
+      h5::ReadInt64Attribute(root, "seed") != identity.seed) {
+    return "it is the checkpoint of " + h5::ReadStringAttribute(root, "method") + "/seed_" +
+           std::to_string(h5::ReadInt64Attribute(root, "seed"));
+  }
+  if (h5::ReadStringAttribute(root, "spec") != identity.spec) {
+    return "it was written from another effective spec";
+  }
+  if (h5::ReadStringAttribute(root, "build") != identity.build) {
+    return "it was written by another build (" + h5::ReadStringAttribute(root, "build") +
+           "); its numbers would not continue bit-identically";
+  }
+  // The networks' libraries as this machine runs them (oneDNN picks its kernels by CPU): a
+  // trial requeued onto another kind of node would continue on other kernels.
+  const std::string backends =
+      H5Aexists(root, "nn_backends") > 0 ? h5::ReadStringAttribute(root, "nn_backends") : "";
+  if (backends != identity.nn_backends) {
+    return "it was written where the networks ran on \"" + backends + "\", here \"" +
+           identity.nn_backends +
+           "\" (another CPU kind); its numbers would not continue "
+           "bit-identically";
+  }
+  return "";
+}
+
+h5::Hid OpenCheckpoint(const std::string& path) {
+  h5::SilenceErrorStack();
+  h5::Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file) throw InputError(path + ": cannot open as a checkpoint" + h5::LastOsReason());
+  return file;
+}
+
+}  // namespace
+
+void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
+                          const TrialCheckpoint& checkpoint, const Agent* agent) {
+  h5::SilenceErrorStack();
+  const std::string tmp = path + ".tmp";
+  const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0
+                               ? path.substr(0, path.size() - 3)
+                               : path;
+  const std::string store_dir = std::filesystem::absolute(stem + ".store").string();
+  {
+    h5::Hid file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    h5::Check(file.get(), "create checkpoint " + tmp + h5::LastOsReason());
+    const hid_t root = file.get();
+    h5::WriteAttribute(root, "format", std::string(kFormat));
+    h5::WriteAttribute(root, "version", kVersion);
+    h5::WriteAttribute(root, "spec", identity.spec);
+    h5::WriteAttribute(root, "build", identity.build);
+    h5::WriteAttribute(root, "method", identity.method);
+    h5::WriteAttribute(root, "seed", identity.seed);
+    h5::WriteAttribute(root, "nn_backends", identity.nn_backends);
+    h5::WriteAttribute(root, "complete", int64_t{checkpoint.complete ? 1 : 0});
+    h5::WriteAttribute(root, "wall_seconds", checkpoint.wall_seconds);
+    const TrialProgress& p = checkpoint.progress;
+    h5::WriteAttribute(root, "next_epoch", int64_t{p.next_epoch});
+    h5::WriteAttribute(root, "training_episode", p.training_episode);
+    h5::WriteAttribute(root, "env_steps", p.env_steps);
+    h5::WriteAttribute(root, "eval_counter", p.eval_counter);
+    h5::WriteAttribute(root, "rollout_call", p.rollout_call);
+
+    const TrialRows& rows = checkpoint.rows;
+    h5::Hid eval = h5::CreateGroup(root, "eval");
+    std::vector<int64_t> epoch, episode, env_steps;
+    std::vector<const std::vector<float>*> success;
+    std::vector<std::vector<float>> counts;
+    std::vector<float> achievable;
+    for (const EvaluationRow& r : rows.evaluations) {
+      epoch.push_back(r.epoch);
+      episode.push_back(r.episode);
+      env_steps.push_back(r.env_steps);
+      success.push_back(&r.success);
+      counts.emplace_back(r.episodes.begin(), r.episodes.end());
+      achievable.push_back(r.success_achievable);
+    }
+    std::vector<const std::vector<float>*> count_rows;
+    for (const auto& c : counts) count_rows.push_back(&c);
+    h5::WriteAttribute(eval.get(), "rows", static_cast<int64_t>(rows.evaluations.size()));
+    WriteInt64s(eval.get(), "epoch", epoch);
+    WriteInt64s(eval.get(), "episode", episode);
+    WriteInt64s(eval.get(), "env_steps", env_steps);
+    WriteRows(eval.get(), "success", success);
+    WriteRows(eval.get(), "episodes", count_rows);
+    h5::WriteFloats(eval.get(), "success_achievable", achievable.data(), achievable.size());
+
+    h5::Hid curriculum = h5::CreateGroup(root, "curriculum");
+    std::vector<int64_t> c_episode;
+    std::vector<std::vector<float>> c_rows;
+    for (const auto& [e, state] : rows.curriculum) {
+      c_episode.push_back(e);
+      std::vector<float> row = state.competence;
+      row.insert(row.end(), state.learning_progress.begin(), state.learning_progress.end());
+      row.insert(row.end(), state.probability.begin(), state.probability.end());
+      c_rows.push_back(std::move(row));
+    }
+    std::vector<const std::vector<float>*> c_ptrs;
+    for (const auto& r : c_rows) c_ptrs.push_back(&r);
+    h5::WriteAttribute(curriculum.get(), "rows", static_cast<int64_t>(c_episode.size()));
+    WriteInt64s(curriculum.get(), "episode", c_episode);
+    WriteRows(curriculum.get(), "C_LP_p", c_ptrs);
+
+    h5::Hid train = h5::CreateGroup(root, "train");
+    std::vector<int64_t> t_episode;
+    std::vector<const std::vector<float>*> t_rows;
+    for (const auto& [e, metrics] : rows.train) {
+      t_episode.push_back(e);
+      t_rows.push_back(&metrics);
+    }
+    h5::WriteAttribute(train.get(), "rows", static_cast<int64_t>(t_episode.size()));
+    WriteInt64s(train.get(), "episode", t_episode);
+    WriteRows(train.get(), "metrics", t_rows);
+
+    if (!checkpoint.complete) {
+      IM3HRL_DEMAND(agent != nullptr, "a running trial's checkpoint needs its agent");
+      std::filesystem::create_directories(store_dir);
+      h5::WriteAttribute(root, kExternalBlocksDirAttribute, store_dir);
+      agent->SaveState(h5::CreateGroup(root, "agent").get());
+    }
+    h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp + h5::LastOsReason());
+  }
+  DurableRename(tmp, path);  // a kill or a crash leaves the previous checkpoint whole
+  if (checkpoint.complete) {
+    std::error_code ignored;  // a finished trial's checkpoint links no episode blocks any more
+    std::filesystem::remove_all(store_dir, ignored);
+  }
+}
+
+std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity& identity) {
+  try {
+    h5::Hid file = OpenCheckpoint(path);
+    return Mismatch(file.get(), identity);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+int CheckpointNextEpoch(const std::string& path) {
+  h5::Hid file = OpenCheckpoint(path);
+  if (h5::ReadInt64Attribute(file.get(), "complete") != 0) return -1;
+  return static_cast<int>(h5::ReadInt64Attribute(file.get(), "next_epoch"));
+}
+
+TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
+                                    Agent* agent) {
+  h5::Hid file = OpenCheckpoint(path);
+  const hid_t root = file.get();
+  const std::string mismatch = Mismatch(root, identity);
+  if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
+  TrialCheckpoint c;
+  try {
+    c.complete = h5::ReadInt64Attribute(root, "complete") != 0;
+    c.wall_seconds = h5::ReadDoubleAttribute(root, "wall_seconds");
+    c.progress.next_epoch = static_cast<int>(h5::ReadInt64Attribute(root, "next_epoch"));
+    c.progress.training_episode = h5::ReadInt64Attribute(root, "training_episode");
+    c.progress.env_steps = h5::ReadInt64Attribute(root, "env_steps");
+    c.progress.eval_counter = h5::ReadInt64Attribute(root, "eval_counter");
+    c.progress.rollout_call = h5::ReadInt64Attribute(root, "rollout_call");
+
+    h5::Hid eval = h5::OpenGroup(root, "eval");
+    const size_t n = static_cast<size_t>(h5::ReadInt64Attribute(eval.get(), "rows"));
+    const std::vector<int64_t> epoch = ReadInt64s(eval.get(), "epoch"),
+                               episode = ReadInt64s(eval.get(), "episode"),
+                               env_steps = ReadInt64s(eval.get(), "env_steps");
+    const auto success = ReadRows(eval.get(), "success", n);
+    const auto counts = ReadRows(eval.get(), "episodes", n);
+    const std::vector<float> achievable = h5::ReadFloats(eval.get(), "success_achievable");
+    if (epoch.size() != n || episode.size() != n || env_steps.size() != n ||
+        achievable.size() != n) {
+      throw InputError("its evaluation rows are malformed");
+    }
+    for (size_t i = 0; i < n; ++i) {
+      EvaluationRow r;
+      r.epoch = static_cast<int>(epoch[i]);
+      r.episode = episode[i];
+      r.env_steps = env_steps[i];
+      r.success = success[i];
+      r.episodes.assign(counts[i].begin(), counts[i].end());
+      r.success_achievable = achievable[i];
+      c.rows.evaluations.push_back(std::move(r));
+    }
+    h5::Hid curriculum = h5::OpenGroup(root, "curriculum");
+    const size_t k = static_cast<size_t>(h5::ReadInt64Attribute(curriculum.get(), "rows"));
+    const std::vector<int64_t> c_episode = ReadInt64s(curriculum.get(), "episode");
+    const auto c_rows = ReadRows(curriculum.get(), "C_LP_p", k);
+    if (c_episode.size() != k) throw InputError("its curriculum rows are malformed");
+    for (size_t i = 0; i < k; ++i) {
+      const std::vector<float>& row = c_rows[i];
+      const size_t m = row.size() / 3;
+      CurriculumState state;
+      state.competence.assign(row.begin(), row.begin() + m);
+      state.learning_progress.assign(row.begin() + m, row.begin() + 2 * m);
+      state.probability.assign(row.begin() + 2 * m, row.end());
+      c.rows.curriculum.emplace_back(c_episode[i], std::move(state));
+    }
+    h5::Hid train = h5::OpenGroup(root, "train");
+    const size_t t = static_cast<size_t>(h5::ReadInt64Attribute(train.get(), "rows"));
+    const std::vector<int64_t> t_episode = ReadInt64s(train.get(), "episode");
+    const auto t_rows = ReadRows(train.get(), "metrics", t);
+    if (t_episode.size() != t) throw InputError("its train rows are malformed");
+    for (size_t i = 0; i < t; ++i) c.rows.train.emplace_back(t_episode[i], t_rows[i]);
+    if (!c.complete) {
+      IM3HRL_DEMAND(agent != nullptr, "resuming a running trial needs its agent");
+      agent->LoadState(h5::OpenGroup(root, "agent").get());
+    }
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw InputError(path + ": malformed checkpoint: " + e.what());
+  }
+  return c;
+}
+
+}  // namespace im3hrl::engine
