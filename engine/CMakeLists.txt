@@ -8,12 +8,14 @@ add_library(engine
   core/parallel_for.cc
   core/team.cc
   core/build_info_runtime.cc
+  core/state_archive.cc
   # spec/: reading specs (toml++ stays in here) and the registry of algorithms and envs.
   spec/spec_reader.cc
   spec/spec.cc
   spec/registry.cc
   # results/: HDF5 helpers and the result files (write, read, merge, reuse, final evaluation).
   results/hdf5_util.cc
+  results/hdf5_archive.cc
   results/result_writer.cc
   results/result_reader.cc
   results/result_reuse.cc

@@ -36,18 +36,14 @@ RULES = {
 }
 # Prefixes nobody outside the named folder may include, whatever RULES say.
 PRIVATE = {"sim/arm/internal/": ["sim/arm/", "tests/sim/arm/internal/"]}
-# Includes that break the rules today and are on their way out (the state archive removes HDF5
-# from algorithms/). Each entry: (folder prefix, include prefix).
-PENDING = [
-    ("algorithms/", "engine/results/hdf5_util.h"),
-    ("algorithms/replay/episode_store.cc", "engine/run/trial_checkpoint.h"),
-]
 # Library headers (by prefix of the <...> name) and the folders that may include them.
 LIBRARIES = {
     "toml++/": ["engine/spec/", "experiments/", "tests/", "fuzz/"],
     "Simbody": ["sim/arm/internal/", "tests/"],
     "SimTK": ["sim/arm/", "sim/tools/render.cc", "tests/"],
     "CLI/": ["experiments/cli/", "tests/"],
+    "hdf5.h": ["engine/results/", "engine/run/", "engine/core/build_info_runtime.cc",
+               "experiments/", "tests/", "fuzz/"],
     "oneapi/": ["algorithms/nn/", "tests/"],
 }
 SOURCES = ("engine", "sim", "algorithms", "experiments", "tests", "fuzz")
@@ -93,8 +89,6 @@ def check(path, folder, kind, name):
     for prefix, owners in PRIVATE.items():
         if name.startswith(prefix) and not any(path.startswith(o) for o in owners):
             return f"{prefix} is private to {owners[0]}"
-    if any(path.startswith(f) and name.startswith(i) for f, i in PENDING):
-        return None
     if folder is None:
         return "this folder has no include rule (add one to scripts/check_includes.py)"
     allowed = list(dict.fromkeys([folder] + RULES[folder]))

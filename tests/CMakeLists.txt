@@ -141,11 +141,11 @@ add_test(NAME sim_trace_cli_test
 add_subdirectory(bench)
 
 # The allowed include directions between folders (docs/architecture.md): the real tree has none
-# that break them, and the checker finds each of the four planted in tests/include_check/.
+# that break them, and the checker finds each of the five planted in tests/include_check/.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME include_directions
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/scripts/check_includes.py
                  ${CMAKE_SOURCE_DIR})
 add_test(NAME include_directions_catch_planted
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/scripts/check_includes.py
-                 --expect-violations 4 ${CMAKE_SOURCE_DIR}/tests/include_check/planted)
+                 --expect-violations 5 ${CMAKE_SOURCE_DIR}/tests/include_check/planted)

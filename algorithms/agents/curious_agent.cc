@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -68,20 +67,11 @@ void CuriousAgent::TrainCycle(std::vector<float>& metrics) {
 
 engine::CurriculumState CuriousAgent::Curriculum() const { return CurriculumOf(selector_); }
 
-void CuriousAgent::SaveState(hid_t group) const {
-  namespace h5 = engine::h5;
-  core_.SaveCounters(group);
-  ddpg_.Save(h5::CreateGroup(group, "ddpg").get());
-  replay_.Save(h5::CreateGroup(group, "replay").get());
-  selector_.Save(h5::CreateGroup(group, "selector").get());
-}
-
-void CuriousAgent::LoadState(hid_t group) {
-  namespace h5 = engine::h5;
-  core_.LoadCounters(group);
-  ddpg_.Load(h5::OpenGroup(group, "ddpg").get());
-  replay_.Load(h5::OpenGroup(group, "replay").get());
-  selector_.Load(h5::OpenGroup(group, "selector").get());
+void CuriousAgent::ArchiveState(engine::StateArchive& a) {
+  core_.ArchiveCounters(a);
+  a.Child("ddpg", ddpg_);
+  a.Child("replay", replay_);
+  a.Child("selector", selector_);
 }
 
 }  // namespace im3hrl::algorithms::agents

@@ -17,6 +17,7 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/core/agent.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -68,8 +69,7 @@ class CuriousAgent : public engine::Agent {
   static std::vector<std::string> MetricNames();
   // Counters, DDPG (networks, optimisers, normalisers), replay and selector.
   bool Checkpointable() const override { return true; }
-  void SaveState(hid_t group) const override;
-  void LoadState(hid_t group) override;
+  void ArchiveState(engine::StateArchive& a) override;
 
   const replay::ModuleReplay& replay() const { return replay_; }
   learners::Ddpg& ddpg() { return ddpg_; }

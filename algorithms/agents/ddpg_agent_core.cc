@@ -3,20 +3,13 @@
 #include <algorithm>
 
 #include "algorithms/learners/exploration.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
-void DdpgAgentCore::SaveCounters(hid_t group) const {
-  engine::h5::WriteAttribute(group, "stored", stored_);
-  engine::h5::WriteAttribute(group, "rollout_calls", rollout_calls_);
-  engine::h5::WriteAttribute(group, "updates", updates_);
-}
-
-void DdpgAgentCore::LoadCounters(hid_t group) {
-  stored_ = engine::h5::ReadInt64Attribute(group, "stored");
-  rollout_calls_ = engine::h5::ReadInt64Attribute(group, "rollout_calls");
-  updates_ = engine::h5::ReadInt64Attribute(group, "updates");
+void DdpgAgentCore::ArchiveCounters(engine::StateArchive& a) {
+  a.Value("stored", stored_);
+  a.Value("rollout_calls", rollout_calls_);
+  a.Value("updates", updates_);
 }
 
 DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentContext& context)

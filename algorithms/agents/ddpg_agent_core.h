@@ -20,6 +20,7 @@
 #include "engine/core/agent.h"
 #include "engine/core/rng.h"
 #include "engine/core/schedule.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -63,8 +64,7 @@ class DdpgAgentCore {
   void FeedNormalizer(Replay& replay, learners::Ddpg& ddpg);
 
   // The stream counters, for checkpoints (attributes of `group`).
-  void SaveCounters(hid_t group) const;
-  void LoadCounters(hid_t group);
+  void ArchiveCounters(engine::StateArchive& a);
 
   const engine::ScheduleConfig& schedule() const { return schedule_; }
   // Transitions per update: workers × batch_size.

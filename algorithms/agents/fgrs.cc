@@ -5,7 +5,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -236,21 +235,14 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
   return stats;
 }
 
-void Fgrs::Save(hid_t group) const {
-  engine::h5::WriteAttribute(group, "observed", int64_t{observed_ ? 1 : 0});
-  engine::h5::WriteFloats(group, "low", low_.data(), static_cast<size_t>(low_.size()));
-  engine::h5::WriteFloats(group, "high", high_.data(), static_cast<size_t>(high_.size()));
-}
-
-void Fgrs::Load(hid_t group) {
-  observed_ = engine::h5::ReadInt64Attribute(group, "observed") != 0;
-  const std::vector<float> low = engine::h5::ReadFloats(group, "low");
-  const std::vector<float> high = engine::h5::ReadFloats(group, "high");
-  if (low.size() != high.size() || (observed_ && static_cast<int>(low.size()) != layout_.obs_dim)) {
+void Fgrs::Archive(engine::StateArchive& a) {
+  a.Value("observed", observed_);
+  a.List("low", low_);
+  a.List("high", high_);
+  if (!a.loading()) return;
+  if (low_.size() != high_.size() || (observed_ && low_.size() != layout_.obs_dim)) {
     throw engine::InputError("saved FGRS range has the wrong size");
   }
-  low_ = Eigen::Map<const Eigen::VectorXf>(low.data(), static_cast<Eigen::Index>(low.size()));
-  high_ = Eigen::Map<const Eigen::VectorXf>(high.data(), static_cast<Eigen::Index>(high.size()));
   if (observed_ && config_.clip_to_observed) {
     options_.clip_low = low_;
     options_.clip_high = high_;

@@ -14,8 +14,6 @@
 // actor without noise.
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -27,6 +25,7 @@
 #include "algorithms/replay/transition_batch.h"
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -96,8 +95,7 @@ class Fgrs {
   void Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs);
 
   // The observed range (the only state that outlives a call), for checkpoints.
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  void Archive(engine::StateArchive& a);
 
   // The columns the last Relabel call rolled out (ascending).
   const std::vector<int>& chosen() const { return chosen_; }

@@ -4,7 +4,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -89,20 +88,11 @@ void FlatHerAgent::TrainCycle(std::vector<float>& metrics) {
 
 engine::CurriculumState FlatHerAgent::Curriculum() const { return CurriculumOf(selector_); }
 
-void FlatHerAgent::SaveState(hid_t group) const {
-  namespace h5 = engine::h5;
-  core_.SaveCounters(group);
-  ddpg_.Save(h5::CreateGroup(group, "ddpg").get());
-  replay_.Save(h5::CreateGroup(group, "replay").get());
-  selector_.Save(h5::CreateGroup(group, "selector").get());
-}
-
-void FlatHerAgent::LoadState(hid_t group) {
-  namespace h5 = engine::h5;
-  core_.LoadCounters(group);
-  ddpg_.Load(h5::OpenGroup(group, "ddpg").get());
-  replay_.Load(h5::OpenGroup(group, "replay").get());
-  selector_.Load(h5::OpenGroup(group, "selector").get());
+void FlatHerAgent::ArchiveState(engine::StateArchive& a) {
+  core_.ArchiveCounters(a);
+  a.Child("ddpg", ddpg_);
+  a.Child("replay", replay_);
+  a.Child("selector", selector_);
 }
 
 }  // namespace im3hrl::algorithms::agents

@@ -14,6 +14,7 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/flat_replay.h"
 #include "engine/core/agent.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -54,8 +55,7 @@ class FlatHerAgent : public engine::Agent {
   engine::CurriculumState Curriculum() const override;
   // Counters, DDPG, the flat replay and the competence queues.
   bool Checkpointable() const override { return true; }
-  void SaveState(hid_t group) const override;
-  void LoadState(hid_t group) override;
+  void ArchiveState(engine::StateArchive& a) override;
 
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
   static std::vector<std::string> MetricNames();

@@ -7,7 +7,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -385,26 +384,24 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
   }
 }
 
-namespace {
+void Im3hrlAgent::ArchiveState(engine::StateArchive& a) {
+  core_.ArchiveCounters(a);
+  a.Value("im3hrl_stored", stored_);
+  a.Value("im3hrl_updates", updates_);
+  a.Value("im3hrl_cycles", cycles_);
+  a.Value("model_trained", model_trained_);
+  a.Child("ddpg", ddpg_);
+  a.Child("proposer", proposer_);
+  a.Child("model", model_);
+  a.Child("fgrs", fgrs_);
+  a.Child("replay", replay_);
+  a.Child("selector", selector_);
+  std::unique_ptr<engine::StateArchive> log = a.OpenChild("proposals");
+  ArchiveProposals(*log);
+}
 
-std::vector<int32_t> Ints(const std::vector<int>& v) { return {v.begin(), v.end()}; }
-
-}  // namespace
-
-void Im3hrlAgent::SaveState(hid_t group) const {
-  namespace h5 = engine::h5;
-  core_.SaveCounters(group);
-  h5::WriteAttribute(group, "im3hrl_stored", stored_);
-  h5::WriteAttribute(group, "im3hrl_updates", updates_);
-  h5::WriteAttribute(group, "im3hrl_cycles", cycles_);
-  h5::WriteAttribute(group, "model_trained", int64_t{model_trained_ ? 1 : 0});
-  ddpg_.Save(h5::CreateGroup(group, "ddpg").get());
-  proposer_.Save(h5::CreateGroup(group, "proposer").get());
-  model_.Save(h5::CreateGroup(group, "model").get());
-  fgrs_.Save(h5::CreateGroup(group, "fgrs").get());
-  replay_.Save(h5::CreateGroup(group, "replay").get());
-  selector_.Save(h5::CreateGroup(group, "selector").get());
-  h5::Hid log = h5::CreateGroup(group, "proposals");
+// The proposal log (per_proposal training rows) and the per-module proposal counters.
+void Im3hrlAgent::ArchiveProposals(engine::StateArchive& a) {
   std::vector<float> obs, goal, reward;
   std::vector<int> module;
   for (const Proposal& p : proposals_) {
@@ -413,70 +410,46 @@ void Im3hrlAgent::SaveState(hid_t group) const {
     module.push_back(p.module);
     reward.push_back(p.reward);
   }
-  h5::WriteAttribute(log.get(), "count", static_cast<int64_t>(proposals_.size()));
-  h5::WriteFloats(log.get(), "obs", obs.data(), obs.size());
-  h5::WriteFloats(log.get(), "goal", goal.data(), goal.size());
-  h5::WriteInts(log.get(), "module", Ints(module));
-  h5::WriteFloats(log.get(), "reward", reward.data(), reward.size());
-  h5::WriteInts(log.get(), "proposed", Ints(proposed_));
-  h5::WriteInts(log.get(), "successes", Ints(proposal_successes_));
-  h5::WriteInts(log.get(), "recent_count", Ints(recent_count_));
+  int64_t count = static_cast<int64_t>(proposals_.size());
+  a.Value("count", count);
+  a.List("obs", obs);
+  a.List("goal", goal);
+  a.List("module", module, a.loading() ? count : -1);
+  a.List("reward", reward);
+  const int64_t n = static_cast<int64_t>(proposed_.size());
+  a.List("proposed", proposed_, n);
+  a.List("successes", proposal_successes_, n);
+  a.List("recent_count", recent_count_, n);
   for (size_t m = 0; m < recent_proposals_.size(); ++m) {
-    h5::WriteFloats(log.get(), "recent_" + std::to_string(m), recent_proposals_[m].data(),
-                    recent_proposals_[m].size());
+    std::vector<float> recent = recent_proposals_[m];
+    a.List("recent_" + std::to_string(m), recent);
+    if (recent.size() != recent_proposals_[m].size()) {
+      throw engine::InputError("saved recent proposals of module " + std::to_string(m) +
+                               " have the wrong size");
+    }
+    recent_proposals_[m] = std::move(recent);
   }
-}
-
-void Im3hrlAgent::LoadState(hid_t group) {
-  namespace h5 = engine::h5;
-  core_.LoadCounters(group);
-  stored_ = h5::ReadInt64Attribute(group, "im3hrl_stored");
-  updates_ = h5::ReadInt64Attribute(group, "im3hrl_updates");
-  cycles_ = h5::ReadInt64Attribute(group, "im3hrl_cycles");
-  model_trained_ = h5::ReadInt64Attribute(group, "model_trained") != 0;
-  ddpg_.Load(h5::OpenGroup(group, "ddpg").get());
-  proposer_.Load(h5::OpenGroup(group, "proposer").get());
-  model_.Load(h5::OpenGroup(group, "model").get());
-  fgrs_.Load(h5::OpenGroup(group, "fgrs").get());
-  replay_.Load(h5::OpenGroup(group, "replay").get());
-  selector_.Load(h5::OpenGroup(group, "selector").get());
-  h5::Hid log = h5::OpenGroup(group, "proposals");
-  const size_t count = static_cast<size_t>(h5::ReadInt64Attribute(log.get(), "count"));
-  const std::vector<float> obs = h5::ReadFloats(log.get(), "obs");
-  const std::vector<float> goal = h5::ReadFloats(log.get(), "goal");
-  const std::vector<float> reward = h5::ReadFloats(log.get(), "reward");
-  const std::vector<int> module = h5::ReadInts(log.get(), "module", static_cast<int64_t>(count));
+  if (!a.loading()) return;
+  if (std::any_of(recent_count_.begin(), recent_count_.end(), [](int c) { return c < 0; })) {
+    throw engine::InputError("saved recent proposal counts are negative");
+  }
+  const size_t rows = static_cast<size_t>(count);
   const size_t obs_width = static_cast<size_t>(layout_.obs_dim);
   const size_t goal_width = static_cast<size_t>(layout_.goal_dim());
-  if (reward.size() != count || obs.size() != count * obs_width ||
-      goal.size() != count * goal_width || std::any_of(module.begin(), module.end(), [&](int m) {
+  if (count < 0 || reward.size() != rows || obs.size() != rows * obs_width ||
+      goal.size() != rows * goal_width || std::any_of(module.begin(), module.end(), [&](int m) {
         return m < 0 || m >= layout_.num_modules();
       })) {
     throw engine::InputError("saved proposal log is malformed");
   }
   proposals_.clear();
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t i = 0; i < rows; ++i) {
     Proposal p;
     p.obs.assign(obs.begin() + i * obs_width, obs.begin() + (i + 1) * obs_width);
     p.goal.assign(goal.begin() + i * goal_width, goal.begin() + (i + 1) * goal_width);
     p.module = module[i];
     p.reward = reward[i];
     proposals_.push_back(std::move(p));
-  }
-  const size_t n = proposed_.size();
-  proposed_ = h5::ReadInts(log.get(), "proposed", static_cast<int64_t>(n));
-  proposal_successes_ = h5::ReadInts(log.get(), "successes", static_cast<int64_t>(n));
-  recent_count_ = h5::ReadInts(log.get(), "recent_count", static_cast<int64_t>(n));
-  if (std::any_of(recent_count_.begin(), recent_count_.end(), [](int c) { return c < 0; })) {
-    throw engine::InputError("saved recent proposal counts are negative");
-  }
-  for (size_t m = 0; m < n; ++m) {
-    const std::vector<float> recent = h5::ReadFloats(log.get(), "recent_" + std::to_string(m));
-    if (recent.size() != recent_proposals_[m].size()) {
-      throw engine::InputError("saved recent proposals of module " + std::to_string(m) +
-                               " have the wrong size");
-    }
-    recent_proposals_[m] = recent;
   }
 }
 

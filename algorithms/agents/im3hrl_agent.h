@@ -28,6 +28,7 @@
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/core/agent.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -149,8 +150,7 @@ class Im3hrlAgent : public engine::Agent {
   engine::CurriculumState Curriculum() const override { return CurriculumOf(selector_); }
   // Counters, both levels, the ensemble, FGRS's range, replay, selector, the proposal log.
   bool Checkpointable() const override { return true; }
-  void SaveState(hid_t group) const override;
-  void LoadState(hid_t group) override;
+  void ArchiveState(engine::StateArchive& a) override;
   std::vector<std::string> TrainMetricNames() const override {
     return MetricNames(config_, layout_);
   }
@@ -204,6 +204,7 @@ class Im3hrlAgent : public engine::Agent {
   void TrainModel(std::vector<float>& metrics);
   void MeasureModelHorizons(std::vector<float>& metrics);
   void FillGoalMaps(const replay::TransitionBatch& batch);
+  void ArchiveProposals(engine::StateArchive& a);
   void SampleProposals(int n, engine::Rng& rng);
 
   Im3hrlConfig config_;

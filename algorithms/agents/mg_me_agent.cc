@@ -4,7 +4,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -109,38 +108,21 @@ engine::CurriculumState MgMeAgent::Curriculum() const {
   return state;
 }
 
-void MgMeAgent::SaveState(hid_t group) const {
-  namespace h5 = engine::h5;
-  core_.SaveCounters(group);
-  h5::WriteAttribute(group, "expert", int64_t{expert_});
-  h5::WriteAttribute(group, "mg_me_cycles", cycles_);
-  h5::WriteAttribute(group, "mg_me_epochs", epochs_);
-  h5::WriteAttribute(group, "experts", static_cast<int64_t>(experts_.size()));
-  for (size_t e = 0; e < experts_.size(); ++e) {
-    experts_[e]->Save(h5::CreateGroup(group, "expert_" + std::to_string(e)).get());
-  }
-  replay_.Save(h5::CreateGroup(group, "replay").get());
-  selector_.Save(h5::CreateGroup(group, "selector").get());
-}
-
-void MgMeAgent::LoadState(hid_t group) {
-  namespace h5 = engine::h5;
-  if (h5::ReadInt64Attribute(group, "experts") != static_cast<int64_t>(experts_.size())) {
-    throw engine::InputError("saved MG-ME agent has another number of experts");
-  }
-  core_.LoadCounters(group);
-  const int64_t expert = h5::ReadInt64Attribute(group, "expert");
+void MgMeAgent::ArchiveState(engine::StateArchive& a) {
+  a.Expect("experts", static_cast<int64_t>(experts_.size()),
+           "saved MG-ME agent has another number of experts");
+  core_.ArchiveCounters(a);
+  int64_t expert = expert_;
+  a.Value("expert", expert);
   if (expert < 0 || expert >= static_cast<int64_t>(experts_.size())) {
     throw engine::InputError("saved MG-ME expert " + std::to_string(expert) + " does not exist");
   }
   expert_ = static_cast<int>(expert);
-  cycles_ = h5::ReadInt64Attribute(group, "mg_me_cycles");
-  epochs_ = h5::ReadInt64Attribute(group, "mg_me_epochs");
-  for (size_t e = 0; e < experts_.size(); ++e) {
-    experts_[e]->Load(h5::OpenGroup(group, "expert_" + std::to_string(e)).get());
-  }
-  replay_.Load(h5::OpenGroup(group, "replay").get());
-  selector_.Load(h5::OpenGroup(group, "selector").get());
+  a.Value("mg_me_cycles", cycles_);
+  a.Value("mg_me_epochs", epochs_);
+  for (size_t e = 0; e < experts_.size(); ++e) a.Child("expert_" + std::to_string(e), *experts_[e]);
+  a.Child("replay", replay_);
+  a.Child("selector", selector_);
 }
 
 }  // namespace im3hrl::algorithms::agents

@@ -17,6 +17,7 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/core/agent.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -56,8 +57,7 @@ class MgMeAgent : public engine::Agent {
   engine::CurriculumState Curriculum() const override;
   // Counters, the current expert, every expert's DDPG, replay and selector.
   bool Checkpointable() const override { return true; }
-  void SaveState(hid_t group) const override;
-  void LoadState(hid_t group) override;
+  void ArchiveState(engine::StateArchive& a) override;
 
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
   static std::vector<std::string> MetricNames();

@@ -2,7 +2,6 @@
 
 #include "algorithms/agents/learner_common.h"
 #include "engine/core/rng.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -22,14 +21,9 @@ void RandomAgent::TrainCycle(std::vector<float>& metrics) {
 
 engine::CurriculumState RandomAgent::Curriculum() const { return CurriculumOf(selector_); }
 
-void RandomAgent::SaveState(hid_t group) const {
-  engine::h5::WriteAttribute(group, "stored_episodes", stored_episodes_);
-  selector_.Save(engine::h5::CreateGroup(group, "selector").get());
-}
-
-void RandomAgent::LoadState(hid_t group) {
-  stored_episodes_ = engine::h5::ReadInt64Attribute(group, "stored_episodes");
-  selector_.Load(engine::h5::OpenGroup(group, "selector").get());
+void RandomAgent::ArchiveState(engine::StateArchive& a) {
+  a.Value("stored_episodes", stored_episodes_);
+  a.Child("selector", selector_);
 }
 
 }  // namespace im3hrl::algorithms::agents

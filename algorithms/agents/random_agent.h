@@ -7,6 +7,7 @@
 #include "algorithms/curriculum/module_selector.h"
 #include "engine/core/agent.h"
 #include "engine/core/modular_goal_env.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
 
@@ -37,8 +38,7 @@ class RandomAgent : public engine::Agent {
   engine::CurriculumState Curriculum() const override;
   // The stored-episode count and the competence queues.
   bool Checkpointable() const override { return true; }
-  void SaveState(hid_t group) const override;
-  void LoadState(hid_t group) override;
+  void ArchiveState(engine::StateArchive& a) override;
 
   std::vector<std::string> TrainMetricNames() const override { return {"stored_episodes"}; }
 

@@ -5,7 +5,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::curriculum {
 
@@ -130,33 +129,25 @@ void CompetenceQueue::Restore(const std::deque<char>& outcomes) {
   outcomes_ = outcomes;
 }
 
-void ModuleSelector::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteAttribute(group, "window", int64_t{config_.window});
-  for (size_t m = 0; m < queues_.size(); ++m) {
-    const std::deque<char>& q = queues_[m].outcomes();
-    h5::WriteInts(group, "queue_" + std::to_string(m), {q.begin(), q.end()});
-  }
-  h5::WriteDoubles(group, "probabilities", probabilities_.data(), probabilities_.size());
-}
-
-void ModuleSelector::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  if (h5::ReadInt64Attribute(group, "window") != config_.window) {
-    throw engine::InputError("saved module selector has another window");
-  }
-  const std::vector<double> p = h5::ReadDoubles(group, "probabilities");
+void ModuleSelector::Archive(engine::StateArchive& a) {
+  a.Expect("window", int64_t{config_.window}, "saved module selector has another window");
+  std::vector<double> p = probabilities_;
+  a.List("probabilities", p);
   if (p.size() != queues_.size()) {
     throw engine::InputError("saved module selector has " + std::to_string(p.size()) +
                              " modules, this one " + std::to_string(queues_.size()));
   }
   for (size_t m = 0; m < queues_.size(); ++m) {
-    std::deque<char> outcomes;
-    for (int v : h5::ReadInts(group, "queue_" + std::to_string(m))) {
+    const std::deque<char>& q = queues_[m].outcomes();
+    std::vector<int> outcomes(q.begin(), q.end());
+    a.List("queue_" + std::to_string(m), outcomes);
+    if (!a.loading()) continue;
+    std::deque<char> restored;
+    for (int v : outcomes) {
       if (v != 0 && v != 1) throw engine::InputError("saved outcome is neither 0 nor 1");
-      outcomes.push_back(v != 0 ? 1 : 0);
+      restored.push_back(v != 0 ? 1 : 0);
     }
-    queues_[m].Restore(outcomes);
+    queues_[m].Restore(restored);
   }
   probabilities_ = p;
 }

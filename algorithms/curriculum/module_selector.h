@@ -8,14 +8,13 @@
 // When the weights sum to zero, p is uniform (CURIOUS's fallback; the paper states none).
 #pragma once
 
-#include <hdf5.h>
-
 #include <deque>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::curriculum {
 
@@ -64,10 +63,9 @@ class ModuleSelector {
   std::vector<double> LearningProgress() const;
   int num_modules() const { return static_cast<int>(queues_.size()); }
 
-  // Queues and probabilities, bit-exact (a checkpoint); Load needs as many modules and the same
-  // window (InputError otherwise).
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // Queues and probabilities, bit-exact (a checkpoint); loading needs as many modules and the
+  // same window (InputError otherwise).
+  void Archive(engine::StateArchive& a);
 
  private:
   ModuleSelectorConfig config_;

@@ -7,7 +7,6 @@
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
 #include "engine/core/parallel_for.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::learners {
 TargetClip DdpgConfig::ResolveTargetClip() const {
@@ -471,28 +470,15 @@ nn::ConstMatrixMap Ddpg::EvaluateQ(const replay::TransitionColumns& batch) {
   return critic_.Forward(in);
 }
 
-void Ddpg::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  actor_.Save(h5::CreateGroup(group, "actor").get());
-  critic_.Save(h5::CreateGroup(group, "critic").get());
-  target_actor_.Save(h5::CreateGroup(group, "target_actor").get());
-  target_critic_.Save(h5::CreateGroup(group, "target_critic").get());
-  actor_adam_.Save(h5::CreateGroup(group, "actor_adam").get());
-  critic_adam_.Save(h5::CreateGroup(group, "critic_adam").get());
-  obs_norm_.Save(h5::CreateGroup(group, "obs_norm").get());
-  goal_norm_.Save(h5::CreateGroup(group, "goal_norm").get());
-}
-
-void Ddpg::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  actor_.Load(h5::OpenGroup(group, "actor").get());
-  critic_.Load(h5::OpenGroup(group, "critic").get());
-  target_actor_.Load(h5::OpenGroup(group, "target_actor").get());
-  target_critic_.Load(h5::OpenGroup(group, "target_critic").get());
-  actor_adam_.Load(h5::OpenGroup(group, "actor_adam").get());
-  critic_adam_.Load(h5::OpenGroup(group, "critic_adam").get());
-  obs_norm_.Load(h5::OpenGroup(group, "obs_norm").get());
-  goal_norm_.Load(h5::OpenGroup(group, "goal_norm").get());
+void Ddpg::Archive(engine::StateArchive& a) {
+  a.Child("actor", actor_);
+  a.Child("critic", critic_);
+  a.Child("target_actor", target_actor_);
+  a.Child("target_critic", target_critic_);
+  a.Child("actor_adam", actor_adam_);
+  a.Child("critic_adam", critic_adam_);
+  a.Child("obs_norm", obs_norm_);
+  a.Child("goal_norm", goal_norm_);
 }
 
 }  // namespace im3hrl::algorithms::learners

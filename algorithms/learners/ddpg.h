@@ -20,8 +20,6 @@
 // Polyak step.
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
 #include <memory>
 #include <string>
@@ -33,6 +31,7 @@
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 #include "engine/core/team.h"
 
 namespace im3hrl::algorithms::learners {
@@ -177,10 +176,8 @@ class Ddpg {
   nn::RunningNormalizer& goal_normalizer() { return goal_norm_; }
   const nn::RunningNormalizer& obs_normalizer() const { return obs_norm_; }
 
-  // Groups actor, critic, target_actor, target_critic, actor_adam, critic_adam, obs_norm,
-  // goal_norm; bit-exact round trip.
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // The networks, their targets, optimisers and normalisers; bit-exact round trip.
+  void Archive(engine::StateArchive& a);
 
  private:
   // One thread's copy of the four networks and its buffers for one chunk (Update).

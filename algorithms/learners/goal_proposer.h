@@ -13,8 +13,6 @@
 // derivative of the goal normaliser is taken as 1/σ (its ±clip is ignored in the actor gradient).
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
 
 #include "algorithms/learners/ddpg.h"
@@ -23,6 +21,7 @@
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::learners {
 
@@ -61,9 +60,8 @@ class GoalProposer {
 
   nn::Mlp& actor() { return actor_; }
   nn::Mlp& critic() { return critic_; }
-  // Networks, optimisers and normalisers, bit-exact (as Ddpg::Save/Load).
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // Networks, optimisers and normalisers, bit-exact (as Ddpg::Archive).
+  void Archive(engine::StateArchive& a);
   const DdpgDims& dims() const { return dims_; }
 
  private:

@@ -7,7 +7,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/parallel_for.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::models {
 namespace {
@@ -491,48 +490,20 @@ double GaussianEnsemble::HoldoutMse(int member, const TransitionSet& data) {
   return squared / (static_cast<double>(s) * n);
 }
 
-void GaussianEnsemble::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteAttribute(group, "members", static_cast<int64_t>(members()));
-  h5::WriteAttribute(group, "state_dim", static_cast<int64_t>(state_dim_));
-  h5::WriteAttribute(group, "action_dim", static_cast<int64_t>(action_dim_));
+void GaussianEnsemble::Archive(engine::StateArchive& a) {
+  const std::string shape = "saved ensemble has a different shape";
+  a.Expect("members", static_cast<int64_t>(members()), shape);
+  a.Expect("state_dim", static_cast<int64_t>(state_dim_), shape);
+  a.Expect("action_dim", static_cast<int64_t>(action_dim_), shape);
   for (int m = 0; m < members(); ++m) {
-    h5::Hid member_group = h5::CreateGroup(group, "member_" + std::to_string(m));
-    h5::Hid net = h5::CreateGroup(member_group.get(), "mlp");
-    members_[m].Save(net.get());
-    h5::Hid adam = h5::CreateGroup(member_group.get(), "adam");
-    adams_[m].Save(adam.get());
+    std::unique_ptr<engine::StateArchive> member = a.OpenChild("member_" + std::to_string(m));
+    member->Child("mlp", members_[m]);
+    member->Child("adam", adams_[m]);
   }
-  h5::WriteFloats(group, "logvar_bounds", bounds_.data(), static_cast<size_t>(bounds_.size()));
-  h5::Hid bounds_adam = h5::CreateGroup(group, "logvar_bounds_adam");
-  bounds_adam_.Save(bounds_adam.get());
-  h5::WriteFloats(group, "input_mean", input_mean_.data(), static_cast<size_t>(input_mean_.size()));
-  h5::WriteFloats(group, "input_std", input_std_.data(), static_cast<size_t>(input_std_.size()));
-}
-
-void GaussianEnsemble::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  if (h5::ReadInt64Attribute(group, "members") != members() ||
-      h5::ReadInt64Attribute(group, "state_dim") != state_dim_ ||
-      h5::ReadInt64Attribute(group, "action_dim") != action_dim_) {
-    throw engine::InputError("saved ensemble has a different shape");
-  }
-  for (int m = 0; m < members(); ++m) {
-    h5::Hid member_group = h5::OpenGroup(group, "member_" + std::to_string(m));
-    members_[m].Load(h5::OpenGroup(member_group.get(), "mlp").get());
-    adams_[m].Load(h5::OpenGroup(member_group.get(), "adam").get());
-  }
-  auto read = [&](const char* name, Eigen::VectorXf& into) {
-    const std::vector<float> values = h5::ReadFloats(group, name);
-    if (static_cast<Eigen::Index>(values.size()) != into.size()) {
-      throw engine::InputError(std::string("saved ensemble ") + name + " has the wrong size");
-    }
-    into = nn::ConstVectorMap(values.data(), into.size());
-  };
-  read("logvar_bounds", bounds_);
-  bounds_adam_.Load(h5::OpenGroup(group, "logvar_bounds_adam").get());
-  read("input_mean", input_mean_);
-  read("input_std", input_std_);
+  a.Array("logvar_bounds", bounds_);
+  a.Child("logvar_bounds_adam", bounds_adam_);
+  a.Array("input_mean", input_mean_);
+  a.Array("input_std", input_std_);
 }
 
 void GaussianEnsemble::FreezeWeights() {

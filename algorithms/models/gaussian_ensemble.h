@@ -11,8 +11,6 @@
 // It is the DynamicsModel that imagined rollouts (ModelRollout, FGRS) query.
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -21,6 +19,7 @@
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::models {
 
@@ -129,8 +128,7 @@ class GaussianEnsemble : public DynamicsModel {
   const Eigen::VectorXf& input_mean() const { return input_mean_; }
   const Eigen::VectorXf& input_std() const { return input_std_; }
 
-  void Save(hid_t group) const;  // members, optimiser states, bounds, scaler; bit-exact
-  void Load(hid_t group);
+  void Archive(engine::StateArchive& a);  // members, optimiser states, bounds, scaler; bit-exact
 
  private:
   void StepAll(const std::vector<bool>& stepped);

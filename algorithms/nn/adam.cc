@@ -6,7 +6,6 @@
 
 #include "engine/core/check.h"
 #include "engine/core/parallel_for.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::nn {
 
@@ -46,33 +45,14 @@ void Adam::Step(Eigen::Ref<Eigen::VectorXf> params, const Eigen::Ref<const Eigen
   });
 }
 
-void Adam::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteFloats(group, "m", m_.data(), static_cast<size_t>(m_.size()));
-  h5::WriteFloats(group, "v", v_.data(), static_cast<size_t>(v_.size()));
-  h5::WriteAttribute(group, "steps", steps_);
-  h5::WriteAttribute(group, "learning_rate", config_.learning_rate);
-  h5::WriteAttribute(group, "beta1", config_.beta1);
-  h5::WriteAttribute(group, "beta2", config_.beta2);
-  h5::WriteAttribute(group, "epsilon", config_.epsilon);
-}
-
-void Adam::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  const std::vector<float> m = h5::ReadFloats(group, "m");
-  const std::vector<float> v = h5::ReadFloats(group, "v");
-  if (static_cast<Eigen::Index>(m.size()) != m_.size() ||
-      static_cast<Eigen::Index>(v.size()) != v_.size()) {
-    throw engine::InputError("saved Adam state has " + std::to_string(m.size()) +
-                             " entries, expected " + std::to_string(m_.size()));
-  }
-  m_ = Eigen::Map<const Eigen::VectorXf>(m.data(), m_.size());
-  v_ = Eigen::Map<const Eigen::VectorXf>(v.data(), v_.size());
-  steps_ = h5::ReadInt64Attribute(group, "steps");
-  config_.learning_rate = h5::ReadDoubleAttribute(group, "learning_rate");
-  config_.beta1 = h5::ReadDoubleAttribute(group, "beta1");
-  config_.beta2 = h5::ReadDoubleAttribute(group, "beta2");
-  config_.epsilon = h5::ReadDoubleAttribute(group, "epsilon");
+void Adam::Archive(engine::StateArchive& a) {
+  a.Array("m", m_);
+  a.Array("v", v_);
+  a.Value("steps", steps_);
+  a.Value("learning_rate", config_.learning_rate);
+  a.Value("beta1", config_.beta1);
+  a.Value("beta2", config_.beta2);
+  a.Value("epsilon", config_.epsilon);
 }
 
 void PolyakUpdate(Eigen::Ref<Eigen::VectorXf> target,

@@ -6,10 +6,10 @@
 // equal one Adam over the concatenated vector.
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
 #include <cstdint>
+
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::nn {
 
@@ -38,10 +38,8 @@ class Adam {
   const Eigen::VectorXf& m() const { return m_; }
   const Eigen::VectorXf& v() const { return v_; }
 
-  // Datasets m, v and attributes steps and the hyperparameters; Load checks the size and
-  // restores everything (bit-exact).
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // The moments, the step count and the hyperparameters (checkpoints; bit-exact).
+  void Archive(engine::StateArchive& a);
 
  private:
   AdamConfig config_;

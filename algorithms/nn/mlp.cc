@@ -6,7 +6,6 @@
 #include <utility>
 
 #include "engine/core/check.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::nn {
 
@@ -210,32 +209,12 @@ void Mlp::ForwardOne(const float* input, float* output, OneBuffers& buffers) con
   std::copy(source, source + output_dim(), output);
 }
 
-void Mlp::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteInts(group, "widths",
-                std::vector<int32_t>(config_.widths.begin(), config_.widths.end()));
-  h5::WriteAttribute(group, "hidden_activation", ActivationName(config_.hidden));
-  h5::WriteAttribute(group, "output_activation", ActivationName(config_.output));
-  h5::WriteFloats(group, "params", params_.data(), static_cast<size_t>(params_.size()));
-}
-
-void Mlp::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  const std::vector<double> widths = h5::ReadAsDouble(group, "widths");
-  const std::vector<int> expected = config_.widths;
-  bool same = widths.size() == expected.size();
-  for (size_t i = 0; same && i < widths.size(); ++i) same = widths[i] == expected[i];
-  same =
-      same && h5::ReadStringAttribute(group, "hidden_activation") == ActivationName(config_.hidden);
-  same =
-      same && h5::ReadStringAttribute(group, "output_activation") == ActivationName(config_.output);
-  if (!same) throw engine::InputError("saved MLP has a different architecture");
-  const std::vector<float> params = h5::ReadFloats(group, "params");
-  if (static_cast<Eigen::Index>(params.size()) != params_.size()) {
-    throw engine::InputError("saved MLP has " + std::to_string(params.size()) +
-                             " parameters, expected " + std::to_string(params_.size()));
-  }
-  params_ = ConstVectorMap(params.data(), params_.size());
+void Mlp::Archive(engine::StateArchive& a) {
+  const std::string different = "saved MLP at " + a.path() + " has a different architecture";
+  a.Expect("widths", config_.widths, different);
+  a.Expect("hidden_activation", ActivationName(config_.hidden), different);
+  a.Expect("output_activation", ActivationName(config_.output), different);
+  a.Array("params", params_);
 }
 
 }  // namespace im3hrl::algorithms::nn

@@ -9,8 +9,6 @@
 // bits may differ from a batch Forward of the same sample (GEMV vs GEMM summation order).
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
@@ -18,6 +16,7 @@
 #include "algorithms/nn/activation.h"
 #include "algorithms/nn/gemm.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::nn {
 
@@ -105,10 +104,9 @@ class Mlp {
   void ReserveOne(OneBuffers& buffers) const;
   void ForwardOne(const float* input, float* output, OneBuffers& buffers) const;
 
-  // An HDF5 group with attributes widths/activations and a float32 dataset "params". Load
-  // requires the same architecture (throws engine::InputError otherwise); bit-exact.
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // The widths and activations (loading requires the same architecture: engine::InputError
+  // otherwise) and the parameters, bit-exact.
+  void Archive(engine::StateArchive& a);
 
  private:
   struct Layer {

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "engine/core/check.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::nn {
 
@@ -80,49 +79,18 @@ void RunningNormalizer::NormalizeOne(const float* v, float* out) const {
             Eigen::Map<Eigen::MatrixXf>(out, size(), 1));
 }
 
-void RunningNormalizer::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteDoubles(group, "sum", sum_.data(), static_cast<size_t>(sum_.size()));
-  h5::WriteDoubles(group, "sumsq", sumsq_.data(), static_cast<size_t>(sumsq_.size()));
-  h5::WriteDoubles(group, "pending_sum", pending_sum_.data(), static_cast<size_t>(size()));
-  h5::WriteDoubles(group, "pending_sumsq", pending_sumsq_.data(), static_cast<size_t>(size()));
-  h5::WriteFloats(group, "mean", mean_.data(), static_cast<size_t>(size()));
-  h5::WriteFloats(group, "std", std_.data(), static_cast<size_t>(size()));
-  h5::WriteAttribute(group, "count", count_);
-  h5::WriteAttribute(group, "pending_count", pending_count_);
-  h5::WriteAttribute(group, "eps", config_.eps);
-  h5::WriteAttribute(group, "clip", config_.clip);
-}
-
-void RunningNormalizer::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  auto read_doubles = [&](const char* name, Eigen::VectorXd& into) {
-    const std::vector<double> values = h5::ReadDoubles(group, name);
-    if (static_cast<int>(values.size()) != size()) {
-      throw engine::InputError(std::string("saved normaliser ") + name + " has " +
-                               std::to_string(values.size()) + " entries, expected " +
-                               std::to_string(size()));
-    }
-    into = Eigen::Map<const Eigen::VectorXd>(values.data(), size());
-  };
-  auto read_floats = [&](const char* name, Eigen::VectorXf& into) {
-    const std::vector<float> values = h5::ReadFloats(group, name);
-    if (static_cast<int>(values.size()) != size()) {
-      throw engine::InputError(std::string("saved normaliser ") + name + " has the wrong size");
-    }
-    into = Eigen::Map<const Eigen::VectorXf>(values.data(), size());
-  };
-  read_doubles("sum", sum_);
-  read_doubles("sumsq", sumsq_);
-  read_doubles("pending_sum", pending_sum_);
-  read_doubles("pending_sumsq", pending_sumsq_);
+void RunningNormalizer::Archive(engine::StateArchive& a) {
+  a.Array("sum", sum_);
+  a.Array("sumsq", sumsq_);
+  a.Array("pending_sum", pending_sum_);
+  a.Array("pending_sumsq", pending_sumsq_);
   // mean/std are stored, not recomputed: between Update and RecomputeStats they lag the sums.
-  read_floats("mean", mean_);
-  read_floats("std", std_);
-  count_ = h5::ReadDoubleAttribute(group, "count");
-  pending_count_ = h5::ReadDoubleAttribute(group, "pending_count");
-  config_.eps = h5::ReadDoubleAttribute(group, "eps");
-  config_.clip = h5::ReadDoubleAttribute(group, "clip");
+  a.Array("mean", mean_);
+  a.Array("std", std_);
+  a.Value("count", count_);
+  a.Value("pending_count", pending_count_);
+  a.Value("eps", config_.eps);
+  a.Value("clip", config_.clip);
 }
 
 }  // namespace im3hrl::algorithms::nn

@@ -10,9 +10,9 @@
 // millions of samples); mean and std are float32 as in the reference.
 #pragma once
 
-#include <hdf5.h>
-
 #include <Eigen/Core>
+
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::nn {
 
@@ -45,8 +45,7 @@ class RunningNormalizer {
   const Eigen::VectorXd& sumsq() const { return sumsq_; }
   double pending_count() const { return pending_count_; }
 
-  void Save(hid_t group) const;  // everything above and the config, bit-exact
-  void Load(hid_t group);
+  void Archive(engine::StateArchive& a);  // everything above and the config, bit-exact
 
  private:
   NormalizerConfig config_;

@@ -1,77 +1,12 @@
 #include "algorithms/replay/episode_store.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
-#include <set>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "engine/core/check.h"
-#include "engine/results/hdf5_util.h"
-#include "engine/run/trial_checkpoint.h"
 
 namespace im3hrl::algorithms::replay {
-namespace {
-
-// The folder the group's file keeps external blocks in ("" for none: the blocks go inline).
-std::string ExternalBlocksDirOf(hid_t group) {
-  engine::h5::Hid file(H5Iget_file_id(group), H5Fclose);
-  engine::h5::Check(file.get(), "the file of an episode store group");
-  engine::h5::Hid root(H5Gopen2(file.get(), "/", H5P_DEFAULT), H5Gclose);
-  engine::h5::Check(root.get(), "the root group of an episode store's file");
-  if (H5Aexists(root.get(), engine::kExternalBlocksDirAttribute) <= 0) return "";
-  return engine::h5::ReadStringAttribute(root.get(), engine::kExternalBlocksDirAttribute);
-}
-
-// The group's path as a file-name prefix ("/agent/replay/store" → "agent.replay.store"), so
-// that the stores of one checkpoint keep apart.
-std::string StoreFilePrefix(hid_t group) {
-  char name[1024];
-  const ssize_t length = H5Iget_name(group, name, sizeof(name));
-  engine::h5::Check(length, "the name of an episode store group");
-  std::string prefix(name, std::min<size_t>(static_cast<size_t>(length), sizeof(name) - 1));
-  while (!prefix.empty() && prefix.front() == '/') prefix.erase(prefix.begin());
-  std::replace(prefix.begin(), prefix.end(), '/', '.');
-  return prefix.empty() ? "store" : prefix;
-}
-
-// The file an external link `name` in `group` points to; "" if it is not an external link.
-std::string ExternalLinkTarget(hid_t group, const std::string& name) {
-  H5L_info_t info;
-  if (H5Lget_info(group, name.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_EXTERNAL) {
-    return "";
-  }
-  std::vector<char> value(info.u.val_size);
-  engine::h5::Check(H5Lget_val(group, name.c_str(), value.data(), value.size(), H5P_DEFAULT),
-                    "the target of " + name);
-  unsigned flags = 0;
-  const char* file = nullptr;
-  const char* object = nullptr;
-  engine::h5::Check(H5Lunpack_elink_val(value.data(), value.size(), &flags, &file, &object),
-                    "the target of " + name);
-  return file != nullptr ? file : "";
-}
-
-// fsync of a file or folder; a failure throws naming it (a checkpoint must not link a block that
-// may not be on disk).
-void SyncToDisk(const std::string& path, int flags) {
-  const int fd = open(path.c_str(), flags);
-  if (fd < 0 || fsync(fd) != 0) {
-    const std::string reason = std::strerror(errno);
-    if (fd >= 0) close(fd);
-    throw std::runtime_error("cannot sync " + path + " to disk: " + reason);
-  }
-  close(fd);
-}
-
-}  // namespace
-
 EpisodeStore::EpisodeStore(const engine::EnvLayout& layout, int capacity_episodes, bool full_goals)
     : steps_(layout.episode_steps),
       obs_dim_(layout.obs_dim),
@@ -94,12 +29,11 @@ EpisodeStore::EpisodeStore(const engine::EnvLayout& layout, int capacity_episode
   modules_.assign(capacity_episodes, -1);
   episode_indices_.assign(capacity_episodes, -1);
   blocks_.resize((capacity_episodes + kBlockEpisodes - 1) / kBlockEpisodes);
-  block_files_.resize(blocks_.size());
-  block_changed_.assign(blocks_.size(), 1);
+  block_files_.Resize(blocks_.size());
 }
 
 float* EpisodeStore::MutableData(int slot) {
-  block_changed_[slot / kBlockEpisodes] = 1;
+  block_files_.changed[slot / kBlockEpisodes] = 1;
   std::unique_ptr<float[]>& block = blocks_[slot / kBlockEpisodes];
   if (!block) block.reset(new float[kBlockEpisodes * floats_per_episode_]);
   return block.get() + size_t(slot % kBlockEpisodes) * floats_per_episode_;
@@ -160,111 +94,49 @@ int EpisodeStore::SampleLiveSlot(engine::Rng& rng) const {
   }
 }
 
-namespace {
-
-std::vector<int32_t> ToInt32(const std::vector<int>& v) { return {v.begin(), v.end()}; }
-
-}  // namespace
-
-void EpisodeStore::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteAttribute(group, "capacity", int64_t{capacity()});
-  h5::WriteAttribute(group, "floats_per_episode", static_cast<int64_t>(floats_per_episode_));
-  h5::WriteAttribute(group, "next_unused", int64_t{next_unused_});
-  h5::WriteAttribute(group, "live", int64_t{live_});
-  h5::WriteInts(group, "references", ToInt32(references_));
-  h5::WriteInts(group, "modules", ToInt32(modules_));
-  h5::WriteInts(group, "free", ToInt32(free_));
-  const std::vector<double> indices(episode_indices_.begin(), episode_indices_.end());
-  h5::WriteDoubles(group, "episode_indices", indices.data(), indices.size());
-  const std::string dir = ExternalBlocksDirOf(group);
-  if (!dir.empty()) {
-    SaveExternalBlocks(group, dir);
-    return;
-  }
-  const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
-  for (int b = 0; b < used_blocks; ++b) {
-    const int episodes = std::min(kBlockEpisodes, next_unused_ - b * kBlockEpisodes);
-    h5::WriteFloats(group, "block_" + std::to_string(b), blocks_[b].get(),
-                    size_t(episodes) * floats_per_episode_);
-  }
-}
-
-void EpisodeStore::SaveExternalBlocks(hid_t group, const std::string& dir) const {
-  engine::h5::WriteAttribute(group, "save_generation", save_generation_ + 1);
-  namespace h5 = engine::h5;
-  namespace fs = std::filesystem;
-  const std::string prefix = StoreFilePrefix(group);
-  std::error_code ignored;
-  if (!swept_) {
-    // Files of this store that no saved checkpoint refers to: an interrupted save's, or an
-    // earlier run's (a run without --resume starts its checkpoints afresh).
-    std::set<std::string> kept(block_files_.begin(), block_files_.end());
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir, ignored)) {
-      const std::string name = entry.path().filename().string();
-      if (name.rfind(prefix + ".", 0) == 0 && !kept.count(entry.path().string())) {
-        fs::remove(entry.path(), ignored);
-      }
-    }
-    swept_ = true;
-  }
-  // The checkpoint that used these files has been replaced whole by the last save's.
-  for (const std::string& path : replaced_files_) fs::remove(path, ignored);
-  replaced_files_.clear();
-  ++save_generation_;
-  const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
-  for (int b = 0; b < used_blocks; ++b) {
-    if (block_changed_[b] || block_files_[b].empty()) {
-      const std::string path = dir + "/" + prefix + ".block_" + std::to_string(b) + ".g" +
-                               std::to_string(save_generation_) + ".h5";
-      {
-        h5::Hid file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-        h5::Check(file.get(), "create episode block file " + path + h5::LastOsReason());
-        const int episodes = std::min(kBlockEpisodes, next_unused_ - b * kBlockEpisodes);
-        h5::WriteFloats(file.get(), "floats", blocks_[b].get(),
-                        size_t(episodes) * floats_per_episode_);
-      }
-      SyncToDisk(path, O_RDONLY);  // before the checkpoint that links it is renamed into place
-      if (!block_files_[b].empty()) replaced_files_.push_back(block_files_[b]);
-      block_files_[b] = path;
-      block_changed_[b] = 0;
-      ++external_blocks_written_;
-    }
-    h5::Check(H5Lcreate_external(block_files_[b].c_str(), "floats", group,
-                                 ("block_" + std::to_string(b)).c_str(), H5P_DEFAULT, H5P_DEFAULT),
-              "link episode block " + std::to_string(b) + " to " + block_files_[b]);
-  }
-  SyncToDisk(dir, O_RDONLY | O_DIRECTORY);  // the new files' names
-}
-
-void EpisodeStore::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  const int64_t capacity_saved = h5::ReadInt64Attribute(group, "capacity");
-  const int64_t floats_saved = h5::ReadInt64Attribute(group, "floats_per_episode");
+void EpisodeStore::Archive(engine::StateArchive& a) {
+  int64_t capacity_saved = capacity(), floats_saved = static_cast<int64_t>(floats_per_episode_);
+  a.Value("capacity", capacity_saved);
+  a.Value("floats_per_episode", floats_saved);
   if (capacity_saved != capacity() || floats_saved != static_cast<int64_t>(floats_per_episode_)) {
     throw engine::InputError("saved episode store holds " + std::to_string(capacity_saved) +
                              " episodes of " + std::to_string(floats_saved) + " floats; this one " +
                              std::to_string(capacity()) + " of " +
                              std::to_string(floats_per_episode_));
   }
-  const int64_t next = h5::ReadInt64Attribute(group, "next_unused");
-  const int64_t live = h5::ReadInt64Attribute(group, "live");
+  int64_t next = next_unused_, live = live_;
+  a.Value("next_unused", next);
+  a.Value("live", live);
   if (next < 0 || next > capacity() || live < 0 || live > next) {
     throw engine::InputError("saved episode store counts are inconsistent");
   }
-  references_ = engine::h5::ReadInts(group, "references", capacity());
-  modules_ = engine::h5::ReadInts(group, "modules", capacity());
-  free_ = engine::h5::ReadInts(group, "free");
-  const std::vector<double> indices = h5::ReadDoubles(group, "episode_indices");
-  if (static_cast<int>(indices.size()) != capacity()) {
-    throw engine::InputError("saved episode_indices has the wrong size");
+  a.List("references", references_, capacity());
+  a.List("modules", modules_, capacity());
+  a.List("free", free_);
+  a.List("episode_indices", episode_indices_);
+  if (a.loading()) {
+    if (static_cast<int>(episode_indices_.size()) != capacity()) {
+      throw engine::InputError("saved episode_indices has the wrong size");
+    }
+    next_unused_ = static_cast<int>(next);
+    live_ = static_cast<int>(live);
+    CheckLoadedSlots();
+    for (auto& block : blocks_) block.reset();
   }
-  episode_indices_.assign(indices.begin(), indices.end());
-  next_unused_ = static_cast<int>(next);
-  live_ = static_cast<int>(live);
-  // Every used slot is either live (a module, references >= 0) or free (module -1, listed in
-  // free_ exactly once); slots never used are empty. A damaged file would otherwise index out of
-  // range later.
+  const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
+  std::vector<float*> data(used_blocks);
+  std::vector<size_t> sizes(used_blocks);
+  for (int b = 0; b < used_blocks; ++b) {
+    const int episodes = std::min(kBlockEpisodes, next_unused_ - b * kBlockEpisodes);
+    data[b] = a.loading() ? MutableData(b * kBlockEpisodes) : blocks_[b].get();
+    sizes[b] = size_t(episodes) * floats_per_episode_;
+  }
+  a.Blocks("block", data, sizes, block_files_);
+}
+
+// Every used slot is either live (a module, references >= 0) or free (module -1, listed in free_
+// exactly once); slots never used are empty.
+void EpisodeStore::CheckLoadedSlots() const {
   const int n_modules = static_cast<int>(goal_dims_.size());
   std::vector<char> listed(capacity(), 0);
   for (int slot : free_) {
@@ -287,30 +159,12 @@ void EpisodeStore::Load(hid_t group) {
     counted += m >= 0 ? 1 : 0;
   }
   if (counted != live_) throw engine::InputError("saved episode store counts are inconsistent");
-  for (auto& block : blocks_) block.reset();
-  const int used_blocks = (next_unused_ + kBlockEpisodes - 1) / kBlockEpisodes;
-  block_files_.assign(blocks_.size(), "");
-  replaced_files_.clear();
-  swept_ = false;
-  for (int b = 0; b < used_blocks; ++b) {
-    const int episodes = std::min(kBlockEpisodes, next_unused_ - b * kBlockEpisodes);
-    const std::string name = "block_" + std::to_string(b);
-    const std::vector<float> values = h5::ReadFloats(group, name);
-    if (values.size() != size_t(episodes) * floats_per_episode_) {
-      throw engine::InputError("saved episode block " + std::to_string(b) + " has the wrong size");
-    }
-    std::copy(values.begin(), values.end(), MutableData(b * kBlockEpisodes));
-    // A block read from a file of its own is unchanged until the next Add into it.
-    block_files_[b] = ExternalLinkTarget(group, name);
-    block_changed_[b] = block_files_[b].empty() ? 1 : 0;
-  }
-  if (H5Aexists(group, "save_generation") > 0) {
-    save_generation_ = h5::ReadInt64Attribute(group, "save_generation");
-  }
 }
 
-std::vector<int> EpisodeStore::ReadSlots(hid_t group, const std::string& name) const {
-  std::vector<int> slots = engine::h5::ReadInts(group, name);
+void EpisodeStore::ArchiveSlots(engine::StateArchive& a, const std::string& name,
+                                std::vector<int>& slots) const {
+  a.List(name, slots);
+  if (!a.loading()) return;
   for (int slot : slots) {
     if (slot < 0 || slot >= capacity()) {
       throw engine::InputError("saved " + name + " names slot " + std::to_string(slot) + " of " +
@@ -321,7 +175,6 @@ std::vector<int> EpisodeStore::ReadSlots(hid_t group, const std::string& name) c
                                std::to_string(slot));
     }
   }
-  return slots;
 }
 
 }  // namespace im3hrl::algorithms::replay

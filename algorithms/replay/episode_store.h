@@ -5,8 +5,6 @@
 // Memory grows in blocks as episodes arrive, so small runs do not reserve the full capacity.
 #pragma once
 
-#include <hdf5.h>
-
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,6 +14,7 @@
 #include "engine/core/episode.h"
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -54,23 +53,17 @@ class EpisodeStore {
   int capacity() const { return static_cast<int>(references_.size()); }
   size_t allocated_bytes() const;
 
-  // Everything above, bit-exact, into an HDF5 group: slot bookkeeping and the floats of every
-  // slot ever used, one dataset per block of 256 episodes (a checkpoint). Load needs a store of
-  // the same layout and capacity (InputError otherwise) and replaces its contents.
-  // Incremental saves: if the group's file names a folder in its root attribute
-  // engine::kExternalBlocksDirAttribute (a trial checkpoint does), each block's floats go to a
-  // file of their own
-  // there, written only when the block changed since the last save (a new file then), and the
-  // group links to them (HDF5 external links, which Load follows). A file a newer save replaced
-  // is removed at the save after that one, when the checkpoint that used it has been replaced
-  // whole; files of no saved checkpoint (an interrupted save) at this store's first save.
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // Everything above, bit-exact (a checkpoint): slot bookkeeping and the floats of every slot
+  // ever used, in blocks of 256 episodes (StateArchive::Blocks: inline, or in files of their own
+  // written only when a block changed). Loading needs a store of the same layout and capacity
+  // (InputError otherwise) and replaces its contents.
+  void Archive(engine::StateArchive& a);
   // Blocks written to files of their own by the saves so far (for tests and benchmarks).
-  int64_t external_blocks_written() const { return external_blocks_written_; }
-  // A saved list of slots (a buffer's, say), each checked to be a slot of this store that holds
-  // an episode: read after Load.
-  std::vector<int> ReadSlots(hid_t group, const std::string& name) const;
+  int64_t external_blocks_written() const { return block_files_.written; }
+  // A list of slots (a buffer's, say) in a checkpoint; loading checks that each is a slot of this
+  // store that holds an episode (so it is archived after the store itself).
+  void ArchiveSlots(engine::StateArchive& a, const std::string& name,
+                    std::vector<int>& slots) const;
 
  private:
   static constexpr int kBlockEpisodes = 256;
@@ -95,16 +88,10 @@ class EpisodeStore {
   int next_unused_ = 0;    // slots beyond this were never used (their block may not exist)
   int live_ = 0;
 
-  // Incremental saves' bookkeeping (not the store's state, hence mutable): per block the file
-  // holding its last saved floats ("" none) and whether it changed since; files the last save
-  // replaced; whether this store has swept its folder yet.
-  void SaveExternalBlocks(hid_t group, const std::string& dir) const;
-  mutable std::vector<std::string> block_files_;
-  mutable std::vector<char> block_changed_;
-  mutable std::vector<std::string> replaced_files_;
-  mutable bool swept_ = false;
-  mutable int64_t save_generation_ = 0;
-  mutable int64_t external_blocks_written_ = 0;
+  // The files behind the blocks when a checkpoint keeps them apart (not the store's state).
+  engine::BlockFiles block_files_;
+  // Checks every slot's bookkeeping after a load (a damaged file would index out of range later).
+  void CheckLoadedSlots() const;
 };
 
 }  // namespace im3hrl::algorithms::replay

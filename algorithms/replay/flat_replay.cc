@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "engine/core/check.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -106,22 +105,14 @@ void FlatReplay::SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) cons
   }
 }
 
-void FlatReplay::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteInts(group, "slots", {slots_.begin(), slots_.end()});
-  h5::WriteInts(group, "new_slots", {new_slots_.begin(), new_slots_.end()});
-  store_.Save(h5::CreateGroup(group, "store").get());
-}
-
-void FlatReplay::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  store_.Load(h5::OpenGroup(group, "store").get());
-  slots_ = store_.ReadSlots(group, "slots");
+void FlatReplay::Archive(engine::StateArchive& a) {
+  a.Child("store", store_);  // first: loading the slot lists checks them against it
+  store_.ArchiveSlots(a, "slots", slots_);
   if (static_cast<int>(slots_.size()) > capacity_) {
     throw engine::InputError("saved replay holds " + std::to_string(slots_.size()) +
                              " episodes, more than its " + std::to_string(capacity_));
   }
-  new_slots_ = store_.ReadSlots(group, "new_slots");
+  store_.ArchiveSlots(a, "new_slots", new_slots_);
 }
 
 }  // namespace im3hrl::algorithms::replay

@@ -12,6 +12,7 @@
 #include "algorithms/replay/transition_batch.h"
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -29,9 +30,8 @@ class FlatReplay {
   // statistics, as the reference computes them from each rollout call's episodes).
   void SampleNew(int n, engine::Rng& rng, TransitionBatch& batch) const;
   void ClearNew();
-  // Slots, new-episode list and store, bit-exact (a checkpoint); Load needs the same capacity.
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  // Slots, new-episode list and store, bit-exact (a checkpoint); loading needs the same capacity.
+  void Archive(engine::StateArchive& a);
   bool has_new() const { return !new_slots_.empty(); }
   // Flat reward of an achieved-goal vector against a whole goal vector.
   float Reward(const float* ag, const float* goal) const;

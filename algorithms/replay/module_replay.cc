@@ -6,7 +6,6 @@
 #include "algorithms/curriculum/module_selector.h"
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
-#include "engine/results/hdf5_util.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {
@@ -234,31 +233,19 @@ void ModuleReplay::ClearNew() {
   new_slots_.clear();
 }
 
-void ModuleReplay::Save(hid_t group) const {
-  namespace h5 = engine::h5;
-  h5::WriteAttribute(group, "buffers", static_cast<int64_t>(buffers_.size()));
+void ModuleReplay::Archive(engine::StateArchive& a) {
+  a.Expect("buffers", static_cast<int64_t>(buffers_.size()),
+           "saved replay has another number of module buffers");
+  a.Child("store", store_);  // first: loading the slot lists checks them against it
   for (size_t b = 0; b < buffers_.size(); ++b) {
-    h5::WriteInts(group, "buffer_" + std::to_string(b), {buffers_[b].begin(), buffers_[b].end()});
-  }
-  h5::WriteInts(group, "new_slots", {new_slots_.begin(), new_slots_.end()});
-  store_.Save(h5::CreateGroup(group, "store").get());
-}
-
-void ModuleReplay::Load(hid_t group) {
-  namespace h5 = engine::h5;
-  if (h5::ReadInt64Attribute(group, "buffers") != static_cast<int64_t>(buffers_.size())) {
-    throw engine::InputError("saved replay has another number of module buffers");
-  }
-  store_.Load(h5::OpenGroup(group, "store").get());
-  for (size_t b = 0; b < buffers_.size(); ++b) {
-    buffers_[b] = store_.ReadSlots(group, "buffer_" + std::to_string(b));
+    store_.ArchiveSlots(a, "buffer_" + std::to_string(b), buffers_[b]);
     if (static_cast<int>(buffers_[b].size()) > episodes_per_buffer_) {
       throw engine::InputError("saved replay buffer " + std::to_string(b) + " holds " +
                                std::to_string(buffers_[b].size()) + " episodes, more than its " +
                                std::to_string(episodes_per_buffer_));
     }
   }
-  new_slots_ = store_.ReadSlots(group, "new_slots");
+  store_.ArchiveSlots(a, "new_slots", new_slots_);
 }
 
 }  // namespace im3hrl::algorithms::replay

@@ -20,6 +20,7 @@
 #include "algorithms/replay/transition_batch.h"
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/rng.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::replay {
 
@@ -92,10 +93,9 @@ class ModuleReplay {
   int num_buffers() const { return static_cast<int>(buffers_.size()); }
   const EpisodeStore& store() const { return store_; }
 
-  // The buffers, the new-episode list and the store, bit-exact (a checkpoint). Load needs a
+  // The buffers, the new-episode list and the store, bit-exact (a checkpoint). Loading needs a
   // replay of the same configuration (InputError otherwise).
-  void Save(hid_t group) const;
-  void Load(hid_t group);
+  void Archive(engine::StateArchive& a);
 
  private:
   bool OutcomeChanged(const engine::Episode& episode, int module) const;

@@ -4,11 +4,7 @@
 
 namespace im3hrl::engine {
 
-void Agent::SaveState(hid_t /*group*/) const {
-  throw std::logic_error("this agent cannot be checkpointed yet (Checkpointable() is false)");
-}
-
-void Agent::LoadState(hid_t /*group*/) {
+void Agent::ArchiveState(StateArchive& /*archive*/) {
   throw std::logic_error("this agent cannot be checkpointed yet (Checkpointable() is false)");
 }
 

@@ -5,8 +5,6 @@
 // headers need only this (no spec library): experiments/ binds the spec names to factories.
 #pragma once
 
-#include <hdf5.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -14,6 +12,7 @@
 #include "engine/core/episode.h"
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/schedule.h"
+#include "engine/core/state_archive.h"
 
 namespace im3hrl::engine {
 
@@ -79,13 +78,13 @@ class Agent {
   virtual CurriculumState Curriculum() const = 0;
   virtual std::vector<std::string> TrainMetricNames() const = 0;
 
-  // Checkpoints: everything the agent has learned and every counter that indexes its random
-  // streams, into an HDF5 group, such that an agent built from the same spec and loaded from it
-  // continues bit-identically to the one saved (between rollout calls, after TrainCycle). An
-  // agent that cannot (yet) says so with Checkpointable() == false; its Save/LoadState throw.
+  // Checkpoints: one listing of everything the agent has learned and every counter that indexes
+  // its random streams (engine/core/state_archive.h), used to save and to load, such that an
+  // agent built from the same spec and loaded continues bit-identically to the one saved
+  // (between rollout calls, after TrainCycle). An agent that cannot (yet) says so with
+  // Checkpointable() == false; its ArchiveState throws.
   virtual bool Checkpointable() const { return false; }
-  virtual void SaveState(hid_t /*group*/) const;
-  virtual void LoadState(hid_t /*group*/);
+  virtual void ArchiveState(StateArchive& archive);
 };
 
 // Everything an agent factory may use: the env (for its layout and pure reward function),

@@ -135,7 +135,7 @@ class FileCheckpointer final : public TrialCheckpointer {
         observer_(observer),
         clock_(std::move(clock)) {}
   int every_epochs() const override { return every_; }
-  void Save(const TrialProgress& progress, const Agent& agent) override {
+  void Save(const TrialProgress& progress, Agent& agent) override {
     TrialCheckpoint checkpoint;
     checkpoint.progress = progress;
     checkpoint.rows = observer_.rows();

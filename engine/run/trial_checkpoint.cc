@@ -86,7 +86,7 @@ h5::Hid OpenCheckpoint(const std::string& path) {
 }  // namespace
 
 void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
-                          const TrialCheckpoint& checkpoint, const Agent* agent) {
+                          const TrialCheckpoint& checkpoint, Agent* agent) {
   h5::SilenceErrorStack();
   const std::string tmp = path + ".tmp";
   const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0
@@ -168,7 +168,9 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
       IM3HRL_DEMAND(agent != nullptr, "a running trial's checkpoint needs its agent");
       std::filesystem::create_directories(store_dir);
       h5::WriteAttribute(root, kExternalBlocksDirAttribute, store_dir);
-      agent->SaveState(h5::CreateGroup(root, "agent").get());
+      h5::Hid group = h5::CreateGroup(root, "agent");
+      Hdf5Archive writer(group.get(), Hdf5Archive::Mode::kWrite);
+      agent->ArchiveState(writer);
     }
     h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp + h5::LastOsReason());
   }
@@ -254,7 +256,9 @@ TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIde
     for (size_t i = 0; i < t; ++i) c.rows.train.emplace_back(t_episode[i], t_rows[i]);
     if (!c.complete) {
       IM3HRL_DEMAND(agent != nullptr, "resuming a running trial needs its agent");
-      agent->LoadState(h5::OpenGroup(root, "agent").get());
+      h5::Hid group = h5::OpenGroup(root, "agent");
+      Hdf5Archive reader(group.get(), Hdf5Archive::Mode::kRead);
+      agent->ArchiveState(reader);
     }
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());

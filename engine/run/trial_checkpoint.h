@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engine/core/agent.h"
+#include "engine/results/hdf5_archive.h"
 #include "engine/run/trial_runner.h"
 
 namespace im3hrl::engine {
@@ -23,10 +24,9 @@ struct TrialRows {
   std::vector<std::pair<int64_t, std::vector<float>>> train;
 };
 
-// The root attribute naming the folder (absolute) where the agent's episode stores keep their
-// blocks as files of their own, written only when they change (algorithms/replay/episode_store.h):
-// `<checkpoint without .h5>.store` beside the checkpoint.
-inline constexpr const char* kExternalBlocksDirAttribute = "external_blocks_dir";
+// A checkpoint's root attribute kExternalBlocksDirAttribute (engine/results/hdf5_archive.h) names
+// the folder (absolute) where the agent's large blocks are kept as files of their own, written
+// only when they change: `<checkpoint without .h5>.store` beside the checkpoint.
 
 struct CheckpointIdentity {
   std::string spec;   // the effective spec
@@ -45,7 +45,7 @@ struct TrialCheckpoint {
 
 // `agent` is saved unless the trial is complete (then it may be null).
 void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
-                          const TrialCheckpoint& checkpoint, const Agent* agent);
+                          const TrialCheckpoint& checkpoint, Agent* agent);
 
 // Reads a checkpoint written for `identity` (InputError naming the file and the mismatch
 // otherwise: another spec, build, method or seed) and, unless it is complete, loads the agent.

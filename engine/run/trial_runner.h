@@ -47,7 +47,7 @@ class TrialCheckpointer {
  public:
   virtual ~TrialCheckpointer() = default;
   virtual int every_epochs() const = 0;
-  virtual void Save(const TrialProgress& progress, const Agent& agent) = 0;
+  virtual void Save(const TrialProgress& progress, Agent& agent) = 0;
 };
 
 // Runs one rollout (no storage); `episode` receives the trajectory. Exposed for tests/tools.

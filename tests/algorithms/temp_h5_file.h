@@ -1,5 +1,7 @@
-// tests/algorithms/temp_h5_file.h — a fresh HDF5 file in the temp directory for Save/Load
+// tests/algorithms/temp_h5_file.h — a fresh HDF5 file in the temp directory for checkpoint
 // round-trip tests, removed at the end of the test; Reopen() makes loads really read from disk.
+// SaveTo/LoadFrom run an object's one state listing (Archive, or an agent's ArchiveState)
+// through the engine's HDF5 writer and reader, as a trial checkpoint does.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,7 +10,10 @@
 
 #include <filesystem>
 #include <string>
+#include <type_traits>
 
+#include "engine/core/agent.h"
+#include "engine/results/hdf5_archive.h"
 #include "engine/results/hdf5_util.h"
 
 namespace im3hrl {
@@ -41,5 +46,28 @@ class TempFile {
   std::string path_;
   engine::h5::Hid file_;
 };
+
+template <typename T>
+void ArchiveWith(engine::StateArchive& archive, T& object) {
+  if constexpr (std::is_base_of_v<engine::Agent, T>) {
+    object.ArchiveState(archive);
+  } else {
+    object.Archive(archive);
+  }
+}
+
+// Writes `object`'s state into `group`.
+template <typename T>
+void SaveTo(hid_t group, T& object) {
+  engine::Hdf5Archive writer(group, engine::Hdf5Archive::Mode::kWrite);
+  ArchiveWith(writer, object);
+}
+
+// Restores `object`'s state from `group`.
+template <typename T>
+void LoadFrom(hid_t group, T& object) {
+  engine::Hdf5Archive reader(group, engine::Hdf5Archive::Mode::kRead);
+  ArchiveWith(reader, object);
+}
 
 }  // namespace im3hrl

@@ -49,10 +49,10 @@ TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {
   ASSERT_TRUE(saved.Checkpointable());
   for (int64_t call = 0; call < 12; ++call) RunCall(env, saved, schedule, call);
   TempFile file;
-  saved.SaveState(engine::h5::CreateGroup(file.get(), "agent").get());
+  SaveTo(engine::h5::CreateGroup(file.get(), "agent").get(), saved);
   file.Reopen();
   CuriousAgent loaded(config, {env, schedule, 1}), fresh(config, {env, schedule, 1});
-  loaded.LoadState(engine::h5::OpenGroup(file.get(), "agent").get());
+  LoadFrom(engine::h5::OpenGroup(file.get(), "agent").get(), loaded);
   bool fresh_differs = false;
   for (int64_t call = 12; call < 16; ++call) {
     const std::vector<float> want = RunCall(env, saved, schedule, call);

@@ -54,10 +54,10 @@ TEST(Im3hrlAgent, ALoadedCheckpointContinuesBitIdentically) {
   for (int64_t call = 0; call < 20; ++call) RunCall(env, saved, schedule, call);
   ASSERT_TRUE(saved.fgrs_active());
   TempFile file;
-  saved.SaveState(engine::h5::CreateGroup(file.get(), "agent").get());
+  SaveTo(engine::h5::CreateGroup(file.get(), "agent").get(), saved);
   file.Reopen();
   Im3hrlAgent loaded(config, {env, schedule, 1}), fresh(config, {env, schedule, 1});
-  loaded.LoadState(engine::h5::OpenGroup(file.get(), "agent").get());
+  LoadFrom(engine::h5::OpenGroup(file.get(), "agent").get(), loaded);
   bool fresh_differs = false;
   for (int64_t call = 20; call < 24; ++call) {
     const std::vector<float> want = RunCall(env, saved, schedule, call);

@@ -50,13 +50,13 @@ TEST(SerializationTest, MlpAndAdamRoundTripBitForBitAndTrainingContinuesIdentica
   for (int i = 0; i < 3; ++i) step(mlp, adam);
 
   TempFile file;
-  mlp.Save(h5::CreateGroup(file.get(), "mlp").get());
-  adam.Save(h5::CreateGroup(file.get(), "adam").get());
+  SaveTo(h5::CreateGroup(file.get(), "mlp").get(), mlp);
+  SaveTo(h5::CreateGroup(file.get(), "adam").get(), adam);
   file.Reopen();
   Mlp loaded(shape);  // zero parameters until Load
   Adam loaded_adam(loaded.num_params(), AdamConfig{});
-  loaded.Load(h5::OpenGroup(file.get(), "mlp").get());
-  loaded_adam.Load(h5::OpenGroup(file.get(), "adam").get());
+  LoadFrom(h5::OpenGroup(file.get(), "mlp").get(), loaded);
+  LoadFrom(h5::OpenGroup(file.get(), "adam").get(), loaded_adam);
   EXPECT_TRUE(SameBits(mlp.params(), loaded.params()));
   EXPECT_TRUE(SameBits(adam.m(), loaded_adam.m()));
   EXPECT_TRUE(SameBits(adam.v(), loaded_adam.v()));
@@ -69,7 +69,7 @@ TEST(SerializationTest, MlpAndAdamRoundTripBitForBitAndTrainingContinuesIdentica
   EXPECT_TRUE(SameBits(mlp.params(), loaded.params()));
 
   Mlp other({{7, 17, 3}, Activation::kSwish, Activation::kTanh});
-  EXPECT_THROW(other.Load(h5::OpenGroup(file.get(), "mlp").get()), engine::InputError);
+  EXPECT_THROW(LoadFrom(h5::OpenGroup(file.get(), "mlp").get(), other), engine::InputError);
 }
 
 TEST(SerializationTest, NormalizerRoundTripsIncludingPendingStatistics) {
@@ -79,10 +79,10 @@ TEST(SerializationTest, NormalizerRoundTripsIncludingPendingStatistics) {
   norm.RecomputeStats();
   norm.Update(Uniform(4, 10, rng));  // pending, not yet folded in
   TempFile file;
-  norm.Save(h5::CreateGroup(file.get(), "norm").get());
+  SaveTo(h5::CreateGroup(file.get(), "norm").get(), norm);
   file.Reopen();
   RunningNormalizer loaded(4, NormalizerConfig{});
-  loaded.Load(h5::OpenGroup(file.get(), "norm").get());
+  LoadFrom(h5::OpenGroup(file.get(), "norm").get(), loaded);
   EXPECT_TRUE(SameBits(norm.mean(), loaded.mean()));
   EXPECT_TRUE(SameBits(norm.stddev(), loaded.stddev()));
   EXPECT_EQ(loaded.pending_count(), 10.0);
@@ -102,11 +102,11 @@ TEST(SerializationTest, EnsembleRoundTripsAndTrainsOnIdentically) {
   models::GaussianEnsemble ensemble(config, 3, 2, rng);
   ensemble.Train(data, models::EnsembleTrainOptions{1, 16, 0}, rng);
   TempFile file;
-  ensemble.Save(h5::CreateGroup(file.get(), "model").get());
+  SaveTo(h5::CreateGroup(file.get(), "model").get(), ensemble);
   file.Reopen();
   engine::Rng other_init(99, "other");
   models::GaussianEnsemble loaded(config, 3, 2, other_init);
-  loaded.Load(h5::OpenGroup(file.get(), "model").get());
+  LoadFrom(h5::OpenGroup(file.get(), "model").get(), loaded);
   for (int m = 0; m < 2; ++m)
     EXPECT_TRUE(SameBits(ensemble.member(m).params(), loaded.member(m).params()));
   EXPECT_TRUE(SameBits(ensemble.bounds(), loaded.bounds()));
@@ -141,11 +141,11 @@ TEST(SerializationTest, DdpgRoundTripsAndUpdatesOnIdentically) {
   ddpg.Update(batch, 2);
   ddpg.UpdateTargets();
   TempFile file;
-  ddpg.Save(h5::CreateGroup(file.get(), "ddpg").get());
+  SaveTo(h5::CreateGroup(file.get(), "ddpg").get(), ddpg);
   file.Reopen();
   engine::Rng other_init(5, "other");
   learners::Ddpg loaded(config, dims, other_init);
-  loaded.Load(h5::OpenGroup(file.get(), "ddpg").get());
+  LoadFrom(h5::OpenGroup(file.get(), "ddpg").get(), loaded);
   for (learners::Ddpg* d : {&ddpg, &loaded}) {
     d->Update(batch, 2);
     d->UpdateTargets();

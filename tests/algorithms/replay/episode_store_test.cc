@@ -9,6 +9,7 @@
 
 #include "engine/results/hdf5_util.h"
 #include "engine/run/trial_checkpoint.h"
+#include "tests/algorithms/temp_h5_file.h"
 
 namespace im3hrl::algorithms::replay {
 namespace {
@@ -137,7 +138,7 @@ TEST(EpisodeStore, CheckpointSavesWriteOnlyTheBlocksThatChanged) {
   for (int i = 0; i < 300; ++i) store.Add(MakeEpisode(i % 2, i, 1000.0f * i));  // blocks 0, 1
   auto save = [&](const std::string& name) {
     engine::h5::Hid file = CheckpointFile((dir / name).string(), blocks);
-    store.Save(engine::h5::CreateGroup(file.get(), "store").get());
+    SaveTo(engine::h5::CreateGroup(file.get(), "store").get(), store);
   };
   save("c1.h5");
   EXPECT_EQ(store.external_blocks_written(), 2);
@@ -154,7 +155,7 @@ TEST(EpisodeStore, CheckpointSavesWriteOnlyTheBlocksThatChanged) {
   {
     engine::h5::Hid file(H5Fopen((dir / "c3.h5").string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
                          H5Fclose);
-    loaded.Load(engine::h5::OpenGroup(file.get(), "store").get());
+    LoadFrom(engine::h5::OpenGroup(file.get(), "store").get(), loaded);
   }
   ASSERT_EQ(loaded.live_episodes(), 301);
   for (int slot : {0, 255, 256, 299, 300}) {
@@ -166,7 +167,7 @@ TEST(EpisodeStore, CheckpointSavesWriteOnlyTheBlocksThatChanged) {
   // The loaded store knows its blocks' files: a save with nothing changed writes none.
   {
     engine::h5::Hid file = CheckpointFile((dir / "c4.h5").string(), blocks);
-    loaded.Save(engine::h5::CreateGroup(file.get(), "store").get());
+    SaveTo(engine::h5::CreateGroup(file.get(), "store").get(), loaded);
   }
   EXPECT_EQ(loaded.external_blocks_written(), 0);
 
@@ -175,7 +176,7 @@ TEST(EpisodeStore, CheckpointSavesWriteOnlyTheBlocksThatChanged) {
     engine::h5::Hid file(
         H5Fcreate((dir / "inline.h5").string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
         H5Fclose);
-    store.Save(engine::h5::CreateGroup(file.get(), "store").get());
+    SaveTo(engine::h5::CreateGroup(file.get(), "store").get(), store);
   }
   EXPECT_EQ(store.external_blocks_written(), 3);
   fs::remove_all(blocks);
@@ -183,7 +184,7 @@ TEST(EpisodeStore, CheckpointSavesWriteOnlyTheBlocksThatChanged) {
   {
     engine::h5::Hid file(H5Fopen((dir / "inline.h5").string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
                          H5Fclose);
-    from_inline.Load(engine::h5::OpenGroup(file.get(), "store").get());
+    LoadFrom(engine::h5::OpenGroup(file.get(), "store").get(), from_inline);
   }
   EXPECT_EQ(std::memcmp(from_inline.obs(300, 0), store.obs(300, 0), sizeof(float) * kObs), 0);
   fs::remove_all(dir);

@@ -69,10 +69,10 @@ TEST_F(ReplayStateTest, ALoadedReplayBehavesExactlyAsTheOriginal) {
   StoreEpisodes(original, 0, 42);  // mid-call: two new episodes pending
   ASSERT_TRUE(original.has_new());
   TempFile file;
-  original.Save(h5::CreateGroup(file.get(), "replay").get());
+  SaveTo(h5::CreateGroup(file.get(), "replay").get(), original);
   file.Reopen();
   replay::ModuleReplay loaded(env_, config_, 1, 4);
-  loaded.Load(h5::OpenGroup(file.get(), "replay").get());
+  LoadFrom(h5::OpenGroup(file.get(), "replay").get(), loaded);
   EXPECT_EQ(loaded.store().live_episodes(), original.store().live_episodes());
   for (int b = 0; b < original.num_buffers(); ++b) {
     EXPECT_EQ(loaded.buffer_size(b), original.buffer_size(b));
@@ -102,11 +102,11 @@ TEST_F(ReplayStateTest, AReplayOfAnotherSizeIsRefused) {
   replay::ModuleReplay original(env_, config_, 1, 4);
   StoreEpisodes(original, 0, 8);
   TempFile file;
-  original.Save(h5::CreateGroup(file.get(), "replay").get());
+  SaveTo(h5::CreateGroup(file.get(), "replay").get(), original);
   replay::ReplayConfig bigger = config_;
   bigger.buffer_transitions = 120;
   replay::ModuleReplay other(env_, bigger, 1, 4);
-  EXPECT_THROW(other.Load(h5::OpenGroup(file.get(), "replay").get()), engine::InputError);
+  EXPECT_THROW(LoadFrom(h5::OpenGroup(file.get(), "replay").get(), other), engine::InputError);
 }
 
 // A damaged checkpoint whose slot bookkeeping contradicts itself is refused when loaded, not
@@ -116,7 +116,7 @@ TEST_F(ReplayStateTest, ALoadedReplayWithInconsistentSlotsIsRefused) {
   replay::ModuleReplay original(env_, config_, 1, 4);
   StoreEpisodes(original, 0, 42);
   TempFile file;
-  original.Save(h5::CreateGroup(file.get(), "replay").get());
+  SaveTo(h5::CreateGroup(file.get(), "replay").get(), original);
   const std::vector<int> saved_modules =
       h5::ReadInts(h5::OpenGroup(file.get(), "replay/store").get(), "modules");
   const std::vector<int32_t> modules(saved_modules.begin(), saved_modules.end());
@@ -129,12 +129,12 @@ TEST_F(ReplayStateTest, ALoadedReplayWithInconsistentSlotsIsRefused) {
   int copies = 0;  // each damaged copy in its own group of the one file
   const auto damaged = [&](const std::string& dataset, const std::vector<int32_t>& values) {
     const std::string name = "copy_" + std::to_string(copies++);
-    original.Save(h5::CreateGroup(file.get(), name).get());
+    SaveTo(h5::CreateGroup(file.get(), name).get(), original);
     h5::Hid group = h5::OpenGroup(file.get(), name);
     H5Ldelete(group.get(), dataset.c_str(), H5P_DEFAULT);
     h5::WriteInts(group.get(), dataset, values);
     replay::ModuleReplay loaded(env_, config_, 1, 4);
-    EXPECT_THROW(loaded.Load(group.get()), engine::InputError) << dataset;
+    EXPECT_THROW(LoadFrom(group.get(), loaded), engine::InputError) << dataset;
   };
   damaged("store/free", {live_slot});  // a live slot listed as free
   damaged("store/free", {1 << 20});    // beyond the store
@@ -153,10 +153,10 @@ TEST(ModuleSelectorState, ALoadedSelectorBehavesExactlyAsTheOriginal) {
   for (int i = 0; i < 40; ++i) original.Record(i % 3, outcomes.Uniform() < 0.2 + 0.02 * i);
   original.Update();
   TempFile file;
-  original.Save(h5::CreateGroup(file.get(), "selector").get());
+  SaveTo(h5::CreateGroup(file.get(), "selector").get(), original);
   file.Reopen();
   curriculum::ModuleSelector loaded(config, 3);
-  loaded.Load(h5::OpenGroup(file.get(), "selector").get());
+  LoadFrom(h5::OpenGroup(file.get(), "selector").get(), loaded);
   EXPECT_EQ(loaded.probabilities(), original.probabilities());
   EXPECT_EQ(loaded.Competence(), original.Competence());
   EXPECT_EQ(loaded.LearningProgress(), original.LearningProgress());
@@ -173,9 +173,9 @@ TEST(ModuleSelectorState, ALoadedSelectorBehavesExactlyAsTheOriginal) {
   curriculum::ModuleSelectorConfig wider = config;
   wider.window = 6;
   curriculum::ModuleSelector other(wider, 3);
-  EXPECT_THROW(other.Load(h5::OpenGroup(file.get(), "selector").get()), engine::InputError);
+  EXPECT_THROW(LoadFrom(h5::OpenGroup(file.get(), "selector").get(), other), engine::InputError);
   curriculum::ModuleSelector fewer(config, 2);
-  EXPECT_THROW(fewer.Load(h5::OpenGroup(file.get(), "selector").get()), engine::InputError);
+  EXPECT_THROW(LoadFrom(h5::OpenGroup(file.get(), "selector").get(), fewer), engine::InputError);
 }
 
 }  // namespace
