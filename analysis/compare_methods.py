@@ -13,8 +13,9 @@ train/ traces (critic loss, Q mean, ...) side by side. Writes
   summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
                   final success (each seed, mean +/- std)
 When the methods' tables differ in one numeric key only, one value per method (a parameter
-sweep: Figs. 12 and 13; not under --any-spec), also sweep.png (final success and episodes to threshold against the key's value: each seed a
-dot, the mean +/- std a bar) and summary.md's sweep table, ordered by the value.
+sweep: Figs. 12 and 13; not under --any-spec), also sweep.png (final success and episodes to
+threshold against the key's value: each seed a dot, the mean +/- std a bar) and summary.md's
+sweep table, ordered by the value.
 With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
 with 2-3 seeds they can only flag a large difference, never establish equality.
 Files of several runs are compared as one study: a method in several files pools their seeds (a
@@ -23,7 +24,9 @@ seeds and methods, and a method's table wherever it appears (else exit 2; --any-
 them anyway and lists the differences); --method picks the methods compared (repeatable, in
 that order); --train-metric picks the train/ panels. summary.md says in which keys each
 method's table differs from the first method's: what the comparison varies.
-Reuses plot_results.load (its reader handles growing .h5.part files).
+Files are read by analysis/results.py (it handles growing .h5.part files); a file it refuses,
+a missing file or a bad argument is one line on stderr and exit 2. Also runs as
+/usr/bin/python3 -m analysis.compare_methods ... from the repository root.
 """
 import argparse
 import os
@@ -31,17 +34,21 @@ import sys
 import textwrap
 import warnings
 
-import matplotlib
+if not __package__:  # run by its path (analysis/compare_methods.py, from any folder), not with
+    # -m: the repository root on sys.path once, so that analysis/ is imported as the package.
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_results import fail, load, stack_by_seed  # noqa: E402
-from spec_check import check_specs, keep_tables, pick_methods, spec_of, swept_key  # noqa: E402
-from stats import episodes_to_threshold, welch_t_test, mann_whitney_u  # noqa: E402
-from study import evaluations  # noqa: E402
+from analysis import cli, stats  # noqa: E402
+from analysis.results import ResultFileError, UsageError, load, stack_by_seed  # noqa: E402
+from analysis.spec_check import (check_specs, keep_tables, pick_methods, spec_of,  # noqa: E402
+                                 swept_key)
+from analysis.study import evaluations  # noqa: E402
 
 
 def per_seed(info, window, threshold):
@@ -53,7 +60,7 @@ def per_seed(info, window, threshold):
         episodes, success = evaluations(trial)
         if success.size == 0:
             continue
-        reached = episodes_to_threshold(episodes, success, threshold, window)
+        reached = stats.episodes_to_threshold(episodes, success, threshold, window)
         final = float(np.mean(success[-window:]))
         rows[seed] = (reached, final)
     return rows
@@ -166,10 +173,11 @@ def main():
     parser.add_argument("--any-spec", action="store_true",
                         help="compare runs whose specs differ beyond names, seeds and methods")
     args = parser.parse_args()
-    for path in args.results:
+    for path in args.results:  # before --out is created
         if not os.path.isfile(path):
-            sys.exit(f"{path}: no such file")
-    os.makedirs(args.out, exist_ok=True)
+            raise ResultFileError(path, "no such file")
+    cli.check_out_folder(args.out)
+    cli.make_out_folder(args.out)
     methods, statuses, specs = {}, [], []
     for path in args.results:
         f, methods = load(path, methods)
@@ -188,7 +196,8 @@ def main():
     if args.train_metric:
         unknown = [m for m in args.train_metric if m not in metrics]
         if unknown:
-            fail(f"--train-metric {unknown[0]}: no method records it (train/: {', '.join(metrics)})")
+            raise UsageError(f"--train-metric {unknown[0]}: no method records it (train/: "
+                             f"{', '.join(metrics)})")
         metrics = args.train_metric
     plot(methods, metrics, os.path.join(args.out, "curves.png"), "; ".join(statuses))
     lines = [f"# {'; '.join(statuses)}", "",
@@ -221,7 +230,7 @@ def main():
         for label, column in (("episodes to threshold", 0), ("final success", 1)):
             x = [r[column] for r in a.values() if r[column] is not None]
             y = [r[column] for r in b.values() if r[column] is not None]
-            welch, mwu = welch_t_test(x, y), mann_whitney_u(x, y)
+            welch, mwu = stats.welch_t_test(x, y), stats.mann_whitney_u(x, y)
             lines.append(f"- {label}: Welch t = {welch['t']:.3g}, p = {welch['p']:.3g}; "
                          f"Mann-Whitney U = {mwu['u']:.3g}, p = {mwu['p']:.3g} "
                          f"[{welch['n_x']} vs {welch['n_y']}]")
@@ -232,4 +241,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli.run(main)

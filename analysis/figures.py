@@ -21,31 +21,35 @@ and OUT/report.md with every table (also as OUT/*.csv): per method the final suc
 episodes to --level and to 95 % of the run's maximum; per module the same; the reference method
 (--reference, default IM3HRL when present) against each other method with Welch's t-test,
 Mann-Whitney U and the probability of improvement, seed counts printed; forgetting events and
-recovery after a perturbation, the model's achieved-goal error per horizon. Inputs may be files or folders (their *.h5). A .part, a failed
-run, a file of another format version: one line on stderr, exit 2 (--allow-partial draws
-unfinished runs).
+recovery after a perturbation, the model's achieved-goal error per horizon. Inputs may be files
+or folders (their *.h5). A .part, a failed run, a file of another format version: one line on
+stderr, exit 2 (--allow-partial draws unfinished runs).
 --join NAME draws every input as one study NAME, a method's seeds pooled over the files: for a
 figure whose points are runs of several studies (Fig. 12's epsilon = 0.4 is Fig. 10's IM3HRL).
 The files must be runs of one study apart from names, seeds and methods (spec_check.py), else
 exit 2. --method picks the methods drawn (repeatable).
+Also runs as /usr/bin/python3 -m analysis.figures ... from the repository root.
 """
 import argparse
 import glob
 import os
 import sys
 
-import matplotlib
+if not __package__:  # run by its path (analysis/figures.py, from any folder), not with -m: the
+    # repository root on sys.path once, so that analysis/ is imported as the package.
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_results import check_out_folder, draw_curriculum, fail  # noqa: E402
-import plot_im3hrl  # noqa: E402
-import report  # noqa: E402
-from spec_check import check_specs, keep_tables, pick_methods  # noqa: E402
-import study as st  # noqa: E402
+from analysis import cli, plot_im3hrl, report  # noqa: E402
+from analysis import study as st  # noqa: E402
+from analysis.plot_results import draw_curriculum  # noqa: E402
+from analysis.results import ResultFileError, UsageError, stack_by_seed  # noqa: E402
+from analysis.spec_check import check_specs, keep_tables, pick_methods  # noqa: E402
 
 
 def save(fig, base, written):
@@ -87,7 +91,7 @@ def plot_success(s, out, written, marks=(), name="success"):
     fig, axes = grid(len(modules) + 1)
     for method, info in s.methods.items():
         label = f"{method} ({len(info['trials'])} seeds)"
-        values, episodes = st.stack_by_seed(info["trials"], "eval/success")
+        values, episodes = stack_by_seed(info["trials"], "eval/success")
         if values is None:
             continue
         for m in range(min(len(modules), values.shape[2])):
@@ -122,7 +126,7 @@ def plot_perturbation(s, tables, at, out, written):
     fig, axes = grid(len(curves), width=5.2, height=3.4)
     axes = list(axes)[:len(curves)]  # grid's flat iterator would be used up by the first zip
     for method, info in s.methods.items():
-        values, episodes = st.stack_by_seed(info["trials"], "eval/success")
+        values, episodes = stack_by_seed(info["trials"], "eval/success")
         if values is None:
             continue
         label = f"{method} ({values.shape[0]} seeds)"
@@ -233,7 +237,7 @@ def inputs(paths, allow_partial):
                 found += sorted(p for p in glob.glob(os.path.join(path, "*.h5.part"))
                                 if not os.path.exists(p[:-5]))
             if not found:
-                fail(f"{path}: no result files (*.h5) in this folder")
+                raise ResultFileError(path, "no result files (*.h5) in this folder")
             files += found
         else:
             files.append(path)
@@ -266,11 +270,11 @@ def main():
                         help="draw only this method (repeatable; default: every method)")
     args = parser.parse_args()
     if not 0.0 < args.level <= 1.0:
-        fail(f"--level {args.level}: must be in (0, 1]")
+        raise UsageError(f"--level {args.level}: must be in (0, 1]")
     for name in ("window", "forget_window", "tail"):
         if getattr(args, name) < 1:
-            fail(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
-    check_out_folder(args.out)
+            raise UsageError(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
+    cli.check_out_folder(args.out)
     studies, names = [], set()
     for path in inputs(args.results, args.allow_partial):
         s = st.load_study(path, args.allow_partial)
@@ -287,11 +291,7 @@ def main():
     if args.join:
         check_specs([s.path for s in studies], [s.spec for s in studies], any_spec=False)
         studies = [st.join(studies, args.join)]
-    # Only once every input has been read: a bad file leaves no empty folder behind.
-    try:
-        os.makedirs(args.out, exist_ok=True)
-    except OSError as e:
-        fail(f"--out {args.out}: {e.strerror}")
+    cli.make_out_folder(args.out)  # only once every input has been read
     tables = report.tables(studies, args)
     written = []
     for s in studies:
@@ -317,4 +317,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli.run(main)

@@ -12,8 +12,10 @@ Only methods that record them (algorithms im3hrl, im3hrl_her, mha) are drawn. Wr
   relabel.png         fraction of successful (r = 0) rows among FGRS- and HER-relabeled rows,
                       the mean ||g_FGRS - g_HER|| and the mean imagined steps
 Series over training are the seeds' mean, with their min-max range shaded (2-4 seeds: a std band
-would claim a spread the data cannot estimate). Reuses plot_results.load (its reader handles
-growing .h5.part files).
+would claim a spread the data cannot estimate). Files are read by analysis/results.py (it
+handles growing .h5.part files); a file it refuses is one line on stderr and exit 2. figures.py
+draws the same diagnostics per study. Also runs as /usr/bin/python3 -m analysis.plot_im3hrl ...
+from the repository root.
 """
 import argparse
 import os
@@ -21,15 +23,19 @@ import re
 import sys
 import warnings
 
-import matplotlib
+if not __package__:  # run by its path (analysis/plot_im3hrl.py, from any folder), not with -m:
+    # the repository root on sys.path once, so that analysis/ is imported as the package.
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_results import check_out_folder, fail, load  # noqa: E402
-import study as st  # noqa: E402
+from analysis import cli  # noqa: E402
+from analysis import study as st  # noqa: E402
+from analysis.results import ResultFileError, load  # noqa: E402
 
 warnings.filterwarnings("ignore", "Mean of empty slice")
 
@@ -99,14 +105,17 @@ def seeds_title(counts):
 
 
 def im3hrl_methods(methods):
+    """The methods that record IM3HRL's train/ series; ResultFileError if one of those series is
+    not a 1-D numeric series."""
     chosen = {m: i for m, i in methods.items()
               if i["trials"] and "train/fgrs_rows" in next(iter(i["trials"].values()))}
     for method, info in chosen.items():  # the train/ series drawn here: 1-D numbers each
         for seed, trial in info["trials"].items():
             for name, d in trial["train"].items():
                 if getattr(d, "ndim", None) != 1 or d.dtype.kind not in "iuf":
-                    fail(f"malformed result file: dataset trials/{method}/seed_{seed}/train/"
-                         f"{name} is not a 1-D numeric series")
+                    raise ResultFileError(
+                        trial.file.filename, f"malformed result file: dataset trials/{method}/"
+                        f"seed_{seed}/train/{name} is not a 1-D numeric series")
     return chosen
 
 
@@ -211,14 +220,11 @@ def main():
     parser.add_argument("--tail", type=int, default=50, help="cycles averaged for model_horizon")
     args = parser.parse_args()
     out = args.out or os.path.splitext(args.results[0].replace(".part", ""))[0]
-    check_out_folder(out)
+    cli.check_out_folder(out)
     methods = {}
     for path in args.results:
         _, methods = load(path, methods)
-    try:  # only once every input has been read
-        os.makedirs(out, exist_ok=True)
-    except OSError as e:
-        fail(f"--out {out}: {e.strerror}")
+    cli.make_out_folder(out)  # only once every input has been read
     methods = im3hrl_methods(methods)
     written = []
     path = os.path.join(out, "model_horizon.png")
@@ -237,4 +243,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli.run(main)

@@ -14,8 +14,8 @@ import re
 
 import numpy as np
 
-import stats
-import study as st
+from analysis import stats
+from analysis import study as st
 
 WEAK_SEEDS = 5  # below this many seeds per side a test can only flag a large difference
 HORIZON = re.compile(r"model_ag_error_h(\d+)_(.+)")

@@ -3,16 +3,16 @@ experiment's name, seeds and methods (each method's table carries the env and sc
 with, and the first method's are compared), and a method's table is the same in every file that
 holds it. Used by compare_methods.py and figures.py --join.
 
-  check_specs(paths, specs, any_spec) -> notes; exit 2 on a difference unless any_spec
-  spec_of(path, h5file) -> the file's effective spec as a dict
-  pick_methods(requested, known) -> exit 2 naming a --method that no file holds
+  check_specs(paths, specs, any_spec) -> notes; ResultFileError on a difference unless any_spec
+  spec_of(path, h5file) -> the file's effective spec as a dict (ResultFileError if not TOML)
+  pick_methods(requested, known) -> UsageError naming a --method that no file holds
   keep_tables(spec, names)       -> the spec with only these methods' tables
   swept_key(specs, names)        -> (key, {method: value}) when the methods' tables differ in one
                                     numeric key only (a parameter sweep), else None
 """
 import tomllib
 
-from plot_results import fail
+from analysis.results import ResultFileError, UsageError
 
 
 def flatten(table, prefix=""):
@@ -35,13 +35,14 @@ def spec_of(path, f):
     try:
         return tomllib.loads(str(f.attrs.get("spec", "")))
     except tomllib.TOMLDecodeError as e:
-        fail(f"{path}: malformed result file: its spec attribute is not TOML ({e})")
+        raise ResultFileError(path, f"malformed result file: its spec attribute is not TOML "
+                                    f"({e})") from None
 
 
 def pick_methods(requested, known):
     unknown = [m for m in requested if m not in known]
     if unknown:
-        fail(f"--method {unknown[0]}: not in the files (methods: {', '.join(known)})")
+        raise UsageError(f"--method {unknown[0]}: not in the files (methods: {', '.join(known)})")
 
 
 def keep_tables(spec, names):
@@ -50,8 +51,9 @@ def keep_tables(spec, names):
 
 
 def check_specs(paths, specs, any_spec):
-    """Exit 2 unless the runs agree apart from the experiment's name, seeds and methods, and each
-    method's table is the same in every file that holds it; returns notes for summary.md."""
+    """ResultFileError unless the runs agree apart from the experiment's name, seeds and methods,
+    and each method's table is the same in every file that holds it (under any_spec the
+    differences become notes); returns notes for summary.md."""
     notes, tables, first_rest, first_path = [], {}, None, None
     for path, spec in zip(paths, specs):
         if not spec.get("method"):  # none of the compared methods is in this file
@@ -66,18 +68,19 @@ def check_specs(paths, specs, any_spec):
         if first_rest is None:
             first_rest, first_path = rest, path
         elif keys := differences(first_rest, rest):
-            message = f"{path}: its spec differs from {first_path}'s in {', '.join(keys[:5])}"
+            problem = f"its spec differs from {first_path}'s in {', '.join(keys[:5])}"
             if not any_spec:
-                fail(message + " (not one study; --any-spec compares them anyway)")
-            notes.append(message)
+                raise ResultFileError(path, problem + " (not one study; --any-spec compares "
+                                                      "them anyway)")
+            notes.append(f"{path}: {problem}")
         for method in spec["method"]:
             name, table = method.get("name"), flatten(method)
             if name in tables and (keys := differences(tables[name][1], table)):
                 keys = ", ".join(keys[:5])
-                message = f"{path}: method {name} differs from {tables[name][0]}'s in {keys}"
+                problem = f"method {name} differs from {tables[name][0]}'s in {keys}"
                 if not any_spec:
-                    fail(message + " (--any-spec compares them anyway)")
-                notes.append(message)
+                    raise ResultFileError(path, problem + " (--any-spec compares them anyway)")
+                notes.append(f"{path}: {problem}")
             tables.setdefault(name, (path, table))
     names = list(tables)
     for name in names[1:]:

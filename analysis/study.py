@@ -1,7 +1,7 @@
 """A study = one result file: its methods, seeds and the per-seed measures the report tabulates.
 
-load_study(path, allow_partial) -> Study, or exit 2 with one line (a .part, a failed run, an
-unknown format version, a malformed file: plot_results.load's checks plus the run status).
+load_study(path, allow_partial) -> Study, or ResultFileError (a .part, a failed run, an
+unknown format version, a malformed file: results.load's checks plus the run status).
 Measures per seed (analysis/stats.py does the arithmetic):
   final       mean success over the achievable modules, mean of the last `window` evaluations
   auc         area under that curve / episode span (the mean success over the run)
@@ -19,9 +19,9 @@ import os
 
 import numpy as np
 
-from plot_results import fail, load, pool, stack_by_seed
-from spec_check import spec_of
-import stats
+from analysis import stats
+from analysis.results import ResultFileError, load, pool, stack_by_seed
+from analysis.spec_check import spec_of
 
 
 class Study:
@@ -81,20 +81,24 @@ class Study:
 
 def load_study(path, allow_partial=False):
     if path.endswith(".part") and not allow_partial:
-        fail(f"{path}: an unfinished run (.part); pass --allow-partial to draw it anyway")
+        raise ResultFileError(path, "an unfinished run (.part); pass --allow-partial to draw it "
+                                    "anyway")
     handle, methods = load(path, {})
     study = Study(path, handle, methods)
     if study.status == "failed":
         error = str(handle.attrs.get("error", ""))
-        fail(f"{path}: a failed run ({error or 'no error recorded'}); nothing to report")
+        raise ResultFileError(path, f"a failed run ({error or 'no error recorded'}); nothing to "
+                                    "report")
     if study.status != "complete" and not allow_partial:
-        fail(f"{path}: run status is \"{study.status}\", not complete; pass --allow-partial")
+        raise ResultFileError(path, f"run status is \"{study.status}\", not complete; pass "
+                                    "--allow-partial")
     shard = str(handle.attrs.get("shard", ""))
     if shard and not allow_partial:
-        fail(f"{path}: shard {shard} of a run, not the whole study; join the shards first "
-             "(im3hrl merge SHARDS... --out FILE) or pass --allow-partial")
+        raise ResultFileError(path, f"shard {shard} of a run, not the whole study; join the "
+                                    "shards first (im3hrl merge SHARDS... --out FILE) or pass "
+                                    "--allow-partial")
     if not any(info["trials"] for info in methods.values()):
-        fail(f"{path}: no trials in the file")
+        raise ResultFileError(path, "no trials in the file")
     return study
 
 

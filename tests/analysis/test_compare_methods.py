@@ -165,3 +165,13 @@ def test_no_sweep_when_two_methods_share_a_value_or_a_file_has_no_spec(tmp_path)
     r = run(a, b, "--method", "E2", "--method", "E4", "--method", "G", "--out", out)
     assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
     assert "Sweep over" not in r.stdout
+
+
+def test_a_missing_file_exits_2_before_anything_is_written(tmp_path):
+    # It exited 1 (sys.exit with a message), unlike every other bad input of the tools.
+    a, out = str(tmp_path / "a.h5"), str(tmp_path / "out")
+    write(a, ["IM3HRL"], [0], [0.2], spec({"IM3HRL": 0.4}))
+    r = run(a, str(tmp_path / "missing.h5"), "--out", out)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr == f"compare_methods.py: {tmp_path / 'missing.h5'}: no such file\n"
+    assert not os.path.exists(out)

@@ -1,13 +1,9 @@
 """Tests of analysis/plot_im3hrl.py's seed aggregation on hand-made series (a trial is any
 mapping of dataset paths to arrays, as an h5py group is)."""
-import os
-import sys
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis"))
-import plot_im3hrl  # noqa: E402
+from analysis import plot_im3hrl
 
 
 def trial(values):

@@ -1,12 +1,8 @@
 """Tests of analysis/stats.py against hand-computed cases (run by scripts/test.sh via pytest)."""
-import os
-import sys
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis"))
-import stats  # noqa: E402
+from analysis import stats
 
 
 def test_trailing_mean_averages_up_to_window_previous_values():
