@@ -66,11 +66,12 @@ def per_seed(info, window, threshold):
     return rows
 
 
-def mean_std(values):
-    values = [v for v in values if v is not None]
-    if not values:
+def mean_std_text(values):
+    """stats.mean_std of the values that are not None as "mean +/- std (n=N)", or "-"."""
+    mean, std = stats.mean_std(values)
+    if mean is None:
         return "-"
-    return f"{np.mean(values):.4g} +/- {np.std(values):.2g} (n={len(values)})"
+    return f"{mean:.4g} +/- {std:.2g} (n={sum(v is not None for v in values)})"
 
 
 def train_metrics(info):
@@ -153,8 +154,8 @@ def sweep_lines(key, values, rows):
     for method in sorted(rows, key=lambda m: values[m]):
         finals = [r[1] for r in rows[method].values()]
         reached = [r[0] for r in rows[method].values()]
-        lines.append(f"| {values[method]} | {method} | {len(finals)} | {mean_std(finals)} | "
-                     f"{mean_std(reached)} |")
+        lines.append(f"| {values[method]} | {method} | {len(finals)} | {mean_std_text(finals)} | "
+                     f"{mean_std_text(reached)} |")
     return lines
 
 
@@ -214,8 +215,8 @@ def main():
         lines.append(
             f"| {method} | {len(rows)} | "
             + ", ".join("never" if r is None else str(r) for r in reached)
-            + f" | {mean_std(reached)} | " + ", ".join(f"{v:.3f}" for v in finals)
-            + f" | {mean_std(finals)} |")
+            + f" | {mean_std_text(reached)} | " + ", ".join(f"{v:.3f}" for v in finals)
+            + f" | {mean_std_text(finals)} |")
     names = list(methods)
     written = [os.path.join(args.out, "curves.png")]
     # Under --any-spec the files may disagree beyond the swept key: no sweep is claimed then.

@@ -21,23 +21,16 @@ WEAK_SEEDS = 5  # below this many seeds per side a test can only flag a large di
 HORIZON = re.compile(r"model_ag_error_h(\d+)_(.+)")
 
 
-def mean_std(values):
-    values = [v for v in values if v is not None]
-    if not values:
-        return None, None
-    return float(np.mean(values)), float(np.std(values))
-
-
 def method_row(s, method, info, measures, level):
     seeds = sorted(measures)
     # One task, the mean over the achievable modules: pooling the modules as rliable pools tasks
     # would trim the easy and the unlearned modules away, and they differ in scale, not noise.
     scores = np.array([[measures[k]["final"] or 0.0] for k in seeds])
     iqm, low, high = stats.stratified_bootstrap_ci(scores)
-    final_mean, final_std = mean_std([measures[k]["final"] for k in seeds])
-    auc_mean, auc_std = mean_std([measures[k]["auc"] for k in seeds])
+    final_mean, final_std = stats.mean_std([measures[k]["final"] for k in seeds])
+    auc_mean, auc_std = stats.mean_std([measures[k]["auc"] for k in seeds])
     reached = [measures[k]["to_level"] for k in seeds if measures[k]["to_level"] is not None]
-    to_max_mean, _ = mean_std([measures[k]["to_95max"] for k in seeds])
+    to_max_mean, _ = stats.mean_std([measures[k]["to_95max"] for k in seeds])
     return {
         "study": s.name, "method": method, "algorithm": info["trials"][seeds[0]].attrs.get(
             "algorithm", ""), "seeds": len(seeds),
@@ -138,7 +131,7 @@ def tables(studies, args):
             out["methods"].append(method_row(s, method, info, measures[method], args.level))
             for m, name in enumerate(info["modules"]):
                 per_seed = [measures[method][k]["modules"][name] for k in sorted(measures[method])]
-                final, final_std = mean_std([r["final"] for r in per_seed])
+                final, final_std = stats.mean_std([r["final"] for r in per_seed])
                 reached = [r["to_level"] for r in per_seed if r["to_level"] is not None]
                 out["modules"].append({
                     "study": s.name, "method": method, "module": name,

@@ -12,7 +12,9 @@ Curve measures (one seed: `episodes` and `values`, same length, one value per ev
   forgetting_events        evaluations at which competence has dropped by >= `drop` below its
                            running maximum of the last `window` evaluations (one event per drop)
   episodes_until_rise      episodes from an event until p rises by >= `rise` above its value there
-Across seeds (the rliable definitions, Agarwal et al. 2021):
+Across seeds:
+  mean_std                 (mean, population std) of the values that are not None
+The rliable definitions (Agarwal et al. 2021):
   iqm                      interquartile mean: the mean of the middle 50 % (int(n/4) scores cut
                            from each end, as rliable's scipy.stats.trim_mean(..., 0.25))
   stratified_bootstrap_ci  percentile CI of a statistic, resampling runs with replacement within
@@ -148,6 +150,15 @@ def episodes_until_rise(episodes, p, index, rise):
         if p[j] - p[index] >= rise:
             return int(episodes[j] - episodes[index])
     return None
+
+
+def mean_std(values):
+    """(mean, std) of the values that are not None (numpy's population std, ddof 0) as floats;
+    (None, None) when there are none: a measure no seed has, e.g. a level never reached."""
+    values = [v for v in values if v is not None]
+    if not values:
+        return None, None
+    return float(np.mean(values)), float(np.std(values))
 
 
 def iqm(scores):

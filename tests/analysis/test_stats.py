@@ -149,3 +149,17 @@ def test_finals_equal_up_to_float32_storage_are_ties():
     # A real difference of 1e-4 (far above float32 noise, far below one evaluation's 1/40) stays.
     assert stats.probability_of_improvement([0.2501], [0.25]) == 1.0
     assert stats.probability_of_improvement([0.25, 0.26], [0.2600004, 0.3]) == 0.125
+
+
+def test_mean_std_leaves_out_none_and_has_none_without_values():
+    assert stats.mean_std([1.0, None, 2.0]) == (1.5, 0.5)  # population std, as numpy's
+    assert stats.mean_std([None, None]) == (None, None)
+    assert stats.mean_std([]) == (None, None)
+    assert all(type(v) is float for v in stats.mean_std([1, 2, 4]))
+
+
+def test_compare_methods_prints_mean_std_as_before():
+    from analysis import compare_methods
+    assert compare_methods.mean_std_text([1200, None, 1500]) == "1350 +/- 1.5e+02 (n=2)"
+    assert compare_methods.mean_std_text([0.355, 0.42]) == "0.3875 +/- 0.033 (n=2)"
+    assert compare_methods.mean_std_text([None]) == "-"
