@@ -159,7 +159,7 @@ def sweep_lines(key, values, rows):
     return lines
 
 
-def main():
+def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", nargs="+", help="result files (.h5 or .h5.part)")
     parser.add_argument("--out", required=True, help="output folder")
@@ -173,34 +173,37 @@ def main():
                         help="draw only this train/ metric (repeatable; default: every one)")
     parser.add_argument("--any-spec", action="store_true",
                         help="compare runs whose specs differ beyond names, seeds and methods")
-    args = parser.parse_args()
-    for path in args.results:  # before --out is created
-        if not os.path.isfile(path):
-            raise ResultFileError(path, "no such file")
-    cli.check_out_folder(args.out)
-    cli.make_out_folder(args.out)
+    return parser.parse_args()
+
+
+def read(paths):
+    """(methods pooled over the files, each file's status line, each file's spec)"""
     methods, statuses, specs = {}, [], []
-    for path in args.results:
+    for path in paths:
         f, methods = load(path, methods)
         commit = str(f.attrs.get("git_commit", "?"))
         statuses.append(f"{os.path.basename(path)}: {f.attrs.get('status')}, commit "
                         + (commit if commit.startswith("mixed") else commit[:7]))
         specs.append(spec_of(path, f))
-    if args.method:
-        pick_methods(args.method, methods)
-        methods = {m: methods[m] for m in args.method}
-        specs = [keep_tables(spec, methods) for spec in specs]
-    notes = check_specs(args.results, specs, args.any_spec)
+    return methods, statuses, specs
+
+
+def pick_metrics(methods, requested):
+    """The train/ metrics drawn: every one any method records, or the --train-metric ones."""
     metrics = []
     for info in methods.values():
         metrics += [m for m in train_metrics(info) if m not in metrics]
-    if args.train_metric:
-        unknown = [m for m in args.train_metric if m not in metrics]
+    if requested:
+        unknown = [m for m in requested if m not in metrics]
         if unknown:
             raise UsageError(f"--train-metric {unknown[0]}: no method records it (train/: "
                              f"{', '.join(metrics)})")
-        metrics = args.train_metric
-    plot(methods, metrics, os.path.join(args.out, "curves.png"), "; ".join(statuses))
+        metrics = requested
+    return metrics
+
+
+def summary_lines(args, statuses, notes, seeds):
+    """summary.md's header, the notes of check_specs and one row per method."""
     lines = [f"# {'; '.join(statuses)}", "",
              f"Episodes to a success of {args.threshold} (mean of {args.window} consecutive "
              f"evaluations over the achievable modules) and final success (mean of the last "
@@ -208,7 +211,6 @@ def main():
              "| method | seeds | episodes to threshold, per seed | mean +/- std | "
              "final success, per seed | mean +/- std |", "|---|---|---|---|---|---|"]
     lines[1:1] = [""] + [f"- {n}" for n in notes]
-    seeds = {m: per_seed(info, args.window, args.threshold) for m, info in methods.items()}
     for method, rows in seeds.items():
         reached = [rows[s][0] for s in rows]
         finals = [rows[s][1] for s in rows]
@@ -217,6 +219,40 @@ def main():
             + ", ".join("never" if r is None else str(r) for r in reached)
             + f" | {mean_std_text(reached)} | " + ", ".join(f"{v:.3f}" for v in finals)
             + f" | {mean_std_text(finals)} |")
+    return lines
+
+
+def significance_lines(names, seeds):
+    """Welch and Mann-Whitney of both measures between two methods."""
+    a, b = (seeds[m] for m in names)
+    lines = ["", f"{names[0]} vs {names[1]} (two-sided; seed counts in brackets):", ""]
+    for label, column in (("episodes to threshold", 0), ("final success", 1)):
+        x = [r[column] for r in a.values() if r[column] is not None]
+        y = [r[column] for r in b.values() if r[column] is not None]
+        welch, mwu = stats.welch_t_test(x, y), stats.mann_whitney_u(x, y)
+        lines.append(f"- {label}: Welch t = {welch['t']:.3g}, p = {welch['p']:.3g}; "
+                     f"Mann-Whitney U = {mwu['u']:.3g}, p = {mwu['p']:.3g} "
+                     f"[{welch['n_x']} vs {welch['n_y']}]")
+    return lines
+
+
+def main():
+    args = parse_args()
+    for path in args.results:  # before --out is created
+        if not os.path.isfile(path):
+            raise ResultFileError(path, "no such file")
+    cli.check_out_folder(args.out)
+    cli.make_out_folder(args.out)
+    methods, statuses, specs = read(args.results)
+    if args.method:
+        pick_methods(args.method, methods)
+        methods = {m: methods[m] for m in args.method}
+        specs = [keep_tables(spec, methods) for spec in specs]
+    notes = check_specs(args.results, specs, args.any_spec)
+    metrics = pick_metrics(methods, args.train_metric)
+    plot(methods, metrics, os.path.join(args.out, "curves.png"), "; ".join(statuses))
+    seeds = {m: per_seed(info, args.window, args.threshold) for m, info in methods.items()}
+    lines = summary_lines(args, statuses, notes, seeds)
     names = list(methods)
     written = [os.path.join(args.out, "curves.png")]
     # Under --any-spec the files may disagree beyond the swept key: no sweep is claimed then.
@@ -226,15 +262,7 @@ def main():
         written.append(os.path.join(args.out, "sweep.png"))
         plot_sweep(key, values, seeds, args.threshold, written[-1], "; ".join(statuses))
     if len(names) == 2:
-        a, b = (seeds[m] for m in names)
-        lines += ["", f"{names[0]} vs {names[1]} (two-sided; seed counts in brackets):", ""]
-        for label, column in (("episodes to threshold", 0), ("final success", 1)):
-            x = [r[column] for r in a.values() if r[column] is not None]
-            y = [r[column] for r in b.values() if r[column] is not None]
-            welch, mwu = stats.welch_t_test(x, y), stats.mann_whitney_u(x, y)
-            lines.append(f"- {label}: Welch t = {welch['t']:.3g}, p = {welch['p']:.3g}; "
-                         f"Mann-Whitney U = {mwu['u']:.3g}, p = {mwu['p']:.3g} "
-                         f"[{welch['n_x']} vs {welch['n_y']}]")
+        lines += significance_lines(names, seeds)
     with open(os.path.join(args.out, "summary.md"), "w") as out:
         out.write("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -244,7 +244,7 @@ def inputs(paths, allow_partial):
     return files
 
 
-def main():
+def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", nargs="+", help="result files or folders of them")
     parser.add_argument("--out", required=True, help="output folder")
@@ -274,7 +274,11 @@ def main():
     for name in ("window", "forget_window", "tail"):
         if getattr(args, name) < 1:
             raise UsageError(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
-    cli.check_out_folder(args.out)
+    return args
+
+
+def load_studies(args):
+    """The studies drawn: one per input file, or their --join; only the --method methods."""
     studies, names = [], set()
     for path in inputs(args.results, args.allow_partial):
         s = st.load_study(path, args.allow_partial)
@@ -291,26 +295,38 @@ def main():
     if args.join:
         check_specs([s.path for s in studies], [s.spec for s in studies], any_spec=False)
         studies = [st.join(studies, args.join)]
+    return studies
+
+
+def draw_study(s, tables, args, written):
+    """Every figure of one study, in OUT/<its name>/."""
+    out = os.path.join(args.out, s.name)
+    os.makedirs(out, exist_ok=True)
+    marks = s.perturbation_episodes()
+    plot_success(s, out, written)
+    plot_summary(s, tables, out, written)
+    if marks:  # the success figure with the shift marked, and Fig. 9's own panels
+        plot_success(s, out, written, marks, name="success_perturbed")
+        plot_perturbation(s, tables, marks[0], out, written)
+    for method, info in s.methods.items():
+        if not info["trials"] or not st.has_curriculum(info):
+            continue
+        seed = args.seed if args.seed in info["trials"] else min(info["trials"])
+        plot_curriculum(s, method, info, seed, out, written)
+        events = tables["forgetting_events"][(s.name, method)].get(seed, [])
+        plot_forgetting(s, method, info, seed, events, out, written)
+    plot_diagnostics(s, out, args.tail, written)
+
+
+def main():
+    args = parse_args()
+    cli.check_out_folder(args.out)
+    studies = load_studies(args)
     cli.make_out_folder(args.out)  # only once every input has been read
     tables = report.tables(studies, args)
     written = []
     for s in studies:
-        out = os.path.join(args.out, s.name)
-        os.makedirs(out, exist_ok=True)
-        marks = s.perturbation_episodes()
-        plot_success(s, out, written)
-        plot_summary(s, tables, out, written)
-        if marks:  # the success figure with the shift marked, and Fig. 9's own panels
-            plot_success(s, out, written, marks, name="success_perturbed")
-            plot_perturbation(s, tables, marks[0], out, written)
-        for method, info in s.methods.items():
-            if not info["trials"] or not st.has_curriculum(info):
-                continue
-            seed = args.seed if args.seed in info["trials"] else min(info["trials"])
-            plot_curriculum(s, method, info, seed, out, written)
-            events = tables["forgetting_events"][(s.name, method)].get(seed, [])
-            plot_forgetting(s, method, info, seed, events, out, written)
-        plot_diagnostics(s, out, args.tail, written)
+        draw_study(s, tables, args, written)
     written += report.write(tables, studies, args.out)
     for path in written:
         print(f"wrote {path}")

@@ -115,6 +115,56 @@ def pick_reference(s, requested, measured):
     return next(iter(measured))
 
 
+def module_rows(s, method, info, measures):
+    """One row per module of a method: final success and episodes to the level over the seeds."""
+    rows = []
+    for m, name in enumerate(info["modules"]):
+        per_seed = [measures[k]["modules"][name] for k in sorted(measures)]
+        final, final_std = stats.mean_std([r["final"] for r in per_seed])
+        reached = [r["to_level"] for r in per_seed if r["to_level"] is not None]
+        rows.append({
+            "study": s.name, "method": method, "module": name,
+            "achievable": bool(info["achievable"][m]), "final_mean": final,
+            "final_std": final_std, "to_level_reached": len(reached),
+            "seeds": len(per_seed),
+            "to_level_mean": float(np.mean(reached)) if reached else None})
+    return rows
+
+
+def forgetting_row(s, method, events, settle):
+    """The forgetting table's row of a method from its events per seed (study.forgetting)."""
+    counts = [len(e) for e in events.values()]
+    rises = [r for e in events.values() for (_, _, r) in e if r is not None]
+    total = sum(counts)
+    return {"study": s.name, "method": method, "seeds": len(counts),
+            "events_per_seed": float(np.mean(counts)), "events": total,
+            "counted_from_episode": settle,
+            "answered": len(rises),
+            "median_episodes_to_rise": float(np.median(rises)) if rises else None}
+
+
+def recovery_rows(s, method, info, window, measures):
+    """Rows per seed, curve and perturbation (each measured until the next); sets the measures'
+    "recovery" of the seeds, from the first perturbation, for comparison_rows."""
+    rows = []
+    starts = s.perturbation_episodes()
+    for k, at in enumerate(starts):
+        until = starts[k + 1] if k + 1 < len(starts) else None
+        for seed, per_curve in st.recovery(info, at, window, until).items():
+            for curve, (level, lowest, episodes, observed) in per_curve.items():
+                rows.append({
+                    "study": s.name, "method": method, "seed": seed, "module": curve,
+                    "perturbation_episode": at, "level_before": level,
+                    "lowest_after": lowest, "recovery_episodes": episodes,
+                    "observed_after": observed})
+                if k == 0 and curve == st.MEAN and seed in measures:
+                    # Compared as the paper's Fig. 9 does (one perturbation): a seed not back
+                    # by the end counts with the episodes it was observed for, a lower bound,
+                    # rather than leave the slowest seeds out.
+                    measures[seed]["recovery"] = episodes if episodes is not None else observed
+    return rows
+
+
 def tables(studies, args):
     out = {"level": args.level, "window": args.window, "methods": [], "modules": [],
            "comparisons": [], "forgetting": [], "recovery": [], "model_error": [],
@@ -129,46 +179,14 @@ def tables(studies, args):
                 del measures[method]
                 continue
             out["methods"].append(method_row(s, method, info, measures[method], args.level))
-            for m, name in enumerate(info["modules"]):
-                per_seed = [measures[method][k]["modules"][name] for k in sorted(measures[method])]
-                final, final_std = stats.mean_std([r["final"] for r in per_seed])
-                reached = [r["to_level"] for r in per_seed if r["to_level"] is not None]
-                out["modules"].append({
-                    "study": s.name, "method": method, "module": name,
-                    "achievable": bool(info["achievable"][m]), "final_mean": final,
-                    "final_std": final_std, "to_level_reached": len(reached),
-                    "seeds": len(per_seed),
-                    "to_level_mean": float(np.mean(reached)) if reached else None})
+            out["modules"] += module_rows(s, method, info, measures[method])
             out["model_error"] += model_error_rows(s, method, info, args.tail)
             settle = s.queue_fill_episodes(method, len(info["modules"]))
             events = st.forgetting(info, args.forget_drop, args.forget_window, args.rise, settle)
             out["forgetting_events"][(s.name, method)] = events
             if st.has_curriculum(info):
-                counts = [len(e) for e in events.values()]
-                rises = [r for e in events.values() for (_, _, r) in e if r is not None]
-                total = sum(counts)
-                out["forgetting"].append({
-                    "study": s.name, "method": method, "seeds": len(counts),
-                    "events_per_seed": float(np.mean(counts)), "events": total,
-                    "counted_from_episode": settle,
-                    "answered": len(rises),
-                    "median_episodes_to_rise": float(np.median(rises)) if rises else None})
-            starts = s.perturbation_episodes()
-            for k, at in enumerate(starts):
-                until = starts[k + 1] if k + 1 < len(starts) else None
-                for seed, per_curve in st.recovery(info, at, args.window, until).items():
-                    for curve, (level, lowest, episodes, observed) in per_curve.items():
-                        out["recovery"].append({
-                            "study": s.name, "method": method, "seed": seed, "module": curve,
-                            "perturbation_episode": at, "level_before": level,
-                            "lowest_after": lowest, "recovery_episodes": episodes,
-                            "observed_after": observed})
-                        if k == 0 and curve == st.MEAN and seed in measures[method]:
-                            # Compared as the paper's Fig. 9 does (one perturbation): a seed
-                            # not back by the end counts with the episodes it was observed for,
-                            # a lower bound, rather than leave the slowest seeds out.
-                            measures[method][seed]["recovery"] = (
-                                episodes if episodes is not None else observed)
+                out["forgetting"].append(forgetting_row(s, method, events, settle))
+            out["recovery"] += recovery_rows(s, method, info, args.window, measures[method])
         if len(measures) > 1:
             reference = pick_reference(s, args.reference, measures)
             out["comparisons"] += comparison_rows(s, reference, measures)
@@ -197,99 +215,130 @@ def markdown_table(rows, columns):
     return lines
 
 
+def header_lines(level, window):
+    return ["# Study report", "",
+            f"Final success: mean over the achievable modules, mean of the last {window} "
+            f"evaluations. Episodes to {level:g}: first evaluation whose trailing mean over "
+            f"{window} evaluations reaches it. IQM and its 95 % CI: rliable's definitions "
+            "over the seeds' final success (percentile bootstrap, 2000 resamplings). "
+            f"Tests with fewer than {WEAK_SEEDS} seeds per side are marked weak.", ""]
+
+
+def method_lines(rows, modules, level):
+    """The per-method table and the per-module table of one study."""
+    lines = markdown_table(rows, [
+        ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
+        ("episodes", lambda r: r["episodes"]),
+        ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
+        ("per seed", lambda r: r["final_per_seed"]),
+        ("IQM [95 % CI]", lambda r: f"{fmt(r['iqm_final'])} [{fmt(r['iqm_low'])}, "
+                                    f"{fmt(r['iqm_high'])}]"),
+        ("AUC", lambda r: f"{fmt(r['auc_mean'])} ± {fmt(r['auc_std'])}"),
+        (f"episodes to {level:g} (reached)",
+         lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})"),
+        ("per seed", lambda r: r["to_level_per_seed"]),
+        ("episodes to 95 % of max", lambda r: r["to_95max_mean"])]) + [""]
+    return lines + ["Per module:", ""] + markdown_table(modules, [
+        ("method", lambda r: r["method"]), ("module", lambda r: r["module"]),
+        ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
+        (f"episodes to {level:g} (reached)",
+         lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})")]) + [""]
+
+
+def comparison_lines(comparisons, level):
+    if not comparisons:
+        return []
+    lines = [f"{comparisons[0]['reference']} against each method (episodes to {level:g}: "
+             "unreached seeds counted at their last evaluation"
+             + ("; recovery: the achievable mean's episodes to recover, a seed not back "
+                "counted at the episodes it was observed after the perturbation"
+                if any(r["measure"] == "recovery" for r in comparisons) else "")
+             + "):", ""]
+    return lines + markdown_table(comparisons, [
+        ("method", lambda r: r["method"]), ("measure", lambda r: r["measure"]),
+        (comparisons[0]["reference"], lambda r: r["reference_mean"]),
+        ("method's", lambda r: r["method_mean"]),
+        ("n", lambda r: f"{r['n_reference']} vs {r['n_method']}"),
+        ("Welch p", lambda r: r["welch_p"]), ("Mann-Whitney p", lambda r: r["mannwhitney_p"]),
+        ("P(reference better)", lambda r: r["p_reference_better"]),
+        ("weak", lambda r: r["weak"])]) + [""]
+
+
+def forgetting_lines(forgetting):
+    if not forgetting:
+        return []
+    lines = ["Forgetting (competence drops in the curriculum traces, counted from the "
+             "episode each method's competence queues are expected full: window x "
+             "modules / p_eval):", ""]
+    return lines + markdown_table(forgetting, [
+        ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
+        ("counted from episode", lambda r: r["counted_from_episode"]),
+        ("events per seed", lambda r: r["events_per_seed"]),
+        ("answered by a rise of p", lambda r: f"{r['answered']}/{r['events']}"),
+        ("median episodes to the rise", lambda r: r["median_episodes_to_rise"])]) + [""]
+
+
+def recovery_lines(recovery, window):
+    if not recovery:
+        return []
+    lines = [f"Recovery after the perturbation, per seed, of the {st.MEAN} (the "
+             "paper's Fig. 9 measure) and of each achievable module: the level is the "
+             f"mean of the last {window} evaluations before it, the lowest the lowest "
+             f"trailing mean ({window} evaluations after it) until it is back; a module "
+             "the perturbation does not touch shows no dip.", ""]
+    return lines + markdown_table(recovery, [
+        ("method", lambda r: r["method"]), ("seed", lambda r: r["seed"]),
+        ("curve", lambda r: r["module"]),
+        ("at episode", lambda r: r["perturbation_episode"]),
+        ("level before", lambda r: r["level_before"]),
+        ("lowest after", lambda r: r["lowest_after"]),
+        ("episodes to recover", lambda r: r["recovery_episodes"]
+         if r["recovery_episodes"] is not None else f"not within {r['observed_after']}")
+    ]) + [""]
+
+
+def model_error_lines(s, errors):
+    if not errors:
+        return []
+    horizons = sorted({r["horizon"] for r in errors})
+    keyed = {(r["method"], r["module"], r["horizon"]): r["error_m"] for r in errors}
+    pairs = sorted({(r["method"], r["module"]) for r in errors}, key=lambda p: (
+        list(s.methods).index(p[0]), s.methods[p[0]]["modules"].index(p[1])
+        if p[1] in s.methods[p[0]]["modules"] else 0))
+    # Modules whose achieved goal is the same quantity (Push, Pick & Place and Stack all
+    # track cube 1) have the same errors: one row names them all (the CSV keeps each).
+    merged = {}
+    for method, module in pairs:
+        values = tuple(keyed.get((method, module, h)) for h in horizons)
+        merged.setdefault((method, values), []).append(module)
+    lines = [f"Dynamics model: achieved-goal error (m) of open-loop rollouts on held-out "
+             f"real episodes by horizon: median of the last {errors[0]['tail_rows']} "
+             "cycles, mean over the seeds:", ""]
+    return lines + markdown_table(list(merged.items()), [
+        ("method", lambda m: m[0][0]), ("module", lambda m: ", ".join(m[1]))] +
+        [(f"h = {h}", lambda m, i=i: m[0][1][i]) for i, h in enumerate(horizons)]) + [""]
+
+
+def study_lines(t, s):
+    """report.md's section of one study."""
+    mine = {name: [r for r in t[name] if r["study"] == s.name]
+            for name in ("methods", "modules", "comparisons", "forgetting", "recovery",
+                         "model_error")}
+    lines = [f"## {s.name}", "",
+             f"`{os.path.basename(s.path)}`: status {s.status}; commit {s.commit}; "
+             f"cpu {s.cpu}; overrides: {s.overrides or 'none'}", ""]
+    lines += method_lines(mine["methods"], [r for r in mine["modules"] if r["achievable"]],
+                          t["level"])
+    lines += comparison_lines(mine["comparisons"], t["level"])
+    lines += forgetting_lines(mine["forgetting"])
+    lines += recovery_lines(mine["recovery"], t["window"])
+    return lines + model_error_lines(s, mine["model_error"])
+
+
 def write(t, studies, out):
-    level, window = t["level"], t["window"]
-    lines = ["# Study report", "",
-             f"Final success: mean over the achievable modules, mean of the last {window} "
-             f"evaluations. Episodes to {level:g}: first evaluation whose trailing mean over "
-             f"{window} evaluations reaches it. IQM and its 95 % CI: rliable's definitions "
-             "over the seeds' final success (percentile bootstrap, 2000 resamplings). "
-             f"Tests with fewer than {WEAK_SEEDS} seeds per side are marked weak.", ""]
+    lines = header_lines(t["level"], t["window"])
     for s in studies:
-        lines += [f"## {s.name}", "",
-                  f"`{os.path.basename(s.path)}`: status {s.status}; commit {s.commit}; "
-                  f"cpu {s.cpu}; overrides: {s.overrides or 'none'}", ""]
-        rows = [r for r in t["methods"] if r["study"] == s.name]
-        lines += markdown_table(rows, [
-            ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
-            ("episodes", lambda r: r["episodes"]),
-            ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
-            ("per seed", lambda r: r["final_per_seed"]),
-            ("IQM [95 % CI]", lambda r: f"{fmt(r['iqm_final'])} [{fmt(r['iqm_low'])}, "
-                                        f"{fmt(r['iqm_high'])}]"),
-            ("AUC", lambda r: f"{fmt(r['auc_mean'])} ± {fmt(r['auc_std'])}"),
-            (f"episodes to {level:g} (reached)",
-             lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})"),
-            ("per seed", lambda r: r["to_level_per_seed"]),
-            ("episodes to 95 % of max", lambda r: r["to_95max_mean"])]) + [""]
-        modules = [r for r in t["modules"] if r["study"] == s.name and r["achievable"]]
-        lines += ["Per module:", ""] + markdown_table(modules, [
-            ("method", lambda r: r["method"]), ("module", lambda r: r["module"]),
-            ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
-            (f"episodes to {level:g} (reached)",
-             lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})")]) + [""]
-        comparisons = [r for r in t["comparisons"] if r["study"] == s.name]
-        if comparisons:
-            lines += [f"{comparisons[0]['reference']} against each method (episodes to {level:g}: "
-                      "unreached seeds counted at their last evaluation"
-                      + ("; recovery: the achievable mean's episodes to recover, a seed not back "
-                         "counted at the episodes it was observed after the perturbation"
-                         if any(r["measure"] == "recovery" for r in comparisons) else "")
-                      + "):", ""]
-            lines += markdown_table(comparisons, [
-                ("method", lambda r: r["method"]), ("measure", lambda r: r["measure"]),
-                (comparisons[0]["reference"], lambda r: r["reference_mean"]),
-                ("method's", lambda r: r["method_mean"]),
-                ("n", lambda r: f"{r['n_reference']} vs {r['n_method']}"),
-                ("Welch p", lambda r: r["welch_p"]), ("Mann-Whitney p", lambda r: r["mannwhitney_p"]),
-                ("P(reference better)", lambda r: r["p_reference_better"]),
-                ("weak", lambda r: r["weak"])]) + [""]
-        forgetting = [r for r in t["forgetting"] if r["study"] == s.name]
-        if forgetting:
-            lines += ["Forgetting (competence drops in the curriculum traces, counted from the "
-                      "episode each method's competence queues are expected full: window x "
-                      "modules / p_eval):", ""]
-            lines += markdown_table(forgetting, [
-                ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
-                ("counted from episode", lambda r: r["counted_from_episode"]),
-                ("events per seed", lambda r: r["events_per_seed"]),
-                ("answered by a rise of p", lambda r: f"{r['answered']}/{r['events']}"),
-                ("median episodes to the rise", lambda r: r["median_episodes_to_rise"])]) + [""]
-        recovery = [r for r in t["recovery"] if r["study"] == s.name]
-        if recovery:
-            lines += [f"Recovery after the perturbation, per seed, of the {st.MEAN} (the "
-                      "paper's Fig. 9 measure) and of each achievable module: the level is the "
-                      f"mean of the last {window} evaluations before it, the lowest the lowest "
-                      f"trailing mean ({window} evaluations after it) until it is back; a module "
-                      "the perturbation does not touch shows no dip.", ""]
-            lines += markdown_table(recovery, [
-                ("method", lambda r: r["method"]), ("seed", lambda r: r["seed"]),
-                ("curve", lambda r: r["module"]),
-                ("at episode", lambda r: r["perturbation_episode"]),
-                ("level before", lambda r: r["level_before"]),
-                ("lowest after", lambda r: r["lowest_after"]),
-                ("episodes to recover", lambda r: r["recovery_episodes"]
-                 if r["recovery_episodes"] is not None else f"not within {r['observed_after']}")
-            ]) + [""]
-        errors = [r for r in t["model_error"] if r["study"] == s.name]
-        if errors:
-            horizons = sorted({r["horizon"] for r in errors})
-            keyed = {(r["method"], r["module"], r["horizon"]): r["error_m"] for r in errors}
-            pairs = sorted({(r["method"], r["module"]) for r in errors}, key=lambda p: (
-                list(s.methods).index(p[0]), s.methods[p[0]]["modules"].index(p[1])
-                if p[1] in s.methods[p[0]]["modules"] else 0))
-            # Modules whose achieved goal is the same quantity (Push, Pick & Place and Stack all
-            # track cube 1) have the same errors: one row names them all (the CSV keeps each).
-            merged = {}
-            for method, module in pairs:
-                values = tuple(keyed.get((method, module, h)) for h in horizons)
-                merged.setdefault((method, values), []).append(module)
-            lines += [f"Dynamics model: achieved-goal error (m) of open-loop rollouts on held-out "
-                      f"real episodes by horizon: median of the last {errors[0]['tail_rows']} "
-                      "cycles, mean over the seeds:", ""]
-            lines += markdown_table(list(merged.items()), [
-                ("method", lambda m: m[0][0]), ("module", lambda m: ", ".join(m[1]))] +
-                [(f"h = {h}", lambda m, i=i: m[0][1][i]) for i, h in enumerate(horizons)]) + [""]
+        lines += study_lines(t, s)
     written = [os.path.join(out, "report.md")]
     with open(written[0], "w") as f:
         f.write("\n".join(lines) + "\n")
