@@ -12,6 +12,7 @@ add_library(engine
   # spec/: reading specs (toml++ stays in here) and the registry of algorithms and envs.
   spec/spec_reader.cc
   spec/spec.cc
+  spec/spec_defaults.cc
   spec/registry.cc
   # results/: HDF5 helpers and the result files (write, read, merge, reuse, final evaluation).
   results/hdf5_util.cc

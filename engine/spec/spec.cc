@@ -10,11 +10,13 @@
 #include <set>
 #include <sstream>
 
+#include "engine/spec/spec_defaults.h"
+
 namespace im3hrl::engine {
 namespace {
 
-const std::vector<std::string> kTopLevelKeys = {"experiment", "schedule", "env", "perturbation",
-                                                "method"};
+const std::vector<std::string> kTopLevelKeys = {"experiment",   "schedule", "env",
+                                                "perturbation", "defaults", "method"};
 const std::vector<std::string> kMethodOwnKeys = {"name", "algorithm", "schedule", "env"};
 
 SourceLocation Where(const toml::node& node) { return LocationOf(node.source()); }
@@ -181,7 +183,7 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
         path[0] == "perturbation") {
       std::string message = "unknown table " + path[0];
       const std::string suggestion =
-          DidYouMean(path[0], {"experiment", "schedule", "env", "method"});
+          DidYouMean(path[0], {"experiment", "schedule", "env", "defaults", "method"});
       if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
       diagnostics.Error(where, message);
       return;
@@ -374,6 +376,9 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
     moved.visit([&](auto&& value) { perturbation_layer.insert("perturbation", std::move(value)); });
   }
 
+  // [defaults]: keys every method gets unless it sets them (engine/spec/spec_defaults.h).
+  const SpecDefaults defaults(SubTable(root, "defaults", "", diagnostics), diagnostics);
+
   // [[method]]
   const toml::node* methods_node = root.get("method");
   if (methods_node == nullptr) {
@@ -446,11 +451,13 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
         } else {
           SpecReader params_reader(&m, prefix, m_location, diagnostics);
           for (const std::string& key : kMethodOwnKeys) params_reader.Allow(key);
+          if (!defaults.empty()) params_reader.UseDefaults(&defaults);
           method.params = registry.ParseAlgorithm(method.algorithm, params_reader);
         }
       }
       spec.methods.push_back(std::move(method));
     }
+    defaults.ReportUnused(diagnostics);
   }
   diagnostics.ThrowIfErrors();
 

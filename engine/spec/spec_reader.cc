@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/spec/spec_defaults.h"
+
 namespace im3hrl::engine {
 namespace {
 
@@ -200,6 +202,10 @@ SpecReader::SpecReader(std::vector<const toml::table*> layers, std::string prefi
       prefix_(std::move(prefix)),
       table_location_(std::move(table_location)),
       diagnostics_(diagnostics) {}
+
+const toml::node* SpecReader::DefaultFor(std::string_view key) const {
+  return defaults_ != nullptr ? defaults_->Find(path_ + std::string(key)) : nullptr;
+}
 
 const toml::node* SpecReader::Find(std::string_view key) const {
   for (auto layer = layers_.rbegin(); layer != layers_.rend(); ++layer) {

@@ -22,6 +22,8 @@
 
 namespace im3hrl::engine {
 
+class SpecDefaults;
+
 struct SourceLocation {
   std::string file;  // the spec path, or "--set KEY=VALUE" for command-line overrides
   int line = 0;
@@ -88,6 +90,9 @@ class SpecReader {
   template <typename T>
   void operator()(std::string_view key, T& field, bool required = false);
 
+  // Keys this table (and its nested tables) does not set come from `defaults` (the spec's
+  // [defaults], engine/spec/spec_defaults.h), looked up by their path below this table.
+  void UseDefaults(const SpecDefaults* defaults) { defaults_ = defaults; }
   // Marks a key as handled elsewhere, so that it is not reported as unknown.
   void Allow(std::string_view key) { known_.insert(std::string(key)); }
   void ReportUnknownKeys();
@@ -122,6 +127,10 @@ class SpecReader {
  private:
   template <typename T>
   void ReadNested(std::string_view key, const toml::node& node, T& field);
+  template <typename T>
+  void ReadNestedTable(std::string_view key, const toml::table& table,
+                       const SourceLocation& location, bool inherit_defaults, T& field);
+  const toml::node* DefaultFor(std::string_view key) const;
   void TypeError(std::string_view key, const toml::node& node, std::string_view expected);
   void Remember(std::string_view key, const toml::node& node);
 
@@ -134,6 +143,8 @@ class SpecReader {
   bool conversion_failed_ = false;
   bool validation_failed_ = false;  // this level's Validate() threw
   bool nested_invalid_ = false;     // a nested table's did (and reported it)
+  const SpecDefaults* defaults_ = nullptr;
+  std::string path_;  // this table's key path below the defaults' root ("high_level.ddpg.")
 };
 
 class SpecWriter {
@@ -226,15 +237,25 @@ void AppendScalar(toml::array& out, const T& value) {
 template <typename T>
 void SpecReader::operator()(std::string_view key, T& field, bool required) {
   known_.insert(std::string(key));
+  using namespace spec_detail;
+  constexpr bool kNestedTable = !kIsScalar<T> && !IsVector<T>::value;
   const toml::node* node = Find(key);
+  const toml::node* fallback = kNestedTable ? nullptr : DefaultFor(key);  // marks it used
+  if (node == nullptr) node = fallback;
   if (node == nullptr) {
+    if constexpr (kNestedTable) {
+      if (defaults_ != nullptr) {  // the defaults may reach into a table the method leaves out
+        static const toml::table kEmpty;
+        ReadNestedTable(key, kEmpty, table_location_, true, field);
+        return;
+      }
+    }
     if (required) {
       diagnostics_.Error(table_location_, "missing required key " + prefix_ + std::string(key));
     }
     return;
   }
   Remember(key, *node);
-  using namespace spec_detail;
   if constexpr (kIsScalar<T>) {
     std::string range_error;
     if (!ConvertScalar(*node, field, range_error)) {
@@ -288,7 +309,19 @@ void SpecReader::ReadNested(std::string_view key, const toml::node& node, T& fie
     TypeError(key, node, "a table");
     return;
   }
-  SpecReader reader(sub, prefix_ + std::string(key) + ".", LocationOf(node.source()), diagnostics_);
+  // An array's tables ("key[3]") have no path the defaults could name.
+  const bool inherit = key.find('[') == std::string_view::npos;
+  ReadNestedTable(key, *sub, LocationOf(node.source()), inherit, field);
+}
+
+template <typename T>
+void SpecReader::ReadNestedTable(std::string_view key, const toml::table& table,
+                                 const SourceLocation& location, bool inherit_defaults, T& field) {
+  SpecReader reader(&table, prefix_ + std::string(key) + ".", location, diagnostics_);
+  if (inherit_defaults) {
+    reader.defaults_ = defaults_;
+    reader.path_ = path_ + std::string(key) + ".";
+  }
   reader.Read(field);
   conversion_failed_ |= reader.conversion_failed_;
   nested_invalid_ |= reader.validation_failed_ || reader.nested_invalid_;
