@@ -68,7 +68,6 @@ class CuriousAgent : public engine::Agent {
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }
   static std::vector<std::string> MetricNames();
   // Counters, DDPG (networks, optimisers, normalisers), replay and selector.
-  bool Checkpointable() const override { return true; }
   void ArchiveState(engine::StateArchive& a) override;
 
   const replay::ModuleReplay& replay() const { return replay_; }

@@ -54,7 +54,6 @@ class FlatHerAgent : public engine::Agent {
   bool UsesUnionGoals() const override { return true; }
   engine::CurriculumState Curriculum() const override;
   // Counters, DDPG, the flat replay and the competence queues.
-  bool Checkpointable() const override { return true; }
   void ArchiveState(engine::StateArchive& a) override;
 
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }

@@ -149,7 +149,6 @@ class Im3hrlAgent : public engine::Agent {
   void TrainCycle(std::vector<float>& metrics) override;
   engine::CurriculumState Curriculum() const override { return CurriculumOf(selector_); }
   // Counters, both levels, the ensemble, FGRS's range, replay, selector, the proposal log.
-  bool Checkpointable() const override { return true; }
   void ArchiveState(engine::StateArchive& a) override;
   std::vector<std::string> TrainMetricNames() const override {
     return MetricNames(config_, layout_);

@@ -56,7 +56,6 @@ class MgMeAgent : public engine::Agent {
   void TrainCycle(std::vector<float>& metrics) override;
   engine::CurriculumState Curriculum() const override;
   // Counters, the current expert, every expert's DDPG, replay and selector.
-  bool Checkpointable() const override { return true; }
   void ArchiveState(engine::StateArchive& a) override;
 
   std::vector<std::string> TrainMetricNames() const override { return MetricNames(); }

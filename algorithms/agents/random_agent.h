@@ -37,7 +37,6 @@ class RandomAgent : public engine::Agent {
   void TrainCycle(std::vector<float>& metrics) override;
   engine::CurriculumState Curriculum() const override;
   // The stored-episode count and the competence queues.
-  bool Checkpointable() const override { return true; }
   void ArchiveState(engine::StateArchive& a) override;
 
   std::vector<std::string> TrainMetricNames() const override { return {"stored_episodes"}; }

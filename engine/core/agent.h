@@ -81,9 +81,8 @@ class Agent {
   // Checkpoints: one listing of everything the agent has learned and every counter that indexes
   // its random streams (engine/core/state_archive.h), used to save and to load, such that an
   // agent built from the same spec and loaded continues bit-identically to the one saved
-  // (between rollout calls, after TrainCycle). An agent that cannot (yet) says so with
-  // Checkpointable() == false; its ArchiveState throws.
-  virtual bool Checkpointable() const { return false; }
+  // (between rollout calls, after TrainCycle). Whether an algorithm has it is a property of its
+  // registry entry (Registry::Checkpoints); the default throws.
   virtual void ArchiveState(StateArchive& archive);
 };
 

@@ -170,9 +170,7 @@ int DefaultCheckpointEvery(const ExperimentSpec& spec, const Registry& registry)
   for (const MethodSpec& method : spec.methods) epochs = std::max(epochs, method.schedule.epochs);
   if (epochs < kLongSpecEpochs) return 0;
   for (const MethodSpec& method : spec.methods) {
-    std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
-    const AgentContext context{*env, method.schedule, 0};
-    if (!registry.MakeAgent(method.algorithm, *method.params, context)->Checkpointable()) return 0;
+    if (!registry.Checkpointable(method.algorithm)) return 0;
   }
   return kDefaultCheckpointEvery;
 }
@@ -258,9 +256,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
     }
 #endif
     for (const MethodSpec& method : spec.methods) {
-      std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, 0);
-      const AgentContext context{*env, method.schedule, 0};
-      if (!registry.MakeAgent(method.algorithm, *method.params, context)->Checkpointable()) {
+      if (!registry.Checkpointable(method.algorithm)) {
         throw InputError("--checkpoint-every: method " + method.name + " (algorithm " +
                          method.algorithm + ") cannot be checkpointed yet");
       }

@@ -50,11 +50,15 @@ class Registry {
 
   // `metric_names` lists the train/ series the agent writes (known before any agent exists,
   // because a result file's datasets are all created before SWMR writing starts).
+  // Whether an algorithm's agents implement Agent::ArchiveState (checkpoints and --resume).
+  enum class Checkpoints { kNo, kYes };
+
   template <typename Config>
   void AddAlgorithm(const std::string& name,
                     std::function<std::unique_ptr<Agent>(const Config&, const AgentContext&)> make,
-                    std::function<std::vector<std::string>(const Config&)> metric_names) {
-    algorithms_[name] = {ParseAs<Config>(),
+                    std::function<std::vector<std::string>(const Config&)> metric_names,
+                    Checkpoints checkpoints = Checkpoints::kNo) {
+    algorithms_[name] = {checkpoints == Checkpoints::kYes, ParseAs<Config>(),
                          [make](const ParamsBase& p, const AgentContext& c) {
                            return make(static_cast<const Params<Config>&>(p).config, c);
                          },
@@ -67,8 +71,9 @@ class Registry {
   void AddAlgorithm(
       const std::string& name,
       std::function<std::unique_ptr<Agent>(const Config&, const AgentContext&)> make,
-      std::function<std::vector<std::string>(const Config&, const EnvLayout&)> metric_names) {
-    algorithms_[name] = {ParseAs<Config>(),
+      std::function<std::vector<std::string>(const Config&, const EnvLayout&)> metric_names,
+      Checkpoints checkpoints = Checkpoints::kNo) {
+    algorithms_[name] = {checkpoints == Checkpoints::kYes, ParseAs<Config>(),
                          [make](const ParamsBase& p, const AgentContext& c) {
                            return make(static_cast<const Params<Config>&>(p).config, c);
                          },
@@ -80,6 +85,9 @@ class Registry {
 
   bool HasEnv(const std::string& name) const { return envs_.count(name) != 0; }
   bool HasAlgorithm(const std::string& name) const { return algorithms_.count(name) != 0; }
+  bool Checkpointable(const std::string& algorithm) const {
+    return algorithms_.at(algorithm).checkpointable;
+  }
   std::vector<std::string> EnvNames() const;
   std::vector<std::string> AlgorithmNames() const;
 
@@ -108,6 +116,7 @@ class Registry {
     EnvMakeFn make;
   };
   struct AlgorithmEntry {
+    bool checkpointable = false;
     ParseFn parse;
     AgentMakeFn make;
     MetricNamesFn metric_names;

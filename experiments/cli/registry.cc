@@ -13,6 +13,7 @@ namespace im3hrl::experiments {
 
 engine::Registry BuildRegistry() {
   engine::Registry registry;
+  using Checkpoints = engine::Registry::Checkpoints;
   registry.AddEnv<sim::fixtures::PointMassConfig>(
       "point_mass", [](const sim::fixtures::PointMassConfig& config, uint64_t /*seed*/) {
         return std::make_unique<sim::fixtures::PointMassEnv>(config);
@@ -28,7 +29,8 @@ engine::Registry BuildRegistry() {
       },
       [](const algorithms::agents::RandomAgentConfig&) {
         return std::vector<std::string>{"stored_episodes"};
-      });
+      },
+      Checkpoints::kYes);
   registry.AddAlgorithm<sim::task::FetchExpertConfig>(
       "expert",
       [](const sim::task::FetchExpertConfig& config, const engine::AgentContext& context) {
@@ -47,7 +49,8 @@ engine::Registry BuildRegistry() {
       },
       [](const algorithms::agents::CuriousConfig&) {
         return algorithms::agents::CuriousAgent::MetricNames();
-      });
+      },
+      Checkpoints::kYes);
   registry.AddAlgorithm<algorithms::agents::MuvfaConfig>(
       "m_uvfa",
       [](const algorithms::agents::MuvfaConfig& config, const engine::AgentContext& context) {
@@ -55,7 +58,8 @@ engine::Registry BuildRegistry() {
       },
       [](const algorithms::agents::MuvfaConfig&) {
         return algorithms::agents::CuriousAgent::MetricNames();
-      });
+      },
+      Checkpoints::kYes);
   registry.AddAlgorithm<algorithms::agents::MgMeConfig>(
       "mg_me",
       [](const algorithms::agents::MgMeConfig& config, const engine::AgentContext& context) {
@@ -63,7 +67,8 @@ engine::Registry BuildRegistry() {
       },
       [](const algorithms::agents::MgMeConfig&) {
         return algorithms::agents::MgMeAgent::MetricNames();
-      });
+      },
+      Checkpoints::kYes);
   registry.AddAlgorithm<algorithms::agents::FlatHerConfig>(
       "her_ddpg_flat",
       [](const algorithms::agents::FlatHerConfig& config, const engine::AgentContext& context) {
@@ -71,7 +76,8 @@ engine::Registry BuildRegistry() {
       },
       [](const algorithms::agents::FlatHerConfig&) {
         return algorithms::agents::FlatHerAgent::MetricNames();
-      });
+      },
+      Checkpoints::kYes);
   // IM3HRL and its ablations: one agent, three presets (algorithms/agents/im3hrl_agent.h).
   auto add_im3hrl = [&registry](auto preset, const std::string& name) {
     using Config = decltype(preset);
@@ -82,7 +88,8 @@ engine::Registry BuildRegistry() {
         },
         [](const Config& config, const engine::EnvLayout& layout) {
           return algorithms::agents::Im3hrlAgent::MetricNames(config, layout);
-        });
+        },
+        Checkpoints::kYes);
   };
   add_im3hrl(algorithms::agents::Im3hrlConfig{}, "im3hrl");
   add_im3hrl(algorithms::agents::Im3hrlHerConfig{}, "im3hrl_her");

@@ -187,8 +187,8 @@ TEST_F(ExperimentRunnerTest, AStopRequestEndsEveryTrialAsFailedAndKeepsThePartFi
   EXPECT_EQ(run.error, "random/seed_0: interrupted");
 }
 
-// The fake agent keeps Agent's default Checkpointable() == false: checkpoints are refused before
-// any file is written, rather than failing every trial at its first checkpoint.
+// The fake agent is registered without checkpoints (Registry::Checkpoints::kNo): checkpoints are
+// refused before any file is written, rather than failing every trial at its first checkpoint.
 TEST_F(ExperimentRunnerTest, CheckpointsOfAnAgentThatCannotSaveItselfAreRefusedUpFront) {
   RunOptions options;
   options.out_path = dir_ + "/refused.h5";

@@ -46,7 +46,6 @@ TEST(CuriousAgent, ALoadedCheckpointContinuesBitIdentically) {
   CuriousConfig config = SmallCurious();
   config.replay.buffer_transitions = 400;  // 20 episodes per buffer: evictions within the test
   CuriousAgent saved(config, {env, schedule, 1});
-  ASSERT_TRUE(saved.Checkpointable());
   for (int64_t call = 0; call < 12; ++call) RunCall(env, saved, schedule, call);
   TempFile file;
   SaveTo(engine::h5::CreateGroup(file.get(), "agent").get(), saved);

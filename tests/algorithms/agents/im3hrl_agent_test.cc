@@ -50,7 +50,6 @@ TEST(Im3hrlAgent, ALoadedCheckpointContinuesBitIdentically) {
   schedule.updates = 5;
   const Im3hrlConfig config = Small();
   Im3hrlAgent saved(config, {env, schedule, 1});
-  ASSERT_TRUE(saved.Checkpointable());
   for (int64_t call = 0; call < 20; ++call) RunCall(env, saved, schedule, call);
   ASSERT_TRUE(saved.fgrs_active());
   TempFile file;
