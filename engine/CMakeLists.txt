@@ -1,6 +1,7 @@
 add_library(engine
   # core/: the interfaces (agent, env, episode, schedule) and the primitives under everything.
   core/agent.cc
+  core/chunk_reducer.cc
   core/check.cc
   core/rng.cc
   core/schedule.cc

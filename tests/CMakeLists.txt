@@ -17,6 +17,7 @@ im3hrl_test(engine_test
   SOURCES
     engine/rng_test.cc
     engine/choice_test.cc
+    engine/chunk_reducer_test.cc
     engine/spec_test.cc
     engine/trial_runner_test.cc
     engine/experiment_runner_test.cc

@@ -90,6 +90,7 @@ Ddpg::Ddpg(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng
   goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
 
   TargetBounds(config_, &target_low_, &target_high_);
+  reducer_ = engine::ChunkReducer({actor_.num_params(), critic_.num_params()}, 4);
 }
 
 void Ddpg::EnsureBatch(int n) {
@@ -200,106 +201,36 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
       ws.grad_pi.resize(dims_.action, n);
     }
   }
-  auto take_params = [&](ChunkWorkspace& ws) {
+  // Every workspace the chunks may run in takes the current parameters, on the threads.
+  engine::ParallelFor(threads, threads, engine::Spread::kStatic, [&](int t, int) {
+    ChunkWorkspace& ws = chunk_ws_[t];
     ws.actor.params() = actor_.params();
     ws.critic.params() = critic_.params();
     ws.target_actor.params() = target_actor_.params();
     ws.target_critic.params() = target_critic_.params();
-  };
-  chunk_sums_.resize(workers);
-
-  // Σ over chunks in worker order, whichever thread computed each: on one thread as each chunk
-  // ends (the same additions in the same order, without keeping every chunk's gradient).
-  auto add = [&](int w, const auto& actor_grads, const auto& critic_grads) {
-    if (w == 0) {
-      actor_.grads() = actor_grads;
-      critic_.grads() = critic_grads;
-    } else {
-      actor_.grads() += actor_grads;
-      critic_.grads() += critic_grads;
-    }
-  };
-  const bool shared = team_ != nullptr && team_->size() > 1;
-  if (shared || threads > 1) {
-    // The chunks' gradients: in memory the team's ranks share (one machine), or in this
-    // process's matrices (threads only, or ranks that exchange messages).
-    const SharedChunks* in_memory = shared ? ShareChunks(workers) : nullptr;
-    if (in_memory == nullptr && chunk_actor_grads_.cols() < workers) {
-      chunk_actor_grads_.resize(actor_.num_params(), workers);
-      chunk_critic_grads_.resize(critic_.num_params(), workers);
-    }
-    Eigen::Map<Eigen::MatrixXf> actor_chunks(
-        in_memory ? in_memory->actor : chunk_actor_grads_.data(), actor_.num_params(), workers);
-    Eigen::Map<Eigen::MatrixXf> critic_chunks(
-        in_memory ? in_memory->critic : chunk_critic_grads_.data(), critic_.num_params(), workers);
-    // Part t takes the parameters into workspace t, then computes its block of this process's
-    // chunks (all of them, or the team's block of this rank).
-    const auto [first, last] = shared ? team_->MyBlock(workers) : std::pair<int, int>{0, workers};
-    const int parts = std::max(1, std::min(threads, last - first));
-    engine::ParallelFor(parts, parts, engine::Spread::kStatic, [&](int t, int) {
-      ChunkWorkspace& ws = chunk_ws_[t];
-      take_params(ws);
-      const int count = last - first;
-      for (int w = first + t * count / parts; w < first + (t + 1) * count / parts; ++w) {
-        RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
-        actor_chunks.col(w) = ws.actor.grads();
-        critic_chunks.col(w) = ws.critic.grads();
-      }
-    });
-    // Elements [begin, end) of the worker-order sum, on the threads: elementwise, so any slicing
-    // gives the additions of one thread.
-    auto sum_range = [&](Eigen::Index begin, Eigen::Index end, float* out,
-                         const Eigen::Map<Eigen::MatrixXf>& chunks) {
-      engine::ParallelFor(threads, threads, engine::Spread::kStatic, [&](int t, int) {
-        const Eigen::Index b = begin + (end - begin) * t / threads;
-        const Eigen::Index count = begin + (end - begin) * (t + 1) / threads - b;
-        Eigen::Map<Eigen::VectorXf> sum(out + b, count);
-        sum = chunks.col(0).segment(b, count);
-        for (int w = 1; w < workers; ++w) sum += chunks.col(w).segment(b, count);
-      });
-    };
-    if (in_memory != nullptr) {
-      // Each rank sums its slice of every vector over all chunks, in place, then takes the
-      // whole sum; the chunks' loss sums are read before the second barrier, since the next
-      // update rewrites them after it.
-      std::copy(chunk_sums_.begin() + first, chunk_sums_.begin() + last, in_memory->sums + first);
-      team_->Barrier();
-      const auto [a0, a1] = team_->MyBlock(static_cast<int>(actor_.num_params()));
-      const auto [c0, c1] = team_->MyBlock(static_cast<int>(critic_.num_params()));
-      sum_range(a0, a1, in_memory->actor_sum, actor_chunks);
-      sum_range(c0, c1, in_memory->critic_sum, critic_chunks);
-      std::copy(in_memory->sums, in_memory->sums + workers, chunk_sums_.begin());
-      team_->Barrier();
-      actor_.grads() = Eigen::Map<const Eigen::VectorXf>(in_memory->actor_sum, actor_.num_params());
-      critic_.grads() =
-          Eigen::Map<const Eigen::VectorXf>(in_memory->critic_sum, critic_.num_params());
-      const int64_t others_chunks = workers - (last - first);
-      // Read of the other ranks' writes: their chunks' part of this slice, the rest of the sum
-      // and their loss sums.
-      team_->CountSharedRead(static_cast<int64_t>(sizeof(float)) *
-                                 (others_chunks * (a1 - a0 + c1 - c0) +
-                                  (actor_.num_params() - (a1 - a0)) +
-                                  (critic_.num_params() - (c1 - c0))) +
-                             static_cast<int64_t>(sizeof(ChunkSums)) * others_chunks);
-    } else {
-      if (shared) ExchangeChunks(workers);
-      sum_range(0, actor_.num_params(), actor_.grads().data(), actor_chunks);
-      sum_range(0, critic_.num_params(), critic_.grads().data(), critic_chunks);
-    }
-  } else {
-    ChunkWorkspace& ws = chunk_ws_[0];
-    take_params(ws);
-    for (int w = 0; w < workers; ++w) {
-      RunChunk(ws, batch, w * n, n, chunk_sums_[w]);
-      add(w, ws.actor.grads(), ws.critic.grads());
-    }
-  }
-  ChunkSums sum = chunk_sums_[0];
+  });
+  // The chunks' gradients summed in worker order into the networks' (engine/core/chunk_reducer.h).
+  reducer_.Reduce(
+      workers, threads, team_,
+      [&](int t, int w, double* scalars) {
+        ChunkSums sums;
+        RunChunk(chunk_ws_[t], batch, w * n, n, sums);
+        scalars[0] = sums.critic;
+        scalars[1] = sums.q_pi;
+        scalars[2] = sums.l2;
+        scalars[3] = sums.target;
+      },
+      [&](int t, int v) {
+        return v == 0 ? chunk_ws_[t].actor.grads().data() : chunk_ws_[t].critic.grads().data();
+      },
+      {actor_.grads().data(), critic_.grads().data()});
+  ChunkSums sum{reducer_.chunk_scalar(0, 0), reducer_.chunk_scalar(0, 1),
+                reducer_.chunk_scalar(0, 2), reducer_.chunk_scalar(0, 3)};
   for (int w = 1; w < workers; ++w) {
-    sum.critic += chunk_sums_[w].critic;
-    sum.q_pi += chunk_sums_[w].q_pi;
-    sum.l2 += chunk_sums_[w].l2;
-    sum.target += chunk_sums_[w].target;
+    sum.critic += reducer_.chunk_scalar(w, 0);
+    sum.q_pi += reducer_.chunk_scalar(w, 1);
+    sum.l2 += reducer_.chunk_scalar(w, 2);
+    sum.target += reducer_.chunk_scalar(w, 3);
   }
   critic_adam_.Step(critic_.params(), critic_.grads(), threads);
   actor_adam_.Step(actor_.params(), actor_.grads(), threads);
@@ -311,51 +242,6 @@ DdpgUpdateStats Ddpg::Update(const replay::TransitionColumns& batch, int workers
   stats.actor_loss = -stats.q_mean + config_.action_l2 * sum.l2 / (static_cast<double>(total) * a);
   stats.target_mean = sum.target / total;
   return stats;
-}
-
-const Ddpg::SharedChunks* Ddpg::ShareChunks(int workers) {
-  if (shared_chunks_.workers == workers) {
-    return shared_chunks_.memory != nullptr ? &shared_chunks_ : nullptr;
-  }
-  // Every array starts on a 64-byte boundary (cache lines: ranks writing neighbouring arrays
-  // do not share one).
-  auto padded = [](size_t bytes) { return (bytes + 63) / 64 * 64; };
-  const size_t actor = sizeof(float) * static_cast<size_t>(actor_.num_params());
-  const size_t critic = sizeof(float) * static_cast<size_t>(critic_.num_params());
-  const size_t w = static_cast<size_t>(workers);
-  // The arrays in order: chunks' actor and critic gradients, their sums, the loss sums.
-  const size_t sizes[] = {actor * w, critic * w, actor, critic, sizeof(ChunkSums) * w};
-  size_t offsets[5] = {}, bytes = 0;
-  for (int i = 0; i < 5; ++i) {
-    offsets[i] = bytes;
-    bytes += padded(sizes[i]);
-  }
-  shared_chunks_ = SharedChunks{};
-  shared_chunks_.workers = workers;
-  shared_chunks_.memory = team_->ShareMemory(bytes);  // every rank calls Update here alike
-  if (shared_chunks_.memory == nullptr) return nullptr;
-  char* base = shared_chunks_.memory->data();
-  shared_chunks_.actor = reinterpret_cast<float*>(base + offsets[0]);
-  shared_chunks_.critic = reinterpret_cast<float*>(base + offsets[1]);
-  shared_chunks_.actor_sum = reinterpret_cast<float*>(base + offsets[2]);
-  shared_chunks_.critic_sum = reinterpret_cast<float*>(base + offsets[3]);
-  shared_chunks_.sums = reinterpret_cast<ChunkSums*>(base + offsets[4]);
-  return &shared_chunks_;
-}
-
-void Ddpg::ExchangeChunks(int workers) {
-  // The chunks' columns (and sums) are contiguous, rank blocks in rank order: gathered in place.
-  auto exchange = [&](void* data, size_t bytes_per_chunk) {
-    std::vector<size_t> block_bytes(team_->size());
-    for (int rank = 0; rank < team_->size(); ++rank) {
-      const auto [a, b] = team_->Block(workers, rank);
-      block_bytes[rank] = bytes_per_chunk * static_cast<size_t>(b - a);
-    }
-    team_->AllGatherBlocks(data, block_bytes);
-  };
-  exchange(chunk_actor_grads_.data(), sizeof(float) * static_cast<size_t>(actor_.num_params()));
-  exchange(chunk_critic_grads_.data(), sizeof(float) * static_cast<size_t>(critic_.num_params()));
-  exchange(chunk_sums_.data(), sizeof(ChunkSums));
 }
 
 void Ddpg::UpdateTargets() {

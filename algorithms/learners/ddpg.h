@@ -30,6 +30,7 @@
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
+#include "engine/core/chunk_reducer.h"
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
 #include "engine/core/team.h"
@@ -194,35 +195,6 @@ class Ddpg {
                      int n, Eigen::Ref<Eigen::MatrixXf> input,
                      Eigen::Ref<Eigen::MatrixXf> clipped) const;
   // Both gradients of columns [begin, begin + n) into ws's networks (zeroed first).
-  // The team's chunks: this rank's block out, every other rank's block in (columns and sums).
-  void ExchangeChunks(int workers);
-  // Memory shared with the team's ranks for `workers` chunks (made at the first such update,
-  // collectively), or null where the ranks cannot share memory.
-  struct SharedChunks {
-    SharedChunks() = default;
-    // A copy of a learner shares nothing: it makes memory of its own at its first shared update.
-    SharedChunks(const SharedChunks&) {}
-    SharedChunks& operator=(const SharedChunks&) { return *this = SharedChunks(); }
-    SharedChunks(SharedChunks&& other) noexcept { *this = std::move(other); }
-    SharedChunks& operator=(SharedChunks&& other) noexcept {  // `other` left empty
-      memory = std::move(other.memory);
-      workers = std::exchange(other.workers, 0);
-      actor = std::exchange(other.actor, nullptr);
-      critic = std::exchange(other.critic, nullptr);
-      actor_sum = std::exchange(other.actor_sum, nullptr);
-      critic_sum = std::exchange(other.critic_sum, nullptr);
-      sums = std::exchange(other.sums, nullptr);
-      return *this;
-    }
-    std::unique_ptr<engine::SharedMemory> memory;
-    int workers = 0;
-    float* actor = nullptr;  // the chunks' gradients, a column each
-    float* critic = nullptr;
-    float* actor_sum = nullptr;  // their worker-order sums
-    float* critic_sum = nullptr;
-    ChunkSums* sums = nullptr;  // each chunk's loss sums
-  };
-  const SharedChunks* ShareChunks(int workers);
   void RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
                 ChunkSums& sums) const;
   void EnsureBatch(int n);
@@ -243,13 +215,11 @@ class Ddpg {
   int threads_ = 1;
   engine::Team* team_ = nullptr;
   std::vector<ChunkWorkspace> chunk_ws_;
-  Eigen::MatrixXf chunk_actor_grads_, chunk_critic_grads_;
-  std::vector<ChunkSums> chunk_sums_;
-  SharedChunks shared_chunks_;
-  ActBuffers act_;                // Act's own buffers
-  Eigen::MatrixXf act_batch_in_;  // ActBatch's actor input
-  int batch_acting_ = -1;         // BeginBatchActing's: -1 none, 0 the actor, 1 the target actor
-  int act_copies_used_ = 0;       // of act_copies_: the batch-acting threads beyond the first
+  engine::ChunkReducer reducer_{{}, 0};  // the chunks' gradients and loss sums, summed
+  ActBuffers act_;                       // Act's own buffers
+  Eigen::MatrixXf act_batch_in_;         // ActBatch's actor input
+  int batch_acting_ = -1;    // BeginBatchActing's: -1 none, 0 the actor, 1 the target actor
+  int act_copies_used_ = 0;  // of act_copies_: the batch-acting threads beyond the first
   std::vector<nn::Mlp> act_copies_;
 };
 

@@ -1,0 +1,173 @@
+#include "engine/core/chunk_reducer.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "engine/core/check.h"
+#include "engine/core/parallel_for.h"
+
+namespace im3hrl::engine {
+
+// The arrays the team's ranks share, each on a 64-byte boundary (ranks writing neighbouring
+// arrays do not share a cache line): every vector's chunks, every vector's sum, the chunks'
+// scalars.
+struct ChunkReducer::Shared {
+  std::unique_ptr<SharedMemory> memory;
+  int workers = 0;
+  std::vector<float*> chunks, sums;
+  double* scalars = nullptr;
+};
+
+ChunkReducer::ChunkReducer(std::vector<Eigen::Index> sizes, int scalars)
+    : sizes_(std::move(sizes)), scalars_(scalars) {
+  IM3HRL_DEMAND(sizes_.size() <= kMaxVectors, "at most " << kMaxVectors << " vectors a chunk");
+}
+
+ChunkReducer& ChunkReducer::operator=(const ChunkReducer& other) {
+  if (this != &other) *this = ChunkReducer(other.sizes_, other.scalars_);
+  return *this;
+}
+
+ChunkReducer::ChunkReducer(ChunkReducer&&) noexcept = default;
+ChunkReducer& ChunkReducer::operator=(ChunkReducer&&) noexcept = default;
+ChunkReducer::~ChunkReducer() = default;
+
+float* ChunkReducer::SharedChunks(int workers, Team* team) {
+  if (shared_ != nullptr && shared_->workers == workers) {
+    return shared_->memory != nullptr ? shared_->chunks[0] : nullptr;
+  }
+  auto padded = [](size_t bytes) { return (bytes + 63) / 64 * 64; };
+  const size_t w = static_cast<size_t>(workers);
+  std::vector<size_t> sizes;
+  for (Eigen::Index s : sizes_) sizes.push_back(sizeof(float) * static_cast<size_t>(s) * w);
+  for (Eigen::Index s : sizes_) sizes.push_back(sizeof(float) * static_cast<size_t>(s));
+  sizes.push_back(sizeof(double) * static_cast<size_t>(scalars_) * w);
+  std::vector<size_t> offsets;
+  size_t bytes = 0;
+  for (size_t size : sizes) {
+    offsets.push_back(bytes);
+    bytes += padded(size);
+  }
+  shared_ = std::make_unique<Shared>();
+  shared_->workers = workers;
+  shared_->memory = team->ShareMemory(bytes);  // every rank reduces here alike
+  if (shared_->memory == nullptr) return nullptr;
+  char* base = shared_->memory->data();
+  const size_t v = sizes_.size();
+  for (size_t i = 0; i < v; ++i) {
+    shared_->chunks.push_back(reinterpret_cast<float*>(base + offsets[i]));
+    shared_->sums.push_back(reinterpret_cast<float*>(base + offsets[v + i]));
+  }
+  shared_->scalars = reinterpret_cast<double*>(base + offsets[2 * v]);
+  return shared_->chunks[0];
+}
+
+// Elements [begin, end) of vector v's worker-order sum, on the threads: elementwise, so any
+// slicing gives the additions of one thread.
+void ChunkReducer::SumRange(int workers, int threads, int v, Eigen::Index begin, Eigen::Index end,
+                            const float* chunks, float* out) const {
+  const Eigen::Map<const Eigen::MatrixXf> all(chunks, sizes_[v], workers);
+  ParallelFor(threads, threads, Spread::kStatic, [&](int t, int) {
+    const Eigen::Index b = begin + (end - begin) * t / threads;
+    const Eigen::Index count = begin + (end - begin) * (t + 1) / threads - b;
+    Eigen::Map<Eigen::VectorXf> sum(out + b, count);
+    sum = all.col(0).segment(b, count);
+    for (int w = 1; w < workers; ++w) sum += all.col(w).segment(b, count);
+  });
+}
+
+void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute, Vector vector,
+                          std::initializer_list<float*> sum_list) {
+  float* const* sums = sum_list.begin();
+  IM3HRL_DEMAND(sum_list.size() == sizes_.size(), "a sum for each of the chunks' vectors");
+  threads = std::max(1, std::min(threads, workers));
+  const int V = static_cast<int>(sizes_.size());
+  chunk_scalars_.resize(size_t(workers) * scalars_);  // each chunk's are set by compute
+  std::fill(chunk_scalars_.begin(), chunk_scalars_.end(), 0.0);
+  const bool shared = team != nullptr && team->size() > 1;
+  if (!shared && threads == 1) {  // each chunk added as it ends
+    for (int w = 0; w < workers; ++w) {
+      compute(0, w, &chunk_scalars_[size_t(w) * scalars_]);
+      for (int v = 0; v < V; ++v) {
+        Eigen::Map<Eigen::VectorXf> sum(sums[v], sizes_[v]);
+        const Eigen::Map<const Eigen::VectorXf> chunk(vector(0, v), sizes_[v]);
+        if (w == 0) {
+          sum = chunk;
+        } else {
+          sum += chunk;
+        }
+      }
+    }
+    return;
+  }
+  // The chunks' vectors: in memory the team's ranks share (one machine), or in this process's
+  // matrix (threads only, or ranks that exchange messages).
+  float* in_memory = shared ? SharedChunks(workers, team) : nullptr;
+  float* chunks[kMaxVectors];
+  if (in_memory != nullptr) {
+    std::copy(shared_->chunks.begin(), shared_->chunks.end(), chunks);
+  } else {
+    Eigen::Index floats = 0;
+    for (Eigen::Index s : sizes_) floats += s;
+    if (chunks_.size() < floats * workers) chunks_.resize(floats, workers);
+    float* next = chunks_.data();
+    for (int v = 0; v < V; ++v) {
+      chunks[v] = next;
+      next += sizes_[v] * workers;
+    }
+  }
+  // Part t computes its share of this process's chunks (all, or the team's block of this rank).
+  const auto [first, last] = shared ? team->MyBlock(workers) : std::pair<int, int>{0, workers};
+  const int parts = std::max(1, std::min(threads, last - first));
+  ParallelFor(parts, parts, Spread::kStatic, [&](int t, int) {
+    const int count = last - first;
+    for (int w = first + t * count / parts; w < first + (t + 1) * count / parts; ++w) {
+      compute(t, w, &chunk_scalars_[size_t(w) * scalars_]);
+      for (int v = 0; v < V; ++v) {
+        Eigen::Map<Eigen::MatrixXf>(chunks[v], sizes_[v], workers).col(w) =
+            Eigen::Map<const Eigen::VectorXf>(vector(t, v), sizes_[v]);
+      }
+    }
+  });
+  if (in_memory != nullptr) {
+    // Each rank sums its slice of every vector over all chunks, in place, then takes the whole
+    // sum; the chunks' scalars are read before the second barrier, since the next reduction
+    // rewrites them after it.
+    std::copy(chunk_scalars_.begin() + size_t(first) * scalars_,
+              chunk_scalars_.begin() + size_t(last) * scalars_,
+              shared_->scalars + size_t(first) * scalars_);
+    team->Barrier();
+    int64_t slices = 0, rest = 0;
+    for (int v = 0; v < V; ++v) {
+      const auto [b, e] = team->MyBlock(static_cast<int>(sizes_[v]));
+      SumRange(workers, threads, v, b, e, chunks[v], shared_->sums[v]);
+      slices += e - b;
+      rest += sizes_[v] - (e - b);
+    }
+    std::copy(shared_->scalars, shared_->scalars + size_t(workers) * scalars_,
+              chunk_scalars_.begin());
+    team->Barrier();
+    for (int v = 0; v < V; ++v) std::copy(shared_->sums[v], shared_->sums[v] + sizes_[v], sums[v]);
+    // Read of the other ranks' writes: their chunks' part of this rank's slices, the rest of
+    // the sums and their chunks' scalars.
+    const int64_t others = workers - (last - first);
+    team->CountSharedRead(static_cast<int64_t>(sizeof(float)) * (others * slices + rest) +
+                          static_cast<int64_t>(sizeof(double)) * scalars_ * others);
+    return;
+  }
+  if (shared) {  // the chunks' columns (and scalars) are contiguous, rank blocks in rank order
+    auto exchange = [&](void* data, size_t bytes_per_chunk) {
+      std::vector<size_t> block_bytes(team->size());
+      for (int rank = 0; rank < team->size(); ++rank) {
+        const auto [a, b] = team->Block(workers, rank);
+        block_bytes[rank] = bytes_per_chunk * static_cast<size_t>(b - a);
+      }
+      team->AllGatherBlocks(data, block_bytes);
+    };
+    for (int v = 0; v < V; ++v) exchange(chunks[v], sizeof(float) * static_cast<size_t>(sizes_[v]));
+    exchange(chunk_scalars_.data(), sizeof(double) * static_cast<size_t>(scalars_));
+  }
+  for (int v = 0; v < V; ++v) SumRange(workers, threads, v, 0, sizes_[v], chunks[v], sums[v]);
+}
+
+}  // namespace im3hrl::engine
