@@ -112,12 +112,19 @@ void Fgrs::Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs) {
 FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
                         learners::Ddpg& ddpg, engine::Rng& rng) {
   const int n = batch.size();
-  const int k = static_cast<int>(std::lround(config_.fraction * n));
-  const int obs_dim = layout_.obs_dim, goal_dim = layout_.goal_dim();
-  const int steps = layout_.episode_steps;
   FgrsStats stats;
   if (n == 0) return stats;
+  ChooseColumns(n, static_cast<int>(std::lround(config_.fraction * n)), rng);
+  Reserve(n);
+  PrepareRollouts(batch, store, rng);
+  if (!noise_goals_) RollOut(ddpg, rng);
+  WriteGoals(batch, stats);
+  stats.relabeled = static_cast<int>(chosen_.size());
+  CountHerRows(batch, stats);
+  return stats;
+}
 
+void Fgrs::ChooseColumns(int n, int k, engine::Rng& rng) {
   // Which columns: a uniform subset of exactly k (partial Fisher–Yates).
   order_.resize(n);
   for (int j = 0; j < n; ++j) order_[j] = j;
@@ -127,7 +134,10 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
   }
   chosen_.assign(order_.begin(), order_.begin() + k);
   std::sort(chosen_.begin(), chosen_.end());  // column order: a fixed, readable draw order
+}
 
+void Fgrs::Reserve(int n) {
+  const int obs_dim = layout_.obs_dim, goal_dim = layout_.goal_dim();
   if (start_.cols() < n) {
     start_.resize(obs_dim, n);
     end_.resize(obs_dim, n);
@@ -135,6 +145,14 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     if (noise_goals_) noisy_goals_.resize(goal_dim, n);
     descriptors_.resize(layout_.num_modules(), 2 * n);
   }
+}
+
+// Per chosen column: g_new (the replay's HER goal, or one drawn here at t_f), the rollout's
+// start s_{t+1}, h̃ and the member (or, for the goal-noise control, the noisy goal).
+void Fgrs::PrepareRollouts(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
+                           engine::Rng& rng) {
+  const int k = static_cast<int>(chosen_.size());
+  const int steps = layout_.episode_steps;
   horizon_.resize(k);
   member_.resize(k);
   for (int c = 0; c < k; ++c) {
@@ -168,7 +186,10 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
             : 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(config_.max_horizon)));
     member_[c] = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(model_.members())));
   }
+}
 
+void Fgrs::RollOut(learners::Ddpg& ddpg, engine::Rng& rng) {
+  const int k = static_cast<int>(chosen_.size());
   // Neither the actor nor the model learns during the rollouts: their weights' bf16 rounding is
   // made once, not at every step (same bits), and the actor's batches spread over the threads.
   // Thawed on every exit, exceptions included.
@@ -196,14 +217,16 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
       }
     }
   };
-  if (!noise_goals_) {
-    ActorPolicy policy(*this, ddpg, rng);
-    Frozen frozen(ddpg, target_actor_, model_);
-    rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
-                 &steps_taken_);
-    frozen.Thaw();
-  }
+  ActorPolicy policy(*this, ddpg, rng);
+  Frozen frozen(ddpg, target_actor_, model_);
+  rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
+               &steps_taken_);
+  frozen.Thaw();
+}
 
+// ĝ into m̂'s goal slot and the reward of the REAL next state against it.
+void Fgrs::WriteGoals(replay::TransitionBatch& batch, FgrsStats& stats) {
+  const int k = static_cast<int>(chosen_.size());
   for (int c = 0; c < k; ++c) {
     const int j = chosen_[c];
     const int m = batch.module[j];
@@ -225,14 +248,16 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
     batch.future_step[j] = -1;  // no longer a HER goal
     stats.fgrs_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
   }
-  stats.relabeled = k;
+}
+
+void Fgrs::CountHerRows(const replay::TransitionBatch& batch, FgrsStats& stats) const {
+  const int n = batch.size(), k = static_cast<int>(chosen_.size());
   for (int i = k; i < n; ++i) {
     const int j = order_[i];
     if (batch.future_step[j] < 0) continue;
     ++stats.her_rows;
     stats.her_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
   }
-  return stats;
 }
 
 void Fgrs::Archive(engine::StateArchive& a) {

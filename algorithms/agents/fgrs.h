@@ -75,6 +75,16 @@ struct FgrsStats {
   int her_positive = 0;
   double goal_shift_sum = 0;   // Σ ‖ĝ − g_new‖ over FGRS columns
   int64_t imagined_steps = 0;  // Σ steps actually rolled out
+
+  FgrsStats& operator+=(const FgrsStats& o) {
+    relabeled += o.relabeled;
+    fgrs_positive += o.fgrs_positive;
+    her_rows += o.her_rows;
+    her_positive += o.her_positive;
+    goal_shift_sum += o.goal_shift_sum;
+    imagined_steps += o.imagined_steps;
+    return *this;
+  }
 };
 
 // Rolls out the low-level actor inside a dynamics model and relabels a minibatch (see above).
@@ -104,6 +114,14 @@ class Fgrs {
 
  private:
   class ActorPolicy;
+  // Relabel's steps, in its draw order.
+  void ChooseColumns(int n, int k, engine::Rng& rng);  // a uniform subset of exactly k columns
+  void Reserve(int n);
+  void PrepareRollouts(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
+                       engine::Rng& rng);
+  void RollOut(learners::Ddpg& ddpg, engine::Rng& rng);  // h̃ imagined steps of π_l per column
+  void WriteGoals(replay::TransitionBatch& batch, FgrsStats& stats);
+  void CountHerRows(const replay::TransitionBatch& batch, FgrsStats& stats) const;
 
   FgrsConfig config_;
   const engine::ModularGoalEnv& env_;

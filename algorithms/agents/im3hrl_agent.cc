@@ -275,97 +275,104 @@ void Im3hrlAgent::SampleProposals(int n, engine::Rng& rng) {
   proposer_batch_.rows = &proposal_rows_;
 }
 
+// Algorithm 2's training step, once per rollout call: the model learns from the real
+// transitions (measured first on the new episodes it has not seen), then `updates` times a
+// minibatch D̂ is drawn by CLP from the module buffers, relabeled (FGRS, or HER alone), and both
+// levels take one step on it; the targets move once per cycle.
 void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
-  const int n_modules = layout_.num_modules();
   metrics.assign(metric_count_, kNaN);
   if (uses_model()) {
     MeasureModelHorizons(metrics);  // on the new episodes, before the model trains on them
     TrainModel(metrics);
   }
   replay_.ClearNew();
-
-  UpdateAverages averages;
-  double high_critic = 0, high_q = 0;
-  int high_updates = 0;
-  FgrsStats fgrs;
-  // Rows still holding their episode's own goal, and rows with r = 0 (after all relabeling).
-  int64_t rows = 0, original_rows = 0, positive_rows = 0;
+  CycleStats cycle;
   const std::vector<double> proportions = replay_.Proportions(
       curriculum::ReplayWeights(selector_, replay_modules_), config_.selector.epsilon);
-  const bool has_data =
-      std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; });
-  const bool per_step = training_ == ProposerTraining::kPerStep;
-  if (has_data) {
-    for (int u = 0; u < schedule_.updates; ++u) {
-      const uint64_t index = static_cast<uint64_t>(updates_++);
-      engine::Rng rng = core_.NextReplayStream();
-      replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
-      if (fgrs_active()) {  // Algorithm 1 on Mem, then D̂ = the relabeled minibatch
-        engine::Rng fgrs_rng(seed_, "agent.fgrs", index);
-        const FgrsStats s = fgrs_.Relabel(batch_, replay_.store(), ddpg_, fgrs_rng);
-        fgrs.relabeled += s.relabeled;
-        fgrs.fgrs_positive += s.fgrs_positive;
-        fgrs.her_rows += s.her_rows;
-        fgrs.her_positive += s.her_positive;
-        fgrs.goal_shift_sum += s.goal_shift_sum;
-        fgrs.imagined_steps += s.imagined_steps;
-        original_rows += batch_.size() - s.relabeled - s.her_rows;
-      } else {
-        const int her_rows_before = fgrs.her_rows;
-        for (int j = 0; j < batch_.size(); ++j) {
-          if (batch_.future_step[j] < 0) continue;
-          ++fgrs.her_rows;
-          fgrs.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
-        }
-        original_rows += batch_.size() - fgrs.her_rows + her_rows_before;
-      }
-      rows += batch_.size();
-      for (int j = 0; j < batch_.size(); ++j) positive_rows += batch_.data.r(0, j) == 0.0f ? 1 : 0;
-      averages.Add(ddpg_.Update(batch_.data, schedule_.workers));
-      if (config_.high_level.enabled && u % config_.high_level.update_every == 0) {
-        if (per_step) {
-          FillGoalMaps(batch_);
-        } else if (!proposals_.empty()) {
-          engine::Rng proposal_rng(seed_, "agent.proposals", index);
-          SampleProposals(schedule_.workers * schedule_.batch_size, proposal_rng);
-        }
-        if (per_step || !proposals_.empty()) {
-          const learners::ProposerStats s =
-              proposer_.Update(proposer_batch_, schedule_.workers, per_step);
-          if (!std::isfinite(s.critic_loss)) {
-            throw std::runtime_error("high-level DDPG diverged: critic loss " +
-                                     std::to_string(s.critic_loss));
-          }
-          high_critic += s.critic_loss;
-          high_q += s.q_mean;
-          ++high_updates;
-        }
-      }
-    }
+  if (std::any_of(proportions.begin(), proportions.end(), [](double p) { return p > 0; })) {
+    for (int u = 0; u < schedule_.updates; ++u) Update(proportions, u, cycle);
     ddpg_.UpdateTargets();  // once per cycle, as the reference
     if (config_.high_level.enabled) proposer_.UpdateTargets();
   }
   ++cycles_;
+  WriteCycleMetrics(cycle, metrics);
+  WriteProposalMetrics(metrics);
+}
 
-  const std::vector<float> low = averages.Means();
+// One update: D̂ = a CLP-mixed minibatch relabeled by FGRS (Algorithm 1) or HER alone, a π_l step
+// on it and, every update_every, a π_h step on the same rows (or on the proposal log).
+void Im3hrlAgent::Update(const std::vector<double>& proportions, int u, CycleStats& cycle) {
+  const uint64_t index = static_cast<uint64_t>(updates_++);
+  engine::Rng rng = core_.NextReplayStream();
+  replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
+  if (fgrs_active()) {
+    engine::Rng fgrs_rng(seed_, "agent.fgrs", index);
+    const FgrsStats s = fgrs_.Relabel(batch_, replay_.store(), ddpg_, fgrs_rng);
+    cycle.fgrs += s;
+    cycle.original_rows += batch_.size() - s.relabeled - s.her_rows;
+  } else {
+    FgrsStats her;  // HER's rows alone
+    for (int j = 0; j < batch_.size(); ++j) {
+      if (batch_.future_step[j] < 0) continue;
+      ++her.her_rows;
+      her.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
+    }
+    cycle.fgrs += her;
+    cycle.original_rows += batch_.size() - her.her_rows;
+  }
+  cycle.rows += batch_.size();
+  for (int j = 0; j < batch_.size(); ++j) cycle.positive_rows += batch_.data.r(0, j) == 0.0f;
+  cycle.low.Add(ddpg_.Update(batch_.data, schedule_.workers));
+  if (config_.high_level.enabled && u % config_.high_level.update_every == 0) {
+    UpdateProposer(index, cycle);
+  }
+}
+
+void Im3hrlAgent::UpdateProposer(uint64_t index, CycleStats& cycle) {
+  const bool per_step = training_ == ProposerTraining::kPerStep;
+  if (per_step) {
+    FillGoalMaps(batch_);
+  } else if (!proposals_.empty()) {
+    engine::Rng proposal_rng(seed_, "agent.proposals", index);
+    SampleProposals(schedule_.workers * schedule_.batch_size, proposal_rng);
+  }
+  if (!per_step && proposals_.empty()) return;
+  const learners::ProposerStats s = proposer_.Update(proposer_batch_, schedule_.workers, per_step);
+  if (!std::isfinite(s.critic_loss)) {
+    throw std::runtime_error("high-level DDPG diverged: critic loss " +
+                             std::to_string(s.critic_loss));
+  }
+  cycle.high_critic += s.critic_loss;
+  cycle.high_q += s.q_mean;
+  ++cycle.high_updates;
+}
+
+void Im3hrlAgent::WriteCycleMetrics(const CycleStats& cycle, std::vector<float>& metrics) const {
+  const std::vector<float> low = cycle.low.Means();
   std::copy(low.begin(), low.end(), metrics.begin());
+  const FgrsStats& fgrs = cycle.fgrs;
   metrics[Slot(kReplayEpisodes)] = static_cast<float>(replay_.store().live_episodes());
-  metrics[Slot(kHighCriticLoss)] = MeanOrNaN(high_critic, high_updates);
-  metrics[Slot(kHighQMean)] = MeanOrNaN(high_q, high_updates);
+  metrics[Slot(kHighCriticLoss)] = MeanOrNaN(cycle.high_critic, cycle.high_updates);
+  metrics[Slot(kHighQMean)] = MeanOrNaN(cycle.high_q, cycle.high_updates);
   metrics[Slot(kFgrsRows)] =
-      rows > 0 ? static_cast<float>(double(fgrs.relabeled) / double(rows)) : kNaN;
+      cycle.rows > 0 ? static_cast<float>(double(fgrs.relabeled) / double(cycle.rows)) : kNaN;
   metrics[Slot(kFgrsPositive)] = MeanOrNaN(fgrs.fgrs_positive, fgrs.relabeled);
   metrics[Slot(kHerPositive)] = MeanOrNaN(fgrs.her_positive, fgrs.her_rows);
   metrics[Slot(kFgrsGoalShift)] = MeanOrNaN(fgrs.goal_shift_sum, fgrs.relabeled);
   metrics[Slot(kFgrsSteps)] = MeanOrNaN(static_cast<double>(fgrs.imagined_steps), fgrs.relabeled);
-  metrics[Slot(kOriginalGoalRows)] = MeanOrNaN(static_cast<double>(original_rows), rows);
-  metrics[Slot(kPositiveRows)] = MeanOrNaN(static_cast<double>(positive_rows), rows);
-  for (int m = 0; m < n_modules; ++m) {
+  metrics[Slot(kOriginalGoalRows)] =
+      MeanOrNaN(static_cast<double>(cycle.original_rows), cycle.rows);
+  metrics[Slot(kPositiveRows)] = MeanOrNaN(static_cast<double>(cycle.positive_rows), cycle.rows);
+}
+
+// Per module: this cycle's proposals and their success, and the spread (std, averaged over the
+// goal dims) of its last kSpreadWindow training proposals; the cycle's counts then restart.
+void Im3hrlAgent::WriteProposalMetrics(std::vector<float>& metrics) {
+  for (int m = 0; m < layout_.num_modules(); ++m) {
     int i = ProposalSlot(m);
     const int count = proposed_[m];
     metrics[i++] = static_cast<float>(count);
     metrics[i++] = MeanOrNaN(proposal_successes_[m], count);
-    // The spread: std of the last kSpreadWindow proposals, averaged over the goal dims.
     const int dims = layout_.modules[m].goal_dim;
     const int kept = std::min(recent_count_[m], kSpreadWindow);
     double spread = 0;

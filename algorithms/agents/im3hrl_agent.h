@@ -202,6 +202,19 @@ class Im3hrlAgent : public engine::Agent {
 
   void TrainModel(std::vector<float>& metrics);
   void MeasureModelHorizons(std::vector<float>& metrics);
+  // What one cycle's updates add up to, for its train/ series.
+  struct CycleStats {
+    UpdateAverages low;
+    double high_critic = 0, high_q = 0;
+    int high_updates = 0;
+    FgrsStats fgrs;
+    // Rows still holding their episode's own goal, and rows with r = 0 (after all relabeling).
+    int64_t rows = 0, original_rows = 0, positive_rows = 0;
+  };
+  void Update(const std::vector<double>& proportions, int u, CycleStats& cycle);
+  void UpdateProposer(uint64_t index, CycleStats& cycle);
+  void WriteCycleMetrics(const CycleStats& cycle, std::vector<float>& metrics) const;
+  void WriteProposalMetrics(std::vector<float>& metrics);
   void FillGoalMaps(const replay::TransitionBatch& batch);
   void ArchiveProposals(engine::StateArchive& a);
   void SampleProposals(int n, engine::Rng& rng);
