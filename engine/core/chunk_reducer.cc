@@ -78,44 +78,21 @@ void ChunkReducer::SumRange(int workers, int threads, int v, Eigen::Index begin,
 
 void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute, Vector vector,
                           std::initializer_list<float*> sum_list) {
-  float* const* sums = sum_list.begin();
   IM3HRL_DEMAND(sum_list.size() == sizes_.size(), "a sum for each of the chunks' vectors");
+  float* const* sums = sum_list.begin();
   threads = std::max(1, std::min(threads, workers));
-  const int V = static_cast<int>(sizes_.size());
   chunk_scalars_.resize(size_t(workers) * scalars_);  // each chunk's are set by compute
   std::fill(chunk_scalars_.begin(), chunk_scalars_.end(), 0.0);
   const bool shared = team != nullptr && team->size() > 1;
-  if (!shared && threads == 1) {  // each chunk added as it ends
-    for (int w = 0; w < workers; ++w) {
-      compute(0, w, &chunk_scalars_[size_t(w) * scalars_]);
-      for (int v = 0; v < V; ++v) {
-        Eigen::Map<Eigen::VectorXf> sum(sums[v], sizes_[v]);
-        const Eigen::Map<const Eigen::VectorXf> chunk(vector(0, v), sizes_[v]);
-        if (w == 0) {
-          sum = chunk;
-        } else {
-          sum += chunk;
-        }
-      }
-    }
+  if (!shared && threads == 1) {
+    ReduceSerially(workers, compute, vector, sums);
     return;
   }
   // The chunks' vectors: in memory the team's ranks share (one machine), or in this process's
   // matrix (threads only, or ranks that exchange messages).
-  float* in_memory = shared ? SharedChunks(workers, team) : nullptr;
+  const bool in_memory = shared && SharedChunks(workers, team) != nullptr;
   float* chunks[kMaxVectors];
-  if (in_memory != nullptr) {
-    std::copy(shared_->chunks.begin(), shared_->chunks.end(), chunks);
-  } else {
-    Eigen::Index floats = 0;
-    for (Eigen::Index s : sizes_) floats += s;
-    if (chunks_.size() < floats * workers) chunks_.resize(floats, workers);
-    float* next = chunks_.data();
-    for (int v = 0; v < V; ++v) {
-      chunks[v] = next;
-      next += sizes_[v] * workers;
-    }
-  }
+  ChunkBuffers(workers, in_memory, chunks);
   // Part t computes its share of this process's chunks (all, or the team's block of this rank).
   const auto [first, last] = shared ? team->MyBlock(workers) : std::pair<int, int>{0, workers};
   const int parts = std::max(1, std::min(threads, last - first));
@@ -123,51 +100,96 @@ void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute,
     const int count = last - first;
     for (int w = first + t * count / parts; w < first + (t + 1) * count / parts; ++w) {
       compute(t, w, &chunk_scalars_[size_t(w) * scalars_]);
-      for (int v = 0; v < V; ++v) {
+      for (size_t v = 0; v < sizes_.size(); ++v) {
         Eigen::Map<Eigen::MatrixXf>(chunks[v], sizes_[v], workers).col(w) =
-            Eigen::Map<const Eigen::VectorXf>(vector(t, v), sizes_[v]);
+            Eigen::Map<const Eigen::VectorXf>(vector(t, static_cast<int>(v)), sizes_[v]);
       }
     }
   });
-  if (in_memory != nullptr) {
-    // Each rank sums its slice of every vector over all chunks, in place, then takes the whole
-    // sum; the chunks' scalars are read before the second barrier, since the next reduction
-    // rewrites them after it.
-    std::copy(chunk_scalars_.begin() + size_t(first) * scalars_,
-              chunk_scalars_.begin() + size_t(last) * scalars_,
-              shared_->scalars + size_t(first) * scalars_);
-    team->Barrier();
-    int64_t slices = 0, rest = 0;
-    for (int v = 0; v < V; ++v) {
-      const auto [b, e] = team->MyBlock(static_cast<int>(sizes_[v]));
-      SumRange(workers, threads, v, b, e, chunks[v], shared_->sums[v]);
-      slices += e - b;
-      rest += sizes_[v] - (e - b);
-    }
-    std::copy(shared_->scalars, shared_->scalars + size_t(workers) * scalars_,
-              chunk_scalars_.begin());
-    team->Barrier();
-    for (int v = 0; v < V; ++v) std::copy(shared_->sums[v], shared_->sums[v] + sizes_[v], sums[v]);
-    // Read of the other ranks' writes: their chunks' part of this rank's slices, the rest of
-    // the sums and their chunks' scalars.
-    const int64_t others = workers - (last - first);
-    team->CountSharedRead(static_cast<int64_t>(sizeof(float)) * (others * slices + rest) +
-                          static_cast<int64_t>(sizeof(double)) * scalars_ * others);
+  if (in_memory) {
+    SumInSharedMemory(workers, threads, team, first, last, chunks, sums);
     return;
   }
-  if (shared) {  // the chunks' columns (and scalars) are contiguous, rank blocks in rank order
-    auto exchange = [&](void* data, size_t bytes_per_chunk) {
-      std::vector<size_t> block_bytes(team->size());
-      for (int rank = 0; rank < team->size(); ++rank) {
-        const auto [a, b] = team->Block(workers, rank);
-        block_bytes[rank] = bytes_per_chunk * static_cast<size_t>(b - a);
-      }
-      team->AllGatherBlocks(data, block_bytes);
-    };
-    for (int v = 0; v < V; ++v) exchange(chunks[v], sizeof(float) * static_cast<size_t>(sizes_[v]));
-    exchange(chunk_scalars_.data(), sizeof(double) * static_cast<size_t>(scalars_));
+  if (shared) Exchange(workers, team, chunks);
+  for (size_t v = 0; v < sizes_.size(); ++v) {
+    SumRange(workers, threads, static_cast<int>(v), 0, sizes_[v], chunks[v], sums[v]);
   }
-  for (int v = 0; v < V; ++v) SumRange(workers, threads, v, 0, sizes_[v], chunks[v], sums[v]);
+}
+
+// One thread, one process: each chunk added as it ends (the additions of the other paths).
+void ChunkReducer::ReduceSerially(int workers, Compute compute, Vector vector, float* const* sums) {
+  for (int w = 0; w < workers; ++w) {
+    compute(0, w, &chunk_scalars_[size_t(w) * scalars_]);
+    for (size_t v = 0; v < sizes_.size(); ++v) {
+      Eigen::Map<Eigen::VectorXf> sum(sums[v], sizes_[v]);
+      const Eigen::Map<const Eigen::VectorXf> chunk(vector(0, static_cast<int>(v)), sizes_[v]);
+      if (w == 0) {
+        sum = chunk;
+      } else {
+        sum += chunk;
+      }
+    }
+  }
+}
+
+void ChunkReducer::ChunkBuffers(int workers, bool in_memory, float** chunks) {
+  if (in_memory) {
+    std::copy(shared_->chunks.begin(), shared_->chunks.end(), chunks);
+    return;
+  }
+  Eigen::Index floats = 0;
+  for (Eigen::Index s : sizes_) floats += s;
+  if (chunks_.size() < floats * workers) chunks_.resize(floats, workers);
+  float* next = chunks_.data();
+  for (size_t v = 0; v < sizes_.size(); ++v) {
+    chunks[v] = next;
+    next += sizes_[v] * workers;
+  }
+}
+
+// Each rank sums its slice of every vector over all chunks, in place, then takes the whole sum;
+// the chunks' scalars are read before the second barrier, since the next reduction rewrites them
+// after it.
+void ChunkReducer::SumInSharedMemory(int workers, int threads, Team* team, int first, int last,
+                                     float* const* chunks, float* const* sums) {
+  std::copy(chunk_scalars_.begin() + size_t(first) * scalars_,
+            chunk_scalars_.begin() + size_t(last) * scalars_,
+            shared_->scalars + size_t(first) * scalars_);
+  team->Barrier();
+  int64_t slices = 0, rest = 0;
+  for (size_t v = 0; v < sizes_.size(); ++v) {
+    const auto [b, e] = team->MyBlock(static_cast<int>(sizes_[v]));
+    SumRange(workers, threads, static_cast<int>(v), b, e, chunks[v], shared_->sums[v]);
+    slices += e - b;
+    rest += sizes_[v] - (e - b);
+  }
+  std::copy(shared_->scalars, shared_->scalars + size_t(workers) * scalars_,
+            chunk_scalars_.begin());
+  team->Barrier();
+  for (size_t v = 0; v < sizes_.size(); ++v) {
+    std::copy(shared_->sums[v], shared_->sums[v] + sizes_[v], sums[v]);
+  }
+  // Read of the other ranks' writes: their chunks' part of this rank's slices, the rest of the
+  // sums and their chunks' scalars.
+  const int64_t others = workers - (last - first);
+  team->CountSharedRead(static_cast<int64_t>(sizeof(float)) * (others * slices + rest) +
+                        static_cast<int64_t>(sizeof(double)) * scalars_ * others);
+}
+
+// The chunks' columns (and scalars) are contiguous, rank blocks in rank order: gathered in place.
+void ChunkReducer::Exchange(int workers, Team* team, float* const* chunks) {
+  auto exchange = [&](void* data, size_t bytes_per_chunk) {
+    std::vector<size_t> block_bytes(team->size());
+    for (int rank = 0; rank < team->size(); ++rank) {
+      const auto [a, b] = team->Block(workers, rank);
+      block_bytes[rank] = bytes_per_chunk * static_cast<size_t>(b - a);
+    }
+    team->AllGatherBlocks(data, block_bytes);
+  };
+  for (size_t v = 0; v < sizes_.size(); ++v) {
+    exchange(chunks[v], sizeof(float) * static_cast<size_t>(sizes_[v]));
+  }
+  exchange(chunk_scalars_.data(), sizeof(double) * static_cast<size_t>(scalars_));
 }
 
 }  // namespace im3hrl::engine

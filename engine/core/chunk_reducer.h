@@ -69,6 +69,11 @@ class ChunkReducer {
   float* SharedChunks(int workers, Team* team);
   void SumRange(int workers, int threads, int v, Eigen::Index begin, Eigen::Index end,
                 const float* chunks, float* out) const;
+  void ReduceSerially(int workers, Compute compute, Vector vector, float* const* sums);
+  void ChunkBuffers(int workers, bool in_memory, float** chunks);
+  void SumInSharedMemory(int workers, int threads, Team* team, int first, int last,
+                         float* const* chunks, float* const* sums);
+  void Exchange(int workers, Team* team, float* const* chunks);
 
   std::vector<Eigen::Index> sizes_;
   int scalars_;
