@@ -2,6 +2,8 @@
 # (the `bench` subcommands); the spec files stay beside them, where users look for them.
 add_library(experiments
   cli/registry.cc
+  cli/command_line.cc
+  cli/bench_commands.cc
   cli/commands.cc
   cli/mpi_run.cc
   cli/arm_commands.cc
@@ -10,7 +12,7 @@ add_library(experiments
   bench/bench_memory.cc
   bench/bench_fgrs.cc
   bench/bench_scale.cc)
-target_link_libraries(experiments PUBLIC engine sim algorithms)
+target_link_libraries(experiments PUBLIC engine sim algorithms CLI11::CLI11)
 # Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).
 set_source_files_properties(bench/bench_nn.cc PROPERTIES COMPILE_DEFINITIONS
   IM3HRL_TORCH_BENCH_PATH="${CMAKE_BINARY_DIR}/tests/bench/torch_nn_bench")

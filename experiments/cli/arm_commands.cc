@@ -8,11 +8,13 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "engine/core/check.h"
 #include "engine/core/rng.h"
 #include "experiments/bench/median.h"
+#include "experiments/cli/command_line.h"
 #include "experiments/cli/commands.h"
 #include "sim/arm/fetch_arm.h"
 #include "sim/task/modular_fetch_env.h"
@@ -313,6 +315,41 @@ int BenchEnvCommand(const BenchEnvArgs& args) {
     std::printf("BENCH modular_env_steps_per_s ours=%.1f reference=- ratio=- unit=steps/s\n", m);
   }
   return kExitOk;
+}
+
+}  // namespace im3hrl::experiments
+
+namespace im3hrl::experiments {
+
+void AddArmCommands(CLI::App& app, CLI::App& bench, CommandList& commands) {
+  auto trace_args = std::make_shared<TraceArgs>();
+  CLI::App* trace = app.add_subcommand("trace", "replay actions on the Fetch arm, print a CSV");
+  trace->add_option("--actions", trace_args->actions, "CSV, 4 numbers per env step")->required();
+  trace->add_option("--cubes", trace_args->cubes, "cube positions x0,y0,x1,y1")->delimiter(',');
+  trace->add_option("--seed", trace_args->seed, "placements seed when --cubes is not given")
+      ->check(SeedIn(std::numeric_limits<int>::max()));
+  commands.emplace_back(trace, [trace_args] { return TraceCommand(*trace_args); });
+
+  auto render_args = std::make_shared<RenderArgs>();
+  CLI::App* render = app.add_subcommand("render", "draw an episode of the Fetch arm to a PNG");
+  render->add_option("--task", render_args->task, "scripted episode: push, pick or stack");
+  render->add_option("--actions", render_args->actions, "replay this action CSV instead");
+  render->add_option("--out", render_args->out, "PNG file");
+  render->add_option("--seed", render_args->seed, "placements seed")
+      ->check(SeedIn(std::numeric_limits<int>::max()));
+  render->add_option("--frames", render_args->frames, "frames in the contact sheet");
+  render->add_option("--columns", render_args->columns, "frames per row");
+  render->add_option("--width", render_args->width, "frame width in pixels");
+  render->add_option("--height", render_args->height, "frame height in pixels");
+  commands.emplace_back(render, [render_args] { return RenderCommand(*render_args); });
+
+  auto env_args = std::make_shared<BenchEnvArgs>();
+  CLI::App* env = bench.add_subcommand("env", "Fetch env steps/s, ours vs MuJoCo 2.2.2");
+  env->add_option("--runs", env_args->runs, "interleaved runs; medians are reported");
+  env->add_option("--steps", env_args->steps, "env steps per run");
+  env->add_option("--mujoco-model", env_args->mujoco_model, "PickAndPlace XML");
+  env->add_option("--reference-bin", env_args->reference_bin, "fetch_mujoco_bench path");
+  commands.emplace_back(env, [env_args] { return BenchEnvCommand(*env_args); });
 }
 
 }  // namespace im3hrl::experiments

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <limits>
+#include <memory>
 #include <thread>
 
 #include "algorithms/nn/gemm_config.h"
@@ -26,6 +28,7 @@
 #include "engine/run/experiment_runner.h"
 #include "engine/run/trial_runner.h"
 #include "engine/spec/spec.h"
+#include "experiments/cli/command_line.h"
 #include "experiments/cli/registry.h"
 #include "experiments/cli/run_checks.h"
 
@@ -438,6 +441,116 @@ int VersionCommand() {
   std::cout << "parallel: OpenMP " << (engine::HaveParallelThreads() ? "yes" : "no")
             << ", MPI: " << engine::MpiLibrary() << "\n";
   return kExitOk;
+}
+
+}  // namespace im3hrl::experiments
+
+namespace im3hrl::experiments {
+namespace {
+
+void AddSpecOptions(CLI::App* command, RunArgs& args) {
+  command->add_option("spec", args.spec, "experiment spec (TOML)")->required();
+  command->add_option("--set", args.set, "override a spec key: --set schedule.epochs=5")
+      ->take_all();
+  command->add_option("--method", args.methods, "run only this method (repeatable)");
+  command->add_option("--seed", args.seeds, "run these seeds instead of the spec's")
+      ->check(SeedIn(std::numeric_limits<int64_t>::max()));
+}
+
+void AddRunCommand(CLI::App& app, const std::string& command_line, CommandList& commands) {
+  auto args = std::make_shared<RunArgs>();
+  args->command_line = command_line;
+  CLI::App* run = app.add_subcommand("run", "run an experiment spec and write its result file");
+  AddSpecOptions(run, *args);
+  run->add_option("--out", args->out, "result file (default results/<name>.h5)");
+  run->add_option("--threads", args->threads,
+                  "trials run in parallel (default: cores / --trial-threads)")
+      ->check(CLI::Range(1, 1024));
+  run->add_option("--trial-threads", args->trial_threads,
+                  "cores each trial uses (its episodes, DDPG updates and model rollouts; "
+                  "default 1; same results)")
+      ->check(CLI::Range(1, 256));
+  run->add_flag("--quiet", args->quiet, "no progress output");
+  run->add_flag("--force", args->force, "replace an existing complete result file");
+  run->add_flag("--reuse", args->reuse,
+                "do nothing if the result file is complete and was written by this build "
+                "(clean checkout) from the same effective spec");
+  run->add_flag("--reuse-any-build", args->reuse_any_build,
+                "do nothing if the result file is complete and was written from the same "
+                "effective spec, by whichever build (a study carried over several commits)");
+  run->add_option("--shard", args->shard,
+                  "i/n: run only every n-th trial from the i-th (0-based), for a cluster array; "
+                  "join the shards with `merge`");
+  run->add_option("--mpi", args->mpi,
+                  "under mpirun: 'trials' shares the trials out over the ranks (shards merged by "
+                  "rank 0), 'data' runs each trial on all ranks, their workers shared out "
+                  "(same results as one process)")
+      ->check(CLI::IsMember({"trials", "data"}));
+  run->add_flag("--no-shared-memory", args->no_shared_memory,
+                "with --mpi data: ranks on one machine exchange their gradient chunks as "
+                "messages, as across machines, rather than through shared memory (same results)");
+  run->add_option("--checkpoint-every", args->checkpoint_every,
+                  "save each trial's state every K epochs under OUT.ckpt/ (0: never; default: "
+                  "every 10 for specs of >= 100 epochs whose algorithms can all be checkpointed)")
+      ->check(CLI::Range(0, 1000000));
+  run->add_flag("--resume", args->resume,
+                "continue the trials of an interrupted run from their checkpoints in OUT.ckpt/ "
+                "(bit-identical to an uninterrupted run)");
+  commands.emplace_back(run, [args] { return RunCommand(*args); });
+}
+
+void AddMergeCommand(CLI::App& app, const std::string& command_line, CommandList& commands) {
+  auto args = std::make_shared<MergeArgs>();
+  args->command_line = command_line;
+  CLI::App* merge = app.add_subcommand(
+      "merge",
+      "join complete result files of one spec (shards, or runs of other seeds or methods), or "
+      "keep some of their trials");
+  merge
+      ->add_option("files", args->inputs,
+                   "result files to join (at least two, or one with --method / --seed)")
+      ->required();
+  merge->add_option("--out", args->out, "the merged result file")->required();
+  merge->add_flag("--force", args->force, "replace an existing result file at --out");
+  merge->add_flag("--any-build", args->any_build,
+                  "accept inputs written by different builds (recorded per trial)");
+  merge->add_option("--method", args->methods,
+                    "keep only this method's trials (repeatable; e.g. to split a file by method)");
+  merge->add_option("--seed", args->seeds, "keep only this seed's trials (repeatable)");
+  commands.emplace_back(merge, [args] { return MergeCommand(*args); });
+}
+
+void AddValidateCommand(CLI::App& app, CommandList& commands) {
+  auto args = std::make_shared<RunArgs>();
+  auto print_spec = std::make_shared<bool>(false);
+  CLI::App* validate =
+      app.add_subcommand("validate", "parse and validate a spec, print its trials");
+  AddSpecOptions(validate, *args);
+  validate->add_flag("--print-spec", *print_spec, "also print the full spec after overrides");
+  commands.emplace_back(validate,
+                        [args, print_spec] { return ValidateCommand(*args, *print_spec); });
+}
+
+}  // namespace
+
+void AddRunCommands(CLI::App& app, const std::string& command_line, CommandList& commands) {
+  AddRunCommand(app, command_line, commands);
+  AddMergeCommand(app, command_line, commands);
+  AddValidateCommand(app, commands);
+}
+
+void AddFileCommands(CLI::App& app, CommandList& commands) {
+  auto inspect_path = std::make_shared<std::string>();
+  CLI::App* inspect = app.add_subcommand("inspect", "summarise a result file");
+  inspect->add_option("file", *inspect_path, "result file (.h5 or .h5.part)")->required();
+  commands.emplace_back(inspect, [inspect_path] { return InspectCommand(*inspect_path); });
+  auto evaluate_path = std::make_shared<std::string>();
+  CLI::App* evaluate =
+      app.add_subcommand("evaluate", "print EVAL lines for the last evaluation of each trial");
+  evaluate->add_option("file", *evaluate_path, "result file (.h5 or .h5.part)")->required();
+  commands.emplace_back(evaluate, [evaluate_path] { return EvaluateCommand(*evaluate_path); });
+  CLI::App* version = app.add_subcommand("version", "print the build fingerprint");
+  commands.emplace_back(version, [] { return VersionCommand(); });
 }
 
 }  // namespace im3hrl::experiments

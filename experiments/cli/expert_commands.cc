@@ -4,12 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "algorithms/agents/random_agent.h"
 #include "engine/core/check.h"
 #include "engine/core/episode.h"
 #include "engine/run/trial_runner.h"
+#include "experiments/cli/command_line.h"
 #include "experiments/cli/commands.h"
 #include "sim/task/fetch_experts.h"
 #include "sim/task/modular_fetch_env.h"
@@ -116,6 +118,24 @@ int ExpertsCommand(const ExpertsArgs& args) {
     return kExitBadInput;
   }
   return kExitOk;
+}
+
+}  // namespace im3hrl::experiments
+
+namespace im3hrl::experiments {
+
+void AddExpertsCommand(CLI::App& app, CommandList& commands) {
+  auto args = std::make_shared<ExpertsArgs>();
+  CLI::App* experts =
+      app.add_subcommand("experts", "success per module of the scripted experts (or random)");
+  experts->add_option("--episodes", args->episodes, "episodes per module");
+  experts->add_option("--modules", args->modules, "modules to run (default: all)")->delimiter(',');
+  experts->add_option("--policy", args->policy, "expert or random");
+  experts->add_option("--seed", args->seed, "root seed of the episodes' streams")
+      ->check(SeedIn(std::numeric_limits<int64_t>::max()));
+  experts->add_option("--distractors", args->distractors, "0 (4 modules) or 4 (8)");
+  experts->add_flag("--failures", args->failures, "list the failed episodes");
+  commands.emplace_back(experts, [args] { return ExpertsCommand(*args); });
 }
 
 }  // namespace im3hrl::experiments
