@@ -5,17 +5,17 @@
       --threshold 0.9 --out docs/results/nn_precision/her_reach
 
 For every method (seeds pooled): the test success of the achievable modules (mean +/- std over
-seeds), the training episodes until the success first reaches --threshold (per seed; the
-success is the mean over the achievable modules of the evaluation, smoothed over --window
-consecutive evaluations), the final success (mean of the last --window evaluations) and the
-train/ traces (critic loss, Q mean, ...) side by side. Writes
+seeds, the population std, in the figure), the training episodes until the success first reaches
+--threshold (per seed; the success is the mean over the achievable modules of the evaluation,
+smoothed over --window consecutive evaluations), the final success (mean of the last --window
+evaluations) and the train/ traces (critic loss, Q mean, ...) side by side. Writes
   curves.png      success (mean over achievable modules) and every train/ metric per method
-  summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- std),
-                  final success (each seed, mean +/- std)
+  summary.md      one row per method: seeds, episodes to threshold (each seed, mean +/- sample
+                  std), final success (each seed, mean +/- sample std)
 When the methods' tables differ in one numeric key only, one value per method (a parameter
 sweep: Figs. 12 and 13; not under --any-spec), also sweep.png (final success and episodes to
-threshold against the key's value: each seed a dot, the mean +/- std a bar) and summary.md's
-sweep table, ordered by the value.
+threshold against the key's value: each seed a dot, the mean +/- sample std a bar) and
+summary.md's sweep table, ordered by the value.
 With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
 with 2-3 seeds they can only flag a large difference, never establish equality.
 Files of several runs are compared as one study: a method in several files pools their seeds (a
@@ -67,11 +67,13 @@ def per_seed(info, window, threshold):
 
 
 def mean_std_text(values):
-    """stats.mean_std of the values that are not None as "mean +/- std (n=N)", or "-"."""
+    """stats.mean_std of the values that are not None as "mean +/- sample std (n=N)" (n/a for
+    the std of one value), or "-"."""
     mean, std = stats.mean_std(values)
     if mean is None:
         return "-"
-    return f"{mean:.4g} +/- {std:.2g} (n={sum(v is not None for v in values)})"
+    spread = "n/a" if np.isnan(std) else f"{std:.2g}"
+    return f"{mean:.4g} +/- {spread} (n={sum(v is not None for v in values)})"
 
 
 def train_metrics(info):
@@ -121,8 +123,9 @@ def plot(methods, metrics, out_path, title):
 
 
 def plot_sweep(key, values, rows, threshold, out_path, title):
-    """rows: {method: per_seed rows}. Each seed a dot, the mean +/- std over seeds a bar; seeds
-    that never reach the threshold are left out of the right panel and counted beside its axis."""
+    """rows: {method: per_seed rows}. Each seed a dot, the mean +/- sample std over seeds a bar
+    (no bar for one seed); seeds that never reach the threshold are left out of the right panel
+    and counted beside its axis."""
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
     for ax, column, label in ((axes[0], 1, "final success (achievable modules)"),
                               (axes[1], 0, f"training episodes to {threshold:g}")):
@@ -132,8 +135,9 @@ def plot_sweep(key, values, rows, threshold, out_path, title):
             x = values[method]
             ax.plot([x] * len(ys), ys, "o", color="0.55", markersize=4)
             if ys:
-                ax.errorbar([x], [np.mean(ys)], yerr=[np.std(ys)], fmt="s", color="C0",
-                            capsize=4)
+                mean, std = stats.mean_std(ys)
+                ax.errorbar([x], [mean], yerr=None if np.isnan(std) else [std], fmt="s",
+                            color="C0", capsize=4)
             if never:
                 ax.annotate(f"{never} never", (x, 0.02), xycoords=("data", "axes fraction"),
                             fontsize=7, xytext=(4, 0), textcoords="offset points")
@@ -149,8 +153,8 @@ def plot_sweep(key, values, rows, threshold, out_path, title):
 
 def sweep_lines(key, values, rows):
     lines = ["", f"Sweep over {key} (the only key in which the methods' tables differ):", "",
-             f"| {key} | method | seeds | final success, mean +/- std | "
-             "episodes to threshold, mean +/- std |", "|---|---|---|---|---|"]
+             f"| {key} | method | seeds | final success, mean +/- sample std | "
+             "episodes to threshold, mean +/- sample std |", "|---|---|---|---|---|"]
     for method in sorted(rows, key=lambda m: values[m]):
         finals = [r[1] for r in rows[method].values()]
         reached = [r[0] for r in rows[method].values()]
@@ -208,8 +212,8 @@ def summary_lines(args, statuses, notes, seeds):
              f"Episodes to a success of {args.threshold} (mean of {args.window} consecutive "
              f"evaluations over the achievable modules) and final success (mean of the last "
              f"{args.window} evaluations), per seed.", "",
-             "| method | seeds | episodes to threshold, per seed | mean +/- std | "
-             "final success, per seed | mean +/- std |", "|---|---|---|---|---|---|"]
+             "| method | seeds | episodes to threshold, per seed | mean +/- sample std | "
+             "final success, per seed | mean +/- sample std |", "|---|---|---|---|---|---|"]
     lines[1:1] = [""] + [f"- {n}" for n in notes]
     for method, rows in seeds.items():
         reached = [rows[s][0] for s in rows]

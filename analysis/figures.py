@@ -8,7 +8,8 @@ Each result file is one study (its experiment name); for each, in OUT/<name>/ as
   success         success per module and the mean over the achievable modules, mean +/- std
                   over seeds, one line per method (the paper's Figs. 6, 10-13)
   summary         per method: IQM of the final success with a stratified-bootstrap 95 % CI,
-                  area under the curve, episodes to --level (the ablation / sweep panel)
+                  area under the curve (mean, sample std), episodes to --level (the ablation /
+                  sweep panel)
   curriculum_<method>   C, |LP| and p_CLP per module of one seed (Fig. 7), for methods whose
                   selection moves
   forgetting_<method>   C per module with the detected forgetting drops marked, and p (Fig. 8)
@@ -165,8 +166,10 @@ def plot_summary(s, tables, out, written):
     axes[0].bar(x, iqm, yerr=err, capsize=4)
     axes[0].set_title("final success: IQM, 95 % CI")
     axes[0].set_ylim(0, 1.05)
-    axes[1].bar(x, [r["auc_mean"] for r in rows], yerr=[r["auc_std"] for r in rows], capsize=4)
-    axes[1].set_title("area under the curve (mean, std)")
+    # One seed has no sample std (NaN, which matplotlib refuses): no bar then.
+    axes[1].bar(x, [r["auc_mean"] for r in rows], capsize=4,
+                yerr=np.nan_to_num([r["auc_std"] for r in rows], nan=0.0))
+    axes[1].set_title("area under the curve (mean, sample std)")
     axes[1].set_ylim(0, 1.05)
     reached = [r["to_level_mean"] if r["to_level_mean"] is not None else np.nan for r in rows]
     axes[2].bar(x, np.array(reached) / 1000.0)

@@ -3,6 +3,7 @@
 tables(studies, args) -> {"level", "window", "methods", "modules", "comparisons", "forgetting",
                           "recovery", "model_error", "forgetting_events"}
 write(tables, studies, out) -> paths written: report.md and one CSV per table.
+Every "mean ± std" is the mean and the sample std (ddof 1) over the seeds.
 Episodes to a level that a seed never reaches are censored at the seed's last evaluation for the
 tests (the seed is at least that slow); the tables say how many seeds reached it. Recovery
 after a perturbation (Fig. 9) is compared on the mean over the achievable modules, a seed not
@@ -219,8 +220,9 @@ def header_lines(level, window):
     return ["# Study report", "",
             f"Final success: mean over the achievable modules, mean of the last {window} "
             f"evaluations. Episodes to {level:g}: first evaluation whose trailing mean over "
-            f"{window} evaluations reaches it. IQM and its 95 % CI: rliable's definitions "
-            "over the seeds' final success (percentile bootstrap, 2000 resamplings). "
+            f"{window} evaluations reaches it. Mean ± sample std (ddof 1) over the seeds. IQM "
+            "and its 95 % CI: rliable's definitions over the seeds' final success (percentile "
+            "bootstrap, 2000 resamplings). "
             f"Tests with fewer than {WEAK_SEEDS} seeds per side are marked weak.", ""]
 
 
@@ -229,18 +231,20 @@ def method_lines(rows, modules, level):
     lines = markdown_table(rows, [
         ("method", lambda r: r["method"]), ("seeds", lambda r: r["seeds"]),
         ("episodes", lambda r: r["episodes"]),
-        ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
+        ("final success (mean ± sample std)",
+         lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
         ("per seed", lambda r: r["final_per_seed"]),
         ("IQM [95 % CI]", lambda r: f"{fmt(r['iqm_final'])} [{fmt(r['iqm_low'])}, "
                                     f"{fmt(r['iqm_high'])}]"),
-        ("AUC", lambda r: f"{fmt(r['auc_mean'])} ± {fmt(r['auc_std'])}"),
+        ("AUC (mean ± sample std)", lambda r: f"{fmt(r['auc_mean'])} ± {fmt(r['auc_std'])}"),
         (f"episodes to {level:g} (reached)",
          lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})"),
         ("per seed", lambda r: r["to_level_per_seed"]),
         ("episodes to 95 % of max", lambda r: r["to_95max_mean"])]) + [""]
     return lines + ["Per module:", ""] + markdown_table(modules, [
         ("method", lambda r: r["method"]), ("module", lambda r: r["module"]),
-        ("final success", lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
+        ("final success (mean ± sample std)",
+         lambda r: f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}"),
         (f"episodes to {level:g} (reached)",
          lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})")]) + [""]
 

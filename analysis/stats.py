@@ -13,7 +13,9 @@ Curve measures (one seed: `episodes` and `values`, same length, one value per ev
                            running maximum of the last `window` evaluations (one event per drop)
   episodes_until_rise      episodes from an event until p rises by >= `rise` above its value there
 Across seeds:
-  mean_std                 (mean, population std) of the values that are not None
+  sample_std               the sample standard deviation (ddof 1; NaN for fewer than 2 values)
+  mean_std                 (mean, sample std) of the values that are not None: every "mean ±
+                           std" the reports print
 The rliable definitions (Agarwal et al. 2021):
   iqm                      interquartile mean: the mean of the middle 50 % (int(n/4) scores cut
                            from each end, as rliable's scipy.stats.trim_mean(..., 0.25))
@@ -152,13 +154,25 @@ def episodes_until_rise(episodes, p, index, rise):
     return None
 
 
+def sample_std(values):
+    """The sample standard deviation of `values` (flattened): sqrt(sum((v - mean)^2) / (n - 1)),
+    numpy's std with ddof=1, the estimate of the spread over seeds a "mean ± std" over a few seeds
+    should print (the population std, ddof 0, understates it by sqrt((n - 1) / n): by 29 % with
+    2 seeds). NaN for fewer than 2 values: one seed says nothing about the spread."""
+    values = np.asarray(values, dtype=float).ravel()
+    if values.size < 2:
+        return float("nan")
+    return float(np.std(values, ddof=1))
+
+
 def mean_std(values):
-    """(mean, std) of the values that are not None (numpy's population std, ddof 0) as floats;
-    (None, None) when there are none: a measure no seed has, e.g. a level never reached."""
+    """(mean, sample std) of the values that are not None as floats (sample_std: ddof 1, NaN for
+    a single value); (None, None) when there are none: a measure no seed has, e.g. a level never
+    reached."""
     values = [v for v in values if v is not None]
     if not values:
         return None, None
-    return float(np.mean(values)), float(np.std(values))
+    return float(np.mean(values)), sample_std(values)
 
 
 def iqm(scores):

@@ -120,7 +120,8 @@ def test_a_one_parameter_sweep_gets_its_table_and_figure_in_value_order(tmp_path
     table = r.stdout[r.stdout.index("Sweep over epsilon"):].splitlines()
     rows = [line for line in table if line.startswith("| 0.")]
     assert [row.split(" | ")[1] for row in rows] == ["E2", "E4", "E5"]
-    assert "0.7 +/- 0.1 (n=2)" in rows[1]  # E4's finals 0.6, 0.8
+    # E4's finals 0.6, 0.8: sample std 0.14 (the population std printed before was 0.1)
+    assert "0.7 +/- 0.14 (n=2)" in rows[1]
     assert rows[0].endswith("| - |")  # E2 never reaches 0.5
     assert os.path.getsize(os.path.join(out, "sweep.png")) > 0
 

@@ -152,14 +152,28 @@ def test_finals_equal_up_to_float32_storage_are_ties():
 
 
 def test_mean_std_leaves_out_none_and_has_none_without_values():
-    assert stats.mean_std([1.0, None, 2.0]) == (1.5, 0.5)  # population std, as numpy's
+    # The sample std (ddof 1) since the reports say "mean ± sample std": sqrt(0.5), where the
+    # population std (ddof 0) printed before was 0.5.
+    assert stats.mean_std([1.0, None, 2.0]) == (1.5, pytest.approx(np.sqrt(0.5)))
     assert stats.mean_std([None, None]) == (None, None)
     assert stats.mean_std([]) == (None, None)
     assert all(type(v) is float for v in stats.mean_std([1, 2, 4]))
 
 
-def test_compare_methods_prints_mean_std_as_before():
+def test_sample_std_is_numpys_ddof_1_and_undefined_for_one_value():
+    assert stats.sample_std([1.0, 2.0]) == pytest.approx(np.sqrt(0.5))
+    assert stats.sample_std([2, 4, 4, 4, 5, 5, 7, 9]) == pytest.approx(np.sqrt(32 / 7))
+    assert np.isnan(stats.sample_std([0.5])) and np.isnan(stats.sample_std([]))
+    mean, std = stats.mean_std([0.2, None, 0.4])
+    assert (mean, std) == (pytest.approx(0.3), pytest.approx(np.std([0.2, 0.4], ddof=1)))
+    mean, std = stats.mean_std([0.7])
+    assert mean == 0.7 and np.isnan(std)  # printed n/a: one seed has no spread to estimate
+
+
+def test_compare_methods_prints_mean_and_sample_std():
     from analysis import compare_methods
-    assert compare_methods.mean_std_text([1200, None, 1500]) == "1350 +/- 1.5e+02 (n=2)"
-    assert compare_methods.mean_std_text([0.355, 0.42]) == "0.3875 +/- 0.033 (n=2)"
+    # Sample std (ddof 1): 212 and 0.046; with the population std before, 1.5e+02 and 0.033.
+    assert compare_methods.mean_std_text([1200, None, 1500]) == "1350 +/- 2.1e+02 (n=2)"
+    assert compare_methods.mean_std_text([0.355, 0.42]) == "0.3875 +/- 0.046 (n=2)"
+    assert compare_methods.mean_std_text([0.5]) == "0.5 +/- n/a (n=1)"  # no spread from one seed
     assert compare_methods.mean_std_text([None]) == "-"
