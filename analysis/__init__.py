@@ -2,7 +2,9 @@
 
 Library modules (raise, never print or exit):
   results     reading and checking result files; ResultFileError, UsageError (InputError)
-  stats       curve measures, mean_std, rliable IQM / bootstrap CI, tests between methods
+  stats       curve measures, mean ± sample std, rliable IQM / bootstrap CIs / performance
+              profiles, tests between methods (Welch, Mann-Whitney, exact permutation,
+              sign-flip, Wilcoxon signed-rank), Holm's correction
   study       a result file as a study: methods, seeds and per-seed measures
   report      the report's tables, report.md and the CSV files
   spec_check  whether result files are runs of one study
