@@ -10,6 +10,9 @@ Each result file is one study (its experiment name); for each, in OUT/<name>/ as
   summary         per method: IQM of the final success with a stratified-bootstrap 95 % CI,
                   area under the curve (mean, sample std), episodes to --level (the ablation /
                   sweep panel)
+  performance_profile   rliable's performance profile of the final comparison: per method the
+                  fraction of runs (seed x achievable module) whose final success exceeds each
+                  threshold tau in [0, 1], with 95 % stratified-bootstrap bands
   curriculum_<method>   C, |LP| and p_CLP per module of one seed (Fig. 7), for methods whose
                   selection moves
   forgetting_<method>   C per module with the detected forgetting drops marked, and p (Fig. 8)
@@ -21,7 +24,9 @@ Each result file is one study (its experiment name); for each, in OUT/<name>/ as
 and OUT/report.md with every table (also as OUT/*.csv): per method the final success, AUC,
 episodes to --level and to 95 % of the run's maximum; per module the same; the reference method
 (--reference, default IM3HRL when present) against each other method with Welch's t-test,
-Mann-Whitney U and the probability of improvement, seed counts printed; forgetting events and
+Mann-Whitney U and the probability of improvement, seed counts printed, then the difference of
+means with its bootstrap CI, the exact permutation and paired sign-flip p, the Holm-adjusted p
+and P(improvement)'s CI (analysis/report.py); forgetting events and
 recovery after a perturbation, the model's achieved-goal error per horizon. Inputs may be files
 or folders (their *.h5). A .part, a failed run, a file of another format version: one line on
 stderr, exit 2 (--allow-partial draws unfinished runs).
@@ -46,7 +51,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analysis import cli, plot_im3hrl, report  # noqa: E402
+from analysis import cli, plot_im3hrl, report, stats  # noqa: E402
 from analysis import study as st  # noqa: E402
 from analysis.plot_results import draw_curriculum  # noqa: E402
 from analysis.results import ResultFileError, UsageError, stack_by_seed  # noqa: E402
@@ -185,6 +190,40 @@ def plot_summary(s, tables, out, written):
     save(fig, os.path.join(out, "summary"), written)
 
 
+THRESHOLDS = np.linspace(0.0, 1.0, 101)
+
+
+def performance_profile_figure(profiles, title):
+    """rliable's performance profile: per method the fraction of its runs (seed x achievable
+    module) with final success > tau against tau, its 95 % CI band shaded."""
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    for method, p in profiles.items():
+        (line,) = ax.plot(p["thresholds"], p["profile"], label=f"{method} ({p['scores']} runs)")
+        ax.fill_between(p["thresholds"], p["low"], p["high"], color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("final success threshold τ")
+    ax.set_ylabel("fraction of runs with final success > τ")
+    ax.set_xlim(0.0, 1.0)
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(title, fontsize=9)
+    return fig
+
+
+def plot_performance_profile(s, tables, out, written):
+    """performance_profile.png / .pdf of a study: the final success per achievable module per
+    seed (report.final_by_module), thresholds 0..1, stratified-bootstrap bands."""
+    scores = {m: v for (name, m), v in tables["final_by_module"].items()
+              if name == s.name and v.size}
+    if not scores:
+        return
+    profiles = stats.performance_profile(scores, THRESHOLDS)
+    fig = performance_profile_figure(
+        profiles, f"{s.name}: performance profile\n(runs: seed × achievable module; "
+                  "95 % stratified-bootstrap bands)")
+    save(fig, os.path.join(out, "performance_profile"), written)
+
+
 def plot_curriculum(s, method, info, seed, out, written):
     fig = draw_curriculum(info["trials"][seed], info, f"{s.name}: {method}, seed {seed}")
     if fig is not None:
@@ -308,6 +347,7 @@ def draw_study(s, tables, args, written):
     marks = s.perturbation_episodes()
     plot_success(s, out, written)
     plot_summary(s, tables, out, written)
+    plot_performance_profile(s, tables, out, written)
     if marks:  # the success figure with the shift marked, and Fig. 9's own panels
         plot_success(s, out, written, marks, name="success_perturbed")
         plot_perturbation(s, tables, marks[0], out, written)

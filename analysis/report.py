@@ -1,9 +1,18 @@
 """The report's tables (rows of plain values) from studies, and their markdown and CSV files.
 
 tables(studies, args) -> {"level", "window", "methods", "modules", "comparisons", "forgetting",
-                          "recovery", "model_error", "forgetting_events"}
+                          "recovery", "model_error", "forgetting_events", "final_by_module"}
 write(tables, studies, out) -> paths written: report.md and one CSV per table.
-Every "mean ± std" is the mean and the sample std (ddof 1) over the seeds.
+Every "mean ± std" is the mean and the sample std (ddof 1) over the seeds. Each comparison of the
+reference with another method (stats.py) has, besides Welch's t-test, Mann-Whitney U and
+P(reference better): the difference of means with its 95 % bootstrap CI (each method's seeds
+resampled apart), the exact permutation p, the exact paired sign-flip p over the seeds both
+methods ran (a seed names every random stream, so equal seeds pair runs), the permutation p
+Holm-adjusted over the table's comparisons of the same measure (one family per measure and
+study: the reference against each other method) and P(reference better)'s CI. The methods table
+has the IQM over the seeds' final success (one task) and over seeds x achievable modules, each
+with its stratified-bootstrap CI; final_by_module ({(study, method): seeds x achievable modules
+final success}) is what figures.py's performance profile draws.
 Episodes to a level that a seed never reaches are censored at the seed's last evaluation for the
 tests (the seed is at least that slow); the tables say how many seeds reached it. Recovery
 after a perturbation (Fig. 9) is compared on the mean over the achievable modules, a seed not
@@ -19,7 +28,15 @@ from analysis import stats
 from analysis import study as st
 
 WEAK_SEEDS = 5  # below this many seeds per side a test can only flag a large difference
+REPS = 10_000  # bootstrap resamplings of the differences, P(improvement) and the modules' IQM
 HORIZON = re.compile(r"model_ag_error_h(\d+)_(.+)")
+
+
+def final_by_module(info, measures):
+    """(seeds, achievable modules) array of each seed's final success per achievable module."""
+    names = [n for n, a in zip(info["modules"], info["achievable"]) if a]
+    return np.array([[measures[k]["modules"][n]["final"] or 0.0 for n in names]
+                     for k in sorted(measures)]).reshape(len(measures), len(names))
 
 
 def method_row(s, method, info, measures, level):
@@ -44,12 +61,66 @@ def method_row(s, method, info, measures, level):
         "to_level_mean": float(np.mean(reached)) if reached else None,
         "to_level_per_seed": " ".join(str(measures[k]["to_level"] or "-") for k in seeds),
         "to_95max_mean": to_max_mean,
+        # rliable's aggregate over runs x tasks: every seed's final success on every achievable
+        # module pooled (appended: the CSV's earlier columns keep their places).
+        **dict(zip(("iqm_modules", "iqm_modules_low", "iqm_modules_high"),
+                   iqm_modules(final_by_module(info, measures)))),
     }
 
 
+def iqm_modules(scores):
+    """(IQM, low, high) over seeds x achievable modules, or Nones without an achievable module."""
+    if scores.size == 0:
+        return None, None, None
+    return stats.iqm_ci_over_runs_and_tasks(scores, reps=REPS)
+
+
 def censored_to_level(measures):
-    return [m["to_level"] if m["to_level"] is not None else m["episodes"]
-            for m in measures.values()]
+    return {k: m["to_level"] if m["to_level"] is not None else m["episodes"]
+            for k, m in measures.items()}
+
+
+def per_seed_scores(measures, measure):
+    """{seed: score} of one measure, the seeds that have it."""
+    if measure == "to_level":
+        return censored_to_level(measures)
+    if measure == "recovery":  # the earliest perturbation's, already censored
+        return {k: m["recovery"] for k, m in measures.items() if "recovery" in m}
+    return {k: m[measure] for k, m in measures.items() if m[measure] is not None}
+
+
+def inference(x, y, higher_better):
+    """The comparison columns after Welch's and Mann-Whitney's, of x and y ({seed: score} of the
+    reference and of the other method): the difference of means (reference - method) with its
+    95 % bootstrap CI, the exact permutation test, the sign-flip test over the seeds both have
+    (None with fewer than 2), and P(reference better) with its CI. holm_p and holm_family are
+    set over the family by holm_rows."""
+    xs, ys = list(x.values()), list(y.values())
+    sign = 1.0 if higher_better else -1.0
+    difference = stats.bootstrap_ci_difference(xs, ys, reps=REPS)
+    permutation = stats.permutation_test(xs, ys)
+    common = sorted(set(x) & set(y))
+    paired = (stats.paired_permutation_test([x[k] for k in common], [y[k] for k in common])
+              if len(common) >= 2 else None)
+    _, better_low, better_high = stats.probability_of_improvement_ci(
+        sign * np.array(xs, dtype=float), sign * np.array(ys, dtype=float), reps=REPS)
+    return {"difference": difference[0], "difference_low": difference[1],
+            "difference_high": difference[2], "permutation_p": permutation["p"],
+            "permutation_method": permutation["method"],
+            "paired_n": len(common) if paired else 0, "paired_p": paired["p"] if paired else None,
+            "holm_p": None, "holm_family": "",
+            "p_reference_better_low": better_low, "p_reference_better_high": better_high}
+
+
+def holm_rows(rows):
+    """Sets holm_p, the permutation p Holm-adjusted over the rows of the same measure (one
+    study's table: the reference against each other method on that measure), and holm_family."""
+    for measure in dict.fromkeys(r["measure"] for r in rows):
+        family = [r for r in rows if r["measure"] == measure]
+        for r, p in zip(family, stats.holm([r["permutation_p"] for r in family])):
+            r["holm_p"] = float(p)
+            r["holm_family"] = family_size(measure, len(family))
+    return rows
 
 
 def comparison_rows(s, reference, measures):
@@ -60,14 +131,8 @@ def comparison_rows(s, reference, measures):
             continue
         for measure, higher_better in (("final", True), ("auc", True), ("to_level", False),
                                        ("recovery", False)):
-            if measure == "to_level":
-                x, y = censored_to_level(ref), censored_to_level(other)
-            elif measure == "recovery":  # the earliest perturbation's, already censored
-                x = [m["recovery"] for m in ref.values() if "recovery" in m]
-                y = [m["recovery"] for m in other.values() if "recovery" in m]
-            else:
-                x = [m[measure] for m in ref.values() if m[measure] is not None]
-                y = [m[measure] for m in other.values() if m[measure] is not None]
+            xd, yd = per_seed_scores(ref, measure), per_seed_scores(other, measure)
+            x, y = list(xd.values()), list(yd.values())
             if not x or not y:
                 continue
             sign = 1.0 if higher_better else -1.0
@@ -80,8 +145,9 @@ def comparison_rows(s, reference, measures):
                 "p_reference_better": stats.probability_of_improvement(
                     sign * np.array(x)[:, None], sign * np.array(y)[:, None]),
                 "weak": len(x) < WEAK_SEEDS or len(y) < WEAK_SEEDS,
+                **inference(xd, yd, higher_better),  # appended: old CSV readers keep working
             })
-    return rows
+    return holm_rows(rows)
 
 
 def model_error_rows(s, method, info, tail):
@@ -169,7 +235,7 @@ def recovery_rows(s, method, info, window, measures):
 def tables(studies, args):
     out = {"level": args.level, "window": args.window, "methods": [], "modules": [],
            "comparisons": [], "forgetting": [], "recovery": [], "model_error": [],
-           "forgetting_events": {}}
+           "forgetting_events": {}, "final_by_module": {}}
     for s in studies:
         measures = {}
         for method, info in s.methods.items():
@@ -180,6 +246,7 @@ def tables(studies, args):
                 del measures[method]
                 continue
             out["methods"].append(method_row(s, method, info, measures[method], args.level))
+            out["final_by_module"][(s.name, method)] = final_by_module(info, measures[method])
             out["modules"] += module_rows(s, method, info, measures[method])
             out["model_error"] += model_error_rows(s, method, info, args.tail)
             settle = s.queue_fill_episodes(method, len(info["modules"]))
@@ -208,6 +275,15 @@ def fmt(value, digits=3):
     return str(value)
 
 
+def spaced(n):
+    """10000 -> "10 000", as the docs write numbers."""
+    return f"{n:,}".replace(",", " ")
+
+
+def interval(point, low, high):
+    return f"{fmt(point)} [{fmt(low)}, {fmt(high)}]"
+
+
 def markdown_table(rows, columns):
     lines = ["| " + " | ".join(title for title, _ in columns) + " |",
              "|" + "---|" * len(columns)]
@@ -221,8 +297,10 @@ def header_lines(level, window):
             f"Final success: mean over the achievable modules, mean of the last {window} "
             f"evaluations. Episodes to {level:g}: first evaluation whose trailing mean over "
             f"{window} evaluations reaches it. Mean ± sample std (ddof 1) over the seeds. IQM "
-            "and its 95 % CI: rliable's definitions over the seeds' final success (percentile "
-            "bootstrap, 2000 resamplings). "
+            "and its 95 % CI: rliable's definitions over the seeds' final success (one task; "
+            "percentile bootstrap, 2000 resamplings) and over seeds × achievable modules "
+            "(stratified bootstrap, seeds resampled within each module, "
+            f"{spaced(REPS)} resamplings). "
             f"Tests with fewer than {WEAK_SEEDS} seeds per side are marked weak.", ""]
 
 
@@ -236,6 +314,8 @@ def method_lines(rows, modules, level):
         ("per seed", lambda r: r["final_per_seed"]),
         ("IQM [95 % CI]", lambda r: f"{fmt(r['iqm_final'])} [{fmt(r['iqm_low'])}, "
                                     f"{fmt(r['iqm_high'])}]"),
+        ("IQM seeds × modules [95 % CI]", lambda r: interval(
+            r["iqm_modules"], r["iqm_modules_low"], r["iqm_modules_high"])),
         ("AUC (mean ± sample std)", lambda r: f"{fmt(r['auc_mean'])} ± {fmt(r['auc_std'])}"),
         (f"episodes to {level:g} (reached)",
          lambda r: f"{fmt(r['to_level_mean'])} ({r['to_level_reached']}/{r['seeds']})"),
@@ -257,7 +337,17 @@ def comparison_lines(comparisons, level):
              + ("; recovery: the achievable mean's episodes to recover, a seed not back "
                 "counted at the episodes it was observed after the perturbation"
                 if any(r["measure"] == "recovery" for r in comparisons) else "")
-             + "):", ""]
+             + "). Difference: reference − method mean, 95 % percentile bootstrap CI "
+             f"({spaced(REPS)} resamplings, each method's seeds resampled apart). Permutation "
+             "p: exact "
+             "two-sided test of the difference of means over every relabeling of the pooled "
+             f"seeds (MC: {spaced(stats.DRAWS)} random ones, above {spaced(stats.MAX_EXACT)} "
+             "relabelings)"
+             ". Paired p: exact "
+             "sign-flip test over the seeds both methods ran (n pairs). Holm p: the permutation "
+             "p Holm-adjusted within the family of this table's comparisons of the same measure "
+             f"({holm_families(comparisons)}). P(reference better): rliable's probability of "
+             "improvement, its 95 % CI from the stratified bootstrap.", ""]
     return lines + markdown_table(comparisons, [
         ("method", lambda r: r["method"]), ("measure", lambda r: r["measure"]),
         (comparisons[0]["reference"], lambda r: r["reference_mean"]),
@@ -265,7 +355,29 @@ def comparison_lines(comparisons, level):
         ("n", lambda r: f"{r['n_reference']} vs {r['n_method']}"),
         ("Welch p", lambda r: r["welch_p"]), ("Mann-Whitney p", lambda r: r["mannwhitney_p"]),
         ("P(reference better)", lambda r: r["p_reference_better"]),
-        ("weak", lambda r: r["weak"])]) + [""]
+        ("weak", lambda r: r["weak"]),
+        ("difference [95 % CI]", lambda r: interval(r["difference"], r["difference_low"],
+                                                    r["difference_high"])),
+        ("permutation p", lambda r: r["permutation_p"]
+         if r["permutation_method"] == "exact" else f"{fmt(r['permutation_p'])} (MC)"),
+        ("paired p (n)", lambda r: f"{fmt(r['paired_p'])} ({r['paired_n']})"
+         if r["paired_p"] is not None else "-"),
+        ("Holm p", lambda r: r["holm_p"]),
+        ("P(reference better) [95 % CI]", lambda r: interval(
+            r["p_reference_better"], r["p_reference_better_low"],
+            r["p_reference_better_high"]))]) + [""]
+
+
+def holm_families(comparisons):
+    """"final: 3, auc: 3, ..." — the comparisons in each measure's Holm family."""
+    sizes = {}
+    for r in comparisons:
+        sizes[r["measure"]] = sizes.get(r["measure"], 0) + 1
+    return ", ".join(family_size(m, n) for m, n in sizes.items())
+
+
+def family_size(measure, n):
+    return f"{measure}: {n} comparison{'s' if n != 1 else ''}"
 
 
 def forgetting_lines(forgetting):
