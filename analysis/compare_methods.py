@@ -16,8 +16,11 @@ When the methods' tables differ in one numeric key only, one value per method (a
 sweep: Figs. 12 and 13; not under --any-spec), also sweep.png (final success and episodes to
 threshold against the key's value: each seed a dot, the mean +/- sample std a bar) and
 summary.md's sweep table, ordered by the value.
-With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py);
-with 2-3 seeds they can only flag a large difference, never establish equality.
+With two methods, a Welch t-test and a Mann-Whitney U test of both measures (analysis/stats.py),
+and under each the difference of means with its 95 % bootstrap CI, the exact permutation p, the
+exact sign-flip p over the seeds both methods ran, P(first better) with its CI (report.inference),
+then both permutation p Holm-adjusted as one family; with 2-3 seeds they can only flag a large
+difference, never establish equality.
 Files of several runs are compared as one study: a method in several files pools their seeds (a
 seed twice is an error), and their effective specs must agree apart from the experiment's name,
 seeds and methods, and a method's table wherever it appears (else exit 2; --any-spec compares
@@ -44,7 +47,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analysis import cli, stats  # noqa: E402
+from analysis import cli, report, stats  # noqa: E402
 from analysis.results import ResultFileError, UsageError, load, stack_by_seed  # noqa: E402
 from analysis.spec_check import (check_specs, keep_tables, pick_methods, spec_of,  # noqa: E402
                                  swept_key)
@@ -226,17 +229,50 @@ def summary_lines(args, statuses, notes, seeds):
     return lines
 
 
+def inference_line(names, x, y, higher_better):
+    """The line under a measure's Welch / Mann-Whitney line: report.inference of its seeds."""
+    r = report.inference(x, y, higher_better)
+    paired = (f"paired sign-flip p = {r['paired_p']:.3g} over the {r['paired_n']} seeds both ran"
+              if r["paired_p"] is not None else "no paired test (fewer than 2 seeds in common)")
+    kind = "" if r["permutation_method"] == "exact" else ", Monte Carlo"
+    return r, (f"  difference {names[0]} - {names[1]} = {r['difference']:.4g} [95 % CI "
+               f"{r['difference_low']:.4g}, {r['difference_high']:.4g}]; permutation p = "
+               f"{r['permutation_p']:.3g}{kind}; {paired}; P({names[0]} better) = "
+               f"{stats.probability_of_improvement(*signed(x, y, higher_better)):.3g} "
+               f"[{r['p_reference_better_low']:.3g}, {r['p_reference_better_high']:.3g}]")
+
+
+def signed(x, y, higher_better):
+    sign = 1.0 if higher_better else -1.0
+    return (sign * np.array(list(x.values()), dtype=float),
+            sign * np.array(list(y.values()), dtype=float))
+
+
 def significance_lines(names, seeds):
-    """Welch and Mann-Whitney of both measures between two methods."""
+    """Welch and Mann-Whitney of both measures between two methods; under each the difference
+    with its CI, the permutation and paired tests and P(improvement); then both permutation p
+    Holm-adjusted as one family."""
     a, b = (seeds[m] for m in names)
     lines = ["", f"{names[0]} vs {names[1]} (two-sided; seed counts in brackets):", ""]
-    for label, column in (("episodes to threshold", 0), ("final success", 1)):
-        x = [r[column] for r in a.values() if r[column] is not None]
-        y = [r[column] for r in b.values() if r[column] is not None]
-        welch, mwu = stats.welch_t_test(x, y), stats.mann_whitney_u(x, y)
+    tested = []
+    for label, column, higher_better in (("episodes to threshold", 0, False),
+                                         ("final success", 1, True)):
+        x = {k: r[column] for k, r in a.items() if r[column] is not None}
+        y = {k: r[column] for k, r in b.items() if r[column] is not None}
+        welch = stats.welch_t_test(list(x.values()), list(y.values()))
+        mwu = stats.mann_whitney_u(list(x.values()), list(y.values()))
         lines.append(f"- {label}: Welch t = {welch['t']:.3g}, p = {welch['p']:.3g}; "
                      f"Mann-Whitney U = {mwu['u']:.3g}, p = {mwu['p']:.3g} "
                      f"[{welch['n_x']} vs {welch['n_y']}]")
+        if x and y:
+            r, line = inference_line(names, x, y, higher_better)
+            lines.append(line)
+            tested.append((label, r["permutation_p"]))
+    if tested:
+        adjusted = stats.holm([p for _, p in tested])
+        plural = "s" if len(tested) != 1 else ""
+        lines.append(f"- Holm over the {len(tested)} permutation test{plural} above: " + "; ".join(
+            f"{label} p = {p:.3g}" for (label, _), p in zip(tested, adjusted)))
     return lines
 
 

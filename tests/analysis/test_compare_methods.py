@@ -176,3 +176,23 @@ def test_a_missing_file_exits_2_before_anything_is_written(tmp_path):
     assert r.returncode == 2, r.stderr
     assert r.stderr == f"compare_methods.py: {tmp_path / 'missing.h5'}: no such file\n"
     assert not os.path.exists(out)
+
+
+def test_two_methods_get_the_permutation_paired_and_holm_lines(tmp_path):
+    # Finals 0.2, 0.4 (A, seeds 0, 1) against 0.6, 0.8 (B, the same seeds): difference -0.4;
+    # 2 of the 6 relabelings as extreme (p = 1/3); paired differences -0.4, -0.4 (p = 1/2);
+    # B better in every pair. No seed reaches 0.9: episodes to threshold has no test, so the
+    # Holm family is the final success alone.
+    a, b = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    write(a, ["A"], [0, 1], [0.2, 0.4], spec({"A": 0.4}))
+    write(b, ["B"], [0, 1], [0.6, 0.8], spec({"B": 0.2}))
+    r = run(a, b, "--window", "1", "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    below = lines[lines.index(next(line for line in lines if line.startswith("- final success")))
+                  + 1]
+    assert below.startswith("  difference A - B = -0.4 [95 % CI -0.6, -0.2]; permutation p = "
+                            "0.333; paired sign-flip p = 0.5 over the 2 seeds both ran; "
+                            "P(A better) = 0 [0, 0]"), below
+    assert "- Holm over the 1 permutation test above: final success p = 0.333" in lines
+    assert "| method | seeds | episodes to threshold, per seed | mean +/- sample std |" in r.stdout
