@@ -299,8 +299,10 @@ std::string ExperimentSpec::EffectiveToml() const {
   return FormatToml(root);
 }
 
-ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
-                         const SpecOptions& options, const Registry& registry) {
+namespace {
+
+// The text as a TOML table: bounded in size and nesting before toml++ sees it.
+toml::table ParseToml(const std::string& text, const std::string& path) {
   if (text.size() > kMaxSpecBytes) {
     throw SpecError({path + ": error: " + std::to_string(text.size()) +
                      " bytes is too large for a spec (at most " + std::to_string(kMaxSpecBytes) +
@@ -308,23 +310,15 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
   }
   const std::string depth_error = CheckKeyDepth(text, path);
   if (!depth_error.empty()) throw SpecError({depth_error});
-  toml::table root;
   try {
-    root = toml::parse(std::string_view(text), std::string_view(path));
+    return toml::parse(std::string_view(text), std::string_view(path));
   } catch (const toml::parse_error& e) {
     throw SpecError(
         {LocationOf(e.source()).ToString() + ": error: " + std::string(e.description())});
   }
-  SpecDiagnostics diagnostics;
-  for (const std::string& arg : options.set) ApplyOverride(root, arg, diagnostics);
-  diagnostics.ThrowIfErrors();
+}
 
-  ExperimentSpec spec;
-  spec.path = path;
-  spec.source_text = text;
-  spec.overrides = options.set;
-  const SourceLocation file_location{path, 1, 1};
-
+void CheckTopLevelKeys(const toml::table& root, SpecDiagnostics& diagnostics) {
   for (const auto& [key, node] : root) {
     if (std::find(kTopLevelKeys.begin(), kTopLevelKeys.end(), key.str()) != kTopLevelKeys.end()) {
       continue;
@@ -334,151 +328,200 @@ ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
     if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
     diagnostics.Error(LocationOf(key.source()), message);
   }
+}
 
-  // [experiment]
-  const toml::table* experiment_table = SubTable(root, "experiment", "", diagnostics);
-  if (experiment_table == nullptr && !root.contains("experiment")) {
+// [experiment], and --seed in place of its seeds (checked on their own, so that a problem names
+// --seed rather than the spec's list).
+void ReadExperiment(const toml::table& root, const SpecOptions& options,
+                    const SourceLocation& file_location, ExperimentSpec& spec,
+                    SpecDiagnostics& diagnostics) {
+  const toml::table* table = SubTable(root, "experiment", "", diagnostics);
+  if (table == nullptr && !root.contains("experiment")) {
     diagnostics.Error(file_location, "missing required table [experiment]");
   }
-  {
-    SpecReader reader(experiment_table, "experiment.",
-                      experiment_table ? Where(*experiment_table) : file_location, diagnostics);
-    spec.experiment.Visit(reader);
-    reader.ReportUnknownKeys();
-    if (experiment_table != nullptr && !reader.conversion_failed()) {
-      reader.ValidateConfig(spec.experiment);
-    }
+  SpecReader reader(table, "experiment.", table ? Where(*table) : file_location, diagnostics);
+  spec.experiment.Visit(reader);
+  reader.ReportUnknownKeys();
+  if (table != nullptr && !reader.conversion_failed()) reader.ValidateConfig(spec.experiment);
+  if (options.seeds.empty()) return;
+  std::set<int64_t> unique;
+  for (int64_t seed : options.seeds) {
+    const SourceLocation where{"--seed " + std::to_string(seed), 0, 0};
+    if (seed < 0) diagnostics.Error(where, "seeds must be non-negative");
+    if (!unique.insert(seed).second) diagnostics.Error(where, "is given twice");
   }
-  if (!options.seeds.empty()) {
-    // Checked on their own, so that a problem names --seed rather than the spec's list.
-    std::set<int64_t> unique;
-    for (int64_t seed : options.seeds) {
-      const SourceLocation where{"--seed " + std::to_string(seed), 0, 0};
-      if (seed < 0) diagnostics.Error(where, "seeds must be non-negative");
-      if (!unique.insert(seed).second) diagnostics.Error(where, "is given twice");
-    }
-    spec.experiment.seeds = options.seeds;
-  }
+  spec.experiment.seeds = options.seeds;
+}
 
-  const toml::table* schedule_table = SubTable(root, "schedule", "", diagnostics);
-  const toml::table* env_table = SubTable(root, "env", "", diagnostics);
-  const toml::node* perturbations = root.get("perturbation");
+// What every [[method]] is read against: the spec's own tables and its defaults.
+struct SharedTables {
+  const toml::table* schedule = nullptr;
+  const toml::table* env = nullptr;
+  toml::table perturbations;  // the [[perturbation]] entries, presented inside the env table
+  const SpecDefaults* defaults = nullptr;
+};
+
+SharedTables ReadSharedTables(toml::table& root, SpecDiagnostics& diagnostics) {
+  SharedTables shared;
+  shared.schedule = SubTable(root, "schedule", "", diagnostics);
+  shared.env = SubTable(root, "env", "", diagnostics);
+  toml::node* perturbations = root.get("perturbation");
   if (perturbations != nullptr && !perturbations->is_array_of_tables()) {
     diagnostics.Error(Where(*perturbations),
-                      "perturbation must be an array of tables "
-                      "([[perturbation]])");
+                      "perturbation must be an array of tables ([[perturbation]])");
     perturbations = nullptr;
   }
-  // The [[perturbation]] entries belong to the environment: present them inside its table.
-  toml::table perturbation_layer;
+  // The [[perturbation]] entries belong to the environment.
   if (perturbations != nullptr) {
-    toml::node& moved = const_cast<toml::node&>(*perturbations);
-    moved.visit([&](auto&& value) { perturbation_layer.insert("perturbation", std::move(value)); });
+    perturbations->visit(
+        [&](auto&& value) { shared.perturbations.insert("perturbation", std::move(value)); });
   }
+  return shared;
+}
 
-  // [defaults]: keys every method gets unless it sets them (engine/spec/spec_defaults.h).
-  const SpecDefaults defaults(SubTable(root, "defaults", "", diagnostics), diagnostics);
+// The method's name (unique, usable as an HDF5 group name); returns its key prefix in messages.
+std::string ReadMethodName(const toml::table& m, size_t i, std::set<std::string>& names,
+                           MethodSpec& method, SpecDiagnostics& diagnostics) {
+  const std::string index_prefix = "method[" + std::to_string(i) + "].";
+  method.name = RequiredString(m, "name", index_prefix, method.location, diagnostics);
+  const std::string prefix = method.name.empty() ? index_prefix : "method." + method.name + ".";
+  const bool valid_name = std::all_of(method.name.begin(), method.name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+';
+  });
+  if (!valid_name) {
+    diagnostics.Error(Where(*m.get("name")),
+                      prefix + "name = \"" + method.name +
+                          "\": may hold only letters, digits, '_', '-' and '+' (it names "
+                          "an HDF5 group)");
+  }
+  if (!method.name.empty() && !names.insert(method.name).second) {
+    diagnostics.Error(Where(*m.get("name")), "duplicate method name \"" + method.name + "\"");
+  }
+  return prefix;
+}
 
-  // [[method]]
+// The method's env: the spec's [env] under its own env.* keys, with the perturbations.
+void ReadMethodEnv(const toml::table& m, const std::string& prefix, const SharedTables& shared,
+                   const Registry& registry, MethodSpec& method, SpecDiagnostics& diagnostics) {
+  const toml::table* m_env = SubTable(m, "env", prefix, diagnostics);
+  const SourceLocation env_location = shared.env ? Where(*shared.env) : method.location;
+  SpecReader env_reader({&shared.perturbations, shared.env, m_env}, "env.", env_location,
+                        diagnostics);
+  env_reader.Allow("type");
+  const toml::node* type_node = env_reader.Find("type");
+  if (type_node == nullptr) {
+    std::string list;
+    for (const std::string& n : registry.EnvNames()) list += (list.empty() ? "" : ", ") + n;
+    diagnostics.Error(env_location, "missing required key env.type; known: " + list);
+  } else if (!type_node->is_string()) {
+    diagnostics.Error(Where(*type_node), "env.type must be a string");
+  } else {
+    method.env_type = type_node->as_string()->get();
+    if (!registry.HasEnv(method.env_type)) {
+      diagnostics.Error(
+          Where(*type_node),
+          "env.type: " + UnknownName("environment", method.env_type, registry.EnvNames()));
+    } else {
+      method.env = registry.ParseEnv(method.env_type, env_reader);
+    }
+  }
+}
+
+MethodSpec ReadMethod(const toml::table& m, size_t i, std::set<std::string>& names,
+                      const SharedTables& shared, const Registry& registry,
+                      SpecDiagnostics& diagnostics) {
+  MethodSpec method;
+  method.location = Where(m);
+  const std::string prefix = ReadMethodName(m, i, names, method, diagnostics);
+  method.algorithm = RequiredString(m, "algorithm", prefix, method.location, diagnostics);
+
+  const toml::table* m_schedule = SubTable(m, "schedule", prefix, diagnostics);
+  SpecReader schedule_reader({shared.schedule, m_schedule}, "schedule.",
+                             shared.schedule ? Where(*shared.schedule) : method.location,
+                             diagnostics);
+  schedule_reader.Read(method.schedule);
+  ReadMethodEnv(m, prefix, shared, registry, method, diagnostics);
+
+  if (method.algorithm.empty()) return method;
+  if (!registry.HasAlgorithm(method.algorithm)) {
+    diagnostics.Error(Where(*m.get("algorithm")),
+                      prefix + "algorithm: " +
+                          UnknownName("algorithm", method.algorithm, registry.AlgorithmNames()));
+    return method;
+  }
+  SpecReader params_reader(&m, prefix, method.location, diagnostics);
+  for (const std::string& key : kMethodOwnKeys) params_reader.Allow(key);
+  if (!shared.defaults->empty()) params_reader.UseDefaults(shared.defaults);
+  method.params = registry.ParseAlgorithm(method.algorithm, params_reader);
+  return method;
+}
+
+void ReadMethods(const toml::table& root, const SharedTables& shared, const Registry& registry,
+                 const SourceLocation& file_location, ExperimentSpec& spec,
+                 SpecDiagnostics& diagnostics) {
   const toml::node* methods_node = root.get("method");
   if (methods_node == nullptr) {
     diagnostics.Error(file_location, "missing [[method]]: a spec runs at least one method");
-  } else if (!methods_node->is_array_of_tables()) {
+    return;
+  }
+  if (!methods_node->is_array_of_tables()) {
     diagnostics.Error(Where(*methods_node), "method must be an array of tables ([[method]])");
-  } else {
-    std::set<std::string> names;
-    const toml::array& methods = *methods_node->as_array();
-    for (size_t i = 0; i < methods.size(); ++i) {
-      const toml::table& m = *methods.get(i)->as_table();
-      const SourceLocation m_location = Where(m);
-      MethodSpec method;
-      method.location = m_location;
-      const std::string index_prefix = "method[" + std::to_string(i) + "].";
-      method.name = RequiredString(m, "name", index_prefix, m_location, diagnostics);
-      const std::string prefix = method.name.empty() ? index_prefix : "method." + method.name + ".";
-      const bool valid_name = std::all_of(method.name.begin(), method.name.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+';
-      });
-      if (!valid_name) {
-        diagnostics.Error(Where(*m.get("name")),
-                          prefix + "name = \"" + method.name +
-                              "\": may hold only letters, digits, '_', '-' and '+' (it names "
-                              "an HDF5 group)");
-      }
-      if (!method.name.empty() && !names.insert(method.name).second) {
-        diagnostics.Error(Where(*m.get("name")), "duplicate method name \"" + method.name + "\"");
-      }
-      method.algorithm = RequiredString(m, "algorithm", prefix, m_location, diagnostics);
+    return;
+  }
+  std::set<std::string> names;
+  const toml::array& methods = *methods_node->as_array();
+  for (size_t i = 0; i < methods.size(); ++i) {
+    spec.methods.push_back(
+        ReadMethod(*methods.get(i)->as_table(), i, names, shared, registry, diagnostics));
+  }
+  shared.defaults->ReportUnused(diagnostics);
+}
 
-      const toml::table* m_schedule = SubTable(m, "schedule", prefix, diagnostics);
-      SpecReader schedule_reader({schedule_table, m_schedule}, "schedule.",
-                                 schedule_table ? Where(*schedule_table) : m_location, diagnostics);
-      schedule_reader.Read(method.schedule);
-
-      const toml::table* m_env = SubTable(m, "env", prefix, diagnostics);
-      const SourceLocation env_location = env_table ? Where(*env_table) : m_location;
-      SpecReader env_reader({&perturbation_layer, env_table, m_env}, "env.", env_location,
-                            diagnostics);
-      env_reader.Allow("type");
-      const toml::node* type_node = env_reader.Find("type");
-      if (type_node == nullptr) {
-        diagnostics.Error(
-            env_location, "missing required key env.type; known: " + [&] {
-              std::string list;
-              for (const std::string& n : registry.EnvNames())
-                list += (list.empty() ? "" : ", ") + n;
-              return list;
-            }());
-      } else if (!type_node->is_string()) {
-        diagnostics.Error(Where(*type_node), "env.type must be a string");
-      } else {
-        method.env_type = type_node->as_string()->get();
-        if (!registry.HasEnv(method.env_type)) {
-          diagnostics.Error(
-              Where(*type_node),
-              "env.type: " + UnknownName("environment", method.env_type, registry.EnvNames()));
-        } else {
-          method.env = registry.ParseEnv(method.env_type, env_reader);
-        }
-      }
-
-      if (!method.algorithm.empty()) {
-        if (!registry.HasAlgorithm(method.algorithm)) {
-          diagnostics.Error(
-              Where(*m.get("algorithm")),
-              prefix + "algorithm: " +
-                  UnknownName("algorithm", method.algorithm, registry.AlgorithmNames()));
-        } else {
-          SpecReader params_reader(&m, prefix, m_location, diagnostics);
-          for (const std::string& key : kMethodOwnKeys) params_reader.Allow(key);
-          if (!defaults.empty()) params_reader.UseDefaults(&defaults);
-          method.params = registry.ParseAlgorithm(method.algorithm, params_reader);
-        }
-      }
-      spec.methods.push_back(std::move(method));
+// --method: the methods named, in spec order; an unknown name is an error.
+void SelectMethods(const SpecOptions& options, ExperimentSpec& spec) {
+  if (options.methods.empty()) return;
+  SpecDiagnostics diagnostics;
+  std::vector<std::string> known;
+  for (const MethodSpec& m : spec.methods) known.push_back(m.name);
+  std::vector<MethodSpec> chosen;
+  for (const MethodSpec& m : spec.methods) {
+    if (std::find(options.methods.begin(), options.methods.end(), m.name) !=
+        options.methods.end()) {
+      chosen.push_back(m);
     }
-    defaults.ReportUnused(diagnostics);
+  }
+  for (const std::string& wanted : options.methods) {
+    if (std::find(known.begin(), known.end(), wanted) == known.end()) {
+      diagnostics.Error({"--method " + wanted, 0, 0}, UnknownName("method", wanted, known));
+    }
   }
   diagnostics.ThrowIfErrors();
+  spec.methods = std::move(chosen);
+}
 
-  if (!options.methods.empty()) {
-    std::vector<std::string> known;
-    for (const MethodSpec& m : spec.methods) known.push_back(m.name);
-    std::vector<MethodSpec> chosen;
-    for (const MethodSpec& m : spec.methods) {
-      if (std::find(options.methods.begin(), options.methods.end(), m.name) !=
-          options.methods.end()) {
-        chosen.push_back(m);
-      }
-    }
-    for (const std::string& wanted : options.methods) {
-      if (std::find(known.begin(), known.end(), wanted) == known.end()) {
-        diagnostics.Error({"--method " + wanted, 0, 0}, UnknownName("method", wanted, known));
-      }
-    }
-    diagnostics.ThrowIfErrors();
-    spec.methods = std::move(chosen);
-  }
+}  // namespace
+
+ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
+                         const SpecOptions& options, const Registry& registry) {
+  toml::table root = ParseToml(text, path);
+  SpecDiagnostics diagnostics;
+  for (const std::string& arg : options.set) ApplyOverride(root, arg, diagnostics);
+  diagnostics.ThrowIfErrors();
+
+  ExperimentSpec spec;
+  spec.path = path;
+  spec.source_text = text;
+  spec.overrides = options.set;
+  const SourceLocation file_location{path, 1, 1};
+  CheckTopLevelKeys(root, diagnostics);
+  ReadExperiment(root, options, file_location, spec, diagnostics);
+  SharedTables shared = ReadSharedTables(root, diagnostics);
+  // [defaults]: keys every method gets unless it sets them (engine/spec/spec_defaults.h).
+  const SpecDefaults defaults(SubTable(root, "defaults", "", diagnostics), diagnostics);
+  shared.defaults = &defaults;
+  ReadMethods(root, shared, registry, file_location, spec, diagnostics);
+  diagnostics.ThrowIfErrors();
+  SelectMethods(options, spec);
   return spec;
 }
 
