@@ -209,264 +209,328 @@ std::vector<TrialLayout> TrialLayouts(const ExperimentSpec& spec, const Registry
   return layouts;
 }
 
-RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
-                         const RunOptions& options) {
-  IM3HRL_DEMAND(options.shard_count >= 1 && options.shard_index >= 0 &&
-                    options.shard_index < options.shard_count,
-                "shard " << options.shard_index << " of " << options.shard_count);
+namespace {
+
+// One run of an experiment: the trials on their threads, their rows through a queue into the
+// result file on this thread, then the file finished. The steps below, in this order.
+class ExperimentRun {
+ public:
+  ExperimentRun(const ExperimentSpec& spec, const Registry& registry, const RunOptions& options)
+      : spec_(spec),
+        registry_(registry),
+        options_(options),
+        effective_spec_(spec.EffectiveToml()),
+        writes_(options.team == nullptr || options.team->rank() == 0),
+        log_(options.log ? *options.log : null_stream_) {}
+
+  void Plan();
+  void CheckCheckpoints();
+  void FindCheckpoints();
+  void OpenFile();
+  void RunTrialsAndWriteRows();
+  RunSummary Finish();
+
+ private:
+  CheckpointIdentity IdentityOf(size_t i) const {
+    return CheckpointIdentity{effective_spec_, BuildFingerprint(), layouts_[i].method,
+                              layouts_[i].seed, options_.nn_backends};
+  }
+  Provenance MakeProvenance() const;
+  void TrialThread();
+  TrialOutcome RunOne(int i);
+  void Write(Message& message, std::string& event, bool& force);
+  std::string Describe(int i) const {
+    return layouts_[i].method + "/seed_" + std::to_string(layouts_[i].seed);
+  }
+
+  const ExperimentSpec& spec_;
+  const Registry& registry_;
+  const RunOptions& options_;
+  const std::string effective_spec_;
+  const bool writes_;  // in MPI's data-parallel mode only rank 0 writes the rows every rank has
+  std::ostringstream null_stream_;
+  std::ostream& log_;
+  std::vector<Trial> trials_;
+  std::vector<TrialLayout> layouts_;
+  std::vector<char> has_checkpoint_;
+  std::vector<int> resume_epoch_;
+  std::optional<ResultWriter> writer_;
+  MessageQueue queue_;
+  std::atomic<int> next_trial_{0};
+  std::atomic<bool> write_failed_{false};
+  std::vector<TrialOutcome> outcomes_;
+  std::vector<int64_t> episodes_done_;
+  int trials_done_ = 0;
+  std::string write_error_;
+};
+
+// The shard's trials and their layouts.
+void ExperimentRun::Plan() {
+  IM3HRL_DEMAND(options_.shard_count >= 1 && options_.shard_index >= 0 &&
+                    options_.shard_index < options_.shard_count,
+                "shard " << options_.shard_index << " of " << options_.shard_count);
   IM3HRL_DEMAND(
-      options.team == nullptr || options.threads == 1,
-      "MPI's data-parallel mode runs one trial at a time (--threads 1), not " << options.threads);
-  const std::vector<Trial> trials = ShardTrials(spec, options.shard_index, options.shard_count);
-  std::vector<TrialLayout> layouts;
-  {
-    const std::vector<TrialLayout> all = TrialLayouts(spec, registry);
-    for (size_t t = options.shard_index; t < all.size(); t += options.shard_count) {
-      layouts.push_back(all[t]);
-    }
+      options_.team == nullptr || options_.threads == 1,
+      "MPI's data-parallel mode runs one trial at a time (--threads 1), not " << options_.threads);
+  trials_ = ShardTrials(spec_, options_.shard_index, options_.shard_count);
+  const std::vector<TrialLayout> all = TrialLayouts(spec_, registry_);
+  for (size_t t = options_.shard_index; t < all.size(); t += options_.shard_count) {
+    layouts_.push_back(all[t]);
   }
-  if (trials.empty()) {
-    throw InputError("shard " + ShardName(options.shard_index, options.shard_count) +
+  if (trials_.empty()) {
+    throw InputError("shard " + ShardName(options_.shard_index, options_.shard_count) +
                      " has no trials: the spec has only " +
-                     std::to_string(ExpandTrials(spec).size()));
+                     std::to_string(ExpandTrials(spec_).size()));
   }
-  Provenance provenance;
-  provenance.spec = spec.EffectiveToml();
-  provenance.spec_source = spec.source_text;
-  provenance.spec_path = spec.path;
-  for (const std::string& o : spec.overrides) provenance.overrides += o + "\n";
-  provenance.command_line = options.command_line;
-  provenance.nn_backends = options.nn_backends;
-  provenance.threads = options.threads;
-  provenance.trial_threads = options.trial_threads;
-  provenance.shard = ShardName(options.shard_index, options.shard_count);
+  has_checkpoint_.assign(trials_.size(), 0);
+  resume_epoch_.assign(trials_.size(), 0);
+  outcomes_.resize(trials_.size());
+  episodes_done_.assign(trials_.size(), 0);
+}
 
-  const std::string effective_spec = spec.EffectiveToml();
-  auto identity_of = [&](size_t i) {
-    return CheckpointIdentity{effective_spec, BuildFingerprint(), layouts[i].method,
-                              layouts[i].seed, options.nn_backends};
-  };
-  if (options.checkpoint_every > 0) {
+void ExperimentRun::CheckCheckpoints() {
+  if (options_.checkpoint_every <= 0) return;
 #ifndef H5_HAVE_THREADSAFE
-    // Trials' threads write their checkpoints while the writer thread appends to the result.
-    if (options.threads > 1 && trials.size() > 1) {
-      throw InputError(
-          "--checkpoint-every with --threads > 1 needs an HDF5 built thread-safe; "
-          "this one is not: use --threads 1");
-    }
+  // Trials' threads write their checkpoints while the writer thread appends to the result.
+  if (options_.threads > 1 && trials_.size() > 1) {
+    throw InputError(
+        "--checkpoint-every with --threads > 1 needs an HDF5 built thread-safe; "
+        "this one is not: use --threads 1");
+  }
 #endif
-    for (const MethodSpec& method : spec.methods) {
-      if (!registry.Checkpointable(method.algorithm)) {
-        throw InputError("--checkpoint-every: method " + method.name + " (algorithm " +
-                         method.algorithm + ") cannot be checkpointed yet");
-      }
-    }
-    std::filesystem::create_directories(CheckpointDir(options.out_path));
-  }
-  std::vector<char> has_checkpoint(trials.size(), 0);
-  std::vector<int> resume_epoch(trials.size(), 0);
-  if (options.resume) {
-    for (size_t i = 0; i < trials.size(); ++i) {
-      const std::string path = CheckpointPath(options.out_path, static_cast<int>(i));
-      if (!std::filesystem::exists(path)) continue;
-      const std::string mismatch = CheckpointMismatch(path, identity_of(i));
-      if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
-      has_checkpoint[i] = 1;
-      resume_epoch[i] = CheckpointNextEpoch(path);
+  for (const MethodSpec& method : spec_.methods) {
+    if (!registry_.Checkpointable(method.algorithm)) {
+      throw InputError("--checkpoint-every: method " + method.name + " (algorithm " +
+                       method.algorithm + ") cannot be checkpointed yet");
     }
   }
+  std::filesystem::create_directories(CheckpointDir(options_.out_path));
+}
 
-  // In MPI's data-parallel mode every rank computes every row; rank 0 alone writes them.
-  const bool writes = options.team == nullptr || options.team->rank() == 0;
-  std::optional<ResultWriter> writer;
-  if (writes) writer.emplace(options.out_path, provenance, layouts);
-  std::ostringstream null_stream;
-  std::ostream& log = options.log ? *options.log : null_stream;
-  if (writer && !writer->moved_aside().empty()) {
-    log << "note: an earlier unfinished " << writer->part_path() << " was moved to "
-        << writer->moved_aside() << "\n";
+// --resume: which trials have a checkpoint of this run to continue from.
+void ExperimentRun::FindCheckpoints() {
+  if (!options_.resume) return;
+  for (size_t i = 0; i < trials_.size(); ++i) {
+    const std::string path = CheckpointPath(options_.out_path, static_cast<int>(i));
+    if (!std::filesystem::exists(path)) continue;
+    const std::string mismatch = CheckpointMismatch(path, IdentityOf(i));
+    if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
+    has_checkpoint_[i] = 1;
+    resume_epoch_[i] = CheckpointNextEpoch(path);
   }
-  for (size_t i = 0; i < trials.size(); ++i) {
-    if (!has_checkpoint[i]) continue;
-    log << layouts[i].method << "/seed_" << layouts[i].seed
-        << (resume_epoch[i] < 0 ? ": finished before, its rows written again\n"
-                                : ": resumed at epoch " + std::to_string(resume_epoch[i]) + "\n");
+}
+
+Provenance ExperimentRun::MakeProvenance() const {
+  Provenance provenance;
+  provenance.spec = effective_spec_;
+  provenance.spec_source = spec_.source_text;
+  provenance.spec_path = spec_.path;
+  for (const std::string& o : spec_.overrides) provenance.overrides += o + "\n";
+  provenance.command_line = options_.command_line;
+  provenance.nn_backends = options_.nn_backends;
+  provenance.threads = options_.threads;
+  provenance.trial_threads = options_.trial_threads;
+  provenance.shard = ShardName(options_.shard_index, options_.shard_count);
+  return provenance;
+}
+
+void ExperimentRun::OpenFile() {
+  if (writes_) writer_.emplace(options_.out_path, MakeProvenance(), layouts_);
+  if (writer_ && !writer_->moved_aside().empty()) {
+    log_ << "note: an earlier unfinished " << writer_->part_path() << " was moved to "
+         << writer_->moved_aside() << "\n";
   }
+  for (size_t i = 0; i < trials_.size(); ++i) {
+    if (!has_checkpoint_[i]) continue;
+    log_ << Describe(static_cast<int>(i))
+         << (resume_epoch_[i] < 0
+                 ? ": finished before, its rows written again\n"
+                 : ": resumed at epoch " + std::to_string(resume_epoch_[i]) + "\n");
+  }
+}
 
-  int64_t total_episodes = 0;
-  for (const Trial& t : trials)
-    total_episodes += TotalTrainingEpisodes(spec.methods[t.method].schedule);
-  Progress progress(log, options.live_progress, total_episodes, static_cast<int>(trials.size()));
+void ExperimentRun::TrialThread() {
+  for (int i = next_trial_++; i < static_cast<int>(trials_.size()); i = next_trial_++) {
+    queue_.Push({i, DoneMessage{RunOne(i)}});
+  }
+}
 
-  MessageQueue queue;
-  std::atomic<int> next_trial{0};
-  std::atomic<bool> write_failed{false};
-  auto worker = [&] {
-    for (int i = next_trial++; i < static_cast<int>(trials.size()); i = next_trial++) {
-      const Trial& trial = trials[i];
-      const MethodSpec& method = spec.methods[trial.method];
-      const auto start = std::chrono::steady_clock::now();
-      // A resumed trial's time counts its earlier attempts up to their last checkpoint (the
-      // work redone after it is counted once, in this attempt).
-      double earlier_seconds = 0;
-      auto elapsed = [&] {
-        return earlier_seconds +
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      };
-      TrialOutcome outcome;
-      bool finished_before = false;
-      try {
-        const uint64_t seed = static_cast<uint64_t>(trial.seed);
-        std::unique_ptr<ModularGoalEnv> env = registry.MakeEnv(method.env_type, *method.env, seed);
-        // One env per further thread of the trial: its episodes run on all of them at once.
-        std::vector<std::unique_ptr<ModularGoalEnv>> lane_envs;
-        std::vector<ModularGoalEnv*> more_envs;
-        for (int t = 1; t < UsableThreads(options.trial_threads); ++t) {
-          lane_envs.push_back(registry.MakeEnv(method.env_type, *method.env, seed));
-          more_envs.push_back(lane_envs.back().get());
-        }
-        const AgentContext context{*env, method.schedule, seed, options.trial_threads,
-                                   options.team};
-        std::unique_ptr<Agent> agent =
-            registry.MakeAgent(method.algorithm, *method.params, context);
-        const bool checkpoints = options.checkpoint_every > 0;
-        QueueObserver observer(i, queue, options.stop, write_failed, checkpoints);
-        const std::string checkpoint_path = CheckpointPath(options.out_path, i);
-        TrialProgress progress;
-        bool resumed = false;
-        if (has_checkpoint[i]) {
-          const TrialCheckpoint c =
-              ReadTrialCheckpoint(checkpoint_path, identity_of(i), agent.get());
-          observer.Replay(c.rows);
-          progress = c.progress;
-          resumed = true;
-          finished_before = c.complete;
-          if (finished_before) outcome.wall_seconds = c.wall_seconds;
-          earlier_seconds = c.wall_seconds;
-        }
-        if (!finished_before) {
-          FileCheckpointer checkpointer(options.checkpoint_every, checkpoint_path, identity_of(i),
-                                        observer, elapsed);
-          RunTrial(*env, *agent, method.schedule, seed, observer,
-                   checkpoints && writes ? &checkpointer : nullptr, resumed ? &progress : nullptr,
-                   {more_envs, options.team});
-          if (checkpoints && writes) {
-            TrialCheckpoint done;
-            done.complete = true;
-            done.rows = observer.rows();
-            done.wall_seconds = elapsed();
-            WriteTrialCheckpoint(checkpoint_path, identity_of(i), done, nullptr);
-          }
-        }
-        outcome.status = "complete";
-      } catch (const std::exception& e) {
-        outcome.status = "failed";
-        outcome.error = e.what();
-      }
-      if (!finished_before) outcome.wall_seconds = elapsed();
-      queue.Push({i, DoneMessage{outcome}});
-    }
+// Trial i from its start or its checkpoint; its rows go through the queue.
+TrialOutcome ExperimentRun::RunOne(int i) {
+  const Trial& trial = trials_[i];
+  const MethodSpec& method = spec_.methods[trial.method];
+  const auto start = std::chrono::steady_clock::now();
+  // A resumed trial's time counts its earlier attempts up to their last checkpoint (the work
+  // redone after it is counted once, in this attempt).
+  double earlier_seconds = 0;
+  auto elapsed = [&] {
+    return earlier_seconds +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  const int thread_count = std::max(1, std::min<int>(options.threads, trials.size()));
-  std::vector<std::thread> threads;
-  for (int t = 0; t < thread_count; ++t) threads.emplace_back(worker);
+  TrialOutcome outcome;
+  bool finished_before = false;
+  try {
+    const uint64_t seed = static_cast<uint64_t>(trial.seed);
+    std::unique_ptr<ModularGoalEnv> env = registry_.MakeEnv(method.env_type, *method.env, seed);
+    // One env per further thread of the trial: its episodes run on all of them at once.
+    std::vector<std::unique_ptr<ModularGoalEnv>> lane_envs;
+    std::vector<ModularGoalEnv*> more_envs;
+    for (int t = 1; t < UsableThreads(options_.trial_threads); ++t) {
+      lane_envs.push_back(registry_.MakeEnv(method.env_type, *method.env, seed));
+      more_envs.push_back(lane_envs.back().get());
+    }
+    const AgentContext context{*env, method.schedule, seed, options_.trial_threads, options_.team};
+    std::unique_ptr<Agent> agent = registry_.MakeAgent(method.algorithm, *method.params, context);
+    const bool checkpoints = options_.checkpoint_every > 0;
+    QueueObserver observer(i, queue_, options_.stop, write_failed_, checkpoints);
+    const std::string checkpoint_path = CheckpointPath(options_.out_path, i);
+    TrialProgress progress;
+    bool resumed = false;
+    if (has_checkpoint_[i]) {
+      const TrialCheckpoint c = ReadTrialCheckpoint(checkpoint_path, IdentityOf(i), agent.get());
+      observer.Replay(c.rows);
+      progress = c.progress;
+      resumed = true;
+      finished_before = c.complete;
+      if (finished_before) outcome.wall_seconds = c.wall_seconds;
+      earlier_seconds = c.wall_seconds;
+    }
+    if (!finished_before) {
+      FileCheckpointer checkpointer(options_.checkpoint_every, checkpoint_path, IdentityOf(i),
+                                    observer, elapsed);
+      RunTrial(*env, *agent, method.schedule, seed, observer,
+               checkpoints && writes_ ? &checkpointer : nullptr, resumed ? &progress : nullptr,
+               {more_envs, options_.team});
+      if (checkpoints && writes_) {
+        TrialCheckpoint done;
+        done.complete = true;
+        done.rows = observer.rows();
+        done.wall_seconds = elapsed();
+        WriteTrialCheckpoint(checkpoint_path, IdentityOf(i), done, nullptr);
+      }
+    }
+    outcome.status = "complete";
+  } catch (const std::exception& e) {
+    outcome.status = "failed";
+    outcome.error = e.what();
+  }
+  if (!finished_before) outcome.wall_seconds = elapsed();
+  return outcome;
+}
 
-  std::vector<TrialOutcome> outcomes(trials.size());
-  std::vector<int64_t> episodes_done(trials.size(), 0);
-  int trials_done = 0;
+// One message into the file (or the progress counters); `event` is what progress shows.
+void ExperimentRun::Write(Message& message, std::string& event, bool& force) {
+  const bool write = write_error_.empty() && writer_;
+  if (auto* eval = std::get_if<EvalMessage>(&message.payload)) {
+    if (write) writer_->AppendEvaluation(message.trial, eval->row);
+    event = Describe(message.trial) + " epoch " + std::to_string(eval->row.epoch) + ": " +
+            FormatSuccess(eval->row);
+  } else if (auto* curriculum = std::get_if<CurriculumMessage>(&message.payload)) {
+    if (write) writer_->AppendCurriculum(message.trial, curriculum->episode, curriculum->state);
+  } else if (auto* train = std::get_if<TrainMessage>(&message.payload)) {
+    if (write) writer_->AppendTrain(message.trial, train->episode, train->metrics);
+  } else if (auto* cycle = std::get_if<CycleMessage>(&message.payload)) {
+    episodes_done_[message.trial] = cycle->episodes_done;
+  } else if (auto* done = std::get_if<DoneMessage>(&message.payload)) {
+    outcomes_[message.trial] = done->outcome;
+    ++trials_done_;
+    force = true;
+    event = Describe(message.trial) + " " + done->outcome.status +
+            (done->outcome.error.empty() ? "" : ": " + done->outcome.error);
+  }
+}
+
+// The trials on their threads; this thread writes their rows as they come, flushing at most once
+// a second, until every trial is done.
+void ExperimentRun::RunTrialsAndWriteRows() {
+  int64_t total_episodes = 0;
+  for (const Trial& t : trials_)
+    total_episodes += TotalTrainingEpisodes(spec_.methods[t.method].schedule);
+  Progress progress(log_, options_.live_progress, total_episodes, static_cast<int>(trials_.size()));
+  const int thread_count = std::max(1, std::min<int>(options_.threads, trials_.size()));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < thread_count; ++t) threads.emplace_back([this] { TrialThread(); });
   auto last_flush = std::chrono::steady_clock::now();
-  std::string write_error;
-  while (trials_done < static_cast<int>(trials.size())) {
-    std::deque<Message> messages = queue.Take(std::chrono::milliseconds(500));
+  auto done_total = [&] {
+    int64_t total = 0;
+    for (int64_t e : episodes_done_) total += e;
+    return total;
+  };
+  while (trials_done_ < static_cast<int>(trials_.size())) {
+    std::deque<Message> messages = queue_.Take(std::chrono::milliseconds(500));
     std::string event;
     bool force = false;
     for (Message& message : messages) {
-      const TrialLayout& layout = layouts[message.trial];
       try {
-        if (auto* eval = std::get_if<EvalMessage>(&message.payload)) {
-          if (write_error.empty() && writer) writer->AppendEvaluation(message.trial, eval->row);
-          event = layout.method + "/seed_" + std::to_string(layout.seed) + " epoch " +
-                  std::to_string(eval->row.epoch) + ": " + FormatSuccess(eval->row);
-        } else if (auto* curriculum = std::get_if<CurriculumMessage>(&message.payload)) {
-          if (write_error.empty() && writer) {
-            writer->AppendCurriculum(message.trial, curriculum->episode, curriculum->state);
-          }
-        } else if (auto* train = std::get_if<TrainMessage>(&message.payload)) {
-          if (write_error.empty() && writer) {
-            writer->AppendTrain(message.trial, train->episode, train->metrics);
-          }
-        } else if (auto* cycle = std::get_if<CycleMessage>(&message.payload)) {
-          episodes_done[message.trial] = cycle->episodes_done;
-        } else if (auto* done = std::get_if<DoneMessage>(&message.payload)) {
-          outcomes[message.trial] = done->outcome;
-          ++trials_done;
-          force = true;
-          event = layout.method + "/seed_" + std::to_string(layout.seed) + " " +
-                  done->outcome.status +
-                  (done->outcome.error.empty() ? "" : ": " + done->outcome.error);
-        }
+        Write(message, event, force);
       } catch (const std::exception& e) {
-        write_error = e.what();  // keep draining so the trial threads can finish
-        write_failed = true;
+        write_error_ = e.what();  // keep draining so the trial threads can finish
+        write_failed_ = true;
       }
     }
     const auto now = std::chrono::steady_clock::now();
-    if (writer && write_error.empty() && now - last_flush >= std::chrono::seconds(1)) {
+    if (writer_ && write_error_.empty() && now - last_flush >= std::chrono::seconds(1)) {
       try {
-        writer->Flush();
+        writer_->Flush();
       } catch (const std::exception& e) {
-        write_error = e.what();
-        write_failed = true;
+        write_error_ = e.what();
+        write_failed_ = true;
       }
       last_flush = now;
     }
-    if (!event.empty() || force) {
-      int64_t done_total = 0;
-      for (int64_t e : episodes_done) done_total += e;
-      progress.Update(done_total, trials_done, event, force);
-    }
+    if (!event.empty() || force) progress.Update(done_total(), trials_done_, event, force);
   }
   for (std::thread& t : threads) t.join();
+  progress.Finish(done_total(), trials_done_);
+}
 
-  int64_t done_total = 0;
-  for (int64_t e : episodes_done) done_total += e;
-  progress.Finish(done_total, trials_done);
-
-  if (!write_error.empty()) {
-    write_error = "writing " + writer->part_path() + " failed: " + write_error;
+// The file's final statuses (complete only if every trial and the file itself are), and the
+// checkpoints of a complete result removed.
+RunSummary ExperimentRun::Finish() {
+  if (!write_error_.empty()) {
+    write_error_ = "writing " + writer_->part_path() + " failed: " + write_error_;
     // The trials stopped because of it: say so rather than "interrupted".
-    for (TrialOutcome& outcome : outcomes) {
+    for (TrialOutcome& outcome : outcomes_) {
       if (outcome.status != "complete") outcome.error = "stopped: the result file failed";
     }
   }
   RunSummary summary;
-  summary.outcomes = outcomes;
-  std::string run_error = write_error;
-  summary.complete = write_error.empty();
-  for (size_t i = 0; i < outcomes.size(); ++i) {
-    if (outcomes[i].status != "complete") {
-      summary.complete = false;
-      if (run_error.empty()) {
-        run_error = layouts[i].method + "/seed_" + std::to_string(layouts[i].seed) + ": " +
-                    outcomes[i].error;
-      }
-    }
+  summary.outcomes = outcomes_;
+  std::string run_error = write_error_;
+  summary.complete = write_error_.empty();
+  for (size_t i = 0; i < outcomes_.size(); ++i) {
+    if (outcomes_[i].status == "complete") continue;
+    summary.complete = false;
+    if (run_error.empty()) run_error = Describe(static_cast<int>(i)) + ": " + outcomes_[i].error;
   }
   try {
-    if (writer) writer->Finish(outcomes, summary.complete, run_error);
+    if (writer_) writer_->Finish(outcomes_, summary.complete, run_error);
   } catch (const std::exception& e) {
     if (run_error.empty()) throw;
     // The first failure is the one to report (a trial's, or the file's own); finishing usually
     // fails for the same reason (a full disk fails checkpoints and the result file alike).
     throw std::runtime_error(run_error + "; finishing the file failed too: " + e.what());
   }
-  if (writer) summary.path = summary.complete ? options.out_path : writer->part_path();
-  if (writes && summary.complete && options.checkpoint_every + (options.resume ? 1 : 0) > 0) {
+  if (writer_) summary.path = summary.complete ? options_.out_path : writer_->part_path();
+  if (writes_ && summary.complete && options_.checkpoint_every + (options_.resume ? 1 : 0) > 0) {
     std::error_code ignored;  // the result is complete: its checkpoints are of no further use
-    std::filesystem::remove_all(CheckpointDir(options.out_path), ignored);
+    std::filesystem::remove_all(CheckpointDir(options_.out_path), ignored);
   }
   summary.error = run_error;
   return summary;
+}
+
+}  // namespace
+
+RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
+                         const RunOptions& options) {
+  ExperimentRun run(spec, registry, options);
+  run.Plan();
+  run.CheckCheckpoints();
+  run.FindCheckpoints();
+  run.OpenFile();
+  run.RunTrialsAndWriteRows();
+  return run.Finish();
 }
 
 }  // namespace im3hrl::engine
