@@ -35,6 +35,7 @@ im3hrl_test(experiments_test
   SOURCES
     experiments/cli_test.cc
     experiments/spec_defaults_test.cc
+    experiments/validate_messages_test.cc
     experiments/bad_input_test.cc
     experiments/expert_commands_test.cc
     experiments/shard_merge_test.cc

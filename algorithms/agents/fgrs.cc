@@ -11,40 +11,40 @@ namespace im3hrl::algorithms::agents {
 using engine::Require;
 
 void FgrsConfig::Validate() const {
-  Require(fraction >= 0 && fraction <= 1, "fgrs.fraction", fraction, "must be in [0, 1]");
-  Require(max_horizon >= 1 && max_horizon <= 1000, "fgrs.max_horizon", max_horizon,
+  Require(fraction >= 0 && fraction <= 1, "fraction", fraction, "must be in [0, 1]");
+  Require(max_horizon >= 1 && max_horizon <= 1000, "max_horizon", max_horizon,
           "must be in [1, 1000]");
   ResolvePredict();
   ResolveGoalStep();
   ResolveActor();
-  Require(std::isfinite(action_noise) && action_noise >= 0, "fgrs.action_noise", action_noise,
+  Require(std::isfinite(action_noise) && action_noise >= 0, "action_noise", action_noise,
           "must be >= 0");
   NoiseGoals();
-  Require(std::isfinite(goal_noise) && goal_noise >= 0, "fgrs.goal_noise", goal_noise,
+  Require(std::isfinite(goal_noise) && goal_noise >= 0, "goal_noise", goal_noise,
           "must be >= 0");
 }
 
 bool FgrsConfig::NoiseGoals() const {
   static constexpr engine::Choice<bool> kNames[] = {{"model", false}, {"noise", true}};
-  return engine::ResolveChoice("fgrs.goal_source", goal_source, kNames);
+  return engine::ResolveChoice("goal_source", goal_source, kNames);
 }
 
 models::PredictMode FgrsConfig::ResolvePredict() const {
   static constexpr engine::Choice<models::PredictMode> kNames[] = {
       {"sample", models::PredictMode::kSample}, {"mean", models::PredictMode::kMean}};
-  return engine::ResolveChoice("fgrs.predict", predict, kNames);
+  return engine::ResolveChoice("predict", predict, kNames);
 }
 
 models::GoalStep FgrsConfig::ResolveGoalStep() const {
   static constexpr engine::Choice<models::GoalStep> kNames[] = {
       {"last", models::GoalStep::kLast}, {"uniform", models::GoalStep::kUniform}};
-  return engine::ResolveChoice("fgrs.goal_step", goal_step, kNames);
+  return engine::ResolveChoice("goal_step", goal_step, kNames);
 }
 
 RolloutActor FgrsConfig::ResolveActor() const {
   static constexpr engine::Choice<RolloutActor> kNames[] = {{"current", RolloutActor::kCurrent},
                                                             {"target", RolloutActor::kTarget}};
-  return engine::ResolveChoice("fgrs.actor", actor, kNames);
+  return engine::ResolveChoice("actor", actor, kNames);
 }
 
 // The low-level actor on each rollout's (g_new, m̂), batched over the active rollouts.

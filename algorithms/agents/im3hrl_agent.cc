@@ -23,26 +23,26 @@ float MeanOrNaN(double sum, int64_t count) {
 
 void HighLevelConfig::Validate() const {
   ResolveTraining();
-  Require(std::isfinite(noise) && noise >= 0, "high_level.noise", noise, "must be >= 0");
-  Require(env_goal_p >= 0 && env_goal_p <= 1, "high_level.env_goal_p", env_goal_p,
+  Require(std::isfinite(noise) && noise >= 0, "noise", noise, "must be >= 0");
+  Require(env_goal_p >= 0 && env_goal_p <= 1, "env_goal_p", env_goal_p,
           "must be in [0, 1]");
   ResolveSelfEvaluationGoals();
-  Require(proposal_buffer >= 1 && proposal_buffer <= 10000000, "high_level.proposal_buffer",
+  Require(proposal_buffer >= 1 && proposal_buffer <= 10000000, "proposal_buffer",
           proposal_buffer, "must be in [1, 10 000 000]");
-  Require(update_every >= 1, "high_level.update_every", update_every, "must be at least 1");
+  Require(update_every >= 1, "update_every", update_every, "must be at least 1");
   ddpg.Validate();
 }
 
 ProposerTraining HighLevelConfig::ResolveTraining() const {
   static constexpr engine::Choice<ProposerTraining> kNames[] = {
       {"per_step", ProposerTraining::kPerStep}, {"per_proposal", ProposerTraining::kPerProposal}};
-  return engine::ResolveChoice("high_level.training", training, kNames);
+  return engine::ResolveChoice("training", training, kNames);
 }
 
 SelfEvaluationGoals HighLevelConfig::ResolveSelfEvaluationGoals() const {
   static constexpr engine::Choice<SelfEvaluationGoals> kNames[] = {
       {"env", SelfEvaluationGoals::kEnv}, {"proposed", SelfEvaluationGoals::kProposed}};
-  return engine::ResolveChoice("high_level.self_evaluation_goals", self_evaluation_goals, kNames);
+  return engine::ResolveChoice("self_evaluation_goals", self_evaluation_goals, kNames);
 }
 
 Relabeling Im3hrlConfig::ResolveRelabel() const {
@@ -53,13 +53,13 @@ Relabeling Im3hrlConfig::ResolveRelabel() const {
 
 void DynamicsConfig::Validate() const {
   ensemble.Validate();
-  Require(train_steps >= 0, "model.train_steps", train_steps, "must be >= 0");
-  Require(batch_size >= 1 && batch_size <= 1000000, "model.batch_size", batch_size,
+  Require(train_steps >= 0, "train_steps", train_steps, "must be >= 0");
+  Require(batch_size >= 1 && batch_size <= 1000000, "batch_size", batch_size,
           "must be in [1, 1 000 000]");
-  Require(warmup_episodes >= 0, "model.warmup_episodes", warmup_episodes, "must be >= 0");
-  Require(scaler_refit_cycles >= 1, "model.scaler_refit_cycles", scaler_refit_cycles,
+  Require(warmup_episodes >= 0, "warmup_episodes", warmup_episodes, "must be >= 0");
+  Require(scaler_refit_cycles >= 1, "scaler_refit_cycles", scaler_refit_cycles,
           "must be at least 1");
-  Require(scaler_samples >= 1 && scaler_samples <= 10000000, "model.scaler_samples", scaler_samples,
+  Require(scaler_samples >= 1 && scaler_samples <= 10000000, "scaler_samples", scaler_samples,
           "must be in [1, 10 000 000]");
 }
 
@@ -75,7 +75,7 @@ void Im3hrlConfig::Validate() const {
   // FGRS's clip range is the range of the observations the normalisers are fed: with none,
   // clipping would be silently off.
   if (ResolveRelabel() == Relabeling::kFgrs && fgrs.clip_to_observed) {
-    Require(learner.normalizer_samples > 0, "learner.normalizer_samples",
+    Require(learner.normalizer_samples > 0, "normalizer_samples",
             learner.normalizer_samples,
             "must be > 0 with fgrs.clip_to_observed = true (its range is taken from "
             "those samples); set fgrs.clip_to_observed = false to run without clipping");
