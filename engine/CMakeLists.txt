@@ -20,6 +20,7 @@ add_library(engine
   results/hdf5_archive.cc
   results/result_writer.cc
   results/result_reader.cc
+  results/status.cc
   results/result_reuse.cc
   results/result_merge.cc
   results/output_lock.cc

@@ -53,8 +53,8 @@ Input ReadInput(const std::string& path, const Registry& registry) {
   Input input;
   input.path = path;
   input.run = ReadResultsIsolated(path);  // InputError names the file
-  if (input.run.status != "complete") {
-    throw InputError(path + ": status \"" + input.run.status +
+  if (input.run.status != Status::kComplete) {
+    throw InputError(path + ": status \"" + std::string(StatusName(input.run.status)) +
                      "\": only complete result files can be merged");
   }
   try {

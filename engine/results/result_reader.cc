@@ -175,7 +175,7 @@ TrialResults ReadTrial(hid_t g, const std::string& group_path, const std::string
   t.achievable = achievable;
   t.algorithm = h5::ReadStringAttribute(g, "algorithm");
   t.seed = h5::ReadInt64Attribute(g, "seed");
-  t.status = h5::ReadStringAttribute(g, "status");
+  t.status = ParseStatus(h5::ReadStringAttribute(g, "status"), group_path);
   t.error = h5::ReadStringAttribute(g, "error");
   t.wall_seconds = h5::ReadDoubleAttribute(g, "wall_seconds");
   const size_t m = modules.size();
@@ -228,7 +228,7 @@ RunResults ReadResults(const std::string& path) {
                        " is not supported (this build reads version " +
                        std::to_string(kResultFormatVersion) + ")");
     }
-    run.status = h5::ReadStringAttribute(root, "status");
+    run.status = ParseStatus(h5::ReadStringAttribute(root, "status"), path);
     run.error = h5::ReadStringAttribute(root, "error");
     run.started = h5::ReadStringAttribute(root, "started");
     run.finished = h5::ReadStringAttribute(root, "finished");
@@ -265,7 +265,7 @@ RunResults ReadResults(const std::string& path) {
           RequireHardLinks(method_group.get(), child, "group " + method_path + child);
           h5::Hid g = h5::OpenGroup(method_group.get(), child);
           run.trials.push_back(ReadTrial(g.get(), method_path + child + "/", method, modules,
-                                         achievable, run.status == "complete"));
+                                         achievable, run.status == Status::kComplete));
         } catch (const InputError&) {
           throw;
         } catch (const std::runtime_error& e) {

@@ -7,13 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "engine/results/status.h"
+
 namespace im3hrl::engine {
 
 struct TrialResults {
   std::string method;
   std::string algorithm;
   int64_t seed = 0;
-  std::string status;
+  Status status = Status::kRunning;
   std::string error;
   double wall_seconds = 0.0;
   std::vector<std::string> modules;
@@ -30,7 +32,7 @@ struct RunResults {
   std::string path;
   std::string format;
   int64_t format_version = 0;
-  std::string status;
+  Status status = Status::kRunning;
   std::string error;
   std::string started;
   std::string finished;

@@ -7,7 +7,7 @@ namespace im3hrl::engine {
 
 bool IsReusable(const RunResults& existing, const std::string& effective_spec,
                 const std::string& shard, const std::string& build, const std::string& git_state) {
-  return git_state == "clean" && existing.status == "complete" && existing.build == build &&
+  return git_state == "clean" && existing.status == Status::kComplete && existing.build == build &&
          existing.spec == effective_spec && existing.shard == shard;
 }
 
@@ -15,7 +15,7 @@ std::string CompleteResultOfSpec(const std::string& path, const std::string& eff
                                  const std::string& shard) {
   try {
     const RunResults existing = ReadResultsIsolated(path);
-    if (existing.status == "complete" && existing.spec == effective_spec &&
+    if (existing.status == Status::kComplete && existing.spec == effective_spec &&
         existing.shard == shard) {
       return existing.build;
     }

@@ -102,7 +102,7 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   const BuildInfo& build = GetBuildInfo();
   h5::WriteAttribute(root, "format", std::string(kResultFormat));
   h5::WriteAttribute(root, "format_version", kResultFormatVersion);
-  h5::WriteAttribute(root, "status", std::string("running"));
+  h5::WriteAttribute(root, "status", std::string(StatusName(Status::kRunning)));
   h5::WriteAttribute(root, "error", std::string());
   h5::WriteAttribute(root, "spec", provenance.spec);
   h5::WriteAttribute(root, "spec_source", provenance.spec_source);
@@ -147,7 +147,7 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
     h5::WriteAttribute(g, "method", layout.method);
     h5::WriteAttribute(g, "algorithm", layout.algorithm);
     h5::WriteAttribute(g, "seed", layout.seed);
-    h5::WriteAttribute(g, "status", std::string("running"));
+    h5::WriteAttribute(g, "status", std::string(StatusName(Status::kRunning)));
     h5::WriteAttribute(g, "error", std::string());
     h5::WriteAttribute(g, "wall_seconds", 0.0);
     using h5::AppendableDataset;
@@ -250,13 +250,14 @@ void ResultWriter::Finish(const std::vector<TrialOutcome>& outcomes, bool comple
   }
   for (size_t i = 0; i < paths.size(); ++i) {
     h5::Hid group = h5::OpenGroup(file.get(), paths[i]);
-    h5::WriteAttribute(group.get(), "status", outcomes[i].status);
+    h5::WriteAttribute(group.get(), "status", std::string(StatusName(outcomes[i].status)));
     h5::WriteAttribute(group.get(), "error", outcomes[i].error);
     h5::WriteAttribute(group.get(), "wall_seconds", outcomes[i].wall_seconds);
   }
   h5::WriteAttribute(file.get(), "finished", UtcNow());
   h5::WriteAttribute(file.get(), "error", run_error);
-  h5::WriteAttribute(file.get(), "status", std::string(complete ? "complete" : "failed"));
+  h5::WriteAttribute(file.get(), "status",
+                     std::string(StatusName(complete ? Status::kComplete : Status::kFailed)));
   file.Reset();
   finished_ = true;
   if (complete) {

@@ -16,6 +16,7 @@
 #include "engine/core/trial_events.h"
 #include "engine/results/hdf5_util.h"
 #include "engine/results/output_lock.h"
+#include "engine/results/status.h"
 
 namespace im3hrl::engine {
 
@@ -44,7 +45,7 @@ struct Provenance {
 };
 
 struct TrialOutcome {
-  std::string status = "running";  // "complete" or "failed" once known
+  Status status = Status::kRunning;  // kComplete or kFailed once known
   std::string error;
   double wall_seconds = 0.0;
 };

@@ -409,9 +409,9 @@ TrialOutcome ExperimentRun::RunOne(int i) {
         WriteTrialCheckpoint(checkpoint_path, IdentityOf(i), done, nullptr);
       }
     }
-    outcome.status = "complete";
+    outcome.status = Status::kComplete;
   } catch (const std::exception& e) {
-    outcome.status = "failed";
+    outcome.status = Status::kFailed;
     outcome.error = e.what();
   }
   if (!finished_before) outcome.wall_seconds = elapsed();
@@ -435,7 +435,7 @@ void ExperimentRun::Write(Message& message, std::string& event, bool& force) {
     outcomes_[message.trial] = done->outcome;
     ++trials_done_;
     force = true;
-    event = Describe(message.trial) + " " + done->outcome.status +
+    event = Describe(message.trial) + " " + StatusName(done->outcome.status) +
             (done->outcome.error.empty() ? "" : ": " + done->outcome.error);
   }
 }
@@ -491,7 +491,7 @@ RunSummary ExperimentRun::Finish() {
     write_error_ = "writing " + writer_->part_path() + " failed: " + write_error_;
     // The trials stopped because of it: say so rather than "interrupted".
     for (TrialOutcome& outcome : outcomes_) {
-      if (outcome.status != "complete") outcome.error = "stopped: the result file failed";
+      if (outcome.status != Status::kComplete) outcome.error = "stopped: the result file failed";
     }
   }
   RunSummary summary;
@@ -499,7 +499,7 @@ RunSummary ExperimentRun::Finish() {
   std::string run_error = write_error_;
   summary.complete = write_error_.empty();
   for (size_t i = 0; i < outcomes_.size(); ++i) {
-    if (outcomes_[i].status == "complete") continue;
+    if (outcomes_[i].status == Status::kComplete) continue;
     summary.complete = false;
     if (run_error.empty()) run_error = Describe(static_cast<int>(i)) + ": " + outcomes_[i].error;
   }

@@ -85,7 +85,7 @@ std::string CheckOutput(const std::string& out, bool force, bool& exists) {
     }
     exists = true;
     if (!force) {
-      return out + " exists (an im3hrl result, status " + existing.status +
+      return out + " exists (an im3hrl result, status " + engine::StatusName(existing.status) +
              "); use --out for another file or --force to replace it";
     }
   }
@@ -295,8 +295,8 @@ int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
     if (!writes) return kExitFailure;  // rank 0 reports it
     if (!summary.error.empty()) std::cerr << "error: " << summary.error << "\n";
     for (size_t i = 0; i < summary.outcomes.size(); ++i) {
-      if (summary.outcomes[i].status != "complete") {
-        std::cerr << "trial " << i << " " << summary.outcomes[i].status << ": "
+      if (summary.outcomes[i].status != engine::Status::kComplete) {
+        std::cerr << "trial " << i << " " << engine::StatusName(summary.outcomes[i].status) << ": "
                   << summary.outcomes[i].error << "\n";
       }
     }
@@ -379,7 +379,7 @@ int ValidateCommand(const RunArgs& args, bool print_spec) {
 int InspectCommand(const std::string& path) {
   engine::RunResults run;
   if (!ReadOrReport(path, run)) return kExitBadInput;
-  std::cout << run.path << ": status " << run.status;
+  std::cout << run.path << ": status " << engine::StatusName(run.status);
   if (run.opened_while_incomplete)
     std::cout << " (file still open for writing, or its writer died)";
   std::cout << "\n  format " << run.format << " v" << run.format_version << ", spec "
@@ -399,7 +399,7 @@ int InspectCommand(const std::string& path) {
     const size_t n = t.eval_episode.size();
     char head[128];
     std::snprintf(head, sizeof(head), "  seed_%-5lld %-9s %7.1f %6zu %9lld",
-                  static_cast<long long>(t.seed), t.status.c_str(), t.wall_seconds, n,
+                  static_cast<long long>(t.seed), engine::StatusName(t.status), t.wall_seconds, n,
                   static_cast<long long>(n ? t.eval_episode.back() : 0));
     std::cout << head;
     for (size_t m = 0; m < t.modules.size(); ++m) {

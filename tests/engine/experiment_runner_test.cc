@@ -90,14 +90,15 @@ TEST_F(ExperimentRunnerTest, ACompleteRunWritesEveryTrialAndTakesTheFinalName) {
   EXPECT_EQ(summary.path, dir_ + "/complete.h5");
   EXPECT_FALSE(Exists(dir_ + "/complete.h5.part"));
   ASSERT_EQ(summary.outcomes.size(), 4u);
-  for (const TrialOutcome& o : summary.outcomes) EXPECT_EQ(o.status, "complete") << o.error;
+  for (const TrialOutcome& o : summary.outcomes)
+    EXPECT_EQ(o.status, engine::Status::kComplete) << o.error;
 
   const RunResults run = ReadResults(summary.path);
-  EXPECT_EQ(run.status, "complete");
+  EXPECT_EQ(run.status, engine::Status::kComplete);
   EXPECT_EQ(run.spec, Spec().EffectiveToml());
   ASSERT_EQ(run.trials.size(), 4u);
   for (const TrialResults& t : run.trials) {
-    EXPECT_EQ(t.status, "complete");
+    EXPECT_EQ(t.status, engine::Status::kComplete);
     ASSERT_EQ(t.eval_episode.size(), 3u);  // before training and after each of 2 epochs
     EXPECT_EQ(t.eval_episode.back(), 2 * 3 * 4);
     EXPECT_EQ(t.curriculum_rows, 2 * 3);
@@ -151,22 +152,22 @@ TEST_F(ExperimentRunnerTest, ANonFiniteActionFailsItsTrialAndTheRunGoesOn) {
   EXPECT_FALSE(summary.complete);
   EXPECT_EQ(summary.path, dir_ + "/diverging.h5.part");
   ASSERT_EQ(summary.outcomes.size(), 6u);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(summary.outcomes[i].status, "complete") << i;
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(summary.outcomes[i].status, engine::Status::kComplete) << i;
   for (int i = 4; i < 6; ++i) {
-    EXPECT_EQ(summary.outcomes[i].status, "failed");
+    EXPECT_EQ(summary.outcomes[i].status, engine::Status::kFailed);
     EXPECT_EQ(summary.outcomes[i].error.rfind("non-finite action from the agent", 0), 0u)
         << summary.outcomes[i].error;
   }
   const RunResults run = ReadResults(summary.path);
-  EXPECT_EQ(run.status, "failed");
+  EXPECT_EQ(run.status, engine::Status::kFailed);
   EXPECT_EQ(run.error, "diverging/seed_0: " + summary.outcomes[4].error);
   ASSERT_EQ(run.trials.size(), 6u);
   for (const TrialResults& t : run.trials) {
     if (t.method == "diverging") {
-      EXPECT_EQ(t.status, "failed");
+      EXPECT_EQ(t.status, engine::Status::kFailed);
       EXPECT_EQ(t.error, summary.outcomes[4 + t.seed].error);
     } else {
-      EXPECT_EQ(t.status, "complete");
+      EXPECT_EQ(t.status, engine::Status::kComplete);
       EXPECT_EQ(t.eval_episode.size(), 3u);  // the other trials' data is all there
     }
   }
@@ -179,11 +180,11 @@ TEST_F(ExperimentRunnerTest, AStopRequestEndsEveryTrialAsFailedAndKeepsThePartFi
   EXPECT_EQ(summary.path, dir_ + "/stopped.h5.part");
   EXPECT_FALSE(Exists(dir_ + "/stopped.h5"));
   for (const TrialOutcome& o : summary.outcomes) {
-    EXPECT_EQ(o.status, "failed");
+    EXPECT_EQ(o.status, engine::Status::kFailed);
     EXPECT_EQ(o.error, "interrupted");
   }
   const RunResults run = ReadResults(summary.path);
-  EXPECT_EQ(run.status, "failed");
+  EXPECT_EQ(run.status, engine::Status::kFailed);
   EXPECT_EQ(run.error, "random/seed_0: interrupted");
 }
 

@@ -14,7 +14,7 @@ namespace {
 
 RunResults Complete() {
   RunResults run;
-  run.status = "complete";
+  run.status = engine::Status::kComplete;
   run.build = "im3hrl abc (clean) ...";
   run.spec = "[experiment]\nname = \"x\"\n";
   return run;
@@ -27,10 +27,10 @@ TEST(IsReusable, OnlyACompleteRunOfTheSameSpecByTheSameCleanBuild) {
   EXPECT_FALSE(IsReusable(run, run.spec, "", "im3hrl def (clean) ...", "clean"));
   EXPECT_FALSE(IsReusable(run, run.spec, "", run.build, "dirty"));
   EXPECT_FALSE(IsReusable(run, run.spec, "", run.build, "unknown"));
-  for (const char* status : {"failed", "running"}) {
+  for (const Status status : {Status::kFailed, Status::kRunning}) {
     RunResults unfinished = run;
     unfinished.status = status;
-    EXPECT_FALSE(IsReusable(unfinished, run.spec, "", run.build, "clean")) << status;
+    EXPECT_FALSE(IsReusable(unfinished, run.spec, "", run.build, "clean")) << StatusName(status);
   }
   // A shard stands for itself only: not for the whole run, nor for another shard.
   RunResults shard = run;

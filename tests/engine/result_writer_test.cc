@@ -69,18 +69,18 @@ TEST_F(ResultWriterTest, CompleteRunIsRenamedAndReadsBack) {
       writer.AppendCurriculum(trial, 100, {{0.1f, 0.0f}, {0.05f, 0.0f}, {0.7f, 0.3f}});
       writer.AppendTrain(trial, 100, {1.5f, -2.0f});
     }
-    writer.Finish({{"complete", "", 1.0}, {"complete", "", 2.0}}, true, "");
+    writer.Finish({{Status::kComplete, "", 1.0}, {Status::kComplete, "", 2.0}}, true, "");
   }
   EXPECT_TRUE(Exists(path_));
   EXPECT_FALSE(Exists(path_ + ".part"));
   const RunResults run = ReadResults(path_);
-  EXPECT_EQ(run.status, "complete");
+  EXPECT_EQ(run.status, engine::Status::kComplete);
   EXPECT_FALSE(run.opened_while_incomplete);
   EXPECT_FALSE(run.finished.empty());
   ASSERT_EQ(run.trials.size(), 2u);
   EXPECT_EQ(run.trials[0].seed, 3);
   EXPECT_EQ(run.trials[1].seed, 10);  // creation order, not name order ("seed_10" < "seed_3")
-  EXPECT_EQ(run.trials[0].status, "complete");
+  EXPECT_EQ(run.trials[0].status, engine::Status::kComplete);
   EXPECT_EQ(run.trials[1].wall_seconds, 2.0);
   ASSERT_EQ(run.trials[0].eval_episode.size(), 4u);
   EXPECT_EQ(run.trials[0].eval_episode.back(), 300);
@@ -111,14 +111,14 @@ TEST_F(ResultWriterTest, CompleteFileIsACompactCopyWithTheSameContents) {
     }
     writer.Flush();
     part_size = SizeOf(path_ + ".part");
-    writer.Finish({{"complete", "", 1.0}, {"complete", "", 2.0}}, true, "");
+    writer.Finish({{Status::kComplete, "", 1.0}, {Status::kComplete, "", 2.0}}, true, "");
   }
   EXPECT_FALSE(Exists(path_ + ".part"));
   EXPECT_FALSE(Exists(path_ + ".compacting"));
   const off_t final_size = SizeOf(path_);
   EXPECT_LT(final_size, part_size / 2) << "part " << part_size << " B, final " << final_size;
   const RunResults run = ReadResults(path_);
-  EXPECT_EQ(run.status, "complete");
+  EXPECT_EQ(run.status, engine::Status::kComplete);
   EXPECT_EQ(run.spec_path, "run.toml");
   ASSERT_EQ(run.trials.size(), 2u);
   EXPECT_EQ(run.trials[1].seed, 10);  // creation order survives the copy
@@ -129,14 +129,14 @@ TEST_F(ResultWriterTest, CompleteFileIsACompactCopyWithTheSameContents) {
 TEST_F(ResultWriterTest, FailedRunStaysPartWithTheError) {
   {
     ResultWriter writer(path_, MakeProvenance(), Layouts());
-    writer.Finish({{"complete", "", 1.0}, {"failed", "NaN in critic", 0.5}}, false,
+    writer.Finish({{Status::kComplete, "", 1.0}, {Status::kFailed, "NaN in critic", 0.5}}, false,
                   "A/seed_10: NaN in critic");
   }
   EXPECT_FALSE(Exists(path_));
   const RunResults run = ReadResults(path_ + ".part");
-  EXPECT_EQ(run.status, "failed");
+  EXPECT_EQ(run.status, engine::Status::kFailed);
   EXPECT_EQ(run.error, "A/seed_10: NaN in critic");
-  EXPECT_EQ(run.trials[1].status, "failed");
+  EXPECT_EQ(run.trials[1].status, engine::Status::kFailed);
   EXPECT_EQ(run.trials[1].error, "NaN in critic");
 }
 
@@ -150,7 +150,7 @@ TEST_F(ResultWriterTest, AbandonedRunSaysRunning) {
     writer.Flush();
   }  // destroyed without Finish, as when an exception escapes the run
   const RunResults run = ReadResults(path_ + ".part");
-  EXPECT_EQ(run.status, "running");
+  EXPECT_EQ(run.status, engine::Status::kRunning);
   EXPECT_EQ(run.trials[0].eval_episode.size(), 1u);
 }
 
@@ -163,7 +163,7 @@ TEST_F(ResultWriterTest, AnEarlierPartFileIsMovedAsideNotOverwritten) {
   ResultWriter writer(path_, MakeProvenance(), Layouts());
   EXPECT_EQ(writer.moved_aside(), path_ + ".part.1");
   EXPECT_TRUE(Exists(path_ + ".part.1"));
-  writer.Finish({{"complete", "", 0}, {"complete", "", 0}}, true, "");
+  writer.Finish({{Status::kComplete, "", 0}, {Status::kComplete, "", 0}}, true, "");
 }
 
 TEST_F(ResultWriterTest, NonResultFilesAreRejected) {
@@ -174,6 +174,36 @@ TEST_F(ResultWriterTest, NonResultFilesAreRejected) {
   }
   EXPECT_THROW(ReadResults(path_), InputError);
   EXPECT_THROW(ReadResults(dir_ + "/missing.h5"), InputError);
+}
+
+}  // namespace
+}  // namespace im3hrl::engine
+
+namespace im3hrl::engine {
+namespace {
+
+// A status the engine never writes (a damaged or foreign file) is refused by name, not read as
+// some other status.
+TEST_F(ResultWriterTest, AStatusThatIsNoneOfTheThreeIsRefusedByName) {
+  {
+    ResultWriter writer(path_, MakeProvenance(), Layouts());
+    writer.Finish({{Status::kComplete, "", 1.0}, {Status::kComplete, "", 2.0}}, true, "");
+  }
+  {
+    h5::Hid file(H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_GE(file.get(), 0);
+    h5::Check(H5Adelete(file.get(), "status"), "delete status");
+    h5::WriteAttribute(file.get(), "status", std::string("finished"));
+  }
+  try {
+    ReadResults(path_);
+    ADD_FAILURE() << "read a file of status \"finished\"";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("status \"finished\" is none of running, complete, failed"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ TEST_F(CheckpointTest, KilledAndResumedRunsEqualTheUninterruptedRun) {
   const auto a = TrialDatasets(want), b = TrialDatasets(got);
   EXPECT_GT(a.size(), 20u);
   EXPECT_TRUE(a == b) << "the resumed run differs from the uninterrupted one";
-  EXPECT_EQ(engine::ReadResults(got).status, "complete");
+  EXPECT_EQ(engine::ReadResults(got).status, engine::Status::kComplete);
   EXPECT_FALSE(std::filesystem::exists(got + ".ckpt"));  // removed with the run complete
 }
 

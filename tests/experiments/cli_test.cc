@@ -119,8 +119,8 @@ TEST_F(CliTest, QuickRunIsBitIdenticalAcrossRunsAndThreadCounts) {
   EXPECT_TRUE(da == db) << "two runs differ";
   EXPECT_TRUE(da == dc) << "--threads 1 and --threads 2 differ";
   const engine::RunResults run = engine::ReadResults(a);
-  EXPECT_EQ(run.status, "complete");
-  for (const auto& t : run.trials) EXPECT_EQ(t.status, "complete");
+  EXPECT_EQ(run.status, engine::Status::kComplete);
+  for (const auto& t : run.trials) EXPECT_EQ(t.status, engine::Status::kComplete);
 }
 
 // 64-bit FNV-1a over every /trials dataset (path and bytes, in path order).
@@ -409,7 +409,8 @@ TEST_F(CliTest, ASecondRunOnTheSameFileIsRefusedWhileTheFirstWrites) {
   EXPECT_THAT(second.output, HasSubstr("another im3hrl run is writing"));
   // The first run's file was neither moved aside nor overwritten: it ends as that run's.
   EXPECT_FALSE(Exists(out + ".part.1"));
-  EXPECT_EQ(engine::ReadResults(out + ".part").status, "failed");  // interrupted by the test
+  EXPECT_EQ(engine::ReadResults(out + ".part").status,
+            engine::Status::kFailed);  // interrupted by the test
 }
 
 TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
@@ -424,7 +425,7 @@ TEST_F(CliTest, InterruptedRunStopsCleanlyAndIsMarkedFailed) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_FALSE(Exists(out));
   const engine::RunResults run = engine::ReadResults(out + ".part");
-  EXPECT_EQ(run.status, "failed");
+  EXPECT_EQ(run.status, engine::Status::kFailed);
   EXPECT_THAT(run.error, HasSubstr("interrupted"));
   EXPECT_FALSE(run.opened_while_incomplete);  // closed properly
 }
@@ -451,7 +452,7 @@ TEST_F(CliTest, KilledRunLeavesAReadablePartFileMarkedRunning) {
   ASSERT_GE(rows, 3u) << "the run never flushed evaluations";
   EXPECT_FALSE(Exists(out));
   const engine::RunResults run = engine::ReadResults(part);
-  EXPECT_EQ(run.status, "running");
+  EXPECT_EQ(run.status, engine::Status::kRunning);
   EXPECT_TRUE(run.opened_while_incomplete);
   EXPECT_GE(run.trials[0].eval_episode.size(), rows);
 

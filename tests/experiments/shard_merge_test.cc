@@ -73,7 +73,7 @@ TEST_F(ShardMergeTest, ThreeShardsMergeIntoTheUnshardedRun) {
   const engine::RunResults a = engine::ReadResults(full), b = engine::ReadResults(merged);
   EXPECT_EQ(a.spec, b.spec);  // so --reuse of the whole run recognises the merge
   EXPECT_EQ(b.shard, "");
-  EXPECT_EQ(b.status, "complete");
+  EXPECT_EQ(b.status, engine::Status::kComplete);
   EXPECT_EQ(TrialOrder(a), TrialOrder(b));
   EXPECT_THAT(b.merged_from, HasSubstr("shard 2/3"));
   EXPECT_FALSE(std::filesystem::exists(merged + ".lock"));  // released and removed, as a run's
@@ -136,7 +136,7 @@ TEST_F(ShardMergeTest, KeptMethodsAndSeedsEqualTheRunOfThatSubset) {
     const engine::RunResults a = engine::ReadResults(c.run), b = engine::ReadResults(part);
     EXPECT_EQ(a.spec, b.spec) << c.keep;
     EXPECT_EQ(TrialOrder(a), TrialOrder(b)) << c.keep;
-    EXPECT_EQ(b.status, "complete");
+    EXPECT_EQ(b.status, engine::Status::kComplete);
   }
   // Split by method, then joined again: the whole file's datasets, spec and trial order. The
   // parts' trials carry source_* attributes, 9 in all, stored densely: HDF5's H5Ocopy crashed
