@@ -9,6 +9,7 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "engine/core/build_info.h"
@@ -70,13 +71,8 @@ std::string UtcNow() {
   return buffer;
 }
 
-ResultWriter::ResultWriter(const std::string& final_path, const Provenance& provenance,
-                           const std::vector<TrialLayout>& trials)
-    : final_path_(final_path),
-      part_path_(PartPath(final_path)),
-      lock_(final_path, "im3hrl run"),
-      layouts_(trials) {
-  h5::SilenceErrorStack();
+// A .part left by an earlier run that did not finish: kept, under the first free .part.N.
+void ResultWriter::MoveEarlierPartAside() {
   if (FileExists(part_path_)) {
     for (int k = 1;; ++k) {
       const std::string aside = part_path_ + "." + std::to_string(k);
@@ -90,6 +86,9 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
       }
     }
   }
+}
+
+void ResultWriter::CreatePart() {
   h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   // SWMR needs the latest file format.
   h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
@@ -97,8 +96,10 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   if (!file_) {
     throw std::runtime_error("cannot create result file " + part_path_ + h5::LastOsReason());
   }
+}
 
-  const hid_t root = file_.get();
+// What the run is (spec, overrides, command line) and what ran it (build, libraries, machine).
+void ResultWriter::WriteRootAttributes(hid_t root, const Provenance& provenance) {
   const BuildInfo& build = GetBuildInfo();
   h5::WriteAttribute(root, "format", std::string(kResultFormat));
   h5::WriteAttribute(root, "format_version", kResultFormatVersion);
@@ -127,50 +128,67 @@ ResultWriter::ResultWriter(const std::string& final_path, const Provenance& prov
   h5::WriteAttribute(root, "nn_backends", provenance.nn_backends);
   h5::WriteAttribute(root, "started", UtcNow());
   h5::WriteAttribute(root, "finished", std::string());
+}
 
+void ResultWriter::CreateMethodGroup(hid_t root, const TrialLayout& layout) {
+  h5::Hid method_group = h5::CreateGroup(root, "/trials/" + layout.method);
+  h5::WriteAttribute(method_group.get(), "algorithm", layout.algorithm);
+  h5::WriteAttribute(method_group.get(), "env_type", layout.env_type);
+  WriteModules(method_group.get(), layout.modules);
+}
+
+// A trial's group with its attributes and every dataset in place, empty (SWMR cannot add any).
+ResultWriter::TrialDatasets ResultWriter::CreateTrialGroup(hid_t root, const TrialLayout& layout) {
+  const std::string method_path = "/trials/" + layout.method;
+  TrialDatasets d;
+  d.path = method_path + "/seed_" + std::to_string(layout.seed);
+  d.modules = static_cast<int>(layout.modules.size());
+  d.group = h5::CreateGroup(root, d.path);
+  const hid_t g = d.group.get();
+  h5::WriteAttribute(g, "method", layout.method);
+  h5::WriteAttribute(g, "algorithm", layout.algorithm);
+  h5::WriteAttribute(g, "seed", layout.seed);
+  h5::WriteAttribute(g, "status", std::string(StatusName(Status::kRunning)));
+  h5::WriteAttribute(g, "error", std::string());
+  h5::WriteAttribute(g, "wall_seconds", 0.0);
+  using h5::AppendableDataset;
+  using h5::ElementType;
+  h5::Hid eval = h5::CreateGroup(g, "eval");
+  d.eval_episode = AppendableDataset(eval.get(), "episode", ElementType::kInt64, 0);
+  d.eval_epoch = AppendableDataset(eval.get(), "epoch", ElementType::kInt32, 0);
+  d.eval_env_steps = AppendableDataset(eval.get(), "env_steps", ElementType::kInt64, 0);
+  d.eval_success = AppendableDataset(eval.get(), "success", ElementType::kFloat32, d.modules);
+  d.eval_episodes = AppendableDataset(eval.get(), "episodes", ElementType::kInt32, d.modules);
+  d.eval_achievable = AppendableDataset(eval.get(), "success_achievable", ElementType::kFloat32, 0);
+  h5::Hid curriculum = h5::CreateGroup(g, "curriculum");
+  d.curriculum_episode = AppendableDataset(curriculum.get(), "episode", ElementType::kInt64, 0);
+  d.curriculum_c = AppendableDataset(curriculum.get(), "C", ElementType::kFloat32, d.modules);
+  d.curriculum_lp = AppendableDataset(curriculum.get(), "LP", ElementType::kFloat32, d.modules);
+  d.curriculum_p = AppendableDataset(curriculum.get(), "p", ElementType::kFloat32, d.modules);
+  h5::Hid train = h5::CreateGroup(g, "train");
+  d.train_episode = AppendableDataset(train.get(), "episode", ElementType::kInt64, 0);
+  for (const std::string& metric : layout.train_metrics) {
+    d.train_metrics.emplace_back(train.get(), metric, ElementType::kFloat32, 0);
+  }
+  return d;
+}
+
+ResultWriter::ResultWriter(const std::string& final_path, const Provenance& provenance,
+                           const std::vector<TrialLayout>& trials)
+    : final_path_(final_path),
+      part_path_(PartPath(final_path)),
+      lock_(final_path, "im3hrl run"),
+      layouts_(trials) {
+  h5::SilenceErrorStack();
+  MoveEarlierPartAside();
+  CreatePart();
+  const hid_t root = file_.get();
+  WriteRootAttributes(root, provenance);
   if (!trials.empty()) WriteModules(root, trials.front().modules);
-  std::map<std::string, bool> method_written;
+  std::set<std::string> methods_written;
   for (const TrialLayout& layout : trials) {
-    TrialDatasets d;
-    const std::string method_path = "/trials/" + layout.method;
-    if (!method_written[layout.method]) {
-      h5::Hid method_group = h5::CreateGroup(root, method_path);
-      h5::WriteAttribute(method_group.get(), "algorithm", layout.algorithm);
-      h5::WriteAttribute(method_group.get(), "env_type", layout.env_type);
-      WriteModules(method_group.get(), layout.modules);
-      method_written[layout.method] = true;
-    }
-    d.path = method_path + "/seed_" + std::to_string(layout.seed);
-    d.modules = static_cast<int>(layout.modules.size());
-    d.group = h5::CreateGroup(root, d.path);
-    const hid_t g = d.group.get();
-    h5::WriteAttribute(g, "method", layout.method);
-    h5::WriteAttribute(g, "algorithm", layout.algorithm);
-    h5::WriteAttribute(g, "seed", layout.seed);
-    h5::WriteAttribute(g, "status", std::string(StatusName(Status::kRunning)));
-    h5::WriteAttribute(g, "error", std::string());
-    h5::WriteAttribute(g, "wall_seconds", 0.0);
-    using h5::AppendableDataset;
-    using h5::ElementType;
-    h5::Hid eval = h5::CreateGroup(g, "eval");
-    d.eval_episode = AppendableDataset(eval.get(), "episode", ElementType::kInt64, 0);
-    d.eval_epoch = AppendableDataset(eval.get(), "epoch", ElementType::kInt32, 0);
-    d.eval_env_steps = AppendableDataset(eval.get(), "env_steps", ElementType::kInt64, 0);
-    d.eval_success = AppendableDataset(eval.get(), "success", ElementType::kFloat32, d.modules);
-    d.eval_episodes = AppendableDataset(eval.get(), "episodes", ElementType::kInt32, d.modules);
-    d.eval_achievable =
-        AppendableDataset(eval.get(), "success_achievable", ElementType::kFloat32, 0);
-    h5::Hid curriculum = h5::CreateGroup(g, "curriculum");
-    d.curriculum_episode = AppendableDataset(curriculum.get(), "episode", ElementType::kInt64, 0);
-    d.curriculum_c = AppendableDataset(curriculum.get(), "C", ElementType::kFloat32, d.modules);
-    d.curriculum_lp = AppendableDataset(curriculum.get(), "LP", ElementType::kFloat32, d.modules);
-    d.curriculum_p = AppendableDataset(curriculum.get(), "p", ElementType::kFloat32, d.modules);
-    h5::Hid train = h5::CreateGroup(g, "train");
-    d.train_episode = AppendableDataset(train.get(), "episode", ElementType::kInt64, 0);
-    for (const std::string& metric : layout.train_metrics) {
-      d.train_metrics.emplace_back(train.get(), metric, ElementType::kFloat32, 0);
-    }
-    trials_.push_back(std::move(d));
+    if (methods_written.insert(layout.method).second) CreateMethodGroup(root, layout);
+    trials_.push_back(CreateTrialGroup(root, layout));
   }
   h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush");
   h5::Check(H5Fstart_swmr_write(root), "start SWMR writing");

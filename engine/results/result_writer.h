@@ -94,6 +94,11 @@ class ResultWriter {
     std::string path;  // "/trials/<method>/seed_<k>"
     int modules = 0;
   };
+  void MoveEarlierPartAside();
+  void CreatePart();
+  static void WriteRootAttributes(hid_t root, const Provenance& provenance);
+  static void CreateMethodGroup(hid_t root, const TrialLayout& layout);
+  static TrialDatasets CreateTrialGroup(hid_t root, const TrialLayout& layout);
 
   void Close();
 
