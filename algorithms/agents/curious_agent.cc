@@ -11,7 +11,6 @@ void CuriousConfig::Validate() const {
   selector.Validate();
   replay.Validate();
   learner.Validate();
-  ResolveReplayModules();
 }
 
 std::vector<std::string> CuriousAgent::MetricNames() {
@@ -23,7 +22,7 @@ std::vector<std::string> CuriousAgent::MetricNames() {
 CuriousAgent::CuriousAgent(const CuriousConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
-      replay_modules_(config.ResolveReplayModules()),
+      replay_modules_(config.replay_modules),
       core_(config.learner, context),
       ddpg_(core_.NewLearner(learners::DdpgDims{layout_.obs_dim, layout_.num_modules(),
                                                 layout_.goal_dim(), layout_.action_dim})),

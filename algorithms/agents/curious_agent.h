@@ -25,28 +25,25 @@ namespace im3hrl::algorithms::agents {
 
 struct CuriousConfig {
   curriculum::ModuleSelectorConfig selector;  // selection ("lp", "clp", "random"), epsilon, window
-  std::string replay_modules = "lp";  // module proportions in replay: "lp", "clp" or "uniform"
+  curriculum::ReplayModules replay_modules = curriculum::ReplayModules::kLp;  // replay proportions
   replay::ReplayConfig replay;
   LearnerConfig learner;  // noise, normaliser samples, ddpg.*
 
   template <typename V>
   void Visit(V& v) {
     selector.Visit(v);
-    v("replay_modules", replay_modules);
+    v("replay_modules", replay_modules, curriculum::kReplayModulesNames);
     replay.Visit(v);
     learner.Visit(v);
   }
   void Validate() const;
-  curriculum::ReplayModules ResolveReplayModules() const {
-    return curriculum::ResolveReplayModules(replay_modules);
-  }  // throws ConfigError for an unknown name
 };
 
 // The same learner with uniform module selection and uniform replay proportions.
 struct MuvfaConfig : CuriousConfig {
   MuvfaConfig() {
-    selector.selection = "random";
-    replay_modules = "uniform";
+    selector.selection = curriculum::Selection::kRandom;
+    replay_modules = curriculum::ReplayModules::kUniform;
   }
 };
 

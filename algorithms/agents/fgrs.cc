@@ -14,37 +14,9 @@ void FgrsConfig::Validate() const {
   Require(fraction >= 0 && fraction <= 1, "fraction", fraction, "must be in [0, 1]");
   Require(max_horizon >= 1 && max_horizon <= 1000, "max_horizon", max_horizon,
           "must be in [1, 1000]");
-  ResolvePredict();
-  ResolveGoalStep();
-  ResolveActor();
   Require(std::isfinite(action_noise) && action_noise >= 0, "action_noise", action_noise,
           "must be >= 0");
-  NoiseGoals();
-  Require(std::isfinite(goal_noise) && goal_noise >= 0, "goal_noise", goal_noise,
-          "must be >= 0");
-}
-
-bool FgrsConfig::NoiseGoals() const {
-  static constexpr engine::Choice<bool> kNames[] = {{"model", false}, {"noise", true}};
-  return engine::ResolveChoice("goal_source", goal_source, kNames);
-}
-
-models::PredictMode FgrsConfig::ResolvePredict() const {
-  static constexpr engine::Choice<models::PredictMode> kNames[] = {
-      {"sample", models::PredictMode::kSample}, {"mean", models::PredictMode::kMean}};
-  return engine::ResolveChoice("predict", predict, kNames);
-}
-
-models::GoalStep FgrsConfig::ResolveGoalStep() const {
-  static constexpr engine::Choice<models::GoalStep> kNames[] = {
-      {"last", models::GoalStep::kLast}, {"uniform", models::GoalStep::kUniform}};
-  return engine::ResolveChoice("goal_step", goal_step, kNames);
-}
-
-RolloutActor FgrsConfig::ResolveActor() const {
-  static constexpr engine::Choice<RolloutActor> kNames[] = {{"current", RolloutActor::kCurrent},
-                                                            {"target", RolloutActor::kTarget}};
-  return engine::ResolveChoice("actor", actor, kNames);
+  Require(std::isfinite(goal_noise) && goal_noise >= 0, "goal_noise", goal_noise, "must be >= 0");
 }
 
 // The low-level actor on each rollout's (g_new, m̂), batched over the active rollouts.
@@ -84,11 +56,11 @@ Fgrs::Fgrs(const FgrsConfig& config, const engine::ModularGoalEnv& env,
            models::DynamicsModel& model)
     : config_(config), env_(env), model_(model), layout_(env.layout()), rollout_(model) {
   config_.Validate();
-  options_.mode = config_.ResolvePredict();
+  options_.mode = config_.predict;
   options_.disagreement_threshold = config_.disagreement_threshold;
-  options_.goal_step = config_.ResolveGoalStep();
-  target_actor_ = config_.ResolveActor() == RolloutActor::kTarget;
-  noise_goals_ = config_.NoiseGoals();
+  options_.goal_step = config_.goal_step;
+  target_actor_ = config_.actor == RolloutActor::kTarget;
+  noise_goals_ = config_.goal_source == GoalSource::kNoise;
   ag_.resize(layout_.ag_dim);
 }
 

@@ -26,46 +26,51 @@
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::algorithms::agents {
 
 enum class RolloutActor { kCurrent, kTarget };
+enum class GoalSource { kModel, kNoise };
+inline constexpr engine::Choice<models::PredictMode> kPredictModeNames[] = {
+    {"sample", models::PredictMode::kSample}, {"mean", models::PredictMode::kMean}};
+inline constexpr engine::Choice<models::GoalStep> kGoalStepNames[] = {
+    {"last", models::GoalStep::kLast}, {"uniform", models::GoalStep::kUniform}};
+inline constexpr engine::Choice<RolloutActor> kRolloutActorNames[] = {
+    {"current", RolloutActor::kCurrent}, {"target", RolloutActor::kTarget}};
+inline constexpr engine::Choice<GoalSource> kGoalSourceNames[] = {{"model", GoalSource::kModel},
+                                                                  {"noise", GoalSource::kNoise}};
 
 struct FgrsConfig {
-  double fraction = 0.8;              // x (paper §V.A; ablated over 0.6–0.9)
-  int max_horizon = 30;               // h (paper §V.A)
-  std::string predict = "sample";     // "sample" (probabilistic members) or "mean"
+  double fraction = 0.8;  // x (paper §V.A; ablated over 0.6–0.9)
+  int max_horizon = 30;   // h (paper §V.A)
+  models::PredictMode predict = models::PredictMode::kSample;  // probabilistic members, or mean
   double disagreement_threshold = 0;  // > 0: stop a rollout where member means disagree more
   // Clip imagined states to the range seen in real data. On by default (the paper is silent):
   // without it, early rollouts of up to 30 steps diverge to 1e9–1e28 m (docs/im3hrl.md).
   bool clip_to_observed = true;
-  std::string goal_step = "last";  // "last" (Algorithm 1) or "uniform" (MHER)
-  std::string actor = "current";   // "current" (paper) or "target" (MHER)
-  double action_noise = 0.0;       // Gaussian std × max_u on imagined actions (MHER: 0.2)
+  models::GoalStep goal_step = models::GoalStep::kLast;  // "last" (Algorithm 1), "uniform" (MHER)
+  RolloutActor actor = RolloutActor::kCurrent;           // "current" (paper) or "target" (MHER)
+  double action_noise = 0.0;  // Gaussian std × max_u on imagined actions (MHER: 0.2)
   // "model" (the paper) or "noise": the control "HER + goal noise" — no rollout and no model;
   // ĝ = g_new + N(0, goal_noise²·I) in m̂'s goal slot, on the same columns (docs/im3hrl.md).
-  std::string goal_source = "model";
+  GoalSource goal_source = GoalSource::kModel;
   double goal_noise = 0.07;  // metres; 0.07 gives E‖n‖ = 0.112 m in 3-D, FGRS's measured shift
 
   template <typename V>
   void Visit(V& v) {
     v("fraction", fraction);
     v("max_horizon", max_horizon);
-    v("predict", predict);
+    v("predict", predict, kPredictModeNames);
     v("disagreement_threshold", disagreement_threshold);
     v("clip_to_observed", clip_to_observed);
-    v("goal_step", goal_step);
-    v("actor", actor);
+    v("goal_step", goal_step, kGoalStepNames);
+    v("actor", actor, kRolloutActorNames);
     v("action_noise", action_noise);
-    v("goal_source", goal_source);
+    v("goal_source", goal_source, kGoalSourceNames);
     v("goal_noise", goal_noise);
   }
   void Validate() const;
-  // The option strings as enums (each throws ConfigError for an unknown name).
-  models::PredictMode ResolvePredict() const;
-  models::GoalStep ResolveGoalStep() const;
-  RolloutActor ResolveActor() const;
-  bool NoiseGoals() const;  // goal_source == "noise" (throws ConfigError for an unknown name)
 };
 
 struct FgrsStats {

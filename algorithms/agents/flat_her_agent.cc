@@ -10,7 +10,7 @@ namespace {
 
 curriculum::ModuleSelectorConfig UniformSelection(int window) {
   curriculum::ModuleSelectorConfig config;
-  config.selection = "random";
+  config.selection = curriculum::Selection::kRandom;
   config.window = window;
   return config;
 }

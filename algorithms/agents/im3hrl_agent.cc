@@ -22,33 +22,12 @@ float MeanOrNaN(double sum, int64_t count) {
 }  // namespace
 
 void HighLevelConfig::Validate() const {
-  ResolveTraining();
   Require(std::isfinite(noise) && noise >= 0, "noise", noise, "must be >= 0");
-  Require(env_goal_p >= 0 && env_goal_p <= 1, "env_goal_p", env_goal_p,
-          "must be in [0, 1]");
-  ResolveSelfEvaluationGoals();
-  Require(proposal_buffer >= 1 && proposal_buffer <= 10000000, "proposal_buffer",
-          proposal_buffer, "must be in [1, 10 000 000]");
+  Require(env_goal_p >= 0 && env_goal_p <= 1, "env_goal_p", env_goal_p, "must be in [0, 1]");
+  Require(proposal_buffer >= 1 && proposal_buffer <= 10000000, "proposal_buffer", proposal_buffer,
+          "must be in [1, 10 000 000]");
   Require(update_every >= 1, "update_every", update_every, "must be at least 1");
   ddpg.Validate();
-}
-
-ProposerTraining HighLevelConfig::ResolveTraining() const {
-  static constexpr engine::Choice<ProposerTraining> kNames[] = {
-      {"per_step", ProposerTraining::kPerStep}, {"per_proposal", ProposerTraining::kPerProposal}};
-  return engine::ResolveChoice("training", training, kNames);
-}
-
-SelfEvaluationGoals HighLevelConfig::ResolveSelfEvaluationGoals() const {
-  static constexpr engine::Choice<SelfEvaluationGoals> kNames[] = {
-      {"env", SelfEvaluationGoals::kEnv}, {"proposed", SelfEvaluationGoals::kProposed}};
-  return engine::ResolveChoice("self_evaluation_goals", self_evaluation_goals, kNames);
-}
-
-Relabeling Im3hrlConfig::ResolveRelabel() const {
-  static constexpr engine::Choice<Relabeling> kNames[] = {{"fgrs", Relabeling::kFgrs},
-                                                          {"her", Relabeling::kHer}};
-  return engine::ResolveChoice("relabel", relabel, kNames);
 }
 
 void DynamicsConfig::Validate() const {
@@ -65,8 +44,6 @@ void DynamicsConfig::Validate() const {
 
 void Im3hrlConfig::Validate() const {
   selector.Validate();
-  curriculum::ResolveReplayModules(replay_modules);
-  ResolveRelabel();
   replay.Validate();
   learner.Validate();
   high_level.Validate();
@@ -74,9 +51,8 @@ void Im3hrlConfig::Validate() const {
   model.Validate();
   // FGRS's clip range is the range of the observations the normalisers are fed: with none,
   // clipping would be silently off.
-  if (ResolveRelabel() == Relabeling::kFgrs && fgrs.clip_to_observed) {
-    Require(learner.normalizer_samples > 0, "normalizer_samples",
-            learner.normalizer_samples,
+  if (relabel == Relabeling::kFgrs && fgrs.clip_to_observed) {
+    Require(learner.normalizer_samples > 0, "normalizer_samples", learner.normalizer_samples,
             "must be > 0 with fgrs.clip_to_observed = true (its range is taken from "
             "those samples); set fgrs.clip_to_observed = false to run without clipping");
   }
@@ -106,10 +82,10 @@ std::vector<std::string> Im3hrlAgent::MetricNames(const Im3hrlConfig& /*config*/
 
 Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext& context)
     : config_(config),
-      replay_modules_(curriculum::ResolveReplayModules(config.replay_modules)),
-      relabel_(config.ResolveRelabel()),
-      training_(config.high_level.ResolveTraining()),
-      self_evaluation_goals_(config.high_level.ResolveSelfEvaluationGoals()),
+      replay_modules_(config.replay_modules),
+      relabel_(config.relabel),
+      training_(config.high_level.training),
+      self_evaluation_goals_(config.high_level.self_evaluation_goals),
       env_(context.env),
       layout_(context.env.layout()),
       schedule_(context.schedule),
@@ -155,7 +131,7 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
 }
 
 bool Im3hrlAgent::uses_model() const {
-  return relabel_ == Relabeling::kFgrs && !config_.fgrs.NoiseGoals();
+  return relabel_ == Relabeling::kFgrs && config_.fgrs.goal_source == GoalSource::kModel;
 }
 
 bool Im3hrlAgent::fgrs_active() const {

@@ -35,33 +35,37 @@ namespace im3hrl::algorithms::agents {
 enum class ProposerTraining { kPerStep, kPerProposal };
 enum class SelfEvaluationGoals { kEnv, kProposed };
 enum class Relabeling { kFgrs, kHer };
+inline constexpr engine::Choice<ProposerTraining> kProposerTrainingNames[] = {
+    {"per_step", ProposerTraining::kPerStep}, {"per_proposal", ProposerTraining::kPerProposal}};
+inline constexpr engine::Choice<SelfEvaluationGoals> kSelfEvaluationGoalsNames[] = {
+    {"env", SelfEvaluationGoals::kEnv}, {"proposed", SelfEvaluationGoals::kProposed}};
+inline constexpr engine::Choice<Relabeling> kRelabelingNames[] = {{"fgrs", Relabeling::kFgrs},
+                                                                  {"her", Relabeling::kHer}};
 
 struct HighLevelConfig {
   bool enabled = true;
   // "per_step": trained on the low level's rows of D̂ with r + γ·Q_h′(s′, m_d, g) (eq. 17–18);
   // "per_proposal": one row per proposal (s_0, m_d, g, R_env = the proposal achieved at T).
-  std::string training = "per_step";
+  ProposerTraining training = ProposerTraining::kPerStep;
   double noise = 0.2;       // Gaussian std on u ∈ [−1, 1] of a training proposal
   double env_goal_p = 0.3;  // a training episode pursues the env's goal instead, with this p
-  std::string self_evaluation_goals = "env";  // "env" or "proposed"
-  int proposal_buffer = 100000;               // per_proposal: proposals kept (FIFO)
-  int update_every = 1;                       // one π_h step per this many π_l steps
-  learners::DdpgConfig ddpg;                  // its networks and optimiser
+  SelfEvaluationGoals self_evaluation_goals = SelfEvaluationGoals::kEnv;
+  int proposal_buffer = 100000;  // per_proposal: proposals kept (FIFO)
+  int update_every = 1;          // one π_h step per this many π_l steps
+  learners::DdpgConfig ddpg;     // its networks and optimiser
 
   template <typename V>
   void Visit(V& v) {
     v("enabled", enabled);
-    v("training", training);
+    v("training", training, kProposerTrainingNames);
     v("noise", noise);
     v("env_goal_p", env_goal_p);
-    v("self_evaluation_goals", self_evaluation_goals);
+    v("self_evaluation_goals", self_evaluation_goals, kSelfEvaluationGoalsNames);
     v("proposal_buffer", proposal_buffer);
     v("update_every", update_every);
     v("ddpg", ddpg);
   }
   void Validate() const;
-  ProposerTraining ResolveTraining() const;                // throws ConfigError
-  SelfEvaluationGoals ResolveSelfEvaluationGoals() const;  // throws ConfigError
 };
 
 struct DynamicsConfig {
@@ -90,13 +94,10 @@ struct DynamicsConfig {
 };
 
 struct Im3hrlConfig {
-  Im3hrlConfig() {
-    selector.selection = "clp";
-    relabel = "fgrs";
-  }
+  Im3hrlConfig() { selector.selection = curriculum::Selection::kClp; }
   curriculum::ModuleSelectorConfig selector;  // selection "clp", ε 0.4, window l
-  std::string replay_modules = "clp";         // "clp", "lp" or "uniform"
-  std::string relabel = "fgrs";               // "fgrs" or "her"
+  curriculum::ReplayModules replay_modules = curriculum::ReplayModules::kClp;
+  Relabeling relabel = Relabeling::kFgrs;
   replay::ReplayConfig replay;
   LearnerConfig learner;  // the low level: noise, normaliser samples, ddpg.*
   HighLevelConfig high_level;
@@ -106,8 +107,8 @@ struct Im3hrlConfig {
   template <typename V>
   void Visit(V& v) {
     selector.Visit(v);
-    v("replay_modules", replay_modules);
-    v("relabel", relabel);
+    v("replay_modules", replay_modules, curriculum::kReplayModulesNames);
+    v("relabel", relabel, kRelabelingNames);
     replay.Visit(v);
     learner.Visit(v);
     v("high_level", high_level);
@@ -115,18 +116,17 @@ struct Im3hrlConfig {
     v("model", model);
   }
   void Validate() const;
-  Relabeling ResolveRelabel() const;  // throws ConfigError
 };
 
 struct Im3hrlHerConfig : Im3hrlConfig {
-  Im3hrlHerConfig() { relabel = "her"; }
+  Im3hrlHerConfig() { relabel = Relabeling::kHer; }
 };
 
 struct MhaConfig : Im3hrlConfig {
   MhaConfig() {
-    selector.selection = "random";
-    replay_modules = "uniform";
-    relabel = "her";
+    selector.selection = curriculum::Selection::kRandom;
+    replay_modules = curriculum::ReplayModules::kUniform;
+    relabel = Relabeling::kHer;
   }
 };
 

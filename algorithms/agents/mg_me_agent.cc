@@ -9,18 +9,11 @@ namespace im3hrl::algorithms::agents {
 
 using engine::Require;
 
-ExpertSelection MgMeConfig::ResolveExpertSelection() const {
-  static constexpr engine::Choice<ExpertSelection> kNames[] = {{"cycle", ExpertSelection::kCycle},
-                                                               {"lp", ExpertSelection::kLp}};
-  return engine::ResolveChoice("expert_selection", expert_selection, kNames);
-}
-
 void MgMeConfig::Validate() const {
-  const ExpertSelection experts = ResolveExpertSelection();
   selector.Validate();
-  Require(experts != ExpertSelection::kLp ||
-              selector.ResolveSelection() != curriculum::Selection::kRandom,
-          "expert_selection", expert_selection,
+  Require(expert_selection != ExpertSelection::kLp ||
+              selector.selection != curriculum::Selection::kRandom,
+          "expert_selection", ChoiceName(expert_selection, kExpertSelectionNames),
           "\"lp\" needs selection = \"lp\" or \"clp\" (with \"random\" it would draw experts "
           "uniformly, the released code's bug)");
   replay.Validate();
@@ -37,7 +30,7 @@ std::vector<std::string> MgMeAgent::MetricNames() {
 MgMeAgent::MgMeAgent(const MgMeConfig& config, const engine::AgentContext& context)
     : config_(config),
       layout_(context.env.layout()),
-      expert_selection_(config.ResolveExpertSelection()),
+      expert_selection_(config.expert_selection),
       core_(config.learner, context),
       replay_(context.env, config.replay, context.schedule.workers,
               context.schedule.episodes_per_cycle()),

@@ -22,22 +22,23 @@
 namespace im3hrl::algorithms::agents {
 
 enum class ExpertSelection { kCycle, kLp };
+inline constexpr engine::Choice<ExpertSelection> kExpertSelectionNames[] = {
+    {"cycle", ExpertSelection::kCycle}, {"lp", ExpertSelection::kLp}};
 
 struct MgMeConfig {
-  std::string expert_selection = "cycle";     // "cycle" or "lp"
+  ExpertSelection expert_selection = ExpertSelection::kCycle;
   curriculum::ModuleSelectorConfig selector;  // competence and LP (and p for "lp")
   replay::ReplayConfig replay;
   LearnerConfig learner;
 
   template <typename V>
   void Visit(V& v) {
-    v("expert_selection", expert_selection);
+    v("expert_selection", expert_selection, kExpertSelectionNames);
     selector.Visit(v);
     replay.Visit(v);
     learner.Visit(v);
   }
   void Validate() const;
-  ExpertSelection ResolveExpertSelection() const;  // throws ConfigError for an unknown name
 };
 
 class MgMeAgent : public engine::Agent {

@@ -10,14 +10,7 @@ namespace im3hrl::algorithms::curriculum {
 
 using engine::Require;
 
-Selection ModuleSelectorConfig::ResolveSelection() const {
-  static constexpr engine::Choice<Selection> kNames[] = {
-      {"lp", Selection::kLp}, {"clp", Selection::kClp}, {"random", Selection::kRandom}};
-  return engine::ResolveChoice("selection", selection, kNames);
-}
-
 void ModuleSelectorConfig::Validate() const {
-  ResolveSelection();
   Require(epsilon >= 0.0 && epsilon <= 1.0, "epsilon", epsilon, "must be in [0, 1]");
   Require(window >= 1, "window", window, "must be at least 1");
 }
@@ -58,7 +51,7 @@ std::vector<double> MixWithUniform(const std::vector<double>& weights, double ep
 
 ModuleSelector::ModuleSelector(const ModuleSelectorConfig& config, int num_modules)
     : config_(config),
-      selection_(config.ResolveSelection()),
+      selection_(config.selection),
       queues_(num_modules, CompetenceQueue(config.window)),
       probabilities_(num_modules, 1.0 / num_modules) {
   IM3HRL_DEMAND(num_modules >= 1, "a selector needs modules");
@@ -100,13 +93,6 @@ std::vector<double> ModuleSelector::LearningProgress() const {
   std::vector<double> lp;
   for (const CompetenceQueue& q : queues_) lp.push_back(q.LearningProgress());
   return lp;
-}
-
-ReplayModules ResolveReplayModules(std::string_view name) {
-  static constexpr engine::Choice<ReplayModules> kNames[] = {{"lp", ReplayModules::kLp},
-                                                             {"clp", ReplayModules::kClp},
-                                                             {"uniform", ReplayModules::kUniform}};
-  return engine::ResolveChoice("replay_modules", name, kNames);
 }
 
 std::vector<double> ReplayWeights(const ModuleSelector& selector, ReplayModules rule) {

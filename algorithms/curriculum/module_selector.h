@@ -15,24 +15,26 @@
 
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::algorithms::curriculum {
 
 enum class Selection { kLp, kClp, kRandom };
+inline constexpr engine::Choice<Selection> kSelectionNames[] = {
+    {"lp", Selection::kLp}, {"clp", Selection::kClp}, {"random", Selection::kRandom}};
 
 struct ModuleSelectorConfig {
-  std::string selection = "lp";  // "lp", "clp" or "random"
+  Selection selection = Selection::kLp;
   double epsilon = 0.4;
   int window = 300;
 
   template <typename V>
   void Visit(V& v) {
-    v("selection", selection);
+    v("selection", selection, kSelectionNames);
     v("epsilon", epsilon);
     v("window", window);
   }
   void Validate() const;
-  Selection ResolveSelection() const;  // throws ConfigError for an unknown name
 };
 
 class CompetenceQueue {
@@ -80,7 +82,8 @@ std::vector<double> MixWithUniform(const std::vector<double>& weights, double ep
 // How replay splits a minibatch over modules (spec key `replay_modules`): by |LP| (CURIOUS), by
 // (1 − C)|LP| (IM3HRL, eq. 10) or uniformly (M-UVFA). The weights go to MixWithUniform.
 enum class ReplayModules { kLp, kClp, kUniform };
-ReplayModules ResolveReplayModules(std::string_view name);  // throws ConfigError
+inline constexpr engine::Choice<ReplayModules> kReplayModulesNames[] = {
+    {"lp", ReplayModules::kLp}, {"clp", ReplayModules::kClp}, {"uniform", ReplayModules::kUniform}};
 std::vector<double> ReplayWeights(const ModuleSelector& selector, ReplayModules rule);
 
 }  // namespace im3hrl::algorithms::curriculum

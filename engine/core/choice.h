@@ -10,14 +10,9 @@
 #include <string_view>
 
 #include "engine/core/check.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::engine {
-
-template <typename Enum>
-struct Choice {
-  std::string_view name;
-  Enum value;
-};
 
 // The value that `choices` names `name`; otherwise throws
 // ConfigError(key, "\"name\"", "must be \"a\", \"b\" or \"c\"").

@@ -89,6 +89,10 @@ class SpecReader {
   // Visitor entry point for scalar, string, list and nested-struct fields.
   template <typename T>
   void operator()(std::string_view key, T& field, bool required = false);
+  // A choice field (engine/core/visit.h): the spec's name into the enum; another name is an
+  // error at the key, naming the choices.
+  template <typename Enum, size_t N>
+  void operator()(std::string_view key, Enum& field, const Choice<Enum> (&choices)[N]);
 
   // Keys this table (and its nested tables) does not set come from `defaults` (the spec's
   // [defaults], engine/spec/spec_defaults.h), looked up by their path below this table.
@@ -156,6 +160,10 @@ class SpecWriter {
   }
   template <typename T>
   void operator()(std::string_view key, T& field, bool required = false);
+  template <typename Enum, size_t N>
+  void operator()(std::string_view key, Enum& field, const Choice<Enum> (&choices)[N]) {
+    out_.insert_or_assign(key, std::string(ChoiceName(field, choices)));
+  }
 
  private:
   toml::table& out_;
@@ -300,6 +308,28 @@ void SpecReader::operator()(std::string_view key, T& field, bool required) {
   } else {
     ReadNested(key, *node, field);
   }
+}
+
+template <typename Enum, size_t N>
+void SpecReader::operator()(std::string_view key, Enum& field, const Choice<Enum> (&choices)[N]) {
+  std::string name(ChoiceName(field, choices));
+  const bool failed_before = conversion_failed_;
+  (*this)(key, name);  // as a string field: its type checked and its location remembered
+  if (conversion_failed_ && !failed_before) return;
+  for (const Choice<Enum>& c : choices) {
+    if (c.name == name) {
+      field = c.value;
+      return;
+    }
+  }
+  std::string names;
+  for (size_t i = 0; i < N; ++i) {
+    if (i > 0) names += i + 1 == N ? " or " : ", ";
+    names += FormatValue(choices[i].name);
+  }
+  conversion_failed_ = true;
+  diagnostics_.Error(Locate(key),
+                     prefix_ + std::string(key) + " = " + FormatValue(name) + ": must be " + names);
 }
 
 template <typename T>

@@ -145,7 +145,7 @@ TEST_F(FgrsTest, AHorizonOfKGivesHersFutureGoalAtTPlusOnePlusK) {
   ReplayingModel model(replay_.store(), slots_, layout_.obs_dim, layout_.episode_steps);
   FgrsConfig config;
   config.fraction = 1.0;
-  config.predict = "mean";
+  config.predict = models::PredictMode::kMean;
   for (int k : {0, 1, 3, 7}) {
     Fgrs fgrs(config, env_, model);
     fgrs.set_fixed_horizon(k);
@@ -208,7 +208,7 @@ TEST_F(FgrsTest, NoiseGoalsAreHersFutureGoalPlusIsotropicNoiseOfTheGivenScale) {
   UnusedModel model;
   FgrsConfig config;
   config.fraction = 0.8;
-  config.goal_source = "noise";
+  config.goal_source = GoalSource::kNoise;
   for (double sigma : {0.0, 0.3}) {
     config.goal_noise = sigma;
     Fgrs fgrs(config, env_, model);

@@ -93,7 +93,7 @@ TEST(Im3hrlAgent, ClippingToTheObservedRangeNeedsNormaliserSamples) {
   config.fgrs.clip_to_observed = false;
   EXPECT_NO_THROW(config.Validate());
   config.fgrs.clip_to_observed = true;
-  config.relabel = "her";  // no FGRS, nothing to clip
+  config.relabel = Relabeling::kHer;  // no FGRS, nothing to clip
   EXPECT_NO_THROW(config.Validate());
 }
 
@@ -101,18 +101,18 @@ TEST(Im3hrlAgent, PresetsDifferOnlyInCurriculumAndRelabeling) {
   const Im3hrlConfig im3hrl;
   const Im3hrlHerConfig her;
   const MhaConfig mha;
-  EXPECT_EQ(im3hrl.selector.selection, "clp");
-  EXPECT_EQ(im3hrl.replay_modules, "clp");
-  EXPECT_EQ(im3hrl.relabel, "fgrs");
+  EXPECT_EQ(im3hrl.selector.selection, curriculum::Selection::kClp);
+  EXPECT_EQ(im3hrl.replay_modules, curriculum::ReplayModules::kClp);
+  EXPECT_EQ(im3hrl.relabel, Relabeling::kFgrs);
   EXPECT_DOUBLE_EQ(im3hrl.selector.epsilon, 0.4);
   EXPECT_DOUBLE_EQ(im3hrl.fgrs.fraction, 0.8);
   EXPECT_EQ(im3hrl.fgrs.max_horizon, 30);
   EXPECT_EQ(im3hrl.model.ensemble.members, 5);
-  EXPECT_EQ(her.relabel, "her");
-  EXPECT_EQ(her.selector.selection, "clp");
-  EXPECT_EQ(mha.relabel, "her");
-  EXPECT_EQ(mha.selector.selection, "random");
-  EXPECT_EQ(mha.replay_modules, "uniform");
+  EXPECT_EQ(her.relabel, Relabeling::kHer);
+  EXPECT_EQ(her.selector.selection, curriculum::Selection::kClp);
+  EXPECT_EQ(mha.relabel, Relabeling::kHer);
+  EXPECT_EQ(mha.selector.selection, curriculum::Selection::kRandom);
+  EXPECT_EQ(mha.replay_modules, curriculum::ReplayModules::kUniform);
   for (const Im3hrlConfig* c :
        {&im3hrl, static_cast<const Im3hrlConfig*>(&her), static_cast<const Im3hrlConfig*>(&mha)}) {
     EXPECT_TRUE(c->high_level.enabled);
@@ -143,11 +143,11 @@ TEST(Im3hrlAgent, RecordsTheOriginalGoalShareThatTheMatchedControlMatches) {
   engine::ScheduleConfig schedule = SmallSchedule(1, 10, 30);
   Im3hrlConfig im3hrl = Small();
   Im3hrlConfig her = Small();
-  her.relabel = "her";
+  her.relabel = Relabeling::kHer;
   Im3hrlConfig matched = her;
   matched.replay.replay_k = 24;
   Im3hrlConfig noise = Small();
-  noise.fgrs.goal_source = "noise";
+  noise.fgrs.goal_source = GoalSource::kNoise;
   const struct {
     const char* name;
     Im3hrlConfig config;
@@ -163,7 +163,7 @@ TEST(Im3hrlAgent, RecordsTheOriginalGoalShareThatTheMatchedControlMatches) {
       std::vector<float> metrics = RunCall(env, agent, schedule, call);
       if (call >= 18) late.push_back(std::move(metrics));
     }
-    const bool fgrs = c.config.relabel == "fgrs";
+    const bool fgrs = c.config.relabel == Relabeling::kFgrs;
     EXPECT_EQ(agent.fgrs_active(), fgrs) << c.name;
     // 6 cycles × 20 updates × 256 rows: the share's standard error is below 0.002.
     EXPECT_NEAR(MeanOf(late, MetricIndex(c.config, env, "original_goal_rows")), c.share, 0.01)
@@ -172,7 +172,8 @@ TEST(Im3hrlAgent, RecordsTheOriginalGoalShareThatTheMatchedControlMatches) {
     EXPECT_GT(positive, 0.0) << c.name;
     EXPECT_LT(positive, 1.0) << c.name;
     const double nll = MeanOf(late, MetricIndex(c.config, env, "model_nll"));
-    EXPECT_EQ(std::isnan(nll), c.config.relabel == "her" || c.config.fgrs.goal_source == "noise")
+    EXPECT_EQ(std::isnan(nll), c.config.relabel == Relabeling::kHer ||
+                                   c.config.fgrs.goal_source == GoalSource::kNoise)
         << c.name << ": only FGRS with the model trains one";
   }
 }
@@ -239,7 +240,7 @@ TEST(Im3hrlAgent, StoresTheProposalsSuccessAtT) {
   const engine::ScheduleConfig schedule = SmallSchedule(1, 1, 3);
   Im3hrlConfig config = Small();
   config.high_level.env_goal_p = 0.0;
-  config.high_level.training = "per_proposal";
+  config.high_level.training = ProposerTraining::kPerProposal;
   Im3hrlAgent agent(config, {env, schedule, 1});
   const engine::EnvLayout& layout = env.layout();
   for (int i = 0; i < 40; ++i) {

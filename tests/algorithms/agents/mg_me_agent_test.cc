@@ -56,7 +56,7 @@ TEST(MgMeAgent, LpSelectionUsesTheLearningProgress) {
   sim::fixtures::PointMassEnv env(PointMass());
   const engine::ScheduleConfig schedule = Schedule(1);
   MgMeConfig config;
-  config.expert_selection = "lp";
+  config.expert_selection = ExpertSelection::kLp;
   config.learner.ddpg.hidden_units = 32;
   // Module 1 improves, module 0 stays flat: with ε = 0 every choice must be module 1.
   config.selector.epsilon = 0.0;

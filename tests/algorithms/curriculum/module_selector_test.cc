@@ -46,7 +46,7 @@ TEST(MixWithUniform, SumsToOneAndRespectsEpsilon) {
   for (double v : MixWithUniform({0, 0, 0}, 0.4)) EXPECT_DOUBLE_EQ(v, 1.0 / 3);  // fallback
 }
 
-ModuleSelector SelectorWithHistory(const std::string& selection) {
+ModuleSelector SelectorWithHistory(Selection selection) {
   ModuleSelectorConfig config;
   config.selection = selection;
   config.window = 10;
@@ -60,7 +60,7 @@ ModuleSelector SelectorWithHistory(const std::string& selection) {
 }
 
 TEST(ModuleSelector, LpFollowsAbsoluteProgress) {
-  const ModuleSelector s = SelectorWithHistory("lp");
+  const ModuleSelector s = SelectorWithHistory(Selection::kLp);
   EXPECT_DOUBLE_EQ(s.Competence()[0], 1.0);
   EXPECT_DOUBLE_EQ(s.LearningProgress()[0], 0.5);
   EXPECT_DOUBLE_EQ(s.Competence()[1], 0.5);
@@ -72,7 +72,7 @@ TEST(ModuleSelector, LpFollowsAbsoluteProgress) {
 }
 
 TEST(ModuleSelector, ClpPrefersModulesThatAreNotYetMastered) {
-  const ModuleSelector s = SelectorWithHistory("clp");
+  const ModuleSelector s = SelectorWithHistory(Selection::kClp);
   const std::vector<double>& p = s.probabilities();
   // eq. 10: weights (1 − C)|LP| = 0, 0.25, 0 → all of the (1 − ε) share goes to module 1.
   EXPECT_NEAR(p[0], 0.4 / 3, 1e-12);
@@ -85,7 +85,7 @@ TEST(ModuleSelector, ClpPrefersModulesThatAreNotYetMastered) {
 // (all mastered or stalled) p falls back to uniform.
 TEST(ModuleSelector, ClpWeightsByOneMinusCompetenceTimesAbsoluteProgress) {
   ModuleSelectorConfig config;
-  config.selection = "clp";
+  config.selection = Selection::kClp;
   config.window = 10;
   ModuleSelector s(config, 4);
   for (int i = 0; i < 20; ++i) s.Record(0, i >= 10);           // C = 1, LP = 1: mastered
@@ -110,24 +110,22 @@ TEST(ModuleSelector, ClpWeightsByOneMinusCompetenceTimesAbsoluteProgress) {
 }
 
 TEST(ModuleSelector, RandomStaysUniformAndSamplingFollowsP) {
-  const ModuleSelector uniform = SelectorWithHistory("random");
+  const ModuleSelector uniform = SelectorWithHistory(Selection::kRandom);
   for (double v : uniform.probabilities()) EXPECT_DOUBLE_EQ(v, 1.0 / 3);
-  const ModuleSelector clp = SelectorWithHistory("clp");
+  const ModuleSelector clp = SelectorWithHistory(Selection::kClp);
   engine::Rng rng(1, "test.select");
   std::vector<int> counts(3, 0);
   for (int i = 0; i < 30000; ++i) ++counts[clp.Sample(rng)];
   EXPECT_NEAR(counts[1] / 30000.0, 0.4 / 3 + 0.6, 0.01);
 }
 
-TEST(ModuleSelector, TheSelectionNameIsResolvedOnceAndUnknownNamesAreRejected) {
-  ModuleSelectorConfig config;
-  EXPECT_EQ(config.ResolveSelection(), Selection::kLp);
-  config.selection = "clp";
-  EXPECT_EQ(config.ResolveSelection(), Selection::kClp);
-  config.selection = "LP";
-  EXPECT_THROW(config.Validate(), engine::ConfigError);
-  // Before, a selector built from an unvalidated config treated any unknown name as "lp".
-  EXPECT_THROW(ModuleSelector(config, 3), engine::ConfigError);
+// The spec's names are the table's; the config holds the enum (an unknown name is a spec error,
+// tests/experiments/validate_messages_test.cc).
+TEST(ModuleSelector, SelectionNamesAreTheSpecsWords) {
+  EXPECT_EQ(engine::ChoiceName(Selection::kLp, kSelectionNames), "lp");
+  EXPECT_EQ(engine::ChoiceName(Selection::kClp, kSelectionNames), "clp");
+  EXPECT_EQ(engine::ChoiceName(Selection::kRandom, kSelectionNames), "random");
+  EXPECT_EQ(ModuleSelectorConfig{}.selection, Selection::kLp);
 }
 
 }  // namespace

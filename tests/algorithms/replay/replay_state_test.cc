@@ -146,7 +146,7 @@ TEST_F(ReplayStateTest, ALoadedReplayWithInconsistentSlotsIsRefused) {
 
 TEST(ModuleSelectorState, ALoadedSelectorBehavesExactlyAsTheOriginal) {
   curriculum::ModuleSelectorConfig config;
-  config.selection = "clp";
+  config.selection = curriculum::Selection::kClp;
   config.window = 5;  // queues overflow their two windows below
   curriculum::ModuleSelector original(config, 3);
   engine::Rng outcomes(5, "outcomes");
