@@ -19,14 +19,7 @@ curriculum::ModuleSelectorConfig UniformSelection(int window) {
 
 using engine::Require;
 
-replay::FlatReward FlatHerConfig::ResolveFlatReward() const {
-  static constexpr engine::Choice<replay::FlatReward> kNames[] = {
-      {"all", replay::FlatReward::kAll}, {"concatenated", replay::FlatReward::kConcatenated}};
-  return engine::ResolveChoice("flat_reward", flat_reward, kNames);
-}
-
 void FlatHerConfig::Validate() const {
-  ResolveFlatReward();
   Require(threshold_m > 0, "threshold_m", threshold_m, "must be > 0");
   Require(window >= 1, "window", window, "must be at least 1");
   replay.Validate();
@@ -46,8 +39,7 @@ FlatHerAgent::FlatHerAgent(const FlatHerConfig& config, const engine::AgentConte
       ddpg_(core_.NewLearner(
           learners::DdpgDims{layout_.obs_dim, 0, layout_.goal_dim(), layout_.action_dim})),
       replay_(context.env, config.replay, context.schedule.workers,
-              context.schedule.episodes_per_cycle(), config.ResolveFlatReward(),
-              config.threshold_m),
+              context.schedule.episodes_per_cycle(), config.flat_reward, config.threshold_m),
       selector_(UniformSelection(config.window), layout_.num_modules()) {}
 
 int FlatHerAgent::SelectModule(engine::Rng& rng) {

@@ -15,26 +15,29 @@
 #include "algorithms/replay/flat_replay.h"
 #include "engine/core/agent.h"
 #include "engine/core/state_archive.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::algorithms::agents {
 
+inline constexpr engine::Choice<replay::FlatReward> kFlatRewardNames[] = {
+    {"all", replay::FlatReward::kAll}, {"concatenated", replay::FlatReward::kConcatenated}};
+
 struct FlatHerConfig {
-  std::string flat_reward = "all";  // "all" modules' constraints, or "concatenated" (reference)
-  double threshold_m = 0.05;        // for "concatenated"
-  int window = 200;                 // competence window (the reference's flat default)
+  replay::FlatReward flat_reward = replay::FlatReward::kAll;  // or kConcatenated (reference)
+  double threshold_m = 0.05;                                  // for "concatenated"
+  int window = 200;  // competence window (the reference's flat default)
   replay::ReplayConfig replay;
   LearnerConfig learner;
 
   template <typename V>
   void Visit(V& v) {
-    v("flat_reward", flat_reward);
+    v("flat_reward", flat_reward, kFlatRewardNames);
     v("threshold_m", threshold_m);
     v("window", window);
     replay.Visit(v);
     learner.Visit(v);
   }
   void Validate() const;
-  replay::FlatReward ResolveFlatReward() const;  // throws ConfigError for an unknown name
 };
 
 class FlatHerAgent : public engine::Agent {

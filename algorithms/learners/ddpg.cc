@@ -9,13 +9,6 @@
 #include "engine/core/parallel_for.h"
 
 namespace im3hrl::algorithms::learners {
-TargetClip DdpgConfig::ResolveTargetClip() const {
-  static constexpr engine::Choice<TargetClip> kNames[] = {{"nonpositive", TargetClip::kNonpositive},
-                                                          {"nonnegative", TargetClip::kNonnegative},
-                                                          {"none", TargetClip::kNone}};
-  return engine::ResolveChoice("target_clip", target_clip, kNames);
-}
-
 void DdpgConfig::Validate() const {
   using engine::Require;
   Require(hidden_layers >= 1, "hidden_layers", hidden_layers, "must be at least 1");
@@ -29,7 +22,6 @@ void DdpgConfig::Validate() const {
   Require(clip_obs > 0, "clip_obs", clip_obs, "must be positive");
   Require(norm_eps > 0, "norm_eps", norm_eps, "must be positive");
   Require(norm_clip > 0, "norm_clip", norm_clip, "must be positive");
-  ResolveTargetClip();
   nn.Validate();
 }
 
@@ -43,7 +35,7 @@ nn::MlpConfig NetworkShape(const DdpgConfig& config, int input, int output, nn::
 void TargetBounds(const DdpgConfig& config, float* low, float* high) {
   const float clip_return = static_cast<float>(1.0 / (1.0 - config.gamma));
   const float inf = std::numeric_limits<float>::infinity();
-  switch (config.ResolveTargetClip()) {
+  switch (config.target_clip) {
     case TargetClip::kNonpositive:
       *low = -clip_return;
       *high = 0.0f;

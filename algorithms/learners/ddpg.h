@@ -34,10 +34,15 @@
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
 #include "engine/core/team.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::algorithms::learners {
 
 enum class TargetClip { kNonpositive, kNonnegative, kNone };
+inline constexpr engine::Choice<TargetClip> kTargetClipNames[] = {
+    {"nonpositive", TargetClip::kNonpositive},
+    {"nonnegative", TargetClip::kNonnegative},
+    {"none", TargetClip::kNone}};
 
 struct DdpgConfig {
   int hidden_layers = 3;
@@ -56,7 +61,7 @@ struct DdpgConfig {
   double norm_clip = 5.0;
   // Target clip for the reward convention: "nonpositive" ({−1, 0} rewards) → [−1/(1−γ), 0];
   // "nonnegative" ({0, 1} rewards) → [0, 1/(1−γ)]; "none".
-  std::string target_clip = "nonpositive";
+  TargetClip target_clip = TargetClip::kNonpositive;
   nn::NnSpec nn;  // the networks' GEMM backend and precision (nn.backend, nn.precision)
 
   template <typename V>
@@ -73,11 +78,10 @@ struct DdpgConfig {
     v("normalize", normalize);
     v("norm_eps", norm_eps);
     v("norm_clip", norm_clip);
-    v("target_clip", target_clip);
+    v("target_clip", target_clip, kTargetClipNames);
     v("nn", nn);
   }
   void Validate() const;
-  TargetClip ResolveTargetClip() const;  // throws ConfigError for an unknown name
 };
 
 // The shape every actor and critic of these learners has: `input` → hidden_layers ×

@@ -18,16 +18,9 @@ int DistinctBuffers(const engine::EnvLayout& layout, bool share_distractors) {
 
 }  // namespace
 
-BufferScope ReplayConfig::ResolveBufferScope() const {
-  static constexpr engine::Choice<BufferScope> kNames[] = {{"pooled", BufferScope::kPooled},
-                                                           {"per_worker", BufferScope::kPerWorker}};
-  return engine::ResolveChoice("buffer_scope", buffer_scope, kNames);
-}
-
 void ReplayConfig::Validate() const {
   engine::Require(buffer_transitions >= 1, "buffer_transitions", buffer_transitions,
                   "must be at least 1");
-  ResolveBufferScope();
   engine::Require(replay_k >= 0, "replay_k", replay_k, "must be at least 0");
   engine::Require(change_threshold >= 0, "change_threshold", change_threshold, "must be >= 0");
 }
@@ -35,7 +28,7 @@ void ReplayConfig::Validate() const {
 int ReplayConfig::EpisodesPerBuffer(int episode_steps, int workers) const {
   const int64_t per_worker = std::max(1, buffer_transitions / episode_steps);
   const int64_t episodes =
-      ResolveBufferScope() == BufferScope::kPerWorker ? per_worker * workers : per_worker;
+      buffer_scope == BufferScope::kPerWorker ? per_worker * workers : per_worker;
   return StoreCapacity(1, episodes, 0);
 }
 
@@ -45,7 +38,7 @@ int ReplayConfig::StoreCapacity(int64_t buffers, int64_t per_buffer, int64_t ext
   engine::Require(total <= kMaxStoredEpisodes, "buffer_transitions", buffer_transitions,
                   "the replay store would hold " + std::to_string(total) +
                       " episodes (buffers x episodes per buffer" +
-                      (buffer_scope == "per_worker" ? std::string(" x workers") : "") +
+                      (buffer_scope == BufferScope::kPerWorker ? std::string(" x workers") : "") +
                       "); at most " + std::to_string(kMaxStoredEpisodes));
   return static_cast<int>(total);
 }

@@ -21,10 +21,13 @@
 #include "engine/core/modular_goal_env.h"
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::algorithms::replay {
 
 enum class BufferScope { kPooled, kPerWorker };
+inline constexpr engine::Choice<BufferScope> kBufferScopeNames[] = {
+    {"pooled", BufferScope::kPooled}, {"per_worker", BufferScope::kPerWorker}};
 
 // Episodes one trial's store may hold: its slot tables are allocated up front, and a product of
 // valid ints (transitions / steps × workers × buffers) can overflow an int.
@@ -38,18 +41,17 @@ struct ReplayConfig {
   // "pooled": one buffer of buffer_transitions per module for all workers; "per_worker": as the
   // reference, where each of the W MPI workers keeps its own buffers (W × the capacity, pooled
   // here; at the paper's scale no episode is then ever evicted, at ~4.3 GB per 8-module trial).
-  std::string buffer_scope = "pooled";
+  BufferScope buffer_scope = BufferScope::kPooled;
 
   template <typename V>
   void Visit(V& v) {
     v("buffer_transitions", buffer_transitions);
-    v("buffer_scope", buffer_scope);
+    v("buffer_scope", buffer_scope, kBufferScopeNames);
     v("replay_k", replay_k);
     v("change_threshold", change_threshold);
     v("share_distractor_buffers", share_distractor_buffers);
   }
   void Validate() const;
-  BufferScope ResolveBufferScope() const;  // throws ConfigError for an unknown name
   double future_p() const { return 1.0 - 1.0 / (1.0 + replay_k); }
   // Episodes per module buffer for `workers` workers; ConfigError beyond kMaxStoredEpisodes.
   int EpisodesPerBuffer(int episode_steps, int workers) const;

@@ -5,18 +5,6 @@
 
 namespace im3hrl::engine {
 
-EvalModules ScheduleConfig::ResolveEvalModules() const {
-  static constexpr Choice<EvalModules> kNames[] = {{"balanced", EvalModules::kBalanced},
-                                                   {"random", EvalModules::kRandom}};
-  return ResolveChoice("eval_modules", eval_modules, kNames);
-}
-
-SelfEvaluationModules ScheduleConfig::ResolveSelfEvaluationModules() const {
-  static constexpr Choice<SelfEvaluationModules> kNames[] = {
-      {"uniform", SelfEvaluationModules::kUniform}, {"selector", SelfEvaluationModules::kSelector}};
-  return ResolveChoice("self_evaluation_modules", self_evaluation_modules, kNames);
-}
-
 void ScheduleConfig::Validate() const {
   Require(epochs >= 0, "epochs", epochs, "must be at least 0");
   Require(cycles >= 1, "cycles", cycles, "must be at least 1");
@@ -39,9 +27,7 @@ void ScheduleConfig::Validate() const {
   Require(cycles_total <= kMaxTrainingEpisodes / per_cycle, "epochs", epochs,
           "epochs x cycles x episodes per cycle exceeds " + std::to_string(kMaxTrainingEpisodes) +
               " training episodes");
-  ResolveEvalModules();
   Require(p_eval >= 0.0 && p_eval <= 1.0, "p_eval", p_eval, "must be in [0, 1]");
-  ResolveSelfEvaluationModules();
 }
 
 }  // namespace im3hrl::engine

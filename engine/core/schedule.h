@@ -7,10 +7,16 @@
 #include <cstdint>
 #include <string>
 
+#include "engine/core/visit.h"
+
 namespace im3hrl::engine {
 
 enum class EvalModules { kBalanced, kRandom };
 enum class SelfEvaluationModules { kUniform, kSelector };
+inline constexpr Choice<EvalModules> kEvalModulesNames[] = {{"balanced", EvalModules::kBalanced},
+                                                            {"random", EvalModules::kRandom}};
+inline constexpr Choice<SelfEvaluationModules> kSelfEvaluationModulesNames[] = {
+    {"uniform", SelfEvaluationModules::kUniform}, {"selector", SelfEvaluationModules::kSelector}};
 
 // Bounds on the products of schedule keys: each factor may be a valid int while the product
 // overflows one (or the memory); the paper needs 38 episodes per cycle and 4 864-row batches.
@@ -29,12 +35,12 @@ struct ScheduleConfig {
   int batch_size = 256;  // per worker; worker gradients are summed
   int eval_episodes = 190;
   // "balanced": evaluation episode i pursues module i mod N; "random": uniform draws (reference).
-  std::string eval_modules = "balanced";
+  EvalModules eval_modules = EvalModules::kBalanced;
   bool evaluate_before_training = true;  // the reference logs an evaluation as epoch -1
   double p_eval = 0.1;  // per worker and rollout call: a noise-free self-evaluation rollout
   // "uniform": self-evaluation modules drawn uniformly (the papers' intent); "selector": drawn
   // from the agent's selection probabilities (what the CURIOUS code does when rank 0 explores).
-  std::string self_evaluation_modules = "uniform";
+  SelfEvaluationModules self_evaluation_modules = SelfEvaluationModules::kUniform;
   bool store_self_evaluation = true;  // CURIOUS stores self-evaluation episodes in replay too
 
   int episodes_per_cycle() const { return workers * envs_per_worker; }
@@ -48,16 +54,13 @@ struct ScheduleConfig {
     v("updates", updates);
     v("batch_size", batch_size);
     v("eval_episodes", eval_episodes);
-    v("eval_modules", eval_modules);
+    v("eval_modules", eval_modules, kEvalModulesNames);
     v("evaluate_before_training", evaluate_before_training);
     v("p_eval", p_eval);
-    v("self_evaluation_modules", self_evaluation_modules);
+    v("self_evaluation_modules", self_evaluation_modules, kSelfEvaluationModulesNames);
     v("store_self_evaluation", store_self_evaluation);
   }
   void Validate() const;
-  // The enums of eval_modules and self_evaluation_modules; throw ConfigError for unknown names.
-  EvalModules ResolveEvalModules() const;
-  SelfEvaluationModules ResolveSelfEvaluationModules() const;
 };
 
 }  // namespace im3hrl::engine

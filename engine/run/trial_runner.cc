@@ -263,8 +263,8 @@ void RunTrial(ModularGoalEnv& env, Agent& agent, const ScheduleConfig& schedule,
   if (resume != nullptr) start = *resume;
   int64_t training_episode = start.training_episode, env_steps = start.env_steps,
           eval_counter = start.eval_counter, rollout_call = start.rollout_call;
-  const EvalModules eval_modules = schedule.ResolveEvalModules();
-  const SelfEvaluationModules self_evaluation_modules = schedule.ResolveSelfEvaluationModules();
+  const EvalModules eval_modules = schedule.eval_modules;
+  const SelfEvaluationModules self_evaluation_modules = schedule.self_evaluation_modules;
 
   if (schedule.evaluate_before_training && resume == nullptr) {
     observer.OnEvaluation(

@@ -51,13 +51,8 @@ int ModularFetchConfig::num_distractors() const {
   return static_cast<int>(std::count(modules.begin(), modules.end(), "distractor"));
 }
 
-Variant ModularFetchConfig::ResolveVariant() const {
-  static constexpr engine::Choice<Variant> kNames[] = {{"v5", Variant::kV5}, {"v3", Variant::kV3}};
-  return engine::ResolveChoice("variant", variant, kNames);
-}
-
 void ModularFetchConfig::Validate() const {
-  const Variant resolved = ResolveVariant();
+  const Variant resolved = variant;
   const std::vector<std::string>& known = resolved == Variant::kV5 ? kV5Modules : kV3Modules;
   Require(!modules.empty(), "modules", "[]", "must list at least one module");
   size_t next = 0;  // achievable modules keep the reference's order, then distractors
@@ -72,7 +67,8 @@ void ModularFetchConfig::Validate() const {
     std::string names;
     for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
     Require(it != known.end(), "modules", m,
-            "unknown module; the " + variant + " variant has " + names + " and distractor");
+            "unknown module; the " + std::string(engine::ChoiceName(variant, kVariantNames)) +
+                " variant has " + names + " and distractor");
     Require(!seen_distractor, "modules", m, "achievable modules come before distractors");
     const size_t index = static_cast<size_t>(it - known.begin());
     Require(index >= next, "modules", m,

@@ -24,9 +24,11 @@
 namespace im3hrl::sim::task {
 
 enum class Variant { kV5, kV3 };
+inline constexpr engine::Choice<Variant> kVariantNames[] = {{"v5", Variant::kV5},
+                                                            {"v3", Variant::kV3}};
 
 struct ModularFetchConfig {
-  std::string variant = "v5";
+  Variant variant = Variant::kV5;
   // Module names: reach, push, pick_place, stack (v5) or reach, push, pick_place_above,
   // push_cube3 (v3), in this order (a subset keeps the order), then "distractor" entries.
   std::vector<std::string> modules;
@@ -44,7 +46,7 @@ struct ModularFetchConfig {
 
   template <typename V>
   void Visit(V& v) {
-    v("variant", variant);
+    v("variant", variant, kVariantNames);
     v("modules", modules, engine::kRequired);
     v("episode_steps", episode_steps);
     v("distance_threshold_m", distance_threshold_m);
@@ -59,9 +61,8 @@ struct ModularFetchConfig {
     v("perturbation", perturbation);
   }
   void Validate() const;
-  Variant ResolveVariant() const;  // throws ConfigError for an unknown name
   int num_distractors() const;
-  int num_simulated_cubes() const { return ResolveVariant() == Variant::kV3 ? 3 : 2; }
+  int num_simulated_cubes() const { return variant == Variant::kV3 ? 3 : 2; }
 };
 
 class ModularFetchTask {

@@ -48,13 +48,14 @@ TransitionColumns RandomBatch(const DdpgDims& dims, int n, engine::Rng& rng) {
 TEST(DdpgTest, TargetClippingHoldsAtTheBoundsOfEachRewardConvention) {
   const DdpgDims dims{5, 2, 3, 2};
   struct Case {
-    std::string mode;
+    TargetClip mode;
     float reward, q_bias, expected;
   };
   // 1/(1 − 0.98) = 50 as float.
-  for (const Case& c :
-       {Case{"nonpositive", -1.0f, 1000.0f, 0.0f}, Case{"nonpositive", -1.0f, -1000.0f, -50.0f},
-        Case{"nonnegative", 1.0f, 1000.0f, 50.0f}, Case{"nonnegative", 1.0f, -1000.0f, 0.0f}}) {
+  for (const Case& c : {Case{TargetClip::kNonpositive, -1.0f, 1000.0f, 0.0f},
+                        Case{TargetClip::kNonpositive, -1.0f, -1000.0f, -50.0f},
+                        Case{TargetClip::kNonnegative, 1.0f, 1000.0f, 50.0f},
+                        Case{TargetClip::kNonnegative, 1.0f, -1000.0f, 0.0f}}) {
     DdpgConfig config = SmallConfig();
     config.target_clip = c.mode;
     engine::Rng rng(1, "ddpg_clip_test");
@@ -63,10 +64,11 @@ TEST(DdpgTest, TargetClippingHoldsAtTheBoundsOfEachRewardConvention) {
     target.bias(target.num_layers() - 1).setConstant(c.q_bias);
     TransitionColumns batch = RandomBatch(dims, 16, rng);
     batch.r.setConstant(c.reward);
-    EXPECT_EQ(ddpg.Update(batch, 1).target_mean, c.expected) << c.mode << " bias " << c.q_bias;
+    EXPECT_EQ(ddpg.Update(batch, 1).target_mean, c.expected)
+        << engine::ChoiceName(c.mode, kTargetClipNames) << " bias " << c.q_bias;
   }
   DdpgConfig config = SmallConfig();
-  config.target_clip = "none";
+  config.target_clip = TargetClip::kNone;
   engine::Rng rng(1, "ddpg_clip_test");
   Ddpg ddpg(config, dims, rng);
   ddpg.target_critic().bias(ddpg.target_critic().num_layers() - 1).setConstant(1000.0f);
@@ -122,7 +124,7 @@ TEST(DdpgTest, ActorReachesTheL2RegularisedOptimumOfABandit) {
   const DdpgDims dims{3, 0, 2, 2};
   DdpgConfig config = SmallConfig();
   config.gamma = 0.0;
-  config.target_clip = "none";
+  config.target_clip = TargetClip::kNone;
   engine::Rng rng(3, "ddpg_bandit_test");
   Ddpg ddpg(config, dims, rng);
   TransitionColumns batch = RandomBatch(dims, 256, rng);
@@ -227,9 +229,6 @@ TEST(DdpgTest, ValidateNamesTheBadKey) {
   } catch (const engine::ConfigError& e) {
     EXPECT_EQ(e.key(), "gamma");
   }
-  config = DdpgConfig{};
-  config.target_clip = "negative";
-  EXPECT_THROW(config.Validate(), engine::ConfigError);
 }
 
 Eigen::VectorXf TrainedParams(uint64_t seed) {

@@ -78,9 +78,9 @@ TEST_F(ModuleReplayTest, FullBuffersReplaceEntriesAndFreeUnreferencedEpisodes) {
 TEST_F(ModuleReplayTest, PerWorkerScopeMultipliesTheCapacity) {
   ReplayConfig config;
   config.buffer_transitions = 50;
-  config.buffer_scope = "per_worker";
+  config.buffer_scope = BufferScope::kPerWorker;
   EXPECT_EQ(config.EpisodesPerBuffer(10, 3), 15);
-  config.buffer_scope = "pooled";
+  config.buffer_scope = BufferScope::kPooled;
   EXPECT_EQ(config.EpisodesPerBuffer(10, 3), 5);
 }
 

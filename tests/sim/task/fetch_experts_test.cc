@@ -86,7 +86,7 @@ TEST(FetchExpert, SameEpisodeTwiceGivesTheSameActions) {
 // The v3 variant (the perturbation study): its modules map to skills (docs/modular-fetch-arm.md).
 TEST(FetchExpert, KnowsTheV3Modules) {
   ModularFetchEnvConfig config;
-  config.task.variant = "v3";
+  config.task.variant = sim::task::Variant::kV3;
   config.task.modules = {"reach", "push", "pick_place_above", "push_cube3"};
   ModularFetchEnv env(config);
   FetchExpert expert({}, env);

@@ -309,9 +309,9 @@ TEST(MatToEuler, MatchesGymConventions) {
 // uniforms through offset + scale·u give SampleGoal's goal, for every module kind of both
 // variants, and the goal stays inside the module's goal range for u on the cube's corners.
 TEST(ModularFetchTask, GoalMapReproducesSampleGoal) {
-  for (const std::string variant : {"v5", "v3"}) {
+  for (const Variant variant : {Variant::kV5, Variant::kV3}) {
     ModularFetchConfig config =
-        Config(variant == "v5"
+        Config(variant == Variant::kV5
                    ? kEight
                    : std::vector<std::string>{"reach", "push", "pick_place_above", "push_cube3"});
     config.variant = variant;
@@ -326,7 +326,8 @@ TEST(ModularFetchTask, GoalMapReproducesSampleGoal) {
         task.GoalMap(m, obs.data(), offset, scale);
         for (int d = 0; d < 3; ++d) {
           const double u = u_rng.Uniform(-1.0, 1.0);
-          EXPECT_NEAR(offset[d] + scale[d] * u, goal[d], 2e-6) << variant << " module " << m;
+          EXPECT_NEAR(offset[d] + scale[d] * u, goal[d], 2e-6)
+              << engine::ChoiceName(variant, kVariantNames) << " module " << m;
         }
       }
       float offset[3], scale[3];
