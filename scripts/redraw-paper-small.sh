@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Redraws every committed figure, report and table of docs/results/paper_small/ from the result
+# files committed beside them (the recipes of docs/studies.md, in one command). Deterministic:
+# a second run rewrites the same bytes. Needs build/im3hrl (for merge) and Debian's python3.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+im3hrl=${IM3HRL:-$root/build/im3hrl}
+py=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd docs/results/paper_small
+
+# The main figures and figures/report.md: each study's files joined into one file first.
+mkdir -p "$tmp/paper_small"
+"$im3hrl" merge fig10_5k.h5 fig10_5k_s23.h5 --any-build --out "$tmp/paper_small/fig10_5k.h5" > /dev/null
+"$im3hrl" merge fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23.h5 fig10_8k_s23_her.h5 --any-build \
+  --out "$tmp/paper_small/fig10_8k.h5" > /dev/null
+"$im3hrl" merge fig09_15k_s0.h5 fig09_15k_s1.h5 --out "$tmp/paper_small/fig09_15k.h5" > /dev/null
+cp fig06_5k.h5 fig11_5k.h5 "$tmp/paper_small/"
+"$py" "$root/analysis/figures.py" "$tmp/paper_small" --out figures
+
+# The proposer ablation: its report and three figures (the merged file named as the report names it).
+"$im3hrl" merge fig10_8k.h5 fig10_8k_proposer.h5 --any-build --out /tmp/prop.h5 --force > /dev/null
+"$py" "$root/analysis/figures.py" /tmp/prop.h5 --out "$tmp/prop"
+cp "$tmp/prop/report.md" figures_proposer/
+for f in success.png proposals_IM3HRL.png proposals_IM3HRL-no_action_l2.png; do
+  cp "$(find "$tmp/prop" -name "$f" | head -1)" figures_proposer/
+done
+rm -f /tmp/prop.h5
+
+# Figs. 12 and 13: the sweeps and, joined, the per-module figures and reports.
+common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric high_q_mean
+  --train-metric fgrs_positive --train-metric proposal_spread_push)
+"$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_s23.h5 fig12_8k_eps0_2.h5 \
+  fig12_8k_eps0_2_s23.h5 fig12_8k_eps0_3.h5 fig12_8k_eps0_5.h5 --method IM3HRL-eps0_2 \
+  --method IM3HRL-eps0_3 --method IM3HRL --method IM3HRL-eps0_5 "${common[@]}" --out fig12_8k
+"$py" "$root/analysis/figures.py" fig10_8k.h5 fig10_8k_s23.h5 fig12_8k_eps0_2.h5 \
+  fig12_8k_eps0_2_s23.h5 fig12_8k_eps0_3.h5 fig12_8k_eps0_5.h5 --join paper_small_fig12_8k \
+  --method IM3HRL --method IM3HRL-eps0_2 --method IM3HRL-eps0_3 --method IM3HRL-eps0_5 \
+  --out figures_fig12_8k
+"$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_s23.h5 fig13_8k_x0_6.h5 \
+  fig13_8k_x0_7.h5 fig13_8k_x0_9.h5 --method IM3HRL-x0_6 --method IM3HRL-x0_7 --method IM3HRL \
+  --method IM3HRL-x0_9 "${common[@]}" --out fig13_8k
+"$py" "$root/analysis/figures.py" fig10_8k.h5 fig10_8k_s23.h5 fig13_8k_x0_6.h5 \
+  fig13_8k_x0_7.h5 fig13_8k_x0_9.h5 --join paper_small_fig13_8k --method IM3HRL \
+  --method IM3HRL-x0_6 --method IM3HRL-x0_7 --method IM3HRL-x0_9 --out figures_fig13_8k
+echo "redrawn: docs/results/paper_small/{figures,figures_proposer,fig12_8k,figures_fig12_8k,fig13_8k,figures_fig13_8k}"
