@@ -3,7 +3,7 @@
 // Module selection follows learning progress measured on noise-free self-evaluation rollouts
 // (p_LP, eq. 9; or p_CLP, eq. 10), and replay samples each module's buffer in proportion to the
 // same progress signal, substituting the module (cross-module learning) on HER-relabeled
-// transitions (reference §7–§10). "m_uvfa" is the same learner with uniform selection and
+// transitions (as the reference code). "m_uvfa" is the same learner with uniform selection and
 // replay. One cycle: `updates` DDPG steps on workers × batch_size transitions, gradients summed
 // over workers, then one Polyak target update.
 #pragma once

@@ -1,4 +1,4 @@
-// algorithms/agents/mg_me_agent.h — MG-ME: multi-goal module experts (reference §11).
+// algorithms/agents/mg_me_agent.h — MG-ME: multi-goal module experts (as the reference code).
 // One DDPG expert per module, all fed from the same module buffers. Each epoch trains one
 // expert, on its own module's buffer only, while the rollouts pursue that expert's module
 // (the reference pins the worker's selection to it). Experts are chosen in turn (epoch mod N,

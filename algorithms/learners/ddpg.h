@@ -1,4 +1,4 @@
-// algorithms/learners/ddpg.h — the DDPG learner of HER/CURIOUS (curious-algorithm.md §2–§6).
+// algorithms/learners/ddpg.h — the DDPG learner of HER/CURIOUS (docs/algorithms.md).
 // Actor π(o, d, g) = max_u·tanh(MLP([norm(o), d, norm(g)])); critic Q = MLP([norm(o), d, norm(g),
 // u/max_u]) with linear output; d is the one-hot module descriptor (never normalised); o and g
 // are clipped to ±clip_obs before normalisation (or instead of it, normalize = false).
@@ -55,7 +55,7 @@ struct DdpgConfig {
   double max_u = 1.0;
   double clip_obs = 200.0;
   // The released CURIOUS code defaults to off, OpenAI HER (and the 2018 CURIOUS) to on
-  // (curious-algorithm.md §6); the statistics are maintained either way.
+  // (docs/algorithms.md); the statistics are maintained either way.
   bool normalize = true;
   double norm_eps = 0.01;
   double norm_clip = 5.0;

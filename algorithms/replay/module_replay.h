@@ -1,11 +1,11 @@
 // algorithms/replay/module_replay.h — module buffers, HER "future" relabeling and module
-// substitution. Storage (CURIOUS, reference §9): an episode enters the buffer of every module whose
-// outcome changed between its first and last step (|ag_T − ag_0| > 1e-3 in any of the module's goal
-// dimensions; Stack counts only its cube part). Distractor modules share one buffer. A full
-// buffer replaces a uniformly random entry. Buffers hold indices into one EpisodeStore.
-// Sampling (reference §10): a batch is split over modules with non-empty buffers in proportions
-// p_j = ε/n_valid + (1−ε)·w_j/Σw (w = |LP| for CURIOUS, (1−C)|LP| for IM3HRL, uniform for
-// M-UVFA), counts ⌊p_j·B⌋ with the remainder dealt round-robin. From module j's buffer a
+// substitution. Storage (CURIOUS, the reference code): an episode enters the buffer of every module
+// whose outcome changed between its first and last step (|ag_T − ag_0| > 1e-3 in any of the
+// module's goal dimensions; Stack counts only its cube part). Distractor modules share one buffer.
+// A full buffer replaces a uniformly random entry. Buffers hold indices into one EpisodeStore.
+// Sampling (as the reference code): a batch is split over modules with non-empty buffers in
+// proportions p_j = ε/n_valid + (1−ε)·w_j/Σw (w = |LP| for CURIOUS, (1−C)|LP| for IM3HRL, uniform
+// for M-UVFA), counts ⌊p_j·B⌋ with the remainder dealt round-robin. From module j's buffer a
 // transition (episode uniform, t uniform) is relabeled with probability future_p = 1 − 1/(1+k):
 // its module becomes j and its goal the achieved goal of j at a future step t_f ∈ [t+1, T];
 // otherwise it keeps the episode's module and goal. Rewards are recomputed by the env.

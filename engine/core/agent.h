@@ -26,7 +26,7 @@ enum class ActMode { kExplore, kExploit };
 // (the per-epoch success measurement). Self-evaluation and test episodes are noise-free.
 enum class EpisodeKind { kTraining, kSelfEvaluation, kTestEvaluation };
 
-// Per-module curriculum state after a rollout call (DESIGN.md §7 curriculum/*).
+// Per-module curriculum state after a rollout call (the result file's curriculum/*).
 struct CurriculumState {
   std::vector<float> competence;         // C
   std::vector<float> learning_progress;  // LP (as the selector defines it)

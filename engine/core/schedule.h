@@ -1,4 +1,4 @@
-// engine/core/schedule.h — the trial schedule (DESIGN.md §4), defaults at the paper's scale.
+// engine/core/schedule.h — the trial schedule, defaults at the paper's scale.
 // Per epoch: `cycles` rollout calls of workers × envs_per_worker episodes, each followed by
 // `updates` gradient steps; then `eval_episodes` noise-free evaluation episodes. "Workers" are a
 // semantic parameter, not threads: 19 workers on one core give the numbers of 19 machines.

@@ -1,4 +1,4 @@
-// engine/results/result_writer.h — the result file of one run (DESIGN.md §7), written by one
+// engine/results/result_writer.h — the result file of one run, written by one
 // thread. The file is created as NAME.h5.part with every group and dataset in place, then switched
 // to SWMR mode, so readers (h5py with swmr=True) can follow it while it grows and can still read it
 // after a crash; its status attribute then says "running". Finish() closes it, reopens it to write

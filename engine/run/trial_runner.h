@@ -1,4 +1,4 @@
-// engine/run/trial_runner.h — the trial loop of DESIGN.md §4 for one (method, seed).
+// engine/run/trial_runner.h — the trial loop for one (method, seed).
 // Per epoch: `cycles` rollout calls; in each, every worker runs envs_per_worker episodes (a
 // noise-free self-evaluation with probability p_eval, decided per worker and call as the
 // reference does), the agent stores them, refreshes its curriculum and trains one cycle. After

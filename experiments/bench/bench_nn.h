@@ -4,7 +4,7 @@
 // MLP at batch 256, a full DDPG update at the 8-module sizes (actor 96 → 4, critic 100 → 1,
 // batch 256: targets, critic and actor gradients, two Adam steps) and single-sample acting; then
 // runs the libtorch program tests/bench/torch_nn_bench (if built) for the same workloads, and
-// prints a table plus DESIGN.md §8 BENCH lines. Every network figure is measured per GEMM backend
+// prints a table plus BENCH lines. Every network figure is measured per GEMM backend
 // and precision this build has (eigen fp32; onednn fp32 and bf16), plus the paper-size update
 // (19 × 256) and the update hours of a paper-scale trial projected from it.
 #pragma once

@@ -17,7 +17,7 @@ struct ExpertsArgs {
   int distractors = 0;    // 0: the 4-module env; 4: the paper's 8-module env
   bool failures = false;  // also print each failed episode's index and final error
 };
-// Prints a table, then `EVAL <module> success=<rate> episodes=<n>` per module (DESIGN.md §8).
+// Prints a table, then `EVAL <module> success=<rate> episodes=<n>` per module.
 // Episode i of every module uses the streams ("eval", i) of the seed, so modules and policies
 // are compared on the same cube placements. Returns kExitOk, or kExitBadInput.
 int ExpertsCommand(const ExpertsArgs& args);

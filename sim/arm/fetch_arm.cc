@@ -34,7 +34,7 @@ bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 
 // MuJoCo's target orientation: normalize(q_gripper + (1, 0, 1, 0)), i.e. pulled toward the
-// gripper pointing down, relative to the current pose (fetch-model.md §1.4).
+// gripper pointing down, relative to the current pose (docs/physics.md).
 SimTK::Quaternion PulledDown(const SimTK::Quaternion& q) {
   double w = q[0] + 1, x = q[1], y = q[2] + 1, z = q[3];
   const double n = std::sqrt(w * w + x * x + y * y + z * z);
@@ -163,7 +163,7 @@ FetchArm::FetchArm(const FetchArmConfig& config) : impl_(std::make_unique<Impl>(
   }
 
   // _env_setup: the mocap target is the q = 0 grip site + (−0.498, 0.005, −0.431 + extra
-  // height), pointing down, held fixed for 10 env steps (fetch-model.md §1.7).
+  // height), pointing down, held fixed for 10 env steps (docs/physics.md).
   m.Load(st);
   m.model.system().realize(m.state, SimTK::Stage::Position);
   const Vec3 grip0 = m.model.robot_body(internal::kGripperBody)

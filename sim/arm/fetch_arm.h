@@ -61,7 +61,7 @@ class FetchArm {
   int num_cubes() const;
 
   // The arm as the reference's _env_setup leaves it (10 env steps toward the fixed setup
-  // target, fetch-model.md §1.7), the cubes at rest on the table at `cubes` (one per cube),
+  // target, docs/physics.md), the cubes at rest on the table at `cubes` (one per cube),
   // no contact history, time 0. Cheap: copies a prebuilt state, no simulation.
   ArmState Reset(const std::vector<CubePlacement>& cubes) const;
 

@@ -1,6 +1,6 @@
 // sim/arm/fetch_arm_config.h — every tunable number of the Simbody Fetch arm, with the reference
-// values as defaults (fetch-model.md §1.3–§1.7 for the robot, §2.8 for the Simbody emulation,
-// modular-fetch-arm.md §3 for the table). docs/physics.md says why the contact and control
+// values as defaults (docs/physics.md, for the robot and the Simbody emulation,
+// docs/modular-fetch-arm.md for the table). docs/physics.md says why the contact and control
 // numbers are stable at the 2 ms step.
 #pragma once
 
@@ -64,8 +64,8 @@ struct ContactConfig {
   void Validate() const;
 };
 
-// MuJoCo's soft weld between the mocap body and gripper_link (solref, solimp; fetch-model.md
-// §1.4), emulated as one 6-row soft equality solved with the arm's operational-space inertia.
+// MuJoCo's soft weld between the mocap body and gripper_link (solref, solimp; docs/physics.md),
+// emulated as one 6-row soft equality solved with the arm's operational-space inertia.
 struct WeldConfig {
   double time_constant_s = 0.02;  // solref[0]
   double damping_ratio = 1.0;     // solref[1]

@@ -29,7 +29,7 @@ arm::Vec3d Read3(const float* p) { return {p[0], p[1], p[2]}; }
 
 }  // namespace
 
-// Positions as the observation gives them (modular-fetch-arm.md §7): the grip, the three
+// Positions as the observation gives them (docs/modular-fetch-arm.md): the grip, the three
 // physical objects and the pads' opening from the finger joint positions.
 struct FetchExpert::View {
   arm::Vec3d grip;

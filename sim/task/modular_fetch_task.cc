@@ -20,8 +20,9 @@ Eigen::Matrix3d M(const std::array<double, 9>& m) {
 
 const Eigen::Vector3d kParkedObject2(0.025, 0.025, 0.025);  // reference Q1: never placed
 
-// Start positions of the distractors (reference §4); distractors 5–7 (N > 8 in the reference,
-// which stacks them on distractor 2) get their own spots so that the collision check holds.
+// Start positions of the distractors (as the reference code); distractors 5–7 (N > 8 in the
+// reference, which stacks them on distractor 2) get their own spots so that the collision check
+// holds.
 const Eigen::Vector2d kDistractorStart[] = {{1.8, 1.0}, {1.8, 0.8}, {1.9, 0.9}, {1.9, 0.7},
                                             {2.0, 0.8}, {2.0, 1.0}, {2.0, 0.6}};
 constexpr int kMaxDistractors = 7;

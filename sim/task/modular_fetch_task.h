@@ -1,7 +1,7 @@
 // sim/task/modular_fetch_task.h — the Modular Goal Fetch Arm task layer (no physics).
 // Modules, goal spaces and sampling, achieved goals, sparse rewards, the observation layout, the
 // distractor cubes' random walk and sensor perturbations, exactly as the public CURIOUS code
-// defines them (shared/reference/modular-fetch-arm.md; decisions in docs/modular-fetch-arm.md).
+// defines them (docs/modular-fetch-arm.md).
 //   variant "v5" (MultiTaskFetchArm{N}-v5): reach, push, pick_place, stack on cube 2, plus D
 //     distractors (D = 0 or D >= 4); obs 55-D for D = 0, 55 + 3·(D − 1) for D >= 4 (64-D at 8).
 //   variant "v3" (MultiTaskFetchArm4-v3, the perturbation study): reach, push cube 1, pick and

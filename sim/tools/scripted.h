@@ -16,7 +16,7 @@ inline constexpr double kOpen = 1.0;
 inline constexpr double kClose = -1.0;
 
 // The env action that moves the grip toward `target`: a = clip(gain · (target − grip) /
-// action_scale_m, −1, 1) per axis, with `fingers` as a[3] (fetch-model.md §2.8 policy).
+// action_scale_m, −1, 1) per axis, with `fingers` as a[3] (docs/physics.md).
 arm::Action Toward(const arm::Vec3d& grip, const arm::Vec3d& target, double fingers,
                    double action_scale_m, double gain = 1.0);
 double Distance(const arm::Vec3d& a, const arm::Vec3d& b);

@@ -19,7 +19,7 @@ if(IM3HRL_TORCH_BENCH)
 endif()
 
 # The MuJoCo side of `im3hrl bench env`: built only where Debian's libmujoco-dev is installed,
-# linked plainly (its CMake target needs libqhull-dev headers, fetch-model.md Part 3).
+# linked plainly (its CMake target needs libqhull-dev headers, docs/benchmarks.md).
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
 find_library(MUJOCO_LIBRARY mujoco)
 if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)

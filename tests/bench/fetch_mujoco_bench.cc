@@ -1,6 +1,6 @@
 // tests/bench/fetch_mujoco_bench.cc — the MuJoCo 2.2.2 reference side of `im3hrl bench env`.
 // Re-implements the Gymnasium-Robotics Fetch env loop in C on the PickAndPlace XML
-// (fetch-model.md §1.4, §1.7): _env_setup (10 × 20 substeps toward the fixed mocap target),
+// (docs/physics.md): _env_setup (10 × 20 substeps toward the fixed mocap target),
 // then env steps of mocap re-snap + 0.05·a, finger ctrl = qpos + a3, 20 × mj_step, and the
 // observation reads of _get_obs; an episode reset (restore qpos/qvel/time, place the object)
 // every 50 steps. A benchmark-only program: nothing in the engine links MuJoCo.

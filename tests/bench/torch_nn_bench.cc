@@ -89,7 +89,8 @@ double DdpgUpdateMicros(int batch, int iterations, int repetitions) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);  // the same allocator settings as im3hrl (notes §7.1)
+  mallopt(M_MMAP_THRESHOLD,
+          64 << 20);  // the same allocator settings as im3hrl (measured: docs/benchmarks.md)
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   torch::set_num_threads(1);
   torch::manual_seed(0);

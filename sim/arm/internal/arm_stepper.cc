@@ -38,7 +38,7 @@ void ArmStepper::JointForces(const SimTK::State& state, const StepInputs& inputs
 
   // Arm: damping (the WeldController integrates it implicitly), the forearm spring, and
   // penalty stops kept out of the weld's model: with them in a0 the weld cancels them and
-  // the arm contorts (fetch-model.md §2.8).
+  // the arm contorts (docs/physics.md).
   for (int j = 0; j < kArmJoints; ++j) {
     const ArmJointSpec& spec = ArmJoints()[j];
     tau[j] = -spec.damping_nms * u[j] - spec.stiffness_nm * q[j];

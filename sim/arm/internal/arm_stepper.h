@@ -4,8 +4,8 @@
 // robot's udot (MuJoCo's armature, weld and implicit damping over our CRBA/RNEA dynamics);
 // each cube's udot is Newton–Euler for a uniform cube (isotropic inertia: no gyroscopic
 // term); then u += h·udot, q += h·N(q)·u (Simbody's N), cube quaternions renormalised,
-// t += h. Contact friction anchors advance exactly once per step (fetch-model.md §2.8
-// pitfall 7). Nothing here allocates once constructed.
+// t += h. Contact friction anchors advance exactly once per step (docs/physics.md,
+// Simbody pitfalls). Nothing here allocates once constructed.
 #pragma once
 
 #include <array>

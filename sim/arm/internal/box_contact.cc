@@ -31,7 +31,7 @@ inline void Unstick(ContactPairState& state, int slot) {
 // Pushes the lattice points of `sampler` out of the face of `other` whose outward normal is
 // closest to `toward_sampler` (a unit vector in other's frame). Depth is measured against that
 // real face, not along a support-function normal: that keeps tilted flush stacks from rocking
-// (fetch-model.md §2.8, pitfall 2).
+// (docs/physics.md).
 void SampleOnto(const BoxFrame& sampler, const BoxFrame& other, const Vec3& toward_sampler,
                 const ContactMaterial& material, const ContactTuning& tuning,
                 ContactPairState& state, int side, SideWrench& out) {

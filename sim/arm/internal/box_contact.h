@@ -1,5 +1,5 @@
 // sim/arm/internal/box_contact.h — penalty contact between two boxes with true static friction.
-// Simbody 3.7 has no box–box contact (fetch-model.md §2.3), so every contact in the scene goes
+// Simbody 3.7 has no box–box contact (docs/physics.md), so every contact in the scene goes
 // through BoxBoxContact: a SAT test over the 6 face axes picks the contact face (with
 // hysteresis), then the surface points of a lattice on each sampling box (3×3×3 for a cube,
 // 5×3×3 along a finger pad's 7.7 cm length) are pushed out of the other box's contact face

@@ -23,7 +23,7 @@ struct Inertial {
   double diag[3];
 };
 
-// fetch-model.md §1.3 (Gymnasium-Robotics robot.xml), arm links in chain order.
+// docs/physics.md (Gymnasium-Robotics robot.xml), arm links in chain order.
 constexpr Inertial kArmInertials[kArmJoints] = {
     {2.5587, {0.0927, -0.0056, 0.0564}, {-0.1364, 0.7624, -0.1562, 0.613}, {0.009, 0.0086, 0.0041}},
     {2.6615, {0.1432, 0.0072, -0.0001}, {0.4382, 0.4382, 0.555, 0.555}, {0.0116, 0.0112, 0.0023}},

@@ -1,6 +1,6 @@
 // sim/arm/internal/fetch_model.h — internal: the Fetch arm, its table and the cubes as a Simbody
 // system. Base, torso (at q = 0) and head are merged into Ground; the 7 arm pins carry the MuJoCo
-// inertials (fetch-model.md §1.3); wrist_roll and gripper_link are one body; two sliders
+// inertials (docs/physics.md); wrist_roll and gripper_link are one body; two sliders
 // carry the fingers. Cubes are Free bodies. Joint armature is not a rigid-body inertia (a
 // rigid body cannot hold inertia about one axis only), so it is not in the Simbody bodies:
 // the WeldController adds it to the robot's mass matrix, as MuJoCo does. The stepper uses

@@ -1,7 +1,7 @@
 // sim/arm/internal/scene_contacts.h — internal: which boxes of the scene touch which, and their
 // forces. Boxes: the two finger pads, the palm (gripper_link's bounding box, optional), the cubes,
 // the table and the floor. Pairs: pads and palm × each cube, cube × cube, pads × table,
-// cubes × table and floor, each with its material (fetch-model.md §2.8). Every physics step, Apply
+// cubes × table and floor, each with its material (docs/physics.md). Every physics step, Apply
 // evaluates all pairs with BoxBoxContact and adds the wrenches to the bodies.
 #pragma once
 

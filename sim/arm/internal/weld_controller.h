@@ -1,5 +1,5 @@
 // sim/arm/internal/weld_controller.h — internal: the robot's accelerations as MuJoCo 2.2.2's Euler
-// step computes them, with its soft mocap weld (fetch-model.md §1.4, §2.8). Every physics step:
+// step computes them, with its soft mocap weld (docs/physics.md). Every physics step:
 //   f    = τ_applied − (c + g)                    (net generalized force, RobotDynamics)
 //   M_a  = M + diag(armature)                     (armature is a diagonal term, not an inertia)
 //   F    = (A + R)⁻¹ (a_ref − a0),  A = J M_a⁻¹ Jᵀ,  a0 = J M_a⁻¹ f_model

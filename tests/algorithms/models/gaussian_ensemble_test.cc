@@ -27,7 +27,7 @@ Eigen::MatrixXf Uniform(int rows, int cols, engine::Rng& rng, double lo = -1, do
 
 double SoftplusD(double x) { return std::max(x, 0.0) + std::log1p(std::exp(-std::abs(x))); }
 
-// The loss of model-based-relabeling.md §2.2 for one member, in double, as a function of the
+// The loss of docs/im3hrl.md for one member, in double, as a function of the
 // member's flat parameters and the bounds [maxlv; minlv].
 double ReferenceLoss(const nn::MlpConfig& shape, const Eigen::VectorXd& params,
                      const Eigen::VectorXd& bounds, const Eigen::MatrixXd& x,

@@ -1,4 +1,4 @@
-// FetchArm::Step must not touch the heap in steady state (DESIGN.md §8). This binary replaces
+// FetchArm::Step must not touch the heap in steady state. This binary replaces
 // the global operator new (which Simbody's shared libraries resolve to as well) with a
 // counting one and steps a grasp-and-lift — contact, friction anchors, weld and fingers all
 // active — for 100 env steps after a warm-up.

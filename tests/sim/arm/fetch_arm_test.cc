@@ -1,5 +1,5 @@
 // Behaviour of the Simbody Fetch arm against the reference arm (MuJoCo 2.2.2 running the
-// Gymnasium-Robotics PickAndPlace XML, fetch-model.md §1.5/§1.7, re-measured with
+// Gymnasium-Robotics PickAndPlace XML, docs/physics.md, re-measured with
 // tests/bench/fetch_mujoco_bench --trace), and the state/determinism contract of FetchArm.
 #include "sim/arm/fetch_arm.h"
 

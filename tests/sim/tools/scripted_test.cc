@@ -116,7 +116,7 @@ TEST(ScriptedTest, PickLiftsACubeAndHoldsIt10cmAboveTheTableFor2s) {
   EXPECT_GE(successes, kRequired);
 }
 
-// Success (fetch-model.md §2.8): cube0 moved < 2 mm before the grasp; it was lifted; it was
+// Success (docs/physics.md): cube0 moved < 2 mm before the grasp; it was lifted; it was
 // released within 1 cm (xy) and 3 mm (z) of resting centred on cube1; during the 2 s after the
 // retreat it moved < 1 mm relative to cube1, stayed tilted < 2° and ended slower than 1 cm/s.
 TEST(ScriptedTest, StackPlacesACubeOnAnotherWhereItStaysAfterRelease) {
