@@ -20,7 +20,8 @@ void ResizeSet(models::TransitionSet& set, int obs_dim, int action_dim, int n) {
 
 void Im3hrlAgent::TrainModel(std::vector<float>& metrics) {
   const DynamicsConfig& mc = config_.model;
-  if (replay_.store().live_episodes() == 0 || mc.train_steps == 0) return;
+  // Without training steps there is no model to relabel with; the untrained control needs none.
+  if (replay_.store().live_episodes() == 0 || (mc.learn && mc.train_steps == 0)) return;
   engine::Rng rng(seed_, "agent.model", static_cast<uint64_t>(cycles_));
   const int obs_dim = layout_.obs_dim, action_dim = layout_.action_dim;
   // The input scaler is refit on a fresh sample of real data every few cycles (PETS refits it

@@ -1,8 +1,7 @@
-// engine/core/choice.h — a spec string that names one of a few options, resolved to an enum once.
-// Configs keep such values as strings (the spec format and the recorded effective spec stay as
-// written). Validate() resolves them, so that a misspelt name is a ConfigError when the spec is
-// read, and the component that acts on one resolves it again at construction and keeps the enum:
-// no per-step, per-episode or per-update path compares strings.
+// engine/core/choice.h — a name that is one of a few options, resolved to its enum through a
+// Choice table (engine/core/visit.h), for the strings that are not spec fields read by the
+// SpecReader (those are enums in their configs already): a ConfigError names the key, the value
+// and the options.
 #pragma once
 
 #include <cstddef>

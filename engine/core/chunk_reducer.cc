@@ -99,7 +99,7 @@ void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute,
   ParallelFor(parts, parts, Spread::kStatic, [&](int t, int) {
     const int count = last - first;
     for (int w = first + t * count / parts; w < first + (t + 1) * count / parts; ++w) {
-      compute(t, w, &chunk_scalars_[size_t(w) * scalars_]);
+      compute(t, w, chunk_scalars_.data() + size_t(w) * scalars_);
       for (size_t v = 0; v < sizes_.size(); ++v) {
         Eigen::Map<Eigen::MatrixXf>(chunks[v], sizes_[v], workers).col(w) =
             Eigen::Map<const Eigen::VectorXf>(vector(t, static_cast<int>(v)), sizes_[v]);
@@ -119,7 +119,7 @@ void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute,
 // One thread, one process: each chunk added as it ends (the additions of the other paths).
 void ChunkReducer::ReduceSerially(int workers, Compute compute, Vector vector, float* const* sums) {
   for (int w = 0; w < workers; ++w) {
-    compute(0, w, &chunk_scalars_[size_t(w) * scalars_]);
+    compute(0, w, chunk_scalars_.data() + size_t(w) * scalars_);
     for (size_t v = 0; v < sizes_.size(); ++v) {
       Eigen::Map<Eigen::VectorXf> sum(sums[v], sizes_[v]);
       const Eigen::Map<const Eigen::VectorXf> chunk(vector(0, static_cast<int>(v)), sizes_[v]);

@@ -203,7 +203,7 @@ void Hdf5Archive::SaveExternalBlocks(const std::string& name, const std::string&
     std::set<std::string> kept(files.file.begin(), files.file.end());
     for (const fs::directory_entry& entry : fs::directory_iterator(dir, ignored)) {
       const std::string file = entry.path().filename().string();
-      if (file.rfind(prefix + ".", 0) == 0 && !kept.count(entry.path().string())) {
+      if (file.rfind(prefix + "." + name + "_", 0) == 0 && !kept.count(entry.path().string())) {
         fs::remove(entry.path(), ignored);
       }
     }

@@ -19,11 +19,13 @@ void Flatten(const toml::table& table, const std::string& prefix,
   }
 }
 
-bool EndsWithAtDot(std::string_view path, std::string_view suffix) {
-  if (path.size() < suffix.size() || path.substr(path.size() - suffix.size()) != suffix) {
-    return false;
-  }
-  return path.size() == suffix.size() || path[path.size() - suffix.size() - 1] == '.';
+// A dotted default ("nn.backend") fits every path that ends with it at a dot; a one-part default
+// ("window") only the method's own key of that name: "batch_size" must not reach
+// model.batch_size when it was meant for [schedule].
+bool Fits(std::string_view path, std::string_view key) {
+  if (key.find('.') == std::string_view::npos) return path == key;
+  if (path.size() < key.size() || path.substr(path.size() - key.size()) != key) return false;
+  return path.size() == key.size() || path[path.size() - key.size() - 1] == '.';
 }
 
 }  // namespace
@@ -50,7 +52,7 @@ SpecDefaults::SpecDefaults(const toml::table* table, SpecDiagnostics& diagnostic
 const toml::node* SpecDefaults::Find(std::string_view path) const {
   const Entry* best = nullptr;
   for (const Entry& e : entries_) {
-    if (EndsWithAtDot(path, e.path) && (best == nullptr || e.path.size() > best->path.size())) {
+    if (Fits(path, e.path) && (best == nullptr || e.path.size() > best->path.size())) {
       best = &e;
     }
   }
@@ -64,7 +66,10 @@ void SpecDefaults::ReportUnused(SpecDiagnostics& diagnostics) const {
     if (e.used) continue;
     diagnostics.Error(LocationOf(e.node->source()),
                       "defaults." + e.path + ": no method has a key " + e.path +
-                          " or one ending in ." + e.path + " (or each sets it itself)");
+                          (e.path.find('.') == std::string::npos
+                               ? " (a one-part default names a method's own key; [schedule] and "
+                                 "[env] keys go in those tables)"
+                               : " or one ending in ." + e.path));
   }
 }
 

@@ -1,6 +1,7 @@
 // engine/spec/spec_defaults.h — a spec's [defaults] table: keys every method gets unless it sets
-// them itself, in the spirit of MuJoCo's <default> classes. A default applies to every key path
-// of a method's config that equals it or ends with it at a dot, so
+// them itself, in the spirit of MuJoCo's <default> classes. A dotted default applies to every key
+// path of a method's config that equals it or ends with it at a dot; a one-part default only to
+// the method's own key of that name (so that "batch_size" cannot reach model.batch_size). So
 //   [defaults]
 //   nn.backend = "onednn"       # ddpg.nn.*, high_level.ddpg.nn.*, model.ensemble.nn.* alike
 //   window = 50
@@ -27,9 +28,9 @@ class SpecDefaults {
 
   bool empty() const { return entries_.empty(); }
   // The default for the key path `path` within a method ("high_level.ddpg.nn.backend"), or
-  // null; records that it was used.
+  // null; records that some method has a key it fits (the typo check).
   const toml::node* Find(std::string_view path) const;
-  // A default that no method's config has a key for is a typo: one error each.
+  // A default that fits no key of any method is a typo: one error each.
   void ReportUnused(SpecDiagnostics& diagnostics) const;
 
  private:

@@ -327,7 +327,8 @@ void SpecReader::operator()(std::string_view key, Enum& field, const Choice<Enum
     if (i > 0) names += i + 1 == N ? " or " : ", ";
     names += FormatValue(choices[i].name);
   }
-  conversion_failed_ = true;
+  // The field keeps a valid value, so Validate() still runs and reports the config's other
+  // problems too (as when choices were validated there).
   diagnostics_.Error(Locate(key),
                      prefix_ + std::string(key) + " = " + FormatValue(name) + ": must be " + names);
 }

@@ -63,8 +63,8 @@ std::string ValueIn(const engine::ExperimentSpec& spec, int m, const std::string
 TEST(SpecDefaults, ReachEveryNestedLearnerUnlessTheMethodSetsTheKey) {
   const engine::ExperimentSpec spec = Parse(R"(
 [defaults]
-norm_clip = 4.0
-learning_rate = 0.002
+ddpg.norm_clip = 4.0
+ensemble.learning_rate = 0.002
 window = 40
 high_level.ddpg.hidden_units = 32
 
@@ -78,7 +78,8 @@ algorithm = "curious"
 window = 20
 ddpg.norm_clip = 3.0
 )");
-  // A: both DDPG learners, the model's ensemble, and the longer default for high_level's width.
+  // A: both DDPG learners (ddpg.* fits high_level.ddpg.* too), the model's ensemble, and the
+  // longer default for high_level's width.
   EXPECT_EQ(ValueIn(spec, 0, "ddpg.norm_clip"), "4.0");
   EXPECT_EQ(ValueIn(spec, 0, "high_level.ddpg.norm_clip"), "4.0");
   EXPECT_EQ(ValueIn(spec, 0, "model.ensemble.learning_rate"), "0.002");
@@ -135,6 +136,19 @@ TEST(SpecDefaults, ATypoOrAWrongValueIsReportedWhereTheDefaultIsWritten) {
   e = ParseError(
       "\n[defaults]\nalgorithm = \"curious\"\n[[method]]\nname = \"A\"\nalgorithm = \"curious\"\n");
   EXPECT_NE(e.find("defaults.algorithm: algorithm belongs to each method"), std::string::npos) << e;
+}
+
+// A one-part default names a method's own key only: "batch_size" meant for [schedule] must not
+// land in model.batch_size of every IM3HRL method (with no error, since one method "had" it).
+TEST(SpecDefaults, AOnePartDefaultDoesNotReachNestedKeys) {
+  const std::string e = ParseError(
+      "\n[defaults]\nbatch_size = 64\n[[method]]\nname = \"A\"\nalgorithm = \"im3hrl\"\n");
+  EXPECT_NE(e.find("defaults.batch_size: no method has a key batch_size"), std::string::npos) << e;
+  EXPECT_NE(e.find("[schedule] and [env] keys go in those tables"), std::string::npos) << e;
+  const engine::ExperimentSpec spec = Parse(
+      "\n[defaults]\nmodel.batch_size = 64\n[[method]]\nname = \"A\"\nalgorithm = "
+      "\"im3hrl\"\n");
+  EXPECT_EQ(ValueIn(spec, 0, "model.batch_size"), "64");
 }
 
 TEST(SpecDefaults, SetReachesTheDefaultsTable) {

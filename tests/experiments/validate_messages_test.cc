@@ -80,6 +80,21 @@ TEST(ValidateMessages, EveryNestedKeyIsNamedOnceAsWritten) {
   }
 }
 
+// A bad choice does not hide the config's other problems: both are reported.
+TEST(ValidateMessages, ABadChoiceAndAnOutOfRangeValueAreBothReported) {
+  static const engine::Registry registry = experiments::BuildRegistry();
+  engine::SpecOptions options;
+  options.set = {"method.A.epsilon=5.0", "method.A.high_level.training=\"bogus\""};
+  std::string e;
+  try {
+    engine::ParseSpec(kSpec, "v.toml", options, registry);
+  } catch (const engine::InputError& error) {
+    e = error.what();
+  }
+  EXPECT_NE(e.find("method.A.epsilon = 5"), std::string::npos) << e;
+  EXPECT_NE(e.find("method.A.high_level.training = \"bogus\""), std::string::npos) << e;
+}
+
 // The rule that ties two keys names the key the user sets, at the method level.
 TEST(ValidateMessages, NormalizerSamplesAndClippingNameTheirMethodLevelKeys) {
   const std::string e = Error("normalizer_samples=0");

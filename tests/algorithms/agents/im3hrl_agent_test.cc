@@ -201,6 +201,11 @@ TEST(Im3hrlAgent, TheUntrainedModelControlRelabelsWithTheInitialWeights) {
     EXPECT_TRUE(untrained.model().member(m).params() == fresh.model().member(m).params()) << m;
   }
   EXPECT_FALSE(trained.model().member(0).params() == initial) << "the trained model did not learn";
+  // The control needs no training steps: with none it still relabels.
+  frozen.model.train_steps = 0;
+  Im3hrlAgent no_steps(frozen, {env, schedule, 1});
+  for (int64_t call = 0; call < 20; ++call) RunCall(env, no_steps, schedule, call);
+  EXPECT_TRUE(no_steps.fgrs_active());
 }
 
 // Reading A: a training proposal lies in the module's goal range (offset ± scale of the env's
