@@ -91,7 +91,8 @@ def plot(methods, metrics, out_path, title):
     cols = min(panels, 3)
     rows = (panels + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.1 * rows), squeeze=False)
-    for method, info in methods.items():
+    for k, (method, info) in enumerate(methods.items()):
+        color = f"C{k % 10}"  # a method's colour in every panel, whichever panels it has
         series = [("eval/success_achievable", "success (achievable modules)")]
         series += [(f"train/{m}", m) for m in metrics]
         recorded = set(train_metrics(info))  # once per method, not once per panel
@@ -107,8 +108,8 @@ def plot(methods, metrics, out_path, title):
             with warnings.catch_warnings(), np.errstate(all="ignore"):
                 warnings.simplefilter("ignore", RuntimeWarning)
                 mean, std = np.nanmean(values, axis=0), np.nanstd(values, axis=0)
-            (line,) = ax.plot(x, mean, label=f"{method} ({values.shape[0]} seeds)")
-            ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+            ax.plot(x, mean, color=color, label=f"{method} ({values.shape[0]} seeds)")
+            ax.fill_between(x, mean - std, mean + std, color=color, alpha=0.2)
             ax.set_title(label)
             ax.set_xlabel("training episodes (x10^3)")
             ax.grid(alpha=0.3)
