@@ -14,10 +14,13 @@ add_library(engine
   spec/spec_reader.cc
   spec/spec.cc
   spec/spec_defaults.cc
+  spec/spec_diff.cc
   spec/registry.cc
   # results/: HDF5 helpers and the result files (write, read, merge, reuse, final evaluation).
   results/hdf5_util.cc
   results/hdf5_archive.cc
+  results/isolated.cc
+  results/content_digest.cc
   results/result_writer.cc
   results/result_reader.cc
   results/status.cc
@@ -28,6 +31,7 @@ add_library(engine
   # run/: the trial and experiment runners, checkpoints, progress.
   run/trial_runner.cc
   run/trial_checkpoint.cc
+  run/checkpoint_dir.cc
   run/experiment_runner.cc
   run/progress.cc
   ${IM3HRL_BUILD_INFO_CC})

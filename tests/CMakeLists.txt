@@ -24,6 +24,9 @@ im3hrl_test(engine_test
     engine/hdf5_util_test.cc
     engine/result_writer_test.cc
     engine/output_lock_test.cc
+    engine/content_digest_test.cc
+    engine/spec_diff_test.cc
+    engine/checkpoint_dir_test.cc
     engine/result_reuse_test.cc
     engine/final_evaluation_test.cc
     engine/progress_test.cc
@@ -40,11 +43,21 @@ im3hrl_test(experiments_test
     experiments/expert_commands_test.cc
     experiments/shard_merge_test.cc
     experiments/checkpoint_test.cc
+    experiments/faults_test.cc
     experiments/mpi_test.cc
     experiments/fuzz_inputs_test.cc
     ${CMAKE_SOURCE_DIR}/fuzz/fuzz_inputs.cc
   LIBS experiments)
 add_dependencies(experiments_test im3hrl)
+# A full disk on demand for faults_test.cc (LD_PRELOAD; a sanitizer's runtime must come first,
+# so the sanitizer build leaves those cases out).
+add_library(im3hrl_enospc_preload MODULE faults/enospc_preload.c)
+target_link_libraries(im3hrl_enospc_preload PRIVATE ${CMAKE_DL_LIBS})
+if(NOT IM3HRL_SANITIZE)
+  add_dependencies(experiments_test im3hrl_enospc_preload)
+  target_compile_definitions(experiments_test PRIVATE
+    IM3HRL_FAULT_PRELOAD="$<TARGET_FILE:im3hrl_enospc_preload>")
+endif()
 if(IM3HRL_HAVE_MPI)
   target_compile_definitions(experiments_test PRIVATE IM3HRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

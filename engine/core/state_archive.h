@@ -28,6 +28,7 @@ namespace im3hrl::engine {
 struct BlockFiles {
   std::vector<std::string> file;      // per block: the file holding its last saved floats, or ""
   std::vector<char> changed;          // per block: changed since that save
+  std::vector<uint64_t> digest;       // per block: Digest64 of its floats as last saved or loaded
   std::vector<std::string> replaced;  // files the last save replaced (removed at the next one)
   bool swept = false;                 // whether the folder was cleared of files of no checkpoint
   int64_t generation = 0;             // saves so far (file names carry it)
@@ -35,6 +36,7 @@ struct BlockFiles {
   void Resize(size_t blocks) {
     file.resize(blocks);
     changed.resize(blocks, 1);
+    digest.resize(blocks, 0);
   }
 };
 

@@ -11,11 +11,28 @@
 #include <stdexcept>
 
 #include "engine/core/check.h"
+#include "engine/results/content_digest.h"
+#include "engine/results/result_writer.h"
 
 namespace im3hrl::engine {
 namespace {
 
-// The folder the group's file keeps external blocks in ("" for none: the blocks go inline).
+// The folder of the file the group is in, as the file was opened ("." for a bare name).
+std::string FolderOfFile(hid_t group) {
+  char name[4096];
+  const ssize_t length = H5Fget_name(group, name, sizeof(name));
+  h5::Check(length, "the file name of a checkpoint group");
+  return DirectoryOf(std::string(name, std::min<size_t>(length, sizeof(name) - 1)));
+}
+
+// A block file's name as a link stores it (relative to the checkpoint's folder, so a folder that
+// moved still resumes) resolved to a path this process can open.
+std::string Resolve(const std::string& folder, const std::string& stored) {
+  return stored.empty() || stored.front() == '/' ? stored : folder + "/" + stored;
+}
+
+// The folder the group's file keeps external blocks in, relative to the file's folder ("" for
+// none: the blocks go inline).
 std::string ExternalBlocksDirOf(hid_t group) {
   h5::Hid file(H5Iget_file_id(group), H5Fclose);
   h5::Check(file.get(), "the file of a checkpoint group");
@@ -23,6 +40,18 @@ std::string ExternalBlocksDirOf(hid_t group) {
   h5::Check(root.get(), "the root group of a checkpoint");
   if (H5Aexists(root.get(), kExternalBlocksDirAttribute) <= 0) return "";
   return h5::ReadStringAttribute(root.get(), kExternalBlocksDirAttribute);
+}
+
+// Digests are stored as int64 attributes holding the 64 bits.
+int64_t AsStored(uint64_t digest) {
+  int64_t stored;
+  std::memcpy(&stored, &digest, sizeof(stored));
+  return stored;
+}
+uint64_t FromStored(int64_t stored) {
+  uint64_t digest;
+  std::memcpy(&digest, &stored, sizeof(digest));
+  return digest;
 }
 
 // The group's path as a file-name prefix ("/agent/replay/store" → "agent.replay.store"), so
@@ -168,12 +197,22 @@ void Hdf5Archive::Blocks(const std::string& name, const std::vector<float*>& dat
     files.file.assign(files.file.size(), "");
     files.replaced.clear();
     files.swept = false;
+    const std::string folder = FolderOfFile(group_);
     for (size_t b = 0; b < data.size(); ++b) {
       const std::string block = name + "_" + std::to_string(b);
+      const std::string stored = ExternalLinkTarget(group_, block);
+      if (!stored.empty() && access(Resolve(folder, stored).c_str(), R_OK) != 0) {
+        throw InputError("the episode block file " + Resolve(folder, stored) + " of " +
+                         Where(block) + " cannot be read: " + std::strerror(errno));
+      }
       CopyExact(h5::ReadFloats(group_, block), data[b], sizes[b], Where(block));
       // A block read from a file of its own is unchanged until the object changes it.
-      files.file[b] = ExternalLinkTarget(group_, block);
+      files.file[b] = Resolve(folder, stored);
       files.changed[b] = files.file[b].empty() ? 1 : 0;
+      const std::string digest = block + "_digest";
+      files.digest[b] = H5Aexists(group_, digest.c_str()) > 0
+                            ? FromStored(h5::ReadInt64Attribute(group_, digest))
+                            : Digest64(data[b], sizes[b] * sizeof(float));
     }
     if (H5Aexists(group_, "save_generation") > 0) {
       files.generation = h5::ReadInt64Attribute(group_, "save_generation");
@@ -196,12 +235,14 @@ void Hdf5Archive::SaveExternalBlocks(const std::string& name, const std::string&
   namespace fs = std::filesystem;
   h5::WriteAttribute(group_, "save_generation", files.generation + 1);
   const std::string prefix = FilePrefix(path());
+  const std::string folder = FolderOfFile(group_);
+  const std::string dir_path = Resolve(folder, dir);  // where this process writes them
   std::error_code ignored;
   if (!files.swept) {
     // Files of this object that no saved checkpoint refers to: an interrupted save's, or an
     // earlier run's (a run without --resume starts its checkpoints afresh).
     std::set<std::string> kept(files.file.begin(), files.file.end());
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir, ignored)) {
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir_path, ignored)) {
       const std::string file = entry.path().filename().string();
       if (file.rfind(prefix + "." + name + "_", 0) == 0 && !kept.count(entry.path().string())) {
         fs::remove(entry.path(), ignored);
@@ -217,23 +258,29 @@ void Hdf5Archive::SaveExternalBlocks(const std::string& name, const std::string&
     const std::string block = name + "_" + std::to_string(b);
     if (files.changed[b] || files.file[b].empty()) {
       const std::string file =
-          dir + "/" + prefix + "." + block + ".g" + std::to_string(files.generation) + ".h5";
+          dir_path + "/" + prefix + "." + block + ".g" + std::to_string(files.generation) + ".h5";
       {
         h5::Hid out(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-        h5::Check(out.get(), "create episode block file " + file + h5::LastOsReason());
+        h5::Check(out.get(), "create episode block file " + file);
         h5::WriteFloats(out.get(), "floats", data[b], sizes[b]);
       }
       SyncToDisk(file, O_RDONLY);  // before the checkpoint that links it is renamed into place
       if (!files.file[b].empty()) files.replaced.push_back(files.file[b]);
       files.file[b] = file;
       files.changed[b] = 0;
+      files.digest[b] = Digest64(data[b], sizes[b] * sizeof(float));
       ++files.written;
     }
-    h5::Check(H5Lcreate_external(files.file[b].c_str(), "floats", group_, block.c_str(),
-                                 H5P_DEFAULT, H5P_DEFAULT),
+    // Linked by the name relative to the checkpoint's folder (as `dir` is), so the folder can
+    // move; the digest lets a resume check the block file is the one that was saved.
+    const std::string file_name = fs::path(files.file[b]).filename().string();
+    const std::string target = dir.front() == '/' ? files.file[b] : dir + "/" + file_name;
+    h5::Check(H5Lcreate_external(target.c_str(), "floats", group_, block.c_str(), H5P_DEFAULT,
+                                 H5P_DEFAULT),
               "link episode block " + std::to_string(b) + " to " + files.file[b]);
+    h5::WriteAttribute(group_, block + "_digest", AsStored(files.digest[b]));
   }
-  SyncToDisk(dir, O_RDONLY | O_DIRECTORY);  // the new files' names
+  SyncToDisk(dir_path, O_RDONLY | O_DIRECTORY);  // the new files' names
 }
 
 }  // namespace im3hrl::engine

@@ -84,6 +84,12 @@ void Hid::Reset() {
   id_ = -1;
 }
 
+bool Hid::Close() {
+  const bool ok = id_ < 0 || close_ == nullptr || close_(id_) >= 0;
+  id_ = -1;
+  return ok;
+}
+
 std::string LastOsReason() {
   // The sec2 driver words a failed system call as "..., errno = 28, error message = 'No space
   // left on device', ...": that quoted text is the reason a user can act on.
@@ -212,23 +218,28 @@ void CopyTree(hid_t from, const std::string& name, hid_t to, const std::string& 
   }
 }
 
-void CopyFileCompacted(const std::string& from, const std::string& to) {
+void CopyFileCompacted(const std::string& from, const std::string& to,
+                       const std::function<void(hid_t root)>& finish) {
   Hid source(H5Fopen(from.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  Check(source.get(), "open " + from + LastOsReason());
+  Check(source.get(), "open " + from);
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   // The source's format (SWMR wrote it with the latest), so readers see the same objects.
   Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
   Hid target(H5Fcreate(to.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  Check(target.get(), "create " + to + LastOsReason());
-  Hid source_root = OpenGroup(source.get(), "/");
-  Hid target_root = OpenGroup(target.get(), "/");
-  CopyAttributes(source_root.get(), target_root.get(), from);
-  // CopyTree rather than H5Ocopy, so a trial group that one day holds more than 8 attributes
-  // does not crash every run at its end.
-  for (const std::string& name : ChildNames(source_root.get())) {
-    CopyTree(source_root.get(), name, target_root.get(), name + " of " + from + " to " + to);
+  Check(target.get(), "create " + to);
+  {
+    Hid source_root = OpenGroup(source.get(), "/");
+    Hid target_root = OpenGroup(target.get(), "/");
+    CopyAttributes(source_root.get(), target_root.get(), from);
+    // CopyTree rather than H5Ocopy, so a trial group that one day holds more than 8 attributes
+    // does not crash every run at its end.
+    for (const std::string& name : ChildNames(source_root.get())) {
+      CopyTree(source_root.get(), name, target_root.get(), name + " of " + from + " to " + to);
+    }
+    if (finish) finish(target_root.get());
   }
-  Check(H5Fflush(target.get(), H5F_SCOPE_GLOBAL), "flush " + to + LastOsReason());
+  Check(H5Fflush(target.get(), H5F_SCOPE_GLOBAL), "flush " + to);
+  if (!target.Close()) throw std::runtime_error("HDF5 error: close " + to + LastOsReason());
 }
 
 void WriteAttribute(hid_t object, const std::string& name, const std::string& value) {

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ class Hid {
   hid_t get() const { return id_; }
   explicit operator bool() const { return id_ >= 0; }
   void Reset();
+  // Closes the id and returns whether the close succeeded (a file's close writes its metadata:
+  // on a full disk it can fail after every write before it succeeded).
+  bool Close();
 
  private:
   hid_t id_ = -1;
@@ -72,8 +76,12 @@ std::vector<double> ReadDoubles(hid_t parent, const std::string& name);
 
 // Writes a fresh copy of the file `from` at `to` (truncated): the root's attributes and every
 // object below it (H5Ocopy, chunking and filters kept). Space that the source left unreclaimed
-// — a SWMR writer's grown chunk indexes and freed blocks — is not copied. Throws on failure.
-void CopyFileCompacted(const std::string& from, const std::string& to);
+// — a SWMR writer's grown chunk indexes and freed blocks — is not copied. `finish`, if given,
+// runs on the copy's root before it is closed (the final statuses of a run). Opens `from`
+// read-only, so readers holding it do not stand in the way. Throws on failure, the close's
+// included. Can crash inside libhdf5 on a full disk: callers run it isolated.
+void CopyFileCompacted(const std::string& from, const std::string& to,
+                       const std::function<void(hid_t root)>& finish = {});
 // Copies every attribute of the object `from` onto `to` (which must not have them yet), any type
 // and shape, in creation order while they are few (more than 8 are stored densely, where objects
 // that do not track attribute creation order, as ours, give HDF5's order); `what` names `from` in

@@ -10,6 +10,7 @@
 
 #include "engine/core/check.h"
 #include "engine/results/hdf5_util.h"
+#include "engine/results/isolated.h"
 #include "engine/results/output_lock.h"
 #include "engine/results/result_reader.h"
 #include "engine/results/result_writer.h"
@@ -298,15 +299,17 @@ void WriteMerged(const MergePlan& plan, const MergeOptions& options, const std::
   std::vector<h5::Hid> sources;
   for (const Input& f : plan.files) {
     sources.emplace_back(H5Fopen(f.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-    h5::Check(sources.back().get(), "open " + f.path + h5::LastOsReason());
+    h5::Check(sources.back().get(), "open " + f.path);
   }
   h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
   h5::Hid target(H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  h5::Check(target.get(), "create " + part + h5::LastOsReason());
+  h5::Check(target.get(), "create " + part);
   WriteMergedRoot(plan, options, sources[0].get(), target.get());
   CopyMergedTrials(plan, sources, target.get());
-  h5::Check(H5Fflush(target.get(), H5F_SCOPE_GLOBAL), "flush " + part + h5::LastOsReason());
+  h5::Check(H5Fflush(target.get(), H5F_SCOPE_GLOBAL), "flush " + part);
+  if (!target.Close()) throw std::runtime_error("HDF5 error: close " + part + h5::LastOsReason());
+  ReadResults(part);  // what a reader will find: it opens read-only and reads whole
 }
 
 }  // namespace
@@ -322,11 +325,12 @@ MergeSummary MergeResults(const std::vector<std::string>& inputs, const std::str
                      " exists (the file of an unfinished run?): move it away or merge "
                      "to another --out");
   }
-  try {
-    WriteMerged(plan, options, part);
-  } catch (const std::exception&) {
+  // In a forked child: libhdf5 1.10 can crash when the disk fills during an object copy.
+  const IsolatedOutcome written = RunIsolated([&] { WriteMerged(plan, options, part); });
+  if (!written.ok) {
     std::remove(part.c_str());
-    throw;
+    if (written.input_error) throw InputError(written.error);
+    throw std::runtime_error("cannot write " + part + ": " + written.error);
   }
   try {
     DurableRename(part, out);

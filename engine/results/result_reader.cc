@@ -15,6 +15,7 @@
 
 #include "engine/core/check.h"
 #include "engine/results/hdf5_util.h"
+#include "engine/results/isolated.h"
 #include "engine/results/result_writer.h"
 
 namespace im3hrl::engine {
@@ -287,89 +288,20 @@ RunResults ReadResults(const std::string& path) {
 
 constexpr std::chrono::seconds kIsolatedReadLimit{30};
 
-namespace {
-
-// A file descriptor closed when it goes out of scope (or by Close()).
-class Fd {
- public:
-  explicit Fd(int fd) : fd_(fd) {}
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  ~Fd() { Close(); }
-  void Close() {
-    if (fd_ >= 0) close(fd_);
-    fd_ = -1;
-  }
-  int get() const { return fd_; }
-
- private:
-  int fd_ = -1;
-};
-
-}  // namespace
-
 RunResults ReadResultsIsolated(const std::string& path) {
-  // The child sends the message of a refusal through a pipe, so a bad file is read once, within
-  // the time limit, and never again unbounded by the parent.
-  int fds[2] = {-1, -1};
-  if (pipe2(fds, O_CLOEXEC) != 0) fds[0] = fds[1] = -1;  // no pipe: the message is left out
-  Fd read_end(fds[0]), write_end(fds[1]);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    int code = 0;
-    try {
-      ReadResults(path);
-    } catch (const InputError& e) {
-      code = 2;
-      if (write_end.get() >= 0) {
-        // At most one pipe buffer's worth (the parent reads only after the child has exited).
-        const std::string what = std::string(e.what()).substr(0, 4096);
-        [[maybe_unused]] const ssize_t written = write(write_end.get(), what.data(), what.size());
-      }
-    } catch (...) {
-      code = 3;
-    }
-    _exit(code);  // no atexit handlers, no flushing of the parent's buffers
+  // The child passes a refusal's message back, so a bad file is read once, within the time
+  // limit, and never again unbounded by the parent. Bounded: some corrupt files (found by
+  // fuzzing) keep HDF5 busy for minutes; a real result file reads in well under a second.
+  const IsolatedOutcome outcome = RunIsolated([&] { ReadResults(path); }, kIsolatedReadLimit);
+  if (!outcome.ok) {
+    if (outcome.input_error) throw InputError(outcome.error);
+    // "the HDF5 library crashed (Segmentation fault)" → "... crashed reading it (...)".
+    std::string how = outcome.error;
+    if (outcome.crashed) how.insert(how.find(" ("), " reading it");
+    throw InputError(path +
+                     ": malformed result file: " + (outcome.timed_out ? "reading it " + how : how));
   }
-  write_end.Close();  // so that the read below ends once the child has exited
-  if (pid > 0) {
-    // Bounded: some corrupt files (found by fuzzing) keep HDF5 busy for minutes; a real result
-    // file reads in well under a second.
-    int status = 0;
-    const auto deadline = std::chrono::steady_clock::now() + kIsolatedReadLimit;
-    pid_t done = 0;
-    while ((done = waitpid(pid, &status, WNOHANG)) == 0 &&
-           std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    if (done == 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      throw InputError(path + ": malformed result file: reading it did not finish within " +
-                       std::to_string(kIsolatedReadLimit.count()) + " s");
-    }
-    std::string message;
-    char buffer[4096];
-    ssize_t n;
-    while (read_end.get() >= 0 && (n = read(read_end.get(), buffer, sizeof(buffer))) > 0) {
-      message.append(buffer, n);
-    }
-    // 0: read; 2: an InputError (its message in the pipe); anything else is a crash (a signal,
-    // or a sanitizer's exit status in an instrumented build).
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 2 && !message.empty()) {
-      throw InputError(message);
-    }
-    const bool crashed = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 &&
-                                                 WEXITSTATUS(status) != 2);
-    if (crashed) {
-      throw InputError(path + ": malformed result file: the HDF5 library crashed reading it (" +
-                       (WIFSIGNALED(status)
-                            ? std::string(strsignal(WTERMSIG(status)))
-                            : "exit status " + std::to_string(WEXITSTATUS(status))) +
-                       ")");
-    }
-  }
-  return ReadResults(path);  // also if fork failed: then unprotected, as before
+  return ReadResults(path);
 }
 
 }  // namespace im3hrl::engine

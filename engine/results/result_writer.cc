@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -14,6 +15,8 @@
 
 #include "engine/core/build_info.h"
 #include "engine/core/check.h"
+#include "engine/results/isolated.h"
+#include "engine/results/result_reader.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -174,24 +177,32 @@ ResultWriter::TrialDatasets ResultWriter::CreateTrialGroup(hid_t root, const Tri
 }
 
 ResultWriter::ResultWriter(const std::string& final_path, const Provenance& provenance,
-                           const std::vector<TrialLayout>& trials)
-    : final_path_(final_path),
-      part_path_(PartPath(final_path)),
-      lock_(final_path, "im3hrl run"),
-      layouts_(trials) {
+                           const std::vector<TrialLayout>& trials, const OutputLock* held)
+    : final_path_(final_path), part_path_(PartPath(final_path)), layouts_(trials) {
+  if (held == nullptr) lock_.emplace(final_path, "im3hrl run");
   h5::SilenceErrorStack();
   MoveEarlierPartAside();
-  CreatePart();
-  const hid_t root = file_.get();
-  WriteRootAttributes(root, provenance);
-  if (!trials.empty()) WriteModules(root, trials.front().modules);
-  std::set<std::string> methods_written;
-  for (const TrialLayout& layout : trials) {
-    if (methods_written.insert(layout.method).second) CreateMethodGroup(root, layout);
-    trials_.push_back(CreateTrialGroup(root, layout));
+  try {
+    CreatePart();
+    const hid_t root = file_.get();
+    WriteRootAttributes(root, provenance);
+    if (!trials.empty()) WriteModules(root, trials.front().modules);
+    std::set<std::string> methods_written;
+    for (const TrialLayout& layout : trials) {
+      if (methods_written.insert(layout.method).second) CreateMethodGroup(root, layout);
+      trials_.push_back(CreateTrialGroup(root, layout));
+    }
+    h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush");
+    h5::Check(H5Fstart_swmr_write(root), "start SWMR writing");
+  } catch (const std::runtime_error& e) {
+    // No row is in it yet: a half-made file would only be one no reader can open.
+    Close();
+    std::remove(part_path_.c_str());
+    const std::string what = e.what();
+    throw std::runtime_error(what.rfind("cannot create", 0) == 0
+                                 ? what
+                                 : "cannot create result file " + part_path_ + ": " + what);
   }
-  h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush");
-  h5::Check(H5Fstart_swmr_write(root), "start SWMR writing");
 }
 
 ResultWriter::~ResultWriter() {
@@ -233,12 +244,12 @@ void ResultWriter::AppendTrain(int trial, int64_t episode, const std::vector<flo
 
 void ResultWriter::Flush() { h5::Check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "flush"); }
 
-void ResultWriter::Close() {
+bool ResultWriter::Close() {
   // Datasets and groups before the file. After a write error (a full disk) H5Fclose can fail
   // with objects still open; close whatever HDF5 still holds of this file, then the file, so
   // that nothing is left for the library to trip over later.
   trials_.clear();
-  if (!file_) return;
+  if (!file_) return true;
   const unsigned kinds = H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR;
   const ssize_t open_objects = H5Fget_obj_count(file_.get(), kinds | H5F_OBJ_LOCAL);
   if (open_objects > 0) {
@@ -249,49 +260,59 @@ void ResultWriter::Close() {
       }
     }
   }
-  file_.Reset();
+  return file_.Close();
 }
 
+// The statuses are written into a fresh copy of the .part, never into the .part itself: a
+// reader holding the .part (h5py following the run) cannot stand in the way, and a full disk
+// cannot damage the rows already there. The copy is made, closed and read back in a forked
+// child (libhdf5 1.10 can crash when the disk fills during a copy), then renamed into place.
 void ResultWriter::Finish(const std::vector<TrialOutcome>& outcomes, bool complete,
                           const std::string& run_error) {
   IM3HRL_DEMAND(outcomes.size() == layouts_.size(), "one outcome per trial");
   std::vector<std::string> paths;
   for (const TrialDatasets& d : trials_) paths.push_back(d.path);
-  Close();
-  // Attributes cannot be written in SWMR mode: reopen normally for the final statuses.
-  h5::Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  h5::Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "libver");
-  h5::Hid file(H5Fopen(part_path_.c_str(), H5F_ACC_RDWR, fapl.get()), H5Fclose);
-  if (!file) {
-    finished_ = true;  // nothing more can be done with it
-    throw std::runtime_error("cannot reopen " + part_path_ + " to finish it" + h5::LastOsReason());
-  }
-  for (size_t i = 0; i < paths.size(); ++i) {
-    h5::Hid group = h5::OpenGroup(file.get(), paths[i]);
-    h5::WriteAttribute(group.get(), "status", std::string(StatusName(outcomes[i].status)));
-    h5::WriteAttribute(group.get(), "error", outcomes[i].error);
-    h5::WriteAttribute(group.get(), "wall_seconds", outcomes[i].wall_seconds);
-  }
-  h5::WriteAttribute(file.get(), "finished", UtcNow());
-  h5::WriteAttribute(file.get(), "error", run_error);
-  h5::WriteAttribute(file.get(), "status",
-                     std::string(StatusName(complete ? Status::kComplete : Status::kFailed)));
-  file.Reset();
+  const bool closed = Close();
   finished_ = true;
-  if (complete) {
-    // A compact copy replaces the .part; should copying fail (a full disk), the .part itself
-    // becomes the result: complete either way, only larger.
-    const std::string compact_path = final_path_ + ".compacting";
-    try {
-      h5::CopyFileCompacted(part_path_, compact_path);
-      DurableRename(compact_path, final_path_);
-      std::remove(part_path_.c_str());
-      return;
-    } catch (const std::runtime_error&) {
+  const Status status = complete ? Status::kComplete : Status::kFailed;
+  const std::string finished = UtcNow();
+  const std::string copy_path = final_path_ + ".compacting";
+  const auto write_finished_copy = [&] {
+    h5::SilenceErrorStack();
+    h5::CopyFileCompacted(part_path_, copy_path, [&](hid_t root) {
+      for (size_t i = 0; i < paths.size(); ++i) {
+        h5::Hid group = h5::OpenGroup(root, paths[i]);
+        h5::WriteAttribute(group.get(), "status", std::string(StatusName(outcomes[i].status)));
+        h5::WriteAttribute(group.get(), "error", outcomes[i].error);
+        h5::WriteAttribute(group.get(), "wall_seconds", outcomes[i].wall_seconds);
+      }
+      h5::WriteAttribute(root, "finished", finished);
+      h5::WriteAttribute(root, "error", run_error);
+      h5::WriteAttribute(root, "status", std::string(StatusName(status)));
+    });
+    // What a reader will find: the file opens read-only and reads whole, with its status.
+    const RunResults back = ReadResults(copy_path);
+    if (back.status != status) {
+      throw std::runtime_error(copy_path + " reads back with status " + StatusName(back.status));
     }
-    std::remove(compact_path.c_str());
-    DurableRename(part_path_, final_path_);
+  };
+  const IsolatedOutcome copied = RunIsolated(write_finished_copy);
+  if (copied.ok) {
+    // A failed run's copy replaces its .part (a reader holding the old one keeps reading it).
+    DurableRename(copy_path, complete ? final_path_ : part_path_);
+    if (complete) std::remove(part_path_.c_str());
+    return;
   }
+  std::remove(copy_path.c_str());
+  // The .part is as the run left it: say whether its rows can be read.
+  const IsolatedOutcome part =
+      RunIsolated([&] { ReadResults(part_path_); }, std::chrono::seconds(30));
+  throw std::runtime_error(
+      "cannot write the finished result (" + copy_path + "): " + copied.error + "; " +
+      (part.ok ? "the rows written so far are kept in " + part_path_ +
+                     " (readable; its status still says \"running\")"
+               : part_path_ + " cannot be read either" + (closed ? "" : " (closing it failed)") +
+                     ": " + part.error));
 }
 
 }  // namespace im3hrl::engine

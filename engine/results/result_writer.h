@@ -1,13 +1,16 @@
 // engine/results/result_writer.h — the result file of one run, written by one
 // thread. The file is created as NAME.h5.part with every group and dataset in place, then switched
 // to SWMR mode, so readers (h5py with swmr=True) can follow it while it grows and can still read it
-// after a crash; its status attribute then says "running". Finish() closes it, reopens it to write
-// the final statuses and, if every trial completed, writes a compact copy as NAME.h5 (what SWMR
-// growth left unreclaimed is not copied; the .part is removed) — so a NAME.h5 is
-// always a complete run; a failed run stays NAME.h5.part with status "failed" and the error.
+// after a crash; its status attribute then says "running". Finish() closes it and writes a
+// compact copy with the final statuses (what SWMR growth left unreclaimed is not copied), reads
+// the copy back, and renames it to NAME.h5 if every trial completed (the .part is removed) or
+// over NAME.h5.part with status "failed" and the error otherwise — so a NAME.h5 is always a
+// complete run. The .part is never reopened for writing: readers holding it do not matter, and
+// when the copy cannot be written (a full disk) the .part is left as it was, status "running".
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,8 +68,10 @@ class ResultWriter {
   // a second run writing the same file fails at once (InputError) instead of corrupting it. An
   // existing .part whose writer is gone (an earlier unfinished run) is moved aside to .part.1,
   // .part.2, ... rather than overwritten.
+  // `held`: the caller already holds that lock (for as long as the writer lives), as a run
+  // does from before it reads its checkpoints.
   ResultWriter(const std::string& final_path, const Provenance& provenance,
-               const std::vector<TrialLayout>& trials);
+               const std::vector<TrialLayout>& trials, const OutputLock* held = nullptr);
   ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
@@ -76,7 +81,8 @@ class ResultWriter {
   void AppendTrain(int trial, int64_t episode, const std::vector<float>& metrics);
   void Flush();
 
-  // Records outcomes and the run status; renames to the final path if `complete`.
+  // Records outcomes and the run status; renames to the final path if `complete`. Throws
+  // std::runtime_error (saying where the rows are) if the finished copy cannot be written.
   void Finish(const std::vector<TrialOutcome>& outcomes, bool complete,
               const std::string& run_error);
 
@@ -100,11 +106,11 @@ class ResultWriter {
   static void CreateMethodGroup(hid_t root, const TrialLayout& layout);
   static TrialDatasets CreateTrialGroup(hid_t root, const TrialLayout& layout);
 
-  void Close();
+  bool Close();  // whether the file's close succeeded
 
   std::string final_path_;
   std::string part_path_;
-  OutputLock lock_;  // released (and its file removed) after the file is closed
+  std::optional<OutputLock> lock_;  // released (its file removed) after the file is closed
   std::string moved_aside_;
   std::vector<TrialLayout> layouts_;
   h5::Hid file_;

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -18,6 +20,7 @@
 #include "engine/core/check.h"
 #include "engine/core/parallel_for.h"
 #include "engine/core/team.h"
+#include "engine/results/output_lock.h"
 #include "engine/run/progress.h"
 #include "engine/run/trial_checkpoint.h"
 #include "engine/run/trial_runner.h"
@@ -157,13 +160,7 @@ std::string FormatSuccess(const EvaluationRow& row) {
   return buffer;
 }
 
-std::string CheckpointPath(const std::string& out_path, int trial) {
-  return CheckpointDir(out_path) + "/trial_" + std::to_string(trial) + ".h5";
-}
-
 }  // namespace
-
-std::string CheckpointDir(const std::string& out_path) { return out_path + ".ckpt"; }
 
 int DefaultCheckpointEvery(const ExperimentSpec& spec, const Registry& registry) {
   int epochs = 0;
@@ -224,6 +221,7 @@ class ExperimentRun {
         log_(options.log ? *options.log : null_stream_) {}
 
   void Plan();
+  void Lock();
   void CheckCheckpoints();
   void FindCheckpoints();
   void OpenFile();
@@ -254,6 +252,7 @@ class ExperimentRun {
   std::vector<TrialLayout> layouts_;
   std::vector<char> has_checkpoint_;
   std::vector<int> resume_epoch_;
+  std::optional<OutputLock> lock_;  // outlives writer_
   std::optional<ResultWriter> writer_;
   MessageQueue queue_;
   std::atomic<int> next_trial_{0};
@@ -288,6 +287,12 @@ void ExperimentRun::Plan() {
   episodes_done_.assign(trials_.size(), 0);
 }
 
+// The result file's lock, before any checkpoint is read: another run writing the same file
+// may be replacing them.
+void ExperimentRun::Lock() {
+  if (writes_) lock_.emplace(options_.out_path, "im3hrl run");
+}
+
 void ExperimentRun::CheckCheckpoints() {
   if (options_.checkpoint_every <= 0) return;
 #ifndef H5_HAVE_THREADSAFE
@@ -304,17 +309,21 @@ void ExperimentRun::CheckCheckpoints() {
                        method.algorithm + ") cannot be checkpointed yet");
     }
   }
-  std::filesystem::create_directories(CheckpointDir(options_.out_path));
+  // Refused before anything is written; made once the result file's lock is held.
+  const std::string refusal = CheckpointDirRefusal(options_.out_path);
+  if (!refusal.empty()) throw InputError(refusal);
 }
 
 // --resume: which trials have a checkpoint of this run to continue from.
 void ExperimentRun::FindCheckpoints() {
   if (!options_.resume) return;
+  const std::string refusal = CheckpointDirRefusal(options_.out_path);
+  if (!refusal.empty()) throw InputError(refusal);
   for (size_t i = 0; i < trials_.size(); ++i) {
     const std::string path = CheckpointPath(options_.out_path, static_cast<int>(i));
     if (!std::filesystem::exists(path)) continue;
-    const std::string mismatch = CheckpointMismatch(path, IdentityOf(i));
-    if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
+    const std::string refusal = CheckpointRefusal(path, IdentityOf(i));
+    if (!refusal.empty()) throw InputError(refusal);
     has_checkpoint_[i] = 1;
     resume_epoch_[i] = CheckpointNextEpoch(path);
   }
@@ -335,10 +344,16 @@ Provenance ExperimentRun::MakeProvenance() const {
 }
 
 void ExperimentRun::OpenFile() {
-  if (writes_) writer_.emplace(options_.out_path, MakeProvenance(), layouts_);
+  if (writes_) writer_.emplace(options_.out_path, MakeProvenance(), layouts_, &*lock_);
+  if (writes_ && options_.checkpoint_every > 0) PrepareCheckpointDir(options_.out_path);
   if (writer_ && !writer_->moved_aside().empty()) {
     log_ << "note: an earlier unfinished " << writer_->part_path() << " was moved to "
          << writer_->moved_aside() << "\n";
+  }
+  if (options_.resume &&
+      std::find(has_checkpoint_.begin(), has_checkpoint_.end(), 1) == has_checkpoint_.end()) {
+    log_ << "note: --resume found no checkpoint in " << CheckpointDir(options_.out_path)
+         << "/: every trial starts from the beginning\n";
   }
   for (size_t i = 0; i < trials_.size(); ++i) {
     if (!has_checkpoint_[i]) continue;
@@ -410,6 +425,9 @@ TrialOutcome ExperimentRun::RunOne(int i) {
       }
     }
     outcome.status = Status::kComplete;
+  } catch (const std::bad_alloc&) {
+    outcome.status = Status::kFailed;
+    outcome.error = "out of memory";
   } catch (const std::exception& e) {
     outcome.status = Status::kFailed;
     outcome.error = e.what();
@@ -513,8 +531,9 @@ RunSummary ExperimentRun::Finish() {
   }
   if (writer_) summary.path = summary.complete ? options_.out_path : writer_->part_path();
   if (writes_ && summary.complete && options_.checkpoint_every + (options_.resume ? 1 : 0) > 0) {
-    std::error_code ignored;  // the result is complete: its checkpoints are of no further use
-    std::filesystem::remove_all(CheckpointDir(options_.out_path), ignored);
+    // The result is complete: its checkpoints are of no further use.
+    const std::string kept = RemoveCheckpointDir(options_.out_path);
+    if (!kept.empty()) log_ << "note: " << kept << " kept: it holds files im3hrl did not write\n";
   }
   summary.error = run_error;
   return summary;
@@ -526,6 +545,7 @@ RunSummary RunExperiment(const ExperimentSpec& spec, const Registry& registry,
                          const RunOptions& options) {
   ExperimentRun run(spec, registry, options);
   run.Plan();
+  run.Lock();
   run.CheckCheckpoints();
   run.FindCheckpoints();
   run.OpenFile();

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/results/result_writer.h"
+#include "engine/run/checkpoint_dir.h"
 #include "engine/spec/spec.h"
 
 namespace im3hrl::engine {
@@ -52,9 +53,6 @@ struct RunOptions {
 inline constexpr int kDefaultCheckpointEvery = 10;
 inline constexpr int kLongSpecEpochs = 100;
 int DefaultCheckpointEvery(const ExperimentSpec& spec, const Registry& registry);
-
-// Where a run writing `out_path` keeps its trials' checkpoints; removed once the run completes.
-std::string CheckpointDir(const std::string& out_path);
 
 struct RunSummary {
   bool complete = false;

@@ -1,17 +1,26 @@
 #include "engine/run/trial_checkpoint.h"
 
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
 #include "engine/core/check.h"
+#include "engine/results/content_digest.h"
 #include "engine/results/hdf5_util.h"
+#include "engine/results/isolated.h"
 #include "engine/results/result_writer.h"
+#include "engine/spec/spec_diff.h"
 
 namespace im3hrl::engine {
 namespace {
 
 constexpr const char* kFormat = "im3hrl-trial-checkpoint";
 constexpr int64_t kVersion = 1;
+constexpr const char* kDigestAttribute = "content_digest";
 
 void WriteInt64s(hid_t group, const std::string& name, const std::vector<int64_t>& values) {
   const std::vector<double> exact(values.begin(), values.end());  // < 2^53: exact
@@ -56,8 +65,10 @@ std::string Mismatch(hid_t root, const CheckpointIdentity& identity) {
     return "it is the checkpoint of " + h5::ReadStringAttribute(root, "method") + "/seed_" +
            std::to_string(h5::ReadInt64Attribute(root, "seed"));
   }
-  if (h5::ReadStringAttribute(root, "spec") != identity.spec) {
-    return "it was written from another effective spec";
+  const std::string spec = h5::ReadStringAttribute(root, "spec");
+  if (spec != identity.spec) {
+    return "it was written from another effective spec: " +
+           DescribeSpecDifference(spec, identity.spec);
   }
   if (h5::ReadStringAttribute(root, "build") != identity.build) {
     return "it was written by another build (" + h5::ReadStringAttribute(root, "build") +
@@ -83,97 +94,121 @@ h5::Hid OpenCheckpoint(const std::string& path) {
   return file;
 }
 
-}  // namespace
+void WriteHeader(hid_t root, const CheckpointIdentity& identity,
+                 const TrialCheckpoint& checkpoint) {
+  h5::WriteAttribute(root, "format", std::string(kFormat));
+  h5::WriteAttribute(root, "version", kVersion);
+  h5::WriteAttribute(root, "spec", identity.spec);
+  h5::WriteAttribute(root, "build", identity.build);
+  h5::WriteAttribute(root, "method", identity.method);
+  h5::WriteAttribute(root, "seed", identity.seed);
+  h5::WriteAttribute(root, "nn_backends", identity.nn_backends);
+  h5::WriteAttribute(root, "complete", int64_t{checkpoint.complete ? 1 : 0});
+  h5::WriteAttribute(root, "wall_seconds", checkpoint.wall_seconds);
+  const TrialProgress& p = checkpoint.progress;
+  h5::WriteAttribute(root, "next_epoch", int64_t{p.next_epoch});
+  h5::WriteAttribute(root, "training_episode", p.training_episode);
+  h5::WriteAttribute(root, "env_steps", p.env_steps);
+  h5::WriteAttribute(root, "eval_counter", p.eval_counter);
+  h5::WriteAttribute(root, "rollout_call", p.rollout_call);
+}
 
-void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
-                          const TrialCheckpoint& checkpoint, Agent* agent) {
+void WriteEvaluationRows(hid_t root, const std::vector<EvaluationRow>& rows) {
+  h5::Hid eval = h5::CreateGroup(root, "eval");
+  std::vector<int64_t> epoch, episode, env_steps;
+  std::vector<const std::vector<float>*> success;
+  std::vector<std::vector<float>> counts;
+  std::vector<float> achievable;
+  for (const EvaluationRow& r : rows) {
+    epoch.push_back(r.epoch);
+    episode.push_back(r.episode);
+    env_steps.push_back(r.env_steps);
+    success.push_back(&r.success);
+    counts.emplace_back(r.episodes.begin(), r.episodes.end());
+    achievable.push_back(r.success_achievable);
+  }
+  std::vector<const std::vector<float>*> count_rows;
+  for (const auto& c : counts) count_rows.push_back(&c);
+  h5::WriteAttribute(eval.get(), "rows", static_cast<int64_t>(rows.size()));
+  WriteInt64s(eval.get(), "epoch", epoch);
+  WriteInt64s(eval.get(), "episode", episode);
+  WriteInt64s(eval.get(), "env_steps", env_steps);
+  WriteRows(eval.get(), "success", success);
+  WriteRows(eval.get(), "episodes", count_rows);
+  h5::WriteFloats(eval.get(), "success_achievable", achievable.data(), achievable.size());
+}
+
+void WriteCurriculumAndTrainRows(hid_t root, const TrialRows& rows) {
+  h5::Hid curriculum = h5::CreateGroup(root, "curriculum");
+  std::vector<int64_t> c_episode;
+  std::vector<std::vector<float>> c_rows;
+  for (const auto& [e, state] : rows.curriculum) {
+    c_episode.push_back(e);
+    std::vector<float> row = state.competence;
+    row.insert(row.end(), state.learning_progress.begin(), state.learning_progress.end());
+    row.insert(row.end(), state.probability.begin(), state.probability.end());
+    c_rows.push_back(std::move(row));
+  }
+  std::vector<const std::vector<float>*> c_ptrs;
+  for (const auto& r : c_rows) c_ptrs.push_back(&r);
+  h5::WriteAttribute(curriculum.get(), "rows", static_cast<int64_t>(c_episode.size()));
+  WriteInt64s(curriculum.get(), "episode", c_episode);
+  WriteRows(curriculum.get(), "C_LP_p", c_ptrs);
+
+  h5::Hid train = h5::CreateGroup(root, "train");
+  std::vector<int64_t> t_episode;
+  std::vector<const std::vector<float>*> t_rows;
+  for (const auto& [e, metrics] : rows.train) {
+    t_episode.push_back(e);
+    t_rows.push_back(&metrics);
+  }
+  h5::WriteAttribute(train.get(), "rows", static_cast<int64_t>(t_episode.size()));
+  WriteInt64s(train.get(), "episode", t_episode);
+  WriteRows(train.get(), "metrics", t_rows);
+}
+
+// The digest of the checkpoint as written, stored in it (engine/results/content_digest.h):
+// computed from the file read back, so that it is what a resume will compute.
+void StoreContentDigest(const std::string& tmp) {
+  h5::Hid file(H5Fopen(tmp.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+  h5::Check(file.get(), "reopen checkpoint " + tmp);
+  const uint64_t digest = ContentDigest(file.get(), {kDigestAttribute});
+  int64_t stored;
+  std::memcpy(&stored, &digest, sizeof(stored));
+  h5::WriteAttribute(file.get(), kDigestAttribute, stored);
+  h5::Check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush " + tmp);
+  if (!file.Close()) throw std::runtime_error("HDF5 error: close " + tmp + h5::LastOsReason());
+}
+
+void WriteCheckpointAndRename(const std::string& path, const CheckpointIdentity& identity,
+                              const TrialCheckpoint& checkpoint, Agent* agent) {
   h5::SilenceErrorStack();
   const std::string tmp = path + ".tmp";
   const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0
                                ? path.substr(0, path.size() - 3)
                                : path;
-  const std::string store_dir = std::filesystem::absolute(stem + ".store").string();
+  // Named relative to the checkpoint's folder: a moved folder still resumes.
+  const std::string store_dir = stem + ".store";
+  const std::string store_name = std::filesystem::path(store_dir).filename().string();
   {
     h5::Hid file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    h5::Check(file.get(), "create checkpoint " + tmp + h5::LastOsReason());
+    h5::Check(file.get(), "create checkpoint " + tmp);
     const hid_t root = file.get();
-    h5::WriteAttribute(root, "format", std::string(kFormat));
-    h5::WriteAttribute(root, "version", kVersion);
-    h5::WriteAttribute(root, "spec", identity.spec);
-    h5::WriteAttribute(root, "build", identity.build);
-    h5::WriteAttribute(root, "method", identity.method);
-    h5::WriteAttribute(root, "seed", identity.seed);
-    h5::WriteAttribute(root, "nn_backends", identity.nn_backends);
-    h5::WriteAttribute(root, "complete", int64_t{checkpoint.complete ? 1 : 0});
-    h5::WriteAttribute(root, "wall_seconds", checkpoint.wall_seconds);
-    const TrialProgress& p = checkpoint.progress;
-    h5::WriteAttribute(root, "next_epoch", int64_t{p.next_epoch});
-    h5::WriteAttribute(root, "training_episode", p.training_episode);
-    h5::WriteAttribute(root, "env_steps", p.env_steps);
-    h5::WriteAttribute(root, "eval_counter", p.eval_counter);
-    h5::WriteAttribute(root, "rollout_call", p.rollout_call);
-
-    const TrialRows& rows = checkpoint.rows;
-    h5::Hid eval = h5::CreateGroup(root, "eval");
-    std::vector<int64_t> epoch, episode, env_steps;
-    std::vector<const std::vector<float>*> success;
-    std::vector<std::vector<float>> counts;
-    std::vector<float> achievable;
-    for (const EvaluationRow& r : rows.evaluations) {
-      epoch.push_back(r.epoch);
-      episode.push_back(r.episode);
-      env_steps.push_back(r.env_steps);
-      success.push_back(&r.success);
-      counts.emplace_back(r.episodes.begin(), r.episodes.end());
-      achievable.push_back(r.success_achievable);
-    }
-    std::vector<const std::vector<float>*> count_rows;
-    for (const auto& c : counts) count_rows.push_back(&c);
-    h5::WriteAttribute(eval.get(), "rows", static_cast<int64_t>(rows.evaluations.size()));
-    WriteInt64s(eval.get(), "epoch", epoch);
-    WriteInt64s(eval.get(), "episode", episode);
-    WriteInt64s(eval.get(), "env_steps", env_steps);
-    WriteRows(eval.get(), "success", success);
-    WriteRows(eval.get(), "episodes", count_rows);
-    h5::WriteFloats(eval.get(), "success_achievable", achievable.data(), achievable.size());
-
-    h5::Hid curriculum = h5::CreateGroup(root, "curriculum");
-    std::vector<int64_t> c_episode;
-    std::vector<std::vector<float>> c_rows;
-    for (const auto& [e, state] : rows.curriculum) {
-      c_episode.push_back(e);
-      std::vector<float> row = state.competence;
-      row.insert(row.end(), state.learning_progress.begin(), state.learning_progress.end());
-      row.insert(row.end(), state.probability.begin(), state.probability.end());
-      c_rows.push_back(std::move(row));
-    }
-    std::vector<const std::vector<float>*> c_ptrs;
-    for (const auto& r : c_rows) c_ptrs.push_back(&r);
-    h5::WriteAttribute(curriculum.get(), "rows", static_cast<int64_t>(c_episode.size()));
-    WriteInt64s(curriculum.get(), "episode", c_episode);
-    WriteRows(curriculum.get(), "C_LP_p", c_ptrs);
-
-    h5::Hid train = h5::CreateGroup(root, "train");
-    std::vector<int64_t> t_episode;
-    std::vector<const std::vector<float>*> t_rows;
-    for (const auto& [e, metrics] : rows.train) {
-      t_episode.push_back(e);
-      t_rows.push_back(&metrics);
-    }
-    h5::WriteAttribute(train.get(), "rows", static_cast<int64_t>(t_episode.size()));
-    WriteInt64s(train.get(), "episode", t_episode);
-    WriteRows(train.get(), "metrics", t_rows);
-
+    WriteHeader(root, identity, checkpoint);
+    WriteEvaluationRows(root, checkpoint.rows.evaluations);
+    WriteCurriculumAndTrainRows(root, checkpoint.rows);
     if (!checkpoint.complete) {
       IM3HRL_DEMAND(agent != nullptr, "a running trial's checkpoint needs its agent");
       std::filesystem::create_directories(store_dir);
-      h5::WriteAttribute(root, kExternalBlocksDirAttribute, store_dir);
+      h5::WriteAttribute(root, kExternalBlocksDirAttribute, store_name);
       h5::Hid group = h5::CreateGroup(root, "agent");
       Hdf5Archive writer(group.get(), Hdf5Archive::Mode::kWrite);
       agent->ArchiveState(writer);
     }
-    h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp + h5::LastOsReason());
+    h5::Check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flush " + tmp);
+    if (!file.Close()) throw std::runtime_error("HDF5 error: close " + tmp + h5::LastOsReason());
   }
+  StoreContentDigest(tmp);
   DurableRename(tmp, path);  // a kill or a crash leaves the previous checkpoint whole
   if (checkpoint.complete) {
     std::error_code ignored;  // a finished trial's checkpoint links no episode blocks any more
@@ -181,12 +216,106 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
   }
 }
 
-std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity& identity) {
+uint64_t StoredDigest(hid_t object, const std::string& name) {
+  const int64_t stored = h5::ReadInt64Attribute(object, name);
+  uint64_t digest;
+  std::memcpy(&digest, &stored, sizeof(digest));
+  return digest;
+}
+
+// Each external episode-block file a checkpoint links is there and holds what was saved.
+void VerifyBlockFile(const std::string& path, hid_t root, const ExternalLink& link) {
+  const std::string file =
+      link.target.front() == '/' ? link.target : DirectoryOf(path) + "/" + link.target;
+  const std::string corrupt = path + ": corrupt checkpoint: its episode block file " + file;
+  if (access(file.c_str(), R_OK) != 0) {
+    throw InputError(corrupt + " cannot be read (" + std::strerror(errno) + ")");
+  }
+  std::vector<float> floats;
   try {
-    h5::Hid file = OpenCheckpoint(path);
-    return Mismatch(file.get(), identity);
-  } catch (const std::exception& e) {
-    return e.what();
+    h5::Hid block(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    h5::Check(block.get(), "open");
+    floats = h5::ReadFloats(block.get(), "floats");
+  } catch (const std::runtime_error& e) {
+    throw InputError(corrupt + " is damaged or truncated (" + e.what() + ")");
+  }
+  h5::Hid group = h5::OpenGroup(root, link.group);
+  const std::string digest = link.name + "_digest";
+  if (H5Aexists(group.get(), digest.c_str()) <= 0 ||
+      StoredDigest(group.get(), digest) != Digest64(floats.data(), floats.size() * sizeof(float))) {
+    throw InputError(corrupt + " differs from the one that was saved (damaged or replaced)");
+  }
+}
+
+// Everything a resume reads checked against what was written: the checkpoint's own contents by
+// their digest, each linked block file by its own. Throws InputError naming what failed.
+void VerifyCheckpoint(const std::string& path, const CheckpointIdentity& identity) {
+  h5::SilenceErrorStack();
+  h5::Hid file = OpenCheckpoint(path);
+  const hid_t root = file.get();
+  const std::string mismatch = Mismatch(root, identity);
+  if (!mismatch.empty()) throw InputError(path + ": cannot resume from it: " + mismatch);
+  if (H5Aexists(root, kDigestAttribute) <= 0) {
+    throw InputError(path +
+                     ": corrupt checkpoint: it holds no content digest (damaged, or not written "
+                     "by this build)");
+  }
+  std::vector<ExternalLink> links;
+  uint64_t digest = 0;
+  try {
+    digest = ContentDigest(root, {kDigestAttribute}, &links);
+  } catch (const std::runtime_error& e) {
+    throw InputError(path + ": corrupt checkpoint: " + e.what());
+  }
+  if (digest != StoredDigest(root, kDigestAttribute)) {
+    throw InputError(path +
+                     ": corrupt checkpoint: its contents differ from what was written (the "
+                     "content digest does not match): it was changed or damaged after it was "
+                     "saved");
+  }
+  for (const ExternalLink& link : links) VerifyBlockFile(path, root, link);
+}
+
+// Rows a trial reports are fractions, counts and probabilities: anything else read back is
+// damage that the digests did not catch (or a checkpoint of another kind).
+void CheckRowRanges(const TrialRows& rows) {
+  const auto fraction = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; };
+  for (size_t i = 0; i < rows.evaluations.size(); ++i) {
+    const EvaluationRow& r = rows.evaluations[i];
+    bool ok = fraction(r.success_achievable) && r.episode >= 0 && r.env_steps >= 0;
+    for (float v : r.success) ok = ok && fraction(v);
+    for (int n : r.episodes) ok = ok && n >= 0;
+    if (!ok) throw InputError("evaluation row " + std::to_string(i) + " holds values out of range");
+  }
+  for (size_t i = 0; i < rows.curriculum.size(); ++i) {
+    const CurriculumState& c = rows.curriculum[i].second;
+    bool ok = rows.curriculum[i].first >= 0;
+    for (float v : c.competence) ok = ok && std::isfinite(v);
+    for (float v : c.learning_progress) ok = ok && std::isfinite(v);
+    for (float v : c.probability) ok = ok && fraction(v);
+    if (!ok) throw InputError("curriculum row " + std::to_string(i) + " holds values out of range");
+  }
+}
+
+}  // namespace
+
+std::string CheckpointRefusal(const std::string& path, const CheckpointIdentity& identity) {
+  // In a forked child: libhdf5 1.10 can crash on a file whose metadata is damaged.
+  const IsolatedOutcome checked = RunIsolated([&] { VerifyCheckpoint(path, identity); });
+  if (checked.ok) return "";
+  if (checked.input_error) return checked.error;
+  return path + ": corrupt checkpoint: " + checked.error;
+}
+
+void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
+                          const TrialCheckpoint& checkpoint, Agent* agent) {
+  try {
+    WriteCheckpointAndRename(path, identity, checkpoint, agent);
+  } catch (...) {
+    // A save that failed (a full disk) leaves the previous checkpoint; its half-written
+    // successor would only hold space the result file needs to be finished.
+    std::remove((path + ".tmp").c_str());
+    throw;
   }
 }
 
@@ -254,6 +383,7 @@ TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIde
     const auto t_rows = ReadRows(train.get(), "metrics", t);
     if (t_episode.size() != t) throw InputError("its train rows are malformed");
     for (size_t i = 0; i < t; ++i) c.rows.train.emplace_back(t_episode[i], t_rows[i]);
+    CheckRowRanges(c.rows);
     if (!c.complete) {
       IM3HRL_DEMAND(agent != nullptr, "resuming a running trial needs its agent");
       h5::Hid group = h5::OpenGroup(root, "agent");

@@ -25,8 +25,10 @@ struct TrialRows {
 };
 
 // A checkpoint's root attribute kExternalBlocksDirAttribute (engine/results/hdf5_archive.h) names
-// the folder (absolute) where the agent's large blocks are kept as files of their own, written
-// only when they change: `<checkpoint without .h5>.store` beside the checkpoint.
+// the folder, relative to the checkpoint's, where the agent's large blocks are kept as files of
+// their own, written only when they change: `<checkpoint without .h5>.store` beside the
+// checkpoint. Its root attribute content_digest holds engine::ContentDigest of the rest, and
+// each block link a <link>_digest of its floats.
 
 struct CheckpointIdentity {
   std::string spec;   // the effective spec
@@ -52,9 +54,11 @@ void WriteTrialCheckpoint(const std::string& path, const CheckpointIdentity& ide
 TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIdentity& identity,
                                     Agent* agent);
 
-// The identity check alone (no rows, no agent): "" if `path` is a checkpoint of `identity`,
-// else the reason. For checking every trial before a resumed run starts.
-std::string CheckpointMismatch(const std::string& path, const CheckpointIdentity& identity);
+// "" if `path` is a checkpoint of `identity` that reads back exactly as it was written (its
+// content digest and each linked block file's digest match), else the whole message (the
+// file and what failed). Runs in a forked child, so a file that crashes libhdf5 is refused
+// too. For checking every trial before a resumed run restores any state.
+std::string CheckpointRefusal(const std::string& path, const CheckpointIdentity& identity);
 
 // Where a checkpoint stands, from its attributes alone: the epoch its trial continues from, or
 // -1 if the trial had finished. Throws InputError for a file that is not a checkpoint.

@@ -5,13 +5,19 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <limits>
+#include <new>
 
 #include "engine/spec/spec_reader.h"
 #include "experiments/cli/command_line.h"
 #include "experiments/cli/commands.h"
+
+using im3hrl::experiments::kExitFailure;
+using im3hrl::experiments::kExitOk;
 
 namespace {
 
@@ -31,6 +37,20 @@ bool UnknownSubcommand(CLI::App& app, int argc, char** argv, int position) {
   for (const std::string& name : names) message += " " + name;
   std::cerr << message << "\n";
   return true;
+}
+
+// What a command printed must have reached stdout: a closed stdout or a full disk behind it
+// would otherwise lose the output with exit status 0.
+int CheckStdout(int code) {
+  errno = 0;
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    const int error = errno;
+    std::cerr << "error: cannot write the output to stdout"
+              << (error != 0 ? std::string(": ") + std::strerror(error) : std::string()) << "\n";
+    return code == kExitOk ? kExitFailure : code;
+  }
+  return code;
 }
 
 }  // namespace
@@ -65,10 +85,16 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitBadInput;
+    return CheckStdout(code == 0 ? kExitOk : kExitBadInput);
   }
   for (const auto& [command, run] : commands) {
-    if (command->parsed()) return run();
+    if (!command->parsed()) continue;
+    try {
+      return CheckStdout(run());
+    } catch (const std::bad_alloc&) {
+      std::cerr << "error: out of memory\n";
+      return kExitFailure;
+    }
   }
   return kExitBadInput;  // unreachable: CLI11 requires one subcommand
 }

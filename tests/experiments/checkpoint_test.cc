@@ -10,10 +10,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
 
+#include "engine/results/content_digest.h"
 #include "engine/results/hdf5_util.h"
 #include "engine/results/result_reader.h"
 #include "tests/experiments/program_test.h"
@@ -115,6 +117,11 @@ TEST_F(CheckpointTest, AResumedTrialCountsTheTimeOfItsEarlierAttempts) {
     ASSERT_GE(file.get(), 0);
     ASSERT_GE(H5Adelete(file.get(), "wall_seconds"), 0);
     engine::h5::WriteAttribute(file.get(), "wall_seconds", 10000.0);
+    // Sealed again: a resume refuses a checkpoint whose contents differ from their digest.
+    const uint64_t digest = engine::ContentDigest(file.get(), {"content_digest"});
+    int64_t stored;
+    std::memcpy(&stored, &digest, sizeof(stored));
+    engine::h5::WriteAttribute(file.get(), "content_digest", stored);
   }
   const ProgramResult finish =
       Run("run " + Spec() + " --quiet --threads 2 --checkpoint-every 1 --resume --out " + out);
