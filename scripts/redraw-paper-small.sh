@@ -45,9 +45,10 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
 "$py" "$root/analysis/figures.py" fig10_8k.h5 fig10_8k_s23.h5 fig13_8k_x0_6.h5 \
   fig13_8k_x0_7.h5 fig13_8k_x0_9.h5 --join paper_small_fig13_8k --method IM3HRL \
   --method IM3HRL-x0_6 --method IM3HRL-x0_7 --method IM3HRL-x0_9 --out figures_fig13_8k
-# The FGRS controls run so far, beside IM3HRL's and IM3HRL-HER's seeds 0-1.
-"$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_her.h5 \
-  fig10_controls_untrained_s01.h5 fig10_controls_her_k24_s0.h5 fig10_controls_her_k24_s1.h5 \
+# The FGRS controls run so far, beside IM3HRL's, IM3HRL-HER's and CURIOUS's seeds 0-3.
+"$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23.h5 \
+  fig10_8k_s23_her.h5 fig10_controls_untrained_s01.h5 fig10_controls_her_k24_s0.h5 \
+  fig10_controls_her_k24_s1.h5 fig10_controls_her_k24_s2.h5 \
   --method IM3HRL --method IM3HRL-HER \
   --method CURIOUS --method IM3HRL-untrained --method IM3HRL-HER-k24 --threshold 0.3 --window 5 \
   --train-metric fgrs_positive --train-metric fgrs_goal_shift --train-metric her_positive \
