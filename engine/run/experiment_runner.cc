@@ -535,6 +535,19 @@ RunSummary ExperimentRun::Finish() {
     const std::string kept = RemoveCheckpointDir(options_.out_path);
     if (!kept.empty()) log_ << "note: " << kept << " kept: it holds files im3hrl did not write\n";
   }
+  if (writes_ && summary.complete) {
+    // Earlier unfinished attempts are kept (they may be all that is left of another spec's
+    // run): say so, rather than let them pile up unnoticed.
+    std::string earlier;
+    for (int k = 1;
+         k < 1000 && std::filesystem::exists(writer_->part_path() + "." + std::to_string(k)); ++k) {
+      earlier += (earlier.empty() ? "" : ", ") + writer_->part_path() + "." + std::to_string(k);
+    }
+    if (!earlier.empty()) {
+      log_ << "note: earlier unfinished files kept beside it: " << earlier
+           << " (remove them when no longer needed)\n";
+    }
+  }
   summary.error = run_error;
   return summary;
 }

@@ -173,6 +173,18 @@ TEST_F(ExperimentRunnerTest, ANonFiniteActionFailsItsTrialAndTheRunGoesOn) {
   }
 }
 
+// Running out of memory in a trial fails that trial with words a user reads, not "std::bad_alloc".
+TEST_F(ExperimentRunnerTest, OutOfMemoryFailsItsTrialSayingSo) {
+  const std::string text = std::string(kSpec) +
+                           "\n[[method]]\nname = \"hungry\"\nalgorithm = \"fake_agent\"\n"
+                           "bad_alloc_from_act = 10\n";
+  const RunSummary summary = Run(Spec(text), "hungry", 2);
+  EXPECT_FALSE(summary.complete);
+  ASSERT_EQ(summary.outcomes.size(), 6u);
+  for (int i = 4; i < 6; ++i) EXPECT_EQ(summary.outcomes[i].error, "out of memory") << i;
+  EXPECT_EQ(ReadResults(summary.path).error, "hungry/seed_0: out of memory");
+}
+
 TEST_F(ExperimentRunnerTest, AStopRequestEndsEveryTrialAsFailedAndKeepsThePartFile) {
   const std::atomic<bool> stop{true};
   const RunSummary summary = Run(Spec(), "stopped", 2, &stop);

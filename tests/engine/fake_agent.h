@@ -3,13 +3,16 @@
 // point (obs[0:2]) straight toward the module's goal (FakeEnv: 0.1 per unit action). Modules
 // are drawn uniformly ("uniform") or always module 0 ("first"). Competence is the running
 // self-evaluation success rate; it learns nothing. `nan_from_act` >= 0 makes every Act from that
-// call on (counted over the agent's life) return NaN, as a diverged policy would. It counts what
+// call on (counted over the agent's life) return NaN, as a diverged policy would;
+// `bad_alloc_from_act` >= 0 makes that call throw std::bad_alloc, as running out of memory
+// would. It counts what
 // the trial loop feeds it, for tests to check.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -25,12 +28,14 @@ struct FakeAgentConfig {
   std::string selection = "uniform";  // "uniform" or "first"
   double epsilon = 1.0;               // probability of a random action
   int64_t nan_from_act = -1;          // -1: never
+  int64_t bad_alloc_from_act = -1;    // -1: never
 
   template <typename V>
   void Visit(V& v) {
     v("selection", selection);
     v("epsilon", epsilon);
     v("nan_from_act", nan_from_act);
+    v("bad_alloc_from_act", bad_alloc_from_act);
   }
   void Validate() const {
     Require(selection == "uniform" || selection == "first", "selection", selection,
@@ -58,7 +63,11 @@ class FakeAgent : public Agent {
   void BeginEpisode(int /*lane*/, int /*module*/, ActMode /*mode*/) override { ++episodes_begun_; }
   void Act(int /*lane*/, const float* obs, int module, const float* goal, ActMode /*mode*/,
            Rng& rng, float* action) override {
-    if (config_.nan_from_act >= 0 && acts_++ >= config_.nan_from_act) {
+    const int64_t call = acts_++;
+    if (config_.bad_alloc_from_act >= 0 && call >= config_.bad_alloc_from_act) {
+      throw std::bad_alloc();
+    }
+    if (config_.nan_from_act >= 0 && call >= config_.nan_from_act) {
       std::fill(action, action + layout_.action_dim, std::numeric_limits<float>::quiet_NaN());
       return;
     }
