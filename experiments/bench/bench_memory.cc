@@ -112,6 +112,12 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
     size_bytes += static_cast<double>(entry.file_size());
   }
   const double size_gib = size_bytes / (1 << 30);
+  // What a resume does first: every digest checked, in a forked child (engine::CheckpointRefusal).
+  const auto verify_start = std::chrono::steady_clock::now();
+  const std::string refusal = engine::CheckpointRefusal(path, identity);
+  const double verify_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
+  if (!refusal.empty()) std::fprintf(stderr, "the checkpoint is refused: %s\n", refusal.c_str());
   algorithms::agents::CuriousAgent loaded(config, {env, schedule, 0});
   const auto read_start = std::chrono::steady_clock::now();
   engine::ReadTrialCheckpoint(path, identity, &loaded);
@@ -137,10 +143,10 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
   std::filesystem::remove(path);
   std::filesystem::remove_all(args.checkpoint_dir + "/im3hrl_bench_checkpoint.store");
   std::printf(
-      "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), read back in %.1f s; the loaded "
-      "replay's store is as large: %s\n",
-      args.checkpoint_dir.c_str(), size_gib, write_s, size_gib * 1073.741824 / write_s, read_s,
-      same ? "yes" : "NO");
+      "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), its digests checked in %.1f s "
+      "(%s), read back in %.1f s; the loaded replay's store is as large: %s\n",
+      args.checkpoint_dir.c_str(), size_gib, write_s, size_gib * 1073.741824 / write_s, verify_s,
+      refusal.empty() ? "intact" : "REFUSED", read_s, same ? "yes" : "NO");
   std::printf(
       "the next checkpoint, after 950 more episodes: %lld of %lld episode blocks written again, "
       "%.2f s\n",
@@ -148,7 +154,8 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
   std::printf("BENCH checkpoint_next_write ours=%.2f reference=- ratio=- unit=s\n", again_s);
   std::printf("BENCH checkpoint_write ours=%.1f reference=- ratio=- unit=s\n", write_s);
   std::printf("BENCH checkpoint_size ours=%.3f reference=- ratio=- unit=GiB\n", size_gib);
-  return same ? 0 : 1;
+  std::printf("BENCH checkpoint_verify ours=%.1f reference=- ratio=- unit=s\n", verify_s);
+  return same && refusal.empty() ? 0 : 1;
 }
 
 }  // namespace im3hrl::experiments
