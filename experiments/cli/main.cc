@@ -1,6 +1,8 @@
 // experiments/cli/main.cc — the im3hrl command-line program.
+#include <dlfcn.h>
 #include <hdf5.h>
 #include <malloc.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -53,9 +55,22 @@ int CheckStdout(int code) {
   return code;
 }
 
+// OpenBLAS, where it is the machine's libblas.so.3 (Simbody's LAPACK loads it), starts a thread
+// pool as it loads. Under a memory limit (ulimit -v of a few hundred MB) a pool thread retries
+// a failing allocation forever, and the process never exits. The engine runs no parallel BLAS
+// (Simbody's solves are small), so it runs with one BLAS thread; the setting is read only as the
+// library loads, hence one re-exec, and only where OpenBLAS is loaded.
+void UseOneBlasThread(char** argv) {
+  if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr) return;
+  if (dlopen("libopenblas.so.0", RTLD_NOW | RTLD_NOLOAD) == nullptr) return;
+  setenv("OPENBLAS_NUM_THREADS", "1", 1);
+  execv("/proc/self/exe", argv);  // on failure, go on as before
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  UseOneBlasThread(argv);
   // HDF5's atexit handler closes files left open; after a failed close (a full disk) it
   // dereferences freed state and segfaults. We close every handle ourselves.
   H5dont_atexit();

@@ -299,5 +299,19 @@ TEST_F(FaultsTest, OutputThatCannotBeWrittenIsAnError) {
   EXPECT_EQ(run("validate " + Spec() + " > /dev/null"), 0);  // and a good stream is fine
 }
 
+// Item 8: under a memory limit every command used to hang at exit where OpenBLAS is the
+// machine's BLAS (a pool thread retrying an allocation, joined at exit). The program now runs
+// with one BLAS thread. Where libblas.so.3 is the reference BLAS (scripts/install-deps.sh's
+// choice) this passes either way; with libopenblas0-pthread installed it failed before (tried:
+// `ulimit -v 200000; im3hrl version` never ended).
+TEST_F(FaultsTest, AMemoryLimitDoesNotHangTheProgram) {
+  const std::string err = dir_ + "/stderr.txt";
+  const std::string command = "ulimit -v 200000; exec timeout 60 " + std::string(IM3HRL_BINARY) +
+                              " version > /dev/null 2> " + err;
+  const int status = std::system(("sh -c '" + command + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << Read(err);  // 124: timed out
+}
+
 }  // namespace
 }  // namespace im3hrl
