@@ -13,6 +13,7 @@
 #include <iostream>
 #include <limits>
 #include <new>
+#include <string>
 
 #include "engine/spec/spec_reader.h"
 #include "experiments/cli/command_line.h"
@@ -55,22 +56,39 @@ int CheckStdout(int code) {
   return code;
 }
 
-// OpenBLAS, where it is the machine's libblas.so.3 (Simbody's LAPACK loads it), starts a thread
-// pool as it loads. Under a memory limit (ulimit -v of a few hundred MB) a pool thread retries
-// a failing allocation forever, and the process never exits. The engine runs no parallel BLAS
-// (Simbody's solves are small), so it runs with one BLAS thread; the setting is read only as the
-// library loads, hence one re-exec, and only where OpenBLAS is loaded.
-void UseOneBlasThread(char** argv) {
-  if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr) return;
-  if (dlopen("libopenblas.so.0", RTLD_NOW | RTLD_NOLOAD) == nullptr) return;
-  setenv("OPENBLAS_NUM_THREADS", "1", 1);
-  execv("/proc/self/exe", argv);  // on failure, go on as before
+// Two settings the threading libraries read only as they load, hence one re-exec when either
+// has to be set (and only then; ~26 ms on the 2-vCPU VM):
+// - OpenBLAS, where it is the machine's libblas.so.3 (Simbody's LAPACK loads it), starts a
+//   thread pool; under a memory limit (ulimit -v of a few hundred MB) a pool thread retries a
+//   failing allocation forever and the process never exits. The engine runs no parallel BLAS
+//   (Simbody's solves are small): one BLAS thread.
+// - libgomp spins at every barrier before it sleeps. Beside other processes on the node that
+//   spinning takes the core the partner thread needs: a trial on 2 threads ran 0.74x one thread
+//   beside one busy core, 0.90x with a passive wait, and 1.82x (vs 1.79x) on a quiet VM
+//   (bench scale, docs/scale.md). Passive, unless the user chose a policy, for the commands
+//   that run trials.
+void SetThreadingDefaults(int argc, char** argv) {
+  bool changed = false;
+  if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr &&
+      dlopen("libopenblas.so.0", RTLD_NOW | RTLD_NOLOAD) != nullptr) {
+    setenv("OPENBLAS_NUM_THREADS", "1", 1);
+    changed = true;
+  }
+  const std::string command = argc > 1 ? argv[1] : "";
+  const bool runs_trials =
+      command == "run" || command == "bench" || command == "evaluate" || command == "experts";
+  if (runs_trials && std::getenv("OMP_WAIT_POLICY") == nullptr &&
+      std::getenv("GOMP_SPINCOUNT") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    changed = true;
+  }
+  if (changed) execv("/proc/self/exe", argv);  // on failure, go on as before
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  UseOneBlasThread(argv);
+  SetThreadingDefaults(argc, argv);
   // HDF5's atexit handler closes files left open; after a failed close (a full disk) it
   // dereferences freed state and segfaults. We close every handle ourselves.
   H5dont_atexit();
