@@ -179,11 +179,10 @@ NetFigures Measure(const algorithms::nn::GemmConfig& gemm_config, int reps) {
   return f;
 }
 
-// Hours of network updates in one paper-scale trial (a projection, not a measurement): 30 × 10⁴
-// episodes at 19 workers × 2 episodes per cycle, 40 updates of 19 × 256 per cycle.
-double PaperTrialUpdateHours(double update_us) {
-  const double episodes = 30e4, episodes_per_cycle = kPaperWorkers * 2.0, updates_per_cycle = 40;
-  return episodes / episodes_per_cycle * updates_per_cycle * update_us / 3.6e9;
+// Hours of network updates in one paper-scale trial (a projection, not a measurement): the
+// paper spec's cycles × its updates per cycle × one measured update of 19 × 256.
+double PaperTrialUpdateHours(const BenchNnArgs& args, double update_us) {
+  return static_cast<double>(args.paper_cycles) * args.paper_updates * update_us / 3.6e9;
 }
 
 std::string Suffix(const algorithms::nn::GemmConfig& config) {
@@ -240,18 +239,21 @@ int BenchNnCommand(const BenchNnArgs& args) {
     row("DDPG update (8 modules), b 256" + tag, f.ddpg_us, torch_ddpg, "us");
     row("DDPG update, b 19x256 (paper)" + tag, f.ddpg_paper_us, torch_paper, "us");
     std::printf("  MLP %.1f GFLOP/s; paper-scale trial: %.1f h of updates (projection)\n",
-                mlp_flops / f.mlp_us / 1e3, PaperTrialUpdateHours(f.ddpg_paper_us));
+                mlp_flops / f.mlp_us / 1e3, PaperTrialUpdateHours(args, f.ddpg_paper_us));
   }
   row("actor, one sample", eigen.act_us, 0, "us");
   if (torch_paper > 0) {
     std::printf("libtorch paper-scale trial: %.1f h of updates (projection)\n",
-                PaperTrialUpdateHours(torch_paper));
+                PaperTrialUpdateHours(args, torch_paper));
   }
   if (!torch.empty()) {
     std::printf("libtorch: 1 thread, OpenBLAS core %s (set OPENBLAS_CORETYPE to choose)\n",
                 blas_core.c_str());
   }
   if (!note.empty()) std::printf("note: %s\n", note.c_str());
+  std::printf("projections: %lld cycles x %d updates per cycle%s%s\n",
+              static_cast<long long>(args.paper_cycles), args.paper_updates,
+              args.paper_spec.empty() ? "" : ", the schedule of ", args.paper_spec.c_str());
 
   // The unsuffixed lines keep meaning the default backend (eigen, fp32).
   const double mlp_gflops = mlp_flops / eigen.mlp_us / 1e3;
@@ -266,8 +268,9 @@ int BenchNnCommand(const BenchNnArgs& args) {
     BenchLine("mlp_fwd_bwd_" + suffix, figures[i].mlp_us, torch_mlp, "us");
     BenchLine("ddpg_update_" + suffix, figures[i].ddpg_us, torch_ddpg, "us");
     BenchLine("ddpg_update_paper_" + suffix, figures[i].ddpg_paper_us, torch_paper, "us");
-    BenchLine("paper_trial_update_hours_" + suffix, PaperTrialUpdateHours(figures[i].ddpg_paper_us),
-              torch_paper > 0 ? PaperTrialUpdateHours(torch_paper) : 0, "h");
+    BenchLine("paper_trial_update_hours_" + suffix,
+              PaperTrialUpdateHours(args, figures[i].ddpg_paper_us),
+              torch_paper > 0 ? PaperTrialUpdateHours(args, torch_paper) : 0, "h");
   }
   if (configs.size() == 3) {
     const NetFigures& fp32 = figures[1];

@@ -9,6 +9,7 @@
 // (19 × 256) and the update hours of a paper-scale trial projected from it.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace im3hrl::experiments {
@@ -16,6 +17,11 @@ namespace im3hrl::experiments {
 struct BenchNnArgs {
   int repetitions = 7;
   std::string torch_bench;  // path of torch_nn_bench; empty: the build's default location
+  // The paper-scale schedule the projection uses (the CLI reads it from --paper-spec): training
+  // cycles of one trial (epochs × cycles) and network updates per cycle.
+  std::string paper_spec;
+  int64_t paper_cycles = 316 * 25;
+  int paper_updates = 100;
 };
 
 int BenchNnCommand(const BenchNnArgs& args);

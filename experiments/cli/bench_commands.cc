@@ -1,9 +1,15 @@
 // The `bench` group's options (the benchmarks themselves live in experiments/bench/).
+#include <iostream>
+
+#include "engine/core/check.h"
+#include "engine/spec/spec.h"
 #include "experiments/bench/bench_fgrs.h"
 #include "experiments/bench/bench_memory.h"
 #include "experiments/bench/bench_nn.h"
 #include "experiments/bench/bench_scale.h"
 #include "experiments/cli/command_line.h"
+#include "experiments/cli/commands.h"
+#include "experiments/cli/registry.h"
 
 namespace im3hrl::experiments {
 namespace {
@@ -15,7 +21,25 @@ void AddBenchNn(CLI::App& bench, CommandList& commands) {
       ->check(CLI::Range(1, 1000));
   nn->add_option("--torch-bench", args->torch_bench,
                  "path of the libtorch program (default: this build's tests/bench)");
-  commands.emplace_back(nn, [args] { return BenchNnCommand(*args); });
+  args->paper_spec = "experiments/paper/fig10_fgrs_vs_her.toml";
+  nn->add_option("--paper-spec", args->paper_spec,
+                 "the spec whose schedule the paper-scale projections use (its first method's)")
+      ->capture_default_str();
+  commands.emplace_back(nn, [args] {
+    // The projection's cycles and updates come from the spec, not from constants here.
+    try {
+      const engine::Registry registry = BuildRegistry();
+      const engine::ExperimentSpec spec =
+          engine::LoadSpec(args->paper_spec, engine::SpecOptions{}, registry);
+      const engine::ScheduleConfig& schedule = spec.methods.front().schedule;
+      args->paper_cycles = static_cast<int64_t>(schedule.epochs) * schedule.cycles;
+      args->paper_updates = schedule.updates;
+    } catch (const engine::InputError& e) {
+      std::cerr << "error: --paper-spec: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return BenchNnCommand(*args);
+  });
 }
 
 // `bench scale` (1 and 2 threads) and `bench mpi` (1 rank and all ranks): the same options.
