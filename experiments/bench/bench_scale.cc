@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "algorithms/agents/curious_agent.h"
+#include "algorithms/agents/im3hrl_agent.h"
 #include "algorithms/agents/random_agent.h"
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/replay/module_replay.h"
@@ -64,35 +65,78 @@ class NullObserver final : public engine::TrialObserver {
   void OnTrain(int64_t, const std::vector<float>&) override {}
 };
 
-// Seconds of one short CURIOUS trial on `threads` cores per trial (and the ranks of `team`, if
-// any), and its final actor.
-double TrialSeconds(int cycles, int threads, engine::Team* team, Eigen::VectorXf* params) {
-  sim::task::ModularFetchEnvConfig env_config;
-  env_config.task.modules = {"reach", "push", "pick_place", "stack"};
-  sim::task::ModularFetchEnv env(env_config);
-  // One env per further thread: the episodes of a rollout call run on all of them at once.
-  std::vector<std::unique_ptr<sim::task::ModularFetchEnv>> lane_envs;
-  std::vector<engine::ModularGoalEnv*> more_envs;
-  for (int t = 1; t < threads; ++t) {
-    lane_envs.push_back(std::make_unique<sim::task::ModularFetchEnv>(env_config));
-    more_envs.push_back(lane_envs.back().get());
+// The 4-module Fetch env of the small-scale trials, and one more per further thread (the
+// episodes of a rollout call run on all of them at once).
+struct TrialEnvs {
+  explicit TrialEnvs(int threads) : env(Config()) {
+    for (int t = 1; t < threads; ++t) {
+      lanes.push_back(std::make_unique<sim::task::ModularFetchEnv>(Config()));
+      more.push_back(lanes.back().get());
+    }
   }
+  static sim::task::ModularFetchEnvConfig Config() {
+    sim::task::ModularFetchEnvConfig config;
+    config.task.modules = {"reach", "push", "pick_place", "stack"};
+    return config;
+  }
+  sim::task::ModularFetchEnv env;
+  std::vector<std::unique_ptr<sim::task::ModularFetchEnv>> lanes;
+  std::vector<engine::ModularGoalEnv*> more;
+};
+
+engine::ScheduleConfig SmallSchedule(int epochs, int cycles) {
   engine::ScheduleConfig schedule;
-  schedule.epochs = 1;
+  schedule.epochs = epochs;
   schedule.cycles = cycles;
   schedule.workers = 2;
   schedule.envs_per_worker = 2;
   schedule.updates = 40;
   schedule.eval_episodes = 4;
   schedule.evaluate_before_training = false;
-  const engine::AgentContext context{env, schedule, 3, threads, team};
+  return schedule;
+}
+
+// Seconds of one short CURIOUS trial on `threads` cores per trial (and the ranks of `team`, if
+// any), and its final actor.
+double TrialSeconds(int cycles, int threads, engine::Team* team, Eigen::VectorXf* params) {
+  TrialEnvs envs(threads);
+  const engine::ScheduleConfig schedule = SmallSchedule(1, cycles);
+  const engine::AgentContext context{envs.env, schedule, 3, threads, team};
   alg::agents::CuriousAgent agent(alg::agents::CuriousConfig{}, context);
   NullObserver observer;
   const auto start = Clock::now();
-  engine::RunTrial(env, agent, schedule, 3, observer, nullptr, nullptr, {more_envs, team});
+  engine::RunTrial(envs.env, agent, schedule, 3, observer, nullptr, nullptr, {envs.more, team});
   const double seconds = Seconds(start);
   *params = agent.ddpg().actor().params();
   return seconds;
+}
+
+// The time of each evaluation (one per epoch's end).
+class EpochClock final : public engine::TrialObserver {
+ public:
+  void OnEvaluation(const engine::EvaluationRow&) override { ends.push_back(Clock::now()); }
+  void OnCurriculum(int64_t, const engine::CurriculumState&) override {}
+  void OnTrain(int64_t, const std::vector<float>&) override {}
+  std::vector<Clock::time_point> ends;
+};
+
+// Seconds of the timed half of a short IM3HRL trial: a first epoch of `cycles` fills the replay
+// (FGRS waits for model.warmup_episodes, set to that epoch's episodes), the second — timed —
+// relabels with FGRS, trains the ensemble and the proposer every cycle. Its final low-level
+// actor in `params`; false if FGRS was not active.
+bool Im3hrlTrialSeconds(int cycles, int threads, engine::Team* team, double* seconds,
+                        Eigen::VectorXf* params) {
+  TrialEnvs envs(threads);
+  const engine::ScheduleConfig schedule = SmallSchedule(2, cycles);
+  const engine::AgentContext context{envs.env, schedule, 3, threads, team};
+  alg::agents::Im3hrlConfig config;
+  config.model.warmup_episodes = cycles * schedule.workers * schedule.envs_per_worker;
+  alg::agents::Im3hrlAgent agent(config, context);
+  EpochClock clock;
+  engine::RunTrial(envs.env, agent, schedule, 3, clock, nullptr, nullptr, {envs.more, team});
+  *seconds = std::chrono::duration<double>(Clock::now() - clock.ends.front()).count();
+  *params = agent.ddpg().actor().params();
+  return agent.fgrs_active();
 }
 
 // A replay of random-policy episodes on the 8-module Fetch env, a paper-size minibatch
@@ -149,9 +193,10 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   // A paper-size update and a short small-scale trial at 1 and 2 threads, in alternating rounds
   // whose medians are reported (a slow spell of the machine then touches both sides alike).
   const UpdateSetup setup = PaperSizeUpdate();
-  std::vector<double> update_1s, update_2s, trial_1s, trial_2s;
-  Eigen::VectorXf update_1, update_2, trial_1, trial_2;
+  std::vector<double> update_1s, update_2s, trial_1s, trial_2s, im3hrl_1s, im3hrl_2s;
+  Eigen::VectorXf update_1, update_2, trial_1, trial_2, im3hrl_1, im3hrl_2;
   const int trial_episodes = args.cycles * 4;
+  bool fgrs_active = true;
   for (int round = 0; round < std::max(1, args.rounds); ++round) {
     update_1s.push_back(
         UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1));
@@ -159,6 +204,13 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
         UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 2, nullptr, reps, &update_2));
     trial_1s.push_back(TrialSeconds(args.cycles, 1, nullptr, &trial_1));
     trial_2s.push_back(TrialSeconds(args.cycles, 2, nullptr, &trial_2));
+    if (args.im3hrl_cycles > 0) {
+      double one = 0, two = 0;
+      fgrs_active &= Im3hrlTrialSeconds(args.im3hrl_cycles, 1, nullptr, &one, &im3hrl_1);
+      fgrs_active &= Im3hrlTrialSeconds(args.im3hrl_cycles, 2, nullptr, &two, &im3hrl_2);
+      im3hrl_1s.push_back(one);
+      im3hrl_2s.push_back(two);
+    }
   }
   const double u1 = Median(update_1s), u2 = Median(update_2s);
   const double t1 = Median(trial_1s), t2 = Median(trial_2s);
@@ -175,7 +227,20 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
       SameBits(trial_1, trial_2) ? "yes" : "NO");
   SpeedupLine("update_threads2_speedup", 1 / u1, 1 / u2);
   SpeedupLine("trial_threads2_speedup", trial_episodes / t1, trial_episodes / t2);
-  return SameBits(update_1, update_2) && SameBits(trial_1, trial_2) ? 0 : 1;
+  bool same = SameBits(update_1, update_2) && SameBits(trial_1, trial_2);
+  if (args.im3hrl_cycles > 0) {
+    const double i1 = Median(im3hrl_1s), i2 = Median(im3hrl_2s);
+    const int episodes = args.im3hrl_cycles * 4;
+    std::printf(
+        "IM3HRL trial, FGRS active (timed: %d cycles x 4 episodes + 40 updates of 2 x 256, after "
+        "a warm-up epoch as long; median of %d rounds): 1 thread %.1f s (%.2f episodes/s), 2 "
+        "threads %.1f s (%.2f episodes/s); FGRS active: %s; same bits: %s\n",
+        args.im3hrl_cycles, rounds, i1, episodes / i1, i2, episodes / i2,
+        fgrs_active ? "yes" : "NO", SameBits(im3hrl_1, im3hrl_2) ? "yes" : "NO");
+    SpeedupLine("im3hrl_trial_threads2_speedup", episodes / i1, episodes / i2);
+    same = same && fgrs_active && SameBits(im3hrl_1, im3hrl_2);
+  }
+  return same ? 0 : 1;
 }
 
 int BenchMpiCommand(const BenchScaleArgs& args) {

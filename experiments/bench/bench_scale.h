@@ -3,8 +3,9 @@
 // actor-critic) at 1 and 2 threads: updates/s, BENCH update_threads2_speedup, and a check that
 // both give the same parameter bits. (2) A short small-scale CURIOUS trial (4 modules, 2 workers
 // × 2 envs, 40 updates of 2 × 256 per cycle) at --trial-threads 1 and 2: episodes/s, BENCH
-// trial_threads2_speedup, and the same check on its final parameters. Target ≥ 1.8 on a 2-core
-// machine for each.
+// trial_threads2_speedup, and the same check on its final parameters. (3) The same for a short
+// IM3HRL trial whose timed epoch runs FGRS, the ensemble's training and the proposer: BENCH
+// im3hrl_trial_threads2_speedup. Target ≥ 1.8 on a 2-core machine for each.
 // `im3hrl bench mpi` (under mpirun -np K): the same update and trial on rank 0 alone, then on
 // all K ranks in MPI's data-parallel mode (engine/core/team.h): BENCH mpi_<K>rank_speedup (the
 // trial), mpi_<K>rank_update_speedup, the bytes rank 0 receives per update, a projection of
@@ -16,8 +17,9 @@ namespace im3hrl::experiments {
 
 struct BenchScaleArgs {
   int repetitions = 5;
-  int cycles = 10;  // of the small-scale trial
-  int rounds = 3;   // alternating rounds (1 and 2 threads; one rank alone and all), medians
+  int cycles = 10;        // of the small-scale trial
+  int im3hrl_cycles = 5;  // of the IM3HRL trial's timed epoch (bench scale; 0: none)
+  int rounds = 3;         // alternating rounds (1 and 2 threads; one rank alone and all), medians
 };
 
 int BenchScaleCommand(const BenchScaleArgs& args);
