@@ -27,6 +27,75 @@ long StatusKib(const std::string& field) {
   return -1;
 }
 
+// The trial's checkpoint at this size: written (as a run writes it: .tmp, then renamed),
+// checked as a resume checks it, read back into a fresh agent, which must then hold the same
+// replay, and written again after one paper epoch of new episodes. 0 if all of that held.
+int CheckpointFigures(const std::string& dir, algorithms::agents::CuriousAgent& agent,
+                      const algorithms::agents::CuriousConfig& config,
+                      sim::task::ModularFetchEnv& env, const engine::ScheduleConfig& schedule,
+                      const engine::Episode& base, int stored) {
+  const engine::EnvLayout& layout = env.layout();
+  const std::string path = dir + "/im3hrl_bench_checkpoint.h5";
+  const engine::CheckpointIdentity identity{"bench", engine::BuildFingerprint(), "CURIOUS", 0, ""};
+  engine::TrialCheckpoint checkpoint;
+  checkpoint.progress.next_epoch = 1;
+  const auto write_start = std::chrono::steady_clock::now();
+  engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
+  const double write_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+  // The checkpoint file and its episode blocks (files of their own beside it).
+  double size_bytes = static_cast<double>(std::filesystem::file_size(path));
+  for (const auto& entry :
+       std::filesystem::directory_iterator(dir + "/im3hrl_bench_checkpoint.store")) {
+    size_bytes += static_cast<double>(entry.file_size());
+  }
+  const double size_gib = size_bytes / (1 << 30);
+  // What a resume does first: every digest checked, in a forked child (engine::CheckpointRefusal).
+  const auto verify_start = std::chrono::steady_clock::now();
+  const std::string refusal = engine::CheckpointRefusal(path, identity);
+  const double verify_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
+  if (!refusal.empty()) std::fprintf(stderr, "the checkpoint is refused: %s\n", refusal.c_str());
+  algorithms::agents::CuriousAgent loaded(config, {env, schedule, 0});
+  const auto read_start = std::chrono::steady_clock::now();
+  engine::ReadTrialCheckpoint(path, identity, &loaded);
+  const double read_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
+  const bool same =
+      loaded.replay().store().allocated_bytes() == agent.replay().store().allocated_bytes();
+  // The next checkpoint after one paper epoch of new episodes (950, evicting as many): only the
+  // episode blocks they changed are written again (algorithms/replay/episode_store.h).
+  const int64_t blocks_before = agent.replay().store().external_blocks_written();
+  engine::Episode next = base;
+  for (int i = 0; i < 950; ++i) {
+    next.index = stored + i;
+    next.module = i % layout.num_modules();
+    agent.Store(next);
+  }
+  agent.EndRolloutCall();
+  const auto again_start = std::chrono::steady_clock::now();
+  engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
+  const double again_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - again_start).count();
+  const int64_t blocks_again = agent.replay().store().external_blocks_written() - blocks_before;
+  std::filesystem::remove(path);
+  std::filesystem::remove_all(dir + "/im3hrl_bench_checkpoint.store");
+  std::printf(
+      "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), its digests checked in %.1f s "
+      "(%s), read back in %.1f s; the loaded replay's store is as large: %s\n",
+      dir.c_str(), size_gib, write_s, size_gib * 1073.741824 / write_s, verify_s,
+      refusal.empty() ? "intact" : "REFUSED", read_s, same ? "yes" : "NO");
+  std::printf(
+      "the next checkpoint, after 950 more episodes: %lld of %lld episode blocks written again, "
+      "%.2f s\n",
+      static_cast<long long>(blocks_again), static_cast<long long>(blocks_before), again_s);
+  std::printf("BENCH checkpoint_next_write ours=%.2f reference=- ratio=- unit=s\n", again_s);
+  std::printf("BENCH checkpoint_write ours=%.1f reference=- ratio=- unit=s\n", write_s);
+  std::printf("BENCH checkpoint_size ours=%.3f reference=- ratio=- unit=GiB\n", size_gib);
+  std::printf("BENCH checkpoint_verify ours=%.1f reference=- ratio=- unit=s\n", verify_s);
+  return same && refusal.empty() ? 0 : 1;
+}
+
 }  // namespace
 
 int BenchMemoryCommand(const BenchMemoryArgs& args) {
@@ -95,67 +164,8 @@ int BenchMemoryCommand(const BenchMemoryArgs& args) {
   std::printf("BENCH paper_update ours=%.1f reference=- ratio=- unit=ms\n", update_ms);
   if (args.checkpoint_dir.empty()) return 0;
 
-  // The trial's checkpoint at this size: written (as a run writes it: .tmp, then renamed) and
-  // read back into a fresh agent, which must then hold the same replay.
-  const std::string path = args.checkpoint_dir + "/im3hrl_bench_checkpoint.h5";
-  const engine::CheckpointIdentity identity{"bench", engine::BuildFingerprint(), "CURIOUS", 0, ""};
-  engine::TrialCheckpoint checkpoint;
-  checkpoint.progress.next_epoch = 1;
-  const auto write_start = std::chrono::steady_clock::now();
-  engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
-  const double write_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
-  // The checkpoint file and its episode blocks (files of their own beside it).
-  double size_bytes = static_cast<double>(std::filesystem::file_size(path));
-  for (const auto& entry : std::filesystem::directory_iterator(args.checkpoint_dir +
-                                                               "/im3hrl_bench_checkpoint.store")) {
-    size_bytes += static_cast<double>(entry.file_size());
-  }
-  const double size_gib = size_bytes / (1 << 30);
-  // What a resume does first: every digest checked, in a forked child (engine::CheckpointRefusal).
-  const auto verify_start = std::chrono::steady_clock::now();
-  const std::string refusal = engine::CheckpointRefusal(path, identity);
-  const double verify_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
-  if (!refusal.empty()) std::fprintf(stderr, "the checkpoint is refused: %s\n", refusal.c_str());
-  algorithms::agents::CuriousAgent loaded(config, {env, schedule, 0});
-  const auto read_start = std::chrono::steady_clock::now();
-  engine::ReadTrialCheckpoint(path, identity, &loaded);
-  const double read_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
-  const bool same =
-      loaded.replay().store().allocated_bytes() == agent.replay().store().allocated_bytes();
-  // The next checkpoint after one paper epoch of new episodes (950, evicting as many): only the
-  // episode blocks they changed are written again (algorithms/replay/episode_store.h).
-  const int64_t blocks_before = agent.replay().store().external_blocks_written();
-  engine::Episode next = base;
-  for (int i = 0; i < 950; ++i) {
-    next.index = stored + i;
-    next.module = i % layout.num_modules();
-    agent.Store(next);
-  }
-  agent.EndRolloutCall();
-  const auto again_start = std::chrono::steady_clock::now();
-  engine::WriteTrialCheckpoint(path, identity, checkpoint, &agent);
-  const double again_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - again_start).count();
-  const int64_t blocks_again = agent.replay().store().external_blocks_written() - blocks_before;
-  std::filesystem::remove(path);
-  std::filesystem::remove_all(args.checkpoint_dir + "/im3hrl_bench_checkpoint.store");
-  std::printf(
-      "checkpoint in %s: %.3f GiB written in %.1f s (%.0f MB/s), its digests checked in %.1f s "
-      "(%s), read back in %.1f s; the loaded replay's store is as large: %s\n",
-      args.checkpoint_dir.c_str(), size_gib, write_s, size_gib * 1073.741824 / write_s, verify_s,
-      refusal.empty() ? "intact" : "REFUSED", read_s, same ? "yes" : "NO");
-  std::printf(
-      "the next checkpoint, after 950 more episodes: %lld of %lld episode blocks written again, "
-      "%.2f s\n",
-      static_cast<long long>(blocks_again), static_cast<long long>(blocks_before), again_s);
-  std::printf("BENCH checkpoint_next_write ours=%.2f reference=- ratio=- unit=s\n", again_s);
-  std::printf("BENCH checkpoint_write ours=%.1f reference=- ratio=- unit=s\n", write_s);
-  std::printf("BENCH checkpoint_size ours=%.3f reference=- ratio=- unit=GiB\n", size_gib);
-  std::printf("BENCH checkpoint_verify ours=%.1f reference=- ratio=- unit=s\n", verify_s);
-  return same && refusal.empty() ? 0 : 1;
+  if (args.checkpoint_dir.empty()) return 0;
+  return CheckpointFigures(args.checkpoint_dir, agent, config, env, schedule, base, stored);
 }
 
 }  // namespace im3hrl::experiments

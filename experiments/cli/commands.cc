@@ -212,6 +212,66 @@ int RunCommand(const RunArgs& args) {
   return RunCommandInTeam(args, nullptr);
 }
 
+namespace {
+
+// Where and how the run goes: the output path (results/<name>[.shard-i-of-n].h5 by default),
+// the checkpoint interval (long specs checkpoint by default), the threads, the progress log.
+engine::RunOptions MakeRunOptions(const RunArgs& args, const engine::ExperimentSpec& spec,
+                                  const engine::Registry& registry, engine::Team* team,
+                                  int shard_index, int shard_count, int trials, bool quiet) {
+  engine::RunOptions options;
+  const std::string shard_suffix = shard_count == 1 ? ""
+                                                    : ".shard-" + std::to_string(shard_index) +
+                                                          "-of-" + std::to_string(shard_count);
+  options.out_path =
+      args.out.empty() ? "results/" + spec.experiment.name + shard_suffix + ".h5" : args.out;
+  options.shard_index = shard_index;
+  options.shard_count = shard_count;
+  options.checkpoint_every = args.checkpoint_every >= 0
+                                 ? args.checkpoint_every
+                                 : engine::DefaultCheckpointEvery(spec, registry);
+  options.resume = args.resume;
+  const int cores = std::max(1u, std::thread::hardware_concurrency());
+  options.trial_threads = args.trial_threads;
+  options.threads =
+      args.threads > 0 ? args.threads : std::max(1, std::min(cores / args.trial_threads, trials));
+  if (team != nullptr) options.threads = 1;  // the ranks go through the trials together
+  options.team = team;
+  options.command_line = args.command_line;
+  options.nn_backends = algorithms::nn::OneDnnDescription();
+  options.live_progress = !quiet && LiveTerminal();
+  options.log = quiet ? nullptr : &std::cerr;
+  options.stop = &g_stop_requested;
+  return options;
+}
+
+// What the user reads at the end of a run; its exit code.
+int ReportRun(const engine::RunSummary& summary, bool writes, bool quiet, engine::Team* team) {
+  if (!summary.complete) {
+    if (!writes) return kExitFailure;  // rank 0 reports it
+    if (!summary.error.empty()) std::cerr << "error: " << summary.error << "\n";
+    for (size_t i = 0; i < summary.outcomes.size(); ++i) {
+      if (summary.outcomes[i].status != engine::Status::kComplete) {
+        std::cerr << "trial " << i << " " << engine::StatusName(summary.outcomes[i].status) << ": "
+                  << summary.outcomes[i].error << "\n";
+      }
+    }
+    std::cerr << "run failed; partial results in " << summary.path << "\n";
+    return kExitFailure;
+  }
+  if (!quiet) {
+    std::cerr << "wrote " << summary.path << "\n";
+    if (team != nullptr) {
+      std::cerr << "MPI: rank 0 received " << team->bytes_received() << " bytes from "
+                << team->size() - 1 << " other rank(s) and read " << team->shared_bytes_read()
+                << " bytes they wrote to memory shared with it\n";
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
 int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
   // MPI's data-parallel mode: rank 0 checks the output and writes the file; the other ranks
   // compute alongside and follow rank 0's verdict on whether to run at all.
@@ -231,37 +291,15 @@ int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   }
-  engine::RunOptions options;
-  const std::string shard_suffix = shard.empty() ? ""
-                                                 : ".shard-" + std::to_string(shard_index) +
-                                                       "-of-" + std::to_string(shard_count);
-  options.out_path =
-      args.out.empty() ? "results/" + spec.experiment.name + shard_suffix + ".h5" : args.out;
-  options.shard_index = shard_index;
-  options.shard_count = shard_count;
-  // Unset: long specs checkpoint by default.
-  options.checkpoint_every = args.checkpoint_every >= 0
-                                 ? args.checkpoint_every
-                                 : engine::DefaultCheckpointEvery(spec, registry);
-  options.resume = args.resume;
   const int trials = static_cast<int>(engine::ShardTrials(spec, shard_index, shard_count).size());
   if (trials == 0) {
     std::cerr << "--shard " << args.shard << ": the spec has only "
               << engine::ExpandTrials(spec).size() << " trial(s), so this shard has none\n";
     return kExitBadInput;
   }
-  const int cores = std::max(1u, std::thread::hardware_concurrency());
-  options.trial_threads = args.trial_threads;
-  options.threads =
-      args.threads > 0 ? args.threads : std::max(1, std::min(cores / args.trial_threads, trials));
-  if (team != nullptr) options.threads = 1;  // the ranks go through the trials together
-  options.team = team;
   const bool quiet = args.quiet || !writes;
-  options.command_line = args.command_line;
-  options.nn_backends = algorithms::nn::OneDnnDescription();
-  options.live_progress = !quiet && LiveTerminal();
-  options.log = quiet ? nullptr : &std::cerr;
-  options.stop = &g_stop_requested;
+  const engine::RunOptions options =
+      MakeRunOptions(args, spec, registry, team, shard_index, shard_count, trials, quiet);
   const int verdict = writes ? CheckRunOutput(args, spec, shard, options.out_path) : kGoOn;
   if (team != nullptr) {
     const int agreed = AgreeOnVerdict(*team, verdict);
@@ -291,27 +329,7 @@ int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitFailure;
   }
-  if (!summary.complete) {
-    if (!writes) return kExitFailure;  // rank 0 reports it
-    if (!summary.error.empty()) std::cerr << "error: " << summary.error << "\n";
-    for (size_t i = 0; i < summary.outcomes.size(); ++i) {
-      if (summary.outcomes[i].status != engine::Status::kComplete) {
-        std::cerr << "trial " << i << " " << engine::StatusName(summary.outcomes[i].status) << ": "
-                  << summary.outcomes[i].error << "\n";
-      }
-    }
-    std::cerr << "run failed; partial results in " << summary.path << "\n";
-    return kExitFailure;
-  }
-  if (!quiet) {
-    std::cerr << "wrote " << summary.path << "\n";
-    if (team != nullptr) {
-      std::cerr << "MPI: rank 0 received " << team->bytes_received() << " bytes from "
-                << team->size() - 1 << " other rank(s) and read " << team->shared_bytes_read()
-                << " bytes they wrote to memory shared with it\n";
-    }
-  }
-  return kExitOk;
+  return ReportRun(summary, writes, quiet, team);
 }
 
 int MergeCommand(const MergeArgs& args) {
