@@ -31,11 +31,6 @@ void GaussianEnsembleConfig::Validate() const {
   Require(members >= 1, "members", members, "must be at least 1");
   Require(!hidden_units.empty(), "hidden_units", hidden_units.size(), "needs at least one layer");
   for (int units : hidden_units) Require(units >= 1, "hidden_units", units, "must be positive");
-  Require(activation == "relu" || activation == "tanh" || activation == "swish" ||
-              activation == "linear",
-          "activation", activation, "must be relu, tanh, swish or linear");
-  Require(init == "truncated_normal" || init == "glorot_uniform", "init", init,
-          "must be \"truncated_normal\" or \"glorot_uniform\"");
   Require(learning_rate > 0, "learning_rate", learning_rate, "must be positive");
   Require(weight_decay.empty() || weight_decay.size() == hidden_units.size() + 1, "weight_decay",
           weight_decay.size(), "needs one coefficient per weight layer (hidden layers + output)");
@@ -56,13 +51,13 @@ GaussianEnsemble::GaussianEnsemble(const GaussianEnsembleConfig& config, int sta
   shape.widths.push_back(state_dim + action_dim);
   for (int units : config_.hidden_units) shape.widths.push_back(units);
   shape.widths.push_back(2 * state_dim);
-  shape.hidden = nn::ParseActivation(config_.activation);
+  shape.hidden = config_.activation;
   shape.output = nn::Activation::kLinear;
   const nn::GemmConfig gemm = config_.nn.Resolve();
   const nn::AdamConfig adam{config_.learning_rate};
   for (int m = 0; m < config_.members; ++m) {
     members_.emplace_back(shape, gemm);
-    if (config_.init == "truncated_normal") {
+    if (config_.init == MemberInit::kTruncatedNormal) {
       members_.back().InitTruncatedNormal(init_rng);
     } else {
       members_.back().InitGlorotUniform(init_rng);

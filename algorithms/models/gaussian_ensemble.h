@@ -20,15 +20,26 @@
 #include "algorithms/nn/mlp.h"
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
+#include "engine/core/visit.h"
 
 namespace im3hrl::algorithms::models {
+
+// PETS: N(0, 1/(2√fan_in)²) truncated; or Glorot's uniform.
+enum class MemberInit { kTruncatedNormal, kGlorotUniform };
+inline constexpr engine::Choice<MemberInit> kMemberInitNames[] = {
+    {"truncated_normal", MemberInit::kTruncatedNormal},
+    {"glorot_uniform", MemberInit::kGlorotUniform}};
+inline constexpr engine::Choice<nn::Activation> kHiddenActivationNames[] = {
+    {"relu", nn::Activation::kRelu},
+    {"tanh", nn::Activation::kTanh},
+    {"swish", nn::Activation::kSwish},
+    {"linear", nn::Activation::kLinear}};
 
 struct GaussianEnsembleConfig {
   int members = 5;
   std::vector<int> hidden_units = {200, 200, 200, 200};
-  std::string activation = "swish";
-  std::string init =
-      "truncated_normal";  // PETS: N(0, 1/(2√fan_in)²) truncated; or "glorot_uniform"
+  nn::Activation activation = nn::Activation::kSwish;
+  MemberInit init = MemberInit::kTruncatedNormal;
   double learning_rate = 1e-3;
   // One coefficient per weight layer (hidden layers, then output) or empty for none. PETS
   // halfcheetah / MBPO: [2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4].
@@ -42,8 +53,8 @@ struct GaussianEnsembleConfig {
   void Visit(V& v) {
     v("members", members);
     v("hidden_units", hidden_units);
-    v("activation", activation);
-    v("init", init);
+    v("activation", activation, kHiddenActivationNames);
+    v("init", init, kMemberInitNames);
     v("learning_rate", learning_rate);
     v("weight_decay", weight_decay);
     v("max_logvar_init", max_logvar_init);

@@ -4,15 +4,6 @@
 
 namespace im3hrl::algorithms::nn {
 
-Activation ParseActivation(std::string_view name) {
-  if (name == "linear") return Activation::kLinear;
-  if (name == "relu") return Activation::kRelu;
-  if (name == "tanh") return Activation::kTanh;
-  if (name == "swish") return Activation::kSwish;
-  throw engine::InputError("unknown activation \"" + std::string(name) +
-                           "\" (expected linear, relu, tanh or swish)");
-}
-
 std::string ActivationName(Activation activation) {
   switch (activation) {
     case Activation::kLinear:

@@ -13,8 +13,8 @@ namespace im3hrl::algorithms::nn {
 
 enum class Activation { kLinear, kRelu, kTanh, kSwish };
 
-// "linear", "relu", "tanh", "swish"; ParseActivation throws engine::InputError otherwise.
-Activation ParseActivation(std::string_view name);
+// "linear", "relu", "tanh", "swish" (specs name them through Choice tables, e.g.
+// models::kHiddenActivationNames).
 std::string ActivationName(Activation activation);
 
 using MatrixRef = Eigen::Ref<Eigen::MatrixXf>;

@@ -5,37 +5,19 @@
 
 #include "algorithms/nn/onednn_gemm.h"
 #include "engine/core/check.h"
-#include "engine/core/choice.h"
 
 #if IM3HRL_HAVE_ONEDNN
 #include "oneapi/dnnl/dnnl.hpp"
 #endif
 
 namespace im3hrl::algorithms::nn {
-namespace {
-
-constexpr engine::Choice<GemmBackend> kBackends[] = {{"eigen", GemmBackend::kEigen},
-                                                     {"onednn", GemmBackend::kOneDnn}};
-constexpr engine::Choice<Precision> kPrecisions[] = {{"fp32", Precision::kFp32},
-                                                     {"bf16", Precision::kBf16}};
-
-}  // namespace
-
-GemmConfig NnSpec::Resolve() const {
-  GemmConfig config;
-  config.backend = engine::ResolveChoice("backend", backend, kBackends);
-  config.precision = engine::ResolveChoice("precision", precision, kPrecisions);
-  return config;
-}
-
 void NnSpec::Validate() const {
-  const GemmConfig config = Resolve();
-  if (config.backend == GemmBackend::kOneDnn && !OneDnnAvailable()) {
-    throw engine::ConfigError("backend", engine::FormatValue(backend),
+  if (backend == GemmBackend::kOneDnn && !OneDnnAvailable()) {
+    throw engine::ConfigError("backend", engine::FormatValue(BackendName(backend)),
                               "this build has no oneDNN (install libdnnl-dev and rebuild)");
   }
-  if (config.precision == Precision::kBf16 && config.backend != GemmBackend::kOneDnn) {
-    throw engine::ConfigError("precision", engine::FormatValue(precision),
+  if (precision == Precision::kBf16 && backend != GemmBackend::kOneDnn) {
+    throw engine::ConfigError("precision", engine::FormatValue(PrecisionName(precision)),
                               "bf16 needs backend = \"onednn\"");
   }
 }

@@ -10,6 +10,8 @@
 
 #include <string>
 
+#include "engine/core/visit.h"
+
 namespace im3hrl::algorithms::nn {
 
 enum class GemmBackend { kEigen, kOneDnn };
@@ -20,20 +22,25 @@ struct GemmConfig {
   Precision precision = Precision::kFp32;
 };
 
-// The spec form of GemmConfig.
+inline constexpr engine::Choice<GemmBackend> kGemmBackendNames[] = {
+    {"eigen", GemmBackend::kEigen}, {"onednn", GemmBackend::kOneDnn}};
+inline constexpr engine::Choice<Precision> kPrecisionNames[] = {{"fp32", Precision::kFp32},
+                                                                {"bf16", Precision::kBf16}};
+
+// The spec form of GemmConfig: the spec reader reads the names straight into the enums (an
+// unknown name is refused there, naming the options).
 struct NnSpec {
-  std::string backend = "eigen";
-  std::string precision = "fp32";
+  GemmBackend backend = GemmBackend::kEigen;
+  Precision precision = Precision::kFp32;
 
   template <typename V>
   void Visit(V& v) {
-    v("backend", backend);
-    v("precision", precision);
+    v("backend", backend, kGemmBackendNames);
+    v("precision", precision, kPrecisionNames);
   }
-  // Throws ConfigError for an unknown name, bf16 on the eigen backend, or onednn in a build
-  // without it.
+  // Throws ConfigError for bf16 on the eigen backend, or onednn in a build without it.
   void Validate() const;
-  GemmConfig Resolve() const;
+  GemmConfig Resolve() const { return {backend, precision}; }
 };
 
 const char* BackendName(GemmBackend backend);

@@ -14,6 +14,7 @@
 #include "algorithms/replay/module_replay.h"
 #include "engine/core/build_info.h"
 #include "engine/core/check.h"
+#include "engine/core/choice.h"
 #include "engine/core/exit_codes.h"
 #include "engine/run/trial_runner.h"
 #include "experiments/bench/median.h"
@@ -81,9 +82,9 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   const alg::learners::DdpgDims dims{layout.obs_dim, layout.num_modules(), layout.goal_dim(),
                                      layout.action_dim};
   alg::nn::NnSpec nn;
-  nn.backend = args.backend;
-  nn.precision = args.precision;
   try {
+    nn.backend = engine::ResolveChoice("backend", args.backend, alg::nn::kGemmBackendNames);
+    nn.precision = engine::ResolveChoice("precision", args.precision, alg::nn::kPrecisionNames);
     nn.Validate();
   } catch (const engine::ConfigError& e) {
     std::fprintf(stderr, "error: --%s %s: %s\n", e.key().c_str(), e.value().c_str(),

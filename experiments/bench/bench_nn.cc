@@ -161,8 +161,8 @@ NetFigures Measure(const algorithms::nn::GemmConfig& gemm_config, int reps) {
   // Full DDPG update at the 8-module sizes (obs 64, descriptor 8, goal 24, action 4).
   const algorithms::learners::DdpgDims dims{64, 8, 24, 4};
   algorithms::learners::DdpgConfig config;
-  config.nn.backend = nn::BackendName(gemm_config.backend);
-  config.nn.precision = nn::PrecisionName(gemm_config.precision);
+  config.nn.backend = gemm_config.backend;
+  config.nn.precision = gemm_config.precision;
   algorithms::learners::Ddpg ddpg(config, dims, rng);
   algorithms::replay::TransitionColumns batch = DdpgBatch(dims, kBatch, rng);
   ddpg.UpdateNormalizers(batch.o, batch.g);

@@ -288,8 +288,13 @@ TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
   GTEST_SKIP() << "this build has no OpenMP: batches run on one thread";
 #endif
   const DdpgDims dims{10, 3, 6, 4};
-  std::vector<nn::NnSpec> specs = {{"eigen", "fp32"}};
-  if (nn::OneDnnAvailable()) specs.insert(specs.end(), {{"onednn", "fp32"}, {"onednn", "bf16"}});
+  using nn::GemmBackend;
+  using nn::Precision;
+  std::vector<nn::NnSpec> specs = {{GemmBackend::kEigen, Precision::kFp32}};
+  if (nn::OneDnnAvailable()) {
+    specs.insert(specs.end(), {{GemmBackend::kOneDnn, Precision::kFp32},
+                               {GemmBackend::kOneDnn, Precision::kBf16}});
+  }
   for (const nn::NnSpec& spec : specs) {
     for (const bool target : {false, true}) {
       const int unit = nn::IndependentColumnBlock(spec.Resolve().backend);
@@ -322,7 +327,8 @@ TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
         for (const int threads : {2, 3}) {
           int batch_k = 0;
           const Eigen::MatrixXf many = act(threads, &batch_k);
-          const std::string what = spec.backend + " " + spec.precision +
+          const std::string what = std::string(nn::BackendName(spec.backend)) + " " +
+                                   nn::PrecisionName(spec.precision) +
                                    (target ? " target" : " actor") + ", " + std::to_string(n) +
                                    " columns, " + std::to_string(threads) + " threads";
           EXPECT_EQ(std::memcmp(one.data(), many.data(), sizeof(float) * one.size()), 0) << what;

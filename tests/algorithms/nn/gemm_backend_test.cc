@@ -17,6 +17,7 @@
 #include "algorithms/nn/gemm_config.h"
 #include "algorithms/nn/mlp.h"
 #include "engine/core/check.h"
+#include "engine/core/choice.h"
 #include "engine/core/rng.h"
 
 #if IM3HRL_TEST_OPENMP
@@ -379,10 +380,10 @@ TEST(OneDnnGemmTest, MlpOnOneDnnAgreesWithTheEigenMlp) {
 TEST(OneDnnGemmTest, DdpgUpdatesOnEachBackendAreDeterministic) {
   IM3HRL_NEEDS_ONEDNN();
   const learners::DdpgDims dims{10, 2, 3, 4};
-  for (const char* precision : {"fp32", "bf16"}) {
+  for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
     learners::DdpgConfig config;
     config.hidden_units = 32;
-    config.nn.backend = "onednn";
+    config.nn.backend = GemmBackend::kOneDnn;
     config.nn.precision = precision;
     Eigen::VectorXf params[2];
     for (int run = 0; run < 2; ++run) {
@@ -401,21 +402,19 @@ TEST(OneDnnGemmTest, DdpgUpdatesOnEachBackendAreDeterministic) {
       for (int i = 0; i < 5; ++i) ddpg.Update(batch, 2);
       params[run] = ddpg.critic().params();
     }
-    EXPECT_TRUE(params[0] == params[1]) << precision;
+    EXPECT_TRUE(params[0] == params[1]) << PrecisionName(precision);
   }
 }
 
 TEST(NnSpecTest, ValidatesNamesAndCombinations) {
   NnSpec spec;
   EXPECT_NO_THROW(spec.Validate());
-  spec.precision = "bf16";  // on eigen
+  spec.precision = Precision::kBf16;  // on eigen
   EXPECT_THROW(spec.Validate(), engine::ConfigError);
-  spec.backend = "cublas";
-  EXPECT_THROW(spec.Validate(), engine::ConfigError);
-  spec.backend = "onednn";
-  spec.precision = "fp16";
-  EXPECT_THROW(spec.Validate(), engine::ConfigError);
-  spec.precision = "bf16";
+  // Unknown names ("cublas", "fp16") are refused by the spec reader, through the Choice tables.
+  EXPECT_THROW(engine::ResolveChoice("backend", "cublas", kGemmBackendNames), engine::ConfigError);
+  EXPECT_THROW(engine::ResolveChoice("precision", "fp16", kPrecisionNames), engine::ConfigError);
+  spec.backend = GemmBackend::kOneDnn;
   if (OneDnnAvailable()) {
     EXPECT_NO_THROW(spec.Validate());
     EXPECT_EQ(spec.Resolve().backend, GemmBackend::kOneDnn);
