@@ -49,9 +49,9 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
 "$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23.h5 \
   fig10_8k_s23_her.h5 fig10_controls_untrained_s01.h5 fig10_controls_her_k24_s0.h5 \
   fig10_controls_her_k24_s1.h5 fig10_controls_her_k24_s2.h5 \
-  fig10_controls_her_k24_s3.h5 \
+  fig10_controls_her_k24_s3.h5 fig10_controls_noise_s0.h5 \
   --method IM3HRL --method IM3HRL-HER \
-  --method CURIOUS --method IM3HRL-untrained --method IM3HRL-HER-k24 --threshold 0.3 --window 5 \
+  --method CURIOUS --method IM3HRL-untrained --method IM3HRL-HER-k24 --method IM3HRL-noise --threshold 0.3 --window 5 \
   --train-metric fgrs_positive --train-metric fgrs_goal_shift --train-metric her_positive \
   --train-metric original_goal_rows --out fig10_controls
 rm -f fig10_controls/*.pdf
