@@ -94,11 +94,13 @@ def test_an_interrupted_spec_resumes_from_its_checkpoints(study):
         pytest.skip("no build/im3hrl")
     # A checkpoint folder left by an interrupted run: the script passes --resume, so the engine
     # reads it (and refuses this one, which is no checkpoint) rather than starting over.
+    # The folder carries the engine's marker, as every checkpoint folder it makes does.
     results = study / "results" / "tiny"
     (results / "fig01_a.h5.ckpt").mkdir(parents=True)
+    (results / "fig01_a.h5.ckpt" / "IM3HRL_CHECKPOINTS").write_text("made by im3hrl\n")
     (results / "fig01_a.h5.ckpt" / "trial_0.h5").write_text("not a checkpoint")
     r = run(["tiny", "--only", "fig01", "--quiet"], study)
-    assert r.returncode == 2 and "cannot resume from it" in r.stderr
+    assert r.returncode == 2 and "trial_0.h5: cannot open as a checkpoint" in r.stderr, r.stderr
     # Without a checkpoint folder --resume starts every trial afresh; given twice it is one.
     (results / "fig01_a.h5.ckpt" / "trial_0.h5").unlink()
     r = run(["tiny", "--only", "fig01", "--quiet", "--resume"], study)
