@@ -8,6 +8,7 @@ A file that is not a readable result raises ResultFileError ("PATH: what is wron
 here prints or exits: the command-line tools turn an InputError into one line on stderr and
 exit 2 (analysis/cli.py). Unfinished files (.h5.part) are read in SWMR mode.
 """
+import json
 import os
 import signal
 import time
@@ -143,11 +144,16 @@ def strings(dataset):
     return [v.decode() if isinstance(v, bytes) else str(v) for v in dataset[()]]
 
 
-SERIES = {  # dataset: (rank, columns are modules)
-    "eval/episode": (1, False), "eval/success": (2, True), "eval/success_achievable": (1, False),
-    "curriculum/episode": (1, False), "curriculum/C": (2, True), "curriculum/LP": (2, True),
-    "curriculum/p": (2, True), "train/episode": (1, False),
-}
+def _series():
+    """{dataset: (rank, columns are modules)} of every trial series, from the schema the engine
+    prints (`im3hrl schema`; a test keeps result_schema.json equal to it)."""
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "result_schema.json")) as f:
+        schema = json.load(f)
+    return {s["path"]: (2 if s["per_module"] else 1, s["per_module"])
+            for s in schema["trial_series"]}
+
+
+SERIES = _series()
 
 
 def check_trial(path, where, trial, modules, finished=False):

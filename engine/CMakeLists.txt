@@ -23,6 +23,7 @@ add_library(engine
   results/content_digest.cc
   results/result_writer.cc
   results/result_reader.cc
+  results/result_schema.cc
   results/status.cc
   results/result_reuse.cc
   results/result_merge.cc

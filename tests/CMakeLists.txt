@@ -153,6 +153,12 @@ add_test(NAME build_info_test
 add_test(NAME sim_trace_cli_test
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim/trace_cli_test.sh $<TARGET_FILE:im3hrl>)
 
+# The result schema analysis/ reads is the one the engine writes by (engine/results/
+# result_schema.h): after a change there, `build/im3hrl schema > analysis/result_schema.json`.
+add_test(NAME result_schema_json
+         COMMAND sh -c "$0 schema | diff - $1" $<TARGET_FILE:im3hrl>
+                 ${CMAKE_SOURCE_DIR}/analysis/result_schema.json)
+
 # Benchmark-only programs (never dependencies of the engine or the tests).
 add_subdirectory(bench)
 

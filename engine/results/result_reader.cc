@@ -16,6 +16,7 @@
 #include "engine/core/check.h"
 #include "engine/results/hdf5_util.h"
 #include "engine/results/isolated.h"
+#include "engine/results/result_schema.h"
 #include "engine/results/result_writer.h"
 
 namespace im3hrl::engine {
@@ -162,6 +163,15 @@ std::vector<T> Narrow(const std::vector<double>& values) {
   return out;
 }
 
+// A series of the schema (engine/results/result_schema.h): its type class and shape checked.
+std::vector<double> ReadSeries(hid_t trial, const std::string& group_path, TrialSeries series,
+                               size_t modules) {
+  const SeriesSpec& s = kTrialSeries[series];
+  return ReadShaped(trial, group_path, SeriesPath(s),
+                    s.type == SeriesType::kFloat32 ? H5T_FLOAT : H5T_INTEGER, s.per_module ? 2 : 1,
+                    s.per_module ? modules : 0);
+}
+
 std::vector<float> ToFloats(const std::vector<double>& values) {
   return std::vector<float>(values.begin(), values.end());
 }
@@ -180,15 +190,17 @@ TrialResults ReadTrial(hid_t g, const std::string& group_path, const std::string
   t.error = h5::ReadStringAttribute(g, "error");
   t.wall_seconds = h5::ReadDoubleAttribute(g, "wall_seconds");
   const size_t m = modules.size();
-  t.eval_episode = Narrow<int64_t>(ReadShaped(g, group_path, "eval/episode", H5T_INTEGER, 1, 0));
-  t.eval_success = ToFloats(ReadShaped(g, group_path, "eval/success", H5T_FLOAT, 2, m));
-  t.eval_episodes = Narrow<int>(ReadShaped(g, group_path, "eval/episodes", H5T_INTEGER, 2, m));
-  t.eval_success_achievable =
-      ToFloats(ReadShaped(g, group_path, "eval/success_achievable", H5T_FLOAT, 1, 0));
-  t.curriculum_rows = static_cast<int64_t>(
-      ReadShaped(g, group_path, "curriculum/episode", H5T_INTEGER, 1, 0).size());
-  t.train_rows =
-      static_cast<int64_t>(ReadShaped(g, group_path, "train/episode", H5T_INTEGER, 1, 0).size());
+  t.eval_episode = Narrow<int64_t>(ReadSeries(g, group_path, kEvalEpisode, m));
+  t.eval_success = ToFloats(ReadSeries(g, group_path, kEvalSuccess, m));
+  t.eval_episodes = Narrow<int>(ReadSeries(g, group_path, kEvalEpisodes, m));
+  t.eval_success_achievable = ToFloats(ReadSeries(g, group_path, kEvalSuccessAchievable, m));
+  t.curriculum_rows = static_cast<int64_t>(ReadSeries(g, group_path, kCurriculumEpisode, m).size());
+  t.train_rows = static_cast<int64_t>(ReadSeries(g, group_path, kTrainEpisode, m).size());
+  // The schema's other series: present, of their type class and shape.
+  for (const TrialSeries other :
+       {kEvalEpoch, kEvalEnvSteps, kCurriculumC, kCurriculumLp, kCurriculumP}) {
+    ReadSeries(g, group_path, other, m);
+  }
   // A row is appended field by field: a file read while growing, or left by a killed writer,
   // may hold one more value in some series. Keep the rows complete everywhere. A finished trial
   // has every row whole, so different lengths there mean a damaged file, not a cut.

@@ -34,6 +34,18 @@ void FsyncPath(const std::string& path, int flags) {
   }
 }
 
+h5::ElementType ElementTypeOf(SeriesType type) {
+  switch (type) {
+    case SeriesType::kInt64:
+      return h5::ElementType::kInt64;
+    case SeriesType::kInt32:
+      return h5::ElementType::kInt32;
+    case SeriesType::kFloat32:
+      break;
+  }
+  return h5::ElementType::kFloat32;
+}
+
 void WriteModules(hid_t parent, const std::vector<ModuleInfo>& modules) {
   h5::Hid group = h5::CreateGroup(parent, "modules");
   std::vector<std::string> names;
@@ -154,24 +166,18 @@ ResultWriter::TrialDatasets ResultWriter::CreateTrialGroup(hid_t root, const Tri
   h5::WriteAttribute(g, "status", std::string(StatusName(Status::kRunning)));
   h5::WriteAttribute(g, "error", std::string());
   h5::WriteAttribute(g, "wall_seconds", 0.0);
-  using h5::AppendableDataset;
-  using h5::ElementType;
-  h5::Hid eval = h5::CreateGroup(g, "eval");
-  d.eval_episode = AppendableDataset(eval.get(), "episode", ElementType::kInt64, 0);
-  d.eval_epoch = AppendableDataset(eval.get(), "epoch", ElementType::kInt32, 0);
-  d.eval_env_steps = AppendableDataset(eval.get(), "env_steps", ElementType::kInt64, 0);
-  d.eval_success = AppendableDataset(eval.get(), "success", ElementType::kFloat32, d.modules);
-  d.eval_episodes = AppendableDataset(eval.get(), "episodes", ElementType::kInt32, d.modules);
-  d.eval_achievable = AppendableDataset(eval.get(), "success_achievable", ElementType::kFloat32, 0);
-  h5::Hid curriculum = h5::CreateGroup(g, "curriculum");
-  d.curriculum_episode = AppendableDataset(curriculum.get(), "episode", ElementType::kInt64, 0);
-  d.curriculum_c = AppendableDataset(curriculum.get(), "C", ElementType::kFloat32, d.modules);
-  d.curriculum_lp = AppendableDataset(curriculum.get(), "LP", ElementType::kFloat32, d.modules);
-  d.curriculum_p = AppendableDataset(curriculum.get(), "p", ElementType::kFloat32, d.modules);
-  h5::Hid train = h5::CreateGroup(g, "train");
-  d.train_episode = AppendableDataset(train.get(), "episode", ElementType::kInt64, 0);
+  // Every series of the schema, in its order (a group is created with its first series).
+  std::map<std::string, h5::Hid> groups;
+  for (const SeriesSpec& spec : kTrialSeries) {
+    auto group = groups.find(spec.group);
+    if (group == groups.end()) {
+      group = groups.emplace(spec.group, h5::CreateGroup(g, spec.group)).first;
+    }
+    d.series.emplace_back(group->second.get(), spec.name, ElementTypeOf(spec.type),
+                          spec.per_module ? d.modules : 0);
+  }
   for (const std::string& metric : layout.train_metrics) {
-    d.train_metrics.emplace_back(train.get(), metric, ElementType::kFloat32, 0);
+    d.train_metrics.emplace_back(groups.at("train").get(), metric, h5::ElementType::kFloat32, 0);
   }
   return d;
 }
@@ -215,12 +221,12 @@ void ResultWriter::AppendEvaluation(int trial, const EvaluationRow& row) {
                     static_cast<int>(row.episodes.size()) == d.modules,
                 "evaluation row size");
   const int32_t epoch = row.epoch;
-  d.eval_episode.Append(&row.episode);
-  d.eval_epoch.Append(&epoch);
-  d.eval_env_steps.Append(&row.env_steps);
-  d.eval_success.Append(row.success.data());
-  d.eval_episodes.Append(row.episodes.data());
-  d.eval_achievable.Append(&row.success_achievable);
+  d.series[kEvalEpisode].Append(&row.episode);
+  d.series[kEvalEpoch].Append(&epoch);
+  d.series[kEvalEnvSteps].Append(&row.env_steps);
+  d.series[kEvalSuccess].Append(row.success.data());
+  d.series[kEvalEpisodes].Append(row.episodes.data());
+  d.series[kEvalSuccessAchievable].Append(&row.success_achievable);
 }
 
 void ResultWriter::AppendCurriculum(int trial, int64_t episode, const CurriculumState& state) {
@@ -229,16 +235,16 @@ void ResultWriter::AppendCurriculum(int trial, int64_t episode, const Curriculum
                     static_cast<int>(state.learning_progress.size()) == d.modules &&
                     static_cast<int>(state.probability.size()) == d.modules,
                 "curriculum row size");
-  d.curriculum_episode.Append(&episode);
-  d.curriculum_c.Append(state.competence.data());
-  d.curriculum_lp.Append(state.learning_progress.data());
-  d.curriculum_p.Append(state.probability.data());
+  d.series[kCurriculumEpisode].Append(&episode);
+  d.series[kCurriculumC].Append(state.competence.data());
+  d.series[kCurriculumLp].Append(state.learning_progress.data());
+  d.series[kCurriculumP].Append(state.probability.data());
 }
 
 void ResultWriter::AppendTrain(int trial, int64_t episode, const std::vector<float>& metrics) {
   TrialDatasets& d = trials_.at(trial);
   IM3HRL_DEMAND(metrics.size() == d.train_metrics.size(), "train row size");
-  d.train_episode.Append(&episode);
+  d.series[kTrainEpisode].Append(&episode);
   for (size_t i = 0; i < metrics.size(); ++i) d.train_metrics[i].Append(&metrics[i]);
 }
 

@@ -19,6 +19,7 @@
 #include "engine/core/trial_events.h"
 #include "engine/results/hdf5_util.h"
 #include "engine/results/output_lock.h"
+#include "engine/results/result_schema.h"
 #include "engine/results/status.h"
 
 namespace im3hrl::engine {
@@ -92,10 +93,7 @@ class ResultWriter {
  private:
   struct TrialDatasets {
     h5::Hid group;
-    h5::AppendableDataset eval_episode, eval_epoch, eval_env_steps, eval_success, eval_episodes,
-        eval_achievable;
-    h5::AppendableDataset curriculum_episode, curriculum_c, curriculum_lp, curriculum_p;
-    h5::AppendableDataset train_episode;
+    std::vector<h5::AppendableDataset> series;  // kTrialSeries's, by TrialSeries index
     std::vector<h5::AppendableDataset> train_metrics;
     std::string path;  // "/trials/<method>/seed_<k>"
     int modules = 0;

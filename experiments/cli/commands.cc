@@ -24,6 +24,7 @@
 #include "engine/results/result_merge.h"
 #include "engine/results/result_reader.h"
 #include "engine/results/result_reuse.h"
+#include "engine/results/result_schema.h"
 #include "engine/results/result_writer.h"
 #include "engine/run/experiment_runner.h"
 #include "engine/run/trial_runner.h"
@@ -569,6 +570,12 @@ void AddFileCommands(CLI::App& app, CommandList& commands) {
   commands.emplace_back(evaluate, [evaluate_path] { return EvaluateCommand(*evaluate_path); });
   CLI::App* version = app.add_subcommand("version", "print the build fingerprint");
   commands.emplace_back(version, [] { return VersionCommand(); });
+  CLI::App* schema = app.add_subcommand(
+      "schema", "print the series of a result file's trials as JSON (analysis/result_schema.json)");
+  commands.emplace_back(schema, [] {
+    std::cout << engine::ResultSchemaJson();
+    return kExitOk;
+  });
 }
 
 }  // namespace im3hrl::experiments

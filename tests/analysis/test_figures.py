@@ -37,7 +37,10 @@ def write_result(path, methods, spec_extra="", status="complete", version=1):
                 success = np.asarray(data["success"], dtype=np.float32)
                 n = success.shape[0]
                 t["eval/episode"] = np.arange(n, dtype=np.int64) * 100
+                t["eval/epoch"] = np.arange(n, dtype=np.int32) - 1
+                t["eval/env_steps"] = np.arange(n, dtype=np.int64) * 5000
                 t["eval/success"] = success
+                t["eval/episodes"] = np.full(success.shape, 10, dtype=np.int32)
                 t["eval/success_achievable"] = success.mean(axis=1)
                 c = np.asarray(data.get("C", np.zeros((3, 2))), dtype=np.float32)
                 p = np.asarray(data.get("p", np.full(c.shape, 0.5)), dtype=np.float32)
