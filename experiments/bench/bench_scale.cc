@@ -184,6 +184,23 @@ void PrintBuild(const char* title) {
               engine::CpuModel().c_str());
 }
 
+// The IM3HRL trial (FGRS active) on 1 rank and on all ranks in data mode (shared memory); true
+// if FGRS was active and the bits agree.
+bool ReportMpiIm3hrl(const BenchScaleArgs& args, int ranks, const std::vector<double>& alone,
+                     const std::vector<double>& shared, bool fgrs_active, bool same) {
+  const double one = Median(alone), all = Median(shared);
+  const int episodes = args.im3hrl_cycles * 4;
+  std::printf(
+      "IM3HRL trial, FGRS active (timed: %d cycles x 4 episodes + 40 updates of 2 x 256, after a "
+      "warm-up epoch as long; median of %d rounds): 1 rank %.1f s; %d ranks %.1f s through "
+      "shared memory; FGRS active: %s; same bits: %s\n",
+      args.im3hrl_cycles, static_cast<int>(alone.size()), one, ranks, all,
+      fgrs_active ? "yes" : "NO", same ? "yes" : "NO");
+  SpeedupLine(("mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup").c_str(), episodes / one,
+              episodes / all);
+  return fgrs_active && same;
+}
+
 }  // namespace
 
 int BenchScaleCommand(const BenchScaleArgs& args) {
@@ -262,9 +279,10 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
   // medians keep a slow spell of a shared machine out of one side of a ratio (one core of the
   // 2-vCPU VM ran the same update in 90 to 117 ms within minutes).
   struct Timing {
-    std::vector<double> update, trial;
+    std::vector<double> update, trial, im3hrl;
     double received = 0, shared_read = 0;  // bytes per update
-    Eigen::VectorXf update_params, trial_params;
+    Eigen::VectorXf update_params, trial_params, im3hrl_params;
+    bool fgrs_active = true;
   };
   Timing alone, shared, messages;
   const int trial_episodes = args.cycles * 4;
@@ -277,12 +295,24 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     m.received = static_cast<double>(team->bytes_received() - received) / (reps + 1);  // warm-up
     m.shared_read = static_cast<double>(team->shared_bytes_read() - read) / (reps + 1);
     m.trial.push_back(TrialSeconds(args.cycles, 1, team.get(), &m.trial_params));
+    if (args.im3hrl_cycles > 0 && share) {
+      double seconds = 0;
+      m.fgrs_active &=
+          Im3hrlTrialSeconds(args.im3hrl_cycles, 1, team.get(), &seconds, &m.im3hrl_params);
+      m.im3hrl.push_back(seconds);
+    }
   };
   for (int round = 0; round < std::max(1, args.rounds); ++round) {
     if (root) {
       alone.update.push_back(UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr,
                                            reps, &alone.update_params));
       alone.trial.push_back(TrialSeconds(args.cycles, 1, nullptr, &alone.trial_params));
+      if (args.im3hrl_cycles > 0) {
+        double seconds = 0;
+        alone.fgrs_active &=
+            Im3hrlTrialSeconds(args.im3hrl_cycles, 1, nullptr, &seconds, &alone.im3hrl_params);
+        alone.im3hrl.push_back(seconds);
+      }
     }
     team->Barrier();
     data_mode(true, shared);
@@ -347,6 +377,11 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
   SpeedupLine((prefix + "update_speedup_messages").c_str(), 1 / u1, 1 / messages_update);
   std::printf("BENCH mpi_update_bytes ours=%.0f unit=bytes\n", messages.received);
   std::printf("BENCH mpi_update_shared_bytes ours=%.0f unit=bytes\n", shared.shared_read);
+  if (args.im3hrl_cycles > 0)
+    same = ReportMpiIm3hrl(args, ranks, alone.im3hrl, shared.im3hrl,
+                           alone.fgrs_active && shared.fgrs_active,
+                           SameBits(alone.im3hrl_params, shared.im3hrl_params)) &&
+           same;
   return same ? 0 : 1;
 }
 

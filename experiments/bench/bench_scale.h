@@ -10,7 +10,8 @@
 // all K ranks in MPI's data-parallel mode (engine/core/team.h): BENCH mpi_<K>rank_speedup (the
 // trial), mpi_<K>rank_update_speedup, the bytes rank 0 receives per update, a projection of
 // that volume at 19 ranks, and the same-bits check; then the trial-parallel mode's share-out,
-// a trial of its own on every rank at once: BENCH mpi_<K>rank_trials_speedup (throughput).
+// a trial of its own on every rank at once: BENCH mpi_<K>rank_trials_speedup (throughput); and
+// the IM3HRL trial on 1 rank and on all: BENCH mpi_<K>rank_im3hrl_speedup.
 #pragma once
 
 namespace im3hrl::experiments {

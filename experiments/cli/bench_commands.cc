@@ -53,12 +53,10 @@ void AddBenchScale(CLI::App& bench, CommandList& commands, bool mpi) {
   scale->add_option("--repetitions", args->repetitions, "timed updates")->check(CLI::Range(1, 100));
   scale->add_option("--cycles", args->cycles, "cycles of the timed trial")
       ->check(CLI::Range(1, 1000));
-  if (!mpi) {
-    scale
-        ->add_option("--im3hrl-cycles", args->im3hrl_cycles,
-                     "cycles of the IM3HRL trial's timed epoch, FGRS active (0: leave it out)")
-        ->check(CLI::Range(0, 1000));
-  }
+  scale
+      ->add_option("--im3hrl-cycles", args->im3hrl_cycles,
+                   "cycles of the IM3HRL trial's timed epoch, FGRS active (0: leave it out)")
+      ->check(CLI::Range(0, 1000));
   scale
       ->add_option("--rounds", args->rounds,
                    mpi ? "alternating rounds of rank 0 alone and all ranks (medians reported)"
