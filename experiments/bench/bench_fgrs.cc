@@ -51,6 +51,56 @@ void BenchLine(const char* metric, double ours, const char* unit) {
   std::printf("BENCH %s ours=%.4g reference=- ratio=- unit=%s\n", metric, ours, unit);
 }
 
+// Random-policy episodes into `replay`, then a minibatch of `n` from it.
+algorithms::replay::TransitionBatch FillAndSample(sim::task::ModularFetchEnv& env,
+                                                  algorithms::replay::ModuleReplay& replay, int n) {
+  const engine::EnvLayout& layout = env.layout();
+  algorithms::agents::RandomAgent random(algorithms::agents::RandomAgentConfig{}, layout);
+  engine::Rng store_rng(1, "bench_fgrs.store");
+  for (int i = 0; i < 64; ++i) {
+    engine::Episode episode;
+    engine::RunEpisode(env, random, i % 4, engine::ActMode::kExplore, 1, "bench", i, i, episode);
+    replay.Store(episode, store_rng);
+  }
+  algorithms::replay::TransitionBatch batch;
+  engine::Rng sample_rng(1, "bench_fgrs.sample");
+  replay.Sample(std::vector<double>(layout.num_modules(), 1.0 / layout.num_modules()), n,
+                sample_rng, batch);
+  return batch;
+}
+
+// 256³ products at the networks' own backend and precision: the fraction compares FGRS with
+// what its products could reach, not a bf16 rollout with an fp32 GEMM.
+double GemmGflops(const algorithms::nn::NnSpec& nn, int reps) {
+  const Eigen::MatrixXf a = Eigen::MatrixXf::Random(256, 256),
+                        b = Eigen::MatrixXf::Random(256, 256);
+  Eigen::MatrixXf c = Eigen::MatrixXf::Zero(256, 256);
+  algorithms::nn::GemmWorkspace gemm(nn.Resolve());
+  const double gemm_ms = MedianMillis(
+      [&] {
+        for (int i = 0; i < 100; ++i) {
+          gemm.AddProduct(a, algorithms::nn::Op::kNone, b, algorithms::nn::Op::kNone, c);
+        }
+      },
+      reps);
+  return 100 * 2.0 * 256 * 256 * 256 / gemm_ms / 1e6;
+}
+
+// FLOPs of one imagined step: the actor's forward and one member's.
+double StepFlops(const algorithms::learners::DdpgDims& dims,
+                 const algorithms::models::GaussianEnsembleConfig& ensemble,
+                 const engine::EnvLayout& layout) {
+  std::vector<int> actor = {dims.actor_input()};
+  for (int l = 0; l < algorithms::learners::DdpgConfig{}.hidden_layers; ++l) {
+    actor.push_back(algorithms::learners::DdpgConfig{}.hidden_units);
+  }
+  actor.push_back(dims.action);
+  std::vector<int> member = {layout.obs_dim + layout.action_dim};
+  for (int w : ensemble.hidden_units) member.push_back(w);
+  member.push_back(2 * layout.obs_dim);
+  return ForwardFlops(actor) + ForwardFlops(member);
+}
+
 }  // namespace
 
 int BenchFgrsCommand(const BenchFgrsArgs& args) {
@@ -63,20 +113,9 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   const engine::EnvLayout& layout = env.layout();
 
   // Replay with random-policy episodes, and one paper-size minibatch from it.
-  alg::agents::RandomAgent random(alg::agents::RandomAgentConfig{}, layout);
-  const int episodes = 64;
-  alg::replay::ModuleReplay replay(env, alg::replay::ReplayConfig{}, args.workers, episodes);
-  engine::Rng store_rng(1, "bench_fgrs.store");
-  for (int i = 0; i < episodes; ++i) {
-    engine::Episode episode;
-    engine::RunEpisode(env, random, i % 4, engine::ActMode::kExplore, 1, "bench", i, i, episode);
-    replay.Store(episode, store_rng);
-  }
+  alg::replay::ModuleReplay replay(env, alg::replay::ReplayConfig{}, args.workers, 64);
   const int n = args.workers * 256;
-  alg::replay::TransitionBatch pristine;
-  engine::Rng sample_rng(1, "bench_fgrs.sample");
-  replay.Sample(std::vector<double>(layout.num_modules(), 1.0 / layout.num_modules()), n,
-                sample_rng, pristine);
+  const alg::replay::TransitionBatch pristine = FillAndSample(env, replay, n);
 
   engine::Rng init(1, "bench_fgrs.init");
   const alg::learners::DdpgDims dims{layout.obs_dim, layout.num_modules(), layout.goal_dim(),
@@ -119,30 +158,8 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
       reps);
   const double update_ms = MedianMillis([&] { ddpg.Update(pristine.data, args.workers); }, reps);
 
-  const Eigen::MatrixXf a = Eigen::MatrixXf::Random(256, 256),
-                        b = Eigen::MatrixXf::Random(256, 256);
-  Eigen::MatrixXf c = Eigen::MatrixXf::Zero(256, 256);
-  // The networks' own backend and precision: the fraction compares FGRS with what its products
-  // could reach, not a bf16 rollout with an fp32 GEMM.
-  alg::nn::GemmWorkspace gemm(nn.Resolve());
-  const double gemm_ms = MedianMillis(
-      [&] {
-        for (int i = 0; i < 100; ++i) {
-          gemm.AddProduct(a, alg::nn::Op::kNone, b, alg::nn::Op::kNone, c);
-        }
-      },
-      reps);
-  const double gemm_gflops = 100 * 2.0 * 256 * 256 * 256 / gemm_ms / 1e6;
-
-  std::vector<int> actor = {dims.actor_input()};
-  for (int l = 0; l < alg::learners::DdpgConfig{}.hidden_layers; ++l) {
-    actor.push_back(alg::learners::DdpgConfig{}.hidden_units);
-  }
-  actor.push_back(dims.action);
-  std::vector<int> member = {layout.obs_dim + layout.action_dim};
-  for (int w : ensemble_config.hidden_units) member.push_back(w);
-  member.push_back(2 * layout.obs_dim);
-  const double flops = double(stats.imagined_steps) * (ForwardFlops(actor) + ForwardFlops(member));
+  const double gemm_gflops = GemmGflops(nn, reps);
+  const double flops = double(stats.imagined_steps) * StepFlops(dims, ensemble_config, layout);
   const double fgrs_gflops = flops / relabel_ms / 1e6;
 
   std::printf("im3hrl bench fgrs — %d thread(s), networks on %s %s, median of %d repetitions\n",

@@ -184,6 +184,66 @@ void PrintBuild(const char* title) {
               engine::CpuModel().c_str());
 }
 
+// One rank's, or all ranks', timings of the update, the CURIOUS trial and the IM3HRL trial.
+struct Timing {
+  std::vector<double> update, trial, im3hrl;
+  double received = 0, shared_read = 0;  // bytes per update
+  Eigen::VectorXf update_params, trial_params, im3hrl_params;
+  bool fgrs_active = true;
+};
+
+// bench mpi's lines for the update and the CURIOUS trial (rank 0 alone, data mode through shared
+// memory and as messages, the trial-parallel share-out); true if every pair has the same bits.
+bool ReportMpi(const BenchScaleArgs& args, int ranks, int reps, double param_bytes,
+               const Timing& alone, const Timing& shared, const Timing& messages, double slowest) {
+  const int trial_episodes = args.cycles * 4;
+  const double u1 = Median(alone.update), t1 = Median(alone.trial);
+  bool same = true;
+  for (const Timing* m : {&shared, &messages}) {
+    same = same && SameBits(alone.update_params, m->update_params) &&
+           SameBits(alone.trial_params, m->trial_params);
+  }
+  const double shared_update = Median(shared.update), shared_trial = Median(shared.trial);
+  const double messages_update = Median(messages.update), messages_trial = Median(messages.trial);
+  std::printf(
+      "DDPG update, 19 x 256 (median of %d rounds of %d): 1 rank %.1f ms; %d ranks %.1f ms "
+      "through shared memory (rank 0 read %.2f MB of the others' writes per update), %.1f ms as "
+      "messages (received %.2f MB); same bits: %s\n",
+      static_cast<int>(alone.update.size()), reps, 1e3 * u1, ranks, 1e3 * shared_update,
+      shared.shared_read / 1e6, 1e3 * messages_update, messages.received / 1e6,
+      same ? "yes" : "NO");
+  std::printf(
+      "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256 (median of %d rounds): 1 "
+      "rank %.1f s (%.2f episodes/s); %d ranks %.1f s (%.2f episodes/s) through shared memory, "
+      "%.1f s as messages\n",
+      args.cycles, static_cast<int>(alone.trial.size()), t1, trial_episodes / t1, ranks,
+      shared_trial, trial_episodes / shared_trial, messages_trial);
+  // Per update and rank, for W = 19 chunks on K = 19 ranks: as messages every other rank's
+  // chunk, (W − W/K) of them; through shared memory the others' chunks' part of this rank's
+  // slice, (W − W/K)·P/K, and the others' slices of the sum, P·(K − 1)/K.
+  const double p = param_bytes;  // the actor's and the critic's, fp32
+  const int w = 19, k = 19;
+  std::printf(
+      "projection (not measured): 19 ranks on one machine read %.2f MB each per update of "
+      "shared memory; on 4 machines (messages: the shared path needs every rank on one "
+      "machine) each receives %.1f MB (%d of 19 chunks of %.2f MB)\n",
+      ((w - w / k) * p / k + p * (k - 1) / k) / 1e6, p * (w - w / k) / 1e6, w - w / k, p / 1e6);
+  std::printf(
+      "trials mode: %d trials at once, one per rank, in %.1f s (the slowest) against one alone "
+      "in %.1f s\n",
+      ranks, slowest, t1);
+  const std::string prefix = "mpi_" + std::to_string(ranks) + "rank_";
+  SpeedupLine((prefix + "trials_speedup").c_str(), 1 / t1, ranks / slowest);
+  SpeedupLine((prefix + "speedup").c_str(), trial_episodes / t1, trial_episodes / shared_trial);
+  SpeedupLine((prefix + "speedup_messages").c_str(), trial_episodes / t1,
+              trial_episodes / messages_trial);
+  SpeedupLine((prefix + "update_speedup").c_str(), 1 / u1, 1 / shared_update);
+  SpeedupLine((prefix + "update_speedup_messages").c_str(), 1 / u1, 1 / messages_update);
+  std::printf("BENCH mpi_update_bytes ours=%.0f unit=bytes\n", messages.received);
+  std::printf("BENCH mpi_update_shared_bytes ours=%.0f unit=bytes\n", shared.shared_read);
+  return same;
+}
+
 // The IM3HRL trial (FGRS active) on 1 rank and on all ranks in data mode (shared memory); true
 // if FGRS was active and the bits agree.
 bool ReportMpiIm3hrl(const BenchScaleArgs& args, int ranks, const std::vector<double>& alone,
@@ -278,14 +338,7 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
   // (--no-shared-memory; what ranks on several machines exchange). Alternating rounds and their
   // medians keep a slow spell of a shared machine out of one side of a ratio (one core of the
   // 2-vCPU VM ran the same update in 90 to 117 ms within minutes).
-  struct Timing {
-    std::vector<double> update, trial, im3hrl;
-    double received = 0, shared_read = 0;  // bytes per update
-    Eigen::VectorXf update_params, trial_params, im3hrl_params;
-    bool fgrs_active = true;
-  };
   Timing alone, shared, messages;
-  const int trial_episodes = args.cycles * 4;
   auto data_mode = [&](bool share, Timing& m) {
     team->set_memory_sharing(share);
     team->Barrier();
@@ -333,55 +386,15 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     slowest = std::max(slowest, t);
   }
   if (!root) return 0;
-  const double u1 = Median(alone.update), t1 = Median(alone.trial);
-  bool same = true;
-  for (const Timing* m : {&shared, &messages}) {
-    same = same && SameBits(alone.update_params, m->update_params) &&
-           SameBits(alone.trial_params, m->trial_params);
+  const double param_bytes =
+      4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
+  bool same = ReportMpi(args, ranks, reps, param_bytes, alone, shared, messages, slowest);
+  if (args.im3hrl_cycles > 0) {
+    const bool im3hrl_same = ReportMpiIm3hrl(args, ranks, alone.im3hrl, shared.im3hrl,
+                                             alone.fgrs_active && shared.fgrs_active,
+                                             SameBits(alone.im3hrl_params, shared.im3hrl_params));
+    same = same && im3hrl_same;
   }
-  const double shared_update = Median(shared.update), shared_trial = Median(shared.trial);
-  const double messages_update = Median(messages.update), messages_trial = Median(messages.trial);
-  std::printf(
-      "DDPG update, 19 x 256 (median of %d rounds of %d): 1 rank %.1f ms; %d ranks %.1f ms "
-      "through shared memory (rank 0 read %.2f MB of the others' writes per update), %.1f ms as "
-      "messages (received %.2f MB); same bits: %s\n",
-      static_cast<int>(alone.update.size()), reps, 1e3 * u1, ranks, 1e3 * shared_update,
-      shared.shared_read / 1e6, 1e3 * messages_update, messages.received / 1e6,
-      same ? "yes" : "NO");
-  std::printf(
-      "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256 (median of %d rounds): 1 "
-      "rank %.1f s (%.2f episodes/s); %d ranks %.1f s (%.2f episodes/s) through shared memory, "
-      "%.1f s as messages\n",
-      args.cycles, static_cast<int>(alone.trial.size()), t1, trial_episodes / t1, ranks,
-      shared_trial, trial_episodes / shared_trial, messages_trial);
-  // Per update and rank, for W = 19 chunks on K = 19 ranks: as messages every other rank's
-  // chunk, (W − W/K) of them; through shared memory the others' chunks' part of this rank's
-  // slice, (W − W/K)·P/K, and the others' slices of the sum, P·(K − 1)/K.
-  const double p = 4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
-  const int w = 19, k = 19;
-  std::printf(
-      "projection (not measured): 19 ranks on one machine read %.2f MB each per update of "
-      "shared memory; on 4 machines (messages: the shared path needs every rank on one "
-      "machine) each receives %.1f MB (%d of 19 chunks of %.2f MB)\n",
-      ((w - w / k) * p / k + p * (k - 1) / k) / 1e6, p * (w - w / k) / 1e6, w - w / k, p / 1e6);
-  std::printf(
-      "trials mode: %d trials at once, one per rank, in %.1f s (the slowest) against one alone "
-      "in %.1f s\n",
-      ranks, slowest, t1);
-  const std::string prefix = "mpi_" + std::to_string(ranks) + "rank_";
-  SpeedupLine((prefix + "trials_speedup").c_str(), 1 / t1, ranks / slowest);
-  SpeedupLine((prefix + "speedup").c_str(), trial_episodes / t1, trial_episodes / shared_trial);
-  SpeedupLine((prefix + "speedup_messages").c_str(), trial_episodes / t1,
-              trial_episodes / messages_trial);
-  SpeedupLine((prefix + "update_speedup").c_str(), 1 / u1, 1 / shared_update);
-  SpeedupLine((prefix + "update_speedup_messages").c_str(), 1 / u1, 1 / messages_update);
-  std::printf("BENCH mpi_update_bytes ours=%.0f unit=bytes\n", messages.received);
-  std::printf("BENCH mpi_update_shared_bytes ours=%.0f unit=bytes\n", shared.shared_read);
-  if (args.im3hrl_cycles > 0)
-    same = ReportMpiIm3hrl(args, ranks, alone.im3hrl, shared.im3hrl,
-                           alone.fgrs_active && shared.fgrs_active,
-                           SameBits(alone.im3hrl_params, shared.im3hrl_params)) &&
-           same;
   return same ? 0 : 1;
 }
 
