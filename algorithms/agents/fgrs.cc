@@ -29,11 +29,11 @@ class Fgrs::ActorPolicy final : public models::RolloutPolicy {
            nn::MatrixRef actions) override {
     const int k = static_cast<int>(active.size());
     Fgrs& f = fgrs_;
-    auto goals = f.goals_.rightCols(f.goals_.cols() / 2).leftCols(k);
-    auto descriptors = f.descriptors_.rightCols(f.descriptors_.cols() / 2).leftCols(k);
+    auto goals = f.ws_.goals.rightCols(f.ws_.goals.cols() / 2).leftCols(k);
+    auto descriptors = f.ws_.descriptors.rightCols(f.ws_.descriptors.cols() / 2).leftCols(k);
     for (int c = 0; c < k; ++c) {
-      goals.col(c) = f.goals_.col(active[c]);
-      descriptors.col(c) = f.descriptors_.col(active[c]);
+      goals.col(c) = f.ws_.goals.col(active[c]);
+      descriptors.col(c) = f.ws_.descriptors.col(active[c]);
     }
     ddpg_.ActBatch(states, descriptors, goals, f.target_actor_, actions);
     if (f.config_.action_noise > 0) {
@@ -61,7 +61,7 @@ Fgrs::Fgrs(const FgrsConfig& config, const engine::ModularGoalEnv& env,
   options_.goal_step = config_.goal_step;
   target_actor_ = config_.actor == RolloutActor::kTarget;
   noise_goals_ = config_.goal_source == GoalSource::kNoise;
-  ag_.resize(layout_.ag_dim);
+  ws_.ag.resize(layout_.ag_dim);
 }
 
 void Fgrs::Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs) {
@@ -91,31 +91,31 @@ FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeSto
   PrepareRollouts(batch, store, rng);
   if (!noise_goals_) RollOut(ddpg, rng);
   WriteGoals(batch, stats);
-  stats.relabeled = static_cast<int>(chosen_.size());
+  stats.relabeled = static_cast<int>(ws_.chosen.size());
   CountHerRows(batch, stats);
   return stats;
 }
 
 void Fgrs::ChooseColumns(int n, int k, engine::Rng& rng) {
   // Which columns: a uniform subset of exactly k (partial Fisher–Yates).
-  order_.resize(n);
-  for (int j = 0; j < n; ++j) order_[j] = j;
+  ws_.order.resize(n);
+  for (int j = 0; j < n; ++j) ws_.order[j] = j;
   for (int i = 0; i < k; ++i) {
     const int pick = i + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(n - i)));
-    std::swap(order_[i], order_[pick]);
+    std::swap(ws_.order[i], ws_.order[pick]);
   }
-  chosen_.assign(order_.begin(), order_.begin() + k);
-  std::sort(chosen_.begin(), chosen_.end());  // column order: a fixed, readable draw order
+  ws_.chosen.assign(ws_.order.begin(), ws_.order.begin() + k);
+  std::sort(ws_.chosen.begin(), ws_.chosen.end());  // column order: a fixed, readable draw order
 }
 
 void Fgrs::Reserve(int n) {
   const int obs_dim = layout_.obs_dim, goal_dim = layout_.goal_dim();
-  if (start_.cols() < n) {
-    start_.resize(obs_dim, n);
-    end_.resize(obs_dim, n);
-    goals_.resize(goal_dim, 2 * n);  // right half: the policy's gathered columns
-    if (noise_goals_) noisy_goals_.resize(goal_dim, n);
-    descriptors_.resize(layout_.num_modules(), 2 * n);
+  if (ws_.start.cols() < n) {
+    ws_.start.resize(obs_dim, n);
+    ws_.end.resize(obs_dim, n);
+    ws_.goals.resize(goal_dim, 2 * n);  // right half: the policy's gathered columns
+    if (noise_goals_) ws_.noisy_goals.resize(goal_dim, n);
+    ws_.descriptors.resize(layout_.num_modules(), 2 * n);
   }
 }
 
@@ -123,12 +123,12 @@ void Fgrs::Reserve(int n) {
 // start s_{t+1}, h̃ and the member (or, for the goal-noise control, the noisy goal).
 void Fgrs::PrepareRollouts(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
                            engine::Rng& rng) {
-  const int k = static_cast<int>(chosen_.size());
+  const int k = static_cast<int>(ws_.chosen.size());
   const int steps = layout_.episode_steps;
-  horizon_.resize(k);
-  member_.resize(k);
+  ws_.horizon.resize(k);
+  ws_.member.resize(k);
   for (int c = 0; c < k; ++c) {
-    const int j = chosen_[c];
+    const int j = ws_.chosen[c];
     const int m = batch.module[j];
     const engine::ModuleInfo& info = layout_.modules[m];
     const int offset = layout_.goal_offset(m);
@@ -137,31 +137,32 @@ void Fgrs::PrepareRollouts(replay::TransitionBatch& batch, const replay::Episode
     if (t_future < 0) {
       const int t = batch.step[j];
       t_future = std::min(steps, t + 1 + static_cast<int>(rng.Uniform() * (steps - t)));
-      env_.AchievedGoal(store.obs(batch.slot[j], t_future), ag_.data());
+      env_.AchievedGoal(store.obs(batch.slot[j], t_future), ws_.ag.data());
       batch.data.g.col(j).setZero();
-      for (int d = 0; d < info.goal_dim; ++d) batch.data.g(offset + d, j) = ag_[info.ag_offset + d];
+      for (int d = 0; d < info.goal_dim; ++d)
+        batch.data.g(offset + d, j) = ws_.ag[info.ag_offset + d];
     }
-    goals_.col(c) = batch.data.g.col(j);
-    descriptors_.col(c).setZero();
-    descriptors_(m, c) = 1.0f;
-    start_.col(c) = batch.data.o2.col(j);
+    ws_.goals.col(c) = batch.data.g.col(j);
+    ws_.descriptors.col(c).setZero();
+    ws_.descriptors(m, c) = 1.0f;
+    ws_.start.col(c) = batch.data.o2.col(j);
     if (noise_goals_) {  // the control: g_new plus isotropic noise, no model
       for (int d = 0; d < info.goal_dim; ++d) {
-        noisy_goals_(offset + d, c) =
-            goals_(offset + d, c) + static_cast<float>(config_.goal_noise * rng.Normal());
+        ws_.noisy_goals(offset + d, c) =
+            ws_.goals(offset + d, c) + static_cast<float>(config_.goal_noise * rng.Normal());
       }
       continue;
     }
-    horizon_[c] =
+    ws_.horizon[c] =
         fixed_horizon_ >= 0
             ? fixed_horizon_
             : 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(config_.max_horizon)));
-    member_[c] = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(model_.members())));
+    ws_.member[c] = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(model_.members())));
   }
 }
 
 void Fgrs::RollOut(learners::Ddpg& ddpg, engine::Rng& rng) {
-  const int k = static_cast<int>(chosen_.size());
+  const int k = static_cast<int>(ws_.chosen.size());
   // Neither the actor nor the model learns during the rollouts: their weights' bf16 rounding is
   // made once, not at every step (same bits), and the actor's batches spread over the threads.
   // Thawed on every exit, exceptions included.
@@ -191,41 +192,42 @@ void Fgrs::RollOut(learners::Ddpg& ddpg, engine::Rng& rng) {
   };
   ActorPolicy policy(*this, ddpg, rng);
   Frozen frozen(ddpg, target_actor_, model_);
-  rollout_.Run(start_.leftCols(k), horizon_, member_, policy, options_, &rng, end_.leftCols(k),
-               &steps_taken_);
+  rollout_.Run(ws_.start.leftCols(k), ws_.horizon, ws_.member, policy, options_, &rng,
+               ws_.end.leftCols(k), &ws_.steps_taken);
   frozen.Thaw();
 }
 
 // ĝ into m̂'s goal slot and the reward of the REAL next state against it.
 void Fgrs::WriteGoals(replay::TransitionBatch& batch, FgrsStats& stats) {
-  const int k = static_cast<int>(chosen_.size());
+  const int k = static_cast<int>(ws_.chosen.size());
   for (int c = 0; c < k; ++c) {
-    const int j = chosen_[c];
+    const int j = ws_.chosen[c];
     const int m = batch.module[j];
     const engine::ModuleInfo& info = layout_.modules[m];
     const int offset = layout_.goal_offset(m);
-    if (!noise_goals_) env_.AchievedGoal(end_.col(c).data(), ag_.data());  // ĝ = f_m̂(ŝ)
+    if (!noise_goals_) env_.AchievedGoal(ws_.end.col(c).data(), ws_.ag.data());  // ĝ = f_m̂(ŝ)
     double shift = 0;
     for (int d = 0; d < info.goal_dim; ++d) {
-      const float g_hat = noise_goals_ ? noisy_goals_(offset + d, c) : ag_[info.ag_offset + d];
-      const double diff = double(g_hat) - goals_(offset + d, c);
+      const float g_hat =
+          noise_goals_ ? ws_.noisy_goals(offset + d, c) : ws_.ag[info.ag_offset + d];
+      const double diff = double(g_hat) - ws_.goals(offset + d, c);
       shift += diff * diff;
       batch.data.g(offset + d, j) = g_hat;
     }
     stats.goal_shift_sum += std::sqrt(shift);
-    if (!noise_goals_) stats.imagined_steps += steps_taken_[c];
+    if (!noise_goals_) stats.imagined_steps += ws_.steps_taken[c];
     // The reward of the real next state against the imagined goal.
-    env_.AchievedGoal(batch.data.o2.col(j).data(), ag_.data());
-    batch.data.r(0, j) = env_.Reward(m, ag_.data(), batch.data.g.col(j).data() + offset);
+    env_.AchievedGoal(batch.data.o2.col(j).data(), ws_.ag.data());
+    batch.data.r(0, j) = env_.Reward(m, ws_.ag.data(), batch.data.g.col(j).data() + offset);
     batch.future_step[j] = -1;  // no longer a HER goal
     stats.fgrs_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
   }
 }
 
 void Fgrs::CountHerRows(const replay::TransitionBatch& batch, FgrsStats& stats) const {
-  const int n = batch.size(), k = static_cast<int>(chosen_.size());
+  const int n = batch.size(), k = static_cast<int>(ws_.chosen.size());
   for (int i = k; i < n; ++i) {
-    const int j = order_[i];
+    const int j = ws_.order[i];
     if (batch.future_step[j] < 0) continue;
     ++stats.her_rows;
     stats.her_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;

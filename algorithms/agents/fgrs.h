@@ -113,7 +113,7 @@ class Fgrs {
   void Archive(engine::StateArchive& a);
 
   // The columns the last Relabel call rolled out (ascending).
-  const std::vector<int>& chosen() const { return chosen_; }
+  const std::vector<int>& chosen() const { return ws_.chosen; }
   // Test hook: when >= 0, every chosen column rolls out exactly this many steps.
   void set_fixed_horizon(int h) { fixed_horizon_ = h; }
 
@@ -137,10 +137,16 @@ class Fgrs {
   models::RolloutOptions options_;
   bool target_actor_ = false;
   bool noise_goals_ = false;
-  // Workspace, sized once to the largest batch.
-  std::vector<int> order_, chosen_, horizon_, member_, steps_taken_;
-  Eigen::MatrixXf start_, end_, goals_, descriptors_, actions_, noise_, noisy_goals_;
-  std::vector<float> ag_;
+  // Scratch of one Relabel call, apart from the state (low_, high_, observed_): nothing in it
+  // outlives a call or is checkpointed. Sized once to the largest batch.
+  struct Workspace {
+    std::vector<int> order, chosen, horizon, member, steps_taken;
+    Eigen::MatrixXf start, end;
+    Eigen::MatrixXf goals, descriptors;  // right halves: the policy's gathered columns
+    Eigen::MatrixXf noisy_goals;         // goal_source "noise" only
+    std::vector<float> ag;
+  };
+  Workspace ws_;
   Eigen::VectorXf low_, high_;
   bool observed_ = false;
 };
