@@ -244,20 +244,21 @@ bool ReportMpi(const BenchScaleArgs& args, int ranks, int reps, double param_byt
   return same;
 }
 
-// The IM3HRL trial (FGRS active) on 1 rank and on all ranks in data mode (shared memory); true
-// if FGRS was active and the bits agree.
-bool ReportMpiIm3hrl(const BenchScaleArgs& args, int ranks, const std::vector<double>& alone,
-                     const std::vector<double>& shared, bool fgrs_active, bool same) {
-  const double one = Median(alone), all = Median(shared);
+// The IM3HRL trial (FGRS active) on one core or rank (`alone`) and on all (`all`): its line and
+// BENCH `metric`; true if FGRS was active and the bits agree.
+bool ReportIm3hrl(const BenchScaleArgs& args, const std::string& one_label,
+                  const std::string& all_label, const std::string& metric,
+                  const std::vector<double>& alone, const std::vector<double>& all,
+                  bool fgrs_active, bool same) {
+  const double one = Median(alone), many = Median(all);
   const int episodes = args.im3hrl_cycles * 4;
   std::printf(
       "IM3HRL trial, FGRS active (timed: %d cycles x 4 episodes + 40 updates of 2 x 256, after a "
-      "warm-up epoch as long; median of %d rounds): 1 rank %.1f s; %d ranks %.1f s through "
-      "shared memory; FGRS active: %s; same bits: %s\n",
-      args.im3hrl_cycles, static_cast<int>(alone.size()), one, ranks, all,
-      fgrs_active ? "yes" : "NO", same ? "yes" : "NO");
-  SpeedupLine(("mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup").c_str(), episodes / one,
-              episodes / all);
+      "warm-up epoch as long; median of %d rounds): %s %.1f s (%.2f episodes/s), %s %.1f s "
+      "(%.2f episodes/s); FGRS active: %s; same bits: %s\n",
+      args.im3hrl_cycles, static_cast<int>(alone.size()), one_label.c_str(), one, episodes / one,
+      all_label.c_str(), many, episodes / many, fgrs_active ? "yes" : "NO", same ? "yes" : "NO");
+  SpeedupLine(metric.c_str(), episodes / one, episodes / many);
   return fgrs_active && same;
 }
 
@@ -306,16 +307,10 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   SpeedupLine("trial_threads2_speedup", trial_episodes / t1, trial_episodes / t2);
   bool same = SameBits(update_1, update_2) && SameBits(trial_1, trial_2);
   if (args.im3hrl_cycles > 0) {
-    const double i1 = Median(im3hrl_1s), i2 = Median(im3hrl_2s);
-    const int episodes = args.im3hrl_cycles * 4;
-    std::printf(
-        "IM3HRL trial, FGRS active (timed: %d cycles x 4 episodes + 40 updates of 2 x 256, after "
-        "a warm-up epoch as long; median of %d rounds): 1 thread %.1f s (%.2f episodes/s), 2 "
-        "threads %.1f s (%.2f episodes/s); FGRS active: %s; same bits: %s\n",
-        args.im3hrl_cycles, rounds, i1, episodes / i1, i2, episodes / i2,
-        fgrs_active ? "yes" : "NO", SameBits(im3hrl_1, im3hrl_2) ? "yes" : "NO");
-    SpeedupLine("im3hrl_trial_threads2_speedup", episodes / i1, episodes / i2);
-    same = same && fgrs_active && SameBits(im3hrl_1, im3hrl_2);
+    const bool im3hrl_same =
+        ReportIm3hrl(args, "1 thread", "2 threads", "im3hrl_trial_threads2_speedup", im3hrl_1s,
+                     im3hrl_2s, fgrs_active, SameBits(im3hrl_1, im3hrl_2));
+    same = same && im3hrl_same;
   }
   return same ? 0 : 1;
 }
@@ -390,9 +385,11 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
       4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
   bool same = ReportMpi(args, ranks, reps, param_bytes, alone, shared, messages, slowest);
   if (args.im3hrl_cycles > 0) {
-    const bool im3hrl_same = ReportMpiIm3hrl(args, ranks, alone.im3hrl, shared.im3hrl,
-                                             alone.fgrs_active && shared.fgrs_active,
-                                             SameBits(alone.im3hrl_params, shared.im3hrl_params));
+    const bool im3hrl_same =
+        ReportIm3hrl(args, "1 rank", std::to_string(ranks) + " ranks (shared memory)",
+                     "mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup", alone.im3hrl,
+                     shared.im3hrl, alone.fgrs_active && shared.fgrs_active,
+                     SameBits(alone.im3hrl_params, shared.im3hrl_params));
     same = same && im3hrl_same;
   }
   return same ? 0 : 1;

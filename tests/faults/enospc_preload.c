@@ -54,30 +54,27 @@ typedef ssize_t (*WritevFn)(int, const struct iovec*, int);
   static type real = NULL; \
   if (real == NULL) real = (type)dlsym(RTLD_NEXT, name)
 
+#define FAIL_IF_FULL(fd, count) \
+  if (DiskFull(fd, count)) {    \
+    errno = ENOSPC;             \
+    return -1;                  \
+  }
+
 ssize_t write(int fd, const void* data, size_t count) {
   REAL("write", WriteFn);
-  if (DiskFull(fd, count)) {
-    errno = ENOSPC;
-    return -1;
-  }
+  FAIL_IF_FULL(fd, count);
   return real(fd, data, count);
 }
 
 ssize_t pwrite(int fd, const void* data, size_t count, off_t offset) {
   REAL("pwrite", PwriteFn);
-  if (DiskFull(fd, count)) {
-    errno = ENOSPC;
-    return -1;
-  }
+  FAIL_IF_FULL(fd, count);
   return real(fd, data, count, offset);
 }
 
 ssize_t pwrite64(int fd, const void* data, size_t count, off_t offset) {
   REAL("pwrite64", PwriteFn);
-  if (DiskFull(fd, count)) {
-    errno = ENOSPC;
-    return -1;
-  }
+  FAIL_IF_FULL(fd, count);
   return real(fd, data, count, offset);
 }
 
@@ -85,9 +82,6 @@ ssize_t writev(int fd, const struct iovec* iov, int n) {
   REAL("writev", WritevFn);
   size_t count = 0;
   for (int i = 0; i < n; ++i) count += iov[i].iov_len;
-  if (DiskFull(fd, count)) {
-    errno = ENOSPC;
-    return -1;
-  }
+  FAIL_IF_FULL(fd, count);
   return real(fd, iov, n);
 }
