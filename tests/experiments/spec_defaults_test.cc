@@ -9,15 +9,10 @@
 #include <string>
 
 #include "engine/spec/spec.h"
-#include "experiments/cli/registry.h"
+#include "tests/experiments/spec_test_helpers.h"
 
 namespace im3hrl {
 namespace {
-
-const engine::Registry& TheRegistry() {
-  static const engine::Registry registry = experiments::BuildRegistry();
-  return registry;
-}
 
 constexpr const char* kHead = R"(
 [experiment]
@@ -33,17 +28,13 @@ epochs = 1
 )";
 
 engine::ExperimentSpec Parse(const std::string& body) {
-  return engine::ParseSpec(std::string(kHead) + body, "d.toml", {}, TheRegistry());
+  return engine::ParseSpec(std::string(kHead) + body, "d.toml", {}, ProgramRegistry());
 }
 
 std::string ParseError(const std::string& body) {
-  try {
-    Parse(body);
-  } catch (const engine::InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "parsed without error";
-  return "";
+  const std::string error = SpecError(std::string(kHead) + body, "d.toml");
+  if (error.empty()) ADD_FAILURE() << "parsed without error";
+  return error;
 }
 
 // The value of `key` ("ddpg.nn.backend") in method `m`'s effective TOML.
@@ -156,7 +147,7 @@ TEST(SpecDefaults, SetReachesTheDefaultsTable) {
   options.set = {"defaults.window=33"};
   const engine::ExperimentSpec spec =
       engine::ParseSpec(std::string(kHead) + "[[method]]\nname = \"A\"\nalgorithm = \"curious\"\n",
-                        "d.toml", options, TheRegistry());
+                        "d.toml", options, ProgramRegistry());
   EXPECT_EQ(ValueIn(spec, 0, "window"), "33");
 }
 
@@ -173,14 +164,14 @@ TEST(SpecDefaults, EveryCommittedSpecWithDefaultsRoundTripsThroughItsEffectiveSp
     if (text.find("\n[defaults]") == std::string::npos) continue;
     engine::ExperimentSpec spec;
     try {
-      spec = engine::ParseSpec(text, entry.path().string(), {}, TheRegistry());
+      spec = engine::ParseSpec(text, entry.path().string(), {}, ProgramRegistry());
     } catch (const engine::InputError& e) {  // a oneDNN spec in a build without oneDNN
       if (std::string(e.what()).find("onednn") != std::string::npos) continue;
       ADD_FAILURE() << e.what();
       continue;
     }
     const std::string effective = spec.EffectiveToml();
-    EXPECT_EQ(engine::ParseSpec(effective, "effective.toml", {}, TheRegistry()).EffectiveToml(),
+    EXPECT_EQ(engine::ParseSpec(effective, "effective.toml", {}, ProgramRegistry()).EffectiveToml(),
               effective)
         << entry.path();
     ++checked;

@@ -5,8 +5,7 @@
 
 #include <string>
 
-#include "engine/spec/spec.h"
-#include "experiments/cli/registry.h"
+#include "tests/experiments/spec_test_helpers.h"
 
 namespace im3hrl {
 namespace {
@@ -24,15 +23,9 @@ algorithm = "im3hrl"
 )";
 
 std::string Error(const std::string& set) {
-  static const engine::Registry registry = experiments::BuildRegistry();
   engine::SpecOptions options;
   options.set = {"method.A." + set};
-  try {
-    engine::ParseSpec(kSpec, "v.toml", options, registry);
-  } catch (const engine::InputError& e) {
-    return e.what();
-  }
-  return "";
+  return SpecError(kSpec, "v.toml", options);
 }
 
 int Count(const std::string& text, const std::string& word) {
