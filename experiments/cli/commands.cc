@@ -205,11 +205,11 @@ int AgreeOnVerdict(engine::Team& team, int verdict) {
 }
 
 int RunCommand(const RunArgs& args) {
-  if (args.no_shared_memory && args.mpi != "data") {
+  if (args.no_shared_memory && args.mpi != MpiMode::kData) {
     std::cerr << "--no-shared-memory is for --mpi data (how its ranks exchange gradients)\n";
     return kExitBadInput;
   }
-  if (!args.mpi.empty()) return RunMpiCommand(args);
+  if (args.mpi != MpiMode::kNone) return RunMpiCommand(args);
   return RunCommandInTeam(args, nullptr);
 }
 
@@ -500,7 +500,8 @@ void AddRunCommand(CLI::App& app, const std::string& command_line, CommandList& 
   run->add_option("--shard", args->shard,
                   "i/n: run only every n-th trial from the i-th (0-based), for a cluster array; "
                   "join the shards with `merge`");
-  run->add_option("--mpi", args->mpi,
+  auto mpi_name = std::make_shared<std::string>();
+  run->add_option("--mpi", *mpi_name,
                   "under mpirun: 'trials' shares the trials out over the ranks (shards merged by "
                   "rank 0), 'data' runs each trial on all ranks, their workers shared out "
                   "(same results as one process)")
@@ -515,7 +516,12 @@ void AddRunCommand(CLI::App& app, const std::string& command_line, CommandList& 
   run->add_flag("--resume", args->resume,
                 "continue the trials of an interrupted run from their checkpoints in OUT.ckpt/ "
                 "(bit-identical to an uninterrupted run)");
-  commands.emplace_back(run, [args] { return RunCommand(*args); });
+  commands.emplace_back(run, [args, mpi_name] {
+    args->mpi = *mpi_name == "data"     ? MpiMode::kData
+                : *mpi_name == "trials" ? MpiMode::kTrials
+                                        : MpiMode::kNone;
+    return RunCommand(*args);
+  });
 }
 
 void AddMergeCommand(CLI::App& app, const std::string& command_line, CommandList& commands) {

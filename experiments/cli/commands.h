@@ -18,6 +18,9 @@ using engine::kExitBadInput;
 using engine::kExitFailure;
 using engine::kExitOk;
 
+// --mpi: none, the trials shared out over the ranks, or each trial's workers over them.
+enum class MpiMode { kNone, kTrials, kData };
+
 struct RunArgs {
   std::string spec;
   std::string out;  // default: results/<experiment name>.h5
@@ -33,7 +36,7 @@ struct RunArgs {
   std::string shard;              // "i/n": run only every n-th trial from the i-th ("": all)
   int checkpoint_every = -1;      // epochs between checkpoints (0: none; -1: the spec's default)
   bool resume = false;            // continue trials from their checkpoints
-  std::string mpi;                // "trials", "data" (under mpirun) or "": no MPI
+  MpiMode mpi = MpiMode::kNone;   // --mpi trials|data (under mpirun)
   bool no_shared_memory = false;  // data mode: messages even between ranks on one machine
   std::string command_line;
 };

@@ -52,7 +52,7 @@ int RunTrialsOverRanks(const RunArgs& args, engine::Team& team) {
   int32_t code = kExitOk;
   if (team.rank() < shards) {
     RunArgs shard = args;
-    shard.mpi.clear();
+    shard.mpi = MpiMode::kNone;
     shard.shard = std::to_string(team.rank()) + "/" + std::to_string(shards);
     shard.out = RankPath(out, team.rank(), shards);
     shard.force = true;  // a rank file left by an earlier attempt of this run
@@ -105,7 +105,7 @@ int RunMpiCommand(const RunArgs& args) {
     return kExitBadInput;
   }
   team->set_memory_sharing(!args.no_shared_memory);
-  if (args.mpi == "data") return RunCommandInTeam(args, team.get());
+  if (args.mpi == MpiMode::kData) return RunCommandInTeam(args, team.get());
   return RunTrialsOverRanks(args, *team);
 }
 
