@@ -25,26 +25,26 @@ GoalProposer::GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engin
   obs_norm_ = nn::RunningNormalizer(dims.obs, norm);
   goal_norm_ = nn::RunningNormalizer(dims.goal, norm);
   TargetBounds(config_, &target_low_, &target_high_);  // the reward convention, as Ddpg
-  one_in_.resize(state + dims.goal);
+  ws_.one_in.resize(state + dims.goal);
 }
 
 void GoalProposer::EnsureBatch(int n) {
-  if (n <= capacity_) return;
-  capacity_ = n;
+  if (n <= ws_.capacity) return;
+  ws_.capacity = n;
   const int rows = dims_.obs + dims_.descriptor + dims_.goal;
-  input_.resize(rows, n);
-  next_input_.resize(rows, n);
-  goal_.resize(dims_.goal, n);
-  target_.resize(1, n);
-  grad_q_.resize(1, n);
-  grad_u_.resize(dims_.goal, n);
-  clipped_.resize(std::max(dims_.obs, dims_.goal), n);
+  ws_.input.resize(rows, n);
+  ws_.next_input.resize(rows, n);
+  ws_.goal.resize(dims_.goal, n);
+  ws_.target.resize(1, n);
+  ws_.grad_q.resize(1, n);
+  ws_.grad_u.resize(dims_.goal, n);
+  ws_.clipped.resize(std::max(dims_.obs, dims_.goal), n);
 }
 
 void GoalProposer::FillObs(const Eigen::MatrixXf& o, const Eigen::MatrixXf& d, int begin, int n,
                            Eigen::Ref<Eigen::MatrixXf> input) {
   const float clip = static_cast<float>(config_.clip_obs);
-  auto clipped = clipped_.topLeftCorner(dims_.obs, n);
+  auto clipped = ws_.clipped.topLeftCorner(dims_.obs, n);
   clipped = o.middleCols(begin, n).cwiseMax(-clip).cwiseMin(clip);
   if (config_.normalize) {
     obs_norm_.Normalize(clipped, input.topRows(dims_.obs));
@@ -57,7 +57,7 @@ void GoalProposer::FillObs(const Eigen::MatrixXf& o, const Eigen::MatrixXf& d, i
 void GoalProposer::FillGoal(const Eigen::Ref<const Eigen::MatrixXf>& g,
                             Eigen::Ref<Eigen::MatrixXf> rows) {
   const float clip = static_cast<float>(config_.clip_obs);
-  auto clipped = clipped_.topLeftCorner(dims_.goal, g.cols());
+  auto clipped = ws_.clipped.topLeftCorner(dims_.goal, g.cols());
   clipped = g.cwiseMax(-clip).cwiseMin(clip);
   if (config_.normalize) {
     goal_norm_.Normalize(clipped, rows);
@@ -87,11 +87,11 @@ ProposerStats GoalProposer::Update(const ProposerBatch& batch, int workers, bool
   critic_.ZeroGradients();
   for (int w = 0; w < workers; ++w) {
     const int begin = w * n;
-    auto in = input_.leftCols(n);
-    auto y = target_.leftCols(n);
-    auto grad_q = grad_q_.leftCols(n);
+    auto in = ws_.input.leftCols(n);
+    auto y = ws_.target.leftCols(n);
+    auto grad_q = ws_.grad_q.leftCols(n);
     if (bootstrap) {  // y = clip(r + γ·Q_h′(o2, d, g)): the same goal one step later
-      auto next_in = next_input_.leftCols(n);
+      auto next_in = ws_.next_input.leftCols(n);
       FillObs(rows.o2, rows.descriptor, begin, n, next_in);
       FillGoal(rows.g.middleCols(begin, n), next_in.bottomRows(G));
       y = (rows.r.middleCols(begin, n) + gamma * target_critic_.Forward(next_in))
@@ -113,13 +113,13 @@ ProposerStats GoalProposer::Update(const ProposerBatch& batch, int workers, bool
     const nn::ConstMatrixMap u = actor_.Forward(in.topRows(s));
     auto offset = batch.offset.middleCols(begin, n);
     auto scale = batch.scale.middleCols(begin, n);
-    auto goal = goal_.leftCols(n);
+    auto goal = ws_.goal.leftCols(n);
     goal = offset + scale.cwiseProduct(u);
     FillGoal(goal, in.bottomRows(G));
     const nn::ConstMatrixMap q_pi = critic_.Forward(in);
     q_sum += q_pi.cast<double>().sum();
     grad_q.setConstant(-inv_n);
-    auto grad_u = grad_u_.leftCols(n);
+    auto grad_u = ws_.grad_u.leftCols(n);
     grad_u = critic_.InputGradient(grad_q, s, G);
     if (config_.normalize) {
       grad_u.array().colwise() /= goal_norm_.stddev().array();
@@ -148,7 +148,7 @@ void GoalProposer::UpdateTargets() {
 void GoalProposer::Act(const float* obs, const float* descriptor, float* u,
                        ActBuffers& buffers) const {
   const float clip = static_cast<float>(config_.clip_obs);
-  if (buffers.in.size() < one_in_.size()) buffers.in.resize(one_in_.size());
+  if (buffers.in.size() < ws_.one_in.size()) buffers.in.resize(ws_.one_in.size());
   float* x = buffers.in.data();
   for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
   if (config_.normalize) obs_norm_.NormalizeOne(x, x);
@@ -158,7 +158,7 @@ void GoalProposer::Act(const float* obs, const float* descriptor, float* u,
 
 float GoalProposer::Value(const float* obs, const float* descriptor, const float* goal) {
   const float clip = static_cast<float>(config_.clip_obs);
-  float* x = one_in_.data();
+  float* x = ws_.one_in.data();
   for (int i = 0; i < dims_.obs; ++i) x[i] = std::min(std::max(obs[i], -clip), clip);
   float* xg = x + dims_.obs + dims_.descriptor;
   for (int i = 0; i < dims_.goal; ++i) xg[i] = std::min(std::max(goal[i], -clip), clip);
@@ -177,8 +177,8 @@ void GoalProposer::UpdateNormalizers(const Eigen::Ref<const Eigen::MatrixXf>& o,
   IM3HRL_DEMAND(o.rows() == dims_.obs && g.rows() == dims_.goal, "normaliser update shapes");
   const float clip = static_cast<float>(config_.clip_obs);
   EnsureBatch(1);
-  UpdateClipped(o, clip, obs_norm_, clipped_.topLeftCorner(dims_.obs, 1));
-  UpdateClipped(g, clip, goal_norm_, clipped_.topLeftCorner(dims_.goal, 1));
+  UpdateClipped(o, clip, obs_norm_, ws_.clipped.topLeftCorner(dims_.obs, 1));
+  UpdateClipped(g, clip, goal_norm_, ws_.clipped.topLeftCorner(dims_.goal, 1));
 }
 
 void GoalProposer::Archive(engine::StateArchive& a) {

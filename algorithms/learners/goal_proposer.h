@@ -48,7 +48,9 @@ class GoalProposer {
   void UpdateTargets();
 
   // u = π_h(o, d) ∈ [−1, 1]^G, noise-free (the caller explores and maps it to a goal).
-  void Act(const float* obs, const float* descriptor, float* u) { Act(obs, descriptor, u, act_); }
+  void Act(const float* obs, const float* descriptor, float* u) {
+    Act(obs, descriptor, u, ws_.act);
+  }
   // The same with the caller's buffers (the same bits): const, so threads may act at once.
   void Act(const float* obs, const float* descriptor, float* u, ActBuffers& buffers) const;
   // Q_h(o, d, g) of the main critic, one sample (diagnostics and tests).
@@ -77,10 +79,15 @@ class GoalProposer {
   nn::Adam actor_adam_, critic_adam_;
   nn::RunningNormalizer obs_norm_, goal_norm_;
 
-  int capacity_ = 0;
-  Eigen::MatrixXf input_, next_input_, goal_, target_, grad_q_, grad_u_, clipped_;
-  Eigen::VectorXf one_in_;  // Value's input; its size is also Act's
-  ActBuffers act_;          // Act's own buffers
+  // Scratch of Update, Value and Act, apart from the learned state above: nothing in it outlives
+  // a call or is checkpointed. Sized once to the largest batch.
+  struct Workspace {
+    int capacity = 0;
+    Eigen::MatrixXf input, next_input, goal, target, grad_q, grad_u, clipped;
+    Eigen::VectorXf one_in;  // Value's input; its size is also Act's
+    ActBuffers act;          // Act's own buffers
+  };
+  Workspace ws_;
 };
 
 }  // namespace im3hrl::algorithms::learners
