@@ -51,6 +51,7 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
   fig10_controls_her_k24_s1.h5 fig10_controls_her_k24_s2.h5 \
   fig10_controls_her_k24_s3.h5 fig10_controls_noise_s0.h5 \
   fig10_controls_noise_s1.h5 fig10_controls_noise_s2.h5 \
+  fig10_controls_noise_s3.h5 \
   --method IM3HRL --method IM3HRL-HER \
   --method CURIOUS --method IM3HRL-untrained --method IM3HRL-HER-k24 --method IM3HRL-noise --threshold 0.3 --window 5 \
   --train-metric fgrs_positive --train-metric fgrs_goal_shift --train-metric her_positive \
