@@ -79,7 +79,8 @@ void PrepareCheckpointDir(const std::string& out_path) {
 std::string RemoveCheckpointDir(const std::string& out_path) {
   const std::string dir = CheckpointDir(out_path);
   std::error_code error;
-  if (!fs::exists(dir + "/" + kCheckpointMarker, error)) return fs::exists(dir, error) ? dir : "";
+  // Without the marker the engine wrote nothing there: nothing to remove, nothing to report.
+  if (!fs::exists(dir + "/" + kCheckpointMarker, error)) return "";
   for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
     if (IsTrialCheckpoint(name)) {

@@ -25,7 +25,7 @@ std::string CheckpointDirRefusal(const std::string& out_path);
 void PrepareCheckpointDir(const std::string& out_path);
 
 // Removes what the engine wrote in the folder, then the folder if nothing else is left in it;
-// returns what it kept ("" if the folder is gone).
+// returns the folder if it had to keep it ("" if it is gone, or was never the engine's).
 std::string RemoveCheckpointDir(const std::string& out_path);
 
 }  // namespace im3hrl::engine
