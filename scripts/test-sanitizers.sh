@@ -33,7 +33,8 @@ mkdir -p "$reports"
 # detect_leaks: the LeakSanitizer pass, at the exit of every sanitized process.
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:log_path=$reports/asan"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
-export LSAN_OPTIONS="log_path=$reports/lsan:suppressions=$PWD/fuzz/lsan.supp"
+# print_suppressions=0: a process whose only leaks are suppressed writes no report.
+export LSAN_OPTIONS="log_path=$reports/lsan:suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0"
 status=0
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 1800 || status=$?
 done_at=$(date +%s)

@@ -305,6 +305,11 @@ TEST_F(FaultsTest, OutputThatCannotBeWrittenIsAnError) {
 // choice) this passes either way; with libopenblas0-pthread installed it failed before (tried:
 // `ulimit -v 200000; im3hrl version` never ended).
 TEST_F(FaultsTest, AMemoryLimitDoesNotHangTheProgram) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan reserves terabytes of shadow address space at start-up, so no sanitized program starts
+  // under ulimit -v at all; the release build's run of this case is the check.
+  GTEST_SKIP() << "a sanitized binary cannot start under ulimit -v";
+#endif
   const std::string err = dir_ + "/stderr.txt";
   const std::string command = "ulimit -v 200000; exec timeout 60 " + std::string(IM3HRL_BINARY) +
                               " version > /dev/null 2> " + err;
