@@ -81,25 +81,26 @@ void Fgrs::Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs) {
   }
 }
 
-FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
-                        learners::Ddpg& ddpg, engine::Rng& rng) {
-  const int n = batch.size();
+FgrsStats Fgrs::Relabel(replay::TransitionBatch& batch, int begin, int n,
+                        const replay::EpisodeStore& store, learners::Ddpg& ddpg, engine::Rng& rng) {
+  IM3HRL_DEMAND(begin >= 0 && n >= 0 && begin + n <= batch.size(),
+                "FGRS columns [" << begin << ", " << begin + n << ") of " << batch.size());
   FgrsStats stats;
   if (n == 0) return stats;
-  ChooseColumns(n, static_cast<int>(std::lround(config_.fraction * n)), rng);
+  ChooseColumns(begin, n, static_cast<int>(std::lround(config_.fraction * n)), rng);
   Reserve(n);
   PrepareRollouts(batch, store, rng);
   if (!noise_goals_) RollOut(ddpg, rng);
   WriteGoals(batch, stats);
   stats.relabeled = static_cast<int>(ws_.chosen.size());
-  CountHerRows(batch, stats);
+  CountHerRows(batch, n, stats);
   return stats;
 }
 
-void Fgrs::ChooseColumns(int n, int k, engine::Rng& rng) {
+void Fgrs::ChooseColumns(int begin, int n, int k, engine::Rng& rng) {
   // Which columns: a uniform subset of exactly k (partial Fisher–Yates).
   ws_.order.resize(n);
-  for (int j = 0; j < n; ++j) ws_.order[j] = j;
+  for (int j = 0; j < n; ++j) ws_.order[j] = begin + j;
   for (int i = 0; i < k; ++i) {
     const int pick = i + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(n - i)));
     std::swap(ws_.order[i], ws_.order[pick]);
@@ -224,8 +225,8 @@ void Fgrs::WriteGoals(replay::TransitionBatch& batch, FgrsStats& stats) {
   }
 }
 
-void Fgrs::CountHerRows(const replay::TransitionBatch& batch, FgrsStats& stats) const {
-  const int n = batch.size(), k = static_cast<int>(ws_.chosen.size());
+void Fgrs::CountHerRows(const replay::TransitionBatch& batch, int n, FgrsStats& stats) const {
+  const int k = static_cast<int>(ws_.chosen.size());
   for (int i = k; i < n; ++i) {
     const int j = ws_.order[i];
     if (batch.future_step[j] < 0) continue;

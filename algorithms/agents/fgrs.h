@@ -105,7 +105,13 @@ class Fgrs {
   // model's samples (models::ModelRollout's order). With goal_source "noise": the subset, then
   // per chosen column its t_f (as above) and its goal_dim normal draws; no rollout.
   FgrsStats Relabel(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
-                    learners::Ddpg& ddpg, engine::Rng& rng);
+                    learners::Ddpg& ddpg, engine::Rng& rng) {
+    return Relabel(batch, 0, batch.size(), store, ddpg, rng);
+  }
+  // The same on columns [begin, begin + count) alone (one worker's rows: round(x·count) of them,
+  // the subset drawn among those columns); the other columns are not read or written.
+  FgrsStats Relabel(replay::TransitionBatch& batch, int begin, int count,
+                    const replay::EpisodeStore& store, learners::Ddpg& ddpg, engine::Rng& rng);
   // The observed range for clip_to_observed (widened by every call).
   void Observe(const Eigen::Ref<const Eigen::MatrixXf>& obs);
 
@@ -120,13 +126,14 @@ class Fgrs {
  private:
   class ActorPolicy;
   // Relabel's steps, in its draw order.
-  void ChooseColumns(int n, int k, engine::Rng& rng);  // a uniform subset of exactly k columns
+  // A uniform subset of exactly k of the columns [begin, begin + n).
+  void ChooseColumns(int begin, int n, int k, engine::Rng& rng);
   void Reserve(int n);
   void PrepareRollouts(replay::TransitionBatch& batch, const replay::EpisodeStore& store,
                        engine::Rng& rng);
   void RollOut(learners::Ddpg& ddpg, engine::Rng& rng);  // h̃ imagined steps of π_l per column
   void WriteGoals(replay::TransitionBatch& batch, FgrsStats& stats);
-  void CountHerRows(const replay::TransitionBatch& batch, FgrsStats& stats) const;
+  void CountHerRows(const replay::TransitionBatch& batch, int n, FgrsStats& stats) const;
 
   FgrsConfig config_;
   const engine::ModularGoalEnv& env_;

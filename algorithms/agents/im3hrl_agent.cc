@@ -105,6 +105,11 @@ Im3hrlAgent::Im3hrlAgent(const Im3hrlConfig& config, const engine::AgentContext&
       selector_(config.selector, layout_.num_modules()) {
   config_.Validate();
   model_.set_threads(context.threads);  // FGRS's rollouts: the members' forwards at once
+  if (config_.worker_chunks) {
+    proposer_.set_worker_chunks(true);
+    proposer_.set_threads(context.threads);
+    proposer_.set_team(context.team);
+  }
   PrepareLanes(1);
   metric_count_ = static_cast<int>(MetricNames(config_, layout_).size());
   IM3HRL_DEMAND(static_cast<int>(UpdateAverages::Names().size()) == kLowLevelSeries &&
@@ -281,27 +286,74 @@ void Im3hrlAgent::Update(const std::vector<double>& proportions, int u, CycleSta
   const uint64_t index = static_cast<uint64_t>(updates_++);
   engine::Rng rng = core_.NextReplayStream();
   replay_.Sample(proportions, schedule_.workers * schedule_.batch_size, rng, batch_);
-  if (fgrs_active()) {
-    engine::Rng fgrs_rng(seed_, "agent.fgrs", index);
-    const FgrsStats s = fgrs_.Relabel(batch_, replay_.store(), ddpg_, fgrs_rng);
-    cycle.fgrs += s;
-    cycle.original_rows += batch_.size() - s.relabeled - s.her_rows;
+  if (!fgrs_active()) {
+    CountHerOnly(cycle);
+  } else if (config_.worker_chunks) {
+    RelabelByWorker(index, cycle);
   } else {
-    FgrsStats her;  // HER's rows alone
-    for (int j = 0; j < batch_.size(); ++j) {
-      if (batch_.future_step[j] < 0) continue;
-      ++her.her_rows;
-      her.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
-    }
-    cycle.fgrs += her;
-    cycle.original_rows += batch_.size() - her.her_rows;
+    RelabelMinibatch(index, cycle);
   }
   cycle.rows += batch_.size();
-  for (int j = 0; j < batch_.size(); ++j) cycle.positive_rows += batch_.data.r(0, j) == 0.0f;
   cycle.low.Add(ddpg_.Update(batch_.data, schedule_.workers));
   if (config_.high_level.enabled && u % config_.high_level.update_every == 0) {
     UpdateProposer(index, cycle);
   }
+}
+
+void Im3hrlAgent::RelabelMinibatch(uint64_t index, CycleStats& cycle) {
+  engine::Rng fgrs_rng(seed_, "agent.fgrs", index);
+  const FgrsStats s = fgrs_.Relabel(batch_, replay_.store(), ddpg_, fgrs_rng);
+  cycle.fgrs += s;
+  cycle.original_rows += batch_.size() - s.relabeled - s.her_rows;
+  for (int j = 0; j < batch_.size(); ++j) cycle.positive_rows += batch_.data.r(0, j) == 0.0f;
+}
+
+// Chunk w (worker w's rows) from stream "agent.fgrs_worker" with index update·W + w, on the rank
+// that owns it (ChunkReducer: this rank's block, one chunk after the other); DDPG and the
+// proposer then read each chunk on the same rank. Only the statistics travel.
+void Im3hrlAgent::RelabelByWorker(uint64_t index, CycleStats& cycle) {
+  const int workers = schedule_.workers, n = schedule_.batch_size;
+  relabel_reducer_.Reduce(
+      workers, 1, ddpg_.team(),
+      [&](int, int w, double* s) {
+        engine::Rng rng(seed_, "agent.fgrs_worker", index * static_cast<uint64_t>(workers) + w);
+        const FgrsStats f = fgrs_.Relabel(batch_, w * n, n, replay_.store(), ddpg_, rng);
+        int positive = 0;
+        for (int j = w * n; j < (w + 1) * n; ++j) positive += batch_.data.r(0, j) == 0.0f;
+        s[0] = f.relabeled;
+        s[1] = f.fgrs_positive;
+        s[2] = f.her_rows;
+        s[3] = f.her_positive;
+        s[4] = f.goal_shift_sum;
+        s[5] = static_cast<double>(f.imagined_steps);
+        s[6] = positive;
+      },
+      [](int, int) -> const float* { return nullptr; }, {});
+  for (int w = 0; w < workers; ++w) {
+    auto chunk = [&](int k) { return relabel_reducer_.chunk_scalar(w, k); };
+    FgrsStats f;
+    f.relabeled = static_cast<int>(chunk(0));
+    f.fgrs_positive = static_cast<int>(chunk(1));
+    f.her_rows = static_cast<int>(chunk(2));
+    f.her_positive = static_cast<int>(chunk(3));
+    f.goal_shift_sum = chunk(4);
+    f.imagined_steps = static_cast<int64_t>(chunk(5));
+    cycle.fgrs += f;
+    cycle.original_rows += n - f.relabeled - f.her_rows;
+    cycle.positive_rows += static_cast<int64_t>(chunk(6));
+  }
+}
+
+void Im3hrlAgent::CountHerOnly(CycleStats& cycle) const {
+  FgrsStats her;
+  for (int j = 0; j < batch_.size(); ++j) {
+    if (batch_.future_step[j] < 0) continue;
+    ++her.her_rows;
+    her.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
+  }
+  cycle.fgrs += her;
+  cycle.original_rows += batch_.size() - her.her_rows;
+  for (int j = 0; j < batch_.size(); ++j) cycle.positive_rows += batch_.data.r(0, j) == 0.0f;
 }
 
 void Im3hrlAgent::UpdateProposer(uint64_t index, CycleStats& cycle) {

@@ -28,6 +28,7 @@
 #include "algorithms/models/gaussian_ensemble.h"
 #include "algorithms/replay/module_replay.h"
 #include "engine/core/agent.h"
+#include "engine/core/chunk_reducer.h"
 #include "engine/core/state_archive.h"
 
 namespace im3hrl::algorithms::agents {
@@ -103,6 +104,12 @@ struct Im3hrlConfig {
   HighLevelConfig high_level;
   FgrsConfig fgrs;
   DynamicsConfig model;
+  // true: every worker's rows of D̂ are relabeled on their own (FGRS's subset, horizons, members
+  // and samples from a stream per worker and update) and the proposer's gradient is summed per
+  // worker chunk, as DDPG's: both then share out over --trial-threads and --mpi data ranks.
+  // false (default): one relabel over the whole minibatch and one serial proposer pass, the
+  // bits of every IM3HRL result before the option (docs/im3hrl.md, "Worker chunks").
+  bool worker_chunks = false;
 
   template <typename V>
   void Visit(V& v) {
@@ -114,6 +121,7 @@ struct Im3hrlConfig {
     v("high_level", high_level);
     v("fgrs", fgrs);
     v("model", model);
+    v("worker_chunks", worker_chunks);
   }
   void Validate() const;
 };
@@ -212,6 +220,9 @@ class Im3hrlAgent : public engine::Agent {
     int64_t rows = 0, original_rows = 0, positive_rows = 0;
   };
   void Update(const std::vector<double>& proportions, int u, CycleStats& cycle);
+  void RelabelMinibatch(uint64_t index, CycleStats& cycle);  // FGRS over all of D̂ at once
+  void RelabelByWorker(uint64_t index, CycleStats& cycle);   // worker_chunks: chunk by chunk
+  void CountHerOnly(CycleStats& cycle) const;                // no FGRS: HER's rows alone
   void UpdateProposer(uint64_t index, CycleStats& cycle);
   void WriteCycleMetrics(const CycleStats& cycle, std::vector<float>& metrics) const;
   void WriteProposalMetrics(std::vector<float>& metrics);
@@ -238,6 +249,10 @@ class Im3hrlAgent : public engine::Agent {
   replay::ModuleReplay replay_;
   curriculum::ModuleSelector selector_;
   replay::TransitionBatch batch_, normalizer_batch_;
+  // worker_chunks: each chunk's FGRS statistics (FgrsStats' six, then its r = 0 rows), gathered
+  // from the ranks that relabeled them.
+  static constexpr int kRelabelScalars = 7;
+  engine::ChunkReducer relabel_reducer_{{}, kRelabelScalars};
   learners::ProposerBatch proposer_batch_;
   replay::TransitionColumns proposal_rows_;
   models::TransitionSet model_batch_, scaler_set_, holdout_set_;

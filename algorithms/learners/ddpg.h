@@ -134,6 +134,7 @@ class Ddpg {
   // (engine::Team::ShareMemory) and each rank sums its slice of them: no chunk is copied. What
   // it reads of the other ranks' writes is counted as the team's (Team::CountSharedRead).
   void set_team(engine::Team* team) { team_ = team; }
+  engine::Team* team() const { return team_; }
 
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
 

@@ -11,15 +11,21 @@
 // As in Ddpg: the batch is `workers` chunks whose mean-loss gradients are summed, both gradients
 // at the current parameters, then both Adam steps; UpdateTargets() is the Polyak step. The
 // derivative of the goal normaliser is taken as 1/σ (its ±clip is ignored in the actor gradient).
+// Summation (set_worker_chunks): off, the chunks' gradients accumulate in the networks one after
+// the other in one thread (the bits of every result before the option existed); on, each chunk's
+// gradient is computed on its own and the chunks are summed in worker order by ChunkReducer, so
+// the chunks share out over set_threads() threads and set_team() ranks with the same bits.
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/nn/adam.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/normalizer.h"
 #include "algorithms/replay/transition_columns.h"
+#include "engine/core/chunk_reducer.h"
 #include "engine/core/rng.h"
 #include "engine/core/state_archive.h"
 
@@ -44,8 +50,13 @@ class GoalProposer {
   // normaliser, target clip), initialised from `init_rng` (Glorot-uniform, actor then critic).
   GoalProposer(const DdpgConfig& config, const DdpgDims& dims, engine::Rng& init_rng);
 
+  // With a team, every rank calls Update at the same point; a rank reads only its block of the
+  // chunks (engine::Team::MyBlock), so the other chunks' rows may hold anything.
   ProposerStats Update(const ProposerBatch& batch, int workers, bool bootstrap);
   void UpdateTargets();
+  void set_worker_chunks(bool on) { worker_chunks_ = on; }
+  void set_threads(int threads);  // worker chunks only: at most `workers` are used
+  void set_team(engine::Team* team) { team_ = team; }  // worker chunks only
 
   // u = π_h(o, d) ∈ [−1, 1]^G, noise-free (the caller explores and maps it to a goal).
   void Act(const float* obs, const float* descriptor, float* u) {
@@ -67,10 +78,28 @@ class GoalProposer {
   const DdpgDims& dims() const { return dims_; }
 
  private:
+  // One chunk's buffers, sized once to the largest chunk.
+  struct ChunkBuffers {
+    int capacity = 0;
+    Eigen::MatrixXf input, next_input, goal, target, grad_q, grad_u, clipped;
+    void Ensure(const DdpgDims& dims, int n);
+  };
+  // A thread's copy of the networks a chunk's gradients need (worker chunks).
+  struct ChunkWorkspace {
+    nn::Mlp actor, critic, target_critic;
+    ChunkBuffers buffers;
+  };
+  struct ChunkSums {
+    double critic = 0, q = 0;
+  };
   void FillObs(const Eigen::MatrixXf& o, const Eigen::MatrixXf& d, int begin, int n,
-               Eigen::Ref<Eigen::MatrixXf> input);
-  void FillGoal(const Eigen::Ref<const Eigen::MatrixXf>& g, Eigen::Ref<Eigen::MatrixXf> rows);
-  void EnsureBatch(int n);
+               Eigen::Ref<Eigen::MatrixXf> clipped, Eigen::Ref<Eigen::MatrixXf> input) const;
+  void FillGoal(const Eigen::Ref<const Eigen::MatrixXf>& g, Eigen::Ref<Eigen::MatrixXf> clipped,
+                Eigen::Ref<Eigen::MatrixXf> rows) const;
+  // Both gradients of columns [begin, begin + n), added to `actor`'s and `critic`'s.
+  ChunkSums RunChunk(nn::Mlp& actor, nn::Mlp& critic, nn::Mlp& target_critic, ChunkBuffers& b,
+                     const ProposerBatch& batch, int begin, int n, bool bootstrap) const;
+  void ReduceWorkerChunks(const ProposerBatch& batch, int workers, bool bootstrap, ChunkSums& sums);
 
   DdpgConfig config_;
   DdpgDims dims_;
@@ -82,12 +111,16 @@ class GoalProposer {
   // Scratch of Update, Value and Act, apart from the learned state above: nothing in it outlives
   // a call or is checkpointed. Sized once to the largest batch.
   struct Workspace {
-    int capacity = 0;
-    Eigen::MatrixXf input, next_input, goal, target, grad_q, grad_u, clipped;
+    ChunkBuffers chunk;      // Update's, one chunk after the other
     Eigen::VectorXf one_in;  // Value's input; its size is also Act's
     ActBuffers act;          // Act's own buffers
   };
   Workspace ws_;
+  bool worker_chunks_ = false;
+  int threads_ = 1;
+  engine::Team* team_ = nullptr;
+  std::vector<ChunkWorkspace> chunk_ws_;  // worker chunks: one per thread
+  engine::ChunkReducer reducer_{{}, 0};
 };
 
 }  // namespace im3hrl::algorithms::learners

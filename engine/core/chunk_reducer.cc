@@ -32,10 +32,8 @@ ChunkReducer::ChunkReducer(ChunkReducer&&) noexcept = default;
 ChunkReducer& ChunkReducer::operator=(ChunkReducer&&) noexcept = default;
 ChunkReducer::~ChunkReducer() = default;
 
-float* ChunkReducer::SharedChunks(int workers, Team* team) {
-  if (shared_ != nullptr && shared_->workers == workers) {
-    return shared_->memory != nullptr ? shared_->chunks[0] : nullptr;
-  }
+bool ChunkReducer::SharedChunks(int workers, Team* team) {
+  if (shared_ != nullptr && shared_->workers == workers) return shared_->memory != nullptr;
   auto padded = [](size_t bytes) { return (bytes + 63) / 64 * 64; };
   const size_t w = static_cast<size_t>(workers);
   std::vector<size_t> sizes;
@@ -51,7 +49,7 @@ float* ChunkReducer::SharedChunks(int workers, Team* team) {
   shared_ = std::make_unique<Shared>();
   shared_->workers = workers;
   shared_->memory = team->ShareMemory(bytes);  // every rank reduces here alike
-  if (shared_->memory == nullptr) return nullptr;
+  if (shared_->memory == nullptr) return false;
   char* base = shared_->memory->data();
   const size_t v = sizes_.size();
   for (size_t i = 0; i < v; ++i) {
@@ -59,7 +57,7 @@ float* ChunkReducer::SharedChunks(int workers, Team* team) {
     shared_->sums.push_back(reinterpret_cast<float*>(base + offsets[v + i]));
   }
   shared_->scalars = reinterpret_cast<double*>(base + offsets[2 * v]);
-  return shared_->chunks[0];
+  return true;
 }
 
 // Elements [begin, end) of vector v's worker-order sum, on the threads: elementwise, so any
@@ -90,7 +88,7 @@ void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute,
   }
   // The chunks' vectors: in memory the team's ranks share (one machine), or in this process's
   // matrix (threads only, or ranks that exchange messages).
-  const bool in_memory = shared && SharedChunks(workers, team) != nullptr;
+  const bool in_memory = shared && SharedChunks(workers, team);
   float* chunks[kMaxVectors];
   ChunkBuffers(workers, in_memory, chunks);
   // Part t computes its share of this process's chunks (all, or the team's block of this rank).

@@ -39,7 +39,8 @@ class FunctionRef<R(Args...)> {
 
 class ChunkReducer {
  public:
-  // `sizes`: floats of each vector a chunk gives; `scalars`: doubles a chunk gives.
+  // `sizes`: floats of each vector a chunk gives (none: scalars only, e.g. statistics of work
+  // that stays where it was done); `scalars`: doubles a chunk gives.
   ChunkReducer(std::vector<Eigen::Index> sizes, int scalars);
   // A copy shares nothing: it makes shared memory of its own at its first shared reduction.
   ChunkReducer(const ChunkReducer& other) : ChunkReducer(other.sizes_, other.scalars_) {}
@@ -65,8 +66,8 @@ class ChunkReducer {
 
  private:
   static constexpr size_t kMaxVectors = 8;
-  struct Shared;  // memory the team's ranks share
-  float* SharedChunks(int workers, Team* team);
+  struct Shared;                               // memory the team's ranks share
+  bool SharedChunks(int workers, Team* team);  // false: the team shares no memory
   void SumRange(int workers, int threads, int v, Eigen::Index begin, Eigen::Index end,
                 const float* chunks, float* out) const;
   void ReduceSerially(int workers, Compute compute, Vector vector, float* const* sums);

@@ -122,15 +122,17 @@ class EpochClock final : public engine::TrialObserver {
 
 // Seconds of the timed half of a short IM3HRL trial: a first epoch of `cycles` fills the replay
 // (FGRS waits for model.warmup_episodes, set to that epoch's episodes), the second — timed —
-// relabels with FGRS, trains the ensemble and the proposer every cycle. Its final low-level
-// actor in `params`; false if FGRS was not active.
-bool Im3hrlTrialSeconds(int cycles, int threads, engine::Team* team, double* seconds,
-                        Eigen::VectorXf* params) {
+// relabels with FGRS, trains the ensemble and the proposer every cycle; `worker_chunks` as the
+// spec key (FGRS and the proposer chunk by chunk). Its final low-level actor in `params`; false
+// if FGRS was not active.
+bool Im3hrlTrialSeconds(int cycles, int threads, engine::Team* team, bool worker_chunks,
+                        double* seconds, Eigen::VectorXf* params) {
   TrialEnvs envs(threads);
   const engine::ScheduleConfig schedule = SmallSchedule(2, cycles);
   const engine::AgentContext context{envs.env, schedule, 3, threads, team};
   alg::agents::Im3hrlConfig config;
   config.model.warmup_episodes = cycles * schedule.workers * schedule.envs_per_worker;
+  config.worker_chunks = worker_chunks;
   alg::agents::Im3hrlAgent agent(config, context);
   EpochClock clock;
   engine::RunTrial(envs.env, agent, schedule, 3, clock, nullptr, nullptr, {envs.more, team});
@@ -185,11 +187,23 @@ void PrintBuild(const char* title) {
 }
 
 // One rank's, or all ranks', timings of the update, the CURIOUS trial and the IM3HRL trial.
-struct Timing {
-  std::vector<double> update, trial, im3hrl;
-  double received = 0, shared_read = 0;  // bytes per update
-  Eigen::VectorXf update_params, trial_params, im3hrl_params;
+// One IM3HRL variant's times and final actor (index: worker_chunks false, true).
+struct Im3hrlTiming {
+  std::vector<double> seconds;
+  Eigen::VectorXf params;
   bool fgrs_active = true;
+  void Add(int cycles, int threads, engine::Team* team, bool worker_chunks) {
+    double t = 0;
+    fgrs_active &= Im3hrlTrialSeconds(cycles, threads, team, worker_chunks, &t, &params);
+    seconds.push_back(t);
+  }
+};
+
+struct Timing {
+  std::vector<double> update, trial;
+  Im3hrlTiming im3hrl[2];
+  double received = 0, shared_read = 0;  // bytes per update
+  Eigen::VectorXf update_params, trial_params;
 };
 
 // bench mpi's lines for the update and the CURIOUS trial (rank 0 alone, data mode through shared
@@ -246,20 +260,30 @@ bool ReportMpi(const BenchScaleArgs& args, int ranks, int reps, double param_byt
 
 // The IM3HRL trial (FGRS active) on one core or rank (`alone`) and on all (`all`): its line and
 // BENCH `metric`; true if FGRS was active and the bits agree.
+// Both variants: worker_chunks false (`metric`) and true (`metric` with "_worker_chunks"
+// before "_speedup").
 bool ReportIm3hrl(const BenchScaleArgs& args, const std::string& one_label,
                   const std::string& all_label, const std::string& metric,
-                  const std::vector<double>& alone, const std::vector<double>& all,
-                  bool fgrs_active, bool same) {
-  const double one = Median(alone), many = Median(all);
-  const int episodes = args.im3hrl_cycles * 4;
-  std::printf(
-      "IM3HRL trial, FGRS active (timed: %d cycles x 4 episodes + 40 updates of 2 x 256, after a "
-      "warm-up epoch as long; median of %d rounds): %s %.1f s (%.2f episodes/s), %s %.1f s "
-      "(%.2f episodes/s); FGRS active: %s; same bits: %s\n",
-      args.im3hrl_cycles, static_cast<int>(alone.size()), one_label.c_str(), one, episodes / one,
-      all_label.c_str(), many, episodes / many, fgrs_active ? "yes" : "NO", same ? "yes" : "NO");
-  SpeedupLine(metric.c_str(), episodes / one, episodes / many);
-  return fgrs_active && same;
+                  const Im3hrlTiming* alone, const Im3hrlTiming* all) {
+  bool ok = true;
+  for (int chunks = 0; chunks < 2; ++chunks) {
+    const double one = Median(alone[chunks].seconds), many = Median(all[chunks].seconds);
+    const bool active = alone[chunks].fgrs_active && all[chunks].fgrs_active;
+    const bool same = SameBits(alone[chunks].params, all[chunks].params);
+    const int episodes = args.im3hrl_cycles * 4;
+    std::printf(
+        "IM3HRL trial, FGRS active, worker_chunks = %s (timed: %d cycles x 4 episodes + 40 "
+        "updates of 2 x 256, after a warm-up epoch as long; median of %d rounds): %s %.1f s "
+        "(%.2f episodes/s), %s %.1f s (%.2f episodes/s); FGRS active: %s; same bits: %s\n",
+        chunks ? "true" : "false", args.im3hrl_cycles,
+        static_cast<int>(alone[chunks].seconds.size()), one_label.c_str(), one, episodes / one,
+        all_label.c_str(), many, episodes / many, active ? "yes" : "NO", same ? "yes" : "NO");
+    std::string name = metric;
+    if (chunks) name.insert(name.rfind("_speedup"), "_worker_chunks");
+    SpeedupLine(name.c_str(), episodes / one, episodes / many);
+    ok = ok && active && same;
+  }
+  return ok;
 }
 
 }  // namespace
@@ -271,10 +295,10 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   // A paper-size update and a short small-scale trial at 1 and 2 threads, in alternating rounds
   // whose medians are reported (a slow spell of the machine then touches both sides alike).
   const UpdateSetup setup = PaperSizeUpdate();
-  std::vector<double> update_1s, update_2s, trial_1s, trial_2s, im3hrl_1s, im3hrl_2s;
-  Eigen::VectorXf update_1, update_2, trial_1, trial_2, im3hrl_1, im3hrl_2;
+  std::vector<double> update_1s, update_2s, trial_1s, trial_2s;
+  Eigen::VectorXf update_1, update_2, trial_1, trial_2;
+  Im3hrlTiming im3hrl_1[2], im3hrl_2[2];
   const int trial_episodes = args.cycles * 4;
-  bool fgrs_active = true;
   for (int round = 0; round < std::max(1, args.rounds); ++round) {
     update_1s.push_back(
         UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr, reps, &update_1));
@@ -282,12 +306,9 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
         UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 2, nullptr, reps, &update_2));
     trial_1s.push_back(TrialSeconds(args.cycles, 1, nullptr, &trial_1));
     trial_2s.push_back(TrialSeconds(args.cycles, 2, nullptr, &trial_2));
-    if (args.im3hrl_cycles > 0) {
-      double one = 0, two = 0;
-      fgrs_active &= Im3hrlTrialSeconds(args.im3hrl_cycles, 1, nullptr, &one, &im3hrl_1);
-      fgrs_active &= Im3hrlTrialSeconds(args.im3hrl_cycles, 2, nullptr, &two, &im3hrl_2);
-      im3hrl_1s.push_back(one);
-      im3hrl_2s.push_back(two);
+    for (int chunks = 0; chunks < 2 && args.im3hrl_cycles > 0; ++chunks) {
+      im3hrl_1[chunks].Add(args.im3hrl_cycles, 1, nullptr, chunks == 1);
+      im3hrl_2[chunks].Add(args.im3hrl_cycles, 2, nullptr, chunks == 1);
     }
   }
   const double u1 = Median(update_1s), u2 = Median(update_2s);
@@ -307,9 +328,8 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   SpeedupLine("trial_threads2_speedup", trial_episodes / t1, trial_episodes / t2);
   bool same = SameBits(update_1, update_2) && SameBits(trial_1, trial_2);
   if (args.im3hrl_cycles > 0) {
-    const bool im3hrl_same =
-        ReportIm3hrl(args, "1 thread", "2 threads", "im3hrl_trial_threads2_speedup", im3hrl_1s,
-                     im3hrl_2s, fgrs_active, SameBits(im3hrl_1, im3hrl_2));
+    const bool im3hrl_same = ReportIm3hrl(args, "1 thread", "2 threads",
+                                          "im3hrl_trial_threads2_speedup", im3hrl_1, im3hrl_2);
     same = same && im3hrl_same;
   }
   return same ? 0 : 1;
@@ -343,11 +363,8 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     m.received = static_cast<double>(team->bytes_received() - received) / (reps + 1);  // warm-up
     m.shared_read = static_cast<double>(team->shared_bytes_read() - read) / (reps + 1);
     m.trial.push_back(TrialSeconds(args.cycles, 1, team.get(), &m.trial_params));
-    if (args.im3hrl_cycles > 0 && share) {
-      double seconds = 0;
-      m.fgrs_active &=
-          Im3hrlTrialSeconds(args.im3hrl_cycles, 1, team.get(), &seconds, &m.im3hrl_params);
-      m.im3hrl.push_back(seconds);
+    for (int chunks = 0; chunks < 2 && args.im3hrl_cycles > 0 && share; ++chunks) {
+      m.im3hrl[chunks].Add(args.im3hrl_cycles, 1, team.get(), chunks == 1);
     }
   };
   for (int round = 0; round < std::max(1, args.rounds); ++round) {
@@ -355,11 +372,8 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
       alone.update.push_back(UpdateSeconds(*setup.ddpg, setup.batch, setup.workers, 1, nullptr,
                                            reps, &alone.update_params));
       alone.trial.push_back(TrialSeconds(args.cycles, 1, nullptr, &alone.trial_params));
-      if (args.im3hrl_cycles > 0) {
-        double seconds = 0;
-        alone.fgrs_active &=
-            Im3hrlTrialSeconds(args.im3hrl_cycles, 1, nullptr, &seconds, &alone.im3hrl_params);
-        alone.im3hrl.push_back(seconds);
+      for (int chunks = 0; chunks < 2 && args.im3hrl_cycles > 0; ++chunks) {
+        alone.im3hrl[chunks].Add(args.im3hrl_cycles, 1, nullptr, chunks == 1);
       }
     }
     team->Barrier();
@@ -385,11 +399,9 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
       4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
   bool same = ReportMpi(args, ranks, reps, param_bytes, alone, shared, messages, slowest);
   if (args.im3hrl_cycles > 0) {
-    const bool im3hrl_same =
-        ReportIm3hrl(args, "1 rank", std::to_string(ranks) + " ranks (shared memory)",
-                     "mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup", alone.im3hrl,
-                     shared.im3hrl, alone.fgrs_active && shared.fgrs_active,
-                     SameBits(alone.im3hrl_params, shared.im3hrl_params));
+    const bool im3hrl_same = ReportIm3hrl(
+        args, "1 rank", std::to_string(ranks) + " ranks (shared memory)",
+        "mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup", alone.im3hrl, shared.im3hrl);
     same = same && im3hrl_same;
   }
   return same ? 0 : 1;

@@ -4,14 +4,16 @@
 // both give the same parameter bits. (2) A short small-scale CURIOUS trial (4 modules, 2 workers
 // × 2 envs, 40 updates of 2 × 256 per cycle) at --trial-threads 1 and 2: episodes/s, BENCH
 // trial_threads2_speedup, and the same check on its final parameters. (3) The same for a short
-// IM3HRL trial whose timed epoch runs FGRS, the ensemble's training and the proposer: BENCH
-// im3hrl_trial_threads2_speedup. Target ≥ 1.8 on a 2-core machine for each.
+// IM3HRL trial whose timed epoch runs FGRS, the ensemble's training and the proposer, with
+// worker_chunks false and true: BENCH im3hrl_trial_threads2_speedup and
+// im3hrl_trial_threads2_worker_chunks_speedup. Target ≥ 1.8 on a 2-core machine for each.
 // `im3hrl bench mpi` (under mpirun -np K): the same update and trial on rank 0 alone, then on
 // all K ranks in MPI's data-parallel mode (engine/core/team.h): BENCH mpi_<K>rank_speedup (the
 // trial), mpi_<K>rank_update_speedup, the bytes rank 0 receives per update, a projection of
 // that volume at 19 ranks, and the same-bits check; then the trial-parallel mode's share-out,
 // a trial of its own on every rank at once: BENCH mpi_<K>rank_trials_speedup (throughput); and
-// the IM3HRL trial on 1 rank and on all: BENCH mpi_<K>rank_im3hrl_speedup.
+// the IM3HRL trial on 1 rank and on all, both variants: BENCH mpi_<K>rank_im3hrl_speedup and
+// mpi_<K>rank_im3hrl_worker_chunks_speedup.
 #pragma once
 
 namespace im3hrl::experiments {

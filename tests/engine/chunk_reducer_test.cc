@@ -58,5 +58,24 @@ TEST(ChunkReducer, SumsInWorkerOrderWhateverTheThreads) {
   }
 }
 
+// No vectors at all (FGRS's per-chunk statistics): every chunk computed once, its scalars back.
+TEST(ChunkReducer, ScalarsOnlyComeBackForEveryChunk) {
+  for (int threads : {1, 2, 3}) {
+    ChunkReducer reducer({}, 3);
+    std::vector<int> computed(5, 0);
+    reducer.Reduce(
+        5, threads, nullptr,
+        [&](int, int w, double* scalars) {
+          ++computed[w];
+          for (int k = 0; k < 3; ++k) scalars[k] = 10.0 * w + k;
+        },
+        [](int, int) -> const float* { return nullptr; }, {});
+    for (int w = 0; w < 5; ++w) {
+      EXPECT_EQ(computed[w], 1) << w;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(reducer.chunk_scalar(w, k), 10.0 * w + k);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace im3hrl::engine

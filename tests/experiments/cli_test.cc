@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -32,6 +33,8 @@ constexpr uint64_t kGoldenQuickHash =
 
 // see ShortIm3hrlRunOnFetchIsDeterministicAndPinned
 constexpr uint64_t kGoldenIm3hrlHash = 0x0aacdd3d60e8909full;
+// see Im3hrlWithWorkerChunksIsDeterministicAtAnyThreadCountAndPinned
+constexpr uint64_t kGoldenIm3hrlWorkerChunksHash = 0x4528f30acf8bffcaull;
 
 // see ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision
 constexpr uint64_t kGoldenOneDnnFp32Hash = 0xfd8ac2e6e0fb7d73ull;
@@ -152,6 +155,34 @@ TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
     GTEST_SKIP() << "golden hash recorded for x86-64-v4 builds; got " << std::hex << hash;
   }
   EXPECT_EQ(hash, kGoldenIm3hrlHash) << std::hex << "hash 0x" << hash;
+}
+
+// The same run with worker_chunks = true (FGRS and the proposer chunk by chunk, as they share
+// out over threads and ranks): the same bits at 1 thread and at 2 trial threads, FGRS relabeling
+// (its row counts are in the train/ series), other numbers than the minibatch-wide relabel (the
+// chunks draw from their own streams), and pinned (this build's output when the option came).
+TEST_F(CliTest, Im3hrlWithWorkerChunksIsDeterministicAtAnyThreadCountAndPinned) {
+  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
+  const std::string set = " --quiet --set method.IM3HRL.worker_chunks=true";
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
+  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --trial-threads 2 --out " + b).exit_code, 0);
+  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  ASSERT_FALSE(da.empty());
+  EXPECT_TRUE(da == db);
+  // FGRS's share of rows in the last cycle: round(0.8 · 64) of each worker's 64.
+  const std::string& rows = da.at("trials/IM3HRL/seed_0/train/fgrs_rows");
+  ASSERT_EQ(rows.size(), 3 * sizeof(float));
+  float last = 0;
+  std::memcpy(&last, rows.data() + 2 * sizeof(float), sizeof(float));
+  EXPECT_EQ(last, 51.0f / 64.0f);
+  const uint64_t hash = DatasetsHash(da);
+  EXPECT_NE(hash, kGoldenIm3hrlHash);
+  const Result version = Run("version");
+  if (version.output.find("isa=x86-64-v4") == std::string::npos) {
+    GTEST_SKIP() << "golden hash recorded for x86-64-v4 builds; got " << std::hex << hash;
+  }
+  EXPECT_EQ(hash, kGoldenIm3hrlWorkerChunksHash) << std::hex << "hash 0x" << hash;
 }
 
 // A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts

@@ -111,6 +111,20 @@ TEST_F(MpiTest, DataModeWritesTheSingleProcessDatasetsFromRankZero) {
   EXPECT_NE(r.err.find("--no-shared-memory is for --mpi data"), std::string::npos) << r.err;
 }
 
+// IM3HRL with worker_chunks = true: each rank relabels (FGRS) and trains the proposer on its
+// own workers' chunks only, and rank 0 still writes the single-process datasets.
+TEST_F(MpiTest, DataModeSharesFgrsAndTheProposerByWorkerChunk) {
+  const std::string spec = Fixture("im3hrl_fetch.toml");
+  const std::string set = " --set method.IM3HRL.worker_chunks=true";
+  const std::string one = dir_ + "/one.h5", two = dir_ + "/two.h5";
+  ASSERT_EQ(Run("run " + spec + set + " --quiet --threads 1 --out " + one).exit_code, 0);
+  const ProgramResult r = MpiRun(2, "run " + spec + set + " --quiet --mpi data --out " + two);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = TrialDatasets(one);
+  EXPECT_GT(a.size(), 20u);
+  EXPECT_TRUE(TrialDatasets(two) == a);
+}
+
 // Data mode with checkpoints (rank 0 writes them, every rank loads them): stopped by a signal to
 // mpirun right after a new checkpoint, resumed, finished: the single-process datasets.
 TEST_F(MpiTest, DataModeResumesFromRankZerosCheckpointsBitIdentically) {

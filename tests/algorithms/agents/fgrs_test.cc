@@ -184,6 +184,41 @@ TEST_F(FgrsTest, SameStreamSameRelabeling) {
   EXPECT_TRUE(a.data.r == b.data.r);
 }
 
+// One worker's columns (worker_chunks): round(x·count) of them relabeled, none outside the
+// range touched, and the outcome independent of what the other columns hold.
+TEST_F(FgrsTest, AWorkersColumnsAreRelabeledOnTheirOwn) {
+  ReplayingModel model(replay_.store(), slots_, layout_.obs_dim, layout_.episode_steps);
+  Fgrs fgrs(FgrsConfig{}, env_, model);
+  const replay::TransitionBatch before = Sample(100, 21);
+  replay::TransitionBatch a = before, b = before;
+  for (int j = 0; j < 100; ++j) {  // b: other goals and rewards outside the chunk
+    if (j >= 40 && j < 80) continue;
+    b.data.g.col(j).setConstant(7.0f);
+    b.data.r(0, j) = 5.0f;
+  }
+  const replay::TransitionBatch b_before = b;
+  engine::Rng r1(6, "chunk"), r2(6, "chunk");
+  const FgrsStats sa = fgrs.Relabel(a, 40, 40, replay_.store(), *ddpg_, r1);
+  const std::vector<int> chosen = fgrs.chosen();
+  const FgrsStats sb = fgrs.Relabel(b, 40, 40, replay_.store(), *ddpg_, r2);
+  EXPECT_EQ(sa.relabeled, 32);  // round(0.8 · 40)
+  EXPECT_EQ(sb.relabeled, sa.relabeled);
+  EXPECT_EQ(sb.fgrs_positive, sa.fgrs_positive);
+  EXPECT_EQ(sb.goal_shift_sum, sa.goal_shift_sum);
+  ASSERT_EQ(chosen.size(), 32u);
+  for (int j : chosen) EXPECT_TRUE(j >= 40 && j < 80) << j;
+  EXPECT_TRUE(a.data.g.middleCols(40, 40) == b.data.g.middleCols(40, 40));
+  EXPECT_TRUE(a.data.r.middleCols(40, 40) == b.data.r.middleCols(40, 40));
+  EXPECT_FALSE(a.data.g.middleCols(40, 40) == before.data.g.middleCols(40, 40));
+  for (int j = 0; j < 100; ++j) {
+    if (j >= 40 && j < 80) continue;
+    EXPECT_TRUE(a.data.g.col(j) == before.data.g.col(j)) << j;
+    EXPECT_TRUE(b.data.g.col(j) == b_before.data.g.col(j)) << j;
+    EXPECT_EQ(a.data.r(0, j), before.data.r(0, j)) << j;
+    EXPECT_EQ(a.future_step[j], before.future_step[j]) << j;
+  }
+}
+
 // A model that must not be asked: the goal-noise control rolls nothing out.
 class UnusedModel final : public models::DynamicsModel {
  public:

@@ -86,5 +86,53 @@ TEST(GoalProposer, BootstrappedTargetsReachTheDiscountedReturn) {
   }
 }
 
+// Worker chunks (the chunked sum that shares out over threads and ranks): the same bits on one
+// thread and on three, and the serial pass's parameters up to float rounding (the same gradient,
+// summed in another order).
+TEST(GoalProposer, WorkerChunksGiveOneThreadsBitsAndTheSerialPassUpToRounding) {
+  const DdpgDims dims{3, 2, 4, 0};
+  const int workers = 4, n = workers * 32;
+  replay::TransitionColumns rows;
+  rows.Resize(dims.obs, dims.goal, dims.descriptor, 0, n);
+  ProposerBatch batch{&rows, Eigen::MatrixXf::Zero(dims.goal, n),
+                      Eigen::MatrixXf::Zero(dims.goal, n)};
+  engine::Rng rng(4, "rows");
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < dims.obs; ++i) {
+      rows.o(i, j) = static_cast<float>(rng.Uniform(-1, 1));
+      rows.o2(i, j) = static_cast<float>(rng.Uniform(-1, 1));
+    }
+    const int m = j % 2;  // module m's slot: goal rows 2m, 2m + 1
+    rows.descriptor(m, j) = 1.0f;
+    for (int i = 0; i < dims.goal; ++i) rows.g(i, j) = static_cast<float>(rng.Uniform(-1, 1));
+    rows.r(0, j) = rng.Uniform() < 0.3 ? 0.0f : -1.0f;
+    for (int i = 2 * m; i < 2 * m + 2; ++i) {
+      batch.offset(i, j) = static_cast<float>(rng.Uniform(-0.5, 0.5));
+      batch.scale(i, j) = 0.5f;
+    }
+  }
+  auto make = [&](bool chunked, int threads) {
+    engine::Rng init(5, "init");
+    GoalProposer p(Small(), dims, init);
+    p.set_worker_chunks(chunked);
+    p.set_threads(threads);
+    p.UpdateNormalizers(rows.o, rows.g);
+    return p;
+  };
+  GoalProposer serial = make(false, 1), one = make(true, 1), three = make(true, 3);
+  const Eigen::VectorXf initial = serial.actor().params();
+  for (int step = 0; step < 5; ++step) {
+    for (GoalProposer* p : {&serial, &one, &three}) {
+      const ProposerStats s = p->Update(batch, workers, /*bootstrap=*/step % 2 == 0);
+      EXPECT_TRUE(std::isfinite(s.critic_loss));
+    }
+  }
+  EXPECT_TRUE(one.actor().params() == three.actor().params());
+  EXPECT_TRUE(one.critic().params() == three.critic().params());
+  EXPECT_GT((one.actor().params() - initial).cwiseAbs().maxCoeff(), 1e-4f);  // it learned
+  EXPECT_LT((one.actor().params() - serial.actor().params()).cwiseAbs().maxCoeff(), 1e-5f);
+  EXPECT_LT((one.critic().params() - serial.critic().params()).cwiseAbs().maxCoeff(), 1e-5f);
+}
+
 }  // namespace
 }  // namespace im3hrl::algorithms::learners
