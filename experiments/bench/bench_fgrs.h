@@ -6,6 +6,10 @@
 // BENCH lines fgrs_relabel (ms), fgrs_vs_update (ratio) and fgrs_gemm_fraction (the rollouts'
 // FLOP rate over the GEMM rate; target ≥ 0.6). --backend/--precision put the actor-critic and the
 // ensemble on another GEMM backend (the 256³ GEMM of the fraction stays the Eigen one).
+// Then the paper-size IM3HRL update with worker_chunks: FGRS per worker chunk, DDPG's and the
+// proposer's per-chunk and serial times (from the whole minibatch and one chunk), the ensemble's
+// training per update; BENCH im3hrl_update_serial_fraction and im3hrl_paper_updates_k{1,8,19,
+// 32,64} (hours of a paper-scale trial's updates on K ranks: a projection, docs/scale.md).
 #pragma once
 
 #include <string>

@@ -68,8 +68,8 @@ void AddBenchScale(CLI::App& bench, CommandList& commands, bool mpi) {
 
 void AddBenchFgrs(CLI::App& bench, CommandList& commands) {
   auto args = std::make_shared<BenchFgrsArgs>();
-  CLI::App* fgrs =
-      bench.add_subcommand("fgrs", "one FGRS relabel of a paper-size minibatch vs a DDPG update");
+  CLI::App* fgrs = bench.add_subcommand(
+      "fgrs", "FGRS and a paper-size IM3HRL update: cost, serial fraction, projection");
   fgrs->add_option("--repetitions", args->repetitions, "timed repetitions")
       ->check(CLI::Range(1, 100));
   fgrs->add_option("--backend", args->backend, "networks' GEMM: eigen or onednn")
