@@ -35,7 +35,11 @@ class Fgrs::ActorPolicy final : public models::RolloutPolicy {
       goals.col(c) = f.ws_.goals.col(active[c]);
       descriptors.col(c) = f.ws_.descriptors.col(active[c]);
     }
-    ddpg_.ActBatch(states, descriptors, goals, f.target_actor_, actions);
+    if (f.own_actor_) {
+      ddpg_.ActBatchOn(f.actor_copy_, f.act_in_, states, descriptors, goals, actions);
+    } else {
+      ddpg_.ActBatch(states, descriptors, goals, f.target_actor_, actions);
+    }
     if (f.config_.action_noise > 0) {
       const float max_u = static_cast<float>(ddpg_.config().max_u);
       const float std = static_cast<float>(f.config_.action_noise) * max_u;
@@ -167,22 +171,45 @@ void Fgrs::RollOut(learners::Ddpg& ddpg, engine::Rng& rng) {
   // Neither the actor nor the model learns during the rollouts: their weights' bf16 rounding is
   // made once, not at every step (same bits), and the actor's batches spread over the threads.
   // Thawed on every exit, exceptions included.
+  // With an own actor: its copy, frozen here, instead of Ddpg's batch acting.
+  if (own_actor_) {
+    nn::Mlp& source = target_actor_ ? ddpg.target_actor() : ddpg.actor();
+    if (!actor_copied_) {
+      actor_copy_ = source;
+      actor_copied_ = true;
+    } else {
+      actor_copy_.params() = source.params();
+    }
+  }
   struct Frozen {
     learners::Ddpg& ddpg;
     models::DynamicsModel& model;
-    Frozen(learners::Ddpg& d, bool target, models::DynamicsModel& m) : ddpg(d), model(m) {
-      ddpg.BeginBatchActing(target);
+    nn::Mlp* own;
+    Frozen(learners::Ddpg& d, bool target, models::DynamicsModel& m, nn::Mlp* own_actor)
+        : ddpg(d), model(m), own(own_actor) {
+      if (own != nullptr) {
+        own->FreezeWeights();
+      } else {
+        ddpg.BeginBatchActing(target);
+      }
       try {
         model.FreezeWeights();
       } catch (...) {  // the destructor does not run for a constructor that throws
         model.ThawWeights();
-        ddpg.EndBatchActing();
+        ThawActor();
         throw;
+      }
+    }
+    void ThawActor() {
+      if (own != nullptr) {
+        own->ThawWeights();
+      } else {
+        ddpg.EndBatchActing();
       }
     }
     void Thaw() {
       model.ThawWeights();
-      ddpg.EndBatchActing();
+      ThawActor();
     }
     ~Frozen() {
       try {
@@ -192,7 +219,7 @@ void Fgrs::RollOut(learners::Ddpg& ddpg, engine::Rng& rng) {
     }
   };
   ActorPolicy policy(*this, ddpg, rng);
-  Frozen frozen(ddpg, target_actor_, model_);
+  Frozen frozen(ddpg, target_actor_, model_, own_actor_ ? &actor_copy_ : nullptr);
   rollout_.Run(ws_.start.leftCols(k), ws_.horizon, ws_.member, policy, options_, &rng,
                ws_.end.leftCols(k), &ws_.steps_taken);
   frozen.Thaw();
@@ -233,6 +260,14 @@ void Fgrs::CountHerRows(const replay::TransitionBatch& batch, int n, FgrsStats& 
     ++stats.her_rows;
     stats.her_positive += batch.data.r(0, j) == 0.0f ? 1 : 0;
   }
+}
+
+void Fgrs::CopyRangeFrom(const Fgrs& other) {
+  observed_ = other.observed_;
+  low_ = other.low_;
+  high_ = other.high_;
+  options_.clip_low = other.options_.clip_low;
+  options_.clip_high = other.options_.clip_high;
 }
 
 void Fgrs::Archive(engine::StateArchive& a) {

@@ -21,6 +21,7 @@
 #include "algorithms/learners/ddpg.h"
 #include "algorithms/models/dynamics_model.h"
 #include "algorithms/models/model_rollout.h"
+#include "algorithms/nn/mlp.h"
 #include "algorithms/replay/episode_store.h"
 #include "algorithms/replay/transition_batch.h"
 #include "engine/core/modular_goal_env.h"
@@ -117,6 +118,12 @@ class Fgrs {
 
   // The observed range (the only state that outlives a call), for checkpoints.
   void Archive(engine::StateArchive& a);
+  // `other`'s observed range (a lane that relabels on another thread takes the main one's).
+  void CopyRangeFrom(const Fgrs& other);
+  // On: rollouts act with this object's own frozen copy of the ddpg's (target) actor, taken at
+  // each call, on the calling thread (Ddpg::ActBatchOn), instead of Ddpg's batch acting, so
+  // several Fgrs lanes (each with its own model replica) may relabel at once. The same bits.
+  void set_own_actor(bool on) { own_actor_ = on; }
 
   // The columns the last Relabel call rolled out (ascending).
   const std::vector<int>& chosen() const { return ws_.chosen; }
@@ -144,6 +151,10 @@ class Fgrs {
   models::RolloutOptions options_;
   bool target_actor_ = false;
   bool noise_goals_ = false;
+  bool own_actor_ = false;
+  bool actor_copied_ = false;
+  nn::Mlp actor_copy_;      // own_actor_: the rollouts' actor
+  Eigen::MatrixXf act_in_;  // own_actor_: its input buffer
   // Scratch of one Relabel call, apart from the state (low_, high_, observed_): nothing in it
   // outlives a call or is checkpointed. Sized once to the largest batch.
   struct Workspace {

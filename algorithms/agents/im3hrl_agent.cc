@@ -267,6 +267,7 @@ void Im3hrlAgent::TrainCycle(std::vector<float>& metrics) {
     TrainModel(metrics);
   }
   replay_.ClearNew();
+  lanes_stale_ = true;  // the model and FGRS's range may have changed
   CycleStats cycle;
   const std::vector<double> proportions = replay_.Proportions(
       curriculum::ReplayWeights(selector_, replay_modules_), config_.selector.epsilon);
@@ -313,11 +314,19 @@ void Im3hrlAgent::RelabelMinibatch(uint64_t index, CycleStats& cycle) {
 // proposer then read each chunk on the same rank. Only the statistics travel.
 void Im3hrlAgent::RelabelByWorker(uint64_t index, CycleStats& cycle) {
   const int workers = schedule_.workers, n = schedule_.batch_size;
+  // This rank's chunks on its threads: lane t's replica and actor copy on thread t (one thread:
+  // the main FGRS, whose members and actor spread over the threads as without chunks).
+  engine::Team* team = ddpg_.team();
+  const auto [first, last] = team != nullptr && team->size() > 1 ? team->MyBlock(workers)
+                                                                 : std::pair<int, int>{0, workers};
+  const int threads = std::max(1, std::min(ddpg_.threads(), last - first));
+  if (threads > 1) PrepareRelabelLanes(threads);
   relabel_reducer_.Reduce(
-      workers, 1, ddpg_.team(),
-      [&](int, int w, double* s) {
+      workers, threads, team,
+      [&](int t, int w, double* s) {
         engine::Rng rng(seed_, "agent.fgrs_worker", index * static_cast<uint64_t>(workers) + w);
-        const FgrsStats f = fgrs_.Relabel(batch_, w * n, n, replay_.store(), ddpg_, rng);
+        Fgrs& fgrs = threads > 1 ? lanes_[t]->fgrs : fgrs_;
+        const FgrsStats f = fgrs.Relabel(batch_, w * n, n, replay_.store(), ddpg_, rng);
         int positive = 0;
         for (int j = w * n; j < (w + 1) * n; ++j) positive += batch_.data.r(0, j) == 0.0f;
         s[0] = f.relabeled;
@@ -342,6 +351,18 @@ void Im3hrlAgent::RelabelByWorker(uint64_t index, CycleStats& cycle) {
     cycle.original_rows += n - f.relabeled - f.her_rows;
     cycle.positive_rows += static_cast<int64_t>(chunk(6));
   }
+}
+
+void Im3hrlAgent::PrepareRelabelLanes(int threads) {
+  while (static_cast<int>(lanes_.size()) < threads) {
+    lanes_.push_back(std::make_unique<RelabelLane>(model_, config_.fgrs, env_));
+    lanes_.back()->model.CopyParametersFrom(model_);
+  }
+  if (lanes_stale_) {
+    for (auto& lane : lanes_) lane->model.CopyParametersFrom(model_);
+    lanes_stale_ = false;
+  }
+  for (auto& lane : lanes_) lane->fgrs.CopyRangeFrom(fgrs_);
 }
 
 void Im3hrlAgent::CountHerOnly(CycleStats& cycle) const {

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <deque>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -253,6 +254,21 @@ class Im3hrlAgent : public engine::Agent {
   // from the ranks that relabeled them.
   static constexpr int kRelabelScalars = 7;
   engine::ChunkReducer relabel_reducer_{{}, kRelabelScalars};
+  // worker_chunks on several threads: one FGRS lane per thread, each with a replica of the
+  // ensemble (refreshed once per cycle, after the model trained) and its own actor copy.
+  struct RelabelLane {
+    models::GaussianEnsemble model;
+    Fgrs fgrs;
+    RelabelLane(const models::GaussianEnsemble& m, const FgrsConfig& c,
+                const engine::ModularGoalEnv& env)
+        : model(m), fgrs(c, env, model) {
+      model.set_threads(1);
+      fgrs.set_own_actor(true);
+    }
+  };
+  std::vector<std::unique_ptr<RelabelLane>> lanes_;
+  bool lanes_stale_ = true;
+  void PrepareRelabelLanes(int threads);
   learners::ProposerBatch proposer_batch_;
   replay::TransitionColumns proposal_rows_;
   models::TransitionSet model_batch_, scaler_set_, holdout_set_;

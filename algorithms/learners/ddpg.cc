@@ -260,15 +260,16 @@ void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, flo
   for (int i = 0; i < dims_.action; ++i) action[i] = max_u * buffers.out[i];
 }
 
-void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
-                    const nn::ConstMatrixRef& g, bool target, nn::MatrixRef action) {
+nn::MatrixRef Ddpg::ActInput(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
+                             const nn::ConstMatrixRef& g, nn::MatrixRef action,
+                             Eigen::MatrixXf& buffer) const {
   const int n = static_cast<int>(o.cols());
   IM3HRL_DEMAND(o.rows() == dims_.obs && d.rows() == dims_.descriptor && g.rows() == dims_.goal &&
                     d.cols() == n && g.cols() == n && action.rows() == dims_.action &&
                     action.cols() == n,
                 "ActBatch shapes");
-  if (act_batch_in_.cols() < n) act_batch_in_.resize(dims_.actor_input(), n);
-  auto in = act_batch_in_.leftCols(n);
+  if (buffer.cols() < n) buffer.resize(dims_.actor_input(), n);
+  nn::MatrixRef in = buffer.leftCols(n);
   const float clip = static_cast<float>(config_.clip_obs);
   auto obs_rows = in.topRows(dims_.obs);
   auto goal_rows = in.bottomRows(dims_.goal);
@@ -279,6 +280,20 @@ void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
     goal_norm_.Normalize(goal_rows, goal_rows);
   }
   in.middleRows(dims_.obs, dims_.descriptor) = d;
+  return in;
+}
+
+void Ddpg::ActBatchOn(nn::Mlp& actor, Eigen::MatrixXf& input, const nn::ConstMatrixRef& o,
+                      const nn::ConstMatrixRef& d, const nn::ConstMatrixRef& g,
+                      nn::MatrixRef action) const {
+  const nn::MatrixRef in = ActInput(o, d, g, action, input);
+  action = actor.Forward(in) * static_cast<float>(config_.max_u);
+}
+
+void Ddpg::ActBatch(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
+                    const nn::ConstMatrixRef& g, bool target, nn::MatrixRef action) {
+  const int n = static_cast<int>(o.cols());
+  const nn::MatrixRef in = ActInput(o, d, g, action, act_batch_in_);
   nn::Mlp& net = target ? target_actor_ : actor_;
   const float max_u = static_cast<float>(config_.max_u);
   // Whole groups of columns that the GEMM computes alike however the batch is cut.

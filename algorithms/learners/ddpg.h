@@ -159,6 +159,12 @@ class Ddpg {
   // thread. Model rollouts act this way. A Begin that throws leaves nothing frozen.
   void BeginBatchActing(bool target);
   void EndBatchActing();
+  // ActBatch's actions on `actor` (a copy of this learner's actor or target actor, frozen or
+  // not) with `input` as its buffer, on the calling thread: const, so threads with copies of
+  // their own may act at once (FGRS's worker chunks). The bits of ActBatch on the same weights.
+  void ActBatchOn(nn::Mlp& actor, Eigen::MatrixXf& input, const nn::ConstMatrixRef& o,
+                  const nn::ConstMatrixRef& d, const nn::ConstMatrixRef& g,
+                  nn::MatrixRef action) const;
 
   // Normaliser statistics from raw o and g columns (clipped to ±clip_obs first, as the
   // reference); the new statistics take effect at once (reference recompute_stats).
@@ -203,6 +209,10 @@ class Ddpg {
   void RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
                 ChunkSums& sums) const;
   void EnsureBatch(int n);
+  // The actor's input of ActBatch (clipped, normalised o and g, and d) in `buffer`'s left n.
+  nn::MatrixRef ActInput(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
+                         const nn::ConstMatrixRef& g, nn::MatrixRef action,
+                         Eigen::MatrixXf& buffer) const;
 
   DdpgConfig config_;
   DdpgDims dims_;

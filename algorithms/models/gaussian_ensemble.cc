@@ -501,6 +501,16 @@ void GaussianEnsemble::Archive(engine::StateArchive& a) {
   a.Array("input_std", input_std_);
 }
 
+void GaussianEnsemble::CopyParametersFrom(const GaussianEnsemble& other) {
+  IM3HRL_DEMAND(other.members() == members() && other.state_dim_ == state_dim_ &&
+                    other.action_dim_ == action_dim_,
+                "ensemble replica of another shape");
+  for (int m = 0; m < members(); ++m) members_[m].params() = other.members_[m].params();
+  bounds_ = other.bounds_;
+  input_mean_ = other.input_mean_;
+  input_std_ = other.input_std_;
+}
+
 void GaussianEnsemble::FreezeWeights() {
   for (nn::Mlp& member : members_) member.FreezeWeights();
 }

@@ -140,6 +140,10 @@ class GaussianEnsemble : public DynamicsModel {
   const Eigen::VectorXf& input_std() const { return input_std_; }
 
   void Archive(engine::StateArchive& a);  // members, optimiser states, bounds, scaler; bit-exact
+  // What predictions read of `other` (a copy of this ensemble's shape): the members' weights,
+  // the bounds and the input scaler. A replica that predicts on another thread (FGRS's worker
+  // chunks); its optimiser states are left as they are.
+  void CopyParametersFrom(const GaussianEnsemble& other);
 
  private:
   void StepAll(const std::vector<bool>& stepped);

@@ -341,6 +341,32 @@ TEST(DdpgTest, BatchActingBitsDoNotDependOnTheThreadCount) {
   }
 }
 
+// ActBatchOn with a frozen copy of the (target) actor and a buffer of the caller's: ActBatch's
+// bits, for the actor and its target (FGRS's lanes act this way on their own threads).
+TEST(DdpgTest, ActBatchOnAFrozenCopyGivesActBatchsBits) {
+  const DdpgDims dims{10, 3, 6, 4};
+  engine::Rng init(13, "ddpg_on_init"), data(14, "ddpg_on_data");
+  Ddpg ddpg(SmallConfig(), dims, init);
+  ddpg.Update(RandomBatch(dims, 64, data), 2);  // the actor and its target now differ
+  const int n = 300;
+  Eigen::MatrixXf o(dims.obs, n), d = Eigen::MatrixXf::Zero(dims.descriptor, n), g(dims.goal, n);
+  FillUniform(o, data, -3, 3);
+  FillUniform(g, data, -3, 3);
+  for (int j = 0; j < n; ++j) d(j % dims.descriptor, j) = 1;
+  ddpg.UpdateNormalizers(o, g);
+  for (const bool target : {false, true}) {
+    Eigen::MatrixXf want(dims.action, n), got(dims.action, n), buffer;
+    ddpg.BeginBatchActing(target);
+    ddpg.ActBatch(o, d, g, target, want);
+    ddpg.EndBatchActing();
+    nn::Mlp copy = target ? ddpg.target_actor() : ddpg.actor();
+    copy.FreezeWeights();
+    ddpg.ActBatchOn(copy, buffer, o, d, g, got);
+    copy.ThawWeights();
+    EXPECT_EQ(std::memcmp(want.data(), got.data(), sizeof(float) * want.size()), 0) << target;
+  }
+}
+
 TEST(DdpgTest, UpdatesAreBitIdenticalForASeedAndDifferAcrossSeeds) {
   const Eigen::VectorXf a = TrainedParams(8), b = TrainedParams(8), c = TrainedParams(9);
   EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * a.size()), 0);

@@ -230,6 +230,33 @@ TEST(GaussianEnsembleTest, SampledNextStatesDoNotDependOnTheThreadCount) {
   }
 }
 
+// A replica of another initialisation given the original's parameters (CopyParametersFrom,
+// FGRS's lanes) predicts the original's bits, samples included.
+TEST(GaussianEnsembleTest, AReplicaPredictsTheOriginalsBits) {
+  engine::Rng data(15, "ensemble_replica_data");
+  GaussianEnsembleConfig config;
+  config.hidden_units = {40, 40};
+  const int n = 300;
+  const Eigen::MatrixXf state = Uniform(6, n, data), action = Uniform(2, n, data);
+  std::vector<int> members(n);
+  for (int& m : members) m = static_cast<int>(data.UniformInt(5));
+  engine::Rng init_a(16, "a"), init_b(17, "b");
+  GaussianEnsemble original(config, 6, 2, init_a), replica(config, 6, 2, init_b);
+  original.FitInputScaler(state, action);
+  original.set_threads(2);
+  auto predict = [&](GaussianEnsemble& e) {
+    engine::Rng noise(18, "noise");
+    Eigen::MatrixXf next(6, n);
+    e.PredictNextState(members, state, action, PredictMode::kSample, &noise, next);
+    return next;
+  };
+  const Eigen::MatrixXf want = predict(original);
+  EXPECT_NE(std::memcmp(want.data(), predict(replica).data(), sizeof(float) * want.size()), 0);
+  replica.CopyParametersFrom(original);
+  const Eigen::MatrixXf got = predict(replica);
+  EXPECT_EQ(std::memcmp(want.data(), got.data(), sizeof(float) * want.size()), 0);
+}
+
 // Training with the members at once: every member's parameters, the bounds and the returned NLL
 // have the bits of one thread (members' terms summed in member order), weight decay included.
 TEST(GaussianEnsembleTest, TrainingDoesNotDependOnTheThreadCount) {
