@@ -17,6 +17,7 @@
 #include "engine/core/parallel_for.h"
 #include "engine/core/team.h"
 #include "engine/run/trial_runner.h"
+#include "experiments/bench/im3hrl_update.h"
 #include "experiments/bench/median.h"
 #include "sim/task/modular_fetch_env.h"
 
@@ -286,6 +287,19 @@ bool ReportIm3hrl(const BenchScaleArgs& args, const std::string& one_label,
   return ok;
 }
 
+// The paper-size IM3HRL update (im3hrl_update.h) on one core or rank and on all: its line and
+// BENCH `metric`; true if FGRS was active and the bits agree.
+bool ReportIm3hrlUpdate(const std::string& one_label, const std::string& all_label,
+                        const std::string& metric, double one, double all, bool active, bool same) {
+  std::printf(
+      "IM3HRL update, 19 x 256, worker_chunks = true (FGRS, 1/4 ensemble step, proposer, DDPG; "
+      "median of cycles of 4): %s %.1f ms, %s %.1f ms; FGRS active: %s; same bits: %s\n",
+      one_label.c_str(), 1e3 * one, all_label.c_str(), 1e3 * all, active ? "yes" : "NO",
+      same ? "yes" : "NO");
+  SpeedupLine(metric.c_str(), 1 / one, 1 / all);
+  return active && same;
+}
+
 }  // namespace
 
 int BenchScaleCommand(const BenchScaleArgs& args) {
@@ -330,7 +344,14 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
   if (args.im3hrl_cycles > 0) {
     const bool im3hrl_same = ReportIm3hrl(args, "1 thread", "2 threads",
                                           "im3hrl_trial_threads2_speedup", im3hrl_1, im3hrl_2);
-    same = same && im3hrl_same;
+    double one = 0, two = 0;
+    Eigen::VectorXf p1, p2;
+    bool active = Im3hrlPaperUpdateSeconds(1, nullptr, reps, &one, &p1);
+    active &= Im3hrlPaperUpdateSeconds(2, nullptr, reps, &two, &p2);
+    const bool update_same =
+        ReportIm3hrlUpdate("1 thread", "2 threads", "im3hrl_update_threads2_speedup", one, two,
+                           active, SameBits(p1, p2));
+    same = same && im3hrl_same && update_same;
   }
   return same ? 0 : 1;
 }
@@ -380,6 +401,19 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     data_mode(true, shared);
     data_mode(false, messages);
   }
+  // The paper-size IM3HRL update: rank 0 alone, then all ranks through shared memory.
+  double update_alone = 0, update_all = 0;
+  Eigen::VectorXf update_alone_params, update_all_params;
+  bool update_active = true;
+  if (args.im3hrl_cycles > 0) {
+    if (root) {
+      update_active &=
+          Im3hrlPaperUpdateSeconds(1, nullptr, reps, &update_alone, &update_alone_params);
+    }
+    team->Barrier();
+    team->set_memory_sharing(true);
+    update_active &= Im3hrlPaperUpdateSeconds(1, team.get(), reps, &update_all, &update_all_params);
+  }
   // Trial-parallel mode's share-out: every rank runs a whole trial of its own at once (rank 0's
   // alone took t1 above). Throughput ratio: K trials in the slowest rank's time against one in t1.
   team->Barrier();
@@ -402,7 +436,11 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     const bool im3hrl_same = ReportIm3hrl(
         args, "1 rank", std::to_string(ranks) + " ranks (shared memory)",
         "mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup", alone.im3hrl, shared.im3hrl);
-    same = same && im3hrl_same;
+    const bool update_same = ReportIm3hrlUpdate(
+        "1 rank", std::to_string(ranks) + " ranks (shared memory)",
+        "mpi_" + std::to_string(ranks) + "rank_im3hrl_update_speedup", update_alone, update_all,
+        update_active, SameBits(update_alone_params, update_all_params));
+    same = same && im3hrl_same && update_same;
   }
   return same ? 0 : 1;
 }
