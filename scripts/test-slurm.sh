@@ -5,7 +5,9 @@
 # while it runs, requeued and resumed from its checkpoint, then the two shards merged and
 # compared with a single-process run of the same spec: every /trials dataset must be equal.
 # Then (with MPI) a 2-task job of scripts/slurm/mpi-trial.sbatch (one trial in MPI's data mode,
-# checkpoints every epoch), pre-empted likewise, requeued, resumed and compared the same way.
+# checkpoints every epoch), pre-empted likewise, requeued, resumed and compared the same way; and
+# a 2-task IM3HRL job of scripts/slurm/im3hrl-paper.sbatch (worker chunks, FGRS, the ensemble
+# and the proposer active) likewise.
 # Not part of CI (starting Slurm takes a while); docs/scale.md. Prints PASS or FAIL lines; exit 0
 # only if everything passed. Environment: IM3HRL (default build/im3hrl), SLURM_DIR (default
 # /tmp/im3hrl-slurm).
@@ -85,5 +87,33 @@ if command -v mpirun > /dev/null; then
   check "the MPI job's result equals the single-process run" same_datasets \
     "$work/mpi-single.h5" "$work/mpi.h5"
   echo "MPI job log: $work/mpi.log"
+
+  # IM3HRL with worker chunks through scripts/slurm/im3hrl-paper.sbatch at test scale: FGRS, the
+  # ensemble and the proposer active, 2 ranks, pre-empted, requeued, resumed.
+  im3hrl_spec=tests/experiments/im3hrl_fetch.toml
+  im3hrl_set=(--set schedule.epochs=150 --set method.IM3HRL.worker_chunks=true)
+  "$im3hrl" run "$im3hrl_spec" --quiet --threads 1 --seed 0 "${im3hrl_set[@]}" \
+    --out "$work/im3hrl-single.h5"
+  im3hrl_job=$(sbatch --parsable --ntasks=2 --cpus-per-task=1 --time=10 --chdir="$PWD" \
+    --output="$work/im3hrl.log" \
+    --export=ALL,IM3HRL="$im3hrl",IM3HRL_SPEC="$im3hrl_spec" scripts/slurm/im3hrl-paper.sbatch \
+    0 "$work/im3hrl" "${im3hrl_set[@]}")
+  echo "submitted IM3HRL job $im3hrl_job"
+  im3hrl_out=$work/im3hrl/im3hrl_fetch_im3hrl_s0.h5
+  for _ in $(seq 240); do [ -e "$im3hrl_out.ckpt/trial_0.h5" ] && break; sleep 0.5; done
+  sleep 2
+  scancel --batch --signal=USR1 "$im3hrl_job"
+  echo "pre-empted $im3hrl_job"
+  for _ in $(seq 600); do
+    squeue -h -j "$im3hrl_job" 2>/dev/null | grep -q . || break
+    sleep 1
+  done
+  check "the pre-empted IM3HRL job was requeued and ran again" grep -q "attempt 2" \
+    "$work/im3hrl.log"
+  check "its second attempt resumed from the checkpoints" grep -q "resuming from the checkpoints" \
+    "$work/im3hrl.log"
+  check "the IM3HRL job's result equals the single-process run" same_datasets \
+    "$work/im3hrl-single.h5" "$im3hrl_out"
+  echo "IM3HRL job log: $work/im3hrl.log"
 fi
 exit $failed

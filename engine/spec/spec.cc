@@ -128,57 +128,36 @@ toml::table OverrideTable(const std::string& arg) {
   return std::move(*parsed.get("v")->as_table());
 }
 
-void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& diagnostics) {
-  const SourceLocation where{"--set " + arg, 0, 0};
-  const size_t eq = arg.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    diagnostics.Error(where, "expected KEY=VALUE, e.g. --set schedule.epochs=5");
-    return;
-  }
-  const std::vector<std::string> path = SplitKey(arg.substr(0, eq));
+// The key of `--set KEY=VALUE` split at its dots, or an error (empty parts, too short or deep).
+bool OverrideKey(const std::string& arg, size_t eq, const SourceLocation& where,
+                 SpecDiagnostics& diagnostics, std::vector<std::string>& path) {
+  path = SplitKey(arg.substr(0, eq));
   for (const std::string& part : path) {
     if (part.empty()) {
       diagnostics.Error(where, "empty component in key " + arg.substr(0, eq));
-      return;
+      return false;
     }
   }
   if (path.size() < 2) {
     diagnostics.Error(where,
                       "key " + path[0] + " must name a table and a key, e.g. schedule.epochs");
-    return;
+    return false;
   }
   if (path.size() > static_cast<size_t>(kMaxKeyDepth)) {
     diagnostics.Error(where, "the key nests deeper than " + std::to_string(kMaxKeyDepth) +
                                  " levels; a spec needs at most 4");
-    return;
+    return false;
   }
-  toml::table* table = nullptr;
-  size_t next = 1;
-  if (path[0] == "method") {
-    toml::array* methods = root["method"].as_array();
-    std::vector<std::string> names;
-    if (methods != nullptr) {
-      for (toml::node& m : *methods) {
-        toml::table* t = m.as_table();
-        if (t == nullptr) continue;
-        const std::string name = (*t)["name"].value_or(std::string());
-        names.push_back(name);
-        if (name == path[1]) table = t;
-      }
-    }
-    if (table == nullptr) {
-      std::string message = "no method named " + path[1];
-      const std::string suggestion = DidYouMean(path[1], names);
-      if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
-      diagnostics.Error(where, message);
-      return;
-    }
-    next = 2;
-    if (path.size() < 3) {
-      diagnostics.Error(where, "expected method.NAME.KEY");
-      return;
-    }
-  } else {
+  return true;
+}
+
+// The table the key's first parts name: method NAME's (`next` = 2) or a top-level one, made if
+// missing (`next` = 1); null after an error.
+toml::table* OverrideRoot(toml::table& root, const std::vector<std::string>& path,
+                          const std::string& arg, const SourceLocation& where,
+                          SpecDiagnostics& diagnostics, size_t& next) {
+  next = 1;
+  if (path[0] != "method") {
     if (std::find(kTopLevelKeys.begin(), kTopLevelKeys.end(), path[0]) == kTopLevelKeys.end() ||
         path[0] == "perturbation") {
       std::string message = "unknown table " + path[0];
@@ -186,15 +165,51 @@ void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& d
           DidYouMean(path[0], {"experiment", "schedule", "env", "defaults", "method"});
       if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
       diagnostics.Error(where, message);
-      return;
+      return nullptr;
     }
     if (!root.contains(path[0])) root.insert(path[0], OverrideTable(arg));
-    table = root[path[0]].as_table();
-    if (table == nullptr) {
-      diagnostics.Error(where, path[0] + " is not a table in the spec");
-      return;
+    toml::table* table = root[path[0]].as_table();
+    if (table == nullptr) diagnostics.Error(where, path[0] + " is not a table in the spec");
+    return table;
+  }
+  toml::table* table = nullptr;
+  std::vector<std::string> names;
+  if (toml::array* methods = root["method"].as_array(); methods != nullptr) {
+    for (toml::node& m : *methods) {
+      toml::table* t = m.as_table();
+      if (t == nullptr) continue;
+      const std::string name = (*t)["name"].value_or(std::string());
+      names.push_back(name);
+      if (name == path[1]) table = t;
     }
   }
+  if (table == nullptr) {
+    std::string message = "no method named " + path[1];
+    const std::string suggestion = DidYouMean(path[1], names);
+    if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
+    diagnostics.Error(where, message);
+    return nullptr;
+  }
+  next = 2;
+  if (path.size() < 3) {
+    diagnostics.Error(where, "expected method.NAME.KEY");
+    return nullptr;
+  }
+  return table;
+}
+
+void ApplyOverride(toml::table& root, const std::string& arg, SpecDiagnostics& diagnostics) {
+  const SourceLocation where{"--set " + arg, 0, 0};
+  const size_t eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    diagnostics.Error(where, "expected KEY=VALUE, e.g. --set schedule.epochs=5");
+    return;
+  }
+  std::vector<std::string> path;
+  if (!OverrideKey(arg, eq, where, diagnostics, path)) return;
+  size_t next = 1;
+  toml::table* table = OverrideRoot(root, path, arg, where, diagnostics, next);
+  if (table == nullptr) return;
   for (; next + 1 < path.size(); ++next) {
     if (!table->contains(path[next])) table->insert(path[next], OverrideTable(arg));
     toml::table* sub = (*table)[path[next]].as_table();

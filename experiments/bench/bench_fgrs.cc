@@ -254,6 +254,21 @@ void ReportIm3hrlUpdate(const BenchFgrsArgs& args, const sim::task::ModularFetch
   }
 }
 
+// --backend and --precision as a NnSpec; false (and the error printed) for a bad value.
+bool ResolveNn(const BenchFgrsArgs& args, algorithms::nn::NnSpec* nn) {
+  namespace alg = algorithms;
+  try {
+    nn->backend = engine::ResolveChoice("backend", args.backend, alg::nn::kGemmBackendNames);
+    nn->precision = engine::ResolveChoice("precision", args.precision, alg::nn::kPrecisionNames);
+    nn->Validate();
+  } catch (const engine::ConfigError& e) {
+    std::fprintf(stderr, "error: --%s %s: %s\n", e.key().c_str(), e.value().c_str(),
+                 e.problem().c_str());
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int BenchFgrsCommand(const BenchFgrsArgs& args) {
@@ -274,15 +289,7 @@ int BenchFgrsCommand(const BenchFgrsArgs& args) {
   const alg::learners::DdpgDims dims{layout.obs_dim, layout.num_modules(), layout.goal_dim(),
                                      layout.action_dim};
   alg::nn::NnSpec nn;
-  try {
-    nn.backend = engine::ResolveChoice("backend", args.backend, alg::nn::kGemmBackendNames);
-    nn.precision = engine::ResolveChoice("precision", args.precision, alg::nn::kPrecisionNames);
-    nn.Validate();
-  } catch (const engine::ConfigError& e) {
-    std::fprintf(stderr, "error: --%s %s: %s\n", e.key().c_str(), e.value().c_str(),
-                 e.problem().c_str());
-    return kExitBadInput;
-  }
+  if (!ResolveNn(args, &nn)) return kExitBadInput;
   alg::learners::DdpgConfig ddpg_config;
   ddpg_config.nn = nn;
   alg::learners::Ddpg ddpg(ddpg_config, dims, init);

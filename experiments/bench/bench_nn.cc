@@ -190,6 +190,48 @@ std::string Suffix(const algorithms::nn::GemmConfig& config) {
          algorithms::nn::PrecisionName(config.precision);
 }
 
+// libtorch's figures for the same workloads (0: not measured).
+struct TorchFigures {
+  double mlp = 0, ddpg = 0, paper = 0;
+};
+
+// The BENCH lines: unsuffixed for the default backend (eigen, fp32), then one set per backend.
+void PrintBenchLines(const BenchNnArgs& args,
+                     const std::vector<algorithms::nn::GemmConfig>& configs,
+                     const std::vector<NetFigures>& figures, double mlp_flops,
+                     const TorchFigures& torch) {
+  const double torch_mlp = torch.mlp, torch_ddpg = torch.ddpg, torch_paper = torch.paper;
+  // The unsuffixed lines keep meaning the default backend (eigen, fp32).
+  const double mlp_gflops = mlp_flops / figures[0].mlp_us / 1e3;
+  BenchLine("gemm_256", figures[0].gemm_gflops, 0, "GFLOP/s");
+  BenchLine("mlp_fwd_bwd", figures[0].mlp_us, torch_mlp, "us");
+  BenchLine("mlp_fwd_bwd_gflops", mlp_gflops, 0, "GFLOP/s");
+  BenchLine("gemm_fraction", mlp_gflops / figures[0].gemm_gflops, 0, "fraction");
+  BenchLine("ddpg_update", figures[0].ddpg_us, torch_ddpg, "us");
+  BenchLine("act_one", figures[0].act_us, 0, "us");
+  for (size_t i = 0; i < configs.size(); ++i) {
+    const std::string suffix = Suffix(configs[i]);
+    BenchLine("mlp_fwd_bwd_" + suffix, figures[i].mlp_us, torch_mlp, "us");
+    BenchLine("ddpg_update_" + suffix, figures[i].ddpg_us, torch_ddpg, "us");
+    BenchLine("ddpg_update_paper_" + suffix, figures[i].ddpg_paper_us, torch_paper, "us");
+    BenchLine("paper_trial_update_hours_" + suffix,
+              PaperTrialUpdateHours(args, figures[i].ddpg_paper_us),
+              torch_paper > 0 ? PaperTrialUpdateHours(args, torch_paper) : 0, "h");
+  }
+  if (configs.size() == 3) {
+    const NetFigures& fp32 = figures[1];
+    const NetFigures& bf16 = figures[2];
+    // The best fp32 GEMM rate this machine gives us: oneDNN's, beside Eigen's gemm_256.
+    const double best = std::max(fp32.gemm_gflops, figures[0].gemm_gflops);
+    BenchLine("gemm_best_fp32", best, 0, "GFLOP/s");
+    BenchLine("mlp_fraction_of_best_fp32", mlp_flops / fp32.mlp_us / 1e3 / best, 0, "fraction");
+    std::printf("BENCH bf16_speedup ours=%.4g reference=%.4g ratio=%.3f unit=us\n", bf16.mlp_us,
+                fp32.mlp_us, fp32.mlp_us / bf16.mlp_us);
+    std::printf("BENCH bf16_speedup_paper_update ours=%.4g reference=%.4g ratio=%.3f unit=us\n",
+                bf16.ddpg_paper_us, fp32.ddpg_paper_us, fp32.ddpg_paper_us / bf16.ddpg_paper_us);
+  }
+}
+
 }  // namespace
 
 int BenchNnCommand(const BenchNnArgs& args) {
@@ -255,35 +297,7 @@ int BenchNnCommand(const BenchNnArgs& args) {
               static_cast<long long>(args.paper_cycles), args.paper_updates,
               args.paper_spec.empty() ? "" : ", the schedule of ", args.paper_spec.c_str());
 
-  // The unsuffixed lines keep meaning the default backend (eigen, fp32).
-  const double mlp_gflops = mlp_flops / eigen.mlp_us / 1e3;
-  BenchLine("gemm_256", eigen.gemm_gflops, 0, "GFLOP/s");
-  BenchLine("mlp_fwd_bwd", eigen.mlp_us, torch_mlp, "us");
-  BenchLine("mlp_fwd_bwd_gflops", mlp_gflops, 0, "GFLOP/s");
-  BenchLine("gemm_fraction", mlp_gflops / eigen.gemm_gflops, 0, "fraction");
-  BenchLine("ddpg_update", eigen.ddpg_us, torch_ddpg, "us");
-  BenchLine("act_one", eigen.act_us, 0, "us");
-  for (size_t i = 0; i < configs.size(); ++i) {
-    const std::string suffix = Suffix(configs[i]);
-    BenchLine("mlp_fwd_bwd_" + suffix, figures[i].mlp_us, torch_mlp, "us");
-    BenchLine("ddpg_update_" + suffix, figures[i].ddpg_us, torch_ddpg, "us");
-    BenchLine("ddpg_update_paper_" + suffix, figures[i].ddpg_paper_us, torch_paper, "us");
-    BenchLine("paper_trial_update_hours_" + suffix,
-              PaperTrialUpdateHours(args, figures[i].ddpg_paper_us),
-              torch_paper > 0 ? PaperTrialUpdateHours(args, torch_paper) : 0, "h");
-  }
-  if (configs.size() == 3) {
-    const NetFigures& fp32 = figures[1];
-    const NetFigures& bf16 = figures[2];
-    // The best fp32 GEMM rate this machine gives us: oneDNN's, beside Eigen's gemm_256.
-    const double best = std::max(fp32.gemm_gflops, eigen.gemm_gflops);
-    BenchLine("gemm_best_fp32", best, 0, "GFLOP/s");
-    BenchLine("mlp_fraction_of_best_fp32", mlp_flops / fp32.mlp_us / 1e3 / best, 0, "fraction");
-    std::printf("BENCH bf16_speedup ours=%.4g reference=%.4g ratio=%.3f unit=us\n", bf16.mlp_us,
-                fp32.mlp_us, fp32.mlp_us / bf16.mlp_us);
-    std::printf("BENCH bf16_speedup_paper_update ours=%.4g reference=%.4g ratio=%.3f unit=us\n",
-                bf16.ddpg_paper_us, fp32.ddpg_paper_us, fp32.ddpg_paper_us / bf16.ddpg_paper_us);
-  }
+  PrintBenchLines(args, configs, figures, mlp_flops, {torch_mlp, torch_ddpg, torch_paper});
   return kExitOk;
 }
 

@@ -300,6 +300,24 @@ bool ReportIm3hrlUpdate(const std::string& one_label, const std::string& all_lab
   return active && same;
 }
 
+// The paper-size IM3HRL update on rank 0 alone, then on all ranks through shared memory.
+struct UpdatePair {
+  double alone = 0, all = 0;
+  Eigen::VectorXf alone_params, all_params;
+  bool active = true;
+};
+UpdatePair Im3hrlUpdateAloneAndShared(const BenchScaleArgs& args, engine::Team& team, int reps) {
+  UpdatePair u;
+  if (args.im3hrl_cycles <= 0) return u;
+  if (team.rank() == 0) {
+    u.active &= Im3hrlPaperUpdateSeconds(1, nullptr, reps, &u.alone, &u.alone_params);
+  }
+  team.Barrier();
+  team.set_memory_sharing(true);
+  u.active &= Im3hrlPaperUpdateSeconds(1, &team, reps, &u.all, &u.all_params);
+  return u;
+}
+
 }  // namespace
 
 int BenchScaleCommand(const BenchScaleArgs& args) {
@@ -401,19 +419,7 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
     data_mode(true, shared);
     data_mode(false, messages);
   }
-  // The paper-size IM3HRL update: rank 0 alone, then all ranks through shared memory.
-  double update_alone = 0, update_all = 0;
-  Eigen::VectorXf update_alone_params, update_all_params;
-  bool update_active = true;
-  if (args.im3hrl_cycles > 0) {
-    if (root) {
-      update_active &=
-          Im3hrlPaperUpdateSeconds(1, nullptr, reps, &update_alone, &update_alone_params);
-    }
-    team->Barrier();
-    team->set_memory_sharing(true);
-    update_active &= Im3hrlPaperUpdateSeconds(1, team.get(), reps, &update_all, &update_all_params);
-  }
+  const UpdatePair update = Im3hrlUpdateAloneAndShared(args, *team, reps);
   // Trial-parallel mode's share-out: every rank runs a whole trial of its own at once (rank 0's
   // alone took t1 above). Throughput ratio: K trials in the slowest rank's time against one in t1.
   team->Barrier();
@@ -438,8 +444,8 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
         "mpi_" + std::to_string(ranks) + "rank_im3hrl_speedup", alone.im3hrl, shared.im3hrl);
     const bool update_same = ReportIm3hrlUpdate(
         "1 rank", std::to_string(ranks) + " ranks (shared memory)",
-        "mpi_" + std::to_string(ranks) + "rank_im3hrl_update_speedup", update_alone, update_all,
-        update_active, SameBits(update_alone_params, update_all_params));
+        "mpi_" + std::to_string(ranks) + "rank_im3hrl_update_speedup", update.alone, update.all,
+        update.active, SameBits(update.alone_params, update.all_params));
     same = same && im3hrl_same && update_same;
   }
   return same ? 0 : 1;

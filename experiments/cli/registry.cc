@@ -11,9 +11,20 @@
 
 namespace im3hrl::experiments {
 
-engine::Registry BuildRegistry() {
-  engine::Registry registry;
-  using Checkpoints = engine::Registry::Checkpoints;
+namespace {
+
+// An agent built as AgentType(config, context) whose train/ series are AgentType::MetricNames().
+template <typename Config, typename AgentType>
+void AddLearningAgent(engine::Registry& registry, const std::string& name) {
+  registry.AddAlgorithm<Config>(
+      name,
+      [](const Config& config, const engine::AgentContext& context) {
+        return std::make_unique<AgentType>(config, context);
+      },
+      [](const Config&) { return AgentType::MetricNames(); }, engine::Registry::Checkpoints::kYes);
+}
+
+void AddEnvs(engine::Registry& registry) {
   registry.AddEnv<sim::fixtures::PointMassConfig>(
       "point_mass", [](const sim::fixtures::PointMassConfig& config, uint64_t /*seed*/) {
         return std::make_unique<sim::fixtures::PointMassEnv>(config);
@@ -22,6 +33,10 @@ engine::Registry BuildRegistry() {
       "modular_fetch_arm", [](const sim::task::ModularFetchEnvConfig& config, uint64_t /*seed*/) {
         return std::make_unique<sim::task::ModularFetchEnv>(config);
       });
+}
+
+// The agents that do not learn: a random policy and the scripted Fetch experts.
+void AddFixedAgents(engine::Registry& registry) {
   registry.AddAlgorithm<algorithms::agents::RandomAgentConfig>(
       "random",
       [](const algorithms::agents::RandomAgentConfig& config, const engine::AgentContext& context) {
@@ -30,7 +45,7 @@ engine::Registry BuildRegistry() {
       [](const algorithms::agents::RandomAgentConfig&) {
         return std::vector<std::string>{"stored_episodes"};
       },
-      Checkpoints::kYes);
+      engine::Registry::Checkpoints::kYes);
   registry.AddAlgorithm<sim::task::FetchExpertConfig>(
       "expert",
       [](const sim::task::FetchExpertConfig& config, const engine::AgentContext& context) {
@@ -42,58 +57,37 @@ engine::Registry BuildRegistry() {
         return std::make_unique<sim::task::FetchExpert>(config, *env);
       },
       [](const sim::task::FetchExpertConfig&) { return sim::task::FetchExpert::MetricNames(); });
-  registry.AddAlgorithm<algorithms::agents::CuriousConfig>(
-      "curious",
-      [](const algorithms::agents::CuriousConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::agents::CuriousAgent>(config, context);
+}
+
+// IM3HRL and its ablations: one agent, three presets (algorithms/agents/im3hrl_agent.h); its
+// series depend on the config and the env's modules.
+template <typename Config>
+void AddIm3hrl(engine::Registry& registry, const std::string& name) {
+  registry.AddAlgorithm<Config>(
+      name,
+      [](const Config& config, const engine::AgentContext& context) {
+        return std::make_unique<algorithms::agents::Im3hrlAgent>(config, context);
       },
-      [](const algorithms::agents::CuriousConfig&) {
-        return algorithms::agents::CuriousAgent::MetricNames();
+      [](const Config& config, const engine::EnvLayout& layout) {
+        return algorithms::agents::Im3hrlAgent::MetricNames(config, layout);
       },
-      Checkpoints::kYes);
-  registry.AddAlgorithm<algorithms::agents::MuvfaConfig>(
-      "m_uvfa",
-      [](const algorithms::agents::MuvfaConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::agents::CuriousAgent>(config, context);
-      },
-      [](const algorithms::agents::MuvfaConfig&) {
-        return algorithms::agents::CuriousAgent::MetricNames();
-      },
-      Checkpoints::kYes);
-  registry.AddAlgorithm<algorithms::agents::MgMeConfig>(
-      "mg_me",
-      [](const algorithms::agents::MgMeConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::agents::MgMeAgent>(config, context);
-      },
-      [](const algorithms::agents::MgMeConfig&) {
-        return algorithms::agents::MgMeAgent::MetricNames();
-      },
-      Checkpoints::kYes);
-  registry.AddAlgorithm<algorithms::agents::FlatHerConfig>(
-      "her_ddpg_flat",
-      [](const algorithms::agents::FlatHerConfig& config, const engine::AgentContext& context) {
-        return std::make_unique<algorithms::agents::FlatHerAgent>(config, context);
-      },
-      [](const algorithms::agents::FlatHerConfig&) {
-        return algorithms::agents::FlatHerAgent::MetricNames();
-      },
-      Checkpoints::kYes);
-  // IM3HRL and its ablations: one agent, three presets (algorithms/agents/im3hrl_agent.h).
-  auto add_im3hrl = [&registry](auto preset, const std::string& name) {
-    using Config = decltype(preset);
-    registry.AddAlgorithm<Config>(
-        name,
-        [](const Config& config, const engine::AgentContext& context) {
-          return std::make_unique<algorithms::agents::Im3hrlAgent>(config, context);
-        },
-        [](const Config& config, const engine::EnvLayout& layout) {
-          return algorithms::agents::Im3hrlAgent::MetricNames(config, layout);
-        },
-        Checkpoints::kYes);
-  };
-  add_im3hrl(algorithms::agents::Im3hrlConfig{}, "im3hrl");
-  add_im3hrl(algorithms::agents::Im3hrlHerConfig{}, "im3hrl_her");
-  add_im3hrl(algorithms::agents::MhaConfig{}, "mha");
+      engine::Registry::Checkpoints::kYes);
+}
+
+}  // namespace
+
+engine::Registry BuildRegistry() {
+  namespace agents = algorithms::agents;
+  engine::Registry registry;
+  AddEnvs(registry);
+  AddFixedAgents(registry);
+  AddLearningAgent<agents::CuriousConfig, agents::CuriousAgent>(registry, "curious");
+  AddLearningAgent<agents::MuvfaConfig, agents::CuriousAgent>(registry, "m_uvfa");
+  AddLearningAgent<agents::MgMeConfig, agents::MgMeAgent>(registry, "mg_me");
+  AddLearningAgent<agents::FlatHerConfig, agents::FlatHerAgent>(registry, "her_ddpg_flat");
+  AddIm3hrl<agents::Im3hrlConfig>(registry, "im3hrl");
+  AddIm3hrl<agents::Im3hrlHerConfig>(registry, "im3hrl_her");
+  AddIm3hrl<agents::MhaConfig>(registry, "mha");
   return registry;
 }
 
