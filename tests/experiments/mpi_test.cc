@@ -128,38 +128,51 @@ TEST_F(MpiTest, DataModeSharesFgrsAndTheProposerByWorkerChunk) {
 // Data mode with checkpoints (rank 0 writes them, every rank loads them): stopped by a signal to
 // mpirun right after a new checkpoint, resumed, finished: the single-process datasets.
 TEST_F(MpiTest, DataModeResumesFromRankZerosCheckpointsBitIdentically) {
-  const std::string spec = Fixture("checkpoint.toml");
-  const std::string budget = " --set schedule.epochs=120 --set experiment.seeds=[0]";
-  const std::string one = dir_ + "/one.h5", two = dir_ + "/two.h5";
-  ASSERT_EQ(Run("run " + spec + budget + " --quiet --threads 1 --out " + one).exit_code, 0);
-  const std::string checkpoint = two + ".ckpt/trial_0.h5";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string command = std::string(kMpiEnvironment) + "exec " + std::string(kMpiexec) +
-                                " -np 2 --oversubscribe " + std::string(IM3HRL_BINARY) + " run " +
-                                spec + budget + " --quiet --mpi data --checkpoint-every 1 --out " +
-                                two + " > " + dir_ + "/stopped.txt 2>&1";
-    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+  // CURIOUS, and IM3HRL with worker chunks (FGRS, the ensemble and the proposer active).
+  const struct {
+    std::string spec, budget, trial;
+  } cases[] = {
+      {"checkpoint.toml", " --set schedule.epochs=120 --set experiment.seeds=[0]",
+       "CURIOUS/seed_0"},
+      {"im3hrl_fetch.toml",
+       " --set schedule.epochs=150 --set experiment.seeds=[0] --set "
+       "method.IM3HRL.worker_chunks=true",
+       "IM3HRL/seed_0"},
+  };
+  for (const auto& c : cases) {
+    const std::string spec = Fixture(c.spec), budget = c.budget;
+    const std::string one = dir_ + "/one_" + c.spec + ".h5", two = dir_ + "/two_" + c.spec + ".h5";
+    ASSERT_EQ(Run("run " + spec + budget + " --quiet --threads 1 --out " + one).exit_code, 0);
+    const std::string checkpoint = two + ".ckpt/trial_0.h5";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string command = std::string(kMpiEnvironment) + "exec " + std::string(kMpiexec) +
+                                  " -np 2 --oversubscribe " + std::string(IM3HRL_BINARY) + " run " +
+                                  spec + budget +
+                                  " --quiet --mpi data --checkpoint-every 1 --out " + two + " > " +
+                                  dir_ + "/stopped.txt 2>&1";
+      execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    ASSERT_GT(pid, 0);
+    for (int i = 0; i < 6000 && !Exists(checkpoint); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(Exists(checkpoint)) << c.spec;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    kill(pid, SIGTERM);  // mpirun passes it to the ranks, which stop together
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_FALSE(Exists(two)) << c.spec << ": the run finished before it was stopped";
+    const ProgramResult r = MpiRun(
+        2, "run " + spec + budget + " --mpi data --checkpoint-every 1 --resume --out " + two);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.err.find(c.trial + ": resumed at epoch "), std::string::npos) << r.err;
+    EXPECT_NE(Read(dir_ + "/stopped.txt").find("interrupted"), std::string::npos) << c.spec;
+    const auto a = TrialDatasets(one), b = TrialDatasets(two);
+    EXPECT_GT(a.size(), 10u);
+    EXPECT_TRUE(a == b) << c.spec;
   }
-  ASSERT_GT(pid, 0);
-  for (int i = 0; i < 6000 && !Exists(checkpoint); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_TRUE(Exists(checkpoint));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(pid, SIGTERM);  // mpirun passes it to the ranks, which stop together
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_FALSE(Exists(two)) << "the run finished before it was stopped: give it more epochs";
-  const ProgramResult r =
-      MpiRun(2, "run " + spec + budget + " --mpi data --checkpoint-every 1 --resume --out " + two);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.err.find("CURIOUS/seed_0: resumed at epoch "), std::string::npos) << r.err;
-  EXPECT_NE(Read(dir_ + "/stopped.txt").find("interrupted"), std::string::npos);
-  const auto a = TrialDatasets(one), b = TrialDatasets(two);
-  EXPECT_GT(a.size(), 10u);
-  EXPECT_TRUE(a == b);
 }
 
 TEST_F(MpiTest, RefusesWhatItCannotDoWithExit2OnEveryRank) {
