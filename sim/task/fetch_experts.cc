@@ -166,20 +166,31 @@ arm::Action FetchExpert::Reach(const View& v, const arm::Vec3d& goal) {
 // Grasp from above, carry the cube to its target (over the other cubes), then hold it there
 // (Push, Pick & Place) or set it down on cube 2, let go and back away upwards (Stack).
 arm::Action FetchExpert::Carry(const View& v, const Plan& plan, const arm::Vec3d& goal) {
-  const arm::Vec3d& cube = v.object[plan.object];
-  const arm::Vec3d& grip = v.grip;
-  const bool stack = plan.skill == Skill::kStack;
-  // The cube's final centre: the goal (never below the table), or resting centred on cube 2.
+  const arm::Vec3d place = CarryPlace(v, plan, goal);
+  // Transitions first, so that a phase's first action is taken in the step it begins.
+  AdvanceCarryPhase(v, plan, place);
+  last_cube_m_ = v.object[plan.object];
+  return CarryAction(v, plan, place);
+}
+
+// The cube's final centre: the goal (never below the table), or resting centred on cube 2.
+arm::Vec3d FetchExpert::CarryPlace(const View& v, const Plan& plan, const arm::Vec3d& goal) const {
   arm::Vec3d place = goal;
   place[2] = std::max(goal[2], rest_z_m_);
-  if (stack) {
+  if (plan.skill == Skill::kStack) {
     const arm::Vec3d& bottom = v.object[1];
     place = {bottom[0], bottom[1], bottom[2] + cube_size_m_ + 0.002};
   } else {
     const arm::Vec3d beside = BesideOthers(v, plan.object, place);
     if (Distance(beside, goal) < 0.045) place = beside;
   }
-  // Transitions first, so that a phase's first action is taken in the step it begins.
+  return place;
+}
+
+void FetchExpert::AdvanceCarryPhase(const View& v, const Plan& plan, const arm::Vec3d& place) {
+  const arm::Vec3d& cube = v.object[plan.object];
+  const arm::Vec3d& grip = v.grip;
+  const bool stack = plan.skill == Skill::kStack;
   switch (phase_) {
     case Phase::kApproach:
       if (DistanceXY(grip, cube) < 0.01 && grip[2] < cube[2] + config_.hover_m + 0.015 &&
@@ -217,7 +228,12 @@ arm::Action FetchExpert::Carry(const View& v, const Plan& plan, const arm::Vec3d
     case Phase::kRetreat:
       break;
   }
-  last_cube_m_ = cube;
+}
+
+arm::Action FetchExpert::CarryAction(const View& v, const Plan& plan,
+                                     const arm::Vec3d& place) const {
+  const arm::Vec3d& cube = v.object[plan.object];
+  const arm::Vec3d& grip = v.grip;
   switch (phase_) {
     case Phase::kApproach:
       return Toward(grip, {cube[0], cube[1], cube[2] + config_.hover_m}, kOpen);

@@ -74,6 +74,10 @@ class FetchExpert final : public engine::Agent {
 
   arm::Action Reach(const View& v, const arm::Vec3d& goal);
   arm::Action Carry(const View& v, const Plan& plan, const arm::Vec3d& goal);
+  // Carry's steps: where the cube is to end, the phase's transition, the phase's action.
+  arm::Vec3d CarryPlace(const View& v, const Plan& plan, const arm::Vec3d& goal) const;
+  void AdvanceCarryPhase(const View& v, const Plan& plan, const arm::Vec3d& place);
+  arm::Action CarryAction(const View& v, const Plan& plan, const arm::Vec3d& place) const;
   arm::Action Toward(const arm::Vec3d& grip, const arm::Vec3d& target, double fingers) const;
   // Whether the cube `object`, moved one env step toward `target`, would be near another cube.
   static bool NearOther(const View& v, int object, const arm::Vec3d& target);
