@@ -12,7 +12,8 @@ add_library(experiments
   bench/bench_memory.cc
   bench/bench_fgrs.cc
   bench/bench_scale.cc
-  bench/im3hrl_update.cc)
+  bench/im3hrl_update.cc
+  bench/im3hrl_breakdown.cc)
 target_link_libraries(experiments PUBLIC engine sim algorithms CLI11::CLI11)
 # Where `im3hrl bench nn` looks for the libtorch side (built by tests/bench when libtorch exists).
 set_source_files_properties(bench/bench_nn.cc PROPERTIES COMPILE_DEFINITIONS

@@ -17,6 +17,7 @@
 #include "engine/core/parallel_for.h"
 #include "engine/core/team.h"
 #include "engine/run/trial_runner.h"
+#include "experiments/bench/im3hrl_breakdown.h"
 #include "experiments/bench/im3hrl_update.h"
 #include "experiments/bench/median.h"
 #include "sim/task/modular_fetch_env.h"
@@ -300,6 +301,13 @@ bool ReportIm3hrlUpdate(const std::string& one_label, const std::string& all_lab
   return active && same;
 }
 
+// The paper-size IM3HRL update part by part: its serial fraction and the projection from it.
+void PrintIm3hrlBreakdown(int reps) {
+  FgrsSetup setup(19, alg::nn::NnSpec{}, 1);
+  alg::agents::FgrsStats stats;
+  ReportIm3hrlBreakdown(setup, RelabelMillis(setup, reps, &stats), reps);
+}
+
 // The paper-size IM3HRL update on rank 0 alone, then on all ranks through shared memory.
 struct UpdatePair {
   double alone = 0, all = 0;
@@ -370,6 +378,7 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
         ReportIm3hrlUpdate("1 thread", "2 threads", "im3hrl_update_threads2_speedup", one, two,
                            active, SameBits(p1, p2));
     same = same && im3hrl_same && update_same;
+    PrintIm3hrlBreakdown(reps);
   }
   return same ? 0 : 1;
 }
@@ -447,6 +456,7 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
         "mpi_" + std::to_string(ranks) + "rank_im3hrl_update_speedup", update.alone, update.all,
         update.active, SameBits(update.alone_params, update.all_params));
     same = same && im3hrl_same && update_same;
+    PrintIm3hrlBreakdown(reps);
   }
   return same ? 0 : 1;
 }

@@ -13,7 +13,10 @@
 // that volume at 19 ranks, and the same-bits check; then the trial-parallel mode's share-out,
 // a trial of its own on every rank at once: BENCH mpi_<K>rank_trials_speedup (throughput); and
 // the IM3HRL trial on 1 rank and on all, both variants: BENCH mpi_<K>rank_im3hrl_speedup and
-// mpi_<K>rank_im3hrl_worker_chunks_speedup.
+// mpi_<K>rank_im3hrl_worker_chunks_speedup. Both then time the paper-size IM3HRL update inside an
+// agent on one and on all (im3hrl_update.h: BENCH im3hrl_update_threads2_speedup,
+// mpi_<K>rank_im3hrl_update_speedup) and part by part, with its serial fraction and the
+// projected hours of a paper-scale trial's updates (im3hrl_breakdown.h).
 #pragma once
 
 namespace im3hrl::experiments {
