@@ -24,6 +24,11 @@ DdpgAgentCore::DdpgAgentCore(const LearnerConfig& config, const engine::AgentCon
       lanes_(1) {
   for (int m = 0; m < num_modules_; ++m)
     descriptors_[static_cast<size_t>(m) * num_modules_ + m] = 1;
+  const engine::EnvLayout& layout = context.env.layout();
+  for (int m = 0; m < num_modules_; ++m) {
+    const int offset = layout.goal_offset(m);
+    goal_slots_.emplace_back(offset, offset + layout.modules[m].goal_dim);
+  }
 }
 
 int DdpgAgentCore::PrepareLanes(int lanes) {
@@ -36,6 +41,16 @@ learners::Ddpg DdpgAgentCore::NewLearner(const learners::DdpgDims& dims, int exp
   learners::Ddpg ddpg(config_.ddpg, dims, init);
   ddpg.set_threads(threads_);
   ddpg.set_team(team_);
+  if (config_.mask_unselected_goals) {
+    if (dims.descriptor != static_cast<int>(goal_slots_.size())) {
+      throw engine::InputError(
+          "mask_unselected_goals needs a learner with one goal slot per module (a modular "
+          "goal and descriptor); this one has " +
+          std::to_string(dims.descriptor) + " descriptor entries for " +
+          std::to_string(goal_slots_.size()) + " modules");
+    }
+    ddpg.set_goal_mask(goal_slots_);
+  }
   return ddpg;
 }
 

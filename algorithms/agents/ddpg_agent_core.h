@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "algorithms/agents/learner_common.h"
@@ -78,7 +79,8 @@ class DdpgAgentCore {
   engine::Team* team_;
   int action_dim_;
   int num_modules_;
-  std::vector<float> descriptors_;  // one-hot rows, module-major
+  std::vector<std::pair<int, int>> goal_slots_;  // each module's [first, last) in the goal vector
+  std::vector<float> descriptors_;               // one-hot rows, module-major
   std::vector<learners::ActBuffers> lanes_;
   replay::TransitionBatch normalizer_batch_;
   int64_t stored_ = 0, rollout_calls_ = 0, updates_ = 0;

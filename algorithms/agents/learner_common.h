@@ -18,6 +18,11 @@ struct LearnerConfig {
   double noise_eps = 0.2;        // Gaussian action noise std (× max_u)
   double random_eps = 0.3;       // probability of a uniformly random action
   int normalizer_samples = 100;  // HER-sampled transitions per worker and rollout call
+  // The paper freezes the weights of unselected goal slots. With goal normalisation on, a zero
+  // slot reaches the networks as −μ/σ, so its first-layer weights still learn; true sets the
+  // normalised entries outside the pursued module's slot to 0 in every actor and critic input
+  // (acting included), which makes their weight gradients exactly zero (docs/curious.md).
+  bool mask_unselected_goals = false;
   learners::DdpgConfig ddpg;
 
   template <typename V>
@@ -25,6 +30,7 @@ struct LearnerConfig {
     v("noise_eps", noise_eps);
     v("random_eps", random_eps);
     v("normalizer_samples", normalizer_samples);
+    v("mask_unselected_goals", mask_unselected_goals);
     v("ddpg", ddpg);
   }
   void Validate() const;

@@ -97,6 +97,32 @@ void Ddpg::set_threads(int threads) {
   threads_ = engine::UsableThreads(threads);
 }
 
+void Ddpg::set_goal_mask(std::vector<std::pair<int, int>> slots) {
+  IM3HRL_DEMAND(slots.empty() || static_cast<int>(slots.size()) == dims_.descriptor,
+                "goal mask of " << slots.size() << " slots for " << dims_.descriptor << " modules");
+  for (const auto& [first, second] : slots) {
+    IM3HRL_DEMAND(0 <= first && first <= second && second <= dims_.goal,
+                  "goal slot [" << first << ", " << second << ") of " << dims_.goal);
+  }
+  goal_slots_ = std::move(slots);
+}
+
+void Ddpg::MaskGoals(Eigen::Ref<Eigen::MatrixXf> input) const {
+  if (goal_slots_.empty()) return;
+  const int d0 = dims_.obs, g0 = dims_.obs + dims_.descriptor;
+  for (Eigen::Index j = 0; j < input.cols(); ++j) {
+    int module = -1;
+    for (int m = 0; m < dims_.descriptor && module < 0; ++m) {
+      if (input(d0 + m, j) != 0.0f) module = m;
+    }
+    if (module < 0) continue;
+    const auto [first, second] = goal_slots_[module];
+    for (int i = 0; i < dims_.goal; ++i) {
+      if (i < first || i >= second) input(g0 + i, j) = 0.0f;
+    }
+  }
+}
+
 void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColumns& batch,
                          int begin, int n, Eigen::Ref<Eigen::MatrixXf> input,
                          Eigen::Ref<Eigen::MatrixXf> clipped_rows) const {
@@ -114,6 +140,7 @@ void Ddpg::FillStateRows(const Eigen::MatrixXf& o, const replay::TransitionColum
   fill(o, obs_norm_, 0, dims_.obs);
   input.middleRows(dims_.obs, dims_.descriptor) = batch.descriptor.middleCols(begin, n);
   fill(batch.g, goal_norm_, dims_.obs + dims_.descriptor, dims_.goal);
+  MaskGoals(input.topRows(dims_.actor_input()));
 }
 
 void Ddpg::RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
@@ -255,6 +282,8 @@ void Ddpg::Act(const float* obs, const float* descriptor, const float* goal, flo
     obs_norm_.NormalizeOne(x, x);
     goal_norm_.NormalizeOne(xg, xg);
   }
+  Eigen::Map<Eigen::MatrixXf> column(x, dims_.actor_input(), 1);
+  MaskGoals(column);
   actor_.ForwardOne(x, buffers.out.data(), buffers.net);
   const float max_u = static_cast<float>(config_.max_u);
   for (int i = 0; i < dims_.action; ++i) action[i] = max_u * buffers.out[i];
@@ -280,6 +309,7 @@ nn::MatrixRef Ddpg::ActInput(const nn::ConstMatrixRef& o, const nn::ConstMatrixR
     goal_norm_.Normalize(goal_rows, goal_rows);
   }
   in.middleRows(dims_.obs, dims_.descriptor) = d;
+  MaskGoals(in);
   return in;
 }
 

@@ -134,6 +134,10 @@ class Ddpg {
   // (engine::Team::ShareMemory) and each rank sums its slice of them: no chunk is copied. What
   // it reads of the other ranks' writes is counted as the team's (Team::CountSharedRead).
   void set_team(engine::Team* team) { team_ = team; }
+  // Goal slots [first, second) of each module (descriptor index): when set, every actor and
+  // critic input has its normalised goal entries outside the slot of its descriptor's module set
+  // to 0 (a column with no module set keeps them). Empty: no masking (the default).
+  void set_goal_mask(std::vector<std::pair<int, int>> slots);
   engine::Team* team() const { return team_; }
 
   void UpdateTargets();  // target ← polyak·target + (1 − polyak)·main, actor and critic
@@ -209,6 +213,8 @@ class Ddpg {
   void RunChunk(ChunkWorkspace& ws, const replay::TransitionColumns& batch, int begin, int n,
                 ChunkSums& sums) const;
   void EnsureBatch(int n);
+  // Zeroes the goal rows outside each column's module slot (set_goal_mask) in actor inputs.
+  void MaskGoals(Eigen::Ref<Eigen::MatrixXf> input) const;
   // The actor's input of ActBatch (clipped, normalised o and g, and d) in `buffer`'s left n.
   nn::MatrixRef ActInput(const nn::ConstMatrixRef& o, const nn::ConstMatrixRef& d,
                          const nn::ConstMatrixRef& g, nn::MatrixRef action,
@@ -229,6 +235,7 @@ class Ddpg {
   // Update's: one workspace per thread, each chunk's gradients (a column per chunk) and sums.
   int threads_ = 1;
   engine::Team* team_ = nullptr;
+  std::vector<std::pair<int, int>> goal_slots_;  // set_goal_mask's; empty: no mask
   std::vector<ChunkWorkspace> chunk_ws_;
   engine::ChunkReducer reducer_{{}, 0};  // the chunks' gradients and loss sums, summed
   ActBuffers act_;                       // Act's own buffers

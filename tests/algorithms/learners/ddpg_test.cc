@@ -367,6 +367,55 @@ TEST(DdpgTest, ActBatchOnAFrozenCopyGivesActBatchsBits) {
   }
 }
 
+// The goal-slot mask (the paper's frozen weights of unselected goals): with goal normalisation
+// on, a batch pursuing module 0 only gives the first-layer weights of slot 1's goal inputs
+// exactly zero gradient, actor and critic; without the mask the normalised zeros (−μ/σ) give
+// them gradient. Acting masks too: module 0's action ignores what slot 1 holds.
+TEST(DdpgTest, TheGoalMaskGivesUnselectedSlotsZeroFirstLayerGradient) {
+  const DdpgDims dims{5, 2, 4, 2};  // goal slots [0, 2) and [2, 4)
+  const int n = 64, g0 = dims.obs + dims.descriptor;
+  engine::Rng data(15, "mask_data");
+  replay::TransitionColumns mixed = RandomBatch(dims, n, data);
+  for (int j = 0; j < n; ++j) {  // modular goals: zeros outside the column's own slot
+    const int m = j % 2;
+    mixed.descriptor.col(j).setZero();
+    mixed.descriptor(m, j) = 1;
+    mixed.g.block(2 * (1 - m), j, 2, 1).setZero();
+  }
+  replay::TransitionColumns module0 = mixed;
+  for (int j = 0; j < n; ++j) {
+    module0.descriptor.col(j) << 1, 0;
+    module0.g.block(2, j, 2, 1).setZero();
+    module0.g.block(0, j, 2, 1) = mixed.g.block(0, j - j % 2, 2, 1);
+  }
+  for (const bool mask : {false, true}) {
+    engine::Rng init(16, "mask_init");
+    Ddpg ddpg(SmallConfig(), dims, init);
+    ddpg.UpdateNormalizers(mixed.o, mixed.g);  // slot 1's mean is not 0
+    if (mask) ddpg.set_goal_mask({{0, 2}, {2, 4}});
+    ddpg.Update(module0, 1);
+    for (nn::Mlp* net : {&ddpg.actor(), &ddpg.critic()}) {
+      const Eigen::MatrixXf w = net->weight_grad(0);
+      const float slot1 = w.middleCols(g0 + 2, 2).cwiseAbs().maxCoeff();
+      const float slot0 = w.middleCols(g0, 2).cwiseAbs().maxCoeff();
+      EXPECT_GT(slot0, 0.0f);
+      if (mask) {
+        EXPECT_EQ(slot1, 0.0f);
+      } else {
+        EXPECT_GT(slot1, 0.0f);
+      }
+    }
+    if (!mask) continue;
+    const float obs[5] = {0.1f, -0.2f, 0.3f, 0.0f, 0.5f}, d[2] = {1, 0};
+    const float a_goal[4] = {0.2f, 0.1f, 0.0f, 0.0f}, b_goal[4] = {0.2f, 0.1f, 3.0f, -4.0f};
+    float a[2], b[2];
+    ddpg.Act(obs, d, a_goal, a);
+    ddpg.Act(obs, d, b_goal, b);
+    EXPECT_EQ(a[0], b[0]);
+    EXPECT_EQ(a[1], b[1]);
+  }
+}
+
 TEST(DdpgTest, UpdatesAreBitIdenticalForASeedAndDifferAcrossSeeds) {
   const Eigen::VectorXf a = TrainedParams(8), b = TrainedParams(8), c = TrainedParams(9);
   EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * a.size()), 0);
