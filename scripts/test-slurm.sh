@@ -38,6 +38,24 @@ PY
 check() {  # check NAME COMMAND...
   if "${@:2}"; then echo "PASS $1"; else echo "FAIL $1"; failed=1; fi
 }
+# An MPI job (NAME, JOB id, LOG), pre-empted once its first CHECKPOINT exists: requeued, resumed
+# from the checkpoints and equal to the SINGLE-process run in its result OUT.
+preempt_requeue_compare() {
+  local name=$1 job=$2 log=$3 checkpoint=$4 single=$5 out=$6
+  for _ in $(seq 240); do [ -e "$checkpoint" ] && break; sleep 0.5; done
+  sleep 2  # well inside the run
+  scancel --batch --signal=USR1 "$job"
+  echo "pre-empted $job"
+  for _ in $(seq 600); do
+    squeue -h -j "$job" 2>/dev/null | grep -q . || break
+    sleep 1
+  done
+  check "the pre-empted $name was requeued and ran again" grep -q "attempt 2" "$log"
+  check "its second attempt resumed from the checkpoints" grep -q "resuming from the checkpoints" \
+    "$log"
+  check "the $name's result equals the single-process run" same_datasets "$single" "$out"
+  echo "$name log: $log"
+}
 
 "$im3hrl" run "$spec" --quiet --threads 2 "${budget[@]}" --out "$work/single.h5"
 job=$(sbatch --parsable --array=0-1 --chdir="$PWD" --output="$work/task-%a.log" \
@@ -73,20 +91,8 @@ if command -v mpirun > /dev/null; then
     --export=ALL,IM3HRL="$im3hrl",IM3HRL_CHECKPOINT_EVERY=1 scripts/slurm/mpi-trial.sbatch \
     "$spec" "$work/mpi.h5" "${budget[@]}" "${one_trial[@]}")
   echo "submitted MPI job $mpi_job"
-  for _ in $(seq 240); do [ -e "$work/mpi.h5.ckpt/trial_0.h5" ] && break; sleep 0.5; done
-  sleep 2
-  scancel --batch --signal=USR1 "$mpi_job"
-  echo "pre-empted $mpi_job"
-  for _ in $(seq 600); do
-    squeue -h -j "$mpi_job" 2>/dev/null | grep -q . || break
-    sleep 1
-  done
-  check "the pre-empted MPI job was requeued and ran again" grep -q "attempt 2" "$work/mpi.log"
-  check "its second attempt resumed from the checkpoints" grep -q "resuming from the checkpoints" \
-    "$work/mpi.log"
-  check "the MPI job's result equals the single-process run" same_datasets \
+  preempt_requeue_compare "MPI job" "$mpi_job" "$work/mpi.log" "$work/mpi.h5.ckpt/trial_0.h5" \
     "$work/mpi-single.h5" "$work/mpi.h5"
-  echo "MPI job log: $work/mpi.log"
 
   # IM3HRL with worker chunks through scripts/slurm/im3hrl-paper.sbatch at test scale: FGRS, the
   # ensemble and the proposer active, 2 ranks, pre-empted, requeued, resumed.
@@ -100,20 +106,7 @@ if command -v mpirun > /dev/null; then
     0 "$work/im3hrl" "${im3hrl_set[@]}")
   echo "submitted IM3HRL job $im3hrl_job"
   im3hrl_out=$work/im3hrl/im3hrl_fetch_im3hrl_s0.h5
-  for _ in $(seq 240); do [ -e "$im3hrl_out.ckpt/trial_0.h5" ] && break; sleep 0.5; done
-  sleep 2
-  scancel --batch --signal=USR1 "$im3hrl_job"
-  echo "pre-empted $im3hrl_job"
-  for _ in $(seq 600); do
-    squeue -h -j "$im3hrl_job" 2>/dev/null | grep -q . || break
-    sleep 1
-  done
-  check "the pre-empted IM3HRL job was requeued and ran again" grep -q "attempt 2" \
-    "$work/im3hrl.log"
-  check "its second attempt resumed from the checkpoints" grep -q "resuming from the checkpoints" \
-    "$work/im3hrl.log"
-  check "the IM3HRL job's result equals the single-process run" same_datasets \
-    "$work/im3hrl-single.h5" "$im3hrl_out"
-  echo "IM3HRL job log: $work/im3hrl.log"
+  preempt_requeue_compare "IM3HRL job" "$im3hrl_job" "$work/im3hrl.log" \
+    "$im3hrl_out.ckpt/trial_0.h5" "$work/im3hrl-single.h5" "$im3hrl_out"
 fi
 exit $failed

@@ -354,9 +354,8 @@ void Im3hrlAgent::RelabelByWorker(uint64_t index, CycleStats& cycle) {
 }
 
 void Im3hrlAgent::PrepareRelabelLanes(int threads) {
-  while (static_cast<int>(lanes_.size()) < threads) {
+  while (static_cast<int>(lanes_.size()) < threads) {  // a new lane copies the model as it is
     lanes_.push_back(std::make_unique<RelabelLane>(model_, config_.fgrs, env_));
-    lanes_.back()->model.CopyParametersFrom(model_);
   }
   if (lanes_stale_) {
     for (auto& lane : lanes_) lane->model.CopyParametersFrom(model_);
