@@ -367,13 +367,14 @@ void Im3hrlAgent::PrepareRelabelLanes(int threads) {
 void Im3hrlAgent::CountHerOnly(CycleStats& cycle) const {
   FgrsStats her;
   for (int j = 0; j < batch_.size(); ++j) {
+    const bool positive = batch_.data.r(0, j) == 0.0f;
+    cycle.positive_rows += positive;
     if (batch_.future_step[j] < 0) continue;
     ++her.her_rows;
-    her.her_positive += batch_.data.r(0, j) == 0.0f ? 1 : 0;
+    her.her_positive += positive ? 1 : 0;
   }
   cycle.fgrs += her;
   cycle.original_rows += batch_.size() - her.her_rows;
-  for (int j = 0; j < batch_.size(); ++j) cycle.positive_rows += batch_.data.r(0, j) == 0.0f;
 }
 
 void Im3hrlAgent::UpdateProposer(uint64_t index, CycleStats& cycle) {

@@ -21,7 +21,7 @@ struct LearnerConfig {
   // The paper freezes the weights of unselected goal slots. With goal normalisation on, a zero
   // slot reaches the networks as −μ/σ, so its first-layer weights still learn; true sets the
   // normalised entries outside the pursued module's slot to 0 in every actor and critic input
-  // (acting included), which makes their weight gradients exactly zero (docs/curious.md).
+  // (acting included), which makes their weight gradients exactly zero (docs/algorithms.md).
   bool mask_unselected_goals = false;
   learners::DdpgConfig ddpg;
 
