@@ -13,6 +13,7 @@ add_library(engine
   # spec/: reading specs (toml++ stays in here) and the registry of algorithms and envs.
   spec/spec_reader.cc
   spec/spec.cc
+  spec/spec_file.cc
   spec/spec_defaults.cc
   spec/spec_diff.cc
   spec/registry.cc

@@ -38,6 +38,7 @@ im3hrl_test(experiments_test
   SOURCES
     experiments/cli_test.cc
     experiments/spec_defaults_test.cc
+    experiments/spec_include_test.cc
     experiments/validate_messages_test.cc
     experiments/bad_input_test.cc
     experiments/expert_commands_test.cc

@@ -1,16 +1,11 @@
 #include "engine/spec/spec.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cctype>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include "engine/spec/spec_defaults.h"
+#include "engine/spec/spec_file.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -20,70 +15,6 @@ const std::vector<std::string> kTopLevelKeys = {"experiment",   "schedule", "env
 const std::vector<std::string> kMethodOwnKeys = {"name", "algorithm", "schedule", "env"};
 
 SourceLocation Where(const toml::node& node) { return LocationOf(node.source()); }
-
-// Limits checked before toml++ sees the text: it recurses once per level of a dotted key or
-// table header ([a.a.a...] 50 000 deep overflows the stack), and a spec is a few KiB of text.
-constexpr size_t kMaxSpecBytes = size_t{1} << 20;
-constexpr int kMaxKeyDepth = 32;
-
-// The first line whose keys nest deeper than kMaxKeyDepth, as an error, or "". Counts the dots
-// outside strings and comments that are not inside a number (1.5), per line: a table header or
-// a dotted key is written on one line, and inline tables cannot span lines.
-std::string CheckKeyDepth(std::string_view text, const std::string& source) {
-  int line = 1, column = 0, dots = 0;
-  char quote = 0;          // inside a '...' or "..." string
-  bool multiline = false;  // inside a ''' or """ string
-  bool comment = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    ++column;
-    if (c == '\n') {
-      ++line;
-      column = 0;
-      dots = 0;
-      comment = false;
-      if (!multiline) quote = 0;  // an unterminated string: the parser reports it
-      continue;
-    }
-    if (comment) continue;
-    if (quote != 0) {
-      if (c == '\\' && quote == '"') {
-        ++i;
-        ++column;
-      } else if (c == quote) {
-        if (!multiline) {
-          quote = 0;
-        } else if (text.substr(i, 3) == std::string(3, quote)) {
-          quote = 0;
-          multiline = false;
-          i += 2;
-          column += 2;
-        }
-      }
-      continue;
-    }
-    if (c == '#') {
-      comment = true;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-      multiline = text.substr(i, 3) == std::string(3, c);
-      if (multiline) {
-        i += 2;
-        column += 2;
-      }
-    } else if (c == '.') {
-      const bool in_number = i > 0 && i + 1 < text.size() &&
-                             std::isdigit(static_cast<unsigned char>(text[i - 1])) &&
-                             std::isdigit(static_cast<unsigned char>(text[i + 1]));
-      if (!in_number && ++dots >= kMaxKeyDepth) {
-        return source + ":" + std::to_string(line) + ":" + std::to_string(column) +
-               ": error: keys nest deeper than " + std::to_string(kMaxKeyDepth) +
-               " levels; a spec needs at most 4";
-      }
-    }
-  }
-  return "";
-}
 
 // Splits "a.b.c" into components.
 std::vector<std::string> SplitKey(const std::string& key) {
@@ -316,30 +247,15 @@ std::string ExperimentSpec::EffectiveToml() const {
 
 namespace {
 
-// The text as a TOML table: bounded in size and nesting before toml++ sees it.
-toml::table ParseToml(const std::string& text, const std::string& path) {
-  if (text.size() > kMaxSpecBytes) {
-    throw SpecError({path + ": error: " + std::to_string(text.size()) +
-                     " bytes is too large for a spec (at most " + std::to_string(kMaxSpecBytes) +
-                     ")"});
-  }
-  const std::string depth_error = CheckKeyDepth(text, path);
-  if (!depth_error.empty()) throw SpecError({depth_error});
-  try {
-    return toml::parse(std::string_view(text), std::string_view(path));
-  } catch (const toml::parse_error& e) {
-    throw SpecError(
-        {LocationOf(e.source()).ToString() + ": error: " + std::string(e.description())});
-  }
-}
-
 void CheckTopLevelKeys(const toml::table& root, SpecDiagnostics& diagnostics) {
   for (const auto& [key, node] : root) {
     if (std::find(kTopLevelKeys.begin(), kTopLevelKeys.end(), key.str()) != kTopLevelKeys.end()) {
       continue;
     }
     std::string message = "unknown table " + std::string(key.str());
-    const std::string suggestion = DidYouMean(key.str(), kTopLevelKeys);
+    std::vector<std::string> candidates = kTopLevelKeys;
+    candidates.push_back("include");  // resolved before this check: only a misspelling is left
+    const std::string suggestion = DidYouMean(key.str(), candidates);
     if (!suggestion.empty()) message += " (did you mean " + suggestion + "?)";
     diagnostics.Error(LocationOf(key.source()), message);
   }
@@ -518,8 +434,10 @@ void SelectMethods(const SpecOptions& options, ExperimentSpec& spec) {
 
 ExperimentSpec ParseSpec(const std::string& text, const std::string& path,
                          const SpecOptions& options, const Registry& registry) {
-  toml::table root = ParseToml(text, path);
+  toml::table root = ParseSpecToml(text, path);
   SpecDiagnostics diagnostics;
+  ResolveIncludes(root, path, diagnostics);
+  diagnostics.ThrowIfErrors();
   for (const std::string& arg : options.set) ApplyOverride(root, arg, diagnostics);
   diagnostics.ThrowIfErrors();
 
@@ -571,19 +489,7 @@ void PreflightSpec(const ExperimentSpec& spec, const Registry& registry) {
 
 ExperimentSpec LoadSpec(const std::string& path, const SpecOptions& options,
                         const Registry& registry) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) {
-    throw InputError(path + ": cannot open spec file: " + std::strerror(errno));
-  }
-  if (S_ISDIR(st.st_mode)) throw InputError(path + ": cannot open spec file: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open spec file: " + std::strerror(errno));
-  // Bounded, so that a device or pipe that never ends (/dev/zero) cannot make us hang.
-  std::string text(kMaxSpecBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad()) throw InputError(path + ": cannot read spec file: " + std::strerror(errno));
-  text.resize(static_cast<size_t>(in.gcount()));
-  return ParseSpec(text, path, options, registry);
+  return ParseSpec(ReadSpecText(path), path, options, registry);
 }
 
 }  // namespace im3hrl::engine
