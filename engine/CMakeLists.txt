@@ -25,6 +25,7 @@ add_library(engine
   results/result_writer.cc
   results/result_reader.cc
   results/result_schema.cc
+  results/series_io.cc
   results/status.cc
   results/result_reuse.cc
   results/result_merge.cc

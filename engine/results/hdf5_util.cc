@@ -411,6 +411,22 @@ std::vector<double> ReadDoubles(hid_t parent, const std::string& name) {
   return ReadVector<double>(parent, name, H5T_NATIVE_DOUBLE);
 }
 
+void WriteMatrix(hid_t parent, const std::string& name, ElementType type,
+                 const std::vector<double>& values, int rank, size_t cols) {
+  const bool whole_rows = rank == 1 || (cols == 0 ? values.empty() : values.size() % cols == 0);
+  if (!whole_rows) throw std::logic_error("dataset " + name + ": values do not fill whole rows");
+  const hsize_t dims[2] = {rank == 1 || cols == 0 ? values.size() : values.size() / cols, cols};
+  Hid space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
+  Hid dataset(H5Dcreate2(parent, name.c_str(), FileType(type), space.get(), H5P_DEFAULT,
+                         H5P_DEFAULT, H5P_DEFAULT),
+              H5Dclose);
+  Check(dataset.get(), "create dataset " + name);
+  if (!values.empty()) {
+    Check(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          "write dataset " + name);
+  }
+}
+
 AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, ElementType type,
                                      int cols)
     : type_(type), cols_(cols), name_(name) {

@@ -96,6 +96,12 @@ void CopyTree(hid_t from, const std::string& name, hid_t to, const std::string& 
 
 enum class ElementType { kFloat32, kInt64, kInt32 };
 
+// A fixed dataset of `type` holding `values` (row-major): (rows) for rank 1, (rows × cols) for
+// rank 2 (no values for cols == 0). HDF5 converts from double, exactly for integers below 2^53
+// and for values that were floats.
+void WriteMatrix(hid_t parent, const std::string& name, ElementType type,
+                 const std::vector<double>& values, int rank, size_t cols);
+
 class AppendableDataset {
  public:
   AppendableDataset() = default;

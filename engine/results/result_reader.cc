@@ -15,6 +15,7 @@
 #include "engine/results/isolated.h"
 #include "engine/results/result_schema.h"
 #include "engine/results/result_writer.h"
+#include "engine/results/series_io.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -92,58 +93,6 @@ h5::Hid OpenForReading(const std::string& path, bool& swmr) {
   return swmr_file;
 }
 
-// Every component of `path` under `parent` must be a hard link: the engine writes nothing else,
-// and an external link would make a reader open whatever file a crafted result names (a soft
-// link, any object of this file). Absent components are left to the caller's "missing" check.
-void RequireHardLinks(hid_t parent, const std::string& path, const std::string& full) {
-  for (size_t next = path.find('/');; next = path.find('/', next + 1)) {
-    const std::string prefix = path.substr(0, next);
-    if (H5Lexists(parent, prefix.c_str(), H5P_DEFAULT) <= 0) return;
-    H5L_info_t info;
-    if (H5Lget_info(parent, prefix.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) {
-      throw InputError(full + " is reached through a " +
-                       (info.type == H5L_TYPE_EXTERNAL ? std::string("link to another file")
-                                                       : std::string("soft link")) +
-                       " (" + prefix + "); result files hold only plain groups and datasets");
-    }
-    if (next == std::string::npos) return;
-  }
-}
-
-// A numeric dataset of the expected type class and rank (and column count, for rank 2);
-// anything else throws InputError naming the dataset.
-std::vector<double> ReadShaped(hid_t parent, const std::string& group_path, const std::string& name,
-                               H5T_class_t type_class, int rank, size_t cols) {
-  const std::string full = group_path + name;
-  RequireHardLinks(parent, name, "dataset " + full);
-  if (!h5::Exists(parent, name)) throw InputError("dataset " + full + " is missing");
-  {
-    h5::Hid dataset(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
-    h5::Check(dataset.get(), "open dataset " + full);
-    h5::Hid type(H5Dget_type(dataset.get()), H5Tclose);
-    if (H5Tget_class(type.get()) != type_class) {
-      throw InputError("dataset " + full + " is not of " +
-                       (type_class == H5T_INTEGER ? "integers" : "floating-point numbers"));
-    }
-  }
-  std::vector<int64_t> shape;
-  std::vector<double> values;
-  try {
-    values = h5::ReadAsDouble(parent, name, &shape);
-  } catch (const std::runtime_error& e) {
-    throw InputError("dataset " + full + ": " + e.what());
-  }
-  const bool ok = static_cast<int>(shape.size()) == rank &&
-                  (rank == 1 || static_cast<size_t>(shape[1]) == cols);
-  if (!ok) {
-    std::string got;
-    for (size_t i = 0; i < shape.size(); ++i) got += (i ? " x " : "") + std::to_string(shape[i]);
-    throw InputError("dataset " + full + " has shape (" + got + "), expected " +
-                     (rank == 1 ? std::string("(rows)") : "(rows x " + std::to_string(cols) + ")"));
-  }
-  return values;
-}
-
 // Doubles read from an integer dataset, narrowed without undefined behaviour: an int64 near
 // 2^63 rounds to a double just out of range.
 template <typename T>
@@ -158,15 +107,6 @@ std::vector<T> Narrow(const std::vector<double>& values) {
                           : (v >= hi ? std::numeric_limits<T>::max() : static_cast<T>(v)));
   }
   return out;
-}
-
-// A series of the schema (engine/results/result_schema.h): its type class and shape checked.
-std::vector<double> ReadSeries(hid_t trial, const std::string& group_path, TrialSeries series,
-                               size_t modules) {
-  const SeriesSpec& s = kTrialSeries[series];
-  return ReadShaped(trial, group_path, SeriesPath(s),
-                    s.type == SeriesType::kFloat32 ? H5T_FLOAT : H5T_INTEGER, s.per_module ? 2 : 1,
-                    s.per_module ? modules : 0);
 }
 
 std::vector<float> ToFloats(const std::vector<double>& values) {

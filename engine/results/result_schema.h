@@ -1,5 +1,6 @@
 // engine/results/result_schema.h — the series of a result file's trial group, listed once: the
-// writer creates them from this table (in its order), the reader checks shapes against it, and
+// writer creates them from this table (in its order), the reader checks shapes against it, a
+// checkpoint holds its rows in them (engine/results/series_io.h), and
 // `im3hrl schema` prints it as JSON — the description analysis/ reads (analysis/
 // result_schema.json, which a test keeps equal to that output). A per-module series has one
 // column per module (rows × modules); the others are 1-D. Besides these, train/ holds one

@@ -17,6 +17,7 @@
 #include "engine/core/check.h"
 #include "engine/results/isolated.h"
 #include "engine/results/result_reader.h"
+#include "engine/results/series_io.h"
 
 namespace im3hrl::engine {
 namespace {
@@ -32,18 +33,6 @@ void FsyncPath(const std::string& path, int flags) {
     fsync(fd);
     close(fd);
   }
-}
-
-h5::ElementType ElementTypeOf(SeriesType type) {
-  switch (type) {
-    case SeriesType::kInt64:
-      return h5::ElementType::kInt64;
-    case SeriesType::kInt32:
-      return h5::ElementType::kInt32;
-    case SeriesType::kFloat32:
-      break;
-  }
-  return h5::ElementType::kFloat32;
 }
 
 void WriteModules(hid_t parent, const std::vector<ModuleInfo>& modules) {

@@ -13,53 +13,27 @@
 #include "engine/results/hdf5_util.h"
 #include "engine/results/isolated.h"
 #include "engine/results/result_writer.h"
+#include "engine/results/series_io.h"
 #include "engine/spec/spec_diff.h"
 
 namespace im3hrl::engine {
 namespace {
 
 constexpr const char* kFormat = "im3hrl-trial-checkpoint";
-constexpr int64_t kVersion = 1;
+// 2: the rows at the result schema's paths, in its types (1 held them in a layout of its own).
+constexpr int64_t kVersion = 2;
 constexpr const char* kDigestAttribute = "content_digest";
-
-void WriteInt64s(hid_t group, const std::string& name, const std::vector<int64_t>& values) {
-  const std::vector<double> exact(values.begin(), values.end());  // < 2^53: exact
-  h5::WriteDoubles(group, name, exact.data(), exact.size());
-}
-
-std::vector<int64_t> ReadInt64s(hid_t group, const std::string& name) {
-  const std::vector<double> values = h5::ReadDoubles(group, name);
-  return {values.begin(), values.end()};
-}
-
-// Rows of equal-length float vectors, flattened, with the row length as an attribute.
-void WriteRows(hid_t group, const std::string& name,
-               const std::vector<const std::vector<float>*>& rows) {
-  std::vector<float> flat;
-  const size_t width = rows.empty() ? 0 : rows.front()->size();
-  for (const std::vector<float>* r : rows) {
-    if (r->size() != width) throw std::logic_error("checkpoint rows of unequal width: " + name);
-    flat.insert(flat.end(), r->begin(), r->end());
-  }
-  h5::WriteFloats(group, name, flat.data(), flat.size());
-}
-
-std::vector<std::vector<float>> ReadRows(hid_t group, const std::string& name, size_t rows) {
-  const std::vector<float> flat = h5::ReadFloats(group, name);
-  if (rows == 0) return {};
-  if (flat.size() % rows != 0) throw InputError("checkpoint dataset " + name + " is malformed");
-  const size_t width = flat.size() / rows;
-  std::vector<std::vector<float>> out(rows);
-  for (size_t i = 0; i < rows; ++i)
-    out[i].assign(flat.begin() + i * width, flat.begin() + (i + 1) * width);
-  return out;
-}
 
 std::string Mismatch(hid_t root, const CheckpointIdentity& identity) {
   if (H5Aexists(root, "format") <= 0 || h5::ReadStringAttribute(root, "format") != kFormat) {
     return "not an im3hrl trial checkpoint";
   }
-  if (h5::ReadInt64Attribute(root, "version") != kVersion) return "another checkpoint version";
+  const int64_t version = h5::ReadInt64Attribute(root, "version");
+  if (version != kVersion) {
+    return "it is a checkpoint of format version " + std::to_string(version) +
+           "; this build reads version " + std::to_string(kVersion) +
+           " (resume with the build that wrote it, or run again without --resume)";
+  }
   if (h5::ReadStringAttribute(root, "method") != identity.method ||
       h5::ReadInt64Attribute(root, "seed") != identity.seed) {
     return "it is the checkpoint of " + h5::ReadStringAttribute(root, "method") + "/seed_" +
@@ -113,58 +87,106 @@ void WriteHeader(hid_t root, const CheckpointIdentity& identity,
   h5::WriteAttribute(root, "rollout_call", p.rollout_call);
 }
 
-void WriteEvaluationRows(hid_t root, const std::vector<EvaluationRow>& rows) {
-  h5::Hid eval = h5::CreateGroup(root, "eval");
-  std::vector<int64_t> epoch, episode, env_steps;
-  std::vector<const std::vector<float>*> success;
-  std::vector<std::vector<float>> counts;
-  std::vector<float> achievable;
-  for (const EvaluationRow& r : rows) {
-    epoch.push_back(r.epoch);
-    episode.push_back(r.episode);
-    env_steps.push_back(r.env_steps);
-    success.push_back(&r.success);
-    counts.emplace_back(r.episodes.begin(), r.episodes.end());
-    achievable.push_back(r.success_achievable);
-  }
-  std::vector<const std::vector<float>*> count_rows;
-  for (const auto& c : counts) count_rows.push_back(&c);
-  h5::WriteAttribute(eval.get(), "rows", static_cast<int64_t>(rows.size()));
-  WriteInt64s(eval.get(), "epoch", epoch);
-  WriteInt64s(eval.get(), "episode", episode);
-  WriteInt64s(eval.get(), "env_steps", env_steps);
-  WriteRows(eval.get(), "success", success);
-  WriteRows(eval.get(), "episodes", count_rows);
-  h5::WriteFloats(eval.get(), "success_achievable", achievable.data(), achievable.size());
+// Appends `row` to `flat` as one row of `width` values.
+template <typename T>
+void AppendRow(std::vector<double>& flat, const std::vector<T>& row, size_t width,
+               const char* what) {
+  if (row.size() != width)
+    throw std::logic_error(std::string("checkpoint rows of unequal width: ") + what);
+  flat.insert(flat.end(), row.begin(), row.end());
 }
 
-void WriteCurriculumAndTrainRows(hid_t root, const TrialRows& rows) {
-  h5::Hid curriculum = h5::CreateGroup(root, "curriculum");
-  std::vector<int64_t> c_episode;
-  std::vector<std::vector<float>> c_rows;
-  for (const auto& [e, state] : rows.curriculum) {
-    c_episode.push_back(e);
-    std::vector<float> row = state.competence;
-    row.insert(row.end(), state.learning_progress.begin(), state.learning_progress.end());
-    row.insert(row.end(), state.probability.begin(), state.probability.end());
-    c_rows.push_back(std::move(row));
+// The rows as the result schema's series, at its paths and in its types and shapes
+// (engine/results/series_io.h), under the root; the train metrics, which a result file keeps as
+// one dataset per metric name, as one (rows × metrics) matrix train/metrics.
+void WriteRows(hid_t root, const TrialRows& rows) {
+  size_t modules = 0;
+  if (!rows.evaluations.empty()) modules = rows.evaluations.front().success.size();
+  if (!rows.curriculum.empty()) modules = rows.curriculum.front().second.competence.size();
+  const size_t metrics = rows.train.empty() ? 0 : rows.train.front().second.size();
+  std::vector<std::vector<double>> series(kTrialSeriesCount);
+  for (const EvaluationRow& r : rows.evaluations) {
+    series[kEvalEpisode].push_back(static_cast<double>(r.episode));
+    series[kEvalEpoch].push_back(r.epoch);
+    series[kEvalEnvSteps].push_back(static_cast<double>(r.env_steps));
+    AppendRow(series[kEvalSuccess], r.success, modules, "eval/success");
+    AppendRow(series[kEvalEpisodes], r.episodes, modules, "eval/episodes");
+    series[kEvalSuccessAchievable].push_back(r.success_achievable);
   }
-  std::vector<const std::vector<float>*> c_ptrs;
-  for (const auto& r : c_rows) c_ptrs.push_back(&r);
-  h5::WriteAttribute(curriculum.get(), "rows", static_cast<int64_t>(c_episode.size()));
-  WriteInt64s(curriculum.get(), "episode", c_episode);
-  WriteRows(curriculum.get(), "C_LP_p", c_ptrs);
+  for (const auto& [episode, state] : rows.curriculum) {
+    series[kCurriculumEpisode].push_back(static_cast<double>(episode));
+    AppendRow(series[kCurriculumC], state.competence, modules, "curriculum/C");
+    AppendRow(series[kCurriculumLp], state.learning_progress, modules, "curriculum/LP");
+    AppendRow(series[kCurriculumP], state.probability, modules, "curriculum/p");
+  }
+  std::vector<double> metric_rows;
+  for (const auto& [episode, values] : rows.train) {
+    series[kTrainEpisode].push_back(static_cast<double>(episode));
+    AppendRow(metric_rows, values, metrics, "train/metrics");
+  }
+  h5::WriteAttribute(root, "modules", static_cast<int64_t>(modules));
+  h5::WriteAttribute(root, "train_metrics", static_cast<int64_t>(metrics));
+  for (int s = 0; s < kTrialSeriesCount; ++s) {
+    WriteSeries(root, static_cast<TrialSeries>(s), series[s], static_cast<int>(modules));
+  }
+  h5::Hid train = h5::OpenGroup(root, "train");
+  h5::WriteMatrix(train.get(), "metrics", h5::ElementType::kFloat32, metric_rows, 2, metrics);
+}
 
-  h5::Hid train = h5::CreateGroup(root, "train");
-  std::vector<int64_t> t_episode;
-  std::vector<const std::vector<float>*> t_rows;
-  for (const auto& [e, metrics] : rows.train) {
-    t_episode.push_back(e);
-    t_rows.push_back(&metrics);
+// Row i of `flat`, `width` values a row, as T.
+template <typename T>
+std::vector<T> RowOf(const std::vector<double>& flat, size_t i, size_t width) {
+  return std::vector<T>(flat.begin() + i * width, flat.begin() + (i + 1) * width);
+}
+
+TrialRows ReadRows(hid_t root) {
+  const size_t modules = static_cast<size_t>(h5::ReadInt64Attribute(root, "modules"));
+  const size_t metrics = static_cast<size_t>(h5::ReadInt64Attribute(root, "train_metrics"));
+  std::vector<std::vector<double>> series(kTrialSeriesCount);
+  for (int s = 0; s < kTrialSeriesCount; ++s) {
+    series[s] = ReadSeries(root, "/", static_cast<TrialSeries>(s), modules);
   }
-  h5::WriteAttribute(train.get(), "rows", static_cast<int64_t>(t_episode.size()));
-  WriteInt64s(train.get(), "episode", t_episode);
-  WriteRows(train.get(), "metrics", t_rows);
+  // A series holds one value per row, or `modules` for a per-module one.
+  const auto rows_of = [&](TrialSeries first, TrialSeries last, const char* group) {
+    const size_t n = series[first].size();
+    for (int s = first; s <= last; ++s) {
+      if (series[s].size() != n * (kTrialSeries[s].per_module ? modules : 1)) {
+        throw InputError(std::string("its ") + group + " rows are malformed");
+      }
+    }
+    return n;
+  };
+  TrialRows rows;
+  const size_t n = rows_of(kEvalEpisode, kEvalSuccessAchievable, "evaluation");
+  for (size_t i = 0; i < n; ++i) {
+    EvaluationRow r;
+    r.episode = static_cast<int64_t>(series[kEvalEpisode][i]);
+    r.epoch = static_cast<int>(series[kEvalEpoch][i]);
+    r.env_steps = static_cast<int64_t>(series[kEvalEnvSteps][i]);
+    r.success = RowOf<float>(series[kEvalSuccess], i, modules);
+    r.episodes = RowOf<int>(series[kEvalEpisodes], i, modules);
+    r.success_achievable = static_cast<float>(series[kEvalSuccessAchievable][i]);
+    rows.evaluations.push_back(std::move(r));
+  }
+  const size_t k = rows_of(kCurriculumEpisode, kCurriculumP, "curriculum");
+  for (size_t i = 0; i < k; ++i) {
+    CurriculumState state;
+    state.competence = RowOf<float>(series[kCurriculumC], i, modules);
+    state.learning_progress = RowOf<float>(series[kCurriculumLp], i, modules);
+    state.probability = RowOf<float>(series[kCurriculumP], i, modules);
+    rows.curriculum.emplace_back(static_cast<int64_t>(series[kCurriculumEpisode][i]),
+                                 std::move(state));
+  }
+  const size_t t = rows_of(kTrainEpisode, kTrainEpisode, "train");
+  h5::Hid train = h5::OpenGroup(root, "train");
+  const std::vector<double> metric_rows =
+      ReadShaped(train.get(), "/train/", "metrics", H5T_FLOAT, 2, metrics);
+  if (metric_rows.size() != t * metrics) throw InputError("its train rows are malformed");
+  for (size_t i = 0; i < t; ++i) {
+    rows.train.emplace_back(static_cast<int64_t>(series[kTrainEpisode][i]),
+                            RowOf<float>(metric_rows, i, metrics));
+  }
+  return rows;
 }
 
 // The digest of the checkpoint as written, stored in it (engine/results/content_digest.h):
@@ -195,8 +217,7 @@ void WriteCheckpointAndRename(const std::string& path, const CheckpointIdentity&
     h5::Check(file.get(), "create checkpoint " + tmp);
     const hid_t root = file.get();
     WriteHeader(root, identity, checkpoint);
-    WriteEvaluationRows(root, checkpoint.rows.evaluations);
-    WriteCurriculumAndTrainRows(root, checkpoint.rows);
+    WriteRows(root, checkpoint.rows);
     if (!checkpoint.complete) {
       IM3HRL_DEMAND(agent != nullptr, "a running trial's checkpoint needs its agent");
       std::filesystem::create_directories(store_dir);
@@ -341,48 +362,7 @@ TrialCheckpoint ReadTrialCheckpoint(const std::string& path, const CheckpointIde
     c.progress.eval_counter = h5::ReadInt64Attribute(root, "eval_counter");
     c.progress.rollout_call = h5::ReadInt64Attribute(root, "rollout_call");
 
-    h5::Hid eval = h5::OpenGroup(root, "eval");
-    const size_t n = static_cast<size_t>(h5::ReadInt64Attribute(eval.get(), "rows"));
-    const std::vector<int64_t> epoch = ReadInt64s(eval.get(), "epoch"),
-                               episode = ReadInt64s(eval.get(), "episode"),
-                               env_steps = ReadInt64s(eval.get(), "env_steps");
-    const auto success = ReadRows(eval.get(), "success", n);
-    const auto counts = ReadRows(eval.get(), "episodes", n);
-    const std::vector<float> achievable = h5::ReadFloats(eval.get(), "success_achievable");
-    if (epoch.size() != n || episode.size() != n || env_steps.size() != n ||
-        achievable.size() != n) {
-      throw InputError("its evaluation rows are malformed");
-    }
-    for (size_t i = 0; i < n; ++i) {
-      EvaluationRow r;
-      r.epoch = static_cast<int>(epoch[i]);
-      r.episode = episode[i];
-      r.env_steps = env_steps[i];
-      r.success = success[i];
-      r.episodes.assign(counts[i].begin(), counts[i].end());
-      r.success_achievable = achievable[i];
-      c.rows.evaluations.push_back(std::move(r));
-    }
-    h5::Hid curriculum = h5::OpenGroup(root, "curriculum");
-    const size_t k = static_cast<size_t>(h5::ReadInt64Attribute(curriculum.get(), "rows"));
-    const std::vector<int64_t> c_episode = ReadInt64s(curriculum.get(), "episode");
-    const auto c_rows = ReadRows(curriculum.get(), "C_LP_p", k);
-    if (c_episode.size() != k) throw InputError("its curriculum rows are malformed");
-    for (size_t i = 0; i < k; ++i) {
-      const std::vector<float>& row = c_rows[i];
-      const size_t m = row.size() / 3;
-      CurriculumState state;
-      state.competence.assign(row.begin(), row.begin() + m);
-      state.learning_progress.assign(row.begin() + m, row.begin() + 2 * m);
-      state.probability.assign(row.begin() + 2 * m, row.end());
-      c.rows.curriculum.emplace_back(c_episode[i], std::move(state));
-    }
-    h5::Hid train = h5::OpenGroup(root, "train");
-    const size_t t = static_cast<size_t>(h5::ReadInt64Attribute(train.get(), "rows"));
-    const std::vector<int64_t> t_episode = ReadInt64s(train.get(), "episode");
-    const auto t_rows = ReadRows(train.get(), "metrics", t);
-    if (t_episode.size() != t) throw InputError("its train rows are malformed");
-    for (size_t i = 0; i < t; ++i) c.rows.train.emplace_back(t_episode[i], t_rows[i]);
+    c.rows = ReadRows(root);
     CheckRowRanges(c.rows);
     if (!c.complete) {
       IM3HRL_DEMAND(agent != nullptr, "resuming a running trial needs its agent");

@@ -18,6 +18,8 @@
 #include "engine/results/content_digest.h"
 #include "engine/results/hdf5_util.h"
 #include "engine/results/result_reader.h"
+#include "engine/results/result_schema.h"
+#include "engine/results/series_io.h"
 #include "tests/experiments/program_test.h"
 
 namespace im3hrl {
@@ -102,6 +104,38 @@ TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAreRefused) {
   EXPECT_EQ(elsewhere.exit_code, 2);
   EXPECT_THAT(elsewhere.output, HasSubstr("onednn 9.9.9, isa avx2"));
   EXPECT_THAT(elsewhere.output, HasSubstr("another CPU kind"));
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// A checkpoint holds the trial's rows as a result file does: every series of the schema at its
+// path, of its type class, rank and module count (engine/results/series_io.h); a checkpoint of
+// another format version is refused with the versions named.
+TEST_F(CheckpointTest, HoldsTheRowsAsTheResultSchemaSaysAndNamesAnotherVersion) {
+  const std::string out = dir_ + "/run.h5";
+  RunAndKill(out, std::chrono::milliseconds(0), false);
+  const std::string checkpoint = out + ".ckpt/trial_0.h5";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  {
+    engine::h5::Hid file(H5Fopen(checkpoint.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_GE(file.get(), 0);
+    const size_t modules =
+        static_cast<size_t>(engine::h5::ReadInt64Attribute(file.get(), "modules"));
+    EXPECT_EQ(modules, 3u);  // the fixture's two reach modules and a distractor
+    size_t eval_rows = 0;
+    for (int s = 0; s < engine::kTrialSeriesCount; ++s) {
+      const auto series = static_cast<engine::TrialSeries>(s);
+      const std::vector<double> values = engine::ReadSeries(file.get(), "/", series, modules);
+      if (series == engine::kEvalEpisode) eval_rows = values.size();
+      EXPECT_FALSE(values.empty()) << engine::SeriesPath(engine::kTrialSeries[s]);
+    }
+    EXPECT_GE(eval_rows, 2u);  // before training and after the first epoch
+    ASSERT_GE(H5Adelete(file.get(), "version"), 0);
+    engine::h5::WriteAttribute(file.get(), "version", int64_t{1});
+  }
+  const ProgramResult old =
+      Run("run " + Spec() + " --quiet --checkpoint-every 1 --resume --out " + out);
+  EXPECT_EQ(old.exit_code, 2);
+  EXPECT_THAT(old.output, HasSubstr("format version 1; this build reads version 2"));
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
