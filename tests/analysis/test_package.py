@@ -15,7 +15,7 @@ from analysis.results import InputError, ResultFileError, UsageError
 from test_figures import ramp, write_result
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-TOOLS = ["figures", "compare_methods", "plot_results", "plot_im3hrl"]
+TOOLS = ["figures", "compare_methods", "plot_results", "plot_im3hrl", "preregistered"]
 LIBRARY = ["results", "stats", "study", "report", "spec_check"]
 
 
