@@ -71,26 +71,26 @@ GaussianEnsemble::GaussianEnsemble(const GaussianEnsembleConfig& config, int sta
   bounds_adam_ = nn::Adam(2 * state_dim, adam);
   input_mean_ = Eigen::VectorXf::Zero(state_dim + action_dim);
   input_std_ = Eigen::VectorXf::Ones(state_dim + action_dim);
-  bootstrap_.resize(config_.members);
-  train_scratch_.resize(config_.members);
-  member_nll_.resize(config_.members);
+  ws_.bootstrap.resize(config_.members);
+  ws_.train_scratch.resize(config_.members);
+  ws_.member_nll.resize(config_.members);
 }
 
 void GaussianEnsemble::EnsureBatch(int n) {
-  if (n <= capacity_) return;
-  capacity_ = n;
+  if (n <= ws_.capacity) return;
+  ws_.capacity = n;
   const int s = state_dim_;
-  input_.resize(s + action_dim_, n);
-  target_.resize(s, n);
-  u2_.resize(s, n);
-  mean_buf_.resize(s, n);
-  logvar_buf_.resize(s, n);
+  ws_.input.resize(s + action_dim_, n);
+  ws_.target.resize(s, n);
+  ws_.u2.resize(s, n);
+  ws_.mean_buf.resize(s, n);
+  ws_.logvar_buf.resize(s, n);
   // A member may be asked for any number of columns up to n (PredictNextState splits a chunk by
   // member): its workspace is sized for all of them at once, so steady state allocates nothing.
   for (nn::Mlp& member : members_) member.Reserve(n);
   const int chunk = std::min(n, kChunk);
-  scratch_.resize(members_.size());
-  for (MemberScratch& w : scratch_) {
+  ws_.scratch.resize(members_.size());
+  for (MemberScratch& w : ws_.scratch) {
     w.input.resize(s + action_dim_, chunk);
     w.u.resize(s, chunk);
     w.lv.resize(s, chunk);
@@ -104,7 +104,7 @@ void GaussianEnsemble::EnsureBatch(int n) {
 
 void GaussianEnsemble::Reserve(int columns) {
   EnsureBatch(std::min(columns, kChunk));
-  if (all_noise_.cols() < columns) all_noise_.resize(state_dim_, columns);
+  if (ws_.all_noise.cols() < columns) ws_.all_noise.resize(state_dim_, columns);
 }
 
 void GaussianEnsemble::set_threads(int threads) {
@@ -174,7 +174,7 @@ void GaussianEnsemble::EnsureTrainBatch(TrainScratch& w, int n) {
 
 double GaussianEnsemble::AccumulateGradients(int member, const nn::ConstMatrixRef& input,
                                              const nn::ConstMatrixRef& target) {
-  TrainScratch& w = train_scratch_[member];
+  TrainScratch& w = ws_.train_scratch[member];
   const double nll = MemberGradients(w, member, input, target);
   bound_grads_ += w.bound_grads;
   return nll;
@@ -248,7 +248,7 @@ double GaussianEnsemble::TrainStep(int member, const nn::ConstMatrixRef& state,
                                    const nn::ConstMatrixRef& next_state) {
   IM3HRL_DEMAND(member >= 0 && member < members(), "no ensemble member " << member);
   const int n = static_cast<int>(state.cols());
-  TrainScratch& w = train_scratch_[member];
+  TrainScratch& w = ws_.train_scratch[member];
   EnsureTrainBatch(w, n);
   nn::MatrixMap input = Cols(w.input, state_dim_ + action_dim_, n);
   nn::MatrixMap target = Cols(w.target, state_dim_, n);
@@ -286,7 +286,7 @@ double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOpt
   IM3HRL_DEMAND(data.action.cols() == n && data.next_state.cols() == n,
                 "transition set columns differ");
   FitInputScaler(data.state, data.action);
-  for (std::vector<int>& index : bootstrap_) {  // PETS: randint(N, size=[members, N])
+  for (std::vector<int>& index : ws_.bootstrap) {  // PETS: randint(N, size=[members, N])
     index.resize(n);
     for (int& i : index) i = static_cast<int>(rng.UniformInt(n));
   }
@@ -295,7 +295,7 @@ double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOpt
   int steps = 0;
   double last_epoch_nll = 0;
   for (int epoch = 0; epoch < options.epochs; ++epoch) {
-    for (std::vector<int>& index : bootstrap_) {  // Fisher–Yates reshuffle of each member's rows
+    for (std::vector<int>& index : ws_.bootstrap) {  // Fisher–Yates reshuffle of each member's rows
       for (int i = n - 1; i > 0; --i) std::swap(index[i], index[rng.UniformInt(i + 1)]);
     }
     double epoch_nll = 0;
@@ -309,14 +309,15 @@ double GaussianEnsemble::Train(const TransitionSet& data, const EnsembleTrainOpt
       // summed in member order, as one thread adds them.
       engine::ParallelFor(
           std::min(threads_, members()), members(), engine::Spread::kDynamic, [&](int m, int) {
-            TrainScratch& w = train_scratch_[m];
-            Gather(w, data, bootstrap_[m], begin, count);
-            member_nll_[m] = MemberGradients(w, m, Cols(w.input, state_dim_ + action_dim_, count),
-                                             Cols(w.target, state_dim_, count));
+            TrainScratch& w = ws_.train_scratch[m];
+            Gather(w, data, ws_.bootstrap[m], begin, count);
+            ws_.member_nll[m] =
+                MemberGradients(w, m, Cols(w.input, state_dim_ + action_dim_, count),
+                                Cols(w.target, state_dim_, count));
           });
       for (int m = 0; m < members(); ++m) {
-        epoch_nll += member_nll_[m];
-        bound_grads_ += train_scratch_[m].bound_grads;
+        epoch_nll += ws_.member_nll[m];
+        bound_grads_ += ws_.train_scratch[m].bound_grads;
       }
       AddBoundPenaltyGradient();
       StepAll(stepped);
@@ -333,7 +334,7 @@ void GaussianEnsemble::PredictDelta(int member, const nn::ConstMatrixRef& state,
                                     nn::MatrixRef logvar) {
   IM3HRL_DEMAND(member >= 0 && member < members(), "PredictDelta of member " << member);
   EnsureBatch(std::min(static_cast<int>(state.cols()), kChunk));
-  PredictDeltaWith(scratch_[member], member, state, action, mean, logvar);  // checks the shapes
+  PredictDeltaWith(ws_.scratch[member], member, state, action, mean, logvar);  // checks the shapes
 }
 
 void GaussianEnsemble::PredictDeltaWith(MemberScratch& w, int member,
@@ -364,14 +365,14 @@ void GaussianEnsemble::PredictDeltaWith(MemberScratch& w, int member,
 }
 
 // Member `member`'s columns of the chunk [begin, begin + count): gathered, predicted, written to
-// their own columns of next_state (no other member touches them). all_noise_ holds every ε.
+// their own columns of next_state (no other member touches them). ws_.all_noise holds every ε.
 void GaussianEnsemble::PredictMemberColumns(int member, int begin, int count,
                                             const std::vector<int>& member_of_column,
                                             const nn::ConstMatrixRef& state,
                                             const nn::ConstMatrixRef& action, PredictMode mode,
                                             nn::MatrixRef next_state) {
   const int s = state_dim_;
-  MemberScratch& w = scratch_[member];
+  MemberScratch& w = ws_.scratch[member];
   w.columns.clear();
   for (int j = begin; j < begin + count; ++j) {
     if (member_of_column[j] == member) w.columns.push_back(j);
@@ -391,7 +392,8 @@ void GaussianEnsemble::PredictMemberColumns(int member, int begin, int count,
     const int j = w.columns[c];
     next_state.col(j) = state.col(j) + mean.col(c);
     if (mode == PredictMode::kSample) {
-      next_state.col(j).array() += (0.5f * logvar.col(c).array()).exp() * all_noise_.col(j).array();
+      next_state.col(j).array() +=
+          (0.5f * logvar.col(c).array()).exp() * ws_.all_noise.col(j).array();
     }
   }
 }
@@ -414,8 +416,8 @@ void GaussianEnsemble::PredictNextState(const std::vector<int>& member_of_column
   // Every ε first: the same draws, in the same order, as chunk by chunk (chunks are consecutive
   // column ranges of a column-major matrix), so each member can then run all its chunks.
   if (mode == PredictMode::kSample) {
-    if (all_noise_.cols() < n) all_noise_.resize(s, n);
-    rng->FillNormal(all_noise_.data(), static_cast<size_t>(s) * n);
+    if (ws_.all_noise.cols() < n) ws_.all_noise.resize(s, n);
+    rng->FillNormal(ws_.all_noise.data(), static_cast<size_t>(s) * n);
   }
   // Member by member, each in chunk order: the batches each member's network sees are those of
   // a chunk-by-chunk loop (rollouts sort their columns by member, so most chunks hold one).
@@ -437,17 +439,17 @@ void GaussianEnsemble::MemberDisagreement(const nn::ConstMatrixRef& state,
                     out.rows() == 1 && out.cols() == n,
                 "MemberDisagreement shapes");
   EnsureBatch(std::min(n, kChunk));  // before the maps below: PredictDelta must not regrow them
-  if (spread_mean_.cols() < std::min(n, kChunk)) {
-    spread_mean_.resize(s, kChunk);
-    spread_m2_.resize(s, kChunk);
+  if (ws_.spread_mean.cols() < std::min(n, kChunk)) {
+    ws_.spread_mean.resize(s, kChunk);
+    ws_.spread_m2.resize(s, kChunk);
   }
   for (int begin = 0; begin < n; begin += kChunk) {
     const int count = std::min(kChunk, n - begin);
-    nn::MatrixMap delta = Cols(mean_buf_, s, count);
-    nn::MatrixMap logvar = Cols(logvar_buf_, s, count);
-    nn::MatrixMap mean = Cols(spread_mean_, s, count);
-    nn::MatrixMap m2 = Cols(spread_m2_, s, count);
-    nn::MatrixMap step = Cols(u2_, s, count);  // not used by PredictDelta
+    nn::MatrixMap delta = Cols(ws_.mean_buf, s, count);
+    nn::MatrixMap logvar = Cols(ws_.logvar_buf, s, count);
+    nn::MatrixMap mean = Cols(ws_.spread_mean, s, count);
+    nn::MatrixMap m2 = Cols(ws_.spread_m2, s, count);
+    nn::MatrixMap step = Cols(ws_.u2, s, count);  // not used by PredictDelta
     for (int m = 0; m < members(); ++m) {
       PredictDelta(m, state.middleCols(begin, count), action.middleCols(begin, count), delta,
                    logvar);
@@ -474,10 +476,10 @@ double GaussianEnsemble::HoldoutMse(int member, const TransitionSet& data) {
   double squared = 0;
   for (int begin = 0; begin < n; begin += kChunk) {
     const int count = std::min(kChunk, n - begin);
-    nn::MatrixMap input = Cols(input_, s + action_dim_, count);
+    nn::MatrixMap input = Cols(ws_.input, s + action_dim_, count);
     Normalize(data.state.middleCols(begin, count), data.action.middleCols(begin, count), input);
     const nn::ConstMatrixMap out = members_[member].Forward(input);
-    nn::MatrixMap error = Cols(target_, s, count);
+    nn::MatrixMap error = Cols(ws_.target, s, count);
     error = out.topRows(s) -
             (data.next_state.middleCols(begin, count) - data.state.middleCols(begin, count));
     squared += error.array().square().cast<double>().sum();

@@ -183,18 +183,22 @@ class GaussianEnsemble : public DynamicsModel {
   Eigen::VectorXf input_mean_;
   Eigen::VectorXf input_std_;
 
-  // Workspace.
-  int capacity_ = 0;
-  Eigen::MatrixXf input_;   // standardised [s; a] (HoldoutMse)
-  Eigen::MatrixXf target_;  // s′ − s (HoldoutMse)
-  Eigen::MatrixXf u2_;      // MemberDisagreement's step
-  Eigen::MatrixXf mean_buf_, logvar_buf_;
-  Eigen::MatrixXf spread_mean_, spread_m2_;  // MemberDisagreement's Welford accumulators
-  std::vector<std::vector<int>> bootstrap_;
-  std::vector<MemberScratch> scratch_;       // one per member
-  std::vector<TrainScratch> train_scratch_;  // one per member
-  std::vector<double> member_nll_;
-  Eigen::MatrixXf all_noise_;  // PredictNextState's ε, every column
+  // Scratch of prediction, training and the diagnostics, apart from the learned state above:
+  // nothing in it outlives a call, so a checkpoint or a replica needs none of it.
+  struct Workspace {
+    int capacity = 0;
+    Eigen::MatrixXf input;   // standardised [s; a] (HoldoutMse)
+    Eigen::MatrixXf target;  // s′ − s (HoldoutMse)
+    Eigen::MatrixXf u2;      // MemberDisagreement's step
+    Eigen::MatrixXf mean_buf, logvar_buf;
+    Eigen::MatrixXf spread_mean, spread_m2;  // MemberDisagreement's Welford accumulators
+    std::vector<std::vector<int>> bootstrap;
+    std::vector<MemberScratch> scratch;       // one per member
+    std::vector<TrainScratch> train_scratch;  // one per member
+    std::vector<double> member_nll;
+    Eigen::MatrixXf all_noise;  // PredictNextState's ε, every column
+  };
+  Workspace ws_;
   int threads_ = 1;
 };
 
