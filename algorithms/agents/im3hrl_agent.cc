@@ -7,6 +7,7 @@
 
 #include "engine/core/check.h"
 #include "engine/core/choice.h"
+#include "engine/core/parallel_for.h"
 
 namespace im3hrl::algorithms::agents {
 namespace {
@@ -51,6 +52,10 @@ void Im3hrlConfig::Validate() const {
   model.Validate();
   // FGRS's clip range is the range of the observations the normalisers are fed: with none,
   // clipping would be silently off.
+  Require(fgrs_groups >= 1 && fgrs_groups <= 256, "fgrs_groups", fgrs_groups,
+          "must be in [1, 256]");
+  Require(fgrs_groups == 1 || worker_chunks, "fgrs_groups", fgrs_groups,
+          "must be 1 unless worker_chunks = true (the groups split each worker's chunk)");
   if (relabel == Relabeling::kFgrs && fgrs.clip_to_observed) {
     Require(learner.normalizer_samples > 0, "normalizer_samples", learner.normalizer_samples,
             "must be > 0 with fgrs.clip_to_observed = true (its range is taken from "
@@ -309,33 +314,49 @@ void Im3hrlAgent::RelabelMinibatch(uint64_t index, CycleStats& cycle) {
   for (int j = 0; j < batch_.size(); ++j) cycle.positive_rows += batch_.data.r(0, j) == 0.0f;
 }
 
-// Chunk w (worker w's rows) from stream "agent.fgrs_worker" with index update·W + w, on the rank
-// that owns it (ChunkReducer: this rank's block, one chunk after the other); DDPG and the
-// proposer then read each chunk on the same rank. Only the statistics travel.
+// Chunk w (worker w's rows) on the rank that owns it (ChunkReducer: this rank's block), in
+// fgrs_groups groups of consecutive rows, group g from stream "agent.fgrs_worker" with index
+// (update·W + w)·G + g (G = 1: update·W + w). The groups run on this rank's threads, lane t's
+// replica and actor copy on thread t (one thread: the main FGRS, whose members and actor spread
+// over the threads); each chunk's statistics are then summed in group order and only they
+// travel. DDPG and the proposer read each chunk on the same rank.
 void Im3hrlAgent::RelabelByWorker(uint64_t index, CycleStats& cycle) {
   const int workers = schedule_.workers, n = schedule_.batch_size;
-  // This rank's chunks on its threads: lane t's replica and actor copy on thread t (one thread:
-  // the main FGRS, whose members and actor spread over the threads as without chunks).
+  const int groups = config_.fgrs_groups;
   engine::Team* team = ddpg_.team();
   const auto [first, last] = team != nullptr && team->size() > 1 ? team->MyBlock(workers)
                                                                  : std::pair<int, int>{0, workers};
-  const int threads = std::max(1, std::min(ddpg_.threads(), last - first));
+  const int units = (last - first) * groups;
+  const int threads = std::max(1, std::min(ddpg_.threads(), units));
   if (threads > 1) PrepareRelabelLanes(threads);
+  group_stats_.assign(static_cast<size_t>(units) * kRelabelScalars, 0.0);
+  engine::ParallelFor(threads, units, engine::Spread::kDynamic, [&](int u, int t) {
+    const int w = first + u / groups, g = u % groups;
+    const uint64_t stream = (index * static_cast<uint64_t>(workers) + w) * groups + g;
+    engine::Rng rng(seed_, "agent.fgrs_worker", stream);
+    const int begin = w * n + g * n / groups, count = w * n + (g + 1) * n / groups - begin;
+    Fgrs& fgrs = threads > 1 ? lanes_[t]->fgrs : fgrs_;
+    const FgrsStats f = fgrs.Relabel(batch_, begin, count, replay_.store(), ddpg_, rng);
+    int positive = 0;
+    for (int j = begin; j < begin + count; ++j) positive += batch_.data.r(0, j) == 0.0f;
+    double* s = &group_stats_[static_cast<size_t>(u) * kRelabelScalars];
+    s[0] = f.relabeled;
+    s[1] = f.fgrs_positive;
+    s[2] = f.her_rows;
+    s[3] = f.her_positive;
+    s[4] = f.goal_shift_sum;
+    s[5] = static_cast<double>(f.imagined_steps);
+    s[6] = positive;
+  });
   relabel_reducer_.Reduce(
-      workers, threads, team,
-      [&](int t, int w, double* s) {
-        engine::Rng rng(seed_, "agent.fgrs_worker", index * static_cast<uint64_t>(workers) + w);
-        Fgrs& fgrs = threads > 1 ? lanes_[t]->fgrs : fgrs_;
-        const FgrsStats f = fgrs.Relabel(batch_, w * n, n, replay_.store(), ddpg_, rng);
-        int positive = 0;
-        for (int j = w * n; j < (w + 1) * n; ++j) positive += batch_.data.r(0, j) == 0.0f;
-        s[0] = f.relabeled;
-        s[1] = f.fgrs_positive;
-        s[2] = f.her_rows;
-        s[3] = f.her_positive;
-        s[4] = f.goal_shift_sum;
-        s[5] = static_cast<double>(f.imagined_steps);
-        s[6] = positive;
+      workers, 1, team,
+      [&](int, int w, double* s) {
+        std::fill(s, s + kRelabelScalars, 0.0);
+        for (int g = 0; g < groups; ++g) {
+          const double* unit =
+              &group_stats_[static_cast<size_t>((w - first) * groups + g) * kRelabelScalars];
+          for (int k = 0; k < kRelabelScalars; ++k) s[k] += unit[k];
+        }
       },
       [](int, int) -> const float* { return nullptr; }, {});
   for (int w = 0; w < workers; ++w) {

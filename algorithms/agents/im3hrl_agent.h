@@ -111,6 +111,11 @@ struct Im3hrlConfig {
   // false (default): one relabel over the whole minibatch and one serial proposer pass, the
   // bits of every IM3HRL result before the option (docs/im3hrl.md, "Worker chunks").
   bool worker_chunks = false;
+  // worker_chunks: each worker's rows relabeled in this many groups of consecutive rows, group g
+  // of worker w from the stream of index (update·W + w)·G + g (1: the worker's stream itself);
+  // a rank's threads take whole groups, so a rank that owns one worker's chunk can use several
+  // threads. The bits depend on the groups, never on the threads (docs/im3hrl.md).
+  int fgrs_groups = 1;
 
   template <typename V>
   void Visit(V& v) {
@@ -123,6 +128,7 @@ struct Im3hrlConfig {
     v("fgrs", fgrs);
     v("model", model);
     v("worker_chunks", worker_chunks);
+    v("fgrs_groups", fgrs_groups);
   }
   void Validate() const;
 };
@@ -254,6 +260,7 @@ class Im3hrlAgent : public engine::Agent {
   // from the ranks that relabeled them.
   static constexpr int kRelabelScalars = 7;
   engine::ChunkReducer relabel_reducer_{{}, kRelabelScalars};
+  std::vector<double> group_stats_;  // this rank's groups' scalars, kRelabelScalars each
   // worker_chunks on several threads: one FGRS lane per thread, each with a replica of the
   // ensemble (refreshed once per cycle, after the model trained) and its own actor copy.
   struct RelabelLane {

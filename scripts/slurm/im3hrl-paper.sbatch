@@ -9,9 +9,9 @@
 # _sSEED.h5 (OUTDIR default results; give it when passing run options). Override the #SBATCH
 # lines on the command line (e.g. --nodes=2, --time). docs/scale.md projects ~5.5 h of updates on 19
 # ranks from the measured serial fraction; the episodes come on top. One CPU per task: a rank
-# that owns one worker's chunk finds no work for a second thread (FGRS's per-step batches of
-# ~200 columns are too small to share: 0.95x on 2 threads, docs/scale.md); give a task more CPUs
-# only with fewer tasks than workers, where each rank's chunks run on its threads.
+# that owns one worker's chunk finds little work for a second thread (docs/scale.md); with
+# --cpus-per-task=2 pass --set defaults.fgrs_groups=2, so FGRS relabels each chunk in two groups
+# that the two threads share (1.32x a one-thread trial in a short test, against 1.14x).
 # Environment: IM3HRL_SPEC (default the paper's Fig. 10 spec), IM3HRL_METHOD (default IM3HRL),
 # IM3HRL_CHECKPOINT_EVERY (default 1), and mpi-trial.sbatch's IM3HRL and MPIRUN.
 #SBATCH --job-name=im3hrl-paper

@@ -185,6 +185,23 @@ TEST_F(CliTest, Im3hrlWithWorkerChunksIsDeterministicAtAnyThreadCountAndPinned) 
   EXPECT_EQ(hash, kGoldenIm3hrlWorkerChunksHash) << std::hex << "hash 0x" << hash;
 }
 
+// Each worker's chunk relabeled in 3 groups (fgrs_groups): 1 and 2 threads per trial give the
+// same datasets (the groups, not the threads, name the streams), and other ones than 1 group.
+TEST_F(CliTest, Im3hrlFgrsGroupsGiveTheSameBitsAtAnyThreadCount) {
+  const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
+  const std::string set =
+      " --quiet --set method.IM3HRL.worker_chunks=true --set method.IM3HRL.fgrs_groups=3";
+  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
+  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --trial-threads 2 --out " + b).exit_code, 0);
+  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  ASSERT_FALSE(da.empty());
+  EXPECT_TRUE(da == db);
+  const uint64_t hash = DatasetsHash(da);
+  EXPECT_NE(hash, kGoldenIm3hrlWorkerChunksHash);
+  EXPECT_NE(hash, kGoldenIm3hrlHash);
+}
+
 // A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts
 // (trials and threads per trial),
 // and a golden hash. The golden pins everything a result depends on — physics, task, replay,

@@ -115,14 +115,20 @@ TEST_F(MpiTest, DataModeWritesTheSingleProcessDatasetsFromRankZero) {
 // own workers' chunks only, and rank 0 still writes the single-process datasets.
 TEST_F(MpiTest, DataModeSharesFgrsAndTheProposerByWorkerChunk) {
   const std::string spec = Fixture("im3hrl_fetch.toml");
-  const std::string set = " --set method.IM3HRL.worker_chunks=true";
-  const std::string one = dir_ + "/one.h5", two = dir_ + "/two.h5";
-  ASSERT_EQ(Run("run " + spec + set + " --quiet --threads 1 --out " + one).exit_code, 0);
-  const ProgramResult r = MpiRun(2, "run " + spec + set + " --quiet --mpi data --out " + two);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto a = TrialDatasets(one);
-  EXPECT_GT(a.size(), 20u);
-  EXPECT_TRUE(TrialDatasets(two) == a);
+  // Each worker's chunk whole, and in 3 FGRS groups (one rank's threads would take those).
+  for (const std::string groups : {"1", "3"}) {
+    const std::string set =
+        " --set method.IM3HRL.worker_chunks=true --set "
+        "method.IM3HRL.fgrs_groups=" +
+        groups;
+    const std::string one = dir_ + "/one" + groups + ".h5", two = dir_ + "/two" + groups + ".h5";
+    ASSERT_EQ(Run("run " + spec + set + " --quiet --threads 1 --out " + one).exit_code, 0);
+    const ProgramResult r = MpiRun(2, "run " + spec + set + " --quiet --mpi data --out " + two);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto a = TrialDatasets(one);
+    EXPECT_GT(a.size(), 20u);
+    EXPECT_TRUE(TrialDatasets(two) == a) << "fgrs_groups = " << groups;
+  }
 }
 
 // Data mode with checkpoints (rank 0 writes them, every rank loads them): stopped by a signal to

@@ -62,6 +62,7 @@ TEST(ValidateMessages, EveryNestedKeyIsNamedOnceAsWritten) {
       "replay_k=-1",
       "relabel=\"x\"",
       "normalizer_samples=-1",
+      "fgrs_groups=0",
   };
   for (const std::string set : cases) {
     const std::string key = set.substr(0, set.find('='));
@@ -95,6 +96,17 @@ TEST(ValidateMessages, NormalizerSamplesAndClippingNameTheirMethodLevelKeys) {
             std::string::npos)
       << e;
   EXPECT_EQ(e.find("learner."), std::string::npos) << e;
+}
+
+// FGRS groups split a worker's chunk: without worker chunks there is none to split.
+TEST(ValidateMessages, FgrsGroupsNeedWorkerChunks) {
+  const std::string e = Error("fgrs_groups=2");
+  EXPECT_NE(e.find("method.A.fgrs_groups = 2: must be 1 unless worker_chunks = true"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(SpecError(kSpec, "v.toml",
+                      {{"method.A.fgrs_groups=2", "method.A.worker_chunks=true"}, {}, {}}),
+            "");
 }
 
 }  // namespace
