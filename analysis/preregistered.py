@@ -116,10 +116,16 @@ def readings(seeds, rows):
             return None
         return r["holm_p"] < ALPHA and r["result"]["difference"] > 0
 
+    missing = {m.split(" seeds ")[0] for m in missing_runs(seeds)}
+
+    def interim(*methods):  # a verdict on runs the pre-registration asks more of
+        return " so far (interim: runs missing)" if missing & {REFERENCE, *methods} else ""
+
     lines = []
     model = [above("IM3HRL-untrained"), above("IM3HRL-noise")]
     verdict = ("not decidable: runs missing" if None in model else
-               "supported" if all(model) else "not supported")
+               ("supported" if all(model) else "not supported")
+               + interim("IM3HRL-untrained", "IM3HRL-noise"))
     lines.append(f"- The model matters (IM3HRL above IM3HRL-untrained and above IM3HRL-noise, "
                  f"Holm p < {ALPHA}): **{verdict}**.")
     for control, claim in (("IM3HRL-HER-k24", "Fewer original goals explain it"),
@@ -131,7 +137,8 @@ def readings(seeds, rows):
             continue
         not_below = vs_ref[1] <= 0 <= vs_ref[2] and vs_ref[0] >= NOT_BELOW
         above_her = vs_her[1] > 0
-        verdict = "supported" if not_below and above_her else "not supported"
+        verdict = ("supported" if not_below and above_her else "not supported") + interim(
+            control, "IM3HRL-HER")
         lines.append(
             f"- {claim} ({control} − IM3HRL {report.interval(*vs_ref)}: not below needs the CI "
             f"to cover 0 and the point ≥ {NOT_BELOW}; {control} − IM3HRL-HER "

@@ -71,8 +71,16 @@ def test_the_readings_follow_the_preregistered_rules():
               "IM3HRL-untrained": {s: 0.20 for s in range(4)}}
     seeds = seeds_of(finals)
     lines = preregistered.readings(seeds, preregistered.family(seeds))
+    # Every run these readings use is in (h1 and h5 are missing, but no reading uses them).
+    assert "**not supported**." in lines[0]  # untrained is far below, noise is not
     assert "Fewer original goals explain it" in lines[1] and "**supported**" in lines[1]
     assert "Harder goals" in lines[2] and "**not supported**" in lines[2]
+    # A reading whose runs the plan asks more of says so.
+    del finals["IM3HRL-untrained"][3]
+    seeds = seeds_of(finals)
+    lines = preregistered.readings(seeds, preregistered.family(seeds))
+    assert "so far (interim: runs missing)" in lines[0]
+    assert "interim" not in lines[1]
     # The verdict rests on the CI of k24 − IM3HRL (-0.01, unpaired bootstrap) covering 0.
     low, high = stats.bootstrap_ci_difference(list(finals["IM3HRL-HER-k24"].values()),
                                               list(ref.values()), reps=10_000)[1:]
