@@ -47,8 +47,9 @@ std::vector<std::string> IncludedPaths(const toml::node& include, SpecDiagnostic
   return paths;
 }
 
+// `chain`: the files being read, outermost first; `files`: how many have been included so far.
 void Resolve(toml::table& root, const std::string& path, std::vector<std::string>& chain,
-             SpecDiagnostics& diagnostics) {
+             int& files, SpecDiagnostics& diagnostics) {
   const toml::node* include = root.get("include");
   if (include == nullptr) return;
   const SourceLocation where = LocationOf(include->source());
@@ -67,6 +68,11 @@ void Resolve(toml::table& root, const std::string& path, std::vector<std::string
                         "includes nest deeper than " + std::to_string(kMaxIncludeDepth) + " files");
       continue;
     }
+    if (++files > kMaxIncludedFiles) {  // a list that names a file 10^5 times must not hang
+      diagnostics.Error(
+          where, "a spec includes at most " + std::to_string(kMaxIncludedFiles) + " files in all");
+      break;
+    }
     std::string text;
     try {
       text = ReadSpecText(file);
@@ -76,7 +82,7 @@ void Resolve(toml::table& root, const std::string& path, std::vector<std::string
     }
     toml::table included = ParseSpecToml(text, file);
     chain.push_back(identity);
-    Resolve(included, file, chain, diagnostics);
+    Resolve(included, file, chain, files, diagnostics);
     chain.pop_back();
     MergeOver(merged, std::move(included));
   }
@@ -181,7 +187,8 @@ std::string CheckKeyDepth(std::string_view text, const std::string& source) {
 void ResolveIncludes(toml::table& root, const std::string& path, SpecDiagnostics& diagnostics) {
   std::error_code ignored;
   std::vector<std::string> chain = {std::filesystem::weakly_canonical(path, ignored).string()};
-  Resolve(root, path, chain, diagnostics);
+  int files = 0;
+  Resolve(root, path, chain, files, diagnostics);
 }
 
 }  // namespace im3hrl::engine

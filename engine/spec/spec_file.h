@@ -3,9 +3,9 @@
 // resolved. `include = "base.toml"` (or a list of paths, relative to the including file's
 // folder) reads those specs first, in order, and lays this file over them: tables merge key by
 // key, every other value (arrays, [[method]] and [[perturbation]] included) replaces the
-// included one. Included files may include others (at most kMaxIncludeDepth deep; a cycle is
-// an error). Every key keeps the file:line:col where it was written, so an error in an
-// included key names the included file.
+// included one. Included files may include others (at most kMaxIncludeDepth deep and
+// kMaxIncludedFiles files in all; a cycle is an error). Every key keeps the file:line:col where it
+// was written, so an error in an included key names the included file.
 #pragma once
 
 #include <toml++/toml.h>
@@ -21,6 +21,7 @@ namespace im3hrl::engine {
 constexpr size_t kMaxSpecBytes = size_t{1} << 20;
 constexpr int kMaxKeyDepth = 32;
 constexpr int kMaxIncludeDepth = 8;
+constexpr int kMaxIncludedFiles = 64;  // in all, over every level
 
 // The file's text; a missing file, a directory or an unreadable one throws InputError with the
 // OS's reason. Reads at most kMaxSpecBytes + 1 bytes, so that a device that never ends

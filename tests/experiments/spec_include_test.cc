@@ -142,6 +142,11 @@ TEST_F(SpecInclude, ACycleAMissingFileOrABadValueIsAnErrorAtTheInclude) {
 
   const std::string number = Write("number.toml", "include = 3\n");
   EXPECT_NE(LoadError(number).find("include must be a path"), std::string::npos);
+  std::string many = "include = [";
+  for (int i = 0; i < 1000; ++i) many += "\"cycles.toml\", ";
+  Write("cycles.toml", "[schedule]\ncycles = 6\n");
+  const std::string wide = Write("wide.toml", many + "]\n");
+  EXPECT_NE(LoadError(wide).find("includes at most 64 files"), std::string::npos);
   const std::string typo = Write("typo.toml", "includes = \"a.toml\"\n");
   EXPECT_NE(LoadError(typo).find("did you mean include?"), std::string::npos) << LoadError(typo);
 }
