@@ -335,6 +335,7 @@ void Im3hrlAgent::RelabelByWorker(uint64_t index, CycleStats& cycle) {
     const uint64_t stream = (index * static_cast<uint64_t>(workers) + w) * groups + g;
     engine::Rng rng(seed_, "agent.fgrs_worker", stream);
     const int begin = w * n + g * n / groups, count = w * n + (g + 1) * n / groups - begin;
+    if (count == 0) return;  // more groups than rows: this one is empty (its scalars stay 0)
     Fgrs& fgrs = threads > 1 ? lanes_[t]->fgrs : fgrs_;
     const FgrsStats f = fgrs.Relabel(batch_, begin, count, replay_.store(), ddpg_, rng);
     int positive = 0;
