@@ -182,5 +182,27 @@ TEST(CommittedSpecs, EachPaperSmallFigureIncludesThePaperOne) {
   EXPECT_GE(checked, 7);
 }
 
+// Each experiments/<method>_<n>_small.toml includes experiments/<method>_<n>.toml, the same
+// method at the paper's scale, and states only the 2-worker scale.
+TEST(CommittedSpecs, EachSmallMethodSpecIncludesItsPaperScaleOne) {
+  int checked = 0;
+  for (const auto& entry :
+       fs::directory_iterator(std::string(IM3HRL_SOURCE_DIR) + "/experiments")) {
+    const std::string name = entry.path().filename().string();
+    const std::string suffix = "_small.toml";
+    if (name.size() <= suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    const std::string base = name.substr(0, name.size() - suffix.size()) + ".toml";
+    if (!fs::exists(entry.path().parent_path() / base)) continue;  // a small-only spec
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("include = \"" + base + "\""), std::string::npos) << name;
+    ++checked;
+  }
+  EXPECT_GE(checked, 14);
+}
+
 }  // namespace
 }  // namespace im3hrl
