@@ -60,6 +60,15 @@ class CheckpointTest : public ProgramTest {
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, 0);
   }
+  // Trial 0's checkpoint of a run killed just after it wrote one, opened for editing (an invalid
+  // handle, and a failure, if there is none).
+  engine::h5::Hid KilledRunsCheckpoint(const std::string& out) const {
+    RunAndKill(out, std::chrono::milliseconds(0), false);
+    const std::string checkpoint = out + ".ckpt/trial_0.h5";
+    engine::h5::Hid file(H5Fopen(checkpoint.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    if (!file) ADD_FAILURE() << "no checkpoint at " << checkpoint;
+    return file;
+  }
 };
 
 TEST_F(CheckpointTest, KilledAndResumedRunsEqualTheUninterruptedRun) {
@@ -112,12 +121,9 @@ TEST_F(CheckpointTest, CheckpointsOfAnotherSpecAreRefused) {
 // another format version is refused with the versions named.
 TEST_F(CheckpointTest, HoldsTheRowsAsTheResultSchemaSaysAndNamesAnotherVersion) {
   const std::string out = dir_ + "/run.h5";
-  RunAndKill(out, std::chrono::milliseconds(0), false);
-  const std::string checkpoint = out + ".ckpt/trial_0.h5";
-  ASSERT_TRUE(std::filesystem::exists(checkpoint));
   {
-    engine::h5::Hid file(H5Fopen(checkpoint.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-    ASSERT_GE(file.get(), 0);
+    const engine::h5::Hid file = KilledRunsCheckpoint(out);
+    ASSERT_TRUE(file);
     const size_t modules =
         static_cast<size_t>(engine::h5::ReadInt64Attribute(file.get(), "modules"));
     EXPECT_EQ(modules, 3u);  // the fixture's two reach modules and a distractor
@@ -143,12 +149,9 @@ TEST_F(CheckpointTest, HoldsTheRowsAsTheResultSchemaSaysAndNamesAnotherVersion) 
 // checkpoint: here a checkpoint is made to say 10 000 s, far more than this fixture can take.
 TEST_F(CheckpointTest, AResumedTrialCountsTheTimeOfItsEarlierAttempts) {
   const std::string out = dir_ + "/run.h5";
-  RunAndKill(out, std::chrono::milliseconds(0), false);
-  const std::string checkpoint = out + ".ckpt/trial_0.h5";
-  ASSERT_TRUE(std::filesystem::exists(checkpoint));
   {
-    engine::h5::Hid file(H5Fopen(checkpoint.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-    ASSERT_GE(file.get(), 0);
+    const engine::h5::Hid file = KilledRunsCheckpoint(out);
+    ASSERT_TRUE(file);
     ASSERT_GE(H5Adelete(file.get(), "wall_seconds"), 0);
     engine::h5::WriteAttribute(file.get(), "wall_seconds", 10000.0);
     // Sealed again: a resume refuses a checkpoint whose contents differ from their digest.

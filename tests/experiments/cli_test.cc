@@ -55,6 +55,21 @@ class CliTest : public ProgramTest {
     return stat(path.c_str(), &st) == 0;
   }
 
+  // The datasets of `spec` run with the options `set` on one thread, after checking that a run
+  // with --trial-threads 2 gives the same ones.
+  std::map<std::string, std::string> SameOnOneAndTwoTrialThreads(const std::string& spec,
+                                                                 const std::string& set) {
+    const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
+    EXPECT_EQ(Run("run " + spec + set + " --threads 1 --out " + a + " --force").exit_code, 0);
+    EXPECT_EQ(Run("run " + spec + set + " --threads 1 --trial-threads 2 --out " + b + " --force")
+                  .exit_code,
+              0);
+    auto da = TrialDatasets(a);
+    EXPECT_FALSE(da.empty());
+    EXPECT_TRUE(da == TrialDatasets(b)) << spec << set;
+    return da;
+  }
+
   std::string PipelineSpec() const {
     return std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/pipeline.toml";
   }
@@ -163,13 +178,9 @@ TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
 // chunks draw from their own streams), and pinned (this build's output when the option came).
 TEST_F(CliTest, Im3hrlWithWorkerChunksIsDeterministicAtAnyThreadCountAndPinned) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
-  const std::string set = " --quiet --set method.IM3HRL.worker_chunks=true";
-  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
-  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --out " + a).exit_code, 0);
-  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --trial-threads 2 --out " + b).exit_code, 0);
-  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  const auto da =
+      SameOnOneAndTwoTrialThreads(spec, " --quiet --set method.IM3HRL.worker_chunks=true");
   ASSERT_FALSE(da.empty());
-  EXPECT_TRUE(da == db);
   // FGRS's share of rows in the last cycle: round(0.8 · 64) of each worker's 64.
   const std::string& rows = da.at("trials/IM3HRL/seed_0/train/fgrs_rows");
   ASSERT_EQ(rows.size(), 3 * sizeof(float));
@@ -191,12 +202,8 @@ TEST_F(CliTest, Im3hrlFgrsGroupsGiveTheSameBitsAtAnyThreadCount) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
   const std::string set =
       " --quiet --set method.IM3HRL.worker_chunks=true --set method.IM3HRL.fgrs_groups=3";
-  const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
-  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --out " + a).exit_code, 0);
-  ASSERT_EQ(Run("run " + spec + set + " --threads 1 --trial-threads 2 --out " + b).exit_code, 0);
-  const auto da = TrialDatasets(a), db = TrialDatasets(b);
+  const auto da = SameOnOneAndTwoTrialThreads(spec, set);
   ASSERT_FALSE(da.empty());
-  EXPECT_TRUE(da == db);
   const uint64_t hash = DatasetsHash(da);
   EXPECT_NE(hash, kGoldenIm3hrlWorkerChunksHash);
   EXPECT_NE(hash, kGoldenIm3hrlHash);
