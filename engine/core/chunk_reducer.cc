@@ -60,17 +60,20 @@ bool ChunkReducer::SharedChunks(int workers, Team* team) {
   return true;
 }
 
-// Elements [begin, end) of vector v's worker-order sum, on the threads: elementwise, so any
-// slicing gives the additions of one thread.
+// Elements [begin, end) of vector v's worker-order sum over chunks [columns.first,
+// columns.last), on the threads; `columns.onto` adds them to what `out` holds (the sum of the
+// chunks before them), else the first chunk is copied. Elementwise, so any slicing gives the
+// additions of one thread.
 void ChunkReducer::SumRange(int workers, int threads, int v, Eigen::Index begin, Eigen::Index end,
-                            const float* chunks, float* out) const {
+                            Columns columns, const float* chunks, float* out) const {
   const Eigen::Map<const Eigen::MatrixXf> all(chunks, sizes_[v], workers);
   ParallelFor(threads, threads, Spread::kStatic, [&](int t, int) {
     const Eigen::Index b = begin + (end - begin) * t / threads;
     const Eigen::Index count = begin + (end - begin) * (t + 1) / threads - b;
     Eigen::Map<Eigen::VectorXf> sum(out + b, count);
-    sum = all.col(0).segment(b, count);
-    for (int w = 1; w < workers; ++w) sum += all.col(w).segment(b, count);
+    int w = columns.first;
+    if (!columns.onto && w < columns.last) sum = all.col(w++).segment(b, count);
+    for (; w < columns.last; ++w) sum += all.col(w).segment(b, count);
   });
 }
 
@@ -110,7 +113,8 @@ void ChunkReducer::Reduce(int workers, int threads, Team* team, Compute compute,
   }
   if (shared) Exchange(workers, team, chunks);
   for (size_t v = 0; v < sizes_.size(); ++v) {
-    SumRange(workers, threads, static_cast<int>(v), 0, sizes_[v], chunks[v], sums[v]);
+    SumRange(workers, threads, static_cast<int>(v), 0, sizes_[v], {0, workers, false}, chunks[v],
+             sums[v]);
   }
 }
 
@@ -145,49 +149,85 @@ void ChunkReducer::ChunkBuffers(int workers, bool in_memory, float** chunks) {
   }
 }
 
-// Each rank sums its slice of every vector over all chunks, in place, then takes the whole sum;
-// the chunks' scalars are read before the second barrier, since the next reduction rewrites them
-// after it.
+// Each rank sums its slice of every vector over its machine's chunks, in place, onto the sum of
+// the chunks of the machines before it, which the previous machine's first rank receives; the
+// last machine's first rank then sends the whole sum to the others'. So the additions are those
+// of one process, in worker order, and a machine receives 2 vectors' worth of sums, not the other
+// machines' chunks. One machine exchanges nothing: its ranks' chunk scalars go through the
+// memory too, read before the last barrier, since the next reduction rewrites them after it.
 void ChunkReducer::SumInSharedMemory(int workers, int threads, Team* team, int first, int last,
                                      float* const* chunks, float* const* sums) {
-  std::copy(chunk_scalars_.begin() + size_t(first) * scalars_,
-            chunk_scalars_.begin() + size_t(last) * scalars_,
-            shared_->scalars + size_t(first) * scalars_);
-  team->Barrier();
+  const int machines = team->machines(), machine = team->machine();
+  const auto [rank_first, rank_last] = team->MachineRanks(machine);
+  const bool leader = team->rank() == rank_first;
+  const Columns columns{team->Block(workers, rank_first).first,
+                        team->Block(workers, rank_last - 1).second,
+                        team->Block(workers, rank_first).first > 0};
+  if (machines == 1) {
+    std::copy(chunk_scalars_.begin() + size_t(first) * scalars_,
+              chunk_scalars_.begin() + size_t(last) * scalars_,
+              shared_->scalars + size_t(first) * scalars_);
+  } else {
+    ExchangeBlocks(workers, team, chunk_scalars_.data(), sizeof(double) * size_t(scalars_));
+  }
+  team->MachineBarrier();
+  auto vector_bytes = [&](size_t v) { return sizeof(float) * static_cast<size_t>(sizes_[v]); };
+  if (machines > 1) {
+    for (size_t v = 0; v < sizes_.size() && leader && machine > 0; ++v) {
+      team->ReceiveFromPreviousMachine(shared_->sums[v], vector_bytes(v));
+    }
+    team->MachineBarrier();
+  }
+  const int local = team->rank() - rank_first, ranks = rank_last - rank_first;
   int64_t slices = 0, rest = 0;
   for (size_t v = 0; v < sizes_.size(); ++v) {
-    const auto [b, e] = team->MyBlock(static_cast<int>(sizes_[v]));
-    SumRange(workers, threads, static_cast<int>(v), b, e, chunks[v], shared_->sums[v]);
+    const Eigen::Index b = sizes_[v] * local / ranks, e = sizes_[v] * (local + 1) / ranks;
+    SumRange(workers, threads, static_cast<int>(v), b, e, columns, chunks[v], shared_->sums[v]);
     slices += e - b;
     rest += sizes_[v] - (e - b);
   }
-  std::copy(shared_->scalars, shared_->scalars + size_t(workers) * scalars_,
-            chunk_scalars_.begin());
-  team->Barrier();
+  if (machines == 1) {
+    std::copy(shared_->scalars, shared_->scalars + size_t(workers) * scalars_,
+              chunk_scalars_.begin());
+  }
+  team->MachineBarrier();
+  if (machines > 1) {
+    for (size_t v = 0; v < sizes_.size() && leader; ++v) {
+      if (machine + 1 < machines) team->SendToNextMachine(shared_->sums[v], vector_bytes(v));
+    }
+    for (size_t v = 0; v < sizes_.size() && leader; ++v) {
+      team->BroadcastFromLastMachine(shared_->sums[v], vector_bytes(v));
+    }
+    team->MachineBarrier();
+  }
   for (size_t v = 0; v < sizes_.size(); ++v) {
     std::copy(shared_->sums[v], shared_->sums[v] + sizes_[v], sums[v]);
   }
-  // Read of the other ranks' writes: their chunks' part of this rank's slices, the rest of the
-  // sums and their chunks' scalars.
-  const int64_t others = workers - (last - first);
-  team->CountSharedRead(static_cast<int64_t>(sizeof(float)) * (others * slices + rest) +
-                        static_cast<int64_t>(sizeof(double)) * scalars_ * others);
+  // Read of the machine's other ranks' writes: their chunks' part of this rank's slices, the rest
+  // of the sums and (one machine) their chunks' scalars.
+  const int64_t others = (columns.last - columns.first) - (last - first);
+  team->CountSharedRead(
+      static_cast<int64_t>(sizeof(float)) * (others * slices + rest) +
+      (machines == 1 ? static_cast<int64_t>(sizeof(double)) * scalars_ * (workers - (last - first))
+                     : 0));
+}
+
+// Rank blocks of `bytes_per_chunk` bytes a chunk, contiguous in rank order: gathered in place.
+void ChunkReducer::ExchangeBlocks(int workers, Team* team, void* data, size_t bytes_per_chunk) {
+  std::vector<size_t> block_bytes(size_t(team->size()));
+  for (int rank = 0; rank < team->size(); ++rank) {
+    const auto [a, b] = team->Block(workers, rank);
+    block_bytes[size_t(rank)] = bytes_per_chunk * static_cast<size_t>(b - a);
+  }
+  team->AllGatherBlocks(data, block_bytes);
 }
 
 // The chunks' columns (and scalars) are contiguous, rank blocks in rank order: gathered in place.
 void ChunkReducer::Exchange(int workers, Team* team, float* const* chunks) {
-  auto exchange = [&](void* data, size_t bytes_per_chunk) {
-    std::vector<size_t> block_bytes(team->size());
-    for (int rank = 0; rank < team->size(); ++rank) {
-      const auto [a, b] = team->Block(workers, rank);
-      block_bytes[rank] = bytes_per_chunk * static_cast<size_t>(b - a);
-    }
-    team->AllGatherBlocks(data, block_bytes);
-  };
   for (size_t v = 0; v < sizes_.size(); ++v) {
-    exchange(chunks[v], sizeof(float) * static_cast<size_t>(sizes_[v]));
+    ExchangeBlocks(workers, team, chunks[v], sizeof(float) * static_cast<size_t>(sizes_[v]));
   }
-  exchange(chunk_scalars_.data(), sizeof(double) * static_cast<size_t>(scalars_));
+  ExchangeBlocks(workers, team, chunk_scalars_.data(), sizeof(double) * size_t(scalars_));
 }
 
 }  // namespace im3hrl::engine

@@ -3,8 +3,9 @@
 // a few float vectors (gradients, say) and a few double scalars (loss sums); their sums are
 // taken in worker order, elementwise, so the bits are those of one thread in one process however
 // the chunks are spread over threads (ParallelFor) and over the ranks of a Team (each rank
-// computes its block of chunks; the ranks exchange them through shared memory on one machine,
-// each summing a slice, or through AllGatherBlocks across machines).
+// computes its block of chunks; the ranks of a machine share them in memory, each summing a
+// slice, and machines pass each other only the sum so far; or, without shared memory, every
+// rank gathers every chunk through AllGatherBlocks).
 #pragma once
 
 #include <Eigen/Core>
@@ -68,13 +69,18 @@ class ChunkReducer {
   static constexpr size_t kMaxVectors = 8;
   struct Shared;                               // memory the team's ranks share
   bool SharedChunks(int workers, Team* team);  // false: the team shares no memory
+  struct Columns {
+    int first, last;  // the chunks [first, last)
+    bool onto;        // added to the sum of the chunks before them
+  };
   void SumRange(int workers, int threads, int v, Eigen::Index begin, Eigen::Index end,
-                const float* chunks, float* out) const;
+                Columns columns, const float* chunks, float* out) const;
   void ReduceSerially(int workers, Compute compute, Vector vector, float* const* sums);
   void ChunkBuffers(int workers, bool in_memory, float** chunks);
   void SumInSharedMemory(int workers, int threads, Team* team, int first, int last,
                          float* const* chunks, float* const* sums);
   void Exchange(int workers, Team* team, float* const* chunks);
+  static void ExchangeBlocks(int workers, Team* team, void* data, size_t bytes_per_chunk);
 
   std::vector<Eigen::Index> sizes_;
   int scalars_;

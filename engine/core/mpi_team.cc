@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "engine/core/check.h"
 #include "engine/core/team.h"
@@ -63,35 +65,95 @@ char* MapShared(const std::string& name, size_t bytes, bool create) {
 
 class MpiTeam final : public Team {
  public:
-  MpiTeam() {
+  explicit MpiTeam(int ranks_per_machine) {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
     // Errors come back as codes (Check throws), rather than aborting the job silently.
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
-    // All ranks on one machine: MPI-3's shared-memory split of the world is the world.
-    MPI_Comm node = MPI_COMM_NULL;
-    int node_size = 0;
-    Check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node),
-          "MPI_Comm_split_type");
-    MPI_Comm_size(node, &node_size);
-    MPI_Comm_free(&node);
-    one_machine_ = node_size == size_;
+    // Each rank's machine: MPI-3's shared-memory split of the world, or blocks of ranks posing
+    // as machines. Ordered by world rank within each.
+    if (ranks_per_machine > 0) {
+      Check(MPI_Comm_split(MPI_COMM_WORLD, rank_ / ranks_per_machine, rank_, &machine_),
+            "MPI_Comm_split");
+    } else {
+      Check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL,
+                                &machine_),
+            "MPI_Comm_split_type");
+    }
+    MPI_Comm_set_errhandler(machine_, MPI_ERRORS_RETURN);
+    MPI_Comm_rank(machine_, &machine_rank_);
+    // The machines are contiguous rank blocks where every rank's machine begins at a rank that
+    // begins a machine and goes on to it; otherwise (ranks dealt out round-robin over the nodes)
+    // nothing is shared and everything goes as messages.
+    int first = rank_;
+    Check(MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, machine_), "MPI_Allreduce");
+    std::vector<int> firsts(size_t(size_), 0);
+    Check(MPI_Allgather(&first, 1, MPI_INT, firsts.data(), 1, MPI_INT, MPI_COMM_WORLD),
+          "MPI_Allgather of the machines");
+    std::vector<int> starts;
+    for (int r = 0; r < size_; ++r) {
+      if (firsts[size_t(r)] == r) {
+        starts.push_back(r);
+      } else if (r == 0 || firsts[size_t(r)] != firsts[size_t(r) - 1]) {
+        contiguous_ = false;
+      }
+    }
+    starts.push_back(size_);
+    if (contiguous_) set_machine_starts(starts);
+    Check(MPI_Comm_split(MPI_COMM_WORLD, machine_rank_ == 0 ? 0 : MPI_UNDEFINED, rank_, &leaders_),
+          "MPI_Comm_split of the machines' first ranks");
+    if (leaders_ != MPI_COMM_NULL) MPI_Comm_set_errhandler(leaders_, MPI_ERRORS_RETURN);
   }
-  ~MpiTeam() override { MPI_Finalize(); }
+  ~MpiTeam() override {
+    if (leaders_ != MPI_COMM_NULL) MPI_Comm_free(&leaders_);
+    MPI_Comm_free(&machine_);
+    MPI_Finalize();
+  }
 
   void Barrier() override {
     std::atomic_thread_fence(std::memory_order_seq_cst);
     Check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");
     std::atomic_thread_fence(std::memory_order_seq_cst);
   }
+  void MachineBarrier() override {
+    std::atomic_thread_fence(std::memory_order_seq_cst);
+    Check(MPI_Barrier(machine_), "MPI_Barrier of a machine");
+    std::atomic_thread_fence(std::memory_order_seq_cst);
+  }
+
+  // The leaders' communicator ranks them by machine (split by world rank).
+  void SendToNextMachine(const void* data, size_t bytes) override {
+    InPieces(bytes, [&](size_t at, int count) {
+      Check(MPI_Send(static_cast<const char*>(data) + at, count, MPI_BYTE, machine() + 1, 0,
+                     leaders_),
+            "MPI_Send to the next machine");
+    });
+  }
+  void ReceiveFromPreviousMachine(void* data, size_t bytes) override {
+    InPieces(bytes, [&](size_t at, int count) {
+      Check(MPI_Recv(static_cast<char*>(data) + at, count, MPI_BYTE, machine() - 1, 0, leaders_,
+                     MPI_STATUS_IGNORE),
+            "MPI_Recv from the previous machine");
+    });
+    received_ += static_cast<int64_t>(bytes);
+  }
+  void BroadcastFromLastMachine(void* data, size_t bytes) override {
+    const int last = machines() - 1;
+    InPieces(bytes, [&](size_t at, int count) {
+      Check(MPI_Bcast(static_cast<char*>(data) + at, count, MPI_BYTE, last, leaders_),
+            "MPI_Bcast from the last machine");
+    });
+    if (machine() != last) received_ += static_cast<int64_t>(bytes);
+  }
 
   std::unique_ptr<SharedMemory> MapMemory(size_t bytes) override {
-    if (!one_machine_ || size_ == 1 || bytes == 0) return nullptr;
-    // Rank 0 makes the object under a name of its own (process id, a count), the others map it
-    // by that name; every rank then says whether it has it, and all keep it or none does.
+    if (!contiguous_ || size_ == 1 || bytes == 0) return nullptr;
+    // Each machine's first rank makes the object under a name of its own (process id, a count),
+    // the machine's others map it by that name; every rank then says whether it has it, and all
+    // keep theirs or none does.
     char name[64] = {};
     char* data = nullptr;
-    if (rank_ == 0) {
+    if (machine_rank_ == 0) {
       // The clock too: a stale object of an earlier process with this pid must not collide.
       const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
       std::snprintf(name, sizeof(name), "/im3hrl-%ld-%d-%llx", static_cast<long>(getpid()),
@@ -99,11 +161,11 @@ class MpiTeam final : public Team {
       data = MapShared(name, bytes, true);
       if (data == nullptr) name[0] = '\0';
     }
-    Check(MPI_Bcast(name, sizeof(name), MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
-    if (rank_ != 0 && name[0] != '\0') data = MapShared(name, bytes, false);
+    Check(MPI_Bcast(name, sizeof(name), MPI_CHAR, 0, machine_), "MPI_Bcast");
+    if (machine_rank_ != 0 && name[0] != '\0') data = MapShared(name, bytes, false);
     int mine = data != nullptr ? 1 : 0, all = 0;
     Check(MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD), "MPI_Allreduce");
-    if (rank_ == 0 && name[0] != '\0') shm_unlink(name);  // every rank has tried to map it
+    if (machine_rank_ == 0 && name[0] != '\0') shm_unlink(name);  // all have tried to map it
     if (all == 0) {
       if (data != nullptr) munmap(data, bytes);
       if (rank_ == 0) {
@@ -164,9 +226,21 @@ class MpiTeam final : public Team {
   }
 
  private:
+  // MPI counts are ints: a message of more than 1 GiB goes in pieces.
+  template <typename F>
+  static void InPieces(size_t bytes, F&& each) {
+    constexpr size_t kPiece = size_t{1} << 30;
+    for (size_t at = 0; at < bytes; at += kPiece) {
+      each(at, static_cast<int>(std::min(kPiece, bytes - at)));
+    }
+  }
+
   int rank_ = 0, size_ = 1;
-  bool one_machine_ = false;
-  int shared_ = 0;  // shared-memory objects made so far (rank 0's names)
+  MPI_Comm machine_ = MPI_COMM_NULL;  // this rank's machine
+  MPI_Comm leaders_ = MPI_COMM_NULL;  // every machine's first rank (null on the others)
+  int machine_rank_ = 0;
+  bool contiguous_ = true;  // the machines are contiguous rank blocks
+  int shared_ = 0;          // shared-memory objects made so far (this machine's names)
   int64_t received_ = 0;
 };
 
@@ -183,14 +257,14 @@ std::string MpiLibrary() {
 #endif
 }
 
-std::unique_ptr<Team> StartMpiTeam(int* argc, char*** argv) {
+std::unique_ptr<Team> StartMpiTeam(int* argc, char*** argv, int ranks_per_machine) {
   int provided = 0;
   Check(MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided), "MPI_Init_thread");
   if (provided < MPI_THREAD_SERIALIZED) {
     MPI_Finalize();
     throw InputError("this MPI cannot be called from a trial's thread (MPI_THREAD_SERIALIZED)");
   }
-  return std::make_unique<MpiTeam>();
+  return std::make_unique<MpiTeam>(ranks_per_machine);
 }
 
 }  // namespace im3hrl::engine

@@ -11,7 +11,7 @@ bool HaveMpi() { return false; }
 
 std::string MpiLibrary() { return "none"; }
 
-std::unique_ptr<Team> StartMpiTeam(int* /*argc*/, char*** /*argv*/) {
+std::unique_ptr<Team> StartMpiTeam(int* /*argc*/, char*** /*argv*/, int /*ranks_per_machine*/) {
   throw InputError(
       "--mpi: this build has no MPI (install libopenmpi-dev and openmpi-bin, then reconfigure)");
 }

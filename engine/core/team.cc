@@ -5,6 +5,23 @@
 
 namespace im3hrl::engine {
 
+int Team::machine() const {
+  int m = 0;
+  while (m + 1 < machines() && MachineRanks(m + 1).first <= rank()) ++m;
+  return m;
+}
+
+// A team of one machine never exchanges between machines.
+void Team::SendToNextMachine(const void* /*data*/, size_t /*bytes*/) {
+  throw std::logic_error("this team has one machine: nothing goes to another");
+}
+void Team::ReceiveFromPreviousMachine(void* /*data*/, size_t /*bytes*/) {
+  throw std::logic_error("this team has one machine: nothing comes from another");
+}
+void Team::BroadcastFromLastMachine(void* /*data*/, size_t /*bytes*/) {
+  throw std::logic_error("this team has one machine: nothing goes to another");
+}
+
 void ByteWriter::PutFloats(const float* data, size_t count) {
   Put<uint64_t>(count);
   const char* p = reinterpret_cast<const char*>(data);

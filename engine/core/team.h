@@ -4,9 +4,10 @@
 // the same episodes in the same slot order and sum the same chunk gradients in worker order,
 // so every rank holds the same replay and networks and the numbers are those of one process.
 // Everything else (selection, sampling, the optimiser steps, model training) runs on every rank
-// alike. A trial without a team, or with a team of one, is the single-process trial. Ranks on
-// one machine may share memory instead (ShareMemory): the chunk gradients then stay where they
-// were computed and each rank sums its slice of them (learners/ddpg.h).
+// alike. A trial without a team, or with a team of one, is the single-process trial. The ranks
+// of one machine (a contiguous block of ranks) may share memory (ShareMemory): the chunk
+// gradients then stay where they were computed, each rank sums its slice of its machine's, and
+// machines pass each other only sums (engine/core/chunk_reducer.h).
 #pragma once
 
 #include <cstddef>
@@ -45,12 +46,30 @@ class Team {
   // Returns once every rank has called it; what any rank wrote to shared memory before its call
   // is visible to every rank after. Collective.
   virtual void Barrier() = 0;
-  // `bytes` zero-filled bytes that every rank reads and writes directly, where all the ranks run
-  // on one machine; otherwise, where the machine does not give the memory or sharing is off,
-  // null (the data then goes through AllGatherBlocks). Collective: all ranks get memory or none.
+  // `bytes` zero-filled bytes that every rank of this rank's machine reads and writes directly
+  // (each machine its own); null where a machine does not give the memory, where the machines
+  // are not contiguous rank blocks, or where sharing is off (the data then goes through
+  // AllGatherBlocks). Collective: all ranks get memory or none.
   std::unique_ptr<SharedMemory> ShareMemory(size_t bytes) {
     return memory_sharing_ ? MapMemory(bytes) : nullptr;
   }
+
+  // The machines, as contiguous blocks of ranks: machine m holds ranks MachineRanks(m) =
+  // [first, last). One machine of every rank unless the team says otherwise.
+  int machines() const { return machine_starts_.empty() ? 1 : int(machine_starts_.size()) - 1; }
+  std::pair<int, int> MachineRanks(int m) const {
+    if (machine_starts_.empty()) return {0, size()};
+    return {machine_starts_[size_t(m)], machine_starts_[size_t(m) + 1]};
+  }
+  int machine() const;  // this rank's
+  // Returns once every rank of this rank's machine has called it; shared memory as Barrier.
+  virtual void MachineBarrier() { Barrier(); }
+  // Between the first ranks of machines (each machine's leader), in machine order: the leader of
+  // machine m sends `bytes` bytes to that of m + 1, which receives them; and the leader of the
+  // last machine sends `bytes` bytes to every other leader. Only leaders call them, all alike.
+  virtual void SendToNextMachine(const void* data, size_t bytes);
+  virtual void ReceiveFromPreviousMachine(void* data, size_t bytes);
+  virtual void BroadcastFromLastMachine(void* data, size_t bytes);
   // On by default; off, ranks on one machine exchange messages as ranks on several machines do
   // (`run --mpi data --no-shared-memory`). Set alike on every rank.
   void set_memory_sharing(bool on) { memory_sharing_ = on; }
@@ -68,8 +87,11 @@ class Team {
 
  protected:
   virtual std::unique_ptr<SharedMemory> MapMemory(size_t /*bytes*/) { return nullptr; }
+  // Each machine's first rank, in rank order, then size(); empty: one machine.
+  void set_machine_starts(std::vector<int> starts) { machine_starts_ = std::move(starts); }
 
  private:
+  std::vector<int> machine_starts_;
   bool memory_sharing_ = true;
   int64_t shared_bytes_read_ = 0;
 };
@@ -80,8 +102,10 @@ bool HaveMpi();
 std::string MpiLibrary();
 // MPI's world as a Team (MPI_Init_thread, MPI_THREAD_SERIALIZED: trials call it from their own
 // thread, one at a time); MPI_Finalize when it is destroyed. Throws InputError in a build without
-// MPI. At most one per process.
-std::unique_ptr<Team> StartMpiTeam(int* argc, char*** argv);
+// MPI. At most one per process. Its machines are those MPI reports (MPI-3's shared-memory split),
+// or with `ranks_per_machine` > 0 every that many consecutive ranks (one machine posing as
+// several, to try the machines' exchange on one).
+std::unique_ptr<Team> StartMpiTeam(int* argc, char*** argv, int ranks_per_machine = 0);
 
 // A flat byte stream for what ranks exchange (episodes, chunk gradients): written in order,
 // read back in the same order; reading past the end throws std::runtime_error.

@@ -210,7 +210,7 @@ struct Timing {
 
 // bench mpi's lines for the update and the CURIOUS trial (rank 0 alone, data mode through shared
 // memory and as messages, the trial-parallel share-out); true if every pair has the same bits.
-bool ReportMpi(const BenchScaleArgs& args, int ranks, int reps, double param_bytes,
+bool ReportMpi(const BenchScaleArgs& args, int ranks, int machines, int reps, double param_bytes,
                const Timing& alone, const Timing& shared, const Timing& messages, double slowest) {
   const int trial_episodes = args.cycles * 4;
   const double u1 = Median(alone.update), t1 = Median(alone.trial);
@@ -223,11 +223,11 @@ bool ReportMpi(const BenchScaleArgs& args, int ranks, int reps, double param_byt
   const double messages_update = Median(messages.update), messages_trial = Median(messages.trial);
   std::printf(
       "DDPG update, 19 x 256 (median of %d rounds of %d): 1 rank %.1f ms; %d ranks %.1f ms "
-      "through shared memory (rank 0 read %.2f MB of the others' writes per update), %.1f ms as "
-      "messages (received %.2f MB); same bits: %s\n",
-      static_cast<int>(alone.update.size()), reps, 1e3 * u1, ranks, 1e3 * shared_update,
-      shared.shared_read / 1e6, 1e3 * messages_update, messages.received / 1e6,
-      same ? "yes" : "NO");
+      "through shared memory on %d machine(s) (rank 0 read %.2f MB of the others' writes and "
+      "received %.2f MB per update), %.1f ms as messages (received %.2f MB); same bits: %s\n",
+      static_cast<int>(alone.update.size()), reps, 1e3 * u1, ranks, 1e3 * shared_update, machines,
+      shared.shared_read / 1e6, shared.received / 1e6, 1e3 * messages_update,
+      messages.received / 1e6, same ? "yes" : "NO");
   std::printf(
       "CURIOUS trial, %d cycles x 4 episodes + 40 updates of 2 x 256 (median of %d rounds): 1 "
       "rank %.1f s (%.2f episodes/s); %d ranks %.1f s (%.2f episodes/s) through shared memory, "
@@ -236,14 +236,17 @@ bool ReportMpi(const BenchScaleArgs& args, int ranks, int reps, double param_byt
       shared_trial, trial_episodes / shared_trial, messages_trial);
   // Per update and rank, for W = 19 chunks on K = 19 ranks: as messages every other rank's
   // chunk, (W − W/K) of them; through shared memory the others' chunks' part of this rank's
-  // slice, (W − W/K)·P/K, and the others' slices of the sum, P·(K − 1)/K.
+  // slice, (W − W/K)·P/K, and the others' slices of the sum, P·(K − 1)/K. On several machines a
+  // machine's first rank receives the sum so far and the whole sum, 2·P at most.
   const double p = param_bytes;  // the actor's and the critic's, fp32
   const int w = 19, k = 19;
   std::printf(
       "projection (not measured): 19 ranks on one machine read %.2f MB each per update of "
-      "shared memory; on 4 machines (messages: the shared path needs every rank on one "
-      "machine) each receives %.1f MB (%d of 19 chunks of %.2f MB)\n",
-      ((w - w / k) * p / k + p * (k - 1) / k) / 1e6, p * (w - w / k) / 1e6, w - w / k, p / 1e6);
+      "shared memory; on 4 machines each machine's first rank receives %.2f MB (the sum so far "
+      "and the whole sum), against %.1f MB for each rank as messages (%d of 19 chunks of "
+      "%.2f MB)\n",
+      ((w - w / k) * p / k + p * (k - 1) / k) / 1e6, 2 * p / 1e6, p * (w - w / k) / 1e6, w - w / k,
+      p / 1e6);
   std::printf(
       "trials mode: %d trials at once, one per rank, in %.1f s (the slowest) against one alone "
       "in %.1f s\n",
@@ -386,7 +389,7 @@ int BenchScaleCommand(const BenchScaleArgs& args) {
 int BenchMpiCommand(const BenchScaleArgs& args) {
   std::unique_ptr<engine::Team> team;
   try {
-    team = engine::StartMpiTeam(nullptr, nullptr);
+    team = engine::StartMpiTeam(nullptr, nullptr, args.ranks_per_machine);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
@@ -446,7 +449,8 @@ int BenchMpiCommand(const BenchScaleArgs& args) {
   if (!root) return 0;
   const double param_bytes =
       4.0 * (setup.ddpg->actor().num_params() + setup.ddpg->critic().num_params());
-  bool same = ReportMpi(args, ranks, reps, param_bytes, alone, shared, messages, slowest);
+  bool same =
+      ReportMpi(args, ranks, team->machines(), reps, param_bytes, alone, shared, messages, slowest);
   if (args.im3hrl_cycles > 0) {
     const bool im3hrl_same = ReportIm3hrl(
         args, "1 rank", std::to_string(ranks) + " ranks (shared memory)",

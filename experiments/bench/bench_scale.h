@@ -26,6 +26,7 @@ struct BenchScaleArgs {
   int cycles = 10;        // of the small-scale trial
   int im3hrl_cycles = 5;  // of the IM3HRL trial's timed epoch (bench scale; 0: none)
   int rounds = 3;         // alternating rounds (1 and 2 threads; one rank alone and all), medians
+  int ranks_per_machine = 0;  // bench mpi: consecutive ranks posing as one machine (0: MPI's)
 };
 
 int BenchScaleCommand(const BenchScaleArgs& args);

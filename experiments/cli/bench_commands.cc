@@ -62,6 +62,13 @@ void AddBenchScale(CLI::App& bench, CommandList& commands, bool mpi) {
                    mpi ? "alternating rounds of rank 0 alone and all ranks (medians reported)"
                        : "alternating rounds of 1 and 2 threads (medians reported)")
       ->check(CLI::Range(1, 20));
+  if (mpi) {
+    scale
+        ->add_option("--ranks-per-machine", args->ranks_per_machine,
+                     "every R consecutive ranks count as one machine (shared memory within it, "
+                     "sums passed between machines; default: the machines MPI reports)")
+        ->check(CLI::Range(1, 1000000));
+  }
   commands.emplace_back(
       scale, [args, mpi] { return mpi ? BenchMpiCommand(*args) : BenchScaleCommand(*args); });
 }

@@ -209,6 +209,11 @@ int RunCommand(const RunArgs& args) {
     std::cerr << "--no-shared-memory is for --mpi data (how its ranks exchange gradients)\n";
     return kExitBadInput;
   }
+  if (args.ranks_per_machine > 0 && (args.mpi != MpiMode::kData || args.no_shared_memory)) {
+    std::cerr << "--ranks-per-machine " << args.ranks_per_machine
+              << " is for --mpi data with shared memory (which ranks share it)\n";
+    return kExitBadInput;
+  }
   if (args.mpi != MpiMode::kNone) return RunMpiCommand(args);
   return RunCommandInTeam(args, nullptr);
 }
@@ -316,8 +321,12 @@ int RunCommandInTeam(const RunArgs& args, engine::Team* team) {
               << (options.trial_threads > 1
                       ? " x " + std::to_string(options.trial_threads) + " per trial"
                       : std::string())
-              << (team != nullptr ? ", each on " + std::to_string(team->size()) + " MPI ranks"
-                                  : std::string())
+              << (team != nullptr
+                      ? ", each on " + std::to_string(team->size()) + " MPI ranks" +
+                            (team->machines() > 1
+                                 ? " on " + std::to_string(team->machines()) + " machines"
+                                 : std::string())
+                      : std::string())
               << " -> " << options.out_path << "\n";
   }
   engine::RunSummary summary;
@@ -507,8 +516,13 @@ void AddRunCommand(CLI::App& app, const std::string& command_line, CommandList& 
                   "(same results as one process)")
       ->check(CLI::IsMember({"trials", "data"}));
   run->add_flag("--no-shared-memory", args->no_shared_memory,
-                "with --mpi data: ranks on one machine exchange their gradient chunks as "
-                "messages, as across machines, rather than through shared memory (same results)");
+                "with --mpi data: every rank gathers every gradient chunk as messages, rather "
+                "than the ranks of a machine sharing them in memory (same results)");
+  run->add_option("--ranks-per-machine", args->ranks_per_machine,
+                  "with --mpi data: every R consecutive ranks count as one machine, whose ranks "
+                  "share memory and pass other machines only sums (default: the machines MPI "
+                  "reports; same results either way)")
+      ->check(CLI::Range(1, 1000000));
   run->add_option("--checkpoint-every", args->checkpoint_every,
                   "save each trial's state every K epochs under OUT.ckpt/ (0: never; default: "
                   "every 10 for specs of >= 100 epochs whose algorithms can all be checkpointed)")

@@ -38,6 +38,7 @@ struct RunArgs {
   bool resume = false;            // continue trials from their checkpoints
   MpiMode mpi = MpiMode::kNone;   // --mpi trials|data (under mpirun)
   bool no_shared_memory = false;  // data mode: messages even between ranks on one machine
+  int ranks_per_machine = 0;      // data mode: consecutive ranks posing as one machine (0: MPI's)
   std::string command_line;
 };
 

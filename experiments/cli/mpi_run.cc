@@ -99,7 +99,7 @@ int RunMpiCommand(const RunArgs& args) {
   }
   std::unique_ptr<engine::Team> team;
   try {
-    team = engine::StartMpiTeam(nullptr, nullptr);
+    team = engine::StartMpiTeam(nullptr, nullptr, args.ranks_per_machine);
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace im3hrl::engine {
@@ -14,7 +15,9 @@ namespace {
 // A team whose ranks are only numbers (Block needs no exchange).
 class Numbers final : public Team {
  public:
-  Numbers(int rank, int size) : rank_(rank), size_(size) {}
+  Numbers(int rank, int size, std::vector<int> machine_starts = {}) : rank_(rank), size_(size) {
+    if (!machine_starts.empty()) set_machine_starts(std::move(machine_starts));
+  }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   void AllGather(const void*, size_t, std::vector<char>&, std::vector<size_t>&) override {}
@@ -42,6 +45,28 @@ TEST(TeamTest, BlocksTileTheItemsInRankOrder) {
       EXPECT_LE(largest - smallest, 1);
     }
   }
+}
+
+// Machines are contiguous rank blocks: each rank finds the one its rank falls in; a team that
+// names none is one machine, which never exchanges with another.
+TEST(TeamTest, EachRankIsOnTheMachineWhoseRanksHoldIt) {
+  const std::vector<int> starts = {0, 3, 4, 6};  // ranks 0-2, 3, 4-5
+  const int expected[] = {0, 0, 0, 1, 2, 2};
+  for (int r = 0; r < 6; ++r) {
+    const Numbers team(r, 6, starts);
+    EXPECT_EQ(team.machines(), 3);
+    EXPECT_EQ(team.machine(), expected[r]) << "rank " << r;
+    const auto [first, last] = team.MachineRanks(team.machine());
+    EXPECT_LE(first, r);
+    EXPECT_LT(r, last);
+  }
+  Numbers one(2, 5);
+  EXPECT_EQ(one.machines(), 1);
+  EXPECT_EQ(one.machine(), 0);
+  EXPECT_EQ(one.MachineRanks(0), std::make_pair(0, 5));
+  float x = 0;
+  EXPECT_THROW(one.SendToNextMachine(&x, sizeof(x)), std::logic_error);
+  EXPECT_THROW(one.BroadcastFromLastMachine(&x, sizeof(x)), std::logic_error);
 }
 
 TEST(TeamTest, BytesComeBackInTheOrderWrittenAndReadingPastTheEndThrows) {

@@ -131,6 +131,53 @@ TEST_F(MpiTest, DataModeSharesFgrsAndTheProposerByWorkerChunk) {
   }
 }
 
+// Ranks posing as several machines (--ranks-per-machine): each machine's ranks share their
+// chunks in memory and pass the next machine only the sum so far, the last machine sending the
+// whole sum back; machines of 2 + 2 and of 3 + 1 ranks, 4 workers, CURIOUS and IM3HRL with worker
+// chunks (FGRS, the ensemble, the proposer). The single-process datasets, and rank 0 receives
+// one sum per update where as messages it receives 3 of the 4 chunks.
+TEST_F(MpiTest, DataModeOnSeveralMachinesPassesOnlySumsAndKeepsTheBits) {
+  const std::string workers = " --set schedule.workers=4";
+  for (const std::string name : {"curious_fetch.toml", "im3hrl_fetch.toml"}) {
+    const std::string spec =
+        Fixture(name) + workers +
+        (name == "im3hrl_fetch.toml" ? " --set method.IM3HRL.worker_chunks=true" : "");
+    const std::string one = dir_ + "/one_" + name + ".h5";
+    ASSERT_EQ(Run("run " + spec + " --quiet --threads 1 --out " + one).exit_code, 0) << name;
+    const auto a = TrialDatasets(one);
+    EXPECT_GT(a.size(), 20u) << name;
+    auto received = [](const ProgramResult& r) {
+      const size_t at = r.err.find("MPI: rank 0 received ");
+      return at == std::string::npos ? int64_t{-1} : std::stoll(r.err.substr(at + 21));
+    };
+    const std::string messages_out = dir_ + "/messages_" + name + ".h5";
+    const ProgramResult messages =
+        MpiRun(4, "run " + spec + " --mpi data --no-shared-memory --out " + messages_out);
+    ASSERT_EQ(messages.exit_code, 0) << messages.output;
+    for (const std::string per : {"2", "3"}) {
+      const std::string out = dir_ + "/machines" + per + "_" + name + ".h5";
+      const ProgramResult r =
+          MpiRun(4, "run " + spec + " --mpi data --trial-threads 2 --ranks-per-machine " + per +
+                        " --out " + out);
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      EXPECT_NE(r.err.find("each on 4 MPI ranks on 2 machines"), std::string::npos) << r.err;
+      EXPECT_TRUE(TrialDatasets(out) == a) << name << ", " << per << " ranks a machine";
+      // The whole sum in place of 3 chunks of the same size: under half as many bytes.
+      EXPECT_GT(received(r), 0) << r.err;
+      EXPECT_LT(2 * received(r), received(messages)) << name << ", " << per << " ranks a machine";
+    }
+  }
+  // Only where ranks share memory in data mode.
+  ProgramResult r = Run("run " + Fixture("curious_fetch.toml") + " --ranks-per-machine 2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--ranks-per-machine 2 is for --mpi data with shared memory"),
+            std::string::npos)
+      << r.err;
+  r = MpiRun(2, "run " + Fixture("curious_fetch.toml") +
+                    " --mpi data --no-shared-memory --ranks-per-machine 1 --out " + dir_ + "/x.h5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
 // Data mode with checkpoints (rank 0 writes them, every rank loads them): stopped by a signal to
 // mpirun right after a new checkpoint, resumed, finished: the single-process datasets.
 TEST_F(MpiTest, DataModeResumesFromRankZerosCheckpointsBitIdentically) {
