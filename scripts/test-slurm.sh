@@ -38,18 +38,25 @@ PY
 check() {  # check NAME COMMAND...
   if "${@:2}"; then echo "PASS $1"; else echo "FAIL $1"; failed=1; fi
 }
-# An MPI job (NAME, JOB id, LOG), pre-empted once its first CHECKPOINT exists: requeued, resumed
-# from the checkpoints and equal to the SINGLE-process run in its result OUT.
-preempt_requeue_compare() {
-  local name=$1 job=$2 log=$3 checkpoint=$4 single=$5 out=$6
-  for _ in $(seq 240); do [ -e "$checkpoint" ] && break; sleep 0.5; done
+# preempt_and_wait JOB TARGET FILE: once FILE exists (a run under way), pre-empts TARGET (the job
+# or one of its array tasks) as Slurm does before a time limit, then waits until JOB has left the
+# queue (requeued, run again and finished; Slurm holds a requeued job two to three minutes).
+preempt_and_wait() {
+  local job=$1 target=$2 file=$3
+  for _ in $(seq 240); do [ -e "$file" ] && break; sleep 0.5; done
   sleep 2  # well inside the run
-  scancel --batch --signal=USR1 "$job"
-  echo "pre-empted $job"
+  scancel --batch --signal=USR1 "$target"
+  echo "pre-empted $target"
   for _ in $(seq 600); do
     squeue -h -j "$job" 2>/dev/null | grep -q . || break
     sleep 1
   done
+}
+# An MPI job (NAME, JOB id, LOG), pre-empted once its first CHECKPOINT exists: requeued, resumed
+# from the checkpoints and equal to the SINGLE-process run in its result OUT.
+preempt_requeue_compare() {
+  local name=$1 job=$2 log=$3 checkpoint=$4 single=$5 out=$6
+  preempt_and_wait "$job" "$job" "$checkpoint"
   check "the pre-empted $name was requeued and ran again" grep -q "attempt 2" "$log"
   check "its second attempt resumed from the checkpoints" grep -q "resuming from the checkpoints" \
     "$log"
@@ -63,14 +70,7 @@ job=$(sbatch --parsable --array=0-1 --chdir="$PWD" --output="$work/task-%a.log" 
   "${budget[@]}")
 echo "submitted array job $job; work in $work"
 part=$work/shards/checkpoint.shard-1-of-2.h5.part
-for _ in $(seq 120); do [ -e "$part" ] && break; sleep 0.5; done
-sleep 2  # well inside the run
-scancel --batch --signal=USR1 "${job}_1"
-echo "pre-empted ${job}_1"
-for _ in $(seq 600); do
-  squeue -h -j "$job" 2>/dev/null | grep -q . || break
-  sleep 1
-done
+preempt_and_wait "$job" "${job}_1" "$part"
 
 check "the pre-empted task was requeued and ran again" grep -q "attempt 2" "$work/task-1.log"
 check "its interrupted attempt was kept aside" test -e "$part.1"
