@@ -57,4 +57,8 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
   --train-metric fgrs_positive --train-metric fgrs_goal_shift --train-metric her_positive \
   --train-metric original_goal_rows --out fig10_controls
 rm -f fig10_controls/*.pdf
-echo "redrawn: docs/results/paper_small/{figures,figures_proposer,fig12_8k,figures_fig12_8k,fig13_8k,figures_fig13_8k,fig10_controls}"
+# The pre-registered test as the study stands (docs/studies.md, "Pre-registered"; it names the
+# runs still missing and says "interim" until there are none).
+"$py" "$root/analysis/preregistered.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 \
+  fig10_8k_*_s[4-7].h5 fig10_controls_*.h5 --out preregistered
+echo "redrawn: docs/results/paper_small/{figures,figures_proposer,fig12_8k,figures_fig12_8k,fig13_8k,figures_fig13_8k,fig10_controls,preregistered}"
