@@ -1,9 +1,12 @@
 """docs/studies.md's Fig. 10 table (per seed: final success over the achievable modules / Push
-final) equals what analysis/ computes from the committed result files, every cell and the mean
-± sample std row: a number in the docs cannot drift from the files it quotes."""
+final) and its table of the pre-registered family's comparisons equal what analysis/ computes
+from the committed result files, every cell; and the committed report of the pre-registered test
+is what analysis/preregistered.py writes from them now: a number in the docs cannot drift from
+the files it quotes."""
 import glob
 import os
 import re
+import subprocess
 import sys
 
 import numpy as np
@@ -26,11 +29,11 @@ def study_files():
     return paths + sorted(glob.glob(os.path.join(RESULTS, "fig10_controls_*.h5")))
 
 
-def docs_table():
-    """(header methods, {row label: [cell, ...]}) of the table that starts "| seed | IM3HRL"."""
+def docs_table(first_line="| seed | IM3HRL |"):
+    """(header methods, {row label: [cell, ...]}) of the table whose header starts so."""
     with open(os.path.join(ROOT, "docs", "studies.md")) as f:
         lines = f.read().splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith("| seed | IM3HRL |"))
+    start = next(i for i, line in enumerate(lines) if line.startswith(first_line))
     header = [c.strip() for c in lines[start].strip("|").split("|")][1:]
     rows = {}
     for line in lines[start + 2:]:
@@ -71,3 +74,47 @@ def test_the_fig10_table_equals_the_committed_files():
         assert abs(np.mean(values) - numbers[0]) < HALF_UNIT, (method, values, cell)
         if len(numbers) > 1:
             assert abs(stats.sample_std(values) - numbers[1]) < HALF_UNIT, (method, cell)
+
+
+def close(quoted, value):
+    """A number quoted with d decimals (a Unicode minus allowed) is value rounded to d decimals."""
+    quoted = quoted.replace("\u2212", "-").lstrip("+")
+    decimals = len(quoted.split(".")[1]) if "." in quoted else 0
+    return abs(float(quoted) - value) <= 0.5 * 10 ** -decimals + 1e-6
+
+
+def study_seeds():
+    methods = {}
+    for path in study_files():
+        load(path, methods)
+    return {m: preregistered.per_seed(info) for m, info in methods.items()}
+
+
+def test_the_family_table_equals_the_committed_files():
+    rows = preregistered.family(study_seeds())
+    final = {r["method"]: r for r in rows if r["measure"] == "final"}
+    push = {r["method"]: r for r in rows if r["measure"] == "push_final"}
+    _, table = docs_table("| IM3HRL vs | seeds (IM3HRL, other) |")
+    assert len(table) >= 5
+    for method, cells in table.items():
+        res = final[method]["result"]
+        assert res is not None, f"{method}: in the table, not run"
+        assert cells[0] == f"{final[method]['n'][0]}, {final[method]['n'][1]}", (method, cells[0])
+        point, low, high = re.match(r"(\S+) \[(\S+), (\S+)\]", cells[1]).groups()
+        assert close(point, res["difference"]), (method, point, res["difference"])
+        assert close(low, res["difference_low"]), (method, low, res["difference_low"])
+        assert close(high, res["difference_high"]), (method, high, res["difference_high"])
+        assert close(cells[2], push[method]["result"]["difference"]), (method, cells[2])
+        assert close(cells[3], res["permutation_p"]), (method, cells[3], res["permutation_p"])
+        assert close(cells[4], final[method]["holm_p"]), (method, cells[4])
+
+
+def test_the_committed_report_is_what_the_files_give(tmp_path):
+    committed = os.path.join(RESULTS, "preregistered", "preregistered.md")
+    names = [os.path.relpath(p, RESULTS) for p in study_files()]
+    script = os.path.join(ROOT, "analysis", "preregistered.py")
+    # Run from the files' folder, as the redraw script runs it (the report names the files).
+    subprocess.run([sys.executable, script, *names, "--out", str(tmp_path / "out")], cwd=RESULTS,
+                   check=True, stdout=subprocess.DEVNULL)
+    with open(committed) as a, open(tmp_path / "out" / "preregistered.md") as b:
+        assert a.read() == b.read(), "redraw: scripts/redraw-paper-small.sh"
