@@ -24,7 +24,8 @@ DIR/preregistered.md, as fixed before the confirmatory runs:
   IM3HRL-noise, Holm p < 0.05 each); "fewer original goals explains it" (IM3HRL-HER-k24 not below
   IM3HRL: the CI of k24 - IM3HRL covers 0 and its point estimate is >= -0.02, while k24 is above
   IM3HRL-HER: the CI of k24 - HER is above 0); "harder goals near HER's explain it" likewise for
-  IM3HRL-noise. A reading whose runs are missing says so.
+  IM3HRL-noise. A reading whose runs are missing says so, unless a comparison with all its runs
+  in already decides it (one that fails before the correction fails after it).
 A file it refuses, a missing file or a bad argument: one line on stderr, exit 2, nothing written.
 """
 import argparse
@@ -121,11 +122,24 @@ def readings(seeds, rows):
     def interim(*methods):  # a verdict on runs the pre-registration asks more of
         return " so far (interim: runs missing)" if missing & {REFERENCE, *methods} else ""
 
+    def settled_against(method):  # all its runs in, and not above even before the correction
+        r = holm[method]
+        if r["result"] is None or missing & {REFERENCE, method}:
+            return False
+        return r["result"]["permutation_p"] >= ALPHA or r["result"]["difference"] <= 0
+
     lines = []
     model = [above("IM3HRL-untrained"), above("IM3HRL-noise")]
-    verdict = ("not decidable: runs missing" if None in model else
-               ("supported" if all(model) else "not supported")
-               + interim("IM3HRL-untrained", "IM3HRL-noise"))
+    # Holm's p is never below the raw p, so a complete comparison that fails uncorrected
+    # decides the conjunction whatever the runs still missing give.
+    settled = [m for m in ("IM3HRL-untrained", "IM3HRL-noise") if settled_against(m)]
+    if settled:
+        verdict = (f"not supported (IM3HRL vs {settled[0]} has all its runs and fails before the "
+                   f"correction: no run still missing can change it)")
+    else:
+        verdict = ("not decidable: runs missing" if None in model else
+                   ("supported" if all(model) else "not supported")
+                   + interim("IM3HRL-untrained", "IM3HRL-noise"))
     lines.append(f"- The model matters (IM3HRL above IM3HRL-untrained and above IM3HRL-noise, "
                  f"Holm p < {ALPHA}): **{verdict}**.")
     for control, claim in (("IM3HRL-HER-k24", "Fewer original goals explain it"),

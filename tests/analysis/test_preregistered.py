@@ -81,6 +81,14 @@ def test_the_readings_follow_the_preregistered_rules():
     lines = preregistered.readings(seeds, preregistered.family(seeds))
     assert "so far (interim: runs missing)" in lines[0]
     assert "interim" not in lines[1]
+    # A complete comparison that fails before the correction settles "the model matters" while
+    # another of its runs is missing (Holm's p is never below the raw one).
+    finals["IM3HRL-noise"] = {s: v - 0.005 for s, v in ref.items()}
+    seeds = seeds_of(finals)
+    lines = preregistered.readings(seeds, preregistered.family(seeds))
+    assert "**not supported (IM3HRL vs IM3HRL-noise has all its runs" in lines[0], lines[0]
+    assert "interim" not in lines[0]
+    finals["IM3HRL-noise"] = {s: 0.31 for s in range(8)}
     # The verdict rests on the CI of k24 − IM3HRL (-0.01, unpaired bootstrap) covering 0.
     low, high = stats.bootstrap_ci_difference(list(finals["IM3HRL-HER-k24"].values()),
                                               list(ref.values()), reps=10_000)[1:]
