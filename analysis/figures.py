@@ -33,7 +33,9 @@ stderr, exit 2 (--allow-partial draws unfinished runs).
 --join NAME draws every input as one study NAME, a method's seeds pooled over the files: for a
 figure whose points are runs of several studies (Fig. 12's epsilon = 0.4 is Fig. 10's IM3HRL).
 The files must be runs of one study apart from names, seeds and methods (spec_check.py), else
-exit 2. --method picks the methods drawn (repeatable).
+exit 2; --any-spec joins them anyway (keys a later build added with their old behaviour as
+default, say). A joined report.md ends with what the methods vary and, under --any-spec, where the
+files disagree. --method picks the methods drawn (repeatable).
 Also runs as /usr/bin/python3 -m analysis.figures ... from the repository root.
 """
 import argparse
@@ -310,7 +312,12 @@ def parse_args():
                         "specs equal apart from names, seeds and methods)")
     parser.add_argument("--method", action="append", default=[],
                         help="draw only this method (repeatable; default: every method)")
+    parser.add_argument("--any-spec", action="store_true",
+                        help="with --join: join files whose specs differ beyond names, seeds and "
+                        "methods too; the differences are listed at the end of report.md")
     args = parser.parse_args()
+    if args.any_spec and not args.join:
+        raise UsageError("--any-spec is for --join (the files it joins)")
     if not 0.0 < args.level <= 1.0:
         raise UsageError(f"--level {args.level}: must be in (0, 1]")
     for name in ("window", "forget_window", "tail"):
@@ -334,10 +341,11 @@ def load_studies(args):
             s.methods = {m: s.methods[m] for m in args.method if m in s.methods}
             keep_tables(s.spec, s.methods)
         studies = [s for s in studies if s.methods]
+    notes = []
     if args.join:
-        check_specs([s.path for s in studies], [s.spec for s in studies], any_spec=False)
+        notes = check_specs([s.path for s in studies], [s.spec for s in studies], args.any_spec)
         studies = [st.join(studies, args.join)]
-    return studies
+    return studies, notes
 
 
 def draw_study(s, tables, args, written):
@@ -364,13 +372,18 @@ def draw_study(s, tables, args, written):
 def main():
     args = parse_args()
     cli.check_out_folder(args.out)
-    studies = load_studies(args)
+    studies, notes = load_studies(args)
     cli.make_out_folder(args.out)  # only once every input has been read
     tables = report.tables(studies, args)
     written = []
     for s in studies:
         draw_study(s, tables, args, written)
     written += report.write(tables, studies, args.out)
+    if notes:  # what the methods vary, and (--any-spec) where the files disagree
+        with open(os.path.join(args.out, "report.md"), "a") as f:
+            f.write("\n## Where the joined specs differ (method from method; with --any-spec, "
+                    "file from file)\n\n")
+            f.write("".join(f"- {n}\n" for n in notes))
     for path in written:
         print(f"wrote {path}")
 

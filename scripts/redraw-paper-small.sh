@@ -61,4 +61,17 @@ rm -f fig10_controls/*.pdf
 # runs still missing and says "interim" until there are none).
 "$py" "$root/analysis/preregistered.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 \
   fig10_8k_*_s[4-7].h5 fig10_controls_*.h5 --out preregistered
+# Its figures: every Fig. 10 run of seeds 0-7 and the controls joined (--any-spec: the later
+# files' method tables carry the control keys at their defaults); the final comparison's success
+# curves, summary and performance profile, with the report.
+"$py" "$root/analysis/figures.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 \
+  fig10_8k_*_s[4-7].h5 fig10_controls_*.h5 --join paper_small_fig10_preregistered --any-spec \
+  --method IM3HRL --method IM3HRL-HER --method CURIOUS --method IM3HRL-untrained \
+  --method IM3HRL-HER-k24 --method IM3HRL-noise \
+  --out "$tmp/pre" > /dev/null
+mkdir -p preregistered
+cp "$tmp/pre/report.md" preregistered/figures_report.md
+for f in success summary performance_profile; do
+  cp "$tmp/pre/paper_small_fig10_preregistered/$f.png" preregistered/
+done
 echo "redrawn: docs/results/paper_small/{figures,figures_proposer,fig12_8k,figures_fig12_8k,fig13_8k,figures_fig13_8k,fig10_controls,preregistered}"

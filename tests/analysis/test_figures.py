@@ -414,3 +414,16 @@ def test_join_refuses_runs_of_another_schedule_or_a_seed_twice(tmp_path):
     r = run(a, "--method", "MHA", "--out", out)
     assert r.returncode == 2 and "--method MHA: not in the files" in r.stderr
     assert not os.path.exists(out)
+
+
+def test_any_spec_joins_files_whose_specs_differ_and_lists_how(tmp_path):
+    a, b, out = str(tmp_path / "a.h5"), str(tmp_path / "b.h5"), str(tmp_path / "out")
+    write_result(a, {"IM3HRL": {0: {"success": ramp(2)}}}, method_tables(["IM3HRL"]))
+    write_result(b, {"IM3HRL": {1: {"success": ramp(3)}}}, method_tables(["IM3HRL"], 20))
+    assert run(a, b, "--join", "joined", "--out", out).returncode == 2
+    r = run(a, b, "--join", "joined", "--any-spec", "--out", out)
+    assert r.returncode == 0, r.stderr
+    report = open(os.path.join(out, "report.md")).read()
+    assert "## Where the joined specs differ" in report and "epochs" in report
+    r = run(a, "--any-spec", "--out", str(tmp_path / "other"))
+    assert r.returncode == 2 and "--any-spec is for --join" in r.stderr
