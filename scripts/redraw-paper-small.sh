@@ -74,4 +74,8 @@ cp "$tmp/pre/report.md" preregistered/figures_report.md
 for f in success summary performance_profile; do
   cp "$tmp/pre/paper_small_fig10_preregistered/$f.png" preregistered/
 done
-echo "redrawn: docs/results/paper_small/{figures,figures_proposer,fig12_8k,figures_fig12_8k,fig13_8k,figures_fig13_8k,fig10_controls,preregistered}"
+# The goal-slot A/B (docs/algorithms.md, "Frozen goal slots"), both arms from one binary.
+"$py" "$root/analysis/compare_methods.py" goal_mask_curious_s[0-3].h5 \
+  goal_mask_curious_mask_s[0-3].h5 --method CURIOUS --method CURIOUS-mask --threshold 0.3 \
+  --window 5 --train-metric critic_loss --train-metric q_mean --out goal_mask > /dev/null
+echo "redrawn: docs/results/paper_small/{figures,figures_proposer,fig12_8k,figures_fig12_8k,fig13_8k,figures_fig13_8k,fig10_controls,preregistered,goal_mask}"
