@@ -47,7 +47,8 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
   --method IM3HRL-x0_6 --method IM3HRL-x0_7 --method IM3HRL-x0_9 --out figures_fig13_8k
 # The FGRS controls run so far, beside IM3HRL's, IM3HRL-HER's and CURIOUS's seeds 0-3.
 "$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23.h5 \
-  fig10_8k_s23_her.h5 fig10_controls_untrained_s01.h5 fig10_controls_her_k24_s0.h5 \
+  fig10_8k_s23_her.h5 fig10_controls_untrained_s01.h5 fig10_controls_untrained_s2.h5 \
+  fig10_controls_untrained_s3.h5 fig10_controls_her_k24_s0.h5 \
   fig10_controls_her_k24_s1.h5 fig10_controls_her_k24_s2.h5 \
   fig10_controls_her_k24_s3.h5 fig10_controls_noise_s0.h5 \
   fig10_controls_noise_s1.h5 fig10_controls_noise_s2.h5 \
