@@ -160,9 +160,8 @@ void ChunkReducer::SumInSharedMemory(int workers, int threads, Team* team, int f
   const int machines = team->machines(), machine = team->machine();
   const auto [rank_first, rank_last] = team->MachineRanks(machine);
   const bool leader = team->rank() == rank_first;
-  const Columns columns{team->Block(workers, rank_first).first,
-                        team->Block(workers, rank_last - 1).second,
-                        team->Block(workers, rank_first).first > 0};
+  const int first_worker = team->Block(workers, rank_first).first;
+  const Columns columns{first_worker, team->Block(workers, rank_last - 1).second, first_worker > 0};
   if (machines == 1) {
     std::copy(chunk_scalars_.begin() + size_t(first) * scalars_,
               chunk_scalars_.begin() + size_t(last) * scalars_,
@@ -212,14 +211,15 @@ void ChunkReducer::SumInSharedMemory(int workers, int threads, Team* team, int f
                      : 0));
 }
 
-// Rank blocks of `bytes_per_chunk` bytes a chunk, contiguous in rank order: gathered in place.
+// Rank blocks of `bytes_per_chunk` bytes a chunk, contiguous in rank order: gathered in place
+// (the block sizes in a buffer kept from update to update).
 void ChunkReducer::ExchangeBlocks(int workers, Team* team, void* data, size_t bytes_per_chunk) {
-  std::vector<size_t> block_bytes(size_t(team->size()));
+  block_bytes_.resize(size_t(team->size()));
   for (int rank = 0; rank < team->size(); ++rank) {
     const auto [a, b] = team->Block(workers, rank);
-    block_bytes[size_t(rank)] = bytes_per_chunk * static_cast<size_t>(b - a);
+    block_bytes_[size_t(rank)] = bytes_per_chunk * static_cast<size_t>(b - a);
   }
-  team->AllGatherBlocks(data, block_bytes);
+  team->AllGatherBlocks(data, block_bytes_);
 }
 
 // The chunks' columns (and scalars) are contiguous, rank blocks in rank order: gathered in place.

@@ -80,12 +80,13 @@ class ChunkReducer {
   void SumInSharedMemory(int workers, int threads, Team* team, int first, int last,
                          float* const* chunks, float* const* sums);
   void Exchange(int workers, Team* team, float* const* chunks);
-  static void ExchangeBlocks(int workers, Team* team, void* data, size_t bytes_per_chunk);
+  void ExchangeBlocks(int workers, Team* team, void* data, size_t bytes_per_chunk);
 
   std::vector<Eigen::Index> sizes_;
   int scalars_;
   std::vector<double> chunk_scalars_;
   Eigen::MatrixXf chunks_;  // this process's copy of every chunk's vectors, vector after vector
+  std::vector<size_t> block_bytes_;  // ExchangeBlocks' sizes per rank
   std::unique_ptr<Shared> shared_;
 };
 
