@@ -60,13 +60,13 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
 rm -f fig10_controls/*.pdf
 # The pre-registered test as the study stands (docs/studies.md, "Pre-registered"; it names the
 # runs still missing and says "interim" until there are none).
-"$py" "$root/analysis/preregistered.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 \
-  fig10_8k_*_s[4-7].h5 fig10_controls_*.h5 --out preregistered
+preregistered=(fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 fig10_8k_*_s[4-7].h5 fig10_controls_*.h5)
+"$py" "$root/analysis/preregistered.py" "${preregistered[@]}" --out preregistered
 # Its figures: every Fig. 10 run of seeds 0-7 and the controls joined (--any-spec: the later
 # files' method tables carry the control keys at their defaults); the final comparison's success
 # curves, summary and performance profile, with the report.
-"$py" "$root/analysis/figures.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 \
-  fig10_8k_*_s[4-7].h5 fig10_controls_*.h5 --join paper_small_fig10_preregistered --any-spec \
+"$py" "$root/analysis/figures.py" "${preregistered[@]}" \
+  --join paper_small_fig10_preregistered --any-spec \
   --method IM3HRL --method IM3HRL-HER --method CURIOUS --method IM3HRL-untrained \
   --method IM3HRL-HER-k24 --method IM3HRL-noise \
   --out "$tmp/pre" > /dev/null

@@ -29,6 +29,14 @@ def study_files():
     return paths + sorted(glob.glob(os.path.join(RESULTS, "fig10_controls_*.h5")))
 
 
+def study_seeds():
+    """per_seed of every method in the study's files."""
+    methods = {}
+    for path in study_files():
+        load(path, methods)
+    return {m: preregistered.per_seed(info) for m, info in methods.items()}
+
+
 def docs_table(first_line="| seed | IM3HRL |"):
     """(header methods, {row label: [cell, ...]}) of the table whose header starts so."""
     with open(os.path.join(ROOT, "docs", "studies.md")) as f:
@@ -45,10 +53,7 @@ def docs_table(first_line="| seed | IM3HRL |"):
 
 
 def test_the_fig10_table_equals_the_committed_files():
-    methods = {}
-    for path in study_files():
-        f, _ = load(path, methods)
-    seeds = {m: preregistered.per_seed(info) for m, info in methods.items()}
+    seeds = study_seeds()
     header, rows = docs_table()
     checked = 0
     for label, cells in rows.items():
@@ -81,13 +86,6 @@ def close(quoted, value):
     quoted = quoted.replace("\u2212", "-").lstrip("+")
     decimals = len(quoted.split(".")[1]) if "." in quoted else 0
     return abs(float(quoted) - value) <= 0.5 * 10 ** -decimals + 1e-6
-
-
-def study_seeds():
-    methods = {}
-    for path in study_files():
-        load(path, methods)
-    return {m: preregistered.per_seed(info) for m, info in methods.items()}
 
 
 def test_the_family_table_equals_the_committed_files():
