@@ -105,12 +105,12 @@ struct Im3hrlConfig {
   HighLevelConfig high_level;
   FgrsConfig fgrs;
   DynamicsConfig model;
-  // true: every worker's rows of D̂ are relabeled on their own (FGRS's subset, horizons, members
-  // and samples from a stream per worker and update) and the proposer's gradient is summed per
-  // worker chunk, as DDPG's: both then share out over --trial-threads and --mpi data ranks.
-  // false (default): one relabel over the whole minibatch and one serial proposer pass, the
-  // bits of every IM3HRL result before the option (docs/im3hrl.md, "Worker chunks").
-  bool worker_chunks = false;
+  // true (default): every worker's rows of D̂ are relabeled on their own (FGRS's subset,
+  // horizons, members and samples from a stream per worker and update) and the proposer's
+  // gradient is summed per worker chunk, as DDPG's: both then share out over --trial-threads and
+  // --mpi data ranks. false: one relabel over the whole minibatch and one serial proposer pass,
+  // the bits of the 2-core study's IM3HRL results (docs/im3hrl.md, "Worker chunks").
+  bool worker_chunks = true;
   // worker_chunks: each worker's rows relabeled in this many groups of consecutive rows, group g
   // of worker w from the stream of index (update·W + w)·G + g (1: the worker's stream itself);
   // a rank's threads take whole groups, so a rank that owns one worker's chunk can use several

@@ -31,10 +31,10 @@ using ::testing::HasSubstr;
 constexpr uint64_t kGoldenQuickHash =
     0x7d37d91de8066925ull;  // see ShortCuriousRunOnFetchIsDeterministicAndPinned
 
-// see ShortIm3hrlRunOnFetchIsDeterministicAndPinned
-constexpr uint64_t kGoldenIm3hrlHash = 0x0aacdd3d60e8909full;
-// see Im3hrlWithWorkerChunksIsDeterministicAtAnyThreadCountAndPinned
-constexpr uint64_t kGoldenIm3hrlWorkerChunksHash = 0x4528f30acf8bffcaull;
+// see ShortIm3hrlRunOnFetchIsDeterministicAndPinned (worker chunks, the default)
+constexpr uint64_t kGoldenIm3hrlHash = 0x4528f30acf8bffcaull;
+// see Im3hrlWithOneMinibatchRelabelIsPinned (worker_chunks = false)
+constexpr uint64_t kGoldenIm3hrlMinibatchHash = 0x0aacdd3d60e8909full;
 
 // see ShortCuriousRunOnOneDnnIsDeterministicAndPinnedPerPrecision
 constexpr uint64_t kGoldenOneDnnFp32Hash = 0xfd8ac2e6e0fb7d73ull;
@@ -152,10 +152,11 @@ uint64_t DatasetsHash(const std::map<std::string, std::string>& datasets) {
   return h;
 }
 
-// IM3HRL with every part active (proposals, CLP, ensemble training, FGRS rollouts): the same
+// IM3HRL with every part active (proposals, CLP, ensemble training, FGRS rollouts; FGRS and the
+// proposer by worker chunk, the default, as they share out over threads and ranks): the same
 // bits at 1 thread and at 2 trial threads × 2 threads per trial, and pinned so that any change to
-// its numbers is seen. The golden is this build's own output at the commit that introduced it (a
-// regression pin, not a reference).
+// its numbers is seen. The golden is this build's own output at the commit that introduced worker
+// chunks (a regression pin, not a reference).
 TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
   const std::string a = dir_ + "/a.h5", b = dir_ + "/b.h5";
@@ -164,6 +165,12 @@ TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
   const auto da = TrialDatasets(a), db = TrialDatasets(b);
   ASSERT_FALSE(da.empty());
   EXPECT_TRUE(da == db);
+  // FGRS's share of rows in the last cycle: round(0.8 · 64) of each worker's 64.
+  const std::string& rows = da.at("trials/IM3HRL/seed_0/train/fgrs_rows");
+  ASSERT_EQ(rows.size(), 3 * sizeof(float));
+  float last = 0;
+  std::memcpy(&last, rows.data() + 2 * sizeof(float), sizeof(float));
+  EXPECT_EQ(last, 51.0f / 64.0f);
   const uint64_t hash = DatasetsHash(da);
   const Result version = Run("version");
   if (version.output.find("isa=x86-64-v4") == std::string::npos) {
@@ -172,41 +179,34 @@ TEST_F(CliTest, ShortIm3hrlRunOnFetchIsDeterministicAndPinned) {
   EXPECT_EQ(hash, kGoldenIm3hrlHash) << std::hex << "hash 0x" << hash;
 }
 
-// The same run with worker_chunks = true (FGRS and the proposer chunk by chunk, as they share
-// out over threads and ranks): the same bits at 1 thread and at 2 trial threads, FGRS relabeling
-// (its row counts are in the train/ series), other numbers than the minibatch-wide relabel (the
-// chunks draw from their own streams), and pinned (this build's output when the option came).
-TEST_F(CliTest, Im3hrlWithWorkerChunksIsDeterministicAtAnyThreadCountAndPinned) {
+// The same run with worker_chunks = false (one FGRS relabel over the whole minibatch, the
+// proposer's chunks one after another: the 2-core study's runs): the same bits at 1 thread and
+// at 2 trial threads, other numbers than the chunks' (one stream, not one per chunk), and pinned
+// (the default's output before worker chunks became the default, so the flip of the default
+// changed nothing else).
+TEST_F(CliTest, Im3hrlWithOneMinibatchRelabelIsPinned) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
   const auto da =
-      SameOnOneAndTwoTrialThreads(spec, " --quiet --set method.IM3HRL.worker_chunks=true");
+      SameOnOneAndTwoTrialThreads(spec, " --quiet --set method.IM3HRL.worker_chunks=false");
   ASSERT_FALSE(da.empty());
-  // FGRS's share of rows in the last cycle: round(0.8 · 64) of each worker's 64.
-  const std::string& rows = da.at("trials/IM3HRL/seed_0/train/fgrs_rows");
-  ASSERT_EQ(rows.size(), 3 * sizeof(float));
-  float last = 0;
-  std::memcpy(&last, rows.data() + 2 * sizeof(float), sizeof(float));
-  EXPECT_EQ(last, 51.0f / 64.0f);
   const uint64_t hash = DatasetsHash(da);
   EXPECT_NE(hash, kGoldenIm3hrlHash);
   const Result version = Run("version");
   if (version.output.find("isa=x86-64-v4") == std::string::npos) {
     GTEST_SKIP() << "golden hash recorded for x86-64-v4 builds; got " << std::hex << hash;
   }
-  EXPECT_EQ(hash, kGoldenIm3hrlWorkerChunksHash) << std::hex << "hash 0x" << hash;
+  EXPECT_EQ(hash, kGoldenIm3hrlMinibatchHash) << std::hex << "hash 0x" << hash;
 }
 
 // Each worker's chunk relabeled in 3 groups (fgrs_groups): 1 and 2 threads per trial give the
 // same datasets (the groups, not the threads, name the streams), and other ones than 1 group.
 TEST_F(CliTest, Im3hrlFgrsGroupsGiveTheSameBitsAtAnyThreadCount) {
   const std::string spec = std::string(IM3HRL_SOURCE_DIR) + "/tests/experiments/im3hrl_fetch.toml";
-  const std::string set =
-      " --quiet --set method.IM3HRL.worker_chunks=true --set method.IM3HRL.fgrs_groups=3";
-  const auto da = SameOnOneAndTwoTrialThreads(spec, set);
+  const auto da = SameOnOneAndTwoTrialThreads(spec, " --quiet --set method.IM3HRL.fgrs_groups=3");
   ASSERT_FALSE(da.empty());
   const uint64_t hash = DatasetsHash(da);
-  EXPECT_NE(hash, kGoldenIm3hrlWorkerChunksHash);
   EXPECT_NE(hash, kGoldenIm3hrlHash);
+  EXPECT_NE(hash, kGoldenIm3hrlMinibatchHash);
 }
 
 // A short CURIOUS run on the real Fetch env: identical datasets across runs and thread counts

@@ -100,13 +100,12 @@ TEST(ValidateMessages, NormalizerSamplesAndClippingNameTheirMethodLevelKeys) {
 
 // FGRS groups split a worker's chunk: without worker chunks there is none to split.
 TEST(ValidateMessages, FgrsGroupsNeedWorkerChunks) {
-  const std::string e = Error("fgrs_groups=2");
+  const std::string e = SpecError(
+      kSpec, "v.toml", {{"method.A.fgrs_groups=2", "method.A.worker_chunks=false"}, {}, {}});
   EXPECT_NE(e.find("method.A.fgrs_groups = 2: must be 1 unless worker_chunks = true"),
             std::string::npos)
       << e;
-  EXPECT_EQ(SpecError(kSpec, "v.toml",
-                      {{"method.A.fgrs_groups=2", "method.A.worker_chunks=true"}, {}, {}}),
-            "");
+  EXPECT_EQ(SpecError(kSpec, "v.toml", {{"method.A.fgrs_groups=2"}, {}, {}}), "");
 }
 
 }  // namespace

@@ -286,7 +286,8 @@ TEST(Im3hrlAgent, LearnsToReachOnThePointMassWithFgrs) {
   };
   const std::vector<float>& last = recorder.train.back();
   ASSERT_EQ(last.size(), names.size());
-  EXPECT_NEAR(last[column("fgrs_rows")], std::lround(0.8 * 256) / 256.0, 1e-6);  // per minibatch
+  // Worker chunks (the default): round(x · 128) of each of the 2 workers' 128 rows.
+  EXPECT_NEAR(last[column("fgrs_rows")], 2 * std::lround(0.8 * 128) / 256.0, 1e-6);
   EXPECT_GT(last[column("fgrs_steps")], 1.0);
   EXPECT_TRUE(std::isfinite(last[column("model_holdout_mse")]));
   EXPECT_TRUE(std::isfinite(last[column("high_critic_loss")]));
