@@ -25,7 +25,13 @@ DIR/preregistered.md, as fixed before the confirmatory runs:
   IM3HRL: the CI of k24 - IM3HRL covers 0 and its point estimate is >= -0.02, while k24 is above
   IM3HRL-HER: the CI of k24 - HER is above 0); "harder goals near HER's explain it" likewise for
   IM3HRL-noise. A reading whose runs are missing says so, unless a comparison with all its runs
-  in already decides it (one that fails before the correction fails after it).
+  in already decides it (one that fails before the correction fails after it);
+- what each control matches: per method the range over its seeds of the train/ series
+  original_goal_rows, positive_rows, fgrs_goal_shift and fgrs_positive, each averaged over the
+  second half of a run's rows (what a control claims to match is checked there);
+- not pre-registered, labelled so: each control against IM3HRL-HER on the control's seeds
+  (difference of final success with its CI, permutation p uncorrected), the question a control
+  that loses IM3HRL's gain raises: does it keep any of it?
 A file it refuses, a missing file or a bad argument: one line on stderr, exit 2, nothing written.
 """
 import argparse
@@ -51,6 +57,9 @@ EXPLORATORY, CONFIRMATORY = range(0, 4), range(4, 8)
 CLOSE = 0.05  # a control this close to IM3HRL on seeds 0-3 runs on seeds 4-7 too
 # (name, higher is better); "final" is the primary metric.
 MEASURES = [("final", True), ("push_final", True), ("auc", True), ("push_to_0.5", False)]
+# train/ series a control matches or moves: (name, unit), averaged over a run's second half.
+MATCHED = [("original_goal_rows", ""), ("positive_rows", ""), ("fgrs_goal_shift", " m"),
+           ("fgrs_positive", "")]
 
 
 def per_seed(info):
@@ -65,8 +74,26 @@ def per_seed(info):
             p = m["modules"]["push"]
             row["push_final"] = p["final"]
             row["push_to_0.5"] = p["to_level"] if p["to_level"] is not None else m["episodes"]
+        row["matched"] = second_half_means(info["trials"][seed])
         rows[seed] = row
     return rows
+
+
+def second_half_means(trial):
+    """{series: mean over the second half of the run's train/ rows} of the MATCHED series the
+    trial records (NaN rows, cycles without FGRS, left out)."""
+    if "train" not in trial or "episode" not in trial["train"]:
+        return {}
+    train = trial["train"]
+    half = train["episode"].shape[0] // 2
+    out = {}
+    for name, _ in MATCHED:
+        if name in train:
+            values = np.asarray(train[name][half:], dtype=np.float64)
+            values = values[np.isfinite(values)]
+            if values.size:
+                out[name] = float(values.mean())
+    return out
 
 
 def compare(x, y, higher_better):
@@ -157,6 +184,53 @@ def readings(seeds, rows):
             f"- {claim} ({control} − IM3HRL {report.interval(*vs_ref)}: not below needs the CI "
             f"to cover 0 and the point ≥ {NOT_BELOW}; {control} − IM3HRL-HER "
             f"{report.interval(*vs_her)}: above needs the CI above 0): **{verdict}**.")
+    return lines
+
+
+def versus_her(seeds):
+    """Not pre-registered: each control's final success against IM3HRL-HER's on the control's
+    seeds, rows with method, n and result (control − IM3HRL-HER), uncorrected."""
+    her = seeds.get("IM3HRL-HER", {})
+    rows = []
+    for control in CONTROLS:
+        theirs = seeds.get(control, {})
+        paired = {k: v["final"] for k, v in her.items() if k in theirs}
+        mine = {k: v["final"] for k, v in theirs.items()}
+        rows.append({"method": control, "n": (len(mine), len(paired)),
+                     "result": compare(mine, paired, True) if mine and paired else None})
+    return rows
+
+
+def versus_her_lines(rows):
+    lines = ["| control | seeds (control, IM3HRL-HER) | control − IM3HRL-HER [95 % CI] | "
+             "permutation p (uncorrected) |", "|---|---|---|---|"]
+    for r in rows:
+        res = r["result"]
+        if res is None:
+            lines.append(f"| {r['method']} | not run | | |")
+            continue
+        lines.append(
+            f"| {r['method']} | {r['n'][0]}, {r['n'][1]} | "
+            f"{report.interval(res['difference'], res['difference_low'], res['difference_high'])}"
+            f" | {report.fmt(res['permutation_p'])} |")
+    return lines
+
+
+def matched_lines(seeds):
+    """Per method, the range over its seeds of each MATCHED series' second-half mean."""
+    methods = [m for m in [REFERENCE] + FAMILY if m in seeds]
+    lines = ["| method | seeds | " + " | ".join(n + u.replace(" m", " (m)") for n, u in MATCHED)
+             + " |", "|---" * (len(MATCHED) + 2) + "|"]
+    for m in methods:
+        cells = []
+        for name, _ in MATCHED:
+            values = [v["matched"][name] for v in seeds[m].values()
+                      if name in v.get("matched", {})]
+            low, high = (min(values), max(values)) if values else (None, None)
+            cells.append("" if low is None else f"{low:.3f}" if round(low, 3) == round(high, 3)
+                         else f"{low:.3f}–{high:.3f}")
+        if any(cells):  # CURIOUS records none of them
+            lines.append(f"| {m} | {len(seeds[m])} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -258,6 +332,13 @@ def main():
         lines += ["**Interim**: the pre-registered runs are not all in; missing: "
                   + "; ".join(missing) + ". Nothing above is the pre-registered test yet.", ""]
     lines += readings(seeds, rows)
+    lines += ["", "## What each control matches", "",
+              "Each train/ series averaged over the second half of a run's rows; the range over "
+              "the method's seeds:", ""] + matched_lines(seeds)
+    lines += ["", "## Not pre-registered: each control against IM3HRL-HER", "",
+              "Does a control that loses IM3HRL's gain keep any of it? Final success on the "
+              "control's seeds, uncorrected (no reading rests on it):", ""]
+    lines += versus_her_lines(versus_her(seeds))
     if notes:
         lines += ["", "## Where the files' specs differ", ""] + [f"- {n}" for n in notes]
     cli.make_out_folder(args.out)

@@ -1,6 +1,6 @@
 """docs/studies.md's Fig. 10 table (per seed: final success over the achievable modules / Push
-final) and its table of the pre-registered family's comparisons equal what analysis/ computes
-from the committed result files, every cell; and the committed report of the pre-registered test
+final), its table of what each control matches and its table of the pre-registered family's
+comparisons equal what analysis/ computes from the committed result files, every cell; and the committed report of the pre-registered test
 is what analysis/preregistered.py writes from them now: a number in the docs cannot drift from
 the files it quotes."""
 import glob
@@ -116,3 +116,15 @@ def test_the_committed_report_is_what_the_files_give(tmp_path):
                    check=True, stdout=subprocess.DEVNULL)
     with open(committed) as a, open(tmp_path / "out" / "preregistered.md") as b:
         assert a.read() == b.read(), "redraw: scripts/redraw-paper-small.sh"
+
+
+def test_the_matched_quantities_table_equals_the_committed_files():
+    with open(os.path.join(ROOT, "docs", "studies.md")) as f:
+        lines = f.read().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("| method | seeds | orig"))
+    quoted = []
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        quoted.append(line)
+    assert quoted == preregistered.matched_lines(study_seeds())

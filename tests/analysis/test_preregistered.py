@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from test_figures import write_result
 
@@ -124,3 +125,40 @@ def test_the_tool_writes_its_table_and_refuses_a_seed_twice(tmp_path):
     assert not os.path.exists(str(tmp_path / "again"))
     missing = run(str(tmp_path / "none.h5"), "--out", str(tmp_path / "x"))
     assert missing.returncode == 2 and "no such file" in missing.stderr
+
+
+def test_matched_series_are_second_half_means_and_their_range_over_seeds(tmp_path):
+    # Four train/ rows: the second half is rows 2-3; a NaN row (a cycle without FGRS) is left out.
+    train = {"original_goal_rows": [0.5, 0.5, 0.04, 0.04],
+             "fgrs_goal_shift": [1.0, 1.0, 0.10, float("nan")],
+             "positive_rows": [0.0, 0.0, 0.30, 0.50]}
+    other = dict(train, positive_rows=[0.0, 0.0, 0.60, 0.60])
+    path = str(tmp_path / "m.h5")
+    write_result(path, {"IM3HRL": {0: dict(flat(0.4), train=train), 1: dict(flat(0.4),
+                                                                               train=other)},
+                        "CURIOUS": {0: flat(0.3)}})
+    from analysis.results import load
+    _, methods = load(path)
+    seeds = {m: preregistered.per_seed(info) for m, info in methods.items()}
+    assert seeds["IM3HRL"][0]["matched"] == pytest.approx(
+        {"original_goal_rows": 0.04, "fgrs_goal_shift": 0.10, "positive_rows": 0.40}, rel=1e-6)
+    assert seeds["CURIOUS"][0]["matched"] == {}
+    lines = preregistered.matched_lines(seeds)
+    # Equal to 3 decimals: one value; else the range; a series not recorded: an empty cell; a
+    # method with none of them: no row.
+    assert lines[2] == "| IM3HRL | 2 | 0.040 | 0.400–0.600 | 0.100 |  |"
+    assert len(lines) == 3
+
+
+def test_each_control_against_her_is_on_the_controls_seeds():
+    her = {s: 0.30 for s in range(8)}
+    her[6] = 0.9  # a seed h1 did not run must not move its comparison
+    seeds = seeds_of({"IM3HRL": {s: 0.5 for s in range(8)}, "IM3HRL-HER": her,
+                      "IM3HRL-h1": {0: 0.32, 1: 0.32, 2: 0.32, 3: 0.32}})
+    rows = {r["method"]: r for r in preregistered.versus_her(seeds)}
+    assert rows["IM3HRL-h1"]["n"] == (4, 4)
+    assert abs(rows["IM3HRL-h1"]["result"]["difference"] - 0.02) < 1e-12
+    # Every h1 seed above every HER seed it pairs with: 1 / C(8, 4) each way, two-sided.
+    assert abs(rows["IM3HRL-h1"]["result"]["permutation_p"] - 2 / 70) < 1e-12
+    assert rows["IM3HRL-noise"]["result"] is None
+    assert "| IM3HRL-noise | not run | | |" in preregistered.versus_her_lines(rows.values())
