@@ -1,8 +1,8 @@
 """docs/studies.md's Fig. 10 table (per seed: final success over the achievable modules / Push
 final), its table of what each control matches and its table of the pre-registered family's
-comparisons equal what analysis/ computes from the committed result files, every cell; and the committed report of the pre-registered test
-is what analysis/preregistered.py writes from them now: a number in the docs cannot drift from
-the files it quotes."""
+comparisons equal what analysis/ computes from the committed result files, every cell; and the
+committed report of the pre-registered test is what analysis/preregistered.py writes from them
+now: a number in the docs cannot drift from the files it quotes."""
 import glob
 import os
 import re
