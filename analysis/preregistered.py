@@ -24,8 +24,9 @@ DIR/preregistered.md, as fixed before the confirmatory runs:
   IM3HRL-untrained and above IM3HRL-noise, Holm p < 0.05 each); "fewer original goals explains
   it" (IM3HRL-HER-k24 not below IM3HRL: the CI of k24 - IM3HRL covers 0 and its point estimate
   is >= -0.02, while k24 is above IM3HRL-HER: the CI of k24 - HER is above 0); "harder goals
-  near HER's explain it" likewise for IM3HRL-noise. A reading whose runs are missing says so, unless a comparison with all its runs
-  in already decides it (one that fails before the correction fails after it);
+  near HER's explain it" likewise for IM3HRL-noise. A reading whose runs are missing says so,
+  unless a comparison with all its runs in already decides it (one that fails before the
+  correction fails after it);
 - what each control matches: per method the range over its seeds of the train/ series
   original_goal_rows, positive_rows, fgrs_goal_shift and fgrs_positive, each averaged over the
   second half of a run's rows (what a control claims to match is checked there);
