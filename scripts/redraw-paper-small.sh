@@ -45,16 +45,13 @@ common=(--threshold 0.3 --window 5 --train-metric critic_loss --train-metric hig
 "$py" "$root/analysis/figures.py" fig10_8k.h5 fig10_8k_s23.h5 fig13_8k_x0_6.h5 \
   fig13_8k_x0_7.h5 fig13_8k_x0_9.h5 --join paper_small_fig13_8k --method IM3HRL \
   --method IM3HRL-x0_6 --method IM3HRL-x0_7 --method IM3HRL-x0_9 --out figures_fig13_8k
-# The FGRS controls run so far, beside IM3HRL's, IM3HRL-HER's and CURIOUS's seeds 0-3.
+# The FGRS controls' seeds 0-3 beside IM3HRL's, IM3HRL-HER's and CURIOUS's.
 "$py" "$root/analysis/compare_methods.py" fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23.h5 \
-  fig10_8k_s23_her.h5 fig10_controls_untrained_s01.h5 fig10_controls_untrained_s2.h5 \
-  fig10_controls_untrained_s3.h5 fig10_controls_her_k24_s0.h5 \
-  fig10_controls_her_k24_s1.h5 fig10_controls_her_k24_s2.h5 \
-  fig10_controls_her_k24_s3.h5 fig10_controls_noise_s0.h5 \
-  fig10_controls_noise_s1.h5 fig10_controls_noise_s2.h5 \
-  fig10_controls_noise_s3.h5 \
-  --method IM3HRL --method IM3HRL-HER \
-  --method CURIOUS --method IM3HRL-untrained --method IM3HRL-HER-k24 --method IM3HRL-noise --threshold 0.3 --window 5 \
+  fig10_8k_s23_her.h5 fig10_controls_untrained_s*.h5 fig10_controls_her_k24_s[0-3].h5 \
+  fig10_controls_noise_s[0-3].h5 fig10_controls_h1_s[0-3].h5 fig10_controls_h5_s[0-3].h5 \
+  --method IM3HRL --method IM3HRL-HER --method CURIOUS --method IM3HRL-untrained \
+  --method IM3HRL-HER-k24 --method IM3HRL-noise --method IM3HRL-h1 --method IM3HRL-h5 \
+  --threshold 0.3 --window 5 \
   --train-metric fgrs_positive --train-metric fgrs_goal_shift --train-metric her_positive \
   --train-metric original_goal_rows --out fig10_controls
 rm -f fig10_controls/*.pdf
@@ -68,7 +65,7 @@ preregistered=(fig10_8k.h5 fig10_8k_her.h5 fig10_8k_s23*.h5 fig10_8k_*_s[4-7].h5
 "$py" "$root/analysis/figures.py" "${preregistered[@]}" \
   --join paper_small_fig10_preregistered --any-spec \
   --method IM3HRL --method IM3HRL-HER --method CURIOUS --method IM3HRL-untrained \
-  --method IM3HRL-HER-k24 --method IM3HRL-noise \
+  --method IM3HRL-HER-k24 --method IM3HRL-noise --method IM3HRL-h1 --method IM3HRL-h5 \
   --out "$tmp/pre" > /dev/null
 mkdir -p preregistered
 cp "$tmp/pre/report.md" preregistered/figures_report.md
