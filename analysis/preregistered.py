@@ -58,9 +58,10 @@ EXPLORATORY, CONFIRMATORY = range(0, 4), range(4, 8)
 CLOSE = 0.05  # a control this close to IM3HRL on seeds 0-3 runs on seeds 4-7 too
 # (name, higher is better); "final" is the primary metric.
 MEASURES = [("final", True), ("push_final", True), ("auc", True), ("push_to_0.5", False)]
-# train/ series a control matches or moves: (name, unit), averaged over a run's second half.
-MATCHED = [("original_goal_rows", ""), ("positive_rows", ""), ("fgrs_goal_shift", " m"),
-           ("fgrs_positive", "")]
+# train/ series a control matches or moves, averaged over a run's second half: (name, the
+# report's column heading).
+MATCHED = [("original_goal_rows", "original_goal_rows"), ("positive_rows", "positive_rows"),
+           ("fgrs_goal_shift", "fgrs_goal_shift (m)"), ("fgrs_positive", "fgrs_positive")]
 
 
 def per_seed(info):
@@ -220,8 +221,8 @@ def versus_her_lines(rows):
 def matched_lines(seeds):
     """Per method, the range over its seeds of each MATCHED series' second-half mean."""
     methods = [m for m in [REFERENCE] + FAMILY if m in seeds]
-    lines = ["| method | seeds | " + " | ".join(n + u.replace(" m", " (m)") for n, u in MATCHED)
-             + " |", "|---" * (len(MATCHED) + 2) + "|"]
+    lines = ["| method | seeds | " + " | ".join(heading for _, heading in MATCHED) + " |",
+             "|---" * (len(MATCHED) + 2) + "|"]
     for m in methods:
         cells = []
         for name, _ in MATCHED:
