@@ -228,9 +228,8 @@ def matched_lines(seeds):
         for name, _ in MATCHED:
             values = [v["matched"][name] for v in seeds[m].values()
                       if name in v.get("matched", {})]
-            low, high = (min(values), max(values)) if values else (None, None)
-            cells.append("" if low is None else f"{low:.3f}" if round(low, 3) == round(high, 3)
-                         else f"{low:.3f}–{high:.3f}")
+            low, high = (f"{min(values):.3f}", f"{max(values):.3f}") if values else ("", "")
+            cells.append(low if low == high else f"{low}–{high}")
         if any(cells):  # CURIOUS records none of them
             lines.append(f"| {m} | {len(seeds[m])} | " + " | ".join(cells) + " |")
     return lines
